@@ -1,0 +1,41 @@
+# One library per domain; the CLI in app/ is a thin layer over them.
+add_library(fusionmap_core
+  core/angles.cpp
+  core/error.cpp
+  core/rng.cpp
+  core/yaml_reader.cpp)
+target_include_directories(fusionmap_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(fusionmap_core PUBLIC Eigen3::Eigen yaml-cpp fmt::fmt)
+target_compile_definitions(fusionmap_core PUBLIC FUSIONMAP_SOURCE_DIR="${FUSIONMAP_SOURCE_DIR}")
+
+add_library(fusionmap_io
+  io/calibration.cpp
+  io/csv.cpp
+  io/dataset.cpp
+  io/trajectory_io.cpp)
+target_link_libraries(fusionmap_io PUBLIC fusionmap_core)
+
+add_library(fusionmap_sim
+  sim/imu_sim.cpp
+  sim/ips_sim.cpp
+  sim/multilateration.cpp
+  sim/motion_profile.cpp
+  sim/scenario.cpp
+  sim/simulator.cpp
+  sim/trajectory.cpp
+  sim/wheel_sim.cpp)
+target_link_libraries(fusionmap_sim PUBLIC fusionmap_io)
+
+add_library(fusionmap_eval
+  eval/align.cpp
+  eval/associate.cpp
+  eval/metrics.cpp)
+target_link_libraries(fusionmap_eval PUBLIC fusionmap_io)
+
+#FUSIONLIB
+
+add_executable(fusionmap
+  app/main.cpp
+  app/cmd_simulate.cpp
+  app/cmd_eval.cpp)
+target_link_libraries(fusionmap PRIVATE fusionmap_sim fusionmap_eval CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json)

@@ -1,0 +1,15 @@
+#pragma once
+// Subcommands of the fusionmap CLI. Each registers its options on the app and returns the
+// function that runs it; the functions return the process exit code.
+#include <CLI/CLI.hpp>
+#include <functional>
+
+namespace fusionmap::app {
+
+using Runner = std::function<int()>;
+
+Runner add_simulate(CLI::App& app);
+Runner add_fuse(CLI::App& app);
+Runner add_eval(CLI::App& app);
+
+}  // namespace fusionmap::app

@@ -1,0 +1,45 @@
+// fusionmap: indoor mapping with IPS + wheel + IMU fusion. A thin CLI over the libraries.
+#include <spdlog/spdlog.h>
+
+#include <CLI/CLI.hpp>
+#include <map>
+
+#include "app/commands.hpp"
+#include "core/error.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "fusionmap: fast, accurate indoor 3D mapping with multi-sensor fusion.\n"
+      "Simulate the paper's robot, fuse IPS + wheel encoders + IMU with an EKF, and evaluate trajectories."};
+  app.require_subcommand(1);
+  bool verbose = false;
+  app.add_flag("-v,--verbose", verbose, "Print debug messages");
+
+  std::map<CLI::App*, fusionmap::app::Runner> runners;
+  auto add = [&](const char* name, const char* help, auto adder) {
+    CLI::App* sub = app.add_subcommand(name, help);
+    runners[sub] = adder(*sub);
+  };
+  add("simulate", "Simulate a scenario: the robot, its IPS, wheel encoders and IMU, written as a dataset",
+      fusionmap::app::add_simulate);
+  add("fuse", "Fuse a dataset's IPS, wheel and IMU data with the EKF into filtered odometry (TUM + CSV)",
+      fusionmap::app::add_fuse);
+  add("eval", "Evaluate estimated trajectories against ground truth (ATE, alignment, report)",
+      fusionmap::app::add_eval);
+
+  CLI11_PARSE(app, argc, argv);
+  spdlog::set_level(verbose ? spdlog::level::debug : spdlog::level::info);
+  spdlog::set_pattern("[%l] %v");
+  try {
+    for (auto& [sub, run] : runners) {
+      if (sub->parsed()) return run();
+    }
+  } catch (const fusionmap::Error& e) {
+    spdlog::error("{}", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    spdlog::error("internal error: {}", e.what());
+    return 3;
+  }
+  return 1;
+}

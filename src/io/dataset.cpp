@@ -1,0 +1,210 @@
+#include "io/dataset.hpp"
+
+#include <fmt/format.h>
+
+#include <filesystem>
+
+#include "core/error.hpp"
+#include "io/csv.hpp"
+#include "io/trajectory_io.hpp"
+
+namespace fusionmap {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::vector<std::string> kIpsColumns{"t_s", "x_m", "y_m", "z_m", "flags", "address", "time_since_emission_s"};
+const std::vector<std::string> kRangeColumns{"t_s", "time_since_emission_s", "beacon_address", "distance_m", "valid"};
+const std::vector<std::string> kWheelColumns{"t_s", "left_ticks", "right_ticks"};
+const std::vector<std::string> kImuColumns{"t_s", "sensor", "x", "y", "z"};
+const std::vector<std::string> kTwistColumns{"t_s", "vx_mps", "vy_mps", "wz_radps", "ax_mps2", "ay_mps2"};
+
+std::string header(const std::vector<std::string>& cols) { return fmt::format("{}\n", fmt::join(cols, ",")); }
+
+}  // namespace
+
+std::vector<IpsFix> read_ips(const std::string& path) {
+  CsvReader r(path, kIpsColumns);
+  std::vector<IpsFix> out;
+  double prev = -1e300;
+  while (r.next()) {
+    IpsFix f;
+    f.t = r.number(0);
+    check_time_order(f.t, prev, false, r, 0);
+    prev = f.t;
+    f.p_hedge_in_map = {r.number(1), r.number(2), r.number(3)};
+    const int64_t flags = r.integer(4);
+    if (flags < 0 || flags > 255) throw r.error(4, "flags must be a byte (0..255)");
+    f.flags = static_cast<uint8_t>(flags);
+    f.address = static_cast<int>(r.integer(5));
+    f.time_since_emission_s = r.number(6);
+    if (f.time_since_emission_s < 0) throw r.error(6, "must be >= 0");
+    out.push_back(f);
+  }
+  return out;
+}
+
+std::vector<IpsRange> read_ips_ranges(const std::string& path) {
+  CsvReader r(path, kRangeColumns);
+  std::vector<IpsRange> out;
+  double prev = -1e300;
+  while (r.next()) {
+    IpsRange x;
+    x.t = r.number(0);
+    check_time_order(x.t, prev, false, r, 0);
+    prev = x.t;
+    x.time_since_emission_s = r.number(1);
+    if (x.time_since_emission_s < 0) throw r.error(1, "must be >= 0");
+    x.beacon_address = static_cast<int>(r.integer(2));
+    x.distance_m = r.number(3);
+    if (x.distance_m < 0) throw r.error(3, "a distance must be >= 0");
+    const int64_t v = r.integer(4);
+    if (v != 0 && v != 1) throw r.error(4, "must be 0 or 1");
+    x.valid = v == 1;
+    out.push_back(x);
+  }
+  return out;
+}
+
+std::vector<WheelTicks> read_wheels(const std::string& path) {
+  CsvReader r(path, kWheelColumns);
+  std::vector<WheelTicks> out;
+  double prev = -1e300;
+  while (r.next()) {
+    WheelTicks w;
+    w.t = r.number(0);
+    check_time_order(w.t, prev, true, r, 0);
+    prev = w.t;
+    w.left = r.integer(1);
+    w.right = r.integer(2);
+    out.push_back(w);
+  }
+  return out;
+}
+
+std::vector<ImuSample> read_imu(const std::string& path) {
+  CsvReader r(path, kImuColumns);
+  std::vector<ImuSample> out;
+  double prev_gyro = -1e300, prev_accel = -1e300;
+  while (r.next()) {
+    ImuSample s;
+    s.t = r.number(0);
+    const std::string_view kind = r.text(1);
+    if (kind == "gyro") {
+      s.kind = ImuKind::kGyro;
+      check_time_order(s.t, prev_gyro, true, r, 0);
+      prev_gyro = s.t;
+    } else if (kind == "accel") {
+      s.kind = ImuKind::kAccel;
+      check_time_order(s.t, prev_accel, true, r, 0);
+      prev_accel = s.t;
+    } else {
+      throw r.error(1, fmt::format("'{}' is not a sensor; expected 'gyro' or 'accel'", kind));
+    }
+    s.v = {r.number(2), r.number(3), r.number(4)};
+    out.push_back(s);
+  }
+  return out;
+}
+
+std::vector<BodyTwist> read_twist(const std::string& path) {
+  CsvReader r(path, kTwistColumns);
+  std::vector<BodyTwist> out;
+  double prev = -1e300;
+  while (r.next()) {
+    BodyTwist b;
+    b.t = r.number(0);
+    check_time_order(b.t, prev, true, r, 0);
+    prev = b.t;
+    b.vx = r.number(1);
+    b.vy = r.number(2);
+    b.wz = r.number(3);
+    b.ax = r.number(4);
+    b.ay = r.number(5);
+    out.push_back(b);
+  }
+  return out;
+}
+
+std::string format_ips(const std::vector<IpsFix>& v) {
+  fmt::memory_buffer b;
+  fmt::format_to(std::back_inserter(b), "{}", header(kIpsColumns));
+  for (const auto& f : v) {
+    fmt::format_to(std::back_inserter(b), "{:.6f},{:.4f},{:.4f},{:.4f},{},{},{:.3f}\n", f.t, f.p_hedge_in_map.x(),
+                   f.p_hedge_in_map.y(), f.p_hedge_in_map.z(), f.flags, f.address, f.time_since_emission_s);
+  }
+  return fmt::to_string(b);
+}
+
+std::string format_ips_ranges(const std::vector<IpsRange>& v) {
+  fmt::memory_buffer b;
+  fmt::format_to(std::back_inserter(b), "{}", header(kRangeColumns));
+  for (const auto& x : v) {
+    fmt::format_to(std::back_inserter(b), "{:.6f},{:.3f},{},{:.4f},{}\n", x.t, x.time_since_emission_s,
+                   x.beacon_address, x.distance_m, x.valid ? 1 : 0);
+  }
+  return fmt::to_string(b);
+}
+
+std::string format_wheels(const std::vector<WheelTicks>& v) {
+  fmt::memory_buffer b;
+  fmt::format_to(std::back_inserter(b), "{}", header(kWheelColumns));
+  for (const auto& w : v) fmt::format_to(std::back_inserter(b), "{:.6f},{},{}\n", w.t, w.left, w.right);
+  return fmt::to_string(b);
+}
+
+std::string format_imu(const std::vector<ImuSample>& v) {
+  fmt::memory_buffer b;
+  fmt::format_to(std::back_inserter(b),
+                 "# gyro rows: rad/s; accel rows: m/s^2 (specific force); axes: IMU optical frame (x right, y down, "
+                 "z forward)\n{}",
+                 header(kImuColumns));
+  for (const auto& s : v) {
+    fmt::format_to(std::back_inserter(b), "{:.6f},{},{:.9f},{:.9f},{:.9f}\n", s.t,
+                   s.kind == ImuKind::kGyro ? "gyro" : "accel", s.v.x(), s.v.y(), s.v.z());
+  }
+  return fmt::to_string(b);
+}
+
+std::string format_twist(const std::vector<BodyTwist>& v) {
+  fmt::memory_buffer b;
+  fmt::format_to(std::back_inserter(b), "{}", header(kTwistColumns));
+  for (const auto& x : v) {
+    fmt::format_to(std::back_inserter(b), "{:.6f},{:.9f},{:.9f},{:.9f},{:.9f},{:.9f}\n", x.t, x.vx, x.vy, x.wz, x.ax,
+                   x.ay);
+  }
+  return fmt::to_string(b);
+}
+
+Dataset read_dataset(const std::string& dir, const DatasetReadOptions& opt) {
+  if (!fs::is_directory(dir)) throw Error(fmt::format("{}: dataset directory not found", dir));
+  const fs::path d(dir);
+  Dataset ds;
+  ds.calibration = read_calibration((d / "calibration.yaml").string());
+  ds.ips = read_ips((d / "ips.csv").string());
+  ds.wheels = read_wheels((d / "wheels.csv").string());
+  ds.imu = read_imu((d / "imu.csv").string());
+  if (opt.ranges && fs::exists(d / "ips_ranges.csv")) ds.ips_ranges = read_ips_ranges((d / "ips_ranges.csv").string());
+  if (opt.groundtruth && fs::exists(d / "groundtruth.txt")) ds.groundtruth = read_tum((d / "groundtruth.txt").string());
+  if (opt.groundtruth && fs::exists(d / "groundtruth_twist.csv")) {
+    ds.groundtruth_twist = read_twist((d / "groundtruth_twist.csv").string());
+  }
+  return ds;
+}
+
+void write_dataset(const std::string& dir, const Dataset& d) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw Error(fmt::format("{}: cannot create directory: {}", dir, ec.message()));
+  const fs::path p(dir);
+  write_calibration((p / "calibration.yaml").string(), d.calibration);
+  write_text_file((p / "ips.csv").string(), format_ips(d.ips));
+  write_text_file((p / "ips_ranges.csv").string(), format_ips_ranges(d.ips_ranges));
+  write_text_file((p / "wheels.csv").string(), format_wheels(d.wheels));
+  write_text_file((p / "imu.csv").string(), format_imu(d.imu));
+  if (!d.groundtruth.empty()) write_tum((p / "groundtruth.txt").string(), d.groundtruth);
+  if (!d.groundtruth_twist.empty()) write_text_file((p / "groundtruth_twist.csv").string(), format_twist(d.groundtruth_twist));
+}
+
+}  // namespace fusionmap

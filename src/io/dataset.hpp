@@ -1,0 +1,100 @@
+#pragma once
+// A fusionmap dataset directory (see docs/dataset_format.md):
+//   groundtruth.txt        TUM, base_link in map (simulated data only)
+//   groundtruth_twist.csv  body-frame velocity and acceleration of base_link (simulated data only)
+//   ips.csv                IPS position fixes of the mobile beacon, with flags and latency
+//   ips_ranges.csv         raw beacon distances
+//   wheels.csv             cumulative encoder ticks per wheel
+//   imu.csv                gyro and accelerometer rows, unsynchronised, in the IMU's optical frame
+//   calibration.yaml       beacons, lever arm, sensor extrinsics, wheel geometry
+#include <Eigen/Core>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "io/calibration.hpp"
+#include "io/trajectory.hpp"
+
+namespace fusionmap {
+
+/// Marvelmind position flags (SENSORS.md): bit0 = coordinates not valid.
+inline constexpr uint8_t kIpsFlagInvalid = 0x01;
+/// bit1 = the device's timestamp unit is milliseconds.
+inline constexpr uint8_t kIpsFlagTimestampMs = 0x02;
+
+/// One IPS position fix of the mobile beacon.
+struct IpsFix {
+  double t = 0.0;                ///< Host receive time, s.
+  Eigen::Vector3d p_hedge_in_map = Eigen::Vector3d::Zero();  ///< Mobile beacon position, m.
+  uint8_t flags = 0;             ///< Marvelmind flags byte.
+  int address = 0;               ///< Mobile beacon address.
+  double time_since_emission_s = 0.0;  ///< Age of the fix on receipt: the fix is for t - this.
+  bool valid() const { return (flags & kIpsFlagInvalid) == 0; }
+  double t_measured() const { return t - time_since_emission_s; }
+};
+
+/// One raw distance from the mobile beacon to a stationary beacon.
+struct IpsRange {
+  double t = 0.0;                       ///< Host receive time, s.
+  double time_since_emission_s = 0.0;   ///< The ultrasound was emitted at t - this.
+  int beacon_address = 0;               ///< The stationary beacon.
+  double distance_m = 0.0;              ///< Measured distance, m.
+  bool valid = true;                    ///< False when the beacon did not hear the pulse.
+};
+
+/// Cumulative encoder ticks of both wheels at one instant.
+struct WheelTicks {
+  double t = 0.0;      ///< Sample time, s.
+  int64_t left = 0;    ///< Cumulative ticks of the left wheel (forward positive).
+  int64_t right = 0;   ///< Cumulative ticks of the right wheel (forward positive).
+};
+
+enum class ImuKind { kGyro, kAccel };
+
+/// One gyro (rad/s) or accelerometer (m/s^2, specific force) sample in the IMU's optical frame.
+struct ImuSample {
+  double t = 0.0;
+  ImuKind kind = ImuKind::kGyro;
+  Eigen::Vector3d v = Eigen::Vector3d::Zero();
+};
+
+/// Ground-truth body-frame motion of base_link (simulated datasets only).
+struct BodyTwist {
+  double t = 0.0;
+  double vx = 0.0, vy = 0.0;   ///< Linear velocity in base_link, m/s.
+  double wz = 0.0;             ///< Yaw rate, rad/s.
+  double ax = 0.0, ay = 0.0;   ///< Linear acceleration of base_link expressed in base_link, m/s^2 (no gravity).
+};
+
+struct Dataset {
+  Calibration calibration;
+  Trajectory groundtruth;               ///< Empty for real recordings.
+  std::vector<BodyTwist> groundtruth_twist;
+  std::vector<IpsFix> ips;
+  std::vector<IpsRange> ips_ranges;
+  std::vector<WheelTicks> wheels;
+  std::vector<ImuSample> imu;
+};
+
+/// Which files to read. Sensor files that are asked for but missing are an error naming them.
+struct DatasetReadOptions {
+  bool groundtruth = true;   ///< Read groundtruth.txt and groundtruth_twist.csv when present.
+  bool ranges = true;        ///< Read ips_ranges.csv when present.
+};
+
+Dataset read_dataset(const std::string& dir, const DatasetReadOptions& opt = {});
+void write_dataset(const std::string& dir, const Dataset& d);
+
+// Per-file readers and writers (used by the dataset functions and by tests).
+std::vector<IpsFix> read_ips(const std::string& path);
+std::vector<IpsRange> read_ips_ranges(const std::string& path);
+std::vector<WheelTicks> read_wheels(const std::string& path);
+std::vector<ImuSample> read_imu(const std::string& path);
+std::vector<BodyTwist> read_twist(const std::string& path);
+std::string format_ips(const std::vector<IpsFix>& v);
+std::string format_ips_ranges(const std::vector<IpsRange>& v);
+std::string format_wheels(const std::vector<WheelTicks>& v);
+std::string format_imu(const std::vector<ImuSample>& v);
+std::string format_twist(const std::vector<BodyTwist>& v);
+
+}  // namespace fusionmap

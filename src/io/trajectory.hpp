@@ -1,0 +1,25 @@
+#pragma once
+// A stamped 3D trajectory: the pose of a body frame (base_link, or a camera) in a fixed frame
+// (map or odom) over time.
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <vector>
+
+namespace fusionmap {
+
+struct StampedPose {
+  double t = 0.0;                                      ///< Time, seconds.
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();         ///< Position of the body in the fixed frame, m.
+  Eigen::Quaterniond q = Eigen::Quaterniond::Identity();  ///< Orientation of the body in the fixed frame.
+
+  Eigen::Isometry3d T() const {
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() = q.toRotationMatrix();
+    T.translation() = p;
+    return T;
+  }
+};
+
+using Trajectory = std::vector<StampedPose>;
+
+}  // namespace fusionmap

@@ -1,0 +1,124 @@
+#include "sim/ips_sim.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/error.hpp"
+#include "sim/multilateration.hpp"
+#include "sim/pose_helpers.hpp"
+
+namespace fusionmap {
+
+void IpsSimOptions::validate(const std::string& where) const {
+  auto need = [&](bool ok, const char* key, const char* why) {
+    if (!ok) throw ConfigError(where, std::string("sensors.ips.") + key, why);
+  };
+  need(rate_hz > 0 && rate_hz <= 45, "rate_hz", "must be in (0, 45] (the device's range)");
+  need(period_jitter_s >= 0 && period_jitter_s < 0.5 / rate_hz, "period_jitter_s", "must be >= 0 and < half a period");
+  need(latency_min_s >= 0 && latency_min_s <= latency_max_s, "latency_min_s", "must be >= 0 and <= latency_max_s");
+  need(latency_mean_s >= latency_min_s && latency_mean_s <= latency_max_s, "latency_mean_s",
+       "must lie within [latency_min_s, latency_max_s]");
+  need(latency_std_s >= 0, "latency_std_s", "must be >= 0");
+  need(range_noise_m >= 0, "range_noise_m", "must be >= 0");
+  need(beacon_miss_prob >= 0 && beacon_miss_prob <= 1, "beacon_miss_prob", "must be a probability");
+  need(dropout_prob >= 0 && dropout_prob <= 1, "dropout_prob", "must be a probability");
+  need(dropout_mean_length >= 1, "dropout_mean_length", "must be >= 1");
+  need(outlier_prob >= 0 && outlier_prob <= 1, "outlier_prob", "must be a probability");
+  need(outlier_min_m >= 0 && outlier_min_m <= outlier_max_m, "outlier_min_m", "must be >= 0 and <= outlier_max_m");
+  for (const auto& o : outages) need(o.first <= o.second, "outages", "each window must be [start, end] with start <= end");
+}
+
+namespace {
+bool in_outage(const IpsSimOptions& opt, double t) {
+  return std::any_of(opt.outages.begin(), opt.outages.end(),
+                     [t](const auto& o) { return t >= o.first && t <= o.second; });
+}
+}  // namespace
+
+IpsSimOutput simulate_ips(const IpsSimOptions& opt, const Calibration& calib, const GroundTruth& gt, Rng& rng) {
+  IpsSimOutput out;
+  const std::size_t nb = calib.beacons.size();
+  std::vector<Eigen::Vector3d> used_pos;
+  std::vector<double> used_range;
+  Eigen::Vector3d last_fix = Eigen::Vector3d::Zero();
+  for (const auto& b : calib.beacons) last_fix += b.p_in_map / static_cast<double>(std::max<std::size_t>(nb, 1));
+  last_fix.z() = 0.0;  // Start the solver below the beacons.
+  const double scale = 1.0 + opt.temperature_coeff_per_c * opt.temperature_offset_c;
+  int burst_left = 0;
+  double prev_rx = -1e300;
+
+  for (double t_emit = 1.0 / opt.rate_hz; t_emit <= gt.duration();
+       t_emit += 1.0 / opt.rate_hz + rng.normal(0.0, opt.period_jitter_s)) {
+    ++out.emissions;
+    // Draw every random number of an emission in a fixed order, used or not, so that changing one
+    // probability does not shift the noise of later emissions.
+    const bool start_burst = rng.bernoulli(opt.dropout_prob);
+    const double burst_u = rng.uniform();
+    const bool outlier = rng.bernoulli(opt.outlier_prob);
+    const double outlier_m = rng.uniform(opt.outlier_min_m, opt.outlier_max_m);
+    const std::size_t outlier_beacon = static_cast<std::size_t>(rng.uniform() * static_cast<double>(nb));
+    double latency = std::clamp(rng.normal(opt.latency_mean_s, opt.latency_std_s), opt.latency_min_s, opt.latency_max_s);
+    std::vector<double> noise(nb), miss(nb);
+    for (std::size_t i = 0; i < nb; ++i) {
+      noise[i] = rng.normal(0.0, opt.range_noise_m);
+      miss[i] = rng.uniform();
+    }
+    if (burst_left == 0 && start_burst) {
+      // Geometric burst length with the configured mean.
+      const double p = 1.0 / opt.dropout_mean_length;
+      burst_left = 1 + static_cast<int>(std::floor(std::log(1.0 - burst_u) / std::log(1.0 - p + 1e-300)));
+      if (p >= 1.0) burst_left = 1;
+    }
+    if (burst_left > 0 || in_outage(opt, t_emit)) {
+      if (burst_left > 0) --burst_left;
+      ++out.dropped;
+      continue;
+    }
+    const Eigen::Vector3d p_hedge = T_map_base(gt.at(t_emit)) * calib.p_hedge_in_base;
+    double t_rx = t_emit + latency;
+    if (t_rx < prev_rx) t_rx = prev_rx;  // The serial stream delivers fixes in order.
+    prev_rx = t_rx;
+    used_pos.clear();
+    used_range.clear();
+    for (std::size_t i = 0; i < nb; ++i) {
+      IpsRange r;
+      r.t = t_rx;
+      r.time_since_emission_s = std::round((t_rx - t_emit) * 1000.0) / 1000.0;
+      r.beacon_address = calib.beacons[i].address;
+      r.valid = miss[i] >= opt.beacon_miss_prob;
+      double d = (p_hedge - calib.beacons[i].p_in_map).norm() * scale + noise[i];
+      if (outlier && i == outlier_beacon) d += outlier_m;
+      r.distance_m = r.valid ? std::max(d, 0.0) : 0.0;
+      out.ranges.push_back(r);
+      if (r.valid) {
+        used_pos.push_back(calib.beacons[i].p_in_map);
+        used_range.push_back(r.distance_m);
+      }
+    }
+    const bool outlier_used = outlier && miss[outlier_beacon] >= opt.beacon_miss_prob;
+    IpsFix fix;
+    fix.t = t_rx;
+    fix.address = calib.hedge_address;
+    fix.time_since_emission_s = std::round((t_rx - t_emit) * 1000.0) / 1000.0;  // The device reports whole ms.
+    fix.flags = kIpsFlagTimestampMs;
+    fix.p_hedge_in_map = last_fix;
+    if (used_pos.size() >= 3) {
+      const MultilaterationResult m = multilaterate(used_pos, used_range, Eigen::Vector3d(last_fix.x(), last_fix.y(), 0.0));
+      if (m.converged) {
+        fix.p_hedge_in_map = m.p;
+        last_fix = m.p;
+      } else {
+        fix.flags |= kIpsFlagInvalid;
+      }
+    } else {
+      fix.flags |= kIpsFlagInvalid;
+    }
+    if (!fix.valid()) ++out.invalid;
+    if (outlier_used && fix.valid()) ++out.outliers;
+    out.fixes.push_back(fix);
+    out.truth.push_back({t_rx, t_emit, p_hedge, outlier_used ? outlier_m : 0.0, static_cast<int>(used_pos.size())});
+  }
+  return out;
+}
+
+}  // namespace fusionmap

@@ -1,0 +1,57 @@
+#pragma once
+// Ultrasonic IPS (Marvelmind-style) simulator: ranges from the mobile beacon to each wall
+// beacon, then the device's own multilateration, so the fix error depends on geometry.
+// Defaults from ../shared/SENSORS.md.
+#include <utility>
+#include <vector>
+
+#include "core/rng.hpp"
+#include "io/dataset.hpp"
+#include "sim/trajectory.hpp"
+
+namespace fusionmap {
+
+struct IpsSimOptions {
+  double rate_hz = 12.0;             ///< Mean fix rate (SENSORS.md: 4 beacons gave 6-16 Hz), Hz.
+  double period_jitter_s = 0.005;    ///< Std of each emission period's deviation from 1/rate, s.
+  double latency_mean_s = 0.10;      ///< Mean delay from emission to receipt (60 ms at 16 Hz .. 150 ms at 7 Hz), s.
+  double latency_std_s = 0.015;      ///< Std of the latency; it is clamped to [latency_min_s, latency_max_s].
+  double latency_min_s = 0.06;       ///< Lowest latency, s.
+  double latency_max_s = 0.15;       ///< Highest latency, s.
+  double range_noise_m = 0.012;      ///< Std of the white noise on each beacon distance, m.
+  double temperature_offset_c = 0.0;  ///< Air temperature minus the one the device assumes, deg C.
+  double temperature_coeff_per_c = 0.0017;  ///< Relative distance error per deg C (0.17 %/deg C).
+  double beacon_miss_prob = 0.02;    ///< Chance that one wall beacon misses a pulse (occlusion).
+  double dropout_prob = 0.01;        ///< Chance that a dropout burst (no fix at all) starts at a given emission.
+  double dropout_mean_length = 3.0;  ///< Mean burst length in emissions (geometric).
+  double outlier_prob = 0.02;        ///< Chance that a fix suffers multipath on one beacon.
+  double outlier_min_m = 0.2;        ///< Smallest multipath excess distance, m.
+  double outlier_max_m = 1.0;        ///< Largest multipath excess distance, m.
+  /// Windows [start, end] (s) in which the IPS gives no fix at all (a scripted outage).
+  std::vector<std::pair<double, double>> outages;
+
+  void validate(const std::string& where) const;
+};
+
+/// What really happened at each emission that produced a fix row (for tests and evaluation).
+struct IpsTruth {
+  double t = 0.0;        ///< Receive time, equal to the matching IpsFix::t.
+  double t_emit = 0.0;   ///< Emission time, s.
+  Eigen::Vector3d p_hedge_in_map = Eigen::Vector3d::Zero();  ///< True mobile beacon position, m.
+  double outlier_m = 0.0;  ///< Multipath excess added to one range (0 = none), m.
+  int beacons_used = 0;    ///< Ranges that went into the fix.
+};
+
+struct IpsSimOutput {
+  std::vector<IpsFix> fixes;
+  std::vector<IpsRange> ranges;
+  std::vector<IpsTruth> truth;
+  int emissions = 0;     ///< Emissions in the run.
+  int dropped = 0;       ///< Emissions lost to dropouts and outages.
+  int invalid = 0;       ///< Fix rows flagged invalid (fewer than 3 beacons heard).
+  int outliers = 0;      ///< Fixes with multipath.
+};
+
+IpsSimOutput simulate_ips(const IpsSimOptions& opt, const Calibration& calib, const GroundTruth& gt, Rng& rng);
+
+}  // namespace fusionmap

@@ -1,0 +1,221 @@
+#include "sim/scenario.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+
+#include "core/angles.hpp"
+#include "core/yaml_reader.hpp"
+
+namespace fusionmap {
+
+namespace fs = std::filesystem;
+
+Calibration default_robot() {
+  Calibration c;
+  c.hedge_address = 5;
+  c.p_hedge_in_base = {-0.05, 0.0, 0.32};
+  // D435i colour optical frame at the front of the robot, 20 cm up, looking forward.
+  c.T_base_camera.linear() = R_body_optical();
+  c.T_base_camera.translation() = Eigen::Vector3d(0.12, 0.0, 0.20);
+  // The BMI055 sits a few mm from the colour sensor; same (optical) axes.
+  c.T_base_imu.linear() = R_body_optical();
+  c.T_base_imu.translation() = Eigen::Vector3d(0.1117, 0.0055, 0.1949);
+  return c;
+}
+
+namespace {
+
+PathSegment read_segment(YamlReader r) {
+  PathSegment s;
+  int kinds = 0;
+  double v = 0.0;
+  if (r.has("straight_m")) {
+    r.read("straight_m", s.length_m);
+    s.type = PathSegment::Type::kStraight;
+    ++kinds;
+  }
+  if (r.has("turn_deg")) {
+    r.read("turn_deg", v);
+    s.type = PathSegment::Type::kTurn;
+    s.angle_rad = v * kPi / 180.0;
+    ++kinds;
+  }
+  if (r.has("arc_deg")) {
+    r.read("arc_deg", v);
+    s.type = PathSegment::Type::kArc;
+    s.angle_rad = v * kPi / 180.0;
+    ++kinds;
+  }
+  if (r.has("wait_s")) {
+    r.read("wait_s", s.duration_s);
+    s.type = PathSegment::Type::kWait;
+    ++kinds;
+  }
+  r.read("radius_m", s.radius_m);
+  if (kinds != 1) throw r.error("", "a path segment needs exactly one of straight_m, turn_deg, arc_deg, wait_s");
+  if (s.type != PathSegment::Type::kArc && r.has("radius_m")) throw r.error("radius_m", "only arc_deg segments take a radius");
+  if (s.radius_m < 0) throw r.error("radius_m", "must be >= 0");
+  if (s.duration_s < 0) throw r.error("wait_s", "must be >= 0");
+  r.finish();
+  return s;
+}
+
+void read_ips(YamlReader r, IpsSimOptions& o) {
+  r.read("rate_hz", o.rate_hz);
+  r.read("period_jitter_s", o.period_jitter_s);
+  r.read("latency_mean_s", o.latency_mean_s);
+  r.read("latency_std_s", o.latency_std_s);
+  r.read("latency_min_s", o.latency_min_s);
+  r.read("latency_max_s", o.latency_max_s);
+  r.read("range_noise_m", o.range_noise_m);
+  r.read("temperature_offset_c", o.temperature_offset_c);
+  r.read("temperature_coeff_per_c", o.temperature_coeff_per_c);
+  r.read("beacon_miss_prob", o.beacon_miss_prob);
+  r.read("dropout_prob", o.dropout_prob);
+  r.read("dropout_mean_length", o.dropout_mean_length);
+  r.read("outlier_prob", o.outlier_prob);
+  r.read("outlier_min_m", o.outlier_min_m);
+  r.read("outlier_max_m", o.outlier_max_m);
+  std::vector<double> outages;
+  r.read("outages", outages);
+  if (outages.size() % 2 != 0) throw r.error("outages", "must list [start, end] pairs: an even count of numbers");
+  o.outages.clear();
+  for (std::size_t i = 0; i < outages.size(); i += 2) o.outages.emplace_back(outages[i], outages[i + 1]);
+  r.finish();
+}
+
+void read_wheels(YamlReader r, WheelSimOptions& o) {
+  r.read("rate_hz", o.rate_hz);
+  r.read("time_jitter_s", o.time_jitter_s);
+  r.read("left_radius_scale", o.left_radius_scale);
+  r.read("right_radius_scale", o.right_radius_scale);
+  r.read("wheelbase_scale", o.wheelbase_scale);
+  r.read("slip_per_radps", o.slip_per_radps);
+  r.read("slip_per_mps2", o.slip_per_mps2);
+  r.read("slip_noise", o.slip_noise);
+  r.finish();
+}
+
+void read_imu(YamlReader r, ImuSimOptions& o) {
+  r.read("gyro_rate_hz", o.gyro_rate_hz);
+  r.read("accel_rate_hz", o.accel_rate_hz);
+  r.read("accel_time_offset_s", o.accel_time_offset_s);
+  r.read("gyro_noise_density", o.gyro_noise_density);
+  r.read("gyro_bias_rw", o.gyro_bias_rw);
+  r.read("gyro_bias", o.gyro_bias);
+  r.read("accel_noise_density", o.accel_noise_density);
+  r.read("accel_bias_rw", o.accel_bias_rw);
+  r.read("accel_bias", o.accel_bias);
+  r.finish();
+}
+
+void read_robot(YamlReader r, Calibration& c) {
+  r.read("hedge_address", c.hedge_address);
+  r.read("p_hedge_in_base", c.p_hedge_in_base);
+  r.read("wheel_radius_m", c.wheel_radius_m);
+  r.read("wheelbase_m", c.wheelbase_m);
+  r.read("ticks_per_rev", c.ticks_per_rev);
+  r.finish();
+}
+
+void read_world(YamlReader r, WorldOptions& w) {
+  r.read("room_size_m", w.room_size_m);
+  std::vector<YamlReader> beacons = r.sequence("beacons");
+  if (!beacons.empty()) {
+    w.beacons.clear();
+    for (YamlReader b : beacons) {
+      Beacon beacon;
+      b.require("address", beacon.address);
+      b.require("p_in_map", beacon.p_in_map);
+      b.finish();
+      w.beacons.push_back(beacon);
+    }
+  }
+  r.finish();
+}
+
+}  // namespace
+
+void Scenario::validate(const std::string& where) const {
+  if (!(duration_s > 0 && duration_s <= 24 * 3600)) throw ConfigError(where, "duration_s", "must be in (0, 86400]");
+  if (!(groundtruth_rate_hz > 0 && groundtruth_rate_hz <= 1000)) {
+    throw ConfigError(where, "groundtruth_rate_hz", "must be in (0, 1000]");
+  }
+  if (!(limits.v_max_mps > 0)) throw ConfigError(where, "limits.v_max_mps", "must be > 0");
+  if (!(limits.omega_max_radps > 0)) throw ConfigError(where, "limits.omega_max_radps", "must be > 0");
+  if (!(limits.a_max_mps2 > 0)) throw ConfigError(where, "limits.a_max_mps2", "must be > 0");
+  if (!(limits.alpha_max_radps2 > 0)) throw ConfigError(where, "limits.alpha_max_radps2", "must be > 0");
+  if (world.beacons.size() < 3) throw ConfigError(where, "world.beacons", "the IPS needs at least 3 beacons");
+  ips.validate(where);
+  wheels.validate(where);
+  imu.validate(where);
+  robot.validate(where);
+}
+
+Scenario load_scenario(const std::string& path) {
+  YamlReader r = YamlReader::from_file(path);
+  Scenario s;
+  s.robot = default_robot();
+  s.name = fs::path(path).stem().string();
+  r.read("description", s.description);
+  r.read("duration_s", s.duration_s);
+  r.read("groundtruth_rate_hz", s.groundtruth_rate_hz);
+  std::vector<double> start;
+  r.read("start", start);
+  if (!start.empty()) {
+    if (start.size() != 3) throw r.error("start", "must be [x_m, y_m, yaw_deg]");
+    s.start = {start[0], start[1], start[2] * kPi / 180.0};
+  }
+  {
+    YamlReader l = r.child("limits");
+    l.read("v_max_mps", s.limits.v_max_mps);
+    l.read("omega_max_radps", s.limits.omega_max_radps);
+    l.read("a_max_mps2", s.limits.a_max_mps2);
+    l.read("alpha_max_radps2", s.limits.alpha_max_radps2);
+    l.finish();
+  }
+  for (YamlReader seg : r.sequence("path")) s.path.push_back(read_segment(seg));
+  read_world(r.child("world"), s.world);
+  read_robot(r.child("robot"), s.robot);
+  {
+    YamlReader sensors = r.child("sensors");
+    read_ips(sensors.child("ips"), s.ips);
+    read_wheels(sensors.child("wheels"), s.wheels);
+    read_imu(sensors.child("imu"), s.imu);
+    sensors.finish();
+  }
+  r.finish();
+  s.robot.beacons = s.world.beacons;
+  s.validate(path);
+  return s;
+}
+
+std::string builtin_scenario_dir() {
+  if (const char* env = std::getenv("FUSIONMAP_SCENARIO_DIR")) return env;
+  return (fs::path(FUSIONMAP_SOURCE_DIR) / "scenarios").string();
+}
+
+std::string resolve_scenario(const std::string& name_or_path) {
+  if (name_or_path.find('/') != std::string::npos || fs::exists(name_or_path)) return name_or_path;
+  const fs::path p = fs::path(builtin_scenario_dir()) / (name_or_path + ".yaml");
+  if (!fs::exists(p)) {
+    throw Error(fmt::format("unknown scenario '{}': no {} (see `fusionmap simulate --list`)", name_or_path, p.string()));
+  }
+  return p.string();
+}
+
+std::vector<std::string> list_scenarios() {
+  std::vector<std::string> names;
+  const fs::path dir(builtin_scenario_dir());
+  if (!fs::is_directory(dir)) return names;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    if (e.path().extension() == ".yaml") names.push_back(e.path().stem().string());
+  }
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+}  // namespace fusionmap
