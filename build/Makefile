@@ -169,6 +169,19 @@ fusionmap_eval/fast:
 .PHONY : fusionmap_eval/fast
 
 #=============================================================================
+# Target rules for targets named fusionmap_fusion
+
+# Build rule for target.
+fusionmap_fusion: cmake_check_build_system
+	$(MAKE) $(MAKESILENT) -f CMakeFiles/Makefile2 fusionmap_fusion
+.PHONY : fusionmap_fusion
+
+# fast build rule for target.
+fusionmap_fusion/fast:
+	$(MAKE) $(MAKESILENT) -f src/CMakeFiles/fusionmap_fusion.dir/build.make src/CMakeFiles/fusionmap_fusion.dir/build
+.PHONY : fusionmap_fusion/fast
+
+#=============================================================================
 # Target rules for targets named fusionmap
 
 # Build rule for target.
@@ -192,6 +205,7 @@ help:
 	@echo "... fusionmap"
 	@echo "... fusionmap_core"
 	@echo "... fusionmap_eval"
+	@echo "... fusionmap_fusion"
 	@echo "... fusionmap_io"
 	@echo "... fusionmap_sim"
 .PHONY : help

@@ -32,10 +32,19 @@ add_library(fusionmap_eval
   eval/metrics.cpp)
 target_link_libraries(fusionmap_eval PUBLIC fusionmap_io)
 
-#FUSIONLIB
+add_library(fusionmap_fusion
+  fusion/config.cpp
+  fusion/ekf.cpp
+  fusion/engine.cpp
+  fusion/motion_model.cpp
+  fusion/preprocess.cpp
+  fusion/runner.cpp
+  fusion/smoother.cpp)
+target_link_libraries(fusionmap_fusion PUBLIC fusionmap_io)
 
 add_executable(fusionmap
   app/main.cpp
   app/cmd_simulate.cpp
-  app/cmd_eval.cpp)
-target_link_libraries(fusionmap PRIVATE fusionmap_sim fusionmap_eval CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json)
+  app/cmd_eval.cpp
+  app/cmd_fuse.cpp)
+target_link_libraries(fusionmap PRIVATE fusionmap_sim fusionmap_eval fusionmap_fusion CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json)

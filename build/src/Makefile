@@ -173,6 +173,20 @@ fusionmap_eval/fast:
 .PHONY : fusionmap_eval/fast
 
 # Convenience name for target.
+src/CMakeFiles/fusionmap_fusion.dir/rule:
+	cd /work/main/build && $(MAKE) $(MAKESILENT) -f CMakeFiles/Makefile2 src/CMakeFiles/fusionmap_fusion.dir/rule
+.PHONY : src/CMakeFiles/fusionmap_fusion.dir/rule
+
+# Convenience name for target.
+fusionmap_fusion: src/CMakeFiles/fusionmap_fusion.dir/rule
+.PHONY : fusionmap_fusion
+
+# fast build rule for target.
+fusionmap_fusion/fast:
+	cd /work/main/build && $(MAKE) $(MAKESILENT) -f src/CMakeFiles/fusionmap_fusion.dir/build.make src/CMakeFiles/fusionmap_fusion.dir/build
+.PHONY : fusionmap_fusion/fast
+
+# Convenience name for target.
 src/CMakeFiles/fusionmap.dir/rule:
 	cd /work/main/build && $(MAKE) $(MAKESILENT) -f CMakeFiles/Makefile2 src/CMakeFiles/fusionmap.dir/rule
 .PHONY : src/CMakeFiles/fusionmap.dir/rule
@@ -209,6 +223,30 @@ app/cmd_eval.s: app/cmd_eval.cpp.s
 app/cmd_eval.cpp.s:
 	cd /work/main/build && $(MAKE) $(MAKESILENT) -f src/CMakeFiles/fusionmap.dir/build.make src/CMakeFiles/fusionmap.dir/app/cmd_eval.cpp.s
 .PHONY : app/cmd_eval.cpp.s
+
+app/cmd_fuse.o: app/cmd_fuse.cpp.o
+.PHONY : app/cmd_fuse.o
+
+# target to build an object file
+app/cmd_fuse.cpp.o:
+	cd /work/main/build && $(MAKE) $(MAKESILENT) -f src/CMakeFiles/fusionmap.dir/build.make src/CMakeFiles/fusionmap.dir/app/cmd_fuse.cpp.o
+.PHONY : app/cmd_fuse.cpp.o
+
+app/cmd_fuse.i: app/cmd_fuse.cpp.i
+.PHONY : app/cmd_fuse.i
+
+# target to preprocess a source file
+app/cmd_fuse.cpp.i:
+	cd /work/main/build && $(MAKE) $(MAKESILENT) -f src/CMakeFiles/fusionmap.dir/build.make src/CMakeFiles/fusionmap.dir/app/cmd_fuse.cpp.i
+.PHONY : app/cmd_fuse.cpp.i
+
+app/cmd_fuse.s: app/cmd_fuse.cpp.s
+.PHONY : app/cmd_fuse.s
+
+# target to generate assembly for a file
+app/cmd_fuse.cpp.s:
+	cd /work/main/build && $(MAKE) $(MAKESILENT) -f src/CMakeFiles/fusionmap.dir/build.make src/CMakeFiles/fusionmap.dir/app/cmd_fuse.cpp.s
+.PHONY : app/cmd_fuse.cpp.s
 
 app/cmd_simulate.o: app/cmd_simulate.cpp.o
 .PHONY : app/cmd_simulate.o
@@ -425,6 +463,174 @@ eval/metrics.s: eval/metrics.cpp.s
 eval/metrics.cpp.s:
 	cd /work/main/build && $(MAKE) $(MAKESILENT) -f src/CMakeFiles/fusionmap_eval.dir/build.make src/CMakeFiles/fusionmap_eval.dir/eval/metrics.cpp.s
 .PHONY : eval/metrics.cpp.s
+
+fusion/config.o: fusion/config.cpp.o
+.PHONY : fusion/config.o
+
+# target to build an object file
+fusion/config.cpp.o:
+	cd /work/main/build && $(MAKE) $(MAKESILENT) -f src/CMakeFiles/fusionmap_fusion.dir/build.make src/CMakeFiles/fusionmap_fusion.dir/fusion/config.cpp.o
+.PHONY : fusion/config.cpp.o
+
+fusion/config.i: fusion/config.cpp.i
+.PHONY : fusion/config.i
+
+# target to preprocess a source file
+fusion/config.cpp.i:
+	cd /work/main/build && $(MAKE) $(MAKESILENT) -f src/CMakeFiles/fusionmap_fusion.dir/build.make src/CMakeFiles/fusionmap_fusion.dir/fusion/config.cpp.i
+.PHONY : fusion/config.cpp.i
+
+fusion/config.s: fusion/config.cpp.s
+.PHONY : fusion/config.s
+
+# target to generate assembly for a file
+fusion/config.cpp.s:
+	cd /work/main/build && $(MAKE) $(MAKESILENT) -f src/CMakeFiles/fusionmap_fusion.dir/build.make src/CMakeFiles/fusionmap_fusion.dir/fusion/config.cpp.s
+.PHONY : fusion/config.cpp.s
+
+fusion/ekf.o: fusion/ekf.cpp.o
+.PHONY : fusion/ekf.o
+
+# target to build an object file
+fusion/ekf.cpp.o:
+	cd /work/main/build && $(MAKE) $(MAKESILENT) -f src/CMakeFiles/fusionmap_fusion.dir/build.make src/CMakeFiles/fusionmap_fusion.dir/fusion/ekf.cpp.o
+.PHONY : fusion/ekf.cpp.o
+
+fusion/ekf.i: fusion/ekf.cpp.i
+.PHONY : fusion/ekf.i
+
+# target to preprocess a source file
+fusion/ekf.cpp.i:
+	cd /work/main/build && $(MAKE) $(MAKESILENT) -f src/CMakeFiles/fusionmap_fusion.dir/build.make src/CMakeFiles/fusionmap_fusion.dir/fusion/ekf.cpp.i
+.PHONY : fusion/ekf.cpp.i
+
+fusion/ekf.s: fusion/ekf.cpp.s
+.PHONY : fusion/ekf.s
+
+# target to generate assembly for a file
+fusion/ekf.cpp.s:
+	cd /work/main/build && $(MAKE) $(MAKESILENT) -f src/CMakeFiles/fusionmap_fusion.dir/build.make src/CMakeFiles/fusionmap_fusion.dir/fusion/ekf.cpp.s
+.PHONY : fusion/ekf.cpp.s
+
+fusion/engine.o: fusion/engine.cpp.o
+.PHONY : fusion/engine.o
+
+# target to build an object file
+fusion/engine.cpp.o:
+	cd /work/main/build && $(MAKE) $(MAKESILENT) -f src/CMakeFiles/fusionmap_fusion.dir/build.make src/CMakeFiles/fusionmap_fusion.dir/fusion/engine.cpp.o
+.PHONY : fusion/engine.cpp.o
+
+fusion/engine.i: fusion/engine.cpp.i
+.PHONY : fusion/engine.i
+
+# target to preprocess a source file
+fusion/engine.cpp.i:
+	cd /work/main/build && $(MAKE) $(MAKESILENT) -f src/CMakeFiles/fusionmap_fusion.dir/build.make src/CMakeFiles/fusionmap_fusion.dir/fusion/engine.cpp.i
+.PHONY : fusion/engine.cpp.i
+
+fusion/engine.s: fusion/engine.cpp.s
+.PHONY : fusion/engine.s
+
+# target to generate assembly for a file
+fusion/engine.cpp.s:
+	cd /work/main/build && $(MAKE) $(MAKESILENT) -f src/CMakeFiles/fusionmap_fusion.dir/build.make src/CMakeFiles/fusionmap_fusion.dir/fusion/engine.cpp.s
+.PHONY : fusion/engine.cpp.s
+
+fusion/motion_model.o: fusion/motion_model.cpp.o
+.PHONY : fusion/motion_model.o
+
+# target to build an object file
+fusion/motion_model.cpp.o:
+	cd /work/main/build && $(MAKE) $(MAKESILENT) -f src/CMakeFiles/fusionmap_fusion.dir/build.make src/CMakeFiles/fusionmap_fusion.dir/fusion/motion_model.cpp.o
+.PHONY : fusion/motion_model.cpp.o
+
+fusion/motion_model.i: fusion/motion_model.cpp.i
+.PHONY : fusion/motion_model.i
+
+# target to preprocess a source file
+fusion/motion_model.cpp.i:
+	cd /work/main/build && $(MAKE) $(MAKESILENT) -f src/CMakeFiles/fusionmap_fusion.dir/build.make src/CMakeFiles/fusionmap_fusion.dir/fusion/motion_model.cpp.i
+.PHONY : fusion/motion_model.cpp.i
+
+fusion/motion_model.s: fusion/motion_model.cpp.s
+.PHONY : fusion/motion_model.s
+
+# target to generate assembly for a file
+fusion/motion_model.cpp.s:
+	cd /work/main/build && $(MAKE) $(MAKESILENT) -f src/CMakeFiles/fusionmap_fusion.dir/build.make src/CMakeFiles/fusionmap_fusion.dir/fusion/motion_model.cpp.s
+.PHONY : fusion/motion_model.cpp.s
+
+fusion/preprocess.o: fusion/preprocess.cpp.o
+.PHONY : fusion/preprocess.o
+
+# target to build an object file
+fusion/preprocess.cpp.o:
+	cd /work/main/build && $(MAKE) $(MAKESILENT) -f src/CMakeFiles/fusionmap_fusion.dir/build.make src/CMakeFiles/fusionmap_fusion.dir/fusion/preprocess.cpp.o
+.PHONY : fusion/preprocess.cpp.o
+
+fusion/preprocess.i: fusion/preprocess.cpp.i
+.PHONY : fusion/preprocess.i
+
+# target to preprocess a source file
+fusion/preprocess.cpp.i:
+	cd /work/main/build && $(MAKE) $(MAKESILENT) -f src/CMakeFiles/fusionmap_fusion.dir/build.make src/CMakeFiles/fusionmap_fusion.dir/fusion/preprocess.cpp.i
+.PHONY : fusion/preprocess.cpp.i
+
+fusion/preprocess.s: fusion/preprocess.cpp.s
+.PHONY : fusion/preprocess.s
+
+# target to generate assembly for a file
+fusion/preprocess.cpp.s:
+	cd /work/main/build && $(MAKE) $(MAKESILENT) -f src/CMakeFiles/fusionmap_fusion.dir/build.make src/CMakeFiles/fusionmap_fusion.dir/fusion/preprocess.cpp.s
+.PHONY : fusion/preprocess.cpp.s
+
+fusion/runner.o: fusion/runner.cpp.o
+.PHONY : fusion/runner.o
+
+# target to build an object file
+fusion/runner.cpp.o:
+	cd /work/main/build && $(MAKE) $(MAKESILENT) -f src/CMakeFiles/fusionmap_fusion.dir/build.make src/CMakeFiles/fusionmap_fusion.dir/fusion/runner.cpp.o
+.PHONY : fusion/runner.cpp.o
+
+fusion/runner.i: fusion/runner.cpp.i
+.PHONY : fusion/runner.i
+
+# target to preprocess a source file
+fusion/runner.cpp.i:
+	cd /work/main/build && $(MAKE) $(MAKESILENT) -f src/CMakeFiles/fusionmap_fusion.dir/build.make src/CMakeFiles/fusionmap_fusion.dir/fusion/runner.cpp.i
+.PHONY : fusion/runner.cpp.i
+
+fusion/runner.s: fusion/runner.cpp.s
+.PHONY : fusion/runner.s
+
+# target to generate assembly for a file
+fusion/runner.cpp.s:
+	cd /work/main/build && $(MAKE) $(MAKESILENT) -f src/CMakeFiles/fusionmap_fusion.dir/build.make src/CMakeFiles/fusionmap_fusion.dir/fusion/runner.cpp.s
+.PHONY : fusion/runner.cpp.s
+
+fusion/smoother.o: fusion/smoother.cpp.o
+.PHONY : fusion/smoother.o
+
+# target to build an object file
+fusion/smoother.cpp.o:
+	cd /work/main/build && $(MAKE) $(MAKESILENT) -f src/CMakeFiles/fusionmap_fusion.dir/build.make src/CMakeFiles/fusionmap_fusion.dir/fusion/smoother.cpp.o
+.PHONY : fusion/smoother.cpp.o
+
+fusion/smoother.i: fusion/smoother.cpp.i
+.PHONY : fusion/smoother.i
+
+# target to preprocess a source file
+fusion/smoother.cpp.i:
+	cd /work/main/build && $(MAKE) $(MAKESILENT) -f src/CMakeFiles/fusionmap_fusion.dir/build.make src/CMakeFiles/fusionmap_fusion.dir/fusion/smoother.cpp.i
+.PHONY : fusion/smoother.cpp.i
+
+fusion/smoother.s: fusion/smoother.cpp.s
+.PHONY : fusion/smoother.s
+
+# target to generate assembly for a file
+fusion/smoother.cpp.s:
+	cd /work/main/build && $(MAKE) $(MAKESILENT) -f src/CMakeFiles/fusionmap_fusion.dir/build.make src/CMakeFiles/fusionmap_fusion.dir/fusion/smoother.cpp.s
+.PHONY : fusion/smoother.cpp.s
 
 io/calibration.o: io/calibration.cpp.o
 .PHONY : io/calibration.o
@@ -725,11 +931,15 @@ help:
 	@echo "... fusionmap"
 	@echo "... fusionmap_core"
 	@echo "... fusionmap_eval"
+	@echo "... fusionmap_fusion"
 	@echo "... fusionmap_io"
 	@echo "... fusionmap_sim"
 	@echo "... app/cmd_eval.o"
 	@echo "... app/cmd_eval.i"
 	@echo "... app/cmd_eval.s"
+	@echo "... app/cmd_fuse.o"
+	@echo "... app/cmd_fuse.i"
+	@echo "... app/cmd_fuse.s"
 	@echo "... app/cmd_simulate.o"
 	@echo "... app/cmd_simulate.i"
 	@echo "... app/cmd_simulate.s"
@@ -757,6 +967,27 @@ help:
 	@echo "... eval/metrics.o"
 	@echo "... eval/metrics.i"
 	@echo "... eval/metrics.s"
+	@echo "... fusion/config.o"
+	@echo "... fusion/config.i"
+	@echo "... fusion/config.s"
+	@echo "... fusion/ekf.o"
+	@echo "... fusion/ekf.i"
+	@echo "... fusion/ekf.s"
+	@echo "... fusion/engine.o"
+	@echo "... fusion/engine.i"
+	@echo "... fusion/engine.s"
+	@echo "... fusion/motion_model.o"
+	@echo "... fusion/motion_model.i"
+	@echo "... fusion/motion_model.s"
+	@echo "... fusion/preprocess.o"
+	@echo "... fusion/preprocess.i"
+	@echo "... fusion/preprocess.s"
+	@echo "... fusion/runner.o"
+	@echo "... fusion/runner.i"
+	@echo "... fusion/runner.s"
+	@echo "... fusion/smoother.o"
+	@echo "... fusion/smoother.i"
+	@echo "... fusion/smoother.s"
 	@echo "... io/calibration.o"
 	@echo "... io/calibration.i"
 	@echo "... io/calibration.s"

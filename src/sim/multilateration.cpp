@@ -1,6 +1,7 @@
 #include "sim/multilateration.hpp"
 
 #include <Eigen/Cholesky>
+#include <Eigen/LU>
 #include <cmath>
 
 namespace fusionmap {

@@ -1,0 +1,59 @@
+# fusionmap reference fusion configuration: the paper's robot (IPS + wheel encoders + D435i IMU).
+# `fusionmap fuse DATASET` uses this file when no --config is given. Every key is optional; an
+# unknown key is an error. Names follow robot_localization where the meaning is the same.
+#
+# State (two_d_mode: true), in this order everywhere below:
+#   x y yaw vx vy vyaw ax ay bgz
+# x, y, yaw: base_link in world_frame (m, rad); vx, vy, vyaw: base_link velocity in base_link
+# (m/s, rad/s); ax, ay: base_link acceleration in base_link (m/s^2); bgz: gyro z bias (rad/s).
+#
+# Sensor `config` masks list 15 booleans in robot_localization's order:
+#   [x, y, z, roll, pitch, yaw, vx, vy, vz, vroll, vpitch, vyaw, ax, ay, az]
+
+frequency: 10             # Output rate, Hz: the paper's IPS-synchronised 10 Hz. 0 = one output per measurement.
+sensor_timeout: 0.5       # With no measurement at all for this long (s), outputs are flagged predict-only.
+two_d_mode: true          # Planar state (the paper's). The 3D 15-state filter runs on ROS bag input.
+estimate_gyro_bias: true  # Estimate the gyro z bias: the D435i has no magnetometer, so yaw drifts otherwise.
+history_length: 1.0       # Late measurements up to this old (s) roll the filter back and are replayed.
+initialize_from_ips: true # Take the initial x, y from the first valid IPS fix (lever arm removed).
+initial_state: [0, 0, 0, 0, 0, 0, 0, 0, 0]   # State order above; x, y replaced when initialize_from_ips.
+
+# Diagonal of the process noise Q, applied as Q * dt (robot_localization's convention), state order.
+process_noise_covariance: [1.0e-4, 1.0e-4, 1.0e-4, 0.05, 1.0e-3, 0.5, 1.0, 1.0, 1.0e-9]
+# Diagonal of the initial covariance P0, state order.
+initial_estimate_covariance: [1.0, 1.0, 0.5, 0.01, 0.01, 0.01, 0.1, 0.1, 1.0e-5]
+
+map_frame: map
+odom_frame: odom
+base_link_frame: base_link
+world_frame: map          # The IPS is an absolute source, so the filter runs in map.
+
+ips:                      # Ultrasonic IPS (robot_localization: pose0).
+  enabled: true
+  config: [true, true, false, false, false, false, false, false, false, false, false, false, false, false, false]
+  mode: position          # position: fuse the (x, y) fix; ranges: fuse raw beacon distances (tight coupling).
+  noise_m: 0.02           # Std of each fix coordinate, m.
+  range_noise_m: 0.015    # Std of each raw distance, m (mode: ranges).
+  delay_from_data: true   # Latency from the fix's time-since-emission field.
+  delay_s: 0.0            # Fixed latency (s) when delay_from_data is false.
+  rejection_threshold: 4.0   # Mahalanobis gate, sigmas (.inf = off).
+  timeout_s: 0.5          # No fix for this long (s) flags the IPS as timed out.
+
+wheels:                   # Wheel encoders, ticks converted to body twist (robot_localization: twist0).
+  enabled: true
+  config: [false, false, false, false, false, false, true, true, false, false, false, false, false, false, false]
+  vx_noise_mps: 0.01      # Std of the forward speed, m/s.
+  vy_noise_mps: 0.005     # Std of the non-holonomic zero lateral speed, m/s.
+  vyaw_noise_radps: 0.05  # Std of the encoder yaw rate, rad/s (fused only when vyaw is set in config).
+  rejection_threshold: 6.0
+  timeout_s: 0.2
+
+imu:                      # D435i IMU, rotated from its optical frame into base_link (robot_localization: imu0).
+  enabled: true
+  config: [false, false, false, false, false, false, false, false, false, false, false, true, true, true, false]
+  gyro_noise_radps: 0.01  # Std of one gyro sample, rad/s.
+  accel_noise_mps2: 0.1   # Std of one accelerometer sample, m/s^2 (covers the unmodelled lever-arm terms).
+  remove_gravitational_acceleration: true
+  calibrate_at_rest_s: 1.0   # Remove gyro/accel biases averaged over this first rest period (s); 0 = off.
+  rejection_threshold: 8.0
+  timeout_s: 0.1

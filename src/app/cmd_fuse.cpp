@@ -1,0 +1,70 @@
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <filesystem>
+#include <memory>
+
+#include "app/commands.hpp"
+#include "fusion/runner.hpp"
+#include "io/csv.hpp"
+#include "io/trajectory_io.hpp"
+
+namespace fusionmap::app {
+
+namespace {
+std::string sibling(const std::string& out, const std::string& suffix) {
+  std::filesystem::path p(out);
+  return (p.parent_path() / (p.stem().string() + suffix)).string();
+}
+}  // namespace
+
+Runner add_fuse(CLI::App& app) {
+  struct Opts {
+    std::string dataset;
+    std::string config;
+    std::string out = "fused.tum";
+    bool smooth = false;
+    bool sorted = false;
+  };
+  auto o = std::make_shared<Opts>();
+  app.add_option("dataset", o->dataset, "Dataset directory (see docs/dataset_format.md)")->required();
+  app.add_option("--config", o->config, "Fusion configuration YAML (default: config/paper_robot.yaml)");
+  app.add_option("--out", o->out, "Output TUM trajectory; the diagnostics CSV is written beside it")->capture_default_str();
+  app.add_flag("--smooth", o->smooth, "Also write the RTS-smoothed trajectory (<out>.smoothed.tum)");
+  app.add_flag("--sorted", o->sorted,
+               "Feed measurements by measurement time instead of arrival time (no late-arrival rollbacks)");
+  return [o]() {
+    const std::string cfg_path = o->config.empty() ? fusion::builtin_config_path("paper_robot.yaml") : o->config;
+    const fusion::FusionConfig cfg = fusion::load_fusion_config(cfg_path);
+    const Dataset d = read_dataset(o->dataset, {.groundtruth = false, .ranges = cfg.ips.mode == "ranges"});
+    fusion::RunOptions ro;
+    ro.smooth = o->smooth;
+    ro.arrival_order = !o->sorted;
+    const fusion::FusionRun run = fusion::run_fusion(d, cfg, ro);
+    if (!std::filesystem::path(o->out).parent_path().empty()) {
+      std::filesystem::create_directories(std::filesystem::path(o->out).parent_path());
+    }
+    write_tum(o->out, fusion::to_trajectory(run.filtered));
+    write_text_file(sibling(o->out, ".csv"), fusion::format_diagnostics(run.filtered));
+    if (o->smooth) write_tum(sibling(o->out, ".smoothed.tum"), fusion::to_trajectory(run.smoothed));
+
+    spdlog::info("fused {} measurements in {:.3f} s ({:.0f} per second) with {}", run.measurements, run.wall_time_s,
+                 run.measurements / std::max(run.wall_time_s, 1e-9), cfg_path);
+    spdlog::info("  IMU bias calibration: {}", run.preprocess.imu_calibration_note);
+    if (run.preprocess.ips_invalid) spdlog::info("  skipped {} IPS fixes flagged invalid", run.preprocess.ips_invalid);
+    if (run.before_init) spdlog::info("  skipped {} measurements older than the initialisation", run.before_init);
+    for (const auto& s : run.stats) {
+      if (s.accepted + s.rejected_gate + s.rejected_other + s.too_old == 0) continue;
+      spdlog::info("  {:<10} accepted {:>7}  gated {:>5}  other {:>3}  too old {:>3}  duplicate {:>3}  replays {:>5}  "
+                   "mean NIS/dof {:.2f}",
+                   s.name, s.accepted, s.rejected_gate, s.rejected_other, s.too_old, s.duplicate, s.replays,
+                   s.nis_dof ? s.nis_sum / s.nis_dof : 0.0);
+    }
+    spdlog::info("wrote {} ({} poses at {} Hz) and {}", o->out, run.filtered.size(), cfg.frequency,
+                 sibling(o->out, ".csv"));
+    if (o->smooth) spdlog::info("wrote {}", sibling(o->out, ".smoothed.tum"));
+    return 0;
+  };
+}
+
+}  // namespace fusionmap::app

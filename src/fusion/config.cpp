@@ -1,0 +1,187 @@
+#include "fusion/config.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+
+#include "core/yaml_reader.hpp"
+
+namespace fusionmap::fusion {
+
+namespace {
+
+std::array<bool, kRlCount> mask_of(std::initializer_list<int> vars) {
+  std::array<bool, kRlCount> m{};
+  for (int v : vars) m[v] = true;
+  return m;
+}
+
+void read_mask(YamlReader& r, std::array<bool, kRlCount>& mask) {
+  std::vector<bool> v;
+  if (!r.has("config")) return;
+  r.read("config", v);
+  if (v.size() != kRlCount) {
+    throw r.error("config", fmt::format("must list 15 true/false values in robot_localization order "
+                                        "(x y z roll pitch yaw vx vy vz vroll vpitch vyaw ax ay az), got {}",
+                                        v.size()));
+  }
+  for (int i = 0; i < kRlCount; ++i) mask[i] = v[i];
+}
+
+void read_common(YamlReader& r, SensorCommon& s) {
+  r.read("enabled", s.enabled);
+  read_mask(r, s.config);
+  if (r.has("rejection_threshold")) {
+    // A number of sigmas, or .inf (robot_localization's default: no gate).
+    std::string text;
+    r.read("rejection_threshold", text);
+    if (text == ".inf" || text == "inf" || text == ".Inf") {
+      s.rejection_threshold = kNoGate;
+    } else {
+      r.read("rejection_threshold", s.rejection_threshold);
+      if (!(s.rejection_threshold > 0)) throw r.error("rejection_threshold", "must be > 0 (sigmas) or .inf");
+    }
+  }
+  r.read("timeout_s", s.timeout_s);
+  if (!(s.timeout_s > 0)) throw r.error("timeout_s", "must be > 0");
+}
+
+void check_mask(const std::string& file, const std::string& sensor, const std::array<bool, kRlCount>& mask,
+                std::initializer_list<int> allowed) {
+  for (int i = 0; i < kRlCount; ++i) {
+    if (!mask[i]) continue;
+    bool ok = false;
+    for (int a : allowed) ok |= a == i;
+    if (!ok) {
+      throw ConfigError(file, sensor + ".config",
+                        fmt::format("'{}' is not something this sensor measures", kRlNames[i]));
+    }
+  }
+}
+
+void check_diag(const std::string& file, const char* key, std::vector<double>& v, int n, bool allow_zero) {
+  if (static_cast<int>(v.size()) != n) {
+    throw ConfigError(file, key, fmt::format("needs {} values (the state's diagonal), got {}", n, v.size()));
+  }
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    if (!std::isfinite(v[i]) || v[i] < 0 || (!allow_zero && v[i] == 0)) {
+      throw ConfigError(file, fmt::format("{}[{}]", key, i), allow_zero ? "must be >= 0" : "must be > 0");
+    }
+  }
+}
+
+}  // namespace
+
+FusionConfig default_fusion_config() {
+  FusionConfig c;
+  c.ips.config = mask_of({kRlX, kRlY});
+  c.ips.rejection_threshold = 4.0;
+  c.ips.timeout_s = 0.5;
+  c.wheels.config = mask_of({kRlVx, kRlVy});
+  c.wheels.rejection_threshold = 6.0;
+  c.wheels.timeout_s = 0.2;
+  c.imu.config = mask_of({kRlVyaw, kRlAx, kRlAy});
+  c.imu.rejection_threshold = 8.0;
+  c.imu.timeout_s = 0.1;
+  return c;
+}
+
+void FusionConfig::finalize() {
+  const int n = state_dim();
+  if (!(frequency >= 0 && frequency <= 1000)) throw ConfigError(source, "frequency", "must be in [0, 1000] Hz");
+  if (!(sensor_timeout > 0)) throw ConfigError(source, "sensor_timeout", "must be > 0");
+  if (!(history_length >= 0 && history_length <= 60)) throw ConfigError(source, "history_length", "must be in [0, 60] s");
+  if (process_noise_covariance.empty()) {
+    process_noise_covariance = two_d_mode
+        ? std::vector<double>{1e-4, 1e-4, 1e-4, 0.05, 1e-3, 0.5, 1.0, 1.0, 1e-9}
+        : std::vector<double>{0.05, 0.05, 0.06, 0.03, 0.03, 0.06, 0.025, 0.025, 0.04, 0.01, 0.01, 0.02, 0.01, 0.01, 0.015};
+  }
+  if (initial_estimate_covariance.empty()) {
+    initial_estimate_covariance = two_d_mode
+        ? std::vector<double>{1.0, 1.0, 0.5, 0.01, 0.01, 0.01, 0.1, 0.1, 1e-5}
+        : std::vector<double>(15, 1e-3);
+  }
+  if (initial_state.empty()) initial_state.assign(n, 0.0);
+  check_diag(source, "process_noise_covariance", process_noise_covariance, n, true);
+  check_diag(source, "initial_estimate_covariance", initial_estimate_covariance, n, false);
+  if (static_cast<int>(initial_state.size()) != n) {
+    throw ConfigError(source, "initial_state", fmt::format("needs {} values, got {}", n, initial_state.size()));
+  }
+  if (ips.mode != "position" && ips.mode != "ranges") throw ConfigError(source, "ips.mode", "must be 'position' or 'ranges'");
+  if (!(ips.noise_m > 0)) throw ConfigError(source, "ips.noise_m", "must be > 0");
+  if (!(ips.range_noise_m > 0)) throw ConfigError(source, "ips.range_noise_m", "must be > 0");
+  if (!(ips.delay_s >= 0)) throw ConfigError(source, "ips.delay_s", "must be >= 0");
+  if (!(wheels.vx_noise_mps > 0)) throw ConfigError(source, "wheels.vx_noise_mps", "must be > 0");
+  if (!(wheels.vy_noise_mps > 0)) throw ConfigError(source, "wheels.vy_noise_mps", "must be > 0");
+  if (!(wheels.vyaw_noise_radps > 0)) throw ConfigError(source, "wheels.vyaw_noise_radps", "must be > 0");
+  if (!(imu.gyro_noise_radps > 0)) throw ConfigError(source, "imu.gyro_noise_radps", "must be > 0");
+  if (!(imu.accel_noise_mps2 > 0)) throw ConfigError(source, "imu.accel_noise_mps2", "must be > 0");
+  if (!(imu.calibrate_at_rest_s >= 0)) throw ConfigError(source, "imu.calibrate_at_rest_s", "must be >= 0");
+  check_mask(source, "ips", ips.config, {kRlX, kRlY});
+  check_mask(source, "wheels", wheels.config, {kRlVx, kRlVy, kRlVyaw});
+  check_mask(source, "imu", imu.config, {kRlVyaw, kRlAx, kRlAy});
+  if (ips.config[kRlX] != ips.config[kRlY]) throw ConfigError(source, "ips.config", "x and y are fused together or not at all");
+  if (imu.config[kRlAx] != imu.config[kRlAy]) throw ConfigError(source, "imu.config", "ax and ay are fused together or not at all");
+  if (!two_d_mode) {
+    throw ConfigError(source, "two_d_mode",
+                      "the IPS/wheel/IMU dataset pipeline is planar; 3D mode runs on ROS bag input (fusionmap fuse-bag)");
+  }
+}
+
+FusionConfig load_fusion_config(const std::string& path) {
+  YamlReader r = YamlReader::from_file(path);
+  FusionConfig c = default_fusion_config();
+  c.source = path;
+  r.read("frequency", c.frequency);
+  r.read("sensor_timeout", c.sensor_timeout);
+  r.read("two_d_mode", c.two_d_mode);
+  r.read("estimate_gyro_bias", c.estimate_gyro_bias);
+  r.read("history_length", c.history_length);
+  r.read("initialize_from_ips", c.initialize_from_ips);
+  r.read("initial_state", c.initial_state);
+  r.read("process_noise_covariance", c.process_noise_covariance);
+  r.read("initial_estimate_covariance", c.initial_estimate_covariance);
+  r.read("map_frame", c.map_frame);
+  r.read("odom_frame", c.odom_frame);
+  r.read("base_link_frame", c.base_link_frame);
+  r.read("world_frame", c.world_frame);
+  {
+    YamlReader s = r.child("ips");
+    read_common(s, c.ips);
+    s.read("mode", c.ips.mode);
+    s.read("noise_m", c.ips.noise_m);
+    s.read("range_noise_m", c.ips.range_noise_m);
+    s.read("delay_from_data", c.ips.delay_from_data);
+    s.read("delay_s", c.ips.delay_s);
+    s.finish();
+  }
+  {
+    YamlReader s = r.child("wheels");
+    read_common(s, c.wheels);
+    s.read("vx_noise_mps", c.wheels.vx_noise_mps);
+    s.read("vy_noise_mps", c.wheels.vy_noise_mps);
+    s.read("vyaw_noise_radps", c.wheels.vyaw_noise_radps);
+    s.finish();
+  }
+  {
+    YamlReader s = r.child("imu");
+    read_common(s, c.imu);
+    s.read("gyro_noise_radps", c.imu.gyro_noise_radps);
+    s.read("accel_noise_mps2", c.imu.accel_noise_mps2);
+    s.read("remove_gravitational_acceleration", c.imu.remove_gravitational_acceleration);
+    s.read("calibrate_at_rest_s", c.imu.calibrate_at_rest_s);
+    s.finish();
+  }
+  r.finish();
+  c.finalize();
+  return c;
+}
+
+std::string builtin_config_path(const std::string& name) {
+  if (const char* env = std::getenv("FUSIONMAP_CONFIG_DIR")) return (std::filesystem::path(env) / name).string();
+  return (std::filesystem::path(FUSIONMAP_SOURCE_DIR) / "config" / name).string();
+}
+
+}  // namespace fusionmap::fusion

@@ -1,0 +1,74 @@
+#pragma once
+// Fusion configuration, loaded from YAML. Names follow robot_localization where the meaning is
+// the same (frequency, sensor_timeout, two_d_mode, process_noise_covariance,
+// initial_estimate_covariance, <sensor>.config, rejection thresholds, history_length).
+// config/paper_robot.yaml explains every key.
+#include <array>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "fusion/state.hpp"
+
+namespace fusionmap::fusion {
+
+/// Settings every sensor has.
+struct SensorCommon {
+  bool enabled = true;                          ///< Fuse this sensor at all.
+  std::array<bool, kRlCount> config{};          ///< Which variables to fuse, robot_localization order.
+  double rejection_threshold = kNoGate;         ///< Mahalanobis gate in sigmas; .inf disables it.
+  double timeout_s = 0.5;                       ///< No data for this long flags the sensor as timed out.
+};
+
+struct IpsConfig : SensorCommon {
+  std::string mode = "position";   ///< "position": fuse the (x, y) fix; "ranges": fuse raw beacon distances.
+  double noise_m = 0.02;           ///< Std of each fix coordinate, m.
+  double range_noise_m = 0.015;    ///< Std of each raw distance, m (mode "ranges").
+  bool delay_from_data = true;     ///< Use the time-since-emission field as the latency.
+  double delay_s = 0.0;            ///< Fixed latency when delay_from_data is false, s.
+};
+
+struct WheelConfig : SensorCommon {
+  double vx_noise_mps = 0.01;      ///< Std of the forward speed from the encoders, m/s.
+  double vy_noise_mps = 0.005;     ///< Std of the zero lateral speed (non-holonomic constraint), m/s.
+  double vyaw_noise_radps = 0.05;  ///< Std of the yaw rate from the encoders, rad/s.
+};
+
+struct ImuConfig : SensorCommon {
+  double gyro_noise_radps = 0.01;          ///< Std of one gyro sample, rad/s.
+  double accel_noise_mps2 = 0.1;           ///< Std of one accelerometer sample (incl. unmodelled lever-arm terms), m/s^2.
+  bool remove_gravitational_acceleration = true;  ///< Subtract gravity from the accelerometer (robot_localization's flag).
+  double calibrate_at_rest_s = 1.0;        ///< Average gyro and accel over this first rest period to remove their biases; 0 = off.
+};
+
+struct FusionConfig {
+  std::string source = "<defaults>";       ///< Where this configuration came from (for messages).
+  double frequency = 10.0;                 ///< Output rate, Hz (the paper's IPS-synchronised 10 Hz); 0 = every measurement.
+  double sensor_timeout = 0.5;             ///< Global timeout: with no measurement for this long the filter only predicts, s.
+  bool two_d_mode = true;                  ///< Planar state (the paper's); false = full 3D 15-state filter.
+  bool estimate_gyro_bias = true;          ///< Planar mode: estimate the gyro z bias as a state.
+  double history_length = 1.0;             ///< How far back late measurements may arrive and be replayed, s.
+  bool initialize_from_ips = true;         ///< Take the initial x, y from the first IPS fix.
+  std::vector<double> initial_state;       ///< Initial state (state order); empty = zeros.
+  std::vector<double> process_noise_covariance;     ///< Diagonal of Q (per second), state order.
+  std::vector<double> initial_estimate_covariance;  ///< Diagonal of P0, state order.
+  std::string map_frame = "map";
+  std::string odom_frame = "odom";
+  std::string base_link_frame = "base_link";
+  std::string world_frame = "map";         ///< The frame the state's pose is in (map for absolute sources).
+  IpsConfig ips;
+  WheelConfig wheels;
+  ImuConfig imu;
+
+  int state_dim() const { return two_d_mode ? 9 : 15; }
+  /// Fills empty vectors with the mode's defaults and checks every value; throws ConfigError naming the key.
+  void finalize();
+};
+
+/// The reference configuration for the paper's robot (what config/paper_robot.yaml sets).
+FusionConfig default_fusion_config();
+FusionConfig load_fusion_config(const std::string& path);
+/// Path of a file in the repository's config/ folder.
+std::string builtin_config_path(const std::string& name);
+
+}  // namespace fusionmap::fusion

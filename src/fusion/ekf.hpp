@@ -1,0 +1,68 @@
+#pragma once
+// The extended Kalman filter core (paper eq. 1-6): predict with a motion model, correct with one
+// measurement at a time. Correction uses the angle-wrapped innovation, a Mahalanobis gate and the
+// Joseph-form covariance update, so P stays symmetric positive definite.
+#include <vector>
+
+#include "fusion/measurement.hpp"
+#include "fusion/motion_model.hpp"
+
+namespace fusionmap::fusion {
+
+enum class Rejection { kNone, kGate, kNotFinite, kBadCovariance, kModel, kSingular };
+const char* to_string(Rejection r);
+
+struct CorrectResult {
+  bool accepted = false;
+  Rejection reason = Rejection::kNone;
+  double mahalanobis = 0.0;  ///< sqrt(y^T S^-1 y), in sigmas.
+  double nis = 0.0;          ///< y^T S^-1 y (chi-square with `dim` degrees of freedom when consistent).
+  int dim = 0;
+};
+
+/// One predict step as the RTS smoother needs it.
+template <int N>
+struct PredictRecord {
+  double t0 = 0.0, t1 = 0.0;
+  Vec<N> x0;      ///< Filtered state at t0 (after every correction at t0).
+  Mat<N> P0;
+  Mat<N> F;
+  Vec<N> x_pred;  ///< x(t1 | t0), before any correction at t1.
+  Mat<N> P_pred;
+};
+
+template <class Model>
+class Ekf {
+ public:
+  static constexpr int N = Model::N;
+  using State = typename Model::State;
+
+  void reset(const Vec<N>& x, const Mat<N>& P, double t);
+  /// Continuous-time process noise density; each predict adds Q * dt (robot_localization's convention).
+  void set_process_noise(const Mat<N>& Q) { Q_ = Q; }
+
+  /// Predicts to time t (no-op when t <= time()).
+  void predict_to(double t);
+  /// Corrects with m, which must be at time() (call predict_to(m.t) first). Gate: reject when the
+  /// Mahalanobis distance exceeds `threshold_sigmas` (infinity disables the gate).
+  CorrectResult correct(const Measurement& m, double threshold_sigmas);
+
+  const Vec<N>& x() const { return x_; }
+  const Mat<N>& P() const { return P_; }
+  double time() const { return t_; }
+
+  /// When set, every predict step is appended here (for smoothing).
+  void record_to(std::vector<PredictRecord<N>>* rec) { record_ = rec; }
+
+ private:
+  Vec<N> x_ = Vec<N>::Zero();
+  Mat<N> P_ = Mat<N>::Identity();
+  Mat<N> Q_ = Mat<N>::Zero();
+  double t_ = 0.0;
+  std::vector<PredictRecord<N>>* record_ = nullptr;
+};
+
+extern template class Ekf<PlanarMotionModel>;
+extern template class Ekf<Full3DMotionModel>;
+
+}  // namespace fusionmap::fusion

@@ -1,0 +1,132 @@
+#include "fusion/engine.hpp"
+
+#include <algorithm>
+
+namespace fusionmap::fusion {
+
+template <class Model>
+FusionEngine<Model>::FusionEngine(EngineOptions opt) : opt_(std::move(opt)) {
+  stats_.resize(opt_.sensor_names.size());
+  for (std::size_t i = 0; i < stats_.size(); ++i) stats_[i].name = opt_.sensor_names[i];
+  opt_.rejection_threshold.resize(stats_.size(), kNoGate);
+}
+
+template <class Model>
+void FusionEngine<Model>::initialize(const Vec<N>& x0, const Mat<N>& P0, const Mat<N>& Q, double t0) {
+  ekf_.reset(x0, P0, t0);
+  ekf_.set_process_noise(Q);
+  ekf_.record_to(opt_.record_for_smoother ? &records_ : nullptr);
+  base_x_ = x0;
+  base_P_ = P0;
+  base_t_ = t0;
+  base_records_ = 0;
+  history_.clear();
+  records_.clear();
+}
+
+template <class Model>
+void FusionEngine<Model>::count(const Measurement& m, const CorrectResult& r, int sign) {
+  SensorStats& s = stats_[m.sensor];
+  if (r.accepted) {
+    s.accepted += sign;
+  } else if (r.reason == Rejection::kGate) {
+    s.rejected_gate += sign;
+  } else {
+    s.rejected_other += sign;
+  }
+  if (r.accepted || r.reason == Rejection::kGate) {
+    s.nis_sum += sign * r.nis;
+    s.nis_count += sign;
+    s.nis_dof += sign * r.dim;
+  }
+}
+
+template <class Model>
+CorrectResult FusionEngine<Model>::process(const Measurement& m) {
+  ekf_.predict_to(m.t);
+  const CorrectResult r = ekf_.correct(m, opt_.rejection_threshold[m.sensor]);
+  count(m, r, +1);
+  SensorStats& s = stats_[m.sensor];
+  s.last_time = std::max(s.last_time, m.t);
+  history_.push_back({m, ekf_.x(), ekf_.P(), records_.size(), r});
+  return r;
+}
+
+template <class Model>
+CorrectResult FusionEngine<Model>::push(const Measurement& m) {
+  SensorStats& s = stats_.at(m.sensor);
+  CorrectResult refused;
+  refused.reason = Rejection::kModel;
+  refused.dim = static_cast<int>(m.z.size());
+  if (m.t < base_t_) {
+    ++s.too_old;
+    return refused;
+  }
+  if (history_.empty() || process_before(history_.back().m, m)) {
+    if (!history_.empty() && same_stamp(history_.back().m, m)) {
+      ++s.duplicate;
+      return refused;
+    }
+    const CorrectResult r = process(m);
+    prune();
+    return r;
+  }
+  // Late: find where m belongs, restore the state just before it and replay what follows.
+  const auto it = std::upper_bound(history_.begin(), history_.end(), m,
+                                   [](const Measurement& a, const Snapshot& b) { return process_before(a, b.m); });
+  for (auto j = it; j != history_.begin();) {  // Same sensor and stamp already processed?
+    --j;
+    if (j->m.t != m.t) break;
+    if (same_stamp(j->m, m)) {
+      ++s.duplicate;
+      return refused;
+    }
+  }
+  ++s.replays;
+  const std::size_t keep = static_cast<std::size_t>(it - history_.begin());
+  std::vector<Measurement> replay;
+  replay.reserve(history_.size() - keep);
+  for (std::size_t j = keep; j < history_.size(); ++j) {
+    replay.push_back(history_[j].m);
+    count(history_[j].m, history_[j].result, -1);
+  }
+  if (keep == 0) {
+    ekf_.reset(base_x_, base_P_, base_t_);
+    records_.resize(base_records_);
+  } else {
+    const Snapshot& sn = history_[keep - 1];
+    ekf_.reset(sn.x, sn.P, sn.m.t);
+    records_.resize(sn.records);
+  }
+  history_.resize(keep);
+  const CorrectResult r = process(m);
+  for (const Measurement& later : replay) process(later);
+  prune();
+  return r;
+}
+
+template <class Model>
+void FusionEngine<Model>::prune() {
+  const double horizon = ekf_.time() - opt_.history_length_s;
+  while (history_.size() > 1 && history_.front().m.t < horizon) {
+    base_x_ = history_.front().x;
+    base_P_ = history_.front().P;
+    base_t_ = history_.front().m.t;
+    base_records_ = history_.front().records;
+    history_.pop_front();
+  }
+}
+
+template <class Model>
+void FusionEngine<Model>::estimate_at(double t, Vec<N>& x, Mat<N>& P) const {
+  Ekf<Model> copy = ekf_;
+  copy.record_to(nullptr);
+  copy.predict_to(t);
+  x = copy.x();
+  P = copy.P();
+}
+
+template class FusionEngine<PlanarMotionModel>;
+template class FusionEngine<Full3DMotionModel>;
+
+}  // namespace fusionmap::fusion

@@ -1,0 +1,86 @@
+#pragma once
+// The time-ordered fusion engine around the EKF. Measurements may be pushed in any arrival order:
+// one older than the filter's time rolls the filter back to the last saved state before it and
+// replays everything after it, within `history_length` seconds. Processing order is always
+// (time, sensor, sequence), so any arrival order inside the window gives the same estimate.
+#include <deque>
+#include <string>
+#include <vector>
+
+#include "fusion/ekf.hpp"
+
+namespace fusionmap::fusion {
+
+/// Counts per sensor, for reports and the diagnostics CSV.
+struct SensorStats {
+  std::string name;
+  long accepted = 0;
+  long rejected_gate = 0;
+  long rejected_other = 0;   ///< Not finite, bad covariance, singular, model mismatch.
+  long too_old = 0;          ///< Arrived later than history_length allows.
+  long duplicate = 0;        ///< Same sensor, same stamp as an earlier measurement.
+  long replays = 0;          ///< Late arrivals that caused a rollback.
+  double nis_sum = 0.0;      ///< Sum of NIS over accepted and gated measurements.
+  long nis_count = 0;
+  long nis_dof = 0;          ///< Sum of measurement dimensions over nis_count.
+  double last_time = -1e300; ///< Time of its latest processed measurement.
+};
+
+struct EngineOptions {
+  double history_length_s = 1.0;
+  std::vector<double> rejection_threshold;  ///< Per sensor, sigmas.
+  std::vector<std::string> sensor_names;
+  /// When true the engine keeps every predict step for the RTS smoother.
+  bool record_for_smoother = false;
+};
+
+template <class Model>
+class FusionEngine {
+ public:
+  static constexpr int N = Model::N;
+
+  explicit FusionEngine(EngineOptions opt);
+  void initialize(const Vec<N>& x0, const Mat<N>& P0, const Mat<N>& Q, double t0);
+
+  /// Processes one measurement (in arrival order). Returns the correction result (for a late
+  /// measurement, the result of its own correction during the replay).
+  CorrectResult push(const Measurement& m);
+
+  /// The estimate predicted to time t from the current filter state (the filter is not changed).
+  void estimate_at(double t, Vec<N>& x, Mat<N>& P) const;
+  double time() const { return ekf_.time(); }
+  const Ekf<Model>& ekf() const { return ekf_; }
+  const std::vector<SensorStats>& stats() const { return stats_; }
+  /// Predict records in processing order (when recording for the smoother).
+  const std::vector<PredictRecord<N>>& records() const { return records_; }
+
+  /// Posterior after every processed measurement still in the history (for tests).
+  struct Snapshot {
+    Measurement m;
+    Vec<N> x;
+    Mat<N> P;
+    std::size_t records = 0;
+    CorrectResult result;
+  };
+  const std::deque<Snapshot>& history() const { return history_; }
+
+ private:
+  CorrectResult process(const Measurement& m);
+  void count(const Measurement& m, const CorrectResult& r, int sign);
+  void prune();
+
+  EngineOptions opt_;
+  Ekf<Model> ekf_;
+  Vec<N> base_x_;  ///< State before the oldest snapshot in history_.
+  Mat<N> base_P_;
+  double base_t_ = 0.0;
+  std::size_t base_records_ = 0;
+  std::deque<Snapshot> history_;
+  std::vector<SensorStats> stats_;
+  std::vector<PredictRecord<N>> records_;
+};
+
+extern template class FusionEngine<PlanarMotionModel>;
+extern template class FusionEngine<Full3DMotionModel>;
+
+}  // namespace fusionmap::fusion

@@ -1,0 +1,48 @@
+#pragma once
+// A measurement as the filter consumes it: a value vector, its covariance, and which model
+// predicts it. Sensor-specific conversion (ticks to twist, IMU frame to base_link, latency) is
+// done before, in preprocess.
+#include <Eigen/Core>
+#include <array>
+#include <cstdint>
+
+#include "fusion/state.hpp"
+
+namespace fusionmap::fusion {
+
+enum class MeasKind {
+  kDirect,       ///< Components observe state variables directly (index[] gives which).
+  kIpsPosition,  ///< Mobile-beacon position x, y in the world: p + R(yaw) lever.
+  kRange,        ///< Distance from the mobile beacon to one stationary beacon (tight coupling).
+  kGyroZ,        ///< Gyro yaw rate in base_link: vyaw + gyro bias.
+  kAccelXY,      ///< Accelerometer x, y in base_link (gravity removed): a + centripetal at the lever arm.
+};
+
+struct Measurement {
+  double t = 0.0;           ///< Time the measurement refers to (latency compensated), s.
+  double t_arrival = 0.0;   ///< Time it reached the filter, s (>= t).
+  int sensor = 0;           ///< Index of the sensor in the fusion configuration.
+  int channel = 0;          ///< Sub-stream of a sensor (the beacon address of a range); 0 otherwise.
+  uint64_t seq = 0;         ///< Per-sensor sequence number (orders equal stamps deterministically).
+  MeasKind kind = MeasKind::kDirect;
+  MeasVec z;                ///< Measured values.
+  MeasMat R;                ///< Their covariance.
+  std::array<int, kMaxMeasDim> index{};  ///< kDirect: the state index of each component.
+  Eigen::Vector3d lever = Eigen::Vector3d::Zero();   ///< Sensor position in base_link (IPS, range, accel), m.
+  Eigen::Vector3d anchor = Eigen::Vector3d::Zero();  ///< kRange: the stationary beacon in the world, m.
+};
+
+/// The filter's processing order: by time, sensor, channel, then sequence. Arrival order never matters.
+inline bool process_before(const Measurement& a, const Measurement& b) {
+  if (a.t != b.t) return a.t < b.t;
+  if (a.sensor != b.sensor) return a.sensor < b.sensor;
+  if (a.channel != b.channel) return a.channel < b.channel;
+  return a.seq < b.seq;
+}
+
+/// Two measurements of the same stream at the same time: the later one is a duplicate.
+inline bool same_stamp(const Measurement& a, const Measurement& b) {
+  return a.t == b.t && a.sensor == b.sensor && a.channel == b.channel;
+}
+
+}  // namespace fusionmap::fusion

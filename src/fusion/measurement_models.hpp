@@ -1,0 +1,90 @@
+#pragma once
+// Measurement models h(x) with their Jacobians H = dh/dx (paper eq. 3). Defined in the header so
+// tests can check each against central differences; instantiated in ekf.cpp.
+#include <cmath>
+
+#include "fusion/measurement.hpp"
+#include "fusion/state.hpp"
+
+namespace fusionmap::fusion {
+
+template <class S>
+constexpr bool is_angle(int state_index) {
+  for (int a : S::kAngles)
+    if (a == state_index) return true;
+  return false;
+}
+
+/// Predicted measurement and Jacobian at x. `angle[i]` tells which components are angles (their
+/// innovation is wrapped). Returns false when the model does not apply to this state layout.
+template <class S>
+bool linearize(const Measurement& m, const Vec<S::kDim>& x, MeasVec& z_pred, MeasJac<S::kDim>& H,
+               std::array<bool, kMaxMeasDim>& angle) {
+  constexpr int N = S::kDim;
+  const int dim = static_cast<int>(m.z.size());
+  z_pred.resize(dim);
+  H.setZero(dim, N);
+  angle.fill(false);
+  switch (m.kind) {
+    case MeasKind::kDirect:
+      for (int i = 0; i < dim; ++i) {
+        const int k = m.index[i];
+        if (k < 0 || k >= N) return false;
+        z_pred[i] = x[k];
+        H(i, k) = 1.0;
+        angle[i] = is_angle<S>(k);
+      }
+      return true;
+    case MeasKind::kIpsPosition: {
+      // Roll and pitch are taken as zero for the lever arm (ground robots).
+      const double c = std::cos(x[S::kYaw]), s = std::sin(x[S::kYaw]);
+      const double lx = m.lever.x(), ly = m.lever.y();
+      z_pred[0] = x[S::kX] + c * lx - s * ly;
+      z_pred[1] = x[S::kY] + s * lx + c * ly;
+      H(0, S::kX) = 1.0;
+      H(1, S::kY) = 1.0;
+      H(0, S::kYaw) = -s * lx - c * ly;
+      H(1, S::kYaw) = c * lx - s * ly;
+      return dim == 2;
+    }
+    case MeasKind::kRange: {
+      const double c = std::cos(x[S::kYaw]), s = std::sin(x[S::kYaw]);
+      const double lx = m.lever.x(), ly = m.lever.y();
+      double z_base = 0.0;
+      if constexpr (requires { S::kZ; }) z_base = x[S::kZ];
+      const Eigen::Vector3d p(x[S::kX] + c * lx - s * ly, x[S::kY] + s * lx + c * ly, z_base + m.lever.z());
+      const Eigen::Vector3d d = p - m.anchor;
+      const double r = std::max(d.norm(), 1e-9);
+      const Eigen::Vector3d u = d / r;
+      z_pred[0] = r;
+      H(0, S::kX) = u.x();
+      H(0, S::kY) = u.y();
+      if constexpr (requires { S::kZ; }) H(0, S::kZ) = u.z();
+      H(0, S::kYaw) = u.x() * (-s * lx - c * ly) + u.y() * (c * lx - s * ly);
+      return dim == 1;
+    }
+    case MeasKind::kGyroZ:
+      z_pred[0] = x[S::kVyaw];
+      H(0, S::kVyaw) = 1.0;
+      if constexpr (S::kGyroBiasIndex >= 0) {
+        z_pred[0] += x[S::kGyroBiasIndex];
+        H(0, S::kGyroBiasIndex) = 1.0;
+      }
+      return dim == 1;
+    case MeasKind::kAccelXY: {
+      // Acceleration of the IMU point r in base_link: a + w x (w x r) = a - w^2 r_xy (the angular
+      // acceleration term is not in the state and goes into the noise).
+      const double w = x[S::kVyaw];
+      z_pred[0] = x[S::kAx] - w * w * m.lever.x();
+      z_pred[1] = x[S::kAy] - w * w * m.lever.y();
+      H(0, S::kAx) = 1.0;
+      H(1, S::kAy) = 1.0;
+      H(0, S::kVyaw) = -2.0 * w * m.lever.x();
+      H(1, S::kVyaw) = -2.0 * w * m.lever.y();
+      return dim == 2;
+    }
+  }
+  return false;
+}
+
+}  // namespace fusionmap::fusion

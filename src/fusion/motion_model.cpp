@@ -1,0 +1,116 @@
+#include "fusion/motion_model.hpp"
+
+#include <cmath>
+
+#include "core/angles.hpp"
+
+namespace fusionmap::fusion {
+
+void PlanarMotionModel::predict(Vec<N>& x, double dt, Mat<N>* F) {
+  using S = PlanarState;
+  const double c = std::cos(x[S::kYaw]), s = std::sin(x[S::kYaw]);
+  const double vx = x[S::kVx], vy = x[S::kVy], ax = x[S::kAx], ay = x[S::kAy];
+  const double dt2 = 0.5 * dt * dt;
+  // Displacement in the body frame: u = v dt + a dt^2 / 2, rotated into the world by yaw.
+  const double ux = vx * dt + ax * dt2, uy = vy * dt + ay * dt2;
+  if (F) {
+    F->setIdentity();
+    (*F)(S::kX, S::kYaw) = -s * ux - c * uy;
+    (*F)(S::kY, S::kYaw) = c * ux - s * uy;
+    (*F)(S::kX, S::kVx) = c * dt;
+    (*F)(S::kX, S::kVy) = -s * dt;
+    (*F)(S::kY, S::kVx) = s * dt;
+    (*F)(S::kY, S::kVy) = c * dt;
+    (*F)(S::kX, S::kAx) = c * dt2;
+    (*F)(S::kX, S::kAy) = -s * dt2;
+    (*F)(S::kY, S::kAx) = s * dt2;
+    (*F)(S::kY, S::kAy) = c * dt2;
+    (*F)(S::kYaw, S::kVyaw) = dt;
+    (*F)(S::kVx, S::kAx) = dt;
+    (*F)(S::kVy, S::kAy) = dt;
+  }
+  x[S::kX] += c * ux - s * uy;
+  x[S::kY] += s * ux + c * uy;
+  x[S::kYaw] = wrap_angle(x[S::kYaw] + x[S::kVyaw] * dt);
+  x[S::kVx] += ax * dt;
+  x[S::kVy] += ay * dt;
+}
+
+namespace {
+Eigen::Matrix3d rx(double a) {
+  Eigen::Matrix3d R;
+  const double c = std::cos(a), s = std::sin(a);
+  R << 1, 0, 0, 0, c, -s, 0, s, c;
+  return R;
+}
+Eigen::Matrix3d ry(double a) {
+  Eigen::Matrix3d R;
+  const double c = std::cos(a), s = std::sin(a);
+  R << c, 0, s, 0, 1, 0, -s, 0, c;
+  return R;
+}
+Eigen::Matrix3d rz(double a) {
+  Eigen::Matrix3d R;
+  const double c = std::cos(a), s = std::sin(a);
+  R << c, -s, 0, s, c, 0, 0, 0, 1;
+  return R;
+}
+// Derivatives of the elementary rotations.
+Eigen::Matrix3d drx(double a) {
+  Eigen::Matrix3d R;
+  const double c = std::cos(a), s = std::sin(a);
+  R << 0, 0, 0, 0, -s, -c, 0, c, -s;
+  return R;
+}
+Eigen::Matrix3d dry(double a) {
+  Eigen::Matrix3d R;
+  const double c = std::cos(a), s = std::sin(a);
+  R << -s, 0, c, 0, 0, 0, -c, 0, -s;
+  return R;
+}
+Eigen::Matrix3d drz(double a) {
+  Eigen::Matrix3d R;
+  const double c = std::cos(a), s = std::sin(a);
+  R << -s, -c, 0, c, -s, 0, 0, 0, 0;
+  return R;
+}
+}  // namespace
+
+void Full3DMotionModel::predict(Vec<N>& x, double dt, Mat<N>* F) {
+  using S = Full3DState;
+  const double roll = x[S::kRoll], pitch = x[S::kPitch], yaw = x[S::kYaw];
+  const Eigen::Matrix3d Rx = rx(roll), Ry = ry(pitch), Rz = rz(yaw);
+  const Eigen::Matrix3d R = Rz * Ry * Rx;
+  const Eigen::Vector3d v = x.segment<3>(S::kVx), w = x.segment<3>(S::kVroll), a = x.segment<3>(S::kAx);
+  const double dt2 = 0.5 * dt * dt;
+  const Eigen::Vector3d u = v * dt + a * dt2;
+  // Euler-angle rates from body rates: rpy_dot = E(roll, pitch) w.
+  const double cr = std::cos(roll), sr = std::sin(roll), cp = std::cos(pitch), tp = std::tan(pitch);
+  const double sec = 1.0 / cp;
+  Eigen::Matrix3d E;
+  E << 1, sr * tp, cr * tp, 0, cr, -sr, 0, sr * sec, cr * sec;
+  if (F) {
+    F->setIdentity();
+    F->block<3, 1>(S::kX, S::kRoll) = Rz * Ry * drx(roll) * u;
+    F->block<3, 1>(S::kX, S::kPitch) = Rz * dry(pitch) * Rx * u;
+    F->block<3, 1>(S::kX, S::kYaw) = drz(yaw) * Ry * Rx * u;
+    F->block<3, 3>(S::kX, S::kVx) = R * dt;
+    F->block<3, 3>(S::kX, S::kAx) = R * dt2;
+    Eigen::Matrix3d dE_droll, dE_dpitch;
+    dE_droll << 0, cr * tp, -sr * tp, 0, -sr, -cr, 0, cr * sec, -sr * sec;
+    const double sec2 = sec * sec;
+    dE_dpitch << 0, sr * sec2, cr * sec2, 0, 0, 0, 0, sr * sec * tp, cr * sec * tp;
+    F->block<3, 1>(S::kRoll, S::kRoll) += dE_droll * w * dt;
+    F->block<3, 1>(S::kRoll, S::kPitch) += dE_dpitch * w * dt;
+    F->block<3, 3>(S::kRoll, S::kVroll) = E * dt;
+    F->block<3, 3>(S::kVx, S::kAx) = Eigen::Matrix3d::Identity() * dt;
+  }
+  x.segment<3>(S::kX) += R * u;
+  const Eigen::Vector3d rpy = x.segment<3>(S::kRoll) + E * w * dt;
+  x[S::kRoll] = wrap_angle(rpy.x());
+  x[S::kPitch] = wrap_angle(rpy.y());
+  x[S::kYaw] = wrap_angle(rpy.z());
+  x.segment<3>(S::kVx) += a * dt;
+}
+
+}  // namespace fusionmap::fusion

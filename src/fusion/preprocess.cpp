@@ -1,0 +1,189 @@
+#include "fusion/preprocess.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+#include "core/angles.hpp"
+
+namespace fusionmap::fusion {
+
+namespace {
+
+Measurement make(double t, double t_arrival, int sensor, uint64_t seq, MeasKind kind, int dim) {
+  Measurement m;
+  m.t = t;
+  m.t_arrival = t_arrival;
+  m.sensor = sensor;
+  m.seq = seq;
+  m.kind = kind;
+  m.z.setZero(dim);
+  m.R.setZero(dim, dim);
+  return m;
+}
+
+void add_ips(const Dataset& d, const FusionConfig& cfg, PreprocessReport& rep, std::vector<Measurement>& out) {
+  const double var = cfg.ips.noise_m * cfg.ips.noise_m;
+  uint64_t seq = 0;
+  for (const IpsFix& f : d.ips) {
+    if (!f.valid()) {
+      ++rep.ips_invalid;
+      continue;
+    }
+    const double delay = cfg.ips.delay_from_data ? f.time_since_emission_s : cfg.ips.delay_s;
+    Measurement m = make(f.t - delay, f.t, kSensorIps, seq++, MeasKind::kIpsPosition, 2);
+    m.z << f.p_hedge_in_map.x(), f.p_hedge_in_map.y();
+    m.R.diagonal().setConstant(var);
+    m.lever = d.calibration.p_hedge_in_base;
+    out.push_back(m);
+  }
+}
+
+void add_ranges(const Dataset& d, const FusionConfig& cfg, PreprocessReport& rep, std::vector<Measurement>& out) {
+  std::map<int, Eigen::Vector3d> beacons;
+  for (const Beacon& b : d.calibration.beacons) beacons[b.address] = b.p_in_map;
+  const double var = cfg.ips.range_noise_m * cfg.ips.range_noise_m;
+  uint64_t seq = 0;
+  for (const IpsRange& r : d.ips_ranges) {
+    if (!r.valid) {
+      ++rep.ranges_not_heard;
+      continue;
+    }
+    const auto it = beacons.find(r.beacon_address);
+    if (it == beacons.end()) {
+      ++rep.ips_unknown_beacon;
+      continue;
+    }
+    const double delay = cfg.ips.delay_from_data ? r.time_since_emission_s : cfg.ips.delay_s;
+    Measurement m = make(r.t - delay, r.t, kSensorIps, seq++, MeasKind::kRange, 1);
+    m.channel = r.beacon_address;
+    m.z << r.distance_m;
+    m.R(0, 0) = var;
+    m.lever = d.calibration.p_hedge_in_base;
+    m.anchor = it->second;
+    out.push_back(m);
+  }
+}
+
+void add_wheels(const Dataset& d, const FusionConfig& cfg, PreprocessReport& rep, std::vector<Measurement>& out) {
+  const Calibration& c = d.calibration;
+  const double m_per_tick = 2.0 * kPi * c.wheel_radius_m / c.ticks_per_rev;
+  const int vars[3] = {kRlVx, kRlVy, kRlVyaw};
+  const double sig[3] = {cfg.wheels.vx_noise_mps, cfg.wheels.vy_noise_mps, cfg.wheels.vyaw_noise_radps};
+  int dim = 0;
+  for (int v : vars) dim += cfg.wheels.config[v] ? 1 : 0;
+  if (dim == 0) return;
+  uint64_t seq = 0;
+  for (std::size_t k = 1; k < d.wheels.size(); ++k) {
+    const WheelTicks& a = d.wheels[k - 1];
+    const WheelTicks& b = d.wheels[k];
+    const double dt = b.t - a.t;
+    if (!(dt > 0)) {
+      ++rep.wheel_nonpositive_dt;
+      continue;
+    }
+    const double dl = static_cast<double>(b.left - a.left) * m_per_tick;
+    const double dr = static_cast<double>(b.right - a.right) * m_per_tick;
+    const double values[3] = {0.5 * (dl + dr) / dt, 0.0, (dr - dl) / (c.wheelbase_m * dt)};
+    // The mean velocity over the interval is the velocity at its midpoint (to second order).
+    Measurement m = make(0.5 * (a.t + b.t), b.t, kSensorWheels, seq++, MeasKind::kDirect, dim);
+    int i = 0;
+    for (int j = 0; j < 3; ++j) {
+      if (!cfg.wheels.config[vars[j]]) continue;
+      m.z[i] = values[j];
+      m.R(i, i) = sig[j] * sig[j];
+      m.index[i] = PlanarState::from_rl(vars[j]);
+      ++i;
+    }
+    out.push_back(m);
+  }
+}
+
+/// Mean gyro and accel (base_link) over the first `window` seconds, if the wheels show no motion then.
+void calibrate_imu(const Dataset& d, const FusionConfig& cfg, const Eigen::Matrix3d& R_base_imu, PreprocessReport& rep) {
+  const double window = cfg.imu.calibrate_at_rest_s;
+  if (window <= 0 || d.imu.empty()) {
+    rep.imu_calibration_note = "off";
+    return;
+  }
+  const double t0 = d.imu.front().t;
+  for (const WheelTicks& w : d.wheels) {
+    if (w.t > t0 + window) break;
+    if (w.left != d.wheels.front().left || w.right != d.wheels.front().right) {
+      rep.imu_calibration_note = fmt::format("skipped: the wheels moved within the first {:.2f} s", window);
+      return;
+    }
+  }
+  Eigen::Vector3d gs = Eigen::Vector3d::Zero(), as = Eigen::Vector3d::Zero();
+  int ng = 0, na = 0;
+  for (const ImuSample& s : d.imu) {
+    if (s.t > t0 + window) break;
+    if (s.kind == ImuKind::kGyro) {
+      gs += R_base_imu * s.v;
+      ++ng;
+    } else {
+      as += R_base_imu * s.v;
+      ++na;
+    }
+  }
+  if (ng < 10 || na < 10) {
+    rep.imu_calibration_note = fmt::format("skipped: only {} gyro and {} accel samples in {:.2f} s", ng, na, window);
+    return;
+  }
+  rep.gyro_bias_base = gs / ng;
+  // At rest on a level floor the accelerometer reads +g along base_link z.
+  rep.accel_bias_base = as / na - Eigen::Vector3d(0.0, 0.0, kGravity);
+  rep.imu_calibrated = true;
+  rep.imu_calibration_note = fmt::format("from {} gyro and {} accel samples in the first {:.2f} s at rest", ng, na, window);
+}
+
+void add_imu(const Dataset& d, const FusionConfig& cfg, PreprocessReport& rep, std::vector<Measurement>& out) {
+  const Eigen::Matrix3d R_base_imu = d.calibration.T_base_imu.linear();
+  calibrate_imu(d, cfg, R_base_imu, rep);
+  const bool gyro = cfg.imu.config[kRlVyaw];
+  const bool accel = cfg.imu.config[kRlAx];
+  const double gvar = cfg.imu.gyro_noise_radps * cfg.imu.gyro_noise_radps;
+  const double avar = cfg.imu.accel_noise_mps2 * cfg.imu.accel_noise_mps2;
+  uint64_t gseq = 0, aseq = 0;
+  for (const ImuSample& s : d.imu) {
+    if (s.kind == ImuKind::kGyro && gyro) {
+      const Eigen::Vector3d w = R_base_imu * s.v - rep.gyro_bias_base;
+      Measurement m = make(s.t, s.t, kSensorGyro, gseq++, MeasKind::kGyroZ, 1);
+      m.z << w.z();
+      m.R(0, 0) = gvar;
+      out.push_back(m);
+    } else if (s.kind == ImuKind::kAccel && accel) {
+      Eigen::Vector3d f = R_base_imu * s.v - rep.accel_bias_base;
+      // Planar robot on a level floor: gravity lies along base_link z only, so x and y are the
+      // linear acceleration whether or not it is removed.
+      if (cfg.imu.remove_gravitational_acceleration) f.z() -= kGravity;
+      Measurement m = make(s.t, s.t, kSensorAccel, aseq++, MeasKind::kAccelXY, 2);
+      m.z << f.x(), f.y();
+      m.R.diagonal().setConstant(avar);
+      m.lever = d.calibration.T_base_imu.translation();
+      out.push_back(m);
+    }
+  }
+}
+
+}  // namespace
+
+std::vector<Measurement> make_measurements(const Dataset& d, const FusionConfig& cfg, PreprocessReport& report) {
+  std::vector<Measurement> out;
+  out.reserve(d.ips.size() + d.ips_ranges.size() + d.wheels.size() + d.imu.size());
+  if (cfg.ips.enabled && cfg.ips.config[kRlX]) {
+    if (cfg.ips.mode == "ranges") add_ranges(d, cfg, report, out);
+    else add_ips(d, cfg, report, out);
+  }
+  if (cfg.wheels.enabled) add_wheels(d, cfg, report, out);
+  if (cfg.imu.enabled) add_imu(d, cfg, report, out);
+  std::stable_sort(out.begin(), out.end(), [](const Measurement& a, const Measurement& b) {
+    if (a.t_arrival != b.t_arrival) return a.t_arrival < b.t_arrival;
+    return process_before(a, b);
+  });
+  return out;
+}
+
+}  // namespace fusionmap::fusion

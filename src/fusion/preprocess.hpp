@@ -1,0 +1,36 @@
+#pragma once
+// Turns a dataset's raw sensor files into filter measurements:
+//  - IPS fixes: valid fixes only, stamped at receipt minus latency, with the lever arm;
+//  - raw ranges (mode "ranges"): one measurement per heard beacon;
+//  - wheel ticks: (vx, vy = 0, vyaw) over each interval, stamped at the interval's midpoint;
+//  - IMU: gyro z and accel x, y rotated from the optical frame into base_link, biases removed
+//    from an initial rest period when configured.
+// Each skipped or repaired sample is counted in PreprocessReport.
+#include <string>
+#include <vector>
+
+#include "fusion/config.hpp"
+#include "fusion/measurement.hpp"
+#include "io/dataset.hpp"
+
+namespace fusionmap::fusion {
+
+/// Sensor indices of the planar pipeline.
+enum PlanarSensor : int { kSensorIps, kSensorWheels, kSensorGyro, kSensorAccel, kSensorCount };
+inline const std::vector<std::string> kPlanarSensorNames{"ips", "wheels", "imu_gyro", "imu_accel"};
+
+struct PreprocessReport {
+  long ips_invalid = 0;           ///< Fixes flagged "coordinates not valid" by the device: skipped.
+  long ips_unknown_beacon = 0;    ///< Ranges to beacons missing from calibration.yaml: skipped.
+  long ranges_not_heard = 0;      ///< Ranges flagged not available: skipped.
+  long wheel_nonpositive_dt = 0;  ///< Wheel intervals with dt <= 0: skipped.
+  bool imu_calibrated = false;    ///< Biases were removed from the initial rest period.
+  std::string imu_calibration_note;  ///< Why calibration was or was not done.
+  Eigen::Vector3d gyro_bias_base = Eigen::Vector3d::Zero();   ///< Removed gyro bias, base_link, rad/s.
+  Eigen::Vector3d accel_bias_base = Eigen::Vector3d::Zero();  ///< Removed accel bias, base_link, m/s^2.
+};
+
+/// All measurements of a dataset, sorted by arrival time (ties by processing order).
+std::vector<Measurement> make_measurements(const Dataset& d, const FusionConfig& cfg, PreprocessReport& report);
+
+}  // namespace fusionmap::fusion

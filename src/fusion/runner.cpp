@@ -1,0 +1,179 @@
+#include "fusion/runner.hpp"
+
+#include <fmt/format.h>
+
+#include <chrono>
+#include <cmath>
+
+#include "core/angles.hpp"
+#include "core/error.hpp"
+#include "fusion/smoother.hpp"
+
+namespace fusionmap::fusion {
+
+namespace {
+
+using Engine = FusionEngine<PlanarMotionModel>;
+using S = PlanarState;
+
+double sensor_timeout(const FusionConfig& cfg, int s) {
+  switch (s) {
+    case kSensorIps: return cfg.ips.timeout_s;
+    case kSensorWheels: return cfg.wheels.timeout_s;
+    default: return cfg.imu.timeout_s;
+  }
+}
+
+bool sensor_used(const FusionConfig& cfg, int s) {
+  switch (s) {
+    case kSensorIps: return cfg.ips.enabled && cfg.ips.config[kRlX];
+    case kSensorWheels: return cfg.wheels.enabled;
+    case kSensorGyro: return cfg.imu.enabled && cfg.imu.config[kRlVyaw];
+    default: return cfg.imu.enabled && cfg.imu.config[kRlAx];
+  }
+}
+
+FusedSample sample(const Engine& e, const FusionConfig& cfg, double t) {
+  FusedSample s;
+  s.t = t;
+  e.estimate_at(t, s.x, s.P);
+  bool any_recent = false;
+  for (int k = 0; k < kSensorCount; ++k) {
+    const SensorStats& st = e.stats()[k];
+    s.accepted.push_back(st.accepted);
+    s.rejected.push_back(st.rejected_gate + st.rejected_other);
+    if (!sensor_used(cfg, k)) continue;
+    if (t - st.last_time > sensor_timeout(cfg, k)) s.timed_out |= 1u << k;
+    if (t - st.last_time <= cfg.sensor_timeout) any_recent = true;
+  }
+  if (!any_recent) s.timed_out |= 1u << kSensorCount;
+  return s;
+}
+
+/// The initial state: configured values, with x, y from the first valid IPS fix when asked.
+void initial_state(const std::vector<Measurement>& ms, const FusionConfig& cfg, PlanarVec& x0, double& t0) {
+  for (int i = 0; i < S::kDim; ++i) x0[i] = cfg.initial_state[i];
+  t0 = 1e300;
+  for (const Measurement& m : ms) t0 = std::min(t0, m.t);
+  if (!cfg.initialize_from_ips) return;
+  const Measurement* first = nullptr;
+  for (const Measurement& m : ms) {
+    if (m.sensor == kSensorIps && m.kind == MeasKind::kIpsPosition && (!first || m.t_arrival < first->t_arrival)) {
+      first = &m;
+    }
+  }
+  if (!first) {
+    if (cfg.ips.mode == "ranges") return;  // Ranges cannot be inverted here; start from initial_state.
+    throw Error("fusion: initialize_from_ips is set but the dataset has no valid IPS fix");
+  }
+  const Eigen::Vector2d lever = rotate2(x0[S::kYaw], first->lever.head<2>());
+  x0[S::kX] = first->z[0] - lever.x();
+  x0[S::kY] = first->z[1] - lever.y();
+  t0 = first->t;
+}
+
+}  // namespace
+
+FusionRun run_fusion(const Dataset& d, const FusionConfig& cfg, const RunOptions& opt) {
+  FusionRun run;
+  std::vector<Measurement> ms = make_measurements(d, cfg, run.preprocess);
+  if (ms.empty()) throw Error("fusion: the dataset gives no measurement to fuse (every sensor empty or disabled)");
+  if (!opt.arrival_order) std::stable_sort(ms.begin(), ms.end(), process_before);
+
+  PlanarVec x0;
+  double t0 = 0.0;
+  initial_state(ms, cfg, x0, t0);
+  PlanarMat P0 = PlanarMat::Zero(), Q = PlanarMat::Zero();
+  for (int i = 0; i < S::kDim; ++i) {
+    P0(i, i) = cfg.initial_estimate_covariance[i];
+    Q(i, i) = cfg.process_noise_covariance[i];
+  }
+  if (!cfg.estimate_gyro_bias) {  // Freeze the bias state at its initial value.
+    P0(S::kGyroBias, S::kGyroBias) = 1e-12;
+    Q(S::kGyroBias, S::kGyroBias) = 0.0;
+  }
+  EngineOptions eo;
+  eo.history_length_s = cfg.history_length;
+  eo.sensor_names = kPlanarSensorNames;
+  eo.rejection_threshold = {cfg.ips.rejection_threshold, cfg.wheels.rejection_threshold,
+                            cfg.imu.rejection_threshold, cfg.imu.rejection_threshold};
+  eo.record_for_smoother = opt.smooth;
+  Engine engine(eo);
+  engine.initialize(x0, P0, Q, t0);
+  run.t_init = t0;
+
+  const auto wall0 = std::chrono::steady_clock::now();
+  const double period = cfg.frequency > 0 ? 1.0 / cfg.frequency : 0.0;
+  long k_out = 0;
+  auto next_out = [&] { return t0 + static_cast<double>(k_out) * period; };
+  double t_last = t0;
+  for (const Measurement& m : ms) {
+    if (m.t < t0) {
+      ++run.before_init;
+      continue;
+    }
+    const double clock = opt.arrival_order ? m.t_arrival : m.t;
+    while (period > 0 && next_out() < clock) {
+      run.filtered.push_back(sample(engine, cfg, next_out()));
+      ++k_out;
+    }
+    engine.push(m);
+    ++run.measurements;
+    t_last = std::max(t_last, clock);
+    if (period == 0) run.filtered.push_back(sample(engine, cfg, engine.time()));
+  }
+  while (period > 0 && next_out() <= t_last) {
+    run.filtered.push_back(sample(engine, cfg, next_out()));
+    ++k_out;
+  }
+  run.stats = engine.stats();
+  if (opt.smooth) {
+    const auto sm = rts_smooth<PlanarMotionModel>(engine.records(), engine.ekf().x(), engine.ekf().P(), engine.time());
+    for (const FusedSample& f : run.filtered) {
+      FusedSample s = f;
+      const auto st = smoothed_at<PlanarMotionModel>(sm, f.t);
+      s.x = st.x;
+      s.P = st.P;
+      run.smoothed.push_back(s);
+    }
+  }
+  run.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  return run;
+}
+
+Trajectory to_trajectory(const std::vector<FusedSample>& samples) {
+  Trajectory t;
+  t.reserve(samples.size());
+  for (const FusedSample& s : samples) {
+    StampedPose p;
+    p.t = s.t;
+    p.p = {s.x[S::kX], s.x[S::kY], 0.0};
+    p.q = quat_from_yaw(s.x[S::kYaw]);
+    t.push_back(p);
+  }
+  return t;
+}
+
+std::string format_diagnostics(const std::vector<FusedSample>& samples) {
+  static const char* units[S::kDim] = {"m", "m", "rad", "mps", "mps", "radps", "mps2", "mps2", "radps"};
+  fmt::memory_buffer b;
+  auto out = std::back_inserter(b);
+  fmt::format_to(out, "# timed_out bits: 1 ips, 2 wheels, 4 imu_gyro, 8 imu_accel, 16 no sensor within sensor_timeout\n");
+  fmt::format_to(out, "t_s");
+  for (int i = 0; i < S::kDim; ++i) fmt::format_to(out, ",{}_{}", S::kNames[i], units[i]);
+  for (int i = 0; i < S::kDim; ++i) fmt::format_to(out, ",std_{}_{}", S::kNames[i], units[i]);
+  fmt::format_to(out, ",cov_x_y_m2,timed_out");
+  for (const auto& n : kPlanarSensorNames) fmt::format_to(out, ",{}_accepted,{}_rejected", n, n);
+  fmt::format_to(out, "\n");
+  for (const FusedSample& s : samples) {
+    fmt::format_to(out, "{:.6f}", s.t);
+    for (int i = 0; i < S::kDim; ++i) fmt::format_to(out, ",{:.9g}", s.x[i]);
+    for (int i = 0; i < S::kDim; ++i) fmt::format_to(out, ",{:.6g}", std::sqrt(std::max(s.P(i, i), 0.0)));
+    fmt::format_to(out, ",{:.6g},{}", s.P(S::kX, S::kY), s.timed_out);
+    for (std::size_t k = 0; k < s.accepted.size(); ++k) fmt::format_to(out, ",{},{}", s.accepted[k], s.rejected[k]);
+    fmt::format_to(out, "\n");
+  }
+  return fmt::to_string(b);
+}
+
+}  // namespace fusionmap::fusion

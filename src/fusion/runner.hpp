@@ -1,0 +1,50 @@
+#pragma once
+// Runs the planar fusion pipeline over a dataset: preprocess, feed the engine in arrival order
+// (or in measurement-time order), sample the estimate at the output rate, optionally smooth.
+#include <string>
+#include <vector>
+
+#include "fusion/config.hpp"
+#include "fusion/engine.hpp"
+#include "fusion/preprocess.hpp"
+#include "io/dataset.hpp"
+#include "io/trajectory.hpp"
+
+namespace fusionmap::fusion {
+
+struct RunOptions {
+  bool smooth = false;          ///< Also compute the RTS-smoothed trajectory.
+  bool arrival_order = true;    ///< Feed measurements as they arrive (late IPS fixes roll back); false = sorted by time.
+};
+
+using PlanarVec = Vec<PlanarState::kDim>;
+using PlanarMat = Mat<PlanarState::kDim>;
+
+struct FusedSample {
+  double t = 0.0;
+  PlanarVec x = PlanarVec::Zero();
+  PlanarMat P = PlanarMat::Identity();
+  unsigned timed_out = 0;  ///< Bit s set: sensor s had no data for its timeout_s; bit kSensorCount: none at all.
+  std::vector<long> accepted;  ///< Per-sensor cumulative accepted counts at this time.
+  std::vector<long> rejected;  ///< Per-sensor cumulative rejected counts (gate + other).
+};
+
+struct FusionRun {
+  std::vector<FusedSample> filtered;   ///< At the output rate (or every measurement).
+  std::vector<FusedSample> smoothed;   ///< Same times, when RunOptions::smooth.
+  std::vector<SensorStats> stats;
+  PreprocessReport preprocess;
+  long measurements = 0;       ///< Measurements fed to the engine.
+  long before_init = 0;        ///< Measurements older than the initialisation, skipped.
+  double t_init = 0.0;
+  double wall_time_s = 0.0;    ///< Time the engine took (preprocess excluded), s.
+};
+
+/// Throws Error when the data cannot initialise the filter (no valid IPS fix, no measurements).
+FusionRun run_fusion(const Dataset& d, const FusionConfig& cfg, const RunOptions& opt = {});
+
+Trajectory to_trajectory(const std::vector<FusedSample>& s);
+/// The diagnostics CSV: state, standard deviations, x-y covariance, timeout flags, counts.
+std::string format_diagnostics(const std::vector<FusedSample>& s);
+
+}  // namespace fusionmap::fusion

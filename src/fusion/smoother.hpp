@@ -1,0 +1,28 @@
+#pragma once
+// Rauch-Tung-Striebel smoother over the filter's predict records:
+//   C_k = P_k|k F_k^T P_k+1|k^-1
+//   x_k|N = x_k|k + C_k (x_k+1|N - x_k+1|k),   P_k|N = P_k|k + C_k (P_k+1|N - P_k+1|k) C_k^T
+#include <vector>
+
+#include "fusion/ekf.hpp"
+
+namespace fusionmap::fusion {
+
+template <int N>
+struct SmoothedState {
+  double t = 0.0;
+  Vec<N> x;
+  Mat<N> P;
+};
+
+/// Smoothed states at each record's t0, plus the final filtered state at the end.
+template <class Model>
+std::vector<SmoothedState<Model::N>> rts_smooth(const std::vector<PredictRecord<Model::N>>& records,
+                                                const Vec<Model::N>& x_final, const Mat<Model::N>& P_final,
+                                                double t_final);
+
+/// The smoothed estimate at time t: the smoothed state before t, predicted forward to t.
+template <class Model>
+SmoothedState<Model::N> smoothed_at(const std::vector<SmoothedState<Model::N>>& s, double t);
+
+}  // namespace fusionmap::fusion
