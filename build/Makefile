@@ -65,6 +65,16 @@ CMAKE_BINARY_DIR = /work/main/build
 #=============================================================================
 # Targets provided globally by CMake.
 
+# Special rule for the target test
+test:
+	@$(CMAKE_COMMAND) -E cmake_echo_color --switch=$(COLOR) --cyan "Running tests..."
+	/usr/bin/ctest --force-new-ctest-process $(ARGS)
+.PHONY : test
+
+# Special rule for the target test
+test/fast: test
+.PHONY : test/fast
+
 # Special rule for the target edit_cache
 edit_cache:
 	@$(CMAKE_COMMAND) -E cmake_echo_color --switch=$(COLOR) --cyan "No interactive CMake dialog available..."
@@ -194,6 +204,110 @@ fusionmap/fast:
 	$(MAKE) $(MAKESILENT) -f src/CMakeFiles/fusionmap.dir/build.make src/CMakeFiles/fusionmap.dir/build
 .PHONY : fusionmap/fast
 
+#=============================================================================
+# Target rules for targets named test_core
+
+# Build rule for target.
+test_core: cmake_check_build_system
+	$(MAKE) $(MAKESILENT) -f CMakeFiles/Makefile2 test_core
+.PHONY : test_core
+
+# fast build rule for target.
+test_core/fast:
+	$(MAKE) $(MAKESILENT) -f tests/CMakeFiles/test_core.dir/build.make tests/CMakeFiles/test_core.dir/build
+.PHONY : test_core/fast
+
+#=============================================================================
+# Target rules for targets named test_io
+
+# Build rule for target.
+test_io: cmake_check_build_system
+	$(MAKE) $(MAKESILENT) -f CMakeFiles/Makefile2 test_io
+.PHONY : test_io
+
+# fast build rule for target.
+test_io/fast:
+	$(MAKE) $(MAKESILENT) -f tests/CMakeFiles/test_io.dir/build.make tests/CMakeFiles/test_io.dir/build
+.PHONY : test_io/fast
+
+#=============================================================================
+# Target rules for targets named test_sim
+
+# Build rule for target.
+test_sim: cmake_check_build_system
+	$(MAKE) $(MAKESILENT) -f CMakeFiles/Makefile2 test_sim
+.PHONY : test_sim
+
+# fast build rule for target.
+test_sim/fast:
+	$(MAKE) $(MAKESILENT) -f tests/CMakeFiles/test_sim.dir/build.make tests/CMakeFiles/test_sim.dir/build
+.PHONY : test_sim/fast
+
+#=============================================================================
+# Target rules for targets named test_eval
+
+# Build rule for target.
+test_eval: cmake_check_build_system
+	$(MAKE) $(MAKESILENT) -f CMakeFiles/Makefile2 test_eval
+.PHONY : test_eval
+
+# fast build rule for target.
+test_eval/fast:
+	$(MAKE) $(MAKESILENT) -f tests/CMakeFiles/test_eval.dir/build.make tests/CMakeFiles/test_eval.dir/build
+.PHONY : test_eval/fast
+
+#=============================================================================
+# Target rules for targets named test_fusion_models
+
+# Build rule for target.
+test_fusion_models: cmake_check_build_system
+	$(MAKE) $(MAKESILENT) -f CMakeFiles/Makefile2 test_fusion_models
+.PHONY : test_fusion_models
+
+# fast build rule for target.
+test_fusion_models/fast:
+	$(MAKE) $(MAKESILENT) -f tests/CMakeFiles/test_fusion_models.dir/build.make tests/CMakeFiles/test_fusion_models.dir/build
+.PHONY : test_fusion_models/fast
+
+#=============================================================================
+# Target rules for targets named test_fusion_engine
+
+# Build rule for target.
+test_fusion_engine: cmake_check_build_system
+	$(MAKE) $(MAKESILENT) -f CMakeFiles/Makefile2 test_fusion_engine
+.PHONY : test_fusion_engine
+
+# fast build rule for target.
+test_fusion_engine/fast:
+	$(MAKE) $(MAKESILENT) -f tests/CMakeFiles/test_fusion_engine.dir/build.make tests/CMakeFiles/test_fusion_engine.dir/build
+.PHONY : test_fusion_engine/fast
+
+#=============================================================================
+# Target rules for targets named test_fusion_accuracy
+
+# Build rule for target.
+test_fusion_accuracy: cmake_check_build_system
+	$(MAKE) $(MAKESILENT) -f CMakeFiles/Makefile2 test_fusion_accuracy
+.PHONY : test_fusion_accuracy
+
+# fast build rule for target.
+test_fusion_accuracy/fast:
+	$(MAKE) $(MAKESILENT) -f tests/CMakeFiles/test_fusion_accuracy.dir/build.make tests/CMakeFiles/test_fusion_accuracy.dir/build
+.PHONY : test_fusion_accuracy/fast
+
+#=============================================================================
+# Target rules for targets named test_fusion_consistency
+
+# Build rule for target.
+test_fusion_consistency: cmake_check_build_system
+	$(MAKE) $(MAKESILENT) -f CMakeFiles/Makefile2 test_fusion_consistency
+.PHONY : test_fusion_consistency
+
+# fast build rule for target.
+test_fusion_consistency/fast:
+	$(MAKE) $(MAKESILENT) -f tests/CMakeFiles/test_fusion_consistency.dir/build.make tests/CMakeFiles/test_fusion_consistency.dir/build
+.PHONY : test_fusion_consistency/fast
+
 # Help Target
 help:
 	@echo "The following are some of the valid targets for this Makefile:"
@@ -202,12 +316,21 @@ help:
 	@echo "... depend"
 	@echo "... edit_cache"
 	@echo "... rebuild_cache"
+	@echo "... test"
 	@echo "... fusionmap"
 	@echo "... fusionmap_core"
 	@echo "... fusionmap_eval"
 	@echo "... fusionmap_fusion"
 	@echo "... fusionmap_io"
 	@echo "... fusionmap_sim"
+	@echo "... test_core"
+	@echo "... test_eval"
+	@echo "... test_fusion_accuracy"
+	@echo "... test_fusion_consistency"
+	@echo "... test_fusion_engine"
+	@echo "... test_fusion_models"
+	@echo "... test_io"
+	@echo "... test_sim"
 .PHONY : help
 
 

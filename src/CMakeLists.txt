@@ -28,6 +28,7 @@ target_link_libraries(fusionmap_sim PUBLIC fusionmap_io)
 
 add_library(fusionmap_eval
   eval/align.cpp
+  eval/allan.cpp
   eval/associate.cpp
   eval/metrics.cpp)
 target_link_libraries(fusionmap_eval PUBLIC fusionmap_io)
@@ -39,7 +40,8 @@ add_library(fusionmap_fusion
   fusion/motion_model.cpp
   fusion/preprocess.cpp
   fusion/runner.cpp
-  fusion/smoother.cpp)
+  fusion/smoother.cpp
+  fusion/wheel_odometry.cpp)
 target_link_libraries(fusionmap_fusion PUBLIC fusionmap_io)
 
 add_executable(fusionmap

@@ -65,6 +65,16 @@ CMAKE_BINARY_DIR = /work/main/build
 #=============================================================================
 # Targets provided globally by CMake.
 
+# Special rule for the target test
+test:
+	@$(CMAKE_COMMAND) -E cmake_echo_color --switch=$(COLOR) --cyan "Running tests..."
+	/usr/bin/ctest --force-new-ctest-process $(ARGS)
+.PHONY : test
+
+# Special rule for the target test
+test/fast: test
+.PHONY : test/fast
+
 # Special rule for the target edit_cache
 edit_cache:
 	@$(CMAKE_COMMAND) -E cmake_echo_color --switch=$(COLOR) --cyan "No interactive CMake dialog available..."
@@ -416,6 +426,30 @@ eval/align.cpp.s:
 	cd /work/main/build && $(MAKE) $(MAKESILENT) -f src/CMakeFiles/fusionmap_eval.dir/build.make src/CMakeFiles/fusionmap_eval.dir/eval/align.cpp.s
 .PHONY : eval/align.cpp.s
 
+eval/allan.o: eval/allan.cpp.o
+.PHONY : eval/allan.o
+
+# target to build an object file
+eval/allan.cpp.o:
+	cd /work/main/build && $(MAKE) $(MAKESILENT) -f src/CMakeFiles/fusionmap_eval.dir/build.make src/CMakeFiles/fusionmap_eval.dir/eval/allan.cpp.o
+.PHONY : eval/allan.cpp.o
+
+eval/allan.i: eval/allan.cpp.i
+.PHONY : eval/allan.i
+
+# target to preprocess a source file
+eval/allan.cpp.i:
+	cd /work/main/build && $(MAKE) $(MAKESILENT) -f src/CMakeFiles/fusionmap_eval.dir/build.make src/CMakeFiles/fusionmap_eval.dir/eval/allan.cpp.i
+.PHONY : eval/allan.cpp.i
+
+eval/allan.s: eval/allan.cpp.s
+.PHONY : eval/allan.s
+
+# target to generate assembly for a file
+eval/allan.cpp.s:
+	cd /work/main/build && $(MAKE) $(MAKESILENT) -f src/CMakeFiles/fusionmap_eval.dir/build.make src/CMakeFiles/fusionmap_eval.dir/eval/allan.cpp.s
+.PHONY : eval/allan.cpp.s
+
 eval/associate.o: eval/associate.cpp.o
 .PHONY : eval/associate.o
 
@@ -631,6 +665,30 @@ fusion/smoother.s: fusion/smoother.cpp.s
 fusion/smoother.cpp.s:
 	cd /work/main/build && $(MAKE) $(MAKESILENT) -f src/CMakeFiles/fusionmap_fusion.dir/build.make src/CMakeFiles/fusionmap_fusion.dir/fusion/smoother.cpp.s
 .PHONY : fusion/smoother.cpp.s
+
+fusion/wheel_odometry.o: fusion/wheel_odometry.cpp.o
+.PHONY : fusion/wheel_odometry.o
+
+# target to build an object file
+fusion/wheel_odometry.cpp.o:
+	cd /work/main/build && $(MAKE) $(MAKESILENT) -f src/CMakeFiles/fusionmap_fusion.dir/build.make src/CMakeFiles/fusionmap_fusion.dir/fusion/wheel_odometry.cpp.o
+.PHONY : fusion/wheel_odometry.cpp.o
+
+fusion/wheel_odometry.i: fusion/wheel_odometry.cpp.i
+.PHONY : fusion/wheel_odometry.i
+
+# target to preprocess a source file
+fusion/wheel_odometry.cpp.i:
+	cd /work/main/build && $(MAKE) $(MAKESILENT) -f src/CMakeFiles/fusionmap_fusion.dir/build.make src/CMakeFiles/fusionmap_fusion.dir/fusion/wheel_odometry.cpp.i
+.PHONY : fusion/wheel_odometry.cpp.i
+
+fusion/wheel_odometry.s: fusion/wheel_odometry.cpp.s
+.PHONY : fusion/wheel_odometry.s
+
+# target to generate assembly for a file
+fusion/wheel_odometry.cpp.s:
+	cd /work/main/build && $(MAKE) $(MAKESILENT) -f src/CMakeFiles/fusionmap_fusion.dir/build.make src/CMakeFiles/fusionmap_fusion.dir/fusion/wheel_odometry.cpp.s
+.PHONY : fusion/wheel_odometry.cpp.s
 
 io/calibration.o: io/calibration.cpp.o
 .PHONY : io/calibration.o
@@ -928,6 +986,7 @@ help:
 	@echo "... depend"
 	@echo "... edit_cache"
 	@echo "... rebuild_cache"
+	@echo "... test"
 	@echo "... fusionmap"
 	@echo "... fusionmap_core"
 	@echo "... fusionmap_eval"
@@ -961,6 +1020,9 @@ help:
 	@echo "... eval/align.o"
 	@echo "... eval/align.i"
 	@echo "... eval/align.s"
+	@echo "... eval/allan.o"
+	@echo "... eval/allan.i"
+	@echo "... eval/allan.s"
 	@echo "... eval/associate.o"
 	@echo "... eval/associate.i"
 	@echo "... eval/associate.s"
@@ -988,6 +1050,9 @@ help:
 	@echo "... fusion/smoother.o"
 	@echo "... fusion/smoother.i"
 	@echo "... fusion/smoother.s"
+	@echo "... fusion/wheel_odometry.o"
+	@echo "... fusion/wheel_odometry.i"
+	@echo "... fusion/wheel_odometry.s"
 	@echo "... io/calibration.o"
 	@echo "... io/calibration.i"
 	@echo "... io/calibration.s"

@@ -7,6 +7,7 @@ namespace fusionmap::fusion {
 template <class Model>
 FusionEngine<Model>::FusionEngine(EngineOptions opt) : opt_(std::move(opt)) {
   stats_.resize(opt_.sensor_names.size());
+  if (opt_.record_decisions) decisions_.resize(stats_.size());
   for (std::size_t i = 0; i < stats_.size(); ++i) stats_[i].name = opt_.sensor_names[i];
   opt_.rejection_threshold.resize(stats_.size(), kNoGate);
 }
@@ -49,6 +50,11 @@ CorrectResult FusionEngine<Model>::process(const Measurement& m) {
   SensorStats& s = stats_[m.sensor];
   s.last_time = std::max(s.last_time, m.t);
   history_.push_back({m, ekf_.x(), ekf_.P(), records_.size(), r});
+  if (opt_.record_decisions) {
+    auto& d = decisions_[m.sensor];
+    if (d.size() <= m.seq) d.resize(m.seq + 1);
+    d[m.seq] = r;  // A replay overwrites: the last write is the final decision.
+  }
   return r;
 }
 

@@ -32,6 +32,8 @@ struct EngineOptions {
   std::vector<std::string> sensor_names;
   /// When true the engine keeps every predict step for the RTS smoother.
   bool record_for_smoother = false;
+  /// When true the engine keeps the final decision on every measurement, by sensor and sequence.
+  bool record_decisions = false;
 };
 
 template <class Model>
@@ -63,6 +65,8 @@ class FusionEngine {
     CorrectResult result;
   };
   const std::deque<Snapshot>& history() const { return history_; }
+  /// Final correction result of each measurement, indexed [sensor][seq] (when record_decisions).
+  const std::vector<std::vector<CorrectResult>>& decisions() const { return decisions_; }
 
  private:
   CorrectResult process(const Measurement& m);
@@ -78,6 +82,7 @@ class FusionEngine {
   std::deque<Snapshot> history_;
   std::vector<SensorStats> stats_;
   std::vector<PredictRecord<N>> records_;
+  std::vector<std::vector<CorrectResult>> decisions_;
 };
 
 extern template class FusionEngine<PlanarMotionModel>;

@@ -98,6 +98,7 @@ FusionRun run_fusion(const Dataset& d, const FusionConfig& cfg, const RunOptions
   eo.rejection_threshold = {cfg.ips.rejection_threshold, cfg.wheels.rejection_threshold,
                             cfg.imu.rejection_threshold, cfg.imu.rejection_threshold};
   eo.record_for_smoother = opt.smooth;
+  eo.record_decisions = opt.keep_decisions;
   Engine engine(eo);
   engine.initialize(x0, P0, Q, t0);
   run.t_init = t0;
@@ -127,6 +128,7 @@ FusionRun run_fusion(const Dataset& d, const FusionConfig& cfg, const RunOptions
     ++k_out;
   }
   run.stats = engine.stats();
+  run.decisions = engine.decisions();
   if (opt.smooth) {
     const auto sm = rts_smooth<PlanarMotionModel>(engine.records(), engine.ekf().x(), engine.ekf().P(), engine.time());
     for (const FusedSample& f : run.filtered) {

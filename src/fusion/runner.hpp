@@ -15,6 +15,7 @@ namespace fusionmap::fusion {
 struct RunOptions {
   bool smooth = false;          ///< Also compute the RTS-smoothed trajectory.
   bool arrival_order = true;    ///< Feed measurements as they arrive (late IPS fixes roll back); false = sorted by time.
+  bool keep_decisions = false;  ///< Keep the final accept/reject decision of every measurement.
 };
 
 using PlanarVec = Vec<PlanarState::kDim>;
@@ -33,6 +34,8 @@ struct FusionRun {
   std::vector<FusedSample> filtered;   ///< At the output rate (or every measurement).
   std::vector<FusedSample> smoothed;   ///< Same times, when RunOptions::smooth.
   std::vector<SensorStats> stats;
+  /// Final decisions [sensor][seq] when RunOptions::keep_decisions. IPS seq counts valid fixes in file order.
+  std::vector<std::vector<CorrectResult>> decisions;
   PreprocessReport preprocess;
   long measurements = 0;       ///< Measurements fed to the engine.
   long before_init = 0;        ///< Measurements older than the initialisation, skipped.

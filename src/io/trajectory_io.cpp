@@ -22,7 +22,9 @@ Eigen::Quaterniond checked_quaternion(double w, double x, double y, double z, co
   if (std::abs(n - 1.0) > 1e-3) {
     throw ParseError(path, line, "q", fmt::format("quaternion norm is {:.6f}; expected a unit quaternion", n));
   }
-  q.normalize();
+  // Files printed with 9 decimals are unit to ~1e-9: keep those values as written, so that a
+  // read-write round trip is byte-identical; normalise anything further off.
+  if (std::abs(n - 1.0) > 1e-8) q.normalize();
   return q;
 }
 

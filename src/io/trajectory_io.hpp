@@ -4,7 +4,7 @@
 //  - EuRoC ground truth CSV: "timestamp_ns, px, py, pz, qw, qx, qy, qz[, more columns]".
 // Policy for bad content (documented in docs/dataset_format.md):
 //  - wrong field count, a non-number, NaN/Inf: ParseError naming file, line and field;
-//  - a quaternion whose norm is off by more than 1e-3: ParseError; smaller deviations are normalised;
+//  - a quaternion whose norm is off by more than 1e-3: ParseError; deviations above 1e-8 are normalised;
 //  - timestamps equal to or before the previous line: ParseError (files must be strictly sorted).
 #include <string>
 

@@ -1,0 +1,140 @@
+// Accuracy of the fused estimate against ground truth on the simulated paper scenarios.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "fusion_test_util.hpp"
+
+namespace fusionmap::fusion {
+
+using namespace fusionmap::test;
+
+namespace {
+constexpr int kSeeds = 5;
+}
+
+// Paper Sec. III-A: error std at rest over 60 s <= 5 mm on each axis.
+TEST(Accuracy, ErrorStdAtRestBelow5mm) {
+  for (int seed = 1; seed <= kSeeds; ++seed) {
+    const FusedResult r = simulate_and_fuse(builtin("stationary"), seed);
+    Eigen::Vector2d s = Eigen::Vector2d::Zero(), s2 = Eigen::Vector2d::Zero();
+    for (const auto& e : r.ate.error_vectors_m) {
+      s += e.head<2>();
+      s2 += e.head<2>().cwiseProduct(e.head<2>());
+    }
+    const double n = static_cast<double>(r.ate.error_vectors_m.size());
+    const Eigen::Vector2d std = (s2 / n - (s / n).cwiseProduct(s / n)).cwiseSqrt();
+    std::printf("stationary seed %d: error std x %.2f mm, y %.2f mm, ATE %.2f mm\n", seed, std.x() * 1e3,
+                std.y() * 1e3, r.ate.translation_m.mean * 1e3);
+    EXPECT_LE(std.x(), 0.005);
+    EXPECT_LE(std.y(), 0.005);
+  }
+}
+
+// All four paper speed settings: fused ATE (mean Euclidean, no alignment), raw IPS ATE, smoother ATE.
+TEST(Accuracy, PaperSpeedSettings) {
+  for (const char* name : {"paper_v015_w039", "paper_v015_w078", "paper_v030_w039", "paper_v030_w078"}) {
+    double fused = 0, raw = 0, smooth = 0;
+    for (int seed = 1; seed <= kSeeds; ++seed) {
+      RunOptions ro;
+      ro.smooth = true;
+      const FusedResult r = simulate_and_fuse(builtin(name), seed, default_fusion_config(), ro);
+      const Trajectory& gt = r.sim.dataset.groundtruth;
+      fused += r.ate.translation_m.mean / kSeeds;
+      raw += ate_of(gt, raw_ips_trajectory(r.sim)).translation_m.mean / kSeeds;
+      smooth += ate_of(gt, to_trajectory(r.run.smoothed)).translation_m.mean / kSeeds;
+    }
+    std::printf("%-16s fused ATE %.2f mm | raw IPS %.2f mm (%.1fx) | smoother %.2f mm (filter/smoother %.2f)\n", name,
+                fused * 1e3, raw * 1e3, raw / fused, smooth * 1e3, fused / smooth);
+    EXPECT_LE(fused, 0.01) << name;
+    EXPECT_GE(raw / fused, 3.0) << name;
+    EXPECT_LE(fused / smooth, 1.5) << name;
+  }
+}
+
+// Injected multipath jumps of 0.3 m or more are rejected at least 99 % of the time.
+TEST(Accuracy, MultipathJumpsRejected) {
+  int big = 0, rejected = 0;
+  for (int seed = 1; seed <= 10; ++seed) {
+    Scenario sc = builtin("paper_v030_w078");
+    sc.ips.outlier_prob = 0.10;
+    RunOptions ro;
+    ro.keep_decisions = true;
+    const FusedResult r = simulate_and_fuse(sc, seed, default_fusion_config(), ro);
+    const auto& dec = r.run.decisions[kSensorIps];
+    uint64_t seq = 0;
+    for (std::size_t i = 0; i < r.sim.dataset.ips.size(); ++i) {
+      const IpsFix& f = r.sim.dataset.ips[i];
+      if (!f.valid()) continue;
+      const double jump = (f.p_hedge_in_map - r.sim.ips_truth[i].p_hedge_in_map).head<2>().norm();
+      if (r.sim.ips_truth[i].outlier_m > 0 && jump >= 0.3 && seq < dec.size()) {
+        ++big;
+        rejected += !dec[seq].accepted;
+      }
+      ++seq;
+    }
+  }
+  std::printf("multipath jumps >= 0.3 m: %d, rejected %d (%.2f %%)\n", big, rejected, 100.0 * rejected / big);
+  ASSERT_GT(big, 300);
+  EXPECT_GE(static_cast<double>(rejected) / big, 0.99);
+}
+
+// A 10 s IPS outage: the filter carries on with wheels and IMU and is back within 2 s.
+TEST(Accuracy, ReconvergesAfterIpsOutage) {
+  for (int seed = 1; seed <= kSeeds; ++seed) {
+    const FusedResult r = simulate_and_fuse(builtin("ips_outage"), seed);
+    double before = 0, during = 0, after = 0;
+    int nb = 0;
+    bool flagged = false;
+    for (std::size_t i = 0; i < r.ate.t.size(); ++i) {
+      const double t = r.ate.t[i], e = r.ate.translation_errors_m[i];
+      if (t > 10 && t < 20) {
+        before += e * e;
+        ++nb;
+      }
+      if (t > 20.3 && t < 30) during = std::max(during, e);
+      if (t >= 32.0 && t < 40) after = std::max(after, e);
+    }
+    for (const auto& s : r.run.filtered) flagged |= s.t > 21 && s.t < 30 && (s.timed_out & (1u << kSensorIps));
+    before = std::sqrt(before / nb);
+    std::printf("outage seed %d: rms before %.1f mm, max during %.1f mm, max 2-10 s after %.1f mm\n", seed,
+                before * 1e3, during * 1e3, after * 1e3);
+    EXPECT_TRUE(flagged) << "the IPS timeout must be flagged during the outage";
+    EXPECT_LT(during, 0.5) << "dead reckoning on wheels + IMU must carry on";
+    EXPECT_LT(after, std::max(3.0 * before, 0.01)) << "not re-converged 2 s after the IPS returned";
+  }
+}
+
+// With a large gyro z bias and no rest calibration, estimating the bias state lowers the yaw error.
+TEST(Accuracy, GyroBiasStateHelps) {
+  double yaw_with = 0, yaw_without = 0, ate_with = 0, ate_without = 0;
+  for (int seed = 1; seed <= kSeeds; ++seed) {
+    Scenario sc = builtin("paper_v015_w039");
+    sc.imu.gyro_bias = Eigen::Vector3d(0.0, -0.01, 0.0);  // +0.01 rad/s about base z (0.57 deg/s).
+    FusionConfig cfg = default_fusion_config();
+    cfg.imu.calibrate_at_rest_s = 0.0;
+    const FusedResult with = simulate_and_fuse(sc, seed, cfg);
+    cfg.estimate_gyro_bias = false;
+    const FusedResult without = simulate_and_fuse(sc, seed, cfg);
+    yaw_with += with.ate.rotation_deg.rmse / kSeeds;
+    yaw_without += without.ate.rotation_deg.rmse / kSeeds;
+    ate_with += with.ate.translation_m.mean / kSeeds;
+    ate_without += without.ate.translation_m.mean / kSeeds;
+  }
+  std::printf("gyro bias 0.01 rad/s: yaw rmse %.2f deg with bias state, %.2f deg without; ATE %.2f vs %.2f mm\n",
+              yaw_with, yaw_without, ate_with * 1e3, ate_without * 1e3);
+  EXPECT_LT(yaw_with, 0.5 * yaw_without);
+  EXPECT_LT(ate_with, ate_without);
+}
+
+TEST(Accuracy, OutputNeverNan) {
+  const FusedResult r = simulate_and_fuse(builtin("coverage"), 1);
+  for (const auto& s : r.run.filtered) {
+    ASSERT_TRUE(s.x.allFinite()) << s.t;
+    ASSERT_TRUE(s.P.allFinite()) << s.t;
+  }
+  std::printf("coverage (720 s): ATE %.2f mm over %zu poses\n", r.ate.translation_m.mean * 1e3, r.ate.matched);
+  EXPECT_LT(r.ate.translation_m.mean, 0.02);
+}
+
+}  // namespace fusionmap::fusion

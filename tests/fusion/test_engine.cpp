@@ -1,0 +1,129 @@
+#include <gtest/gtest.h>
+
+#include <algorithm>
+
+#include "core/rng.hpp"
+#include "fusion/engine.hpp"
+#include "fusion/preprocess.hpp"
+#include "fusion_test_util.hpp"
+
+namespace fusionmap::fusion {
+
+namespace {
+using Engine = FusionEngine<PlanarMotionModel>;
+
+EngineOptions options(double history = 1.0) {
+  EngineOptions o;
+  o.history_length_s = history;
+  o.sensor_names = kPlanarSensorNames;
+  o.rejection_threshold = {4.0, 6.0, 8.0, 8.0};
+  return o;
+}
+
+std::vector<Measurement> paper_measurements(uint64_t seed) {
+  const SimulationResult sim = simulate(test::builtin("paper_v030_w078"), seed);
+  FusionConfig cfg = default_fusion_config();
+  cfg.finalize();
+  PreprocessReport rep;
+  std::vector<Measurement> ms = make_measurements(sim.dataset, cfg, rep);
+  std::stable_sort(ms.begin(), ms.end(), process_before);
+  return ms;
+}
+
+void init(Engine& e, const std::vector<Measurement>& ms) {
+  FusionConfig cfg = default_fusion_config();
+  cfg.finalize();
+  Vec<9> x0 = Vec<9>::Zero();
+  x0[0] = 1.5;
+  x0[1] = 1.2;
+  Mat<9> P0 = Mat<9>::Zero(), Q = Mat<9>::Zero();
+  for (int i = 0; i < 9; ++i) {
+    P0(i, i) = cfg.initial_estimate_covariance[i];
+    Q(i, i) = cfg.process_noise_covariance[i];
+  }
+  e.initialize(x0, P0, Q, ms.front().t);
+}
+}  // namespace
+
+// Shuffling the arrival order inside the history window gives the same estimate as sorted
+// arrival, to 1e-9 (in fact bit for bit: the processing order is the same).
+TEST(Engine, ShuffledArrivalEqualsSortedArrival) {
+  const std::vector<Measurement> sorted = paper_measurements(3);
+  std::vector<Measurement> shuffled = sorted;
+  Rng r(17);
+  // Delay each measurement by a random amount below the history length, then deliver by arrival.
+  for (auto& m : shuffled) m.t_arrival = m.t + r.uniform(0.0, 0.5);
+  std::stable_sort(shuffled.begin(), shuffled.end(),
+                   [](const Measurement& a, const Measurement& b) { return a.t_arrival < b.t_arrival; });
+  ASSERT_FALSE(std::is_sorted(shuffled.begin(), shuffled.end(), process_before));
+
+  Engine a(options()), b(options());
+  init(a, sorted);
+  init(b, sorted);
+  for (const auto& m : sorted) a.push(m);
+  for (const auto& m : shuffled) b.push(m);
+  EXPECT_LT((a.ekf().x() - b.ekf().x()).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_LT((a.ekf().P() - b.ekf().P()).cwiseAbs().maxCoeff(), 1e-9);
+  // Every posterior still in the history agrees too, and the counts are the same.
+  ASSERT_EQ(a.history().size(), b.history().size());
+  for (std::size_t i = 0; i < a.history().size(); ++i) {
+    EXPECT_LT((a.history()[i].x - b.history()[i].x).cwiseAbs().maxCoeff(), 1e-9);
+  }
+  for (int s = 0; s < kSensorCount; ++s) {
+    EXPECT_EQ(a.stats()[s].accepted, b.stats()[s].accepted);
+    EXPECT_EQ(a.stats()[s].rejected_gate, b.stats()[s].rejected_gate);
+  }
+  long replays = 0;
+  for (const auto& s : b.stats()) replays += s.replays;
+  EXPECT_GT(replays, 1000);
+}
+
+TEST(Engine, TooOldAndDuplicateMeasurementsAreCountedNotApplied) {
+  const std::vector<Measurement> ms = paper_measurements(4);
+  Engine e(options(0.5));
+  init(e, ms);
+  std::size_t i = 0;
+  for (; ms[i].t < 10.0; ++i) e.push(ms[i]);
+  const Vec<9> x = e.ekf().x();
+  // A measurement from 2 s ago: beyond the 0.5 s history.
+  Measurement old = ms[i / 2];
+  old.seq += 1000000;
+  e.push(old);
+  EXPECT_EQ(e.stats()[old.sensor].too_old, 1);
+  EXPECT_EQ(e.ekf().x(), x);
+  // The same stamp again from the same sensor.
+  const Measurement dup = ms[i - 1];
+  e.push(dup);
+  EXPECT_EQ(e.stats()[dup.sensor].duplicate, 1);
+  EXPECT_EQ(e.ekf().x(), x);
+}
+
+TEST(Engine, NanMeasurementIsRejectedAndFilterStaysFinite) {
+  const std::vector<Measurement> ms = paper_measurements(5);
+  Engine e(options());
+  init(e, ms);
+  for (std::size_t i = 0; i < 2000; ++i) {
+    Measurement m = ms[i];
+    if (i % 100 == 50) m.z[0] = std::nan("");
+    e.push(m);
+  }
+  long other = 0;
+  for (const auto& s : e.stats()) other += s.rejected_other;
+  EXPECT_EQ(other, 20);
+  EXPECT_TRUE(e.ekf().x().allFinite());
+}
+
+TEST(Engine, EstimateAtDoesNotChangeTheFilter) {
+  const std::vector<Measurement> ms = paper_measurements(6);
+  Engine e(options());
+  init(e, ms);
+  for (std::size_t i = 0; i < 500; ++i) e.push(ms[i]);
+  const Vec<9> x = e.ekf().x();
+  Vec<9> xa;
+  Mat<9> Pa;
+  e.estimate_at(e.time() + 0.3, xa, Pa);
+  EXPECT_EQ(e.ekf().x(), x);
+  EXPECT_GT(Pa(0, 0), e.ekf().P()(0, 0));
+}
+
+}  // namespace fusionmap::fusion

@@ -1,0 +1,125 @@
+// Every analytic Jacobian against central differences (GTSAM / manif style).
+#include <gtest/gtest.h>
+
+#include "core/angles.hpp"
+#include "core/rng.hpp"
+#include "fusion/measurement_models.hpp"
+#include "fusion/motion_model.hpp"
+
+namespace fusionmap::fusion {
+
+namespace {
+
+template <int N>
+Vec<N> random_state(Rng& r) {
+  Vec<N> x;
+  for (int i = 0; i < N; ++i) x[i] = r.uniform(-1.5, 1.5);
+  return x;
+}
+
+template <class Model>
+void check_motion_jacobian(uint64_t seed) {
+  constexpr int N = Model::N;
+  Rng r(seed);
+  for (int trial = 0; trial < 50; ++trial) {
+    const Vec<N> x = random_state<N>(r);
+    const double dt = r.uniform(0.001, 0.2);
+    Vec<N> fx = x;
+    Mat<N> F;
+    Model::predict(fx, dt, &F);
+    Mat<N> Fn;
+    const double h = 1e-6;
+    for (int j = 0; j < N; ++j) {
+      Vec<N> xp = x, xm = x;
+      xp[j] += h;
+      xm[j] -= h;
+      Model::predict(xp, dt, nullptr);
+      Model::predict(xm, dt, nullptr);
+      Vec<N> d = xp - xm;
+      for (int a : Model::State::kAngles) d[a] = wrap_angle(d[a]);
+      Fn.col(j) = d / (2 * h);
+    }
+    EXPECT_LT((F - Fn).cwiseAbs().maxCoeff(), 1e-6) << "trial " << trial << "\nF=\n" << F << "\nnumeric=\n" << Fn;
+  }
+}
+
+template <class S>
+void check_measurement_jacobian(const Measurement& m, uint64_t seed) {
+  constexpr int N = S::kDim;
+  Rng r(seed);
+  for (int trial = 0; trial < 30; ++trial) {
+    const Vec<N> x = random_state<N>(r);
+    MeasVec z;
+    MeasJac<N> H;
+    std::array<bool, kMaxMeasDim> angle;
+    ASSERT_TRUE(linearize<S>(m, x, z, H, angle));
+    MeasJac<N> Hn(z.size(), N);
+    const double h = 1e-6;
+    for (int j = 0; j < N; ++j) {
+      Vec<N> xp = x, xm = x;
+      xp[j] += h;
+      xm[j] -= h;
+      MeasVec zp, zm;
+      MeasJac<N> tmp;
+      linearize<S>(m, xp, zp, tmp, angle);
+      linearize<S>(m, xm, zm, tmp, angle);
+      Hn.col(j) = (zp - zm) / (2 * h);
+    }
+    EXPECT_LT((H - Hn).cwiseAbs().maxCoeff(), 1e-7) << "kind " << static_cast<int>(m.kind) << " trial " << trial;
+  }
+}
+
+Measurement meas(MeasKind kind, int dim) {
+  Measurement m;
+  m.kind = kind;
+  m.z.setZero(dim);
+  m.R.setIdentity(dim, dim);
+  m.lever = {-0.05, 0.02, 0.32};
+  m.anchor = {5.9, 0.2, 2.45};
+  return m;
+}
+
+}  // namespace
+
+TEST(Jacobians, PlanarMotionModel) { check_motion_jacobian<PlanarMotionModel>(1); }
+TEST(Jacobians, Full3DMotionModel) { check_motion_jacobian<Full3DMotionModel>(2); }
+
+TEST(Jacobians, PlanarMeasurementModels) {
+  check_measurement_jacobian<PlanarState>(meas(MeasKind::kIpsPosition, 2), 3);
+  check_measurement_jacobian<PlanarState>(meas(MeasKind::kRange, 1), 4);
+  check_measurement_jacobian<PlanarState>(meas(MeasKind::kGyroZ, 1), 5);
+  check_measurement_jacobian<PlanarState>(meas(MeasKind::kAccelXY, 2), 6);
+  Measurement d = meas(MeasKind::kDirect, 3);
+  d.index[0] = PlanarState::kVx;
+  d.index[1] = PlanarState::kVy;
+  d.index[2] = PlanarState::kYaw;
+  check_measurement_jacobian<PlanarState>(d, 7);
+}
+
+TEST(Jacobians, Full3DMeasurementModels) {
+  check_measurement_jacobian<Full3DState>(meas(MeasKind::kIpsPosition, 2), 8);
+  check_measurement_jacobian<Full3DState>(meas(MeasKind::kRange, 1), 9);
+  check_measurement_jacobian<Full3DState>(meas(MeasKind::kGyroZ, 1), 10);
+  check_measurement_jacobian<Full3DState>(meas(MeasKind::kAccelXY, 2), 11);
+  Measurement d = meas(MeasKind::kDirect, 4);
+  d.index[0] = Full3DState::kRoll;
+  d.index[1] = Full3DState::kVz;
+  d.index[2] = Full3DState::kAz;
+  d.index[3] = Full3DState::kVyaw;
+  check_measurement_jacobian<Full3DState>(d, 12);
+}
+
+TEST(MotionModel, PlanarConstantTurnIsExactForSmallSteps) {
+  // vx = 0.3, vyaw = 0.78 for 1 s: the robot moves on a circle of radius v / w. Each step moves
+  // along the heading at its start, so the error is first order in the step (about 1e-4 m at 1 ms).
+  Vec<9> x = Vec<9>::Zero();
+  x[PlanarState::kVx] = 0.3;
+  x[PlanarState::kVyaw] = 0.78;
+  for (int i = 0; i < 10000; ++i) PlanarMotionModel::predict(x, 1e-4, nullptr);
+  const double R = 0.3 / 0.78;
+  EXPECT_NEAR(x[PlanarState::kX], R * std::sin(0.78), 2e-5);
+  EXPECT_NEAR(x[PlanarState::kY], R * (1 - std::cos(0.78)), 2e-5);
+  EXPECT_NEAR(x[PlanarState::kYaw], 0.78, 1e-12);
+}
+
+}  // namespace fusionmap::fusion

@@ -1,0 +1,92 @@
+#include <gtest/gtest.h>
+
+#include <algorithm>
+
+#include "core/error.hpp"
+#include "io/dataset.hpp"
+#include "sim/simulator.hpp"
+#include "test_util.hpp"
+
+namespace fusionmap {
+
+using test::error_of;
+using test::TempDir;
+using test::write_file;
+
+namespace {
+const char* kFiles[] = {"groundtruth.txt", "groundtruth_twist.csv", "ips.csv",         "ips_ranges.csv",
+                        "wheels.csv",      "imu.csv",               "calibration.yaml", "ips_truth.csv"};
+}
+
+TEST(Simulator, SameSeedGivesByteIdenticalFiles) {
+  const std::string path = resolve_scenario("paper_v030_w078");
+  const Scenario sc = load_scenario(path);
+  TempDir a, b, c;
+  write_simulation(a.str(), simulate(sc, 7), path, 7);
+  write_simulation(b.str(), simulate(sc, 7), path, 7);
+  write_simulation(c.str(), simulate(sc, 8), path, 8);
+  for (const char* f : kFiles) {
+    const std::string fa = test::read_file(a.file(f));
+    ASSERT_FALSE(fa.empty()) << f;
+    EXPECT_EQ(fa, test::read_file(b.file(f))) << f;
+  }
+  EXPECT_NE(test::read_file(a.file("ips.csv")), test::read_file(c.file("ips.csv")));
+  EXPECT_NE(test::read_file(a.file("imu.csv")), test::read_file(c.file("imu.csv")));
+  EXPECT_EQ(test::read_file(a.file("groundtruth.txt")), test::read_file(c.file("groundtruth.txt")));
+}
+
+TEST(Simulator, SensorStreamsAreIndependent) {
+  // Changing the IPS settings must not change the IMU's or the wheels' noise.
+  const std::string path = resolve_scenario("paper_v015_w039");
+  Scenario sc = load_scenario(path);
+  const SimulationResult r1 = simulate(sc, 3);
+  sc.ips.outlier_prob = 0.3;
+  sc.ips.range_noise_m = 0.05;
+  const SimulationResult r2 = simulate(sc, 3);
+  EXPECT_EQ(format_imu(r1.dataset.imu), format_imu(r2.dataset.imu));
+  EXPECT_EQ(format_wheels(r1.dataset.wheels), format_wheels(r2.dataset.wheels));
+  EXPECT_NE(format_ips(r1.dataset.ips), format_ips(r2.dataset.ips));
+}
+
+TEST(Simulator, WrittenDatasetReadsBack) {
+  const std::string path = resolve_scenario("paper_v015_w078");
+  const SimulationResult r = simulate(load_scenario(path), 2);
+  TempDir d;
+  write_simulation(d.str(), r, path, 2);
+  const Dataset back = read_dataset(d.str());
+  EXPECT_EQ(back.ips.size(), r.dataset.ips.size());
+  EXPECT_EQ(back.imu.size(), r.dataset.imu.size());
+  EXPECT_EQ(back.groundtruth.size(), 6001u);
+  EXPECT_EQ(read_ips_truth(d.file("ips_truth.csv")).size(), r.ips_truth.size());
+}
+
+TEST(Scenarios, BuiltInsLoadAndCoverThePaper) {
+  const auto names = list_scenarios();
+  for (const char* required : {"stationary", "paper_v015_w039", "paper_v015_w078", "paper_v030_w039",
+                               "paper_v030_w078", "scan", "coverage"}) {
+    EXPECT_NE(std::find(names.begin(), names.end(), required), names.end()) << required;
+  }
+  for (const auto& n : names) EXPECT_NO_THROW(load_scenario(resolve_scenario(n))) << n;
+  EXPECT_GE(load_scenario(resolve_scenario("coverage")).duration_s, 600.0);
+  EXPECT_EQ(load_scenario(resolve_scenario("stationary")).duration_s, 60.0);
+  const Scenario scan = load_scenario(resolve_scenario("scan"));
+  EXPECT_DOUBLE_EQ(scan.limits.omega_max_radps, 0.2);
+}
+
+TEST(Scenarios, BadFilesGiveNamedErrors) {
+  TempDir d;
+  write_file(d.file("a.yaml"), "duration_s: 10\nsensors:\n  ips:\n    rate_hz: 12\n    noise: 0.1\n");
+  EXPECT_NE(error_of<ConfigError>([&] { load_scenario(d.file("a.yaml")); }).find("'sensors.ips.noise': unknown key"),
+            std::string::npos);
+  write_file(d.file("b.yaml"), "path:\n  - {straight_m: 1, turn_deg: 90}\n");
+  EXPECT_NE(error_of<ConfigError>([&] { load_scenario(d.file("b.yaml")); }).find("exactly one of"), std::string::npos);
+  write_file(d.file("c.yaml"), "sensors:\n  ips:\n    rate_hz: 100\n");
+  EXPECT_NE(error_of<ConfigError>([&] { load_scenario(d.file("c.yaml")); }).find("'sensors.ips.rate_hz'"),
+            std::string::npos);
+  write_file(d.file("e.yaml"), "sensors:\n  ips:\n    outages: [1, 2, 3]\n");
+  EXPECT_NE(error_of<ConfigError>([&] { load_scenario(d.file("e.yaml")); }).find("even count"), std::string::npos);
+  EXPECT_NE(error_of<Error>([] { resolve_scenario("no_such_scenario"); }).find("unknown scenario 'no_such_scenario'"),
+            std::string::npos);
+}
+
+}  // namespace fusionmap
