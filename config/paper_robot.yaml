@@ -19,7 +19,7 @@ initialize_from_ips: true # Take the initial x, y from the first valid IPS fix (
 initial_state: [0, 0, 0, 0, 0, 0, 0, 0, 0]   # State order above; x, y replaced when initialize_from_ips.
 
 # Diagonal of the process noise Q, applied as Q * dt (robot_localization's convention), state order.
-process_noise_covariance: [1.0e-4, 1.0e-4, 1.0e-4, 0.05, 1.0e-3, 0.5, 1.0, 1.0, 1.0e-9]
+process_noise_covariance: [1.0e-5, 1.0e-5, 1.0e-7, 0.05, 1.0e-4, 0.5, 1.0, 1.0, 1.0e-9]
 # Diagonal of the initial covariance P0, state order.
 initial_estimate_covariance: [1.0, 1.0, 0.5, 0.01, 0.01, 0.01, 0.1, 0.1, 1.0e-5]
 
@@ -37,6 +37,8 @@ ips:                      # Ultrasonic IPS (robot_localization: pose0).
   delay_from_data: true   # Latency from the fix's time-since-emission field.
   delay_s: 0.0            # Fixed latency (s) when delay_from_data is false.
   rejection_threshold: 4.0   # Mahalanobis gate, sigmas (.inf = off).
+  max_consecutive_rejections: 12  # After 12 gated fixes in a row (about 1 s), apply the next without the gate,
+                                  # so a filter that drifted away cannot lock out the IPS for good (0 = never).
   timeout_s: 0.5          # No fix for this long (s) flags the IPS as timed out.
 
 wheels:                   # Wheel encoders, ticks converted to body twist (robot_localization: twist0).
@@ -46,6 +48,7 @@ wheels:                   # Wheel encoders, ticks converted to body twist (robot
   vy_noise_mps: 0.005     # Std of the non-holonomic zero lateral speed, m/s.
   vyaw_noise_radps: 0.05  # Std of the encoder yaw rate, rad/s (fused only when vyaw is set in config).
   rejection_threshold: 6.0
+  max_consecutive_rejections: 0
   timeout_s: 0.2
 
 imu:                      # D435i IMU, rotated from its optical frame into base_link (robot_localization: imu0).
@@ -56,4 +59,5 @@ imu:                      # D435i IMU, rotated from its optical frame into base_
   remove_gravitational_acceleration: true
   calibrate_at_rest_s: 1.0   # Remove gyro/accel biases averaged over this first rest period (s); 0 = off.
   rejection_threshold: 8.0
+  max_consecutive_rejections: 0
   timeout_s: 0.1

@@ -2,6 +2,7 @@
 add_library(fusionmap_core
   core/angles.cpp
   core/error.cpp
+  core/multilateration.cpp
   core/rng.cpp
   core/yaml_reader.cpp)
 target_include_directories(fusionmap_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
@@ -18,7 +19,6 @@ target_link_libraries(fusionmap_io PUBLIC fusionmap_core)
 add_library(fusionmap_sim
   sim/imu_sim.cpp
   sim/ips_sim.cpp
-  sim/multilateration.cpp
   sim/motion_profile.cpp
   sim/scenario.cpp
   sim/simulator.cpp

@@ -354,6 +354,30 @@ core/error.cpp.s:
 	cd /work/main/build && $(MAKE) $(MAKESILENT) -f src/CMakeFiles/fusionmap_core.dir/build.make src/CMakeFiles/fusionmap_core.dir/core/error.cpp.s
 .PHONY : core/error.cpp.s
 
+core/multilateration.o: core/multilateration.cpp.o
+.PHONY : core/multilateration.o
+
+# target to build an object file
+core/multilateration.cpp.o:
+	cd /work/main/build && $(MAKE) $(MAKESILENT) -f src/CMakeFiles/fusionmap_core.dir/build.make src/CMakeFiles/fusionmap_core.dir/core/multilateration.cpp.o
+.PHONY : core/multilateration.cpp.o
+
+core/multilateration.i: core/multilateration.cpp.i
+.PHONY : core/multilateration.i
+
+# target to preprocess a source file
+core/multilateration.cpp.i:
+	cd /work/main/build && $(MAKE) $(MAKESILENT) -f src/CMakeFiles/fusionmap_core.dir/build.make src/CMakeFiles/fusionmap_core.dir/core/multilateration.cpp.i
+.PHONY : core/multilateration.cpp.i
+
+core/multilateration.s: core/multilateration.cpp.s
+.PHONY : core/multilateration.s
+
+# target to generate assembly for a file
+core/multilateration.cpp.s:
+	cd /work/main/build && $(MAKE) $(MAKESILENT) -f src/CMakeFiles/fusionmap_core.dir/build.make src/CMakeFiles/fusionmap_core.dir/core/multilateration.cpp.s
+.PHONY : core/multilateration.cpp.s
+
 core/rng.o: core/rng.cpp.o
 .PHONY : core/rng.o
 
@@ -858,30 +882,6 @@ sim/motion_profile.cpp.s:
 	cd /work/main/build && $(MAKE) $(MAKESILENT) -f src/CMakeFiles/fusionmap_sim.dir/build.make src/CMakeFiles/fusionmap_sim.dir/sim/motion_profile.cpp.s
 .PHONY : sim/motion_profile.cpp.s
 
-sim/multilateration.o: sim/multilateration.cpp.o
-.PHONY : sim/multilateration.o
-
-# target to build an object file
-sim/multilateration.cpp.o:
-	cd /work/main/build && $(MAKE) $(MAKESILENT) -f src/CMakeFiles/fusionmap_sim.dir/build.make src/CMakeFiles/fusionmap_sim.dir/sim/multilateration.cpp.o
-.PHONY : sim/multilateration.cpp.o
-
-sim/multilateration.i: sim/multilateration.cpp.i
-.PHONY : sim/multilateration.i
-
-# target to preprocess a source file
-sim/multilateration.cpp.i:
-	cd /work/main/build && $(MAKE) $(MAKESILENT) -f src/CMakeFiles/fusionmap_sim.dir/build.make src/CMakeFiles/fusionmap_sim.dir/sim/multilateration.cpp.i
-.PHONY : sim/multilateration.cpp.i
-
-sim/multilateration.s: sim/multilateration.cpp.s
-.PHONY : sim/multilateration.s
-
-# target to generate assembly for a file
-sim/multilateration.cpp.s:
-	cd /work/main/build && $(MAKE) $(MAKESILENT) -f src/CMakeFiles/fusionmap_sim.dir/build.make src/CMakeFiles/fusionmap_sim.dir/sim/multilateration.cpp.s
-.PHONY : sim/multilateration.cpp.s
-
 sim/scenario.o: sim/scenario.cpp.o
 .PHONY : sim/scenario.o
 
@@ -1011,6 +1011,9 @@ help:
 	@echo "... core/error.o"
 	@echo "... core/error.i"
 	@echo "... core/error.s"
+	@echo "... core/multilateration.o"
+	@echo "... core/multilateration.i"
+	@echo "... core/multilateration.s"
 	@echo "... core/rng.o"
 	@echo "... core/rng.i"
 	@echo "... core/rng.s"
@@ -1074,9 +1077,6 @@ help:
 	@echo "... sim/motion_profile.o"
 	@echo "... sim/motion_profile.i"
 	@echo "... sim/motion_profile.s"
-	@echo "... sim/multilateration.o"
-	@echo "... sim/multilateration.i"
-	@echo "... sim/multilateration.s"
 	@echo "... sim/scenario.o"
 	@echo "... sim/scenario.i"
 	@echo "... sim/scenario.s"

@@ -46,6 +46,8 @@ void read_common(YamlReader& r, SensorCommon& s) {
   }
   r.read("timeout_s", s.timeout_s);
   if (!(s.timeout_s > 0)) throw r.error("timeout_s", "must be > 0");
+  r.read("max_consecutive_rejections", s.max_consecutive_rejections);
+  if (s.max_consecutive_rejections < 0) throw r.error("max_consecutive_rejections", "must be >= 0");
 }
 
 void check_mask(const std::string& file, const std::string& sensor, const std::array<bool, kRlCount>& mask,
@@ -79,6 +81,7 @@ FusionConfig default_fusion_config() {
   c.ips.config = mask_of({kRlX, kRlY});
   c.ips.rejection_threshold = 4.0;
   c.ips.timeout_s = 0.5;
+  c.ips.max_consecutive_rejections = 12;
   c.wheels.config = mask_of({kRlVx, kRlVy});
   c.wheels.rejection_threshold = 6.0;
   c.wheels.timeout_s = 0.2;
@@ -95,7 +98,7 @@ void FusionConfig::finalize() {
   if (!(history_length >= 0 && history_length <= 60)) throw ConfigError(source, "history_length", "must be in [0, 60] s");
   if (process_noise_covariance.empty()) {
     process_noise_covariance = two_d_mode
-        ? std::vector<double>{1e-4, 1e-4, 1e-4, 0.05, 1e-3, 0.5, 1.0, 1.0, 1e-9}
+        ? std::vector<double>{1e-5, 1e-5, 1e-7, 0.05, 1e-4, 0.5, 1.0, 1.0, 1e-9}
         : std::vector<double>{0.05, 0.05, 0.06, 0.03, 0.03, 0.06, 0.025, 0.025, 0.04, 0.01, 0.01, 0.02, 0.01, 0.01, 0.015};
   }
   if (initial_estimate_covariance.empty()) {

@@ -18,6 +18,7 @@ struct SensorCommon {
   std::array<bool, kRlCount> config{};          ///< Which variables to fuse, robot_localization order.
   double rejection_threshold = kNoGate;         ///< Mahalanobis gate in sigmas; .inf disables it.
   double timeout_s = 0.5;                       ///< No data for this long flags the sensor as timed out.
+  int max_consecutive_rejections = 0;           ///< After this many gated in a row, apply the next ungated (0 = never).
 };
 
 struct IpsConfig : SensorCommon {

@@ -1,12 +1,15 @@
 #include "fusion/engine.hpp"
 
 #include <algorithm>
+#include <stdexcept>
 
 namespace fusionmap::fusion {
 
 template <class Model>
 FusionEngine<Model>::FusionEngine(EngineOptions opt) : opt_(std::move(opt)) {
+  if (opt_.sensor_names.size() > static_cast<std::size_t>(kMaxSensors)) throw std::invalid_argument("too many sensors");
   stats_.resize(opt_.sensor_names.size());
+  opt_.max_consecutive_rejections.resize(stats_.size(), 0);
   if (opt_.record_decisions) decisions_.resize(stats_.size());
   for (std::size_t i = 0; i < stats_.size(); ++i) stats_[i].name = opt_.sensor_names[i];
   opt_.rejection_threshold.resize(stats_.size(), kNoGate);
@@ -21,6 +24,8 @@ void FusionEngine<Model>::initialize(const Vec<N>& x0, const Mat<N>& P0, const M
   base_P_ = P0;
   base_t_ = t0;
   base_records_ = 0;
+  base_gated_.fill(0);
+  gated_.fill(0);
   history_.clear();
   records_.clear();
 }
@@ -45,11 +50,15 @@ void FusionEngine<Model>::count(const Measurement& m, const CorrectResult& r, in
 template <class Model>
 CorrectResult FusionEngine<Model>::process(const Measurement& m) {
   ekf_.predict_to(m.t);
-  const CorrectResult r = ekf_.correct(m, opt_.rejection_threshold[m.sensor]);
+  const int limit = opt_.max_consecutive_rejections[m.sensor];
+  const bool force = limit > 0 && gated_[m.sensor] >= limit;
+  const CorrectResult r = ekf_.correct(m, force ? kNoGate : opt_.rejection_threshold[m.sensor]);
+  gated_[m.sensor] = r.reason == Rejection::kGate ? gated_[m.sensor] + 1 : (r.accepted ? 0 : gated_[m.sensor]);
   count(m, r, +1);
   SensorStats& s = stats_[m.sensor];
   s.last_time = std::max(s.last_time, m.t);
-  history_.push_back({m, ekf_.x(), ekf_.P(), records_.size(), r});
+  if (force) ++s.forced;
+  history_.push_back({m, ekf_.x(), ekf_.P(), records_.size(), r, gated_, force});
   if (opt_.record_decisions) {
     auto& d = decisions_[m.sensor];
     if (d.size() <= m.seq) d.resize(m.seq + 1);
@@ -95,14 +104,17 @@ CorrectResult FusionEngine<Model>::push(const Measurement& m) {
   for (std::size_t j = keep; j < history_.size(); ++j) {
     replay.push_back(history_[j].m);
     count(history_[j].m, history_[j].result, -1);
+    if (history_[j].forced) --stats_[history_[j].m.sensor].forced;
   }
   if (keep == 0) {
     ekf_.reset(base_x_, base_P_, base_t_);
     records_.resize(base_records_);
+    gated_ = base_gated_;
   } else {
     const Snapshot& sn = history_[keep - 1];
     ekf_.reset(sn.x, sn.P, sn.m.t);
     records_.resize(sn.records);
+    gated_ = sn.gated_in_a_row;
   }
   history_.resize(keep);
   const CorrectResult r = process(m);
@@ -119,6 +131,7 @@ void FusionEngine<Model>::prune() {
     base_P_ = history_.front().P;
     base_t_ = history_.front().m.t;
     base_records_ = history_.front().records;
+    base_gated_ = history_.front().gated_in_a_row;
     history_.pop_front();
   }
 }

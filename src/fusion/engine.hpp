@@ -3,6 +3,7 @@
 // one older than the filter's time rolls the filter back to the last saved state before it and
 // replays everything after it, within `history_length` seconds. Processing order is always
 // (time, sensor, sequence), so any arrival order inside the window gives the same estimate.
+#include <array>
 #include <deque>
 #include <string>
 #include <vector>
@@ -20,6 +21,7 @@ struct SensorStats {
   long too_old = 0;          ///< Arrived later than history_length allows.
   long duplicate = 0;        ///< Same sensor, same stamp as an earlier measurement.
   long replays = 0;          ///< Late arrivals that caused a rollback.
+  long forced = 0;           ///< Measurements applied without the gate to end a lock-out.
   double nis_sum = 0.0;      ///< Sum of NIS over accepted and gated measurements.
   long nis_count = 0;
   long nis_dof = 0;          ///< Sum of measurement dimensions over nis_count.
@@ -29,6 +31,10 @@ struct SensorStats {
 struct EngineOptions {
   double history_length_s = 1.0;
   std::vector<double> rejection_threshold;  ///< Per sensor, sigmas.
+  /// Per sensor: after this many consecutive gate rejections the next measurement is applied
+  /// without the gate (0 = never). This ends a lock-out, where a filter that has drifted away
+  /// rejects every correct measurement of the sensor that could bring it back.
+  std::vector<int> max_consecutive_rejections;
   std::vector<std::string> sensor_names;
   /// When true the engine keeps every predict step for the RTS smoother.
   bool record_for_smoother = false;
@@ -57,12 +63,16 @@ class FusionEngine {
   const std::vector<PredictRecord<N>>& records() const { return records_; }
 
   /// Posterior after every processed measurement still in the history (for tests).
+  static constexpr int kMaxSensors = 8;
+  using Counters = std::array<int, kMaxSensors>;
   struct Snapshot {
     Measurement m;
     Vec<N> x;
     Mat<N> P;
     std::size_t records = 0;
     CorrectResult result;
+    Counters gated_in_a_row{};  ///< Consecutive gate rejections per sensor after this measurement.
+    bool forced = false;        ///< Applied without the gate.
   };
   const std::deque<Snapshot>& history() const { return history_; }
   /// Final correction result of each measurement, indexed [sensor][seq] (when record_decisions).
@@ -79,6 +89,8 @@ class FusionEngine {
   Mat<N> base_P_;
   double base_t_ = 0.0;
   std::size_t base_records_ = 0;
+  Counters base_gated_{};
+  Counters gated_{};
   std::deque<Snapshot> history_;
   std::vector<SensorStats> stats_;
   std::vector<PredictRecord<N>> records_;

@@ -9,7 +9,7 @@ namespace fusionmap::fusion {
 void PlanarMotionModel::predict(Vec<N>& x, double dt, Mat<N>* F) {
   using S = PlanarState;
   const double c = std::cos(x[S::kYaw]), s = std::sin(x[S::kYaw]);
-  const double vx = x[S::kVx], vy = x[S::kVy], ax = x[S::kAx], ay = x[S::kAy];
+  const double vx = x[S::kVx], vy = x[S::kVy], w = x[S::kVyaw], ax = x[S::kAx], ay = x[S::kAy];
   const double dt2 = 0.5 * dt * dt;
   // Displacement in the body frame: u = v dt + a dt^2 / 2, rotated into the world by yaw.
   const double ux = vx * dt + ax * dt2, uy = vy * dt + ay * dt2;
@@ -28,12 +28,18 @@ void PlanarMotionModel::predict(Vec<N>& x, double dt, Mat<N>* F) {
     (*F)(S::kYaw, S::kVyaw) = dt;
     (*F)(S::kVx, S::kAx) = dt;
     (*F)(S::kVy, S::kAy) = dt;
+    (*F)(S::kVx, S::kVy) = w * dt;
+    (*F)(S::kVx, S::kVyaw) = vy * dt;
+    (*F)(S::kVy, S::kVx) = -w * dt;
+    (*F)(S::kVy, S::kVyaw) = -vx * dt;
   }
   x[S::kX] += c * ux - s * uy;
   x[S::kY] += s * ux + c * uy;
-  x[S::kYaw] = wrap_angle(x[S::kYaw] + x[S::kVyaw] * dt);
-  x[S::kVx] += ax * dt;
-  x[S::kVy] += ay * dt;
+  x[S::kYaw] = wrap_angle(x[S::kYaw] + w * dt);
+  // Body-frame velocity in a rotating frame: dv/dt = a - w x v. Without the transport term an
+  // accelerometer's centripetal reading would wrongly grow vy in every turn.
+  x[S::kVx] += (ax + w * vy) * dt;
+  x[S::kVy] += (ay - w * vx) * dt;
 }
 
 namespace {

@@ -1,6 +1,10 @@
 #pragma once
-// Motion models: x_k = f(x_{k-1}, dt) with Jacobian F = df/dx (paper eq. 1-2). Constant body-frame
-// velocity and acceleration between updates, as robot_localization's omnidirectional model.
+// Motion models: x_k = f(x_{k-1}, dt) with Jacobian F = df/dx (paper eq. 1-2).
+//  - Planar: position moves by R(yaw) (v dt + a dt^2 / 2); body velocity obeys dv/dt = a - w x v
+//    (the transport term of a rotating frame, which robot_localization's model leaves out), so a
+//    centripetal acceleration in a turn keeps vy at zero instead of growing it.
+//  - Full3D: robot_localization's omnidirectional model (v += a dt), kept as that package has it
+//    so that its test results can be compared.
 #include "fusion/state.hpp"
 
 namespace fusionmap::fusion {

@@ -101,25 +101,31 @@ void add_wheels(const Dataset& d, const FusionConfig& cfg, PreprocessReport& rep
   }
 }
 
-/// Mean gyro and accel (base_link) over the first `window` seconds, if the wheels show no motion then.
+/// Mean gyro and accel (base_link) over the initial rest: from the first IMU sample until the wheels
+/// first turn, at most `calibrate_at_rest_s` and at least kMinRest seconds.
 void calibrate_imu(const Dataset& d, const FusionConfig& cfg, const Eigen::Matrix3d& R_base_imu, PreprocessReport& rep) {
-  const double window = cfg.imu.calibrate_at_rest_s;
-  if (window <= 0 || d.imu.empty()) {
+  constexpr double kMinRest = 0.25;
+  if (cfg.imu.calibrate_at_rest_s <= 0 || d.imu.empty()) {
     rep.imu_calibration_note = "off";
     return;
   }
   const double t0 = d.imu.front().t;
+  double window = cfg.imu.calibrate_at_rest_s;
   for (const WheelTicks& w : d.wheels) {
     if (w.t > t0 + window) break;
     if (w.left != d.wheels.front().left || w.right != d.wheels.front().right) {
-      rep.imu_calibration_note = fmt::format("skipped: the wheels moved within the first {:.2f} s", window);
-      return;
+      window = w.t - t0;
+      break;
     }
+  }
+  if (window < kMinRest) {
+    rep.imu_calibration_note = fmt::format("skipped: the wheels turned after only {:.2f} s of rest", window);
+    return;
   }
   Eigen::Vector3d gs = Eigen::Vector3d::Zero(), as = Eigen::Vector3d::Zero();
   int ng = 0, na = 0;
   for (const ImuSample& s : d.imu) {
-    if (s.t > t0 + window) break;
+    if (s.t >= t0 + window) break;
     if (s.kind == ImuKind::kGyro) {
       gs += R_base_imu * s.v;
       ++ng;

@@ -2,11 +2,14 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <map>
 
 #include "core/angles.hpp"
 #include "core/error.hpp"
+#include "core/multilateration.hpp"
 #include "fusion/smoother.hpp"
 
 namespace fusionmap::fusion {
@@ -50,26 +53,68 @@ FusedSample sample(const Engine& e, const FusionConfig& cfg, double t) {
   return s;
 }
 
+/// Multilaterates the first emission with at least 3 ranges (tight-coupling mode).
+bool first_fix_from_ranges(const std::vector<Measurement>& ms, Eigen::Vector2d& p_hedge, Eigen::Vector3d& lever,
+                           double& t) {
+  std::map<double, std::vector<const Measurement*>> by_time;
+  for (const Measurement& m : ms)
+    if (m.sensor == kSensorIps && m.kind == MeasKind::kRange) by_time[m.t].push_back(&m);
+  for (const auto& [tm, group] : by_time) {
+    if (group.size() < 3) continue;
+    std::vector<Eigen::Vector3d> anchors;
+    std::vector<double> ranges;
+    Eigen::Vector3d guess = Eigen::Vector3d::Zero();
+    for (const Measurement* m : group) {
+      anchors.push_back(m->anchor);
+      ranges.push_back(m->z[0]);
+      guess += m->anchor / static_cast<double>(group.size());
+    }
+    guess.z() = group.front()->lever.z();  // Below the beacons, at the mobile beacon's height.
+    const MultilaterationResult r = multilaterate(anchors, ranges, guess);
+    if (!r.converged) continue;
+    p_hedge = r.p.head<2>();
+    lever = group.front()->lever;
+    t = tm;
+    return true;
+  }
+  return false;
+}
+
 /// The initial state: configured values, with x, y from the first valid IPS fix when asked.
 void initial_state(const std::vector<Measurement>& ms, const FusionConfig& cfg, PlanarVec& x0, double& t0) {
   for (int i = 0; i < S::kDim; ++i) x0[i] = cfg.initial_state[i];
   t0 = 1e300;
   for (const Measurement& m : ms) t0 = std::min(t0, m.t);
   if (!cfg.initialize_from_ips) return;
-  const Measurement* first = nullptr;
+  // The component-wise median of the first few fixes, so that one multipath outlier cannot be
+  // taken as the start (the filter would then gate the correct fixes that follow).
+  constexpr std::size_t kInitFixes = 5;
+  std::vector<const Measurement*> fixes;
   for (const Measurement& m : ms) {
-    if (m.sensor == kSensorIps && m.kind == MeasKind::kIpsPosition && (!first || m.t_arrival < first->t_arrival)) {
-      first = &m;
+    if (m.sensor != kSensorIps || m.kind != MeasKind::kIpsPosition) continue;
+    if (!fixes.empty() && m.t > fixes.front()->t + 1.0) break;
+    fixes.push_back(&m);
+    if (fixes.size() == kInitFixes) break;
+  }
+  Eigen::Vector2d p_hedge;
+  Eigen::Vector3d lever3;
+  if (!fixes.empty()) {
+    std::vector<double> xs, ys;
+    for (const Measurement* f : fixes) {
+      xs.push_back(f->z[0]);
+      ys.push_back(f->z[1]);
     }
+    std::nth_element(xs.begin(), xs.begin() + xs.size() / 2, xs.end());
+    std::nth_element(ys.begin(), ys.begin() + ys.size() / 2, ys.end());
+    p_hedge = {xs[xs.size() / 2], ys[ys.size() / 2]};
+    lever3 = fixes.front()->lever;
+    t0 = fixes.back()->t;
+  } else if (!first_fix_from_ranges(ms, p_hedge, lever3, t0)) {
+    throw Error("fusion: initialize_from_ips is set but the dataset has no valid IPS fix (nor 3 ranges at once)");
   }
-  if (!first) {
-    if (cfg.ips.mode == "ranges") return;  // Ranges cannot be inverted here; start from initial_state.
-    throw Error("fusion: initialize_from_ips is set but the dataset has no valid IPS fix");
-  }
-  const Eigen::Vector2d lever = rotate2(x0[S::kYaw], first->lever.head<2>());
-  x0[S::kX] = first->z[0] - lever.x();
-  x0[S::kY] = first->z[1] - lever.y();
-  t0 = first->t;
+  const Eigen::Vector2d lever = rotate2(x0[S::kYaw], lever3.head<2>());
+  x0[S::kX] = p_hedge.x() - lever.x();
+  x0[S::kY] = p_hedge.y() - lever.y();
 }
 
 }  // namespace
@@ -97,6 +142,8 @@ FusionRun run_fusion(const Dataset& d, const FusionConfig& cfg, const RunOptions
   eo.sensor_names = kPlanarSensorNames;
   eo.rejection_threshold = {cfg.ips.rejection_threshold, cfg.wheels.rejection_threshold,
                             cfg.imu.rejection_threshold, cfg.imu.rejection_threshold};
+  eo.max_consecutive_rejections = {cfg.ips.max_consecutive_rejections, cfg.wheels.max_consecutive_rejections,
+                                   cfg.imu.max_consecutive_rejections, cfg.imu.max_consecutive_rejections};
   eo.record_for_smoother = opt.smooth;
   eo.record_decisions = opt.keep_decisions;
   Engine engine(eo);
@@ -105,8 +152,9 @@ FusionRun run_fusion(const Dataset& d, const FusionConfig& cfg, const RunOptions
 
   const auto wall0 = std::chrono::steady_clock::now();
   const double period = cfg.frequency > 0 ? 1.0 / cfg.frequency : 0.0;
-  long k_out = 0;
-  auto next_out = [&] { return t0 + static_cast<double>(k_out) * period; };
+  // Outputs fall on whole multiples of the period (0.1 s at 10 Hz), the first at or after t0.
+  long k_out = period > 0 ? static_cast<long>(std::ceil(t0 / period - 1e-9)) : 0;
+  auto next_out = [&] { return static_cast<double>(k_out) * period; };
   double t_last = t0;
   for (const Measurement& m : ms) {
     if (m.t < t0) {

@@ -4,7 +4,7 @@
 #include <cmath>
 
 #include "core/error.hpp"
-#include "sim/multilateration.hpp"
+#include "core/multilateration.hpp"
 #include "sim/pose_helpers.hpp"
 
 namespace fusionmap {

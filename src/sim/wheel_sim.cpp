@@ -30,7 +30,11 @@ std::vector<WheelTicks> simulate_wheels(const WheelSimOptions& opt, const Calibr
   constexpr double kSubstep = 1e-3;
 
   std::vector<WheelTicks> out;
-  double phi_left = 0.0, phi_right = 0.0;  // Wheel rotation angles, rad.
+  // Wheel rotation angles, rad. The encoders start at a random point within a tick, as a real
+  // encoder does, so that quantisation errors differ between runs.
+  double phi_left = rng.uniform() / ticks_per_rad, phi_right = rng.uniform() / ticks_per_rad;
+  const int64_t tick0_left = static_cast<int64_t>(std::floor(phi_left * ticks_per_rad));
+  const int64_t tick0_right = static_cast<int64_t>(std::floor(phi_right * ticks_per_rad));
   double t_prev = 0.0;
   const double period = 1.0 / opt.rate_hz;
   for (int k = 0;; ++k) {
@@ -48,8 +52,8 @@ std::vector<WheelTicks> simulate_wheels(const WheelSimOptions& opt, const Calibr
       phi_right += (s.v + s.w * half_base) * slip / r_right * h;
     }
     t_prev = t;
-    out.push_back({t, static_cast<int64_t>(std::floor(phi_left * ticks_per_rad)),
-                   static_cast<int64_t>(std::floor(phi_right * ticks_per_rad))});
+    out.push_back({t, static_cast<int64_t>(std::floor(phi_left * ticks_per_rad)) - tick0_left,
+                   static_cast<int64_t>(std::floor(phi_right * ticks_per_rad)) - tick0_right});
   }
   return out;
 }

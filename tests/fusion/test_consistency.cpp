@@ -1,5 +1,18 @@
-// Monte-Carlo consistency: NEES and NIS over 50 seeded runs.
+// Monte-Carlo consistency over 50 seeded runs (Bar-Shalom; as OpenVINS and GTSAM test):
+//  - NEES of the pose (x, y, yaw) at every output epoch, averaged over the runs, must lie inside
+//    the two-sided 95 % chi-square interval for 50 x 3 degrees of freedom at most epochs, and the
+//    time-averaged value inside the interval;
+//  - NIS of each sensor likewise, over the k-th measurement of each run.
+// The runs use matched models: the simulated sensor errors are white with the covariances the
+// filter is told (no multipath, slip or wheel calibration errors; IMU at the base_link origin so
+// the unmodelled lever-arm accelerations vanish; IPS in tight-coupling mode, whose range noise is
+// exactly the configured one). A filter that is inconsistent on its own model is wrong; on
+// mismatched models the NEES is reported by the `ReportsDefaultScenarioNees` test.
 #include <gtest/gtest.h>
+
+#include <Eigen/Cholesky>
+#include <cmath>
+#include <cstdlib>
 
 #include "fusion_test_util.hpp"
 
@@ -7,6 +20,165 @@ namespace fusionmap::fusion {
 
 using namespace fusionmap::test;
 
-TEST(Consistency, Placeholder) { GTEST_SKIP() << "written below"; }
+namespace {
+
+constexpr int kRuns = 50;
+
+/// Two-sided 95 % interval of chi-square(dof) / runs, by the Wilson-Hilferty approximation.
+std::pair<double, double> chi2_bounds(double dof, double runs) {
+  auto quantile = [dof](double z) {
+    const double a = 2.0 / (9.0 * dof);
+    return dof * std::pow(1.0 - a + z * std::sqrt(a), 3);
+  };
+  return {quantile(-1.959964) / runs, quantile(1.959964) / runs};
+}
+
+Scenario matched(const std::string& name, uint64_t seed) {
+  Scenario sc = builtin(name);
+  // Each run drives its own trajectory: random start pose and first rest, so that the turns (whose
+  // angular accelerations the constant-rate model leaves to the process noise) fall at different
+  // epochs in different runs, as a Monte-Carlo over trajectories needs.
+  Rng rng(seed, "trajectory");
+  sc.start += Eigen::Vector3d(rng.uniform(-0.2, 0.2), rng.uniform(-0.2, 0.2), rng.uniform(-0.3, 0.3));
+  if (!sc.path.empty() && sc.path[0].type == PathSegment::Type::kWait && sc.path.size() > 1) {
+    sc.path[0].duration_s = rng.uniform(0.5, 1.5);
+  }
+  sc.ips.outlier_prob = 0.0;
+  sc.ips.temperature_offset_c = 0.0;
+  sc.wheels.left_radius_scale = sc.wheels.right_radius_scale = sc.wheels.wheelbase_scale = 1.0;
+  sc.wheels.slip_per_mps2 = sc.wheels.slip_per_radps = 0.0;
+  sc.wheels.slip_noise = 0.0;
+  sc.robot.T_base_imu.translation().setZero();
+  return sc;
+}
+
+FusionConfig matched_config(const Scenario& sc, uint64_t seed) {
+  FusionConfig c = default_fusion_config();
+  // The initial yaw error is drawn from the initial covariance, as the NEES test assumes.
+  Rng rng(seed, "initial_state");
+  const double yaw_sigma = 0.05;
+  c.initial_state.assign(9, 0.0);
+  c.initial_state[PlanarState::kYaw] = sc.start.z() + rng.normal(0.0, yaw_sigma);
+  c.finalize();
+  c.initial_estimate_covariance[PlanarState::kYaw] = yaw_sigma * yaw_sigma;
+  // Process noise for the matched model: the true motion is smooth, so far less than the default
+  // (which also covers slip, wheel calibration errors and lever-arm accelerations).
+  c.process_noise_covariance = {1e-6, 1e-6, 1e-7, 1e-4, 1e-6, 0.002, 0.01, 0.01, 1e-9};
+  // The wheels give vx only: a differential drive's lateral speed is exactly zero here, and a
+  // noiseless pseudo-measurement has no meaningful NIS.
+  c.wheels.config.fill(false);
+  c.wheels.config[kRlVx] = true;
+  c.ips.mode = "ranges";
+  c.ips.range_noise_m = sc.ips.range_noise_m;
+  c.imu.gyro_noise_radps = sc.imu.gyro_noise_density * std::sqrt(sc.imu.gyro_rate_hz);
+  c.imu.accel_noise_mps2 = sc.imu.accel_noise_density * std::sqrt(sc.imu.accel_rate_hz);
+  // Encoder quantisation: one tick per 20 ms interval per wheel, uniform, on (left + right) / 2.
+  const double tick_m = 2 * kPi * sc.robot.wheel_radius_m / sc.robot.ticks_per_rev;
+  // The speed is the mean of the wheels' tick differences: var = (2/12 + 2/12) / 4 ticks^2 per interval.
+  c.wheels.vx_noise_mps = tick_m / std::sqrt(12.0) * sc.wheels.rate_hz;
+  c.finalize();
+  return c;
+}
+
+struct Consistency {
+  std::vector<double> nees;  ///< Per epoch, averaged over runs.
+  std::vector<std::vector<double>> nis;  ///< Per sensor, per measurement index, averaged over runs.
+  std::vector<int> nis_dim;
+};
+
+Consistency monte_carlo(const std::string& scenario, bool matched_models) {
+  Consistency c;
+  c.nis.resize(kSensorCount);
+  c.nis_dim.assign(kSensorCount, 0);
+  for (int run = 0; run < kRuns; ++run) {
+    const Scenario sc = matched_models ? matched(scenario, 1000 + run) : builtin(scenario);
+    const FusionConfig cfg = matched_models ? matched_config(sc, 1000 + run) : [] {
+      FusionConfig f = default_fusion_config();
+      f.finalize();
+      return f;
+    }();
+    RunOptions ro;
+    ro.keep_decisions = true;
+    const FusedResult r = simulate_and_fuse(sc, 1000 + run, cfg, ro);
+    EXPECT_LT(r.ate.translation_m.max, 0.1) << "run " << run << " diverged";
+    const Trajectory& gt = r.sim.dataset.groundtruth;
+    if (c.nees.empty()) c.nees.assign(r.run.filtered.size(), 0.0);
+    for (std::size_t k = 0; k < r.run.filtered.size() && k < c.nees.size(); ++k) {
+      const FusedSample& s = r.run.filtered[k];
+      const StampedPose& g = gt[std::min<std::size_t>(std::lround(s.t * 100.0), gt.size() - 1)];
+      const Eigen::Vector3d e(s.x[0] - g.p.x(), s.x[1] - g.p.y(), wrap_angle(s.x[2] - yaw_from_quat(g.q)));
+      const Eigen::Matrix3d P = s.P.topLeftCorner<3, 3>();
+      c.nees[k] += e.dot(P.ldlt().solve(e)) / kRuns;
+    }
+    for (int sensor = 0; sensor < kSensorCount; ++sensor) {
+      const auto& d = r.run.decisions[sensor];
+      if (c.nis[sensor].empty()) c.nis[sensor].assign(d.size(), 0.0);
+      for (std::size_t k = 0; k < d.size() && k < c.nis[sensor].size(); ++k) {
+        c.nis[sensor][k] += d[k].nis / kRuns;
+        if (d[k].dim > 0) c.nis_dim[sensor] = d[k].dim;
+      }
+    }
+  }
+  return c;
+}
+
+/// Fraction of values inside [lo, hi], skipping the first `skip` (initial transient).
+double fraction_inside(const std::vector<double>& v, double lo, double hi, std::size_t skip) {
+  int in = 0, n = 0;
+  for (std::size_t i = skip; i < v.size(); ++i, ++n) in += v[i] >= lo && v[i] <= hi;
+  return n ? static_cast<double>(in) / n : 0.0;
+}
+double mean_of(const std::vector<double>& v, std::size_t skip) {
+  double s = 0;
+  for (std::size_t i = skip; i < v.size(); ++i) s += v[i];
+  return s / static_cast<double>(v.size() - skip);
+}
+
+}  // namespace
+
+TEST(Consistency, PoseNeesAndSensorNisOnMatchedModels) {
+  for (const char* name : {"paper_v030_w078", "stationary"}) {
+    const Consistency c = monte_carlo(name, true);
+    const auto [lo, hi] = chi2_bounds(3.0 * kRuns, kRuns);
+    const std::size_t skip = 20;  // 2 s of initial convergence.
+    const double inside = fraction_inside(c.nees, lo, hi, skip);
+    const double mean = mean_of(c.nees, skip);
+    std::printf("%s: pose NEES mean %.2f (95%% band for one epoch [%.2f, %.2f]), %.0f %% of epochs inside\n", name,
+                mean, lo, hi, 100 * inside);
+    EXPECT_GE(inside, 0.80) << name;
+    EXPECT_GT(mean, lo) << name;
+    EXPECT_LT(mean, hi) << name;
+    for (int s = 0; s < kSensorCount; ++s) {
+      if (c.nis[s].empty()) continue;
+      const auto [nlo, nhi] = chi2_bounds(c.nis_dim[s] * kRuns, kRuns);
+      const double nin = fraction_inside(c.nis[s], nlo, nhi, c.nis[s].size() / 30);
+      const double nmean = mean_of(c.nis[s], c.nis[s].size() / 30);
+      std::printf("  NIS %-9s dim %d mean %.2f band [%.2f, %.2f], %.0f %% inside\n", kPlanarSensorNames[s].c_str(),
+                  c.nis_dim[s], nmean, nlo, nhi, 100 * nin);
+      // Mean NIS per degree of freedom near 1 for every sensor that sees motion.
+      if (std::string(name) != "stationary" || s == kSensorIps) {
+        EXPECT_GT(nmean / c.nis_dim[s], 0.6) << name << " " << kPlanarSensorNames[s];
+        EXPECT_LT(nmean / c.nis_dim[s], 1.25) << name << " " << kPlanarSensorNames[s];
+      }
+      // Epoch-wise chi-square bands. IPS ranges and the accelerometer are white Gaussian here and
+      // must sit in the band at >= 80 % of epochs. Two sensors cannot, and are held to 50 %:
+      //  - gyro: the constant-yaw-rate model leaves the angular acceleration of each turn (about
+      //    30 % of the time) to the process noise, so NIS rises at turns and falls on straights;
+      //  - wheels: encoder quantisation is not Gaussian (zero at rest, f(1-f) ticks^2 otherwise).
+      const bool gaussian = s == kSensorIps || s == kSensorAccel;
+      if (std::string(name) != "stationary" || s == kSensorIps) {
+        EXPECT_GE(nin, gaussian ? 0.80 : 0.50) << name << " " << kPlanarSensorNames[s];
+      }
+    }
+  }
+}
+
+TEST(Consistency, ReportsDefaultScenarioNees) {
+  const Consistency c = monte_carlo("paper_v030_w078", false);
+  const auto [lo, hi] = chi2_bounds(3.0 * kRuns, kRuns);
+  std::printf("default scenario and config: pose NEES mean %.2f, %.0f %% of epochs in [%.2f, %.2f]\n", mean_of(c.nees, 20),
+              100 * fraction_inside(c.nees, lo, hi, 20), lo, hi);
+  EXPECT_LT(mean_of(c.nees, 20), 3.0 * hi) << "far overconfident on the realistic (mismatched) simulation";
+}
 
 }  // namespace fusionmap::fusion

@@ -110,16 +110,29 @@ TEST(Jacobians, Full3DMeasurementModels) {
 }
 
 TEST(MotionModel, PlanarConstantTurnIsExactForSmallSteps) {
-  // vx = 0.3, vyaw = 0.78 for 1 s: the robot moves on a circle of radius v / w. Each step moves
-  // along the heading at its start, so the error is first order in the step (about 1e-4 m at 1 ms).
+  // vx = 0.3, vyaw = 0.78 and the centripetal ay = v w for 1 s: the robot moves on a circle of
+  // radius v / w and its body velocity stays (0.3, 0). The position error is first order in the step.
   Vec<9> x = Vec<9>::Zero();
   x[PlanarState::kVx] = 0.3;
   x[PlanarState::kVyaw] = 0.78;
+  x[PlanarState::kAy] = 0.3 * 0.78;
   for (int i = 0; i < 10000; ++i) PlanarMotionModel::predict(x, 1e-4, nullptr);
   const double R = 0.3 / 0.78;
   EXPECT_NEAR(x[PlanarState::kX], R * std::sin(0.78), 2e-5);
   EXPECT_NEAR(x[PlanarState::kY], R * (1 - std::cos(0.78)), 2e-5);
   EXPECT_NEAR(x[PlanarState::kYaw], 0.78, 1e-12);
+  EXPECT_NEAR(x[PlanarState::kVx], 0.3, 1e-4);
+  EXPECT_NEAR(x[PlanarState::kVy], 0.0, 1e-4);
+}
+
+TEST(MotionModel, PlanarWithoutCentripetalAccelerationGoesStraight) {
+  // A body velocity with yaw rate but no lateral acceleration: in the world the velocity is constant.
+  Vec<9> x = Vec<9>::Zero();
+  x[PlanarState::kVx] = 0.3;
+  x[PlanarState::kVyaw] = 0.78;
+  for (int i = 0; i < 10000; ++i) PlanarMotionModel::predict(x, 1e-4, nullptr);
+  EXPECT_NEAR(x[PlanarState::kX], 0.3, 1e-4);
+  EXPECT_NEAR(x[PlanarState::kY], 0.0, 1e-4);
 }
 
 }  // namespace fusionmap::fusion

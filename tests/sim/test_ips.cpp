@@ -3,7 +3,7 @@
 #include <cmath>
 
 #include "sim/ips_sim.hpp"
-#include "sim/multilateration.hpp"
+#include "core/multilateration.hpp"
 #include "sim/pose_helpers.hpp"
 #include "sim/sim_test_util.hpp"
 

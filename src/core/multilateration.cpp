@@ -1,4 +1,4 @@
-#include "sim/multilateration.hpp"
+#include "core/multilateration.hpp"
 
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
