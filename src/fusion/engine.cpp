@@ -10,6 +10,7 @@ FusionEngine<Model>::FusionEngine(EngineOptions opt) : opt_(std::move(opt)) {
   if (opt_.sensor_names.size() > static_cast<std::size_t>(kMaxSensors)) throw std::invalid_argument("too many sensors");
   stats_.resize(opt_.sensor_names.size());
   opt_.max_consecutive_rejections.resize(stats_.size(), 0);
+  opt_.reset_on_force.resize(stats_.size());
   if (opt_.record_decisions) decisions_.resize(stats_.size());
   for (std::size_t i = 0; i < stats_.size(); ++i) stats_[i].name = opt_.sensor_names[i];
   opt_.rejection_threshold.resize(stats_.size(), kNoGate);
@@ -52,6 +53,15 @@ CorrectResult FusionEngine<Model>::process(const Measurement& m) {
   ekf_.predict_to(m.t);
   const int limit = opt_.max_consecutive_rejections[m.sensor];
   const bool force = limit > 0 && gated_[m.sensor] >= limit;
+  if (force && !opt_.reset_on_force[m.sensor].empty()) {
+    Mat<N> P = ekf_.P();
+    for (const auto& [i, var] : opt_.reset_on_force[m.sensor]) {
+      P.row(i).setZero();
+      P.col(i).setZero();
+      P(i, i) = var;
+    }
+    ekf_.reset(ekf_.x(), P, ekf_.time());
+  }
   const CorrectResult r = ekf_.correct(m, force ? kNoGate : opt_.rejection_threshold[m.sensor]);
   gated_[m.sensor] = r.reason == Rejection::kGate ? gated_[m.sensor] + 1 : (r.accepted ? 0 : gated_[m.sensor]);
   count(m, r, +1);

@@ -35,6 +35,10 @@ struct EngineOptions {
   /// without the gate (0 = never). This ends a lock-out, where a filter that has drifted away
   /// rejects every correct measurement of the sensor that could bring it back.
   std::vector<int> max_consecutive_rejections;
+  /// Per sensor: (state index, variance) pairs reset (cross terms zeroed) before a forced
+  /// measurement, so that it moves those states (position, for the IPS) instead of being
+  /// explained through weakly known ones (yaw, through the lever arm).
+  std::vector<std::vector<std::pair<int, double>>> reset_on_force;
   std::vector<std::string> sensor_names;
   /// When true the engine keeps every predict step for the RTS smoother.
   bool record_for_smoother = false;

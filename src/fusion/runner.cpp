@@ -133,6 +133,14 @@ FusionRun run_fusion(const Dataset& d, const FusionConfig& cfg, const RunOptions
     P0(i, i) = cfg.initial_estimate_covariance[i];
     Q(i, i) = cfg.process_noise_covariance[i];
   }
+  if (cfg.initialize_from_ips) {
+    // x, y come from the median of the first fixes: their variance is the fix noise, not the
+    // configured prior (with a 1 m^2 prior, a multipath fix right after the start would be taken).
+    const double var = cfg.ips.mode == "ranges" ? 4.0 * cfg.ips.range_noise_m * cfg.ips.range_noise_m
+                                                : cfg.ips.noise_m * cfg.ips.noise_m;
+    P0(S::kX, S::kX) = std::min(P0(S::kX, S::kX), var);
+    P0(S::kY, S::kY) = std::min(P0(S::kY, S::kY), var);
+  }
   if (!cfg.estimate_gyro_bias) {  // Freeze the bias state at its initial value.
     P0(S::kGyroBias, S::kGyroBias) = 1e-12;
     Q(S::kGyroBias, S::kGyroBias) = 0.0;
@@ -144,6 +152,8 @@ FusionRun run_fusion(const Dataset& d, const FusionConfig& cfg, const RunOptions
                             cfg.imu.rejection_threshold, cfg.imu.rejection_threshold};
   eo.max_consecutive_rejections = {cfg.ips.max_consecutive_rejections, cfg.wheels.max_consecutive_rejections,
                                    cfg.imu.max_consecutive_rejections, cfg.imu.max_consecutive_rejections};
+  // A forced IPS fix re-localises: x and y get a room-scale variance of 1 m^2 first.
+  eo.reset_on_force = {{{S::kX, 1.0}, {S::kY, 1.0}}, {}, {}, {}};
   eo.record_for_smoother = opt.smooth;
   eo.record_decisions = opt.keep_decisions;
   Engine engine(eo);

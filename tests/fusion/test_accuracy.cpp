@@ -150,3 +150,27 @@ TEST(Accuracy, OutputNeverNan) {
 }
 
 }  // namespace fusionmap::fusion
+
+namespace fusionmap::fusion {
+
+// A filter started 0.5 m off with a confident prior gates every correct IPS fix at first; the
+// lock-out rule then applies one without the gate (with the position variance reset) and the
+// filter recovers instead of dead-reckoning for ever.
+TEST(Accuracy, RecoversFromGateLockOut) {
+  using namespace fusionmap::test;
+  FusionConfig cfg = default_fusion_config();
+  cfg.initialize_from_ips = false;
+  cfg.initial_state = {1.5 + 0.5, 1.2 - 0.3, 0, 0, 0, 0, 0, 0, 0};
+  cfg.initial_estimate_covariance = {1e-4, 1e-4, 1e-3, 0.01, 0.01, 0.01, 0.1, 0.1, 1e-5};
+  const FusedResult r = simulate_and_fuse(builtin("paper_v030_w078"), 2, cfg);
+  EXPECT_GE(r.run.stats[kSensorIps].forced, 1);
+  double late = 0;
+  for (std::size_t i = 0; i < r.ate.t.size(); ++i)
+    if (r.ate.t[i] > 10) late = std::max(late, r.ate.translation_errors_m[i]);
+  EXPECT_LT(late, 0.03) << "not recovered 10 s after the start";
+  cfg.ips.max_consecutive_rejections = 0;  // Without the rule the IPS stays locked out.
+  const FusedResult locked = simulate_and_fuse(builtin("paper_v030_w078"), 2, cfg);
+  EXPECT_GT(locked.ate.translation_m.mean, 5 * r.ate.translation_m.mean);
+}
+
+}  // namespace fusionmap::fusion
