@@ -308,6 +308,19 @@ test_fusion_consistency/fast:
 	$(MAKE) $(MAKESILENT) -f tests/CMakeFiles/test_fusion_consistency.dir/build.make tests/CMakeFiles/test_fusion_consistency.dir/build
 .PHONY : test_fusion_consistency/fast
 
+#=============================================================================
+# Target rules for targets named fusionmap_bench
+
+# Build rule for target.
+fusionmap_bench: cmake_check_build_system
+	$(MAKE) $(MAKESILENT) -f CMakeFiles/Makefile2 fusionmap_bench
+.PHONY : fusionmap_bench
+
+# fast build rule for target.
+fusionmap_bench/fast:
+	$(MAKE) $(MAKESILENT) -f bench/CMakeFiles/fusionmap_bench.dir/build.make bench/CMakeFiles/fusionmap_bench.dir/build
+.PHONY : fusionmap_bench/fast
+
 # Help Target
 help:
 	@echo "The following are some of the valid targets for this Makefile:"
@@ -318,6 +331,7 @@ help:
 	@echo "... rebuild_cache"
 	@echo "... test"
 	@echo "... fusionmap"
+	@echo "... fusionmap_bench"
 	@echo "... fusionmap_core"
 	@echo "... fusionmap_eval"
 	@echo "... fusionmap_fusion"

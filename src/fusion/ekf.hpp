@@ -39,7 +39,10 @@ class Ekf {
 
   void reset(const Vec<N>& x, const Mat<N>& P, double t);
   /// Continuous-time process noise density; each predict adds Q * dt (robot_localization's convention).
-  void set_process_noise(const Mat<N>& Q) { Q_ = Q; }
+  void set_process_noise(const Mat<N>& Q) {
+    Q_ = Q;
+    q_diagonal_ = Q.isDiagonal(0.0);
+  }
 
   /// Predicts to time t (no-op when t <= time()).
   void predict_to(double t);
@@ -55,9 +58,16 @@ class Ekf {
   void record_to(std::vector<PredictRecord<N>>* rec) { record_ = rec; }
 
  private:
+  /// The gain, state and Joseph update for an m-dimensional measurement, with fixed sizes where M
+  /// is known. `selector`: H only picks state entries (direct measurements), so H P is a gather.
+  template <int M>
+  CorrectResult update(const Measurement& m, const MeasVec& y, const MeasJac<N>& H, bool selector,
+                       double threshold_sigmas, CorrectResult res);
+
   Vec<N> x_ = Vec<N>::Zero();
   Mat<N> P_ = Mat<N>::Identity();
   Mat<N> Q_ = Mat<N>::Zero();
+  bool q_diagonal_ = true;
   double t_ = 0.0;
   std::vector<PredictRecord<N>>* record_ = nullptr;
 };

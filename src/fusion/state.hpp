@@ -49,8 +49,10 @@ using Vec = Eigen::Matrix<double, N, 1>;
 template <int N>
 using Mat = Eigen::Matrix<double, N, N>;
 
-/// Measurements have at most this many components; their vectors live on the stack.
-inline constexpr int kMaxMeasDim = 15;
+/// Measurements have at most this many components; their vectors live inside the measurement
+/// (no heap). Larger sources are split, as robot_localization splits an IMU message into its
+/// orientation, angular velocity and acceleration parts.
+inline constexpr int kMaxMeasDim = 6;
 using MeasVec = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxMeasDim, 1>;
 using MeasMat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxMeasDim, kMaxMeasDim>;
 template <int N>
