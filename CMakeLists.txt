@@ -19,6 +19,7 @@ find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(nlohmann_json REQUIRED)
+find_package(BZip2 REQUIRED)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 

@@ -13,8 +13,10 @@ add_library(fusionmap_io
   io/calibration.cpp
   io/csv.cpp
   io/dataset.cpp
+  io/rosbag.cpp
+  io/ros_msgs.cpp
   io/trajectory_io.cpp)
-target_link_libraries(fusionmap_io PUBLIC fusionmap_core)
+target_link_libraries(fusionmap_io PUBLIC fusionmap_core PRIVATE BZip2::BZip2)
 
 add_library(fusionmap_sim
   sim/imu_sim.cpp
@@ -34,6 +36,7 @@ add_library(fusionmap_eval
 target_link_libraries(fusionmap_eval PUBLIC fusionmap_io)
 
 add_library(fusionmap_fusion
+  fusion/bag_fusion.cpp
   fusion/config.cpp
   fusion/ekf.cpp
   fusion/engine.cpp
@@ -48,5 +51,6 @@ add_executable(fusionmap
   app/main.cpp
   app/cmd_simulate.cpp
   app/cmd_eval.cpp
-  app/cmd_fuse.cpp)
+  app/cmd_fuse.cpp
+  app/cmd_fuse_bag.cpp)
 target_link_libraries(fusionmap PRIVATE fusionmap_sim fusionmap_eval fusionmap_fusion CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json)

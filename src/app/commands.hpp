@@ -11,5 +11,6 @@ using Runner = std::function<int()>;
 Runner add_simulate(CLI::App& app);
 Runner add_fuse(CLI::App& app);
 Runner add_eval(CLI::App& app);
+Runner add_fuse_bag(CLI::App& app);
 
 }  // namespace fusionmap::app

@@ -24,6 +24,8 @@ int main(int argc, char** argv) {
       fusionmap::app::add_simulate);
   add("fuse", "Fuse a dataset's IPS, wheel and IMU data with the EKF into filtered odometry (TUM + CSV)",
       fusionmap::app::add_fuse);
+  add("fuse-bag", "Fuse a ROS 1 bag's odometry and IMU topics with the 3D filter (robot_localization-style)",
+      fusionmap::app::add_fuse_bag);
   add("eval", "Evaluate estimated trajectories against ground truth (ATE, alignment, report)",
       fusionmap::app::add_eval);
 

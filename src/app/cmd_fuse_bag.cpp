@@ -1,0 +1,38 @@
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <memory>
+
+#include "app/commands.hpp"
+#include "fusion/bag_fusion.hpp"
+#include "io/trajectory_io.hpp"
+
+namespace fusionmap::app {
+
+Runner add_fuse_bag(CLI::App& app) {
+  struct Opts {
+    std::string bag, config, out = "fused_bag.tum";
+  };
+  auto o = std::make_shared<Opts>();
+  app.add_option("bag", o->bag, "ROS 1 bag (format 2.0; uncompressed or bz2 chunks)")->required();
+  app.add_option("--config", o->config, "Bag fusion configuration (e.g. config/robot_localization_test2.yaml)")->required();
+  app.add_option("--out", o->out, "Output TUM trajectory")->capture_default_str();
+  return [o]() {
+    const fusion::BagFusionConfig cfg = fusion::load_bag_fusion_config(o->config);
+    const Bag bag = read_bag(o->bag);
+    const fusion::BagFusionRun run = fusion::fuse_bag(bag, cfg);
+    write_tum(o->out, run.filtered);
+    const auto& x = run.final_state;
+    spdlog::info("fused {} messages from {} ({} chunks); {} variances raised to 1e-9", run.messages, o->bag, bag.chunks,
+                 run.covariance_repairs);
+    for (const auto& s : run.stats) {
+      spdlog::info("  {:<36} accepted {:>6}  gated {:>4}  other {:>3}", s.name, s.accepted, s.rejected_gate,
+                   s.rejected_other);
+    }
+    spdlog::info("final position at t={:.3f} s: ({:.4f}, {:.4f}, {:.4f}); wrote {}", run.final_time, x[0], x[1], x[2],
+                 o->out);
+    return 0;
+  };
+}
+
+}  // namespace fusionmap::app

@@ -1,0 +1,200 @@
+#include "fusion/bag_fusion.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/angles.hpp"
+#include "core/error.hpp"
+#include "core/yaml_reader.hpp"
+#include "io/ros_msgs.hpp"
+
+namespace fusionmap::fusion {
+
+namespace {
+
+using S = Full3DState;
+
+void read_source(YamlReader r, BagSource& s, bool imu) {
+  r.require("topic", s.topic);
+  std::vector<bool> mask;
+  r.require("config", mask);
+  if (mask.size() != kRlCount) throw r.error("config", "must list 15 true/false values in robot_localization order");
+  for (int i = 0; i < kRlCount; ++i) s.config[i] = mask[i];
+  std::string thr = "inf";
+  r.read("rejection_threshold", thr);
+  if (thr != "inf" && thr != ".inf") r.read("rejection_threshold", s.rejection_threshold);
+  if (imu) r.read("remove_gravitational_acceleration", s.remove_gravitational_acceleration);
+  r.finish();
+}
+
+void check15(const YamlReader& r, const char* key, const std::vector<double>& v) {
+  if (v.size() != 15) throw r.error(key, fmt::format("needs 15 values, got {}", v.size()));
+}
+
+/// A direct measurement of the selected variables among `first .. first + count` (robot_localization
+/// order), with the matching block of `cov`. Variances below 1e-9 are raised to 1e-9 and counted.
+template <int C>
+bool direct(const BagSource& src, int first, const Eigen::Matrix<double, C, 1>& z,
+            const Eigen::Matrix<double, C, C>& cov, double t, int sensor, int channel, uint64_t seq,
+            Measurement& m, long& repairs) {
+  int idx[C], n = 0;
+  for (int i = 0; i < C; ++i)
+    if (src.config[first + i]) idx[n++] = i;
+  if (n == 0) return false;
+  m = Measurement();
+  m.t = m.t_arrival = t;
+  m.sensor = sensor;
+  m.channel = channel;
+  m.seq = seq;
+  m.kind = MeasKind::kDirect;
+  m.z.resize(n);
+  m.R.resize(n, n);
+  for (int a = 0; a < n; ++a) {
+    m.z[a] = z[idx[a]];
+    m.index[a] = first + idx[a];
+    for (int b = 0; b < n; ++b) m.R(a, b) = cov(idx[a], idx[b]);
+    if (m.R(a, a) < 0) m.R(a, a) = -m.R(a, a);
+    if (m.R(a, a) < 1e-9) {
+      m.R(a, a) = 1e-9;
+      ++repairs;
+    }
+  }
+  return true;
+}
+
+}  // namespace
+
+BagFusionConfig load_bag_fusion_config(const std::string& path) {
+  YamlReader r = YamlReader::from_file(path);
+  BagFusionConfig c;
+  c.source = path;
+  bool two_d = false;
+  r.read("two_d_mode", two_d);
+  if (two_d) throw r.error("two_d_mode", "bag fusion runs the 3D filter; set false");
+  r.read("frequency", c.frequency);
+  r.read("sensor_timeout", c.sensor_timeout);
+  r.read("history_length", c.history_length);
+  r.read("gravitational_acceleration", c.gravitational_acceleration);
+  r.require("process_noise_covariance", c.process_noise_covariance);
+  r.require("initial_estimate_covariance", c.initial_estimate_covariance);
+  c.initial_state.assign(15, 0.0);
+  r.read("initial_state", c.initial_state);
+  check15(r, "process_noise_covariance", c.process_noise_covariance);
+  check15(r, "initial_estimate_covariance", c.initial_estimate_covariance);
+  check15(r, "initial_state", c.initial_state);
+  for (YamlReader s : r.sequence("odometry")) {
+    c.odometry.emplace_back();
+    read_source(s, c.odometry.back(), false);
+  }
+  for (YamlReader s : r.sequence("imu")) {
+    c.imu.emplace_back();
+    read_source(s, c.imu.back(), true);
+  }
+  r.finish();
+  if (!(c.frequency > 0)) throw ConfigError(path, "frequency", "must be > 0");
+  if (c.odometry.empty() && c.imu.empty()) throw ConfigError(path, "odometry", "no source configured");
+  return c;
+}
+
+BagFusionRun fuse_bag(const Bag& bag, const BagFusionConfig& cfg) {
+  BagFusionRun run;
+  std::vector<Measurement> ms;
+  std::vector<std::string> names;
+  int sensor = 0;
+  for (const BagSource& src : cfg.odometry) {
+    names.push_back(src.topic);
+    uint64_t seq = 0;
+    for (const BagMessage* msg : bag.on_topic(src.topic)) {
+      const ros::Odometry o = ros::decode_odometry(msg->data);
+      ++run.messages;
+      Measurement m;
+      Eigen::Matrix<double, 6, 1> pose;
+      pose << o.position, rpy_from_quat(o.orientation);
+      if (direct<6>(src, kRlX, pose, o.pose_covariance, o.header.stamp, sensor, 0, seq, m, run.covariance_repairs)) {
+        ms.push_back(m);
+      }
+      Eigen::Matrix<double, 6, 1> twist;
+      twist << o.linear, o.angular;
+      if (direct<6>(src, kRlVx, twist, o.twist_covariance, o.header.stamp, sensor, 1, seq, m, run.covariance_repairs)) {
+        ms.push_back(m);
+      }
+      ++seq;
+    }
+    ++sensor;
+  }
+  for (const BagSource& src : cfg.imu) {
+    names.push_back(src.topic);
+    uint64_t seq = 0;
+    for (const BagMessage* msg : bag.on_topic(src.topic)) {
+      const ros::Imu imu = ros::decode_imu(msg->data);
+      ++run.messages;
+      Measurement m;
+      const Eigen::Vector3d rpy = rpy_from_quat(imu.orientation.normalized());
+      if (direct<3>(src, kRlRoll, rpy, imu.orientation_covariance, imu.header.stamp, sensor, 0, seq, m,
+                    run.covariance_repairs)) {
+        ms.push_back(m);
+      }
+      if (direct<3>(src, kRlVroll, imu.angular_velocity, imu.angular_velocity_covariance, imu.header.stamp, sensor, 1,
+                    seq, m, run.covariance_repairs)) {
+        ms.push_back(m);
+      }
+      Eigen::Vector3d acc = imu.linear_acceleration;
+      if (src.remove_gravitational_acceleration) {
+        // Gravity's reaction as the IMU sees it, from the message's own orientation.
+        acc -= imu.orientation.normalized().conjugate() * Eigen::Vector3d(0, 0, cfg.gravitational_acceleration);
+      }
+      if (direct<3>(src, kRlAx, acc, imu.linear_acceleration_covariance, imu.header.stamp, sensor, 2, seq, m,
+                    run.covariance_repairs)) {
+        ms.push_back(m);
+      }
+      ++seq;
+    }
+    ++sensor;
+  }
+  if (ms.empty()) throw Error("bag fusion: no message on the configured topics");
+  std::stable_sort(ms.begin(), ms.end(), process_before);
+
+  // robot_localization initialises from its first measurement: the fused variables take the
+  // measured values and covariance; that measurement is not also used as a correction.
+  Vec<15> x0;
+  Mat<15> P0 = Mat<15>::Zero(), Q = Mat<15>::Zero();
+  for (int i = 0; i < 15; ++i) {
+    x0[i] = cfg.initial_state[i];
+    P0(i, i) = cfg.initial_estimate_covariance[i];
+    Q(i, i) = cfg.process_noise_covariance[i];
+  }
+  const Measurement& first = ms.front();
+  for (int a = 0; a < first.z.size(); ++a) {
+    x0[first.index[a]] = first.z[a];
+    for (int b = 0; b < first.z.size(); ++b) P0(first.index[a], first.index[b]) = first.R(a, b);
+  }
+  EngineOptions eo;
+  eo.history_length_s = cfg.history_length;
+  eo.sensor_names = names;
+  for (const auto& s : cfg.odometry) eo.rejection_threshold.push_back(s.rejection_threshold);
+  for (const auto& s : cfg.imu) eo.rejection_threshold.push_back(s.rejection_threshold);
+  FusionEngine<Full3DMotionModel> engine(eo);
+  engine.initialize(x0, P0, Q, first.t);
+
+  const double period = 1.0 / cfg.frequency;
+  long k = static_cast<long>(std::ceil(first.t / period));
+  auto emit = [&](double t) {
+    Vec<15> x;
+    Mat<15> P;
+    engine.estimate_at(t, x, P);
+    run.filtered.push_back({t, x.segment<3>(S::kX), quat_from_rpy(x[S::kRoll], x[S::kPitch], x[S::kYaw])});
+  };
+  for (std::size_t i = 1; i < ms.size(); ++i) {
+    while (k * period < ms[i].t) emit(static_cast<double>(k++) * period);
+    engine.push(ms[i]);
+  }
+  run.final_state = engine.ekf().x();
+  run.final_covariance = engine.ekf().P();
+  run.final_time = engine.time();
+  run.stats = engine.stats();
+  return run;
+}
+
+}  // namespace fusionmap::fusion

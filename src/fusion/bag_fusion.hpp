@@ -1,0 +1,50 @@
+#pragma once
+// The 3D filter on ROS 1 bag input: nav_msgs/Odometry and sensor_msgs/Imu topics fused as
+// robot_localization's ekf node does (15 states; sensor masks; IMU split into orientation,
+// angular velocity and linear acceleration; gravity removed using the IMU's own orientation;
+// covariances from the messages). Configured by YAML, e.g. config/robot_localization_test2.yaml.
+#include <array>
+#include <string>
+#include <vector>
+
+#include "fusion/engine.hpp"
+#include "io/rosbag.hpp"
+#include "io/trajectory.hpp"
+
+namespace fusionmap::fusion {
+
+struct BagSource {
+  std::string topic;                        ///< Bag topic.
+  std::array<bool, kRlCount> config{};      ///< Variables to fuse, robot_localization order.
+  double rejection_threshold = kNoGate;     ///< Mahalanobis gate, sigmas.
+  bool remove_gravitational_acceleration = false;  ///< IMU only: subtract gravity before fusing accelerations.
+};
+
+struct BagFusionConfig {
+  std::string source = "<defaults>";
+  double frequency = 50.0;         ///< Output rate, Hz.
+  double sensor_timeout = 0.1;     ///< robot_localization's sensor_timeout, s (reported, not used to gate).
+  double history_length = 0.5;     ///< Late-arrival window, s.
+  double gravitational_acceleration = 9.80665;  ///< m/s^2.
+  std::vector<double> process_noise_covariance;     ///< 15 diagonal values, applied as Q dt.
+  std::vector<double> initial_estimate_covariance;  ///< 15 diagonal values.
+  std::vector<double> initial_state;                ///< 15 values.
+  std::vector<BagSource> odometry;  ///< nav_msgs/Odometry sources (odom0, odom1, ...).
+  std::vector<BagSource> imu;       ///< sensor_msgs/Imu sources (imu0, ...).
+};
+
+BagFusionConfig load_bag_fusion_config(const std::string& path);
+
+struct BagFusionRun {
+  Trajectory filtered;                 ///< base_link in the world frame at `frequency`.
+  Vec<15> final_state = Vec<15>::Zero();
+  Mat<15> final_covariance = Mat<15>::Identity();
+  double final_time = 0.0;
+  std::vector<SensorStats> stats;
+  long covariance_repairs = 0;         ///< Variances below 1e-9 raised to 1e-9 (robot_localization's repair).
+  long messages = 0;
+};
+
+BagFusionRun fuse_bag(const Bag& bag, const BagFusionConfig& cfg);
+
+}  // namespace fusionmap::fusion

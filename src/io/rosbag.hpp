@@ -1,0 +1,36 @@
+#pragma once
+// A reader of ROS 1 bag files (format 2.0), without ROS: connection records and message data
+// records, in chunks that are uncompressed or bz2-compressed. Index records are skipped; messages
+// are returned in file order (within a chunk, as written). Corrupt or truncated files are an Error
+// naming the file and the byte offset.
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace fusionmap {
+
+struct BagConnection {
+  uint32_t id = 0;
+  std::string topic;
+  std::string type;       ///< e.g. "sensor_msgs/Imu".
+  std::string md5sum;
+};
+
+struct BagMessage {
+  uint32_t connection = 0;
+  double t_record = 0.0;          ///< Time the message was recorded, s.
+  std::vector<uint8_t> data;      ///< The serialised message.
+};
+
+struct Bag {
+  std::map<uint32_t, BagConnection> connections;
+  std::vector<BagMessage> messages;
+  long chunks = 0;
+  /// Messages of one topic, in file order.
+  std::vector<const BagMessage*> on_topic(const std::string& topic) const;
+};
+
+Bag read_bag(const std::string& path);
+
+}  // namespace fusionmap

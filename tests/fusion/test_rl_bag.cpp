@@ -1,0 +1,63 @@
+// robot_localization's own integration test, on its real Jackal recording: the final position must
+// land within that test's tolerance (0.1383 m) of robot_localization's expected result.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "core/error.hpp"
+#include "fusion/bag_fusion.hpp"
+#include "fusion/config.hpp"
+#include "io/ros_msgs.hpp"
+#include "test_util.hpp"
+
+namespace fusionmap::fusion {
+
+namespace {
+const std::string kBag = std::string(FUSIONMAP_SHARED_DIR) + "/data/robot_localization/test2.bag";
+}
+
+TEST(RlBag, ReadsTopicsAndMessages) {
+  const Bag bag = read_bag(kBag);
+  EXPECT_EQ(bag.on_topic("/imu/data").size(), 3061u);
+  EXPECT_EQ(bag.on_topic("/jackal_velocity_controller/odom").size(), 3060u);
+  const ros::Imu imu = ros::decode_imu(bag.on_topic("/imu/data").front()->data);
+  EXPECT_EQ(imu.header.frame_id, "base_link");
+  EXPECT_NEAR(imu.header.stamp, 47.58, 0.05);
+  EXPECT_NEAR(imu.orientation.norm(), 1.0, 1e-3);
+  EXPECT_NEAR(imu.linear_acceleration.norm(), 9.8, 0.5);  // Gravity included.
+  const ros::Odometry odom = ros::decode_odometry(bag.on_topic("/jackal_velocity_controller/odom").front()->data);
+  // z, roll and pitch are unused: the README says their variances are 1e6.
+  EXPECT_NEAR(odom.pose_covariance(2, 2), 1e6, 1.0);
+  EXPECT_NEAR(odom.pose_covariance(3, 3), 1e6, 1.0);
+}
+
+TEST(RlBag, FinalPositionWithinRobotLocalizationTolerance) {
+  const BagFusionConfig cfg = load_bag_fusion_config(builtin_config_path("robot_localization_test2.yaml"));
+  const BagFusionRun run = fuse_bag(read_bag(kBag), cfg);
+  const Eigen::Vector3d expected(1.0206, 3.4292, 0.7419);
+  const Eigen::Vector3d got = run.final_state.head<3>();
+  std::printf("final position (%.4f, %.4f, %.4f), %.4f m from robot_localization's\n", got.x(), got.y(), got.z(),
+              (got - expected).norm());
+  EXPECT_LT((got - expected).norm(), 0.1383);
+  EXPECT_NEAR(run.final_time, 108.78, 0.01);
+  EXPECT_GT(run.filtered.size(), 3000u);  // 50 Hz over 61 s.
+  EXPECT_TRUE(run.final_state.allFinite());
+}
+
+TEST(RlBag, BadFilesGiveNamedErrors) {
+  test::TempDir d;
+  test::write_file(d.file("not.bag"), "#ROSBAG V1.2\n");
+  EXPECT_NE(test::error_of<Error>([&] { read_bag(d.file("not.bag")); }).find("not a ROS bag 2.0 file"), std::string::npos);
+  std::ifstream in(kBag, std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(in)), {});
+  test::write_file(d.file("cut.bag"), bytes.substr(0, 20000));
+  const std::string msg = test::error_of<Error>([&] { read_bag(d.file("cut.bag")); });
+  EXPECT_NE(msg.find("cut.bag: byte"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("truncated"), std::string::npos) << msg;
+  EXPECT_NE(test::error_of<Error>([&] { read_bag(d.file("none.bag")); }).find("file not found"), std::string::npos);
+  std::vector<uint8_t> short_msg(10, 0);
+  EXPECT_NE(test::error_of<Error>([&] { ros::decode_imu(short_msg); }).find("truncated"), std::string::npos);
+}
+
+}  // namespace fusionmap::fusion
