@@ -121,8 +121,44 @@ void read_robot(YamlReader r, Calibration& c) {
   r.finish();
 }
 
+Texture read_texture(YamlReader r, Texture t) {
+  r.read("kind", t.kind);
+  r.read("seed", t.seed);
+  r.read("scale_m", t.scale_m);
+  r.read("rgb", t.rgb);
+  if (t.kind != "noise" && t.kind != "checker" && t.kind != "stripes" && t.kind != "plain") {
+    throw r.error("kind", "must be noise, checker, stripes or plain");
+  }
+  if (!(t.scale_m > 0)) throw r.error("scale_m", "must be > 0");
+  r.finish();
+  return t;
+}
+
 void read_world(YamlReader r, WorldOptions& w) {
   r.read("room_size_m", w.room_size_m);
+  std::vector<YamlReader> walls = r.sequence("wall_textures");
+  if (!walls.empty()) {
+    if (walls.size() != 4) throw r.error("wall_textures", "needs 4 entries (walls x=0, y=0, x=max, y=max)");
+    for (std::size_t i = 0; i < 4; ++i) w.wall_textures[i] = read_texture(walls[i], w.wall_textures[i]);
+  }
+  if (r.has("floor_texture")) w.floor_texture = read_texture(r.child("floor_texture"), w.floor_texture);
+  if (r.has("ceiling_texture")) w.ceiling_texture = read_texture(r.child("ceiling_texture"), w.ceiling_texture);
+  if (r.has("furniture")) {
+    w.furniture.clear();
+    for (YamlReader f : r.sequence("furniture")) {
+      Furniture item;
+      f.require("name", item.name);
+      f.require("center_xy_m", item.center_xy_m);
+      double yaw_deg = 0.0;
+      f.read("yaw_deg", yaw_deg);
+      item.yaw_rad = yaw_deg * kPi / 180.0;
+      f.require("size_m", item.size_m);
+      if (!(item.size_m.minCoeff() > 0)) throw f.error("size_m", "must be > 0 on every axis");
+      if (f.has("texture")) item.texture = read_texture(f.child("texture"), item.texture);
+      f.finish();
+      w.furniture.push_back(item);
+    }
+  }
   std::vector<YamlReader> beacons = r.sequence("beacons");
   if (!beacons.empty()) {
     w.beacons.clear();
@@ -149,6 +185,19 @@ void Scenario::validate(const std::string& where) const {
   if (!(limits.a_max_mps2 > 0)) throw ConfigError(where, "limits.a_max_mps2", "must be > 0");
   if (!(limits.alpha_max_radps2 > 0)) throw ConfigError(where, "limits.alpha_max_radps2", "must be > 0");
   if (world.beacons.size() < 3) throw ConfigError(where, "world.beacons", "the IPS needs at least 3 beacons");
+  if (!(world.room_size_m.minCoeff() > 0)) throw ConfigError(where, "world.room_size_m", "must be > 0 on every axis");
+  for (std::size_t i = 0; i < world.furniture.size(); ++i) {
+    const Furniture& f = world.furniture[i];
+    // Every corner of the footprint inside the room, and the piece below the ceiling.
+    bool inside = f.size_m.z() <= world.room_size_m.z();
+    for (const double sx : {-0.5, 0.5}) {
+      for (const double sy : {-0.5, 0.5}) {
+        const Eigen::Vector2d c = f.center_xy_m + rotate2(f.yaw_rad, Eigen::Vector2d(sx * f.size_m.x(), sy * f.size_m.y()));
+        inside &= c.x() >= 0 && c.y() >= 0 && c.x() <= world.room_size_m.x() && c.y() <= world.room_size_m.y();
+      }
+    }
+    if (!inside) throw ConfigError(where, fmt::format("world.furniture[{}]", i), "does not fit inside the room");
+  }
   ips.validate(where);
   wheels.validate(where);
   imu.validate(where);

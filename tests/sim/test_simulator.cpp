@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "core/error.hpp"
+#include "core/angles.hpp"
 #include "io/dataset.hpp"
 #include "sim/simulator.hpp"
 #include "test_util.hpp"
@@ -86,6 +87,40 @@ TEST(Scenarios, BadFilesGiveNamedErrors) {
   write_file(d.file("e.yaml"), "sensors:\n  ips:\n    outages: [1, 2, 3]\n");
   EXPECT_NE(error_of<ConfigError>([&] { load_scenario(d.file("e.yaml")); }).find("even count"), std::string::npos);
   EXPECT_NE(error_of<Error>([] { resolve_scenario("no_such_scenario"); }).find("unknown scenario 'no_such_scenario'"),
+            std::string::npos);
+}
+
+}  // namespace fusionmap
+
+namespace fusionmap {
+
+// The built-in room is sane for the camera step: every scenario's robot (footprint radius 0.2 m)
+// stays inside the walls and clear of the furniture.
+TEST(Scenarios, RobotStaysInRoomAndClearOfFurniture) {
+  for (const auto& name : list_scenarios()) {
+    const Scenario sc = load_scenario(resolve_scenario(name));
+    const GroundTruth gt(sc.start, sc.path, sc.limits, sc.duration_s);
+    std::string problem;
+    for (double t = 0; t <= sc.duration_s && problem.empty(); t += 0.1) {
+      const KinematicState s = gt.at(t);
+      if (s.x < 0.2 || s.y < 0.2 || s.x > sc.world.room_size_m.x() - 0.2 || s.y > sc.world.room_size_m.y() - 0.2) {
+        problem = "leaves the room at t=" + std::to_string(t);
+      }
+      for (const Furniture& f : sc.world.furniture) {
+        // Distance from the robot centre to the box footprint, in the box frame.
+        const Eigen::Vector2d d = rotate2(-f.yaw_rad, Eigen::Vector2d(s.x, s.y) - f.center_xy_m);
+        const Eigen::Vector2d out = (d.cwiseAbs() - 0.5 * f.size_m.head<2>()).cwiseMax(0.0);
+        if (out.norm() <= 0.2) problem = "hits the " + f.name + " at t=" + std::to_string(t);
+      }
+    }
+    EXPECT_TRUE(problem.empty()) << name << " " << problem;
+  }
+}
+
+TEST(Scenarios, FurnitureOutsideRoomIsAnError) {
+  test::TempDir d;
+  test::write_file(d.file("f.yaml"), "world:\n  furniture:\n    - {name: bed, center_xy_m: [5.9, 1.0], size_m: [2, 1, 0.5]}\n");
+  EXPECT_NE(test::error_of<ConfigError>([&] { load_scenario(d.file("f.yaml")); }).find("world.furniture[0]"),
             std::string::npos);
 }
 
