@@ -174,3 +174,28 @@ TEST(Accuracy, RecoversFromGateLockOut) {
 }
 
 }  // namespace fusionmap::fusion
+
+namespace fusionmap::fusion {
+
+// Heavy occlusion: each wall beacon misses half the pulses, so about 69 % of emissions have fewer
+// than 3 beacons and give no valid fix. Tight coupling fuses every heard range and keeps going.
+TEST(Accuracy, TightCouplingWorksWithFewerThanThreeBeacons) {
+  using namespace fusionmap::test;
+  double ate_pos = 0, ate_rng = 0;
+  for (int seed = 1; seed <= 3; ++seed) {
+    Scenario sc = builtin("paper_v030_w078");
+    sc.ips.beacon_miss_prob = 0.5;
+    FusionConfig cfg = default_fusion_config();
+    const FusedResult pos = simulate_and_fuse(sc, seed, cfg);
+    cfg.ips.mode = "ranges";
+    const FusedResult rng = simulate_and_fuse(sc, seed, cfg);
+    EXPECT_GT(pos.run.preprocess.ips_invalid, 0.6 * pos.sim.dataset.ips.size());
+    ate_pos += pos.ate.translation_m.mean / 3;
+    ate_rng += rng.ate.translation_m.mean / 3;
+  }
+  std::printf("half the pulses missed: ATE %.2f mm from fixes, %.2f mm from ranges\n", ate_pos * 1e3, ate_rng * 1e3);
+  EXPECT_LT(ate_rng, ate_pos);
+  EXPECT_LT(ate_rng, 0.01);
+}
+
+}  // namespace fusionmap::fusion
