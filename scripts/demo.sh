@@ -14,7 +14,9 @@ for s in stationary paper_v015_w039 paper_v015_w078 paper_v030_w039 paper_v030_w
   echo "== $s (seed $SEED)"
   "$FM" simulate --scenario "$s" --seed "$SEED" --out "$OUT/$s/data"
   "$FM" fuse "$OUT/$s/data" --out "$OUT/$s/fused.tum" --smooth
+  extra=--segments
+  [ "$s" = stationary ] && extra=--stationary
   "$FM" eval --gt "$OUT/$s/data/groundtruth.txt" --est "$OUT/$s/fused.tum" --est "$OUT/$s/fused.smoothed.tum" \
-    --align none --out "$OUT/$s/eval"
+    --align none $extra --out "$OUT/$s/eval"
 done
 echo "demo: results in $OUT/<scenario>/eval/results.json"

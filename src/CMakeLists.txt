@@ -32,7 +32,9 @@ add_library(fusionmap_eval
   eval/align.cpp
   eval/allan.cpp
   eval/associate.cpp
-  eval/metrics.cpp)
+  eval/metrics.cpp
+  eval/rpe.cpp
+  eval/stationary.cpp)
 target_link_libraries(fusionmap_eval PUBLIC fusionmap_io)
 
 add_library(fusionmap_fusion

@@ -66,6 +66,8 @@ AteResult compute_ate(const Trajectory& gt, const Trajectory& est, const AteOpti
     r.error_vectors_m[i] = r.alignment.apply(e.p) - g.p;
     r.translation_errors_m[i] = r.error_vectors_m[i].norm();
     rot[i] = Eigen::AngleAxisd(g.q.conjugate() * q_align * e.q).angle() * 180.0 / kPi;
+    r.gt_matched.push_back(g);
+    r.est_aligned.push_back({e.t, r.alignment.apply(e.p), (q_align * e.q).normalized()});
   }
   r.translation_m = compute_stats(r.translation_errors_m);
   r.rotation_deg = compute_stats(rot);

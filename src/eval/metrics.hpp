@@ -31,6 +31,8 @@ struct AteResult {
   std::vector<double> t;            ///< Stamps of the matched ground-truth poses.
   std::vector<double> translation_errors_m;
   std::vector<Eigen::Vector3d> error_vectors_m;  ///< Aligned estimate minus ground truth, per pair.
+  Trajectory gt_matched;   ///< The matched ground-truth poses.
+  Trajectory est_aligned;  ///< The matched estimate poses with the alignment applied.
 };
 
 /// Throws Error when the trajectories do not overlap in time or too few poses match.

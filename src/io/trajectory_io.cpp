@@ -125,6 +125,53 @@ Trajectory read_euroc_groundtruth(const std::string& path) {
   return traj;
 }
 
+Trajectory read_kitti(const std::string& poses_path, const std::string& times_path) {
+  std::ifstream poses = open_or_throw(poses_path), times = open_or_throw(times_path);
+  Trajectory traj;
+  std::string pl, tl;
+  int line = 0, tline = 0;
+  std::vector<std::string_view> f;
+  while (std::getline(poses, pl)) {
+    ++line;
+    std::string_view sv(pl);
+    while (!sv.empty() && (sv.back() == '\r' || sv.back() == ' ')) sv.remove_suffix(1);
+    if (sv.empty() || sv.front() == '#') continue;
+    std::vector<std::string_view> raw;
+    split_fields(sv, ' ', raw);
+    f.clear();
+    for (auto x : raw)
+      if (!x.empty()) f.push_back(x);
+    if (f.size() != 12) throw ParseError(poses_path, line, "", fmt::format("expected 12 numbers (3x4 [R|t]), got {}", f.size()));
+    double v[12];
+    for (int i = 0; i < 12; ++i) {
+      if (!parse_double(f[i], v[i])) throw ParseError(poses_path, line, fmt::format("m{}{}", i / 4, i % 4), fmt::format("'{}' is not a finite number", f[i]));
+    }
+    double t = 0;
+    bool got = false;
+    while (!got && std::getline(times, tl)) {
+      ++tline;
+      std::string_view ts(tl);
+      while (!ts.empty() && (ts.back() == '\r' || ts.back() == ' ')) ts.remove_suffix(1);
+      if (ts.empty() || ts.front() == '#') continue;
+      if (!parse_double(ts, t)) throw ParseError(times_path, tline, "t", fmt::format("'{}' is not a finite number", ts));
+      got = true;
+    }
+    if (!got) throw ParseError(times_path, tline, "", fmt::format("fewer stamps than poses ({} has more)", poses_path));
+    Eigen::Matrix3d R;
+    R << v[0], v[1], v[2], v[4], v[5], v[6], v[8], v[9], v[10];
+    if ((R * R.transpose() - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() > 1e-3 || R.determinant() < 0) {
+      throw ParseError(poses_path, line, "R", "the 3x3 part is not a rotation");
+    }
+    check_order(traj, t, times_path, tline);
+    StampedPose s;
+    s.t = t;
+    s.p = {v[3], v[7], v[11]};
+    s.q = Eigen::Quaterniond(R).normalized();
+    traj.push_back(s);
+  }
+  return traj;
+}
+
 Trajectory read_trajectory(const std::string& path) {
   if (path.size() >= 4 && path.substr(path.size() - 4) == ".csv") return read_euroc_groundtruth(path);
   return read_tum(path);

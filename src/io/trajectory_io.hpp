@@ -19,6 +19,10 @@ std::string format_tum(const Trajectory& traj);
 
 Trajectory read_euroc_groundtruth(const std::string& path);
 
+/// KITTI odometry poses: 12 numbers per line (the 3x4 [R|t] row-major), times from a separate file
+/// with one stamp per line (as the KITTI odometry benchmark's times.txt).
+Trajectory read_kitti(const std::string& poses_path, const std::string& times_path);
+
 /// Reads a TUM file, or a EuRoC CSV when the name ends in ".csv".
 Trajectory read_trajectory(const std::string& path);
 
