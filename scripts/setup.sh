@@ -7,7 +7,8 @@ PACKAGES=(
   build-essential cmake pkg-config
   libeigen3-dev libyaml-cpp-dev libcli11-dev libspdlog-dev libfmt-dev
   nlohmann-json3-dev libgtest-dev libgmock-dev libbenchmark-dev
-  libbz2-dev
+  libbz2-dev libpng-dev
+  gnuplot-nox chromium
 )
 
 missing=()

@@ -34,6 +34,7 @@ add_library(fusionmap_eval
   eval/associate.cpp
   eval/metrics.cpp
   eval/rpe.cpp
+  eval/report.cpp
   eval/stationary.cpp)
 target_link_libraries(fusionmap_eval PUBLIC fusionmap_io)
 

@@ -1,4 +1,5 @@
 find_package(GTest REQUIRED)
+find_package(PNG REQUIRED)
 include(GoogleTest)
 
 # Tests may read the shared reference data beside the repository (../shared/data).
@@ -16,6 +17,8 @@ fusionmap_test(test_core core/test_angles.cpp core/test_rng.cpp core/test_yaml_r
 fusionmap_test(test_io io/test_csv.cpp io/test_trajectory_io.cpp io/test_dataset.cpp)
 fusionmap_test(test_sim sim/test_motion.cpp sim/test_ips.cpp sim/test_wheels.cpp sim/test_imu.cpp sim/test_simulator.cpp)
 fusionmap_test(test_eval eval/test_align.cpp eval/test_metrics.cpp eval/test_relative.cpp)
+fusionmap_test(test_report eval/test_report.cpp)
+target_link_libraries(test_report PRIVATE PNG::PNG)
 fusionmap_test(test_fusion_models fusion/test_jacobians.cpp fusion/test_ekf.cpp)
 fusionmap_test(test_fusion_engine fusion/test_engine.cpp fusion/test_config.cpp)
 fusionmap_test(test_fusion_accuracy fusion/test_accuracy.cpp)

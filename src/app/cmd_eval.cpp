@@ -7,6 +7,7 @@
 
 #include "app/commands.hpp"
 #include "eval/metrics.hpp"
+#include "eval/report.hpp"
 #include "eval/rpe.hpp"
 #include "eval/stationary.hpp"
 #include "io/csv.hpp"
@@ -35,16 +36,20 @@ struct Opts {
   bool all_pairs = false;
   bool segments = false;
   bool stationary = false;
+  bool no_report = false;
   std::string out;
 };
 
-nlohmann::json evaluate_one(const Opts& o, const Trajectory& gt, const std::string& path) {
+nlohmann::json evaluate_one(const Opts& o, const Trajectory& gt, const std::string& path, EstimateReport& rep) {
   AteOptions opt;
   opt.align = parse_align_mode(o.align);
   opt.n_align = o.n_align;
   opt.association = {o.max_diff, o.offset, o.greedy};
   const AteResult r = compute_ate(gt, read_trajectory(path), opt);
   const RpeResult rpe = compute_rpe(r.gt_matched, r.est_aligned, {o.rpe_delta, parse_delta_unit(o.rpe_unit), o.all_pairs});
+  rep.name = std::filesystem::path(path).filename().string();
+  rep.ate = r;
+  rep.rpe = rpe;
   const auto& s = r.translation_m;
   fmt::print("{:<28} {:>7} {:>9.4f}m {:>9.4f}m {:>9.4f}m {:>9.4f}m {:>9.4f}m {:>8.3f}deg {:>9.4f}m\n",
              std::filesystem::path(path).filename().string(), r.matched, s.mean, s.rmse, s.median, s.std, s.max,
@@ -66,7 +71,8 @@ nlohmann::json evaluate_one(const Opts& o, const Trajectory& gt, const std::stri
                                {"rotation_deg", stats_json(rpe.rotation_deg)}}}};
   if (o.segments) {
     nlohmann::json segs = nlohmann::json::array();
-    for (const auto& seg : compute_segment_errors(r.gt_matched, r.est_aligned)) {
+    rep.segments = compute_segment_errors(r.gt_matched, r.est_aligned);
+    for (const auto& seg : rep.segments) {
       segs.push_back({{"length_m", seg.length_m}, {"translation_m", stats_json(seg.translation_m)},
                       {"translation_percent", stats_json(seg.translation_percent)}, {"yaw_deg", stats_json(seg.yaw_deg)}});
       fmt::print("    segment {:6.2f} m: end-point error mean {:.4f} m ({:.2f} %), yaw {:.3f} deg over {} samples\n",
@@ -78,6 +84,7 @@ nlohmann::json evaluate_one(const Opts& o, const Trajectory& gt, const std::stri
     std::vector<Eigen::Vector3d> p;
     for (const auto& e : r.est_aligned) p.push_back(e.p);
     const StationaryStats st = analyse_stationary(r.t, r.error_vectors_m, p);
+    rep.stationary = st;
     fmt::print("    at rest: std x {:.2f} y {:.2f} z {:.2f} mm; peak-to-peak x {:.2f} y {:.2f} mm; drift {:.3f} {:.3f} mm/s; "
                "largest jump {:.2f} mm at {:.2f} s\n",
                st.std_m.x() * 1e3, st.std_m.y() * 1e3, st.std_m.z() * 1e3, st.peak_to_peak_m.x() * 1e3,
@@ -107,18 +114,24 @@ Runner add_eval(CLI::App& app) {
   app.add_flag("--all-pairs", o->all_pairs, "RPE over all pairs, not only consecutive ones");
   app.add_flag("--segments", o->segments, "rpg-style relative error over 10-50 % sub-trajectory lengths");
   app.add_flag("--stationary", o->stationary, "Analyse the estimate as a robot at rest (paper Fig. 2)");
-  app.add_option("--out", o->out, "Output directory for results.json");
+  app.add_option("--out", o->out, "Output directory: results.json, plots/ (PNG, SVG) and report.html");
+  app.add_flag("--no-report", o->no_report, "With --out, write results.json only (no plots, no HTML)");
   return [o]() {
     const Trajectory gt = read_trajectory(o->gt);
     fmt::print("{:<28} {:>7} {:>10} {:>10} {:>10} {:>10} {:>10} {:>11} {:>10}\n", "estimate", "matched", "ATE mean",
                "rmse", "median", "std", "max", "rot rmse", "RPE rmse");
     nlohmann::json results = nlohmann::json::array();
-    for (const auto& path : o->est) results.push_back(evaluate_one(*o, gt, path));
+    std::vector<EstimateReport> reports(o->est.size());
+    for (std::size_t i = 0; i < o->est.size(); ++i) results.push_back(evaluate_one(*o, gt, o->est[i], reports[i]));
     if (!o->out.empty()) {
       std::filesystem::create_directories(o->out);
       const nlohmann::json doc = {{"groundtruth", o->gt}, {"results", results}};
       write_text_file((std::filesystem::path(o->out) / "results.json").string(), doc.dump(2) + "\n");
       spdlog::info("wrote {}/results.json", o->out);
+      if (!o->no_report) {
+        const ReportFiles f = write_report(o->out, "fusionmap evaluation: " + o->gt, reports);
+        spdlog::info("wrote {} and {} plots (PNG + SVG) in {}/plots", f.html, f.png.size(), o->out);
+      }
     }
     return 0;
   };
