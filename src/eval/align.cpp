@@ -36,18 +36,26 @@ void need_points(std::size_t n_est, std::size_t n_gt) {
   if (n_est != n_gt) throw Error("alignment: point sets differ in size");
   if (n_est < 3) throw Error(fmt::format("alignment needs at least 3 matched poses, got {}", n_est));
 }
-}  // namespace
 
-Alignment umeyama(const std::vector<Eigen::Vector3d>& est, const std::vector<Eigen::Vector3d>& gt, bool with_scale) {
+/// Checks the sets and returns their centroids.
+void centroids(const std::vector<Eigen::Vector3d>& est, const std::vector<Eigen::Vector3d>& gt, Eigen::Vector3d& mu_e,
+               Eigen::Vector3d& mu_g) {
   need_points(est.size(), gt.size());
-  const double n = static_cast<double>(est.size());
-  Eigen::Vector3d mu_e = Eigen::Vector3d::Zero(), mu_g = Eigen::Vector3d::Zero();
+  mu_e.setZero();
+  mu_g.setZero();
   for (std::size_t i = 0; i < est.size(); ++i) {
     mu_e += est[i];
     mu_g += gt[i];
   }
-  mu_e /= n;
-  mu_g /= n;
+  mu_e /= static_cast<double>(est.size());
+  mu_g /= static_cast<double>(est.size());
+}
+}  // namespace
+
+Alignment umeyama(const std::vector<Eigen::Vector3d>& est, const std::vector<Eigen::Vector3d>& gt, bool with_scale) {
+  Eigen::Vector3d mu_e, mu_g;
+  centroids(est, gt, mu_e, mu_g);
+  const double n = static_cast<double>(est.size());
   Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
   double var_e = 0.0;
   for (std::size_t i = 0; i < est.size(); ++i) {
@@ -73,15 +81,8 @@ Alignment umeyama(const std::vector<Eigen::Vector3d>& est, const std::vector<Eig
 }
 
 Alignment align_yaw(const std::vector<Eigen::Vector3d>& est, const std::vector<Eigen::Vector3d>& gt, bool translate_z) {
-  need_points(est.size(), gt.size());
-  const double n = static_cast<double>(est.size());
-  Eigen::Vector3d mu_e = Eigen::Vector3d::Zero(), mu_g = Eigen::Vector3d::Zero();
-  for (std::size_t i = 0; i < est.size(); ++i) {
-    mu_e += est[i];
-    mu_g += gt[i];
-  }
-  mu_e /= n;
-  mu_g /= n;
+  Eigen::Vector3d mu_e, mu_g;
+  centroids(est, gt, mu_e, mu_g);
   // The yaw maximising sum <g_i, Rz(yaw) e_i> over centred x-y coordinates.
   double sin_sum = 0.0, cos_sum = 0.0;
   for (std::size_t i = 0; i < est.size(); ++i) {
