@@ -35,17 +35,22 @@ struct Opts {
   std::string rpe_unit = "f";
   bool all_pairs = false;
   bool segments = false;
+  std::vector<double> segment_lengths;
+  std::string gt_kitti_times;
+  std::vector<std::string> est_kitti_times;
   bool stationary = false;
   bool no_report = false;
   std::string out;
 };
 
-nlohmann::json evaluate_one(const Opts& o, const Trajectory& gt, const std::string& path, EstimateReport& rep) {
+nlohmann::json evaluate_one(const Opts& o, const Trajectory& gt, std::size_t k, EstimateReport& rep) {
+  const std::string& path = o.est[k];
   AteOptions opt;
   opt.align = parse_align_mode(o.align);
   opt.n_align = o.n_align;
   opt.association = {o.max_diff, o.offset, o.greedy};
-  const AteResult r = compute_ate(gt, read_trajectory(path), opt);
+  const Trajectory est = k < o.est_kitti_times.size() ? read_kitti(path, o.est_kitti_times[k]) : read_trajectory(path);
+  const AteResult r = compute_ate(gt, est, opt);
   const RpeResult rpe = compute_rpe(r.gt_matched, r.est_aligned, {o.rpe_delta, parse_delta_unit(o.rpe_unit), o.all_pairs});
   rep.name = std::filesystem::path(path).filename().string();
   rep.ate = r;
@@ -71,7 +76,7 @@ nlohmann::json evaluate_one(const Opts& o, const Trajectory& gt, const std::stri
                                {"rotation_deg", stats_json(rpe.rotation_deg)}}}};
   if (o.segments) {
     nlohmann::json segs = nlohmann::json::array();
-    rep.segments = compute_segment_errors(r.gt_matched, r.est_aligned);
+    rep.segments = compute_segment_errors(r.gt_matched, r.est_aligned, o.segment_lengths);
     for (const auto& seg : rep.segments) {
       segs.push_back({{"length_m", seg.length_m}, {"translation_m", stats_json(seg.translation_m)},
                       {"translation_percent", stats_json(seg.translation_percent)}, {"yaw_deg", stats_json(seg.yaw_deg)}});
@@ -113,16 +118,25 @@ Runner add_eval(CLI::App& app) {
   app.add_option("--rpe-unit", o->rpe_unit, "RPE spacing unit: f (frames), m (metres), s (seconds)")->capture_default_str();
   app.add_flag("--all-pairs", o->all_pairs, "RPE over all pairs, not only consecutive ones");
   app.add_flag("--segments", o->segments, "rpg-style relative error over 10-50 % sub-trajectory lengths");
+  app.add_option("--segment-lengths", o->segment_lengths, "Sub-trajectory lengths in metres instead (implies --segments)");
+  app.add_option("--gt-kitti-times", o->gt_kitti_times, "The ground truth is KITTI poses; their stamps are in this file");
+  app.add_option("--est-kitti-times", o->est_kitti_times,
+                 "The estimates are KITTI poses; one stamps file per --est, in the same order");
   app.add_flag("--stationary", o->stationary, "Analyse the estimate as a robot at rest (paper Fig. 2)");
   app.add_option("--out", o->out, "Output directory: results.json, plots/ (PNG, SVG) and report.html");
   app.add_flag("--no-report", o->no_report, "With --out, write results.json only (no plots, no HTML)");
   return [o]() {
-    const Trajectory gt = read_trajectory(o->gt);
+    const Trajectory gt = o->gt_kitti_times.empty() ? read_trajectory(o->gt) : read_kitti(o->gt, o->gt_kitti_times);
+    if (!o->segment_lengths.empty()) o->segments = true;
+    if (!o->est_kitti_times.empty() && o->est_kitti_times.size() != o->est.size()) {
+      spdlog::error("--est-kitti-times needs one file per --est ({} given for {})", o->est_kitti_times.size(), o->est.size());
+      return 2;
+    }
     fmt::print("{:<28} {:>7} {:>10} {:>10} {:>10} {:>10} {:>10} {:>11} {:>10}\n", "estimate", "matched", "ATE mean",
                "rmse", "median", "std", "max", "rot rmse", "RPE rmse");
     nlohmann::json results = nlohmann::json::array();
     std::vector<EstimateReport> reports(o->est.size());
-    for (std::size_t i = 0; i < o->est.size(); ++i) results.push_back(evaluate_one(*o, gt, o->est[i], reports[i]));
+    for (std::size_t i = 0; i < o->est.size(); ++i) results.push_back(evaluate_one(*o, gt, i, reports[i]));
     if (!o->out.empty()) {
       std::filesystem::create_directories(o->out);
       const nlohmann::json doc = {{"groundtruth", o->gt}, {"results", results}};
