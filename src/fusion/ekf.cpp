@@ -40,26 +40,14 @@ void Ekf<Model>::predict_to(double t) {
     P0 = P_;
   }
   Model::predict(x_, dt, &F);
-  // F = I + A with A sparse. U = P F^T = P + P A^T, then F P F^T = F U = (U^T + U^T A^T)^T, which
-  // is symmetric, so its transpose is itself: both steps are column operations on contiguous
-  // memory, and only A's non-zeros are visited (about a third of the dense product's work).
-  std::array<std::pair<int, int>, N * N> nz;
-  std::array<double, N * N> a;
-  int n_nz = 0;
-  for (int j = 0; j < N; ++j) {
-    for (int i = 0; i < N; ++i) {
-      const double v = F(i, j) - (i == j ? 1.0 : 0.0);
-      if (v != 0.0) {
-        nz[n_nz] = {i, j};
-        a[n_nz++] = v;
-      }
-    }
-  }
+  // F = I + A with A sparse (non-zero only at Model::kJacobianPattern). U = P F^T = P + P A^T, then
+  // F P F^T = F U = (U^T + U^T A^T)^T, which is symmetric, so its transpose is itself: both steps
+  // are column operations on contiguous memory over A's few entries.
   Mat<N> U = P_;
-  for (int k = 0; k < n_nz; ++k) U.col(nz[k].first) += a[k] * P_.col(nz[k].second);
+  for (const auto& [i, j] : Model::kJacobianPattern) U.col(i) += (F(i, j) - (i == j ? 1.0 : 0.0)) * P_.col(j);
   const Mat<N> V = U.transpose();
   P_ = V;
-  for (int k = 0; k < n_nz; ++k) P_.col(nz[k].first) += a[k] * V.col(nz[k].second);
+  for (const auto& [i, j] : Model::kJacobianPattern) P_.col(i) += (F(i, j) - (i == j ? 1.0 : 0.0)) * V.col(j);
   if (q_diagonal_) {
     P_.diagonal() += Q_.diagonal() * dt;
   } else {

@@ -40,6 +40,10 @@ void check_motion_jacobian(uint64_t seed) {
       Fn.col(j) = d / (2 * h);
     }
     EXPECT_LT((F - Fn).cwiseAbs().maxCoeff(), 1e-6) << "trial " << trial << "\nF=\n" << F << "\nnumeric=\n" << Fn;
+    // The covariance propagation relies on F - I being zero outside the declared pattern.
+    Mat<N> outside = F - Mat<N>::Identity();
+    for (const auto& [i, j] : Model::kJacobianPattern) outside(i, j) = 0.0;
+    EXPECT_EQ(outside.cwiseAbs().maxCoeff(), 0.0) << "F has entries outside kJacobianPattern\n" << F;
   }
 }
 
