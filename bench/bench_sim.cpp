@@ -1,6 +1,8 @@
 // Simulating a 60 s paper scenario without images (target: under 1 s).
 #include <benchmark/benchmark.h>
 
+#include <filesystem>
+
 #include "sim/simulator.hpp"
 
 namespace fusionmap {
@@ -20,7 +22,7 @@ BENCHMARK(BM_SimulatePaperScenario60s)->Unit(benchmark::kMillisecond);
 static void BM_SimulateAndWritePaperScenario60s(benchmark::State& state) {
   const std::string path = resolve_scenario("paper_v030_w078");
   const Scenario sc = load_scenario(path);
-  const std::string dir = "/tmp/fusionmap_bench_sim";
+  const std::string dir = (std::filesystem::temp_directory_path() / "fusionmap_bench_sim").string();
   for (auto _ : state) write_simulation(dir, simulate(sc, 1), path, 1);
 }
 BENCHMARK(BM_SimulateAndWritePaperScenario60s)->Unit(benchmark::kMillisecond);
