@@ -61,3 +61,16 @@ imu:                      # D435i IMU, rotated from its optical frame into base_
   rejection_threshold: 8.0
   max_consecutive_rejections: 0
   timeout_s: 0.1
+
+visual_odometry:          # Optional relative pose source, e.g. `fusionmap vo` output (robot_localization: odom1).
+  enabled: false          # `fusionmap fuse --vo FILE` enables it; or put vo.tum in the dataset.
+  file: vo.tum            # base_link poses (TUM) in the VO's own frame, inside the dataset directory.
+  differential: true      # Fuse consecutive poses as the body twist between them (robot_localization's `differential`).
+  config: [false, false, false, false, false, false, true, true, false, false, false, true, false, false, false]
+  position_noise_m: 0.02  # Std of x, y when differential is false, m.
+  yaw_noise_rad: 0.02     # Std of yaw when differential is false, rad.
+  linear_noise_mps: 0.02  # Std of the differential vx, vy, m/s.
+  angular_noise_radps: 0.02  # Std of the differential vyaw, rad/s.
+  rejection_threshold: 6.0
+  max_consecutive_rejections: 0
+  timeout_s: 2.0

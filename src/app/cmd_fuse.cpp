@@ -25,18 +25,28 @@ Runner add_fuse(CLI::App& app) {
     std::string out = "fused.tum";
     bool smooth = false;
     bool sorted = false;
+    std::string vo;
   };
   auto o = std::make_shared<Opts>();
   app.add_option("dataset", o->dataset, "Dataset directory (see docs/dataset_format.md)")->required();
   app.add_option("--config", o->config, "Fusion configuration YAML (default: config/paper_robot.yaml)");
   app.add_option("--out", o->out, "Output TUM trajectory; the diagnostics CSV is written beside it")->capture_default_str();
   app.add_flag("--smooth", o->smooth, "Also write the RTS-smoothed trajectory (<out>.smoothed.tum)");
+  app.add_option("--vo", o->vo, "Visual odometry to fuse as one more input (TUM, base_link poses); enables it");
   app.add_flag("--sorted", o->sorted,
                "Feed measurements by measurement time instead of arrival time (no late-arrival rollbacks)");
   return [o]() {
     const std::string cfg_path = o->config.empty() ? fusion::builtin_config_path("paper_robot.yaml") : o->config;
-    const fusion::FusionConfig cfg = fusion::load_fusion_config(cfg_path);
-    const Dataset d = read_dataset(o->dataset, {.groundtruth = false, .ranges = cfg.ips.mode == "ranges"});
+    fusion::FusionConfig cfg = fusion::load_fusion_config(cfg_path);
+    Dataset d = read_dataset(o->dataset, {.groundtruth = false, .ranges = cfg.ips.mode == "ranges"});
+    if (!o->vo.empty()) {
+      d.visual_odometry = read_trajectory(o->vo);
+      cfg.visual_odometry.enabled = true;
+    }
+    if (cfg.visual_odometry.enabled && d.visual_odometry.empty()) {
+      spdlog::error("visual_odometry is enabled but {} has no vo.tum (pass --vo FILE)", o->dataset);
+      return 2;
+    }
     fusion::RunOptions ro;
     ro.smooth = o->smooth;
     ro.arrival_order = !o->sorted;

@@ -88,6 +88,10 @@ FusionConfig default_fusion_config() {
   c.imu.config = mask_of({kRlVyaw, kRlAx, kRlAy});
   c.imu.rejection_threshold = 8.0;
   c.imu.timeout_s = 0.1;
+  c.visual_odometry.enabled = false;
+  c.visual_odometry.config = mask_of({kRlVx, kRlVy, kRlVyaw});
+  c.visual_odometry.rejection_threshold = 6.0;
+  c.visual_odometry.timeout_s = 2.0;
   return c;
 }
 
@@ -125,6 +129,15 @@ void FusionConfig::finalize() {
   check_mask(source, "ips", ips.config, {kRlX, kRlY});
   check_mask(source, "wheels", wheels.config, {kRlVx, kRlVy, kRlVyaw});
   check_mask(source, "imu", imu.config, {kRlVyaw, kRlAx, kRlAy});
+  if (visual_odometry.differential) {
+    check_mask(source, "visual_odometry", visual_odometry.config, {kRlVx, kRlVy, kRlVyaw});
+  } else {
+    check_mask(source, "visual_odometry", visual_odometry.config, {kRlX, kRlY, kRlYaw});
+  }
+  for (double v : {visual_odometry.position_noise_m, visual_odometry.yaw_noise_rad, visual_odometry.linear_noise_mps,
+                    visual_odometry.angular_noise_radps}) {
+    if (!(v > 0)) throw ConfigError(source, "visual_odometry", "every noise value must be > 0");
+  }
   if (ips.config[kRlX] != ips.config[kRlY]) throw ConfigError(source, "ips.config", "x and y are fused together or not at all");
   if (imu.config[kRlAx] != imu.config[kRlAy]) throw ConfigError(source, "imu.config", "ax and ay are fused together or not at all");
   if (!two_d_mode) {
@@ -175,6 +188,17 @@ FusionConfig load_fusion_config(const std::string& path) {
     s.read("accel_noise_mps2", c.imu.accel_noise_mps2);
     s.read("remove_gravitational_acceleration", c.imu.remove_gravitational_acceleration);
     s.read("calibrate_at_rest_s", c.imu.calibrate_at_rest_s);
+    s.finish();
+  }
+  {
+    YamlReader s = r.child("visual_odometry");
+    read_common(s, c.visual_odometry);
+    s.read("file", c.visual_odometry.file);
+    s.read("differential", c.visual_odometry.differential);
+    s.read("position_noise_m", c.visual_odometry.position_noise_m);
+    s.read("yaw_noise_rad", c.visual_odometry.yaw_noise_rad);
+    s.read("linear_noise_mps", c.visual_odometry.linear_noise_mps);
+    s.read("angular_noise_radps", c.visual_odometry.angular_noise_radps);
     s.finish();
   }
   r.finish();

@@ -42,6 +42,16 @@ struct ImuConfig : SensorCommon {
   double calibrate_at_rest_s = 1.0;        ///< Average gyro and accel over this first rest period to remove their biases; 0 = off.
 };
 
+/// A relative pose source such as visual odometry: base_link poses in the source's own frame.
+struct PoseSourceConfig : SensorCommon {
+  std::string file = "vo.tum";     ///< TUM trajectory inside the dataset directory (or --vo on the command line).
+  bool differential = true;        ///< Fuse consecutive poses as a body twist (robot_localization's `differential`).
+  double position_noise_m = 0.02;  ///< Std of x, y when fused as absolute poses, m.
+  double yaw_noise_rad = 0.02;     ///< Std of yaw when fused as absolute poses, rad.
+  double linear_noise_mps = 0.02;  ///< Std of the differential vx, vy, m/s.
+  double angular_noise_radps = 0.02;  ///< Std of the differential vyaw, rad/s.
+};
+
 struct FusionConfig {
   std::string source = "<defaults>";       ///< Where this configuration came from (for messages).
   double frequency = 10.0;                 ///< Output rate, Hz (the paper's IPS-synchronised 10 Hz); 0 = every measurement.
@@ -60,6 +70,7 @@ struct FusionConfig {
   IpsConfig ips;
   WheelConfig wheels;
   ImuConfig imu;
+  PoseSourceConfig visual_odometry;
 
   int state_dim() const { return two_d_mode ? 9 : 15; }
   /// Fills empty vectors with the mode's defaults and checks every value; throws ConfigError naming the key.

@@ -174,6 +174,47 @@ void add_imu(const Dataset& d, const FusionConfig& cfg, PreprocessReport& rep, s
   }
 }
 
+void add_visual_odometry(const Dataset& d, const FusionConfig& cfg, std::vector<Measurement>& out) {
+  const PoseSourceConfig& vo = cfg.visual_odometry;
+  const Trajectory& tr = d.visual_odometry;
+  uint64_t seq = 0;
+  const int vars_abs[3] = {kRlX, kRlY, kRlYaw}, vars_diff[3] = {kRlVx, kRlVy, kRlVyaw};
+  const double sig_abs[3] = {vo.position_noise_m, vo.position_noise_m, vo.yaw_noise_rad};
+  const double sig_diff[3] = {vo.linear_noise_mps, vo.linear_noise_mps, vo.angular_noise_radps};
+  const int* vars = vo.differential ? vars_diff : vars_abs;
+  const double* sig = vo.differential ? sig_diff : sig_abs;
+  int dim = 0;
+  for (int j = 0; j < 3; ++j) dim += vo.config[vars[j]] ? 1 : 0;
+  if (dim == 0) return;
+  for (std::size_t k = vo.differential ? 1 : 0; k < tr.size(); ++k) {
+    double values[3];
+    double t = tr[k].t;
+    if (vo.differential) {
+      // The relative motion between consecutive poses, in the earlier pose's frame, as a velocity.
+      const double dt = tr[k].t - tr[k - 1].t;
+      const Eigen::Isometry3d delta = tr[k - 1].T().inverse() * tr[k].T();
+      values[0] = delta.translation().x() / dt;
+      values[1] = delta.translation().y() / dt;
+      values[2] = yaw_from_quat(Eigen::Quaterniond(delta.linear())) / dt;
+      t = 0.5 * (tr[k - 1].t + tr[k].t);
+    } else {
+      values[0] = tr[k].p.x();
+      values[1] = tr[k].p.y();
+      values[2] = yaw_from_quat(tr[k].q);
+    }
+    Measurement m = make(t, tr[k].t, kSensorVo, seq++, MeasKind::kDirect, dim);
+    int i = 0;
+    for (int j = 0; j < 3; ++j) {
+      if (!vo.config[vars[j]]) continue;
+      m.z[i] = values[j];
+      m.R(i, i) = sig[j] * sig[j];
+      m.index[i] = PlanarState::from_rl(vars[j]);
+      ++i;
+    }
+    out.push_back(m);
+  }
+}
+
 }  // namespace
 
 std::vector<Measurement> make_measurements(const Dataset& d, const FusionConfig& cfg, PreprocessReport& report) {
@@ -185,6 +226,7 @@ std::vector<Measurement> make_measurements(const Dataset& d, const FusionConfig&
   }
   if (cfg.wheels.enabled) add_wheels(d, cfg, report, out);
   if (cfg.imu.enabled) add_imu(d, cfg, report, out);
+  if (cfg.visual_odometry.enabled) add_visual_odometry(d, cfg, out);
   std::stable_sort(out.begin(), out.end(), [](const Measurement& a, const Measurement& b) {
     if (a.t_arrival != b.t_arrival) return a.t_arrival < b.t_arrival;
     return process_before(a, b);

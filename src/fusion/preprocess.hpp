@@ -4,7 +4,9 @@
 //  - raw ranges (mode "ranges"): one measurement per heard beacon;
 //  - wheel ticks: (vx, vy = 0, vyaw) over each interval, stamped at the interval's midpoint;
 //  - IMU: gyro z and accel x, y rotated from the optical frame into base_link, biases removed
-//    from an initial rest period when configured.
+//    from an initial rest period when configured;
+//  - visual odometry (optional): base_link poses, fused as absolute x, y, yaw or, differentially,
+//    as the body twist between consecutive poses, stamped at their midpoint.
 // Each skipped or repaired sample is counted in PreprocessReport.
 #include <string>
 #include <vector>
@@ -16,8 +18,8 @@
 namespace fusionmap::fusion {
 
 /// Sensor indices of the planar pipeline.
-enum PlanarSensor : int { kSensorIps, kSensorWheels, kSensorGyro, kSensorAccel, kSensorCount };
-inline const std::vector<std::string> kPlanarSensorNames{"ips", "wheels", "imu_gyro", "imu_accel"};
+enum PlanarSensor : int { kSensorIps, kSensorWheels, kSensorGyro, kSensorAccel, kSensorVo, kSensorCount };
+inline const std::vector<std::string> kPlanarSensorNames{"ips", "wheels", "imu_gyro", "imu_accel", "vo"};
 
 struct PreprocessReport {
   long ips_invalid = 0;           ///< Fixes flagged "coordinates not valid" by the device: skipped.

@@ -23,6 +23,7 @@ double sensor_timeout(const FusionConfig& cfg, int s) {
   switch (s) {
     case kSensorIps: return cfg.ips.timeout_s;
     case kSensorWheels: return cfg.wheels.timeout_s;
+    case kSensorVo: return cfg.visual_odometry.timeout_s;
     default: return cfg.imu.timeout_s;
   }
 }
@@ -32,6 +33,7 @@ bool sensor_used(const FusionConfig& cfg, int s) {
     case kSensorIps: return cfg.ips.enabled && cfg.ips.config[kRlX];
     case kSensorWheels: return cfg.wheels.enabled;
     case kSensorGyro: return cfg.imu.enabled && cfg.imu.config[kRlVyaw];
+    case kSensorVo: return cfg.visual_odometry.enabled;
     default: return cfg.imu.enabled && cfg.imu.config[kRlAx];
   }
 }
@@ -148,12 +150,13 @@ FusionRun run_fusion(const Dataset& d, const FusionConfig& cfg, const RunOptions
   EngineOptions eo;
   eo.history_length_s = cfg.history_length;
   eo.sensor_names = kPlanarSensorNames;
-  eo.rejection_threshold = {cfg.ips.rejection_threshold, cfg.wheels.rejection_threshold,
-                            cfg.imu.rejection_threshold, cfg.imu.rejection_threshold};
+  eo.rejection_threshold = {cfg.ips.rejection_threshold, cfg.wheels.rejection_threshold, cfg.imu.rejection_threshold,
+                            cfg.imu.rejection_threshold, cfg.visual_odometry.rejection_threshold};
   eo.max_consecutive_rejections = {cfg.ips.max_consecutive_rejections, cfg.wheels.max_consecutive_rejections,
-                                   cfg.imu.max_consecutive_rejections, cfg.imu.max_consecutive_rejections};
+                                   cfg.imu.max_consecutive_rejections, cfg.imu.max_consecutive_rejections,
+                                   cfg.visual_odometry.max_consecutive_rejections};
   // A forced IPS fix re-localises: x and y get a room-scale variance of 1 m^2 first.
-  eo.reset_on_force = {{{S::kX, 1.0}, {S::kY, 1.0}}, {}, {}, {}};
+  eo.reset_on_force = {{{S::kX, 1.0}, {S::kY, 1.0}}, {}, {}, {}, {}};
   eo.record_for_smoother = opt.smooth;
   eo.record_decisions = opt.keep_decisions;
   Engine engine(eo);
@@ -218,7 +221,7 @@ std::string format_diagnostics(const std::vector<FusedSample>& samples) {
   static const char* units[S::kDim] = {"m", "m", "rad", "mps", "mps", "radps", "mps2", "mps2", "radps"};
   fmt::memory_buffer b;
   auto out = std::back_inserter(b);
-  fmt::format_to(out, "# timed_out bits: 1 ips, 2 wheels, 4 imu_gyro, 8 imu_accel, 16 no sensor within sensor_timeout\n");
+  fmt::format_to(out, "# timed_out bits: 1 ips, 2 wheels, 4 imu_gyro, 8 imu_accel, 16 vo, 32 no sensor within sensor_timeout\n");
   fmt::format_to(out, "t_s");
   for (int i = 0; i < S::kDim; ++i) fmt::format_to(out, ",{}_{}", S::kNames[i], units[i]);
   for (int i = 0; i < S::kDim; ++i) fmt::format_to(out, ",std_{}_{}", S::kNames[i], units[i]);

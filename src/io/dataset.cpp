@@ -185,6 +185,7 @@ Dataset read_dataset(const std::string& dir, const DatasetReadOptions& opt) {
   ds.ips = read_ips((d / "ips.csv").string());
   ds.wheels = read_wheels((d / "wheels.csv").string());
   ds.imu = read_imu((d / "imu.csv").string());
+  if (fs::exists(d / "vo.tum")) ds.visual_odometry = read_tum((d / "vo.tum").string());
   if (opt.ranges && fs::exists(d / "ips_ranges.csv")) ds.ips_ranges = read_ips_ranges((d / "ips_ranges.csv").string());
   if (opt.groundtruth && fs::exists(d / "groundtruth.txt")) ds.groundtruth = read_tum((d / "groundtruth.txt").string());
   if (opt.groundtruth && fs::exists(d / "groundtruth_twist.csv")) {

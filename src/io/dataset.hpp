@@ -7,6 +7,7 @@
 //   wheels.csv             cumulative encoder ticks per wheel
 //   imu.csv                gyro and accelerometer rows, unsynchronised, in the IMU's optical frame
 //   calibration.yaml       beacons, lever arm, sensor extrinsics, wheel geometry
+//   vo.tum                 optional visual odometry: base_link poses in the VO's own frame
 #include <Eigen/Core>
 #include <cstdint>
 #include <string>
@@ -74,6 +75,7 @@ struct Dataset {
   std::vector<IpsRange> ips_ranges;
   std::vector<WheelTicks> wheels;
   std::vector<ImuSample> imu;
+  Trajectory visual_odometry;           ///< Optional relative pose source (vo.tum), base_link poses.
 };
 
 /// Which files to read. Sensor files that are asked for but missing are an error naming them.

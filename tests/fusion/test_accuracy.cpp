@@ -3,6 +3,7 @@
 
 #include <cmath>
 
+#include "core/rng.hpp"
 #include "fusion_test_util.hpp"
 
 namespace fusionmap::fusion {
@@ -196,6 +197,70 @@ TEST(Accuracy, TightCouplingWorksWithFewerThanThreeBeacons) {
   std::printf("half the pulses missed: ATE %.2f mm from fixes, %.2f mm from ranges\n", ate_pos * 1e3, ate_rng * 1e3);
   EXPECT_LT(ate_rng, ate_pos);
   EXPECT_LT(ate_rng, 0.01);
+}
+
+}  // namespace fusionmap::fusion
+
+namespace fusionmap::fusion {
+
+namespace {
+/// A visual-odometry-like trajectory: the ground truth at 10 Hz in another frame (a rigid offset),
+/// with a random-walk drift of `drift_m` per step.
+Trajectory fake_vo(const Trajectory& gt, double drift_m, const Eigen::Isometry3d& T_vo_map, uint64_t seed) {
+  Rng rng(seed, "vo");
+  Trajectory vo;
+  Eigen::Vector3d drift = Eigen::Vector3d::Zero();
+  for (std::size_t i = 0; i < gt.size(); i += 10) {
+    drift += Eigen::Vector3d(rng.normal(), rng.normal(), 0.0) * drift_m;
+    const Eigen::Isometry3d T = T_vo_map * gt[i].T();
+    vo.push_back({gt[i].t, T.translation() + drift, Eigen::Quaterniond(T.linear())});
+  }
+  return vo;
+}
+}  // namespace
+
+// Without the IPS, wheels and IMU dead-reckon and drift; a differential VO source (in its own frame,
+// which differential fusion does not need to know) holds the drift down.
+TEST(Accuracy, DifferentialVisualOdometryReducesDrift) {
+  using namespace fusionmap::test;
+  const Scenario sc = builtin("paper_v030_w078");
+  FusionConfig cfg = default_fusion_config();
+  cfg.ips.enabled = false;
+  cfg.initialize_from_ips = false;
+  cfg.initial_state = {sc.start.x(), sc.start.y(), sc.start.z(), 0, 0, 0, 0, 0, 0};
+  cfg.initial_estimate_covariance = {1e-6, 1e-6, 1e-6, 0.01, 0.01, 0.01, 0.1, 0.1, 1e-5};
+  SimulationResult sim = simulate(sc, 3);
+  const Eigen::Isometry3d T_vo_map = Eigen::Translation3d(10, -4, 0) * Eigen::AngleAxisd(1.0, Eigen::Vector3d::UnitZ());
+  sim.dataset.visual_odometry = fake_vo(sim.dataset.groundtruth, 0.001, T_vo_map, 3);
+  cfg.finalize();
+  const AteResult without = ate_of(sim.dataset.groundtruth, to_trajectory(run_fusion(sim.dataset, cfg).filtered));
+  cfg.visual_odometry.enabled = true;
+  const FusionRun run = run_fusion(sim.dataset, cfg);
+  const AteResult with = ate_of(sim.dataset.groundtruth, to_trajectory(run.filtered));
+  std::printf("no IPS: ATE %.1f mm from wheels + IMU, %.1f mm with differential VO (%ld VO twists accepted)\n",
+              without.translation_m.mean * 1e3, with.translation_m.mean * 1e3, run.stats[kSensorVo].accepted);
+  EXPECT_GT(run.stats[kSensorVo].accepted, 500);
+  EXPECT_LT(with.translation_m.mean, 0.5 * without.translation_m.mean);
+}
+
+// VO already in the map frame, fused as absolute poses, replaces the IPS.
+TEST(Accuracy, AbsoluteVisualOdometry) {
+  using namespace fusionmap::test;
+  const Scenario sc = builtin("paper_v030_w078");
+  FusionConfig cfg = default_fusion_config();
+  cfg.ips.enabled = false;
+  cfg.initialize_from_ips = false;
+  cfg.initial_state = {sc.start.x(), sc.start.y(), sc.start.z(), 0, 0, 0, 0, 0, 0};
+  cfg.visual_odometry.enabled = true;
+  cfg.visual_odometry.differential = false;
+  cfg.visual_odometry.config.fill(false);
+  cfg.visual_odometry.config[kRlX] = cfg.visual_odometry.config[kRlY] = cfg.visual_odometry.config[kRlYaw] = true;
+  cfg.visual_odometry.position_noise_m = 0.005;
+  cfg.finalize();
+  SimulationResult sim = simulate(sc, 4);
+  sim.dataset.visual_odometry = fake_vo(sim.dataset.groundtruth, 0.0, Eigen::Isometry3d::Identity(), 4);
+  const AteResult a = ate_of(sim.dataset.groundtruth, to_trajectory(run_fusion(sim.dataset, cfg).filtered));
+  EXPECT_LT(a.translation_m.mean, 0.005);
 }
 
 }  // namespace fusionmap::fusion
