@@ -4,6 +4,7 @@ add_library(fusionmap_core
   core/error.cpp
   core/multilateration.cpp
   core/rng.cpp
+  core/stamps.cpp
   core/yaml_reader.cpp)
 target_include_directories(fusionmap_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(fusionmap_core PUBLIC Eigen3::Eigen yaml-cpp fmt::fmt)
@@ -13,10 +14,12 @@ add_library(fusionmap_io
   io/calibration.cpp
   io/csv.cpp
   io/dataset.cpp
+  io/rgbd.cpp
   io/rosbag.cpp
   io/ros_msgs.cpp
   io/trajectory_io.cpp)
-target_link_libraries(fusionmap_io PUBLIC fusionmap_core PRIVATE BZip2::BZip2)
+target_link_libraries(fusionmap_io PUBLIC fusionmap_core ${OpenCV_LIBS} PRIVATE BZip2::BZip2)
+target_include_directories(fusionmap_io SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 
 add_library(fusionmap_sim
   sim/imu_sim.cpp

@@ -1,5 +1,7 @@
 #include "eval/associate.hpp"
 
+#include "core/stamps.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -17,30 +19,12 @@ std::size_t nearest(const std::vector<double>& stamps, double t) {
 }  // namespace
 
 namespace {
-Association associate_greedy(const Trajectory& gt, const Trajectory& est, const AssociationOptions& opt) {
-  struct Candidate {
-    double diff;
-    std::size_t i, j;
-  };
-  std::vector<Candidate> c;
-  std::size_t lo = 0;
-  for (std::size_t i = 0; i < gt.size(); ++i) {
-    while (lo < est.size() && est[lo].t + opt.offset_s <= gt[i].t - opt.max_diff_s) ++lo;
-    for (std::size_t j = lo; j < est.size() && est[j].t + opt.offset_s < gt[i].t + opt.max_diff_s; ++j) {
-      c.push_back({std::abs(gt[i].t - (est[j].t + opt.offset_s)), i, j});
-    }
-  }
-  std::stable_sort(c.begin(), c.end(), [](const Candidate& a, const Candidate& b) { return a.diff < b.diff; });
-  std::vector<bool> used_gt(gt.size(), false), used_est(est.size(), false);
-  std::vector<std::pair<std::size_t, std::size_t>> m;
-  for (const Candidate& x : c) {
-    if (used_gt[x.i] || used_est[x.j]) continue;
-    used_gt[x.i] = used_est[x.j] = true;
-    m.emplace_back(x.i, x.j);
-  }
-  std::sort(m.begin(), m.end());
+Association associate_greedy_tum(const Trajectory& gt, const Trajectory& est, const AssociationOptions& opt) {
+  std::vector<double> tg(gt.size()), te(est.size());
+  for (std::size_t i = 0; i < gt.size(); ++i) tg[i] = gt[i].t;
+  for (std::size_t j = 0; j < est.size(); ++j) te[j] = est[j].t;
   Association a;
-  for (const auto& [i, j] : m) {
+  for (const auto& [i, j] : associate_greedy(tg, te, opt.max_diff_s, opt.offset_s)) {
     a.gt_index.push_back(i);
     a.est_index.push_back(j);
   }
@@ -51,7 +35,7 @@ Association associate_greedy(const Trajectory& gt, const Trajectory& est, const 
 Association associate(const Trajectory& gt, const Trajectory& est, const AssociationOptions& opt) {
   Association a;
   if (gt.empty() || est.empty()) return a;
-  if (opt.greedy) return associate_greedy(gt, est, opt);
+  if (opt.greedy) return associate_greedy_tum(gt, est, opt);
   std::vector<double> t_gt(gt.size()), t_est(est.size());
   for (std::size_t i = 0; i < gt.size(); ++i) t_gt[i] = gt[i].t;
   for (std::size_t i = 0; i < est.size(); ++i) t_est[i] = est[i].t + opt.offset_s;
