@@ -19,4 +19,4 @@ for s in stationary paper_v015_w039 paper_v015_w078 paper_v030_w039 paper_v030_w
   "$FM" eval --gt "$OUT/$s/data/groundtruth.txt" --est "$OUT/$s/fused.tum" --est "$OUT/$s/fused.smoothed.tum" \
     --align none $extra --out "$OUT/$s/eval"
 done
-echo "demo: results in $OUT/<scenario>/eval/results.json"
+echo "demo: results in $OUT/<scenario>/eval/ (results.json, report.html, plots/)"
