@@ -24,12 +24,14 @@ TEST(Rng, StreamsAndSeedsDiffer) {
 }
 
 TEST(Rng, KnownFirstValuesPinTheAlgorithm) {
-  // Pins the generator: a change here silently changes every simulated dataset.
+  // Pins the generator and the normal sampler: a change here silently changes every simulated
+  // dataset, so it must be deliberate (values recorded from this implementation).
   Rng r(1);
-  const uint64_t first = r.next_u64();
-  Rng r2(1);
-  EXPECT_EQ(first, r2.next_u64());
-  EXPECT_NE(first, 0u);
+  EXPECT_EQ(r.next_u64(), 2312103631333294758ULL);
+  EXPECT_EQ(r.next_u64(), 8577403155483897535ULL);
+  EXPECT_EQ(r.next_u64(), 7773481203680439003ULL);
+  Rng n(1, "ips");
+  EXPECT_DOUBLE_EQ(n.normal(), 0.61025169721928718);
 }
 
 TEST(Rng, NormalMomentsMatch) {

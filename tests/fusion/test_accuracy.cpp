@@ -217,6 +217,15 @@ Trajectory fake_vo(const Trajectory& gt, double drift_m, const Eigen::Isometry3d
   }
   return vo;
 }
+
+/// Wheels and IMU without the IPS, started at the true pose (nothing else fixes the map frame).
+FusionConfig no_ips_config(const Scenario& sc) {
+  FusionConfig cfg = default_fusion_config();
+  cfg.ips.enabled = false;
+  cfg.initialize_from_ips = false;
+  cfg.initial_state = {sc.start.x(), sc.start.y(), sc.start.z(), 0, 0, 0, 0, 0, 0};
+  return cfg;
+}
 }  // namespace
 
 // Without the IPS, wheels and IMU dead-reckon and drift; a differential VO source (in its own frame,
@@ -224,10 +233,7 @@ Trajectory fake_vo(const Trajectory& gt, double drift_m, const Eigen::Isometry3d
 TEST(Accuracy, DifferentialVisualOdometryReducesDrift) {
   using namespace fusionmap::test;
   const Scenario sc = builtin("paper_v030_w078");
-  FusionConfig cfg = default_fusion_config();
-  cfg.ips.enabled = false;
-  cfg.initialize_from_ips = false;
-  cfg.initial_state = {sc.start.x(), sc.start.y(), sc.start.z(), 0, 0, 0, 0, 0, 0};
+  FusionConfig cfg = no_ips_config(sc);
   cfg.initial_estimate_covariance = {1e-6, 1e-6, 1e-6, 0.01, 0.01, 0.01, 0.1, 0.1, 1e-5};
   SimulationResult sim = simulate(sc, 3);
   const Eigen::Isometry3d T_vo_map = Eigen::Translation3d(10, -4, 0) * Eigen::AngleAxisd(1.0, Eigen::Vector3d::UnitZ());
@@ -247,10 +253,7 @@ TEST(Accuracy, DifferentialVisualOdometryReducesDrift) {
 TEST(Accuracy, AbsoluteVisualOdometry) {
   using namespace fusionmap::test;
   const Scenario sc = builtin("paper_v030_w078");
-  FusionConfig cfg = default_fusion_config();
-  cfg.ips.enabled = false;
-  cfg.initialize_from_ips = false;
-  cfg.initial_state = {sc.start.x(), sc.start.y(), sc.start.z(), 0, 0, 0, 0, 0, 0};
+  FusionConfig cfg = no_ips_config(sc);
   cfg.visual_odometry.enabled = true;
   cfg.visual_odometry.differential = false;
   cfg.visual_odometry.config.fill(false);

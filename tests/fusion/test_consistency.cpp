@@ -12,7 +12,6 @@
 
 #include <Eigen/Cholesky>
 #include <cmath>
-#include <cstdlib>
 
 #include "fusion_test_util.hpp"
 
