@@ -22,14 +22,19 @@ target_link_libraries(fusionmap_io PUBLIC fusionmap_core ${OpenCV_LIBS} PRIVATE 
 target_include_directories(fusionmap_io SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 
 add_library(fusionmap_sim
+  sim/camera_sim.cpp
+  sim/camera_writer.cpp
   sim/imu_sim.cpp
   sim/ips_sim.cpp
   sim/motion_profile.cpp
+  sim/scene.cpp
   sim/scenario.cpp
   sim/simulator.cpp
+  sim/texture.cpp
   sim/trajectory.cpp
   sim/wheel_sim.cpp)
-target_link_libraries(fusionmap_sim PUBLIC fusionmap_io)
+find_package(Threads REQUIRED)
+target_link_libraries(fusionmap_sim PUBLIC fusionmap_io PRIVATE Threads::Threads)
 
 add_library(fusionmap_eval
   eval/align.cpp
@@ -58,5 +63,6 @@ add_executable(fusionmap
   app/cmd_simulate.cpp
   app/cmd_eval.cpp
   app/cmd_fuse.cpp
-  app/cmd_fuse_bag.cpp)
+  app/cmd_fuse_bag.cpp
+  app/cmd_rgbd_preview.cpp)
 target_link_libraries(fusionmap PRIVATE fusionmap_sim fusionmap_eval fusionmap_fusion CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json)

@@ -12,5 +12,6 @@ Runner add_simulate(CLI::App& app);
 Runner add_fuse(CLI::App& app);
 Runner add_eval(CLI::App& app);
 Runner add_fuse_bag(CLI::App& app);
+Runner add_rgbd_preview(CLI::App& app);
 
 }  // namespace fusionmap::app

@@ -28,6 +28,8 @@ int main(int argc, char** argv) {
       fusionmap::app::add_fuse_bag);
   add("eval", "Evaluate estimated trajectories against ground truth (ATE, alignment, report)",
       fusionmap::app::add_eval);
+  add("rgbd-preview", "Write a contact sheet of an RGB-D sequence: colour beside colour-mapped depth",
+      fusionmap::app::add_rgbd_preview);
 
   CLI11_PARSE(app, argc, argv);
   spdlog::set_level(verbose ? spdlog::level::debug : spdlog::level::info);

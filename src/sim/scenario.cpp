@@ -112,6 +112,26 @@ void read_imu(YamlReader r, ImuSimOptions& o) {
   r.finish();
 }
 
+void read_camera(YamlReader r, CameraSimOptions& o) {
+  r.read("enabled", o.enabled);
+  r.read("rate_hz", o.rate_hz);
+  r.read("exposure_s", o.exposure_s);
+  r.read("depth_min_m", o.depth_min_m);
+  r.read("depth_max_m", o.depth_max_m);
+  r.read("depth_subpixel", o.depth_subpixel);
+  r.read("depth_focal_px", o.depth_focal_px);
+  r.read("stereo_baseline_m", o.stereo_baseline_m);
+  r.read("edge_jump_ratio", o.edge_jump_ratio);
+  r.read("edge_invalid_prob", o.edge_invalid_prob);
+  r.read("depth_dropout_prob", o.depth_dropout_prob);
+  r.read("rgb_noise_sigma", o.rgb_noise_sigma);
+  r.read("ambient", o.ambient);
+  r.read("diffuse", o.diffuse);
+  r.read("rgb_format", o.rgb_format);
+  r.read("jpeg_quality", o.jpeg_quality);
+  r.finish();
+}
+
 void read_robot(YamlReader r, Calibration& c) {
   r.read("hedge_address", c.hedge_address);
   r.read("p_hedge_in_base", c.p_hedge_in_base);
@@ -201,6 +221,7 @@ void Scenario::validate(const std::string& where) const {
   ips.validate(where);
   wheels.validate(where);
   imu.validate(where);
+  camera.validate(where);
   robot.validate(where);
 }
 
@@ -234,6 +255,7 @@ Scenario load_scenario(const std::string& path) {
     read_ips(sensors.child("ips"), s.ips);
     read_wheels(sensors.child("wheels"), s.wheels);
     read_imu(sensors.child("imu"), s.imu);
+    read_camera(sensors.child("camera"), s.camera);
     sensors.finish();
   }
   r.finish();

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "io/calibration.hpp"
+#include "sim/camera_sim.hpp"
 #include "sim/imu_sim.hpp"
 #include "sim/ips_sim.hpp"
 #include "sim/trajectory.hpp"
@@ -26,6 +27,7 @@ struct Scenario {
   IpsSimOptions ips;
   WheelSimOptions wheels;
   ImuSimOptions imu;
+  CameraSimOptions camera;
 
   void validate(const std::string& where) const;
 };

@@ -1,0 +1,66 @@
+// Rendering the D435i stream: one frame's stages, and a whole 60 s paper scenario with images
+// written (target: under 2 minutes on the 2-core machine).
+#include <benchmark/benchmark.h>
+
+#include <filesystem>
+#include <opencv2/imgcodecs.hpp>
+
+#include "sim/camera_sim.hpp"
+#include "sim/camera_writer.hpp"
+#include "sim/pose_helpers.hpp"
+
+namespace fusionmap {
+
+namespace {
+struct FrameSetup {
+  Scenario sc = load_scenario(resolve_scenario("paper_v030_w078"));
+  Scene scene{sc.world};
+  Eigen::Isometry3d T_map_camera = T_map_base(KinematicState{0, 1.5, 1.2, 0.3}) * sc.robot.T_base_camera;
+};
+}  // namespace
+
+static void BM_CameraRenderClean(benchmark::State& state) {
+  FrameSetup s;
+  for (auto _ : state) {
+    CleanRender r = render_clean(s.scene, s.sc.robot.camera, s.T_map_camera, s.sc.camera);
+    benchmark::DoNotOptimize(r.depth_m.data);
+  }
+}
+BENCHMARK(BM_CameraRenderClean)->Unit(benchmark::kMillisecond);
+
+static void BM_CameraSensorFrame(benchmark::State& state) {
+  FrameSetup s;
+  const CleanRender r = render_clean(s.scene, s.sc.robot.camera, s.T_map_camera, s.sc.camera);
+  int k = 0;
+  for (auto _ : state) {
+    CameraFrame f = make_sensor_frame(r, s.sc.robot.camera, s.sc.camera, {0, 0.78, 0}, 1, k++);
+    benchmark::DoNotOptimize(f.depth.data);
+  }
+}
+BENCHMARK(BM_CameraSensorFrame)->Unit(benchmark::kMillisecond);
+
+static void BM_CameraEncodePng(benchmark::State& state) {
+  FrameSetup s;
+  const CleanRender r = render_clean(s.scene, s.sc.robot.camera, s.T_map_camera, s.sc.camera);
+  const CameraFrame f = make_sensor_frame(r, s.sc.robot.camera, s.sc.camera, {0, 0.78, 0}, 1, 0);
+  std::vector<uchar> buf;
+  for (auto _ : state) {
+    cv::imencode(".png", f.bgr, buf, {cv::IMWRITE_PNG_COMPRESSION, 1});
+    cv::imencode(".png", f.depth, buf, {cv::IMWRITE_PNG_COMPRESSION, 1});
+  }
+}
+BENCHMARK(BM_CameraEncodePng)->Unit(benchmark::kMillisecond);
+
+/// The whole 60 s scenario at 30 Hz, on every core, files written (arg: scenario duration, s).
+static void BM_CameraWriteScenario(benchmark::State& state) {
+  Scenario sc = load_scenario(resolve_scenario("paper_v030_w078"));
+  sc.duration_s = static_cast<double>(state.range(0));
+  const std::string dir = (std::filesystem::temp_directory_path() / "fusionmap_bench_camera").string();
+  int frames = 0;
+  for (auto _ : state) frames += write_camera_stream(sc, 1, dir, 0).frames;
+  state.counters["frames_per_s"] = benchmark::Counter(frames, benchmark::Counter::kIsRate);
+  std::filesystem::remove_all(dir);
+}
+BENCHMARK(BM_CameraWriteScenario)->Arg(60)->Unit(benchmark::kSecond)->Iterations(1);
+
+}  // namespace fusionmap

@@ -1,0 +1,65 @@
+#pragma once
+// D435i colour + aligned depth, rendered by ray casting the room (sim/scene.hpp) from the colour
+// camera's pose. Depth is registered to the colour camera, as librealsense's align-to-colour
+// gives it, and carries the D435 stereo error model (SENSORS.md): sigma_Z = Z^2 s / (f b), with
+// s the subpixel disparity error, f the depth focal length and b the baseline; 0 (no depth)
+// outside [depth_min_m, depth_max_m], on the far side of depth edges (the stereo occlusion band)
+// and at random dropouts. Colour is Lambertian-shaded albedo, blurred along the image motion of
+// the camera's rotation during the exposure, plus per-pixel sensor noise.
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <opencv2/core.hpp>
+#include <string>
+
+#include "io/calibration.hpp"
+#include "sim/scene.hpp"
+
+namespace fusionmap {
+
+struct CameraSimOptions {
+  bool enabled = false;              ///< Render images (large: `simulate --camera` also turns this on).
+  double rate_hz = 30.0;             ///< Frame rate, Hz (the D435i's usual 30 fps).
+  double exposure_s = 0.015;         ///< Exposure; motion blur spans the image motion during it, s.
+  double depth_min_m = 0.2;          ///< Nearer surfaces give no depth, m.
+  double depth_max_m = 6.0;          ///< Farther surfaces give no depth, m (sigma is 0.15 m there).
+  double depth_subpixel = 0.08;      ///< Subpixel disparity error of the stereo matcher, px.
+  double depth_focal_px = 383.0;     ///< Focal length of the IR stereo pair at 640x480, px.
+  double stereo_baseline_m = 0.05;   ///< Stereo baseline, m.
+  double edge_jump_ratio = 0.05;     ///< A depth step larger than this fraction of depth marks a depth edge.
+  double edge_invalid_prob = 0.7;    ///< Chance that a pixel on the far side of a depth edge has no depth.
+  double depth_dropout_prob = 0.002; ///< Chance of an isolated pixel with no depth.
+  double rgb_noise_sigma = 0.012;    ///< Per-channel sensor noise std (near-Gaussian), fraction of full scale.
+  double ambient = 0.45;             ///< Ambient share of the lighting.
+  double diffuse = 0.65;             ///< Share of the ceiling light, times the cosine of incidence.
+  std::string rgb_format = "png";    ///< Colour file format: png (lossless, as TUM) or jpg (smaller).
+  int jpeg_quality = 95;             ///< Quality when rgb_format is jpg.
+
+  void validate(const std::string& where) const;
+  /// RMS depth error at depth z, m.
+  double depth_sigma(double z_m) const { return z_m * z_m * depth_subpixel / (depth_focal_px * stereo_baseline_m); }
+};
+
+/// The exact scene as the camera sees it: radiance (CV_32FC3, RGB, 0..1) and depth along the
+/// optical axis (CV_32FC1, m, no invalid pixels).
+struct CleanRender {
+  cv::Mat radiance;
+  cv::Mat depth_m;
+};
+
+CleanRender render_clean(const Scene& scene, const CameraIntrinsics& K, const Eigen::Isometry3d& T_map_camera,
+                         const CameraSimOptions& opt);
+
+/// A sensor frame: colour (CV_8UC3, BGR as OpenCV writes it) and depth (CV_16UC1, units of
+/// 1 / depth_scale m, 0 = none).
+struct CameraFrame {
+  cv::Mat bgr;
+  cv::Mat depth;
+};
+
+/// Applies blur, noise, quantisation and invalid depth to a clean render. `omega_cam` is the
+/// camera's angular velocity in its own optical frame, rad/s. Random numbers come from streams
+/// keyed by (seed, frame_index, row), so a frame does not depend on which thread rendered it.
+CameraFrame make_sensor_frame(const CleanRender& clean, const CameraIntrinsics& K, const CameraSimOptions& opt,
+                              const Eigen::Vector3d& omega_cam, uint64_t seed, int frame_index);
+
+}  // namespace fusionmap

@@ -1,0 +1,102 @@
+#include "sim/scene.hpp"
+
+#include <cmath>
+#include <limits>
+
+namespace fusionmap {
+
+Scene::Scene(const WorldOptions& w) {
+  const Eigen::Vector3d& L = w.room_size_m;
+  room_.center = L / 2.0;
+  room_.half = L / 2.0;
+  room_.uv_offset = L / 2.0;
+  for (const Texture& t : w.wall_textures) textures_.emplace_back(t);
+  textures_.emplace_back(w.floor_texture);
+  textures_.emplace_back(w.ceiling_texture);
+  // Faces -x, +x, -y, +y are the walls x = 0, x = max, y = 0, y = max (wall_textures order: x=0, y=0, x=max, y=max).
+  room_.face_texture = {0, 2, 1, 3, 4, 5};
+  for (const Furniture& f : w.furniture) {
+    Box b;
+    b.half = f.size_m / 2.0;
+    b.center = Eigen::Vector3d(f.center_xy_m.x(), f.center_xy_m.y(), b.half.z());
+    b.cos_yaw = std::cos(f.yaw_rad);
+    b.sin_yaw = std::sin(f.yaw_rad);
+    b.uv_offset = b.half;
+    const int tex = static_cast<int>(textures_.size());
+    textures_.emplace_back(f.texture);
+    b.face_texture.fill(tex);
+    furniture_.push_back(b);
+  }
+  light_in_map_ = Eigen::Vector3d(L.x() / 2.0, L.y() / 2.0, L.z() - 0.1);
+}
+
+Scene::Eye Scene::eye(const Eigen::Vector3d& o) const {
+  Eye e;
+  e.p_in_map = o;
+  e.p_in_box.push_back(o - room_.center);
+  for (const Box& b : furniture_) e.p_in_box.push_back(to_box(b, o - b.center));
+  return e;
+}
+
+bool Scene::intersect(const Eye& e, const Eigen::Vector3d& d, SurfaceHit& hit) const {
+  if (!hit_room(e.p_in_box[0], d, hit)) return false;
+  for (std::size_t i = 0; i < furniture_.size(); ++i) hit_box(furniture_[i], e.p_in_box[i + 1], d, hit.t, hit);
+  return true;
+}
+
+void Scene::fill_face(const Box& b, const Eigen::Vector3d& p_local, int axis, bool positive, bool inside,
+                      SurfaceHit& hit) {
+  const int u_axis = axis == 0 ? 1 : 0;
+  const int v_axis = axis == 2 ? 1 : 2;
+  hit.uv_m = Eigen::Vector2d(p_local[u_axis] + b.uv_offset[u_axis], p_local[v_axis] + b.uv_offset[v_axis]);
+  hit.texture = b.face_texture[2 * axis + (positive ? 1 : 0)];
+  Eigen::Vector3d n_local = Eigen::Vector3d::Zero();
+  n_local[axis] = (positive != inside) ? 1.0 : -1.0;  // Outward on a box, inward in the room.
+  hit.n_in_map = to_map(b, n_local);
+}
+
+bool Scene::hit_room(const Eigen::Vector3d& p, const Eigen::Vector3d& d, SurfaceHit& hit) const {
+  double t_exit = std::numeric_limits<double>::infinity();
+  int axis = -1;
+  for (int i = 0; i < 3; ++i) {
+    if (std::abs(p[i]) > room_.half[i]) return false;
+    if (d[i] == 0.0) continue;
+    const double t = ((d[i] > 0 ? room_.half[i] : -room_.half[i]) - p[i]) / d[i];
+    if (t < t_exit) {
+      t_exit = t;
+      axis = i;
+    }
+  }
+  if (axis < 0) return false;
+  hit.t = t_exit;
+  fill_face(room_, p + t_exit * d, axis, d[axis] > 0, true, hit);
+  return true;
+}
+
+bool Scene::hit_box(const Box& b, const Eigen::Vector3d& p, const Eigen::Vector3d& d, double t_max,
+                    SurfaceHit& hit) const {
+  const Eigen::Vector3d q = to_box(b, d);
+  double t_near = 0.0, t_far = t_max;
+  int axis = -1;
+  for (int i = 0; i < 3; ++i) {
+    if (q[i] == 0.0) {
+      if (std::abs(p[i]) > b.half[i]) return false;
+      continue;
+    }
+    double t0 = (-b.half[i] - p[i]) / q[i];
+    double t1 = (b.half[i] - p[i]) / q[i];
+    if (t0 > t1) std::swap(t0, t1);
+    if (t0 > t_near) {
+      t_near = t0;
+      axis = i;
+    }
+    t_far = std::min(t_far, t1);
+    if (t_near > t_far) return false;
+  }
+  if (axis < 0) return false;  // The origin is inside the box, or it is beyond t_max.
+  hit.t = t_near;
+  fill_face(b, p + t_near * q, axis, q[axis] < 0, false, hit);
+  return true;
+}
+
+}  // namespace fusionmap

@@ -1,0 +1,102 @@
+#include "sim/texture.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/error.hpp"
+
+namespace fusionmap {
+
+namespace {
+
+uint64_t mix(uint64_t z) {
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  return z ^ (z >> 31);
+}
+
+/// A repeatable value in [0, 1) for a lattice point.
+float lattice(int64_t i, int64_t j, uint64_t salt) {
+  const uint64_t h = mix((static_cast<uint64_t>(i) * 0x9e3779b97f4a7c15ULL) ^ (static_cast<uint64_t>(j) * 0xc2b2ae3d27d4eb4fULL) ^ salt);
+  return static_cast<float>(h >> 40) * (1.0f / 16777216.0f);
+}
+
+float smooth(float x) { return x * x * (3.0f - 2.0f * x); }
+
+/// 1 while `footprint` is well below `wavelength`, fading to 0 as they meet.
+float detail_weight(double wavelength, double footprint) {
+  const double r = footprint / wavelength;
+  if (r <= 0.25) return 1.0f;
+  if (r >= 0.5) return 0.0f;
+  return smooth(static_cast<float>((0.5 - r) / 0.25));
+}
+
+}  // namespace
+
+TextureSampler::TextureSampler(const Texture& t) : seed_(mix(t.seed)), scale_m_(t.scale_m), rgb_(t.rgb.cast<float>()) {
+  if (t.kind == "noise") kind_ = Kind::kNoise;
+  else if (t.kind == "checker") kind_ = Kind::kChecker;
+  else if (t.kind == "stripes") kind_ = Kind::kStripes;
+  else if (t.kind == "plain") kind_ = Kind::kPlain;
+  else throw Error("texture kind '" + t.kind + "' is not one of noise, checker, stripes, plain");
+  if (!(t.scale_m > 0)) throw Error("texture scale_m must be > 0");
+}
+
+float TextureSampler::value_noise(double u, double v, uint64_t salt) const {
+  const double fu = std::floor(u), fv = std::floor(v);
+  const auto i = static_cast<int64_t>(fu), j = static_cast<int64_t>(fv);
+  const float a = smooth(static_cast<float>(u - fu)), b = smooth(static_cast<float>(v - fv));
+  const float v00 = lattice(i, j, salt), v10 = lattice(i + 1, j, salt);
+  const float v01 = lattice(i, j + 1, salt), v11 = lattice(i + 1, j + 1, salt);
+  return (v00 + a * (v10 - v00)) + b * ((v01 + a * (v11 - v01)) - (v00 + a * (v10 - v00)));
+}
+
+float TextureSampler::fractal_noise(double u, double v, double scale, int octaves, double footprint,
+                                    uint64_t salt) const {
+  float sum = 0.0f, norm = 0.0f, amp = 1.0f;
+  for (int k = 0; k < octaves; ++k, scale *= 0.5, amp *= 0.6f) {
+    const float w = detail_weight(scale, footprint);
+    norm += amp;
+    if (w == 0.0f) {
+      sum += amp * 0.5f;
+      continue;
+    }
+    const float n = value_noise(u / scale, v / scale, salt + 0x1000 * static_cast<uint64_t>(k));
+    sum += amp * (0.5f + w * (n - 0.5f));
+  }
+  return sum / norm;
+}
+
+Eigen::Vector3f TextureSampler::albedo(double u, double v, double footprint) const {
+  float shade = 1.0f;
+  Eigen::Vector3f tint = Eigen::Vector3f::Ones();
+  switch (kind_) {
+    case Kind::kPlain:
+      break;
+    case Kind::kNoise: {
+      const float n = fractal_noise(u, v, scale_m_, 5, footprint, seed_);
+      // Strong contrast, stretched around the mean so blobs have corners ORB can find.
+      shade = std::clamp(0.5f + 2.2f * (n - 0.5f), 0.05f, 1.0f) * 1.3f;
+      const float h = fractal_noise(u, v, 2.0 * scale_m_, 2, footprint, seed_ ^ 0xabcdefULL);
+      tint = Eigen::Vector3f(0.8f + 0.4f * h, 1.0f, 1.2f - 0.4f * h);
+      break;
+    }
+    case Kind::kChecker: {
+      const bool odd = (static_cast<int64_t>(std::floor(u / scale_m_)) + static_cast<int64_t>(std::floor(v / scale_m_))) & 1;
+      const float w = detail_weight(2.0 * scale_m_, footprint);
+      shade = 0.75f + w * (odd ? 0.3f : -0.3f);
+      shade *= 0.8f + 0.4f * fractal_noise(u, v, scale_m_ / 3.0, 3, footprint, seed_);
+      break;
+    }
+    case Kind::kStripes: {
+      const bool band = static_cast<int64_t>(std::floor(u / scale_m_)) & 1;
+      const float w = detail_weight(2.0 * scale_m_, footprint);
+      shade = 0.8f + w * (band ? 0.25f : -0.25f);
+      shade *= 0.85f + 0.3f * fractal_noise(u, v, scale_m_ / 4.0, 3, footprint, seed_);
+      break;
+    }
+  }
+  return (rgb_.cwiseProduct(tint) * shade).cwiseMin(1.0f).cwiseMax(0.0f);
+}
+
+}  // namespace fusionmap
