@@ -58,11 +58,21 @@ add_library(fusionmap_fusion
   fusion/wheel_odometry.cpp)
 target_link_libraries(fusionmap_fusion PUBLIC fusionmap_io)
 
+add_library(fusionmap_vo
+  vo/features.cpp
+  vo/gyro_prior.cpp
+  vo/pnp.cpp
+  vo/rgbd_odometry.cpp
+  vo/vo_options.cpp
+  vo/vo_runner.cpp)
+target_link_libraries(fusionmap_vo PUBLIC fusionmap_io)
+
 add_executable(fusionmap
   app/main.cpp
   app/cmd_simulate.cpp
   app/cmd_eval.cpp
   app/cmd_fuse.cpp
   app/cmd_fuse_bag.cpp
-  app/cmd_rgbd_preview.cpp)
-target_link_libraries(fusionmap PRIVATE fusionmap_sim fusionmap_eval fusionmap_fusion CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json)
+  app/cmd_rgbd_preview.cpp
+  app/cmd_vo.cpp)
+target_link_libraries(fusionmap PRIVATE fusionmap_sim fusionmap_eval fusionmap_fusion fusionmap_vo CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json)

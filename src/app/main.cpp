@@ -28,6 +28,8 @@ int main(int argc, char** argv) {
       fusionmap::app::add_fuse_bag);
   add("eval", "Evaluate estimated trajectories against ground truth (ATE, alignment, report)",
       fusionmap::app::add_eval);
+  add("vo", "RGB-D visual odometry (ORB + PnP RANSAC, gyro rotation prior): the paper's base method",
+      fusionmap::app::add_vo);
   add("rgbd-preview", "Write a contact sheet of an RGB-D sequence: colour beside colour-mapped depth",
       fusionmap::app::add_rgbd_preview);
 

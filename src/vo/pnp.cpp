@@ -1,0 +1,87 @@
+#include "vo/pnp.hpp"
+
+#include <opencv2/calib3d.hpp>
+
+namespace fusionmap {
+
+Eigen::Isometry3d pose_from_params(const Vector6d& p) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  const Eigen::Vector3d w = p.head<3>();
+  const double angle = w.norm();
+  if (angle > 1e-15) T.linear() = Eigen::AngleAxisd(angle, w / angle).toRotationMatrix();
+  T.translation() = p.tail<3>();
+  return T;
+}
+
+Vector6d params_from_pose(const Eigen::Isometry3d& T) {
+  const Eigen::AngleAxisd aa(T.linear());
+  Vector6d p;
+  p.head<3>() = aa.angle() * aa.axis();
+  p.tail<3>() = T.translation();
+  return p;
+}
+
+namespace {
+
+cv::Mat camera_matrix(const CameraIntrinsics& K) {
+  return (cv::Mat_<double>(3, 3) << K.fx, 0, K.cx, 0, K.fy, K.cy, 0, 0, 1);
+}
+
+/// sigma^2 (J^T J)^-1 of the reprojection residuals at the refined pose, and their RMS.
+void covariance_at(const std::vector<cv::Point3f>& obj, const std::vector<cv::Point2f>& img, const cv::Mat& Kcv,
+                   const cv::Mat& rvec, const cv::Mat& tvec, PnpResult& r) {
+  std::vector<cv::Point2f> proj;
+  cv::Mat J;
+  cv::projectPoints(obj, rvec, tvec, Kcv, cv::noArray(), proj, J);
+  double ssr = 0.0;
+  for (std::size_t i = 0; i < img.size(); ++i) {
+    const cv::Point2f d = proj[i] - img[i];
+    ssr += d.x * d.x + d.y * d.y;
+  }
+  const int n = static_cast<int>(img.size());
+  r.rmse_px = std::sqrt(ssr / n);
+  Eigen::MatrixXd Je(2 * n, 6);
+  for (int i = 0; i < 2 * n; ++i) {
+    for (int k = 0; k < 6; ++k) Je(i, k) = J.at<double>(i, k);
+  }
+  const double sigma2 = ssr / std::max(1, 2 * n - 6);
+  const Matrix6d info = Je.transpose() * Je;
+  r.cov_params = sigma2 * info.ldlt().solve(Matrix6d::Identity());
+}
+
+}  // namespace
+
+PnpResult solve_pnp(const Correspondences& c, const CameraIntrinsics& K, const VoOptions& opt,
+                    const Eigen::Isometry3d& T_cur_kf_guess) {
+  PnpResult r;
+  if (static_cast<int>(c.p_in_keyframe.size()) < std::max(6, opt.min_inliers)) return r;
+  const cv::Mat Kcv = camera_matrix(K);
+  const Vector6d guess = params_from_pose(T_cur_kf_guess);
+  cv::Mat rvec = (cv::Mat_<double>(3, 1) << guess[0], guess[1], guess[2]);
+  cv::Mat tvec = (cv::Mat_<double>(3, 1) << guess[3], guess[4], guess[5]);
+  std::vector<int> inliers;
+  const bool found = cv::solvePnPRansac(c.p_in_keyframe, c.px_in_current, Kcv, cv::noArray(), rvec, tvec, true,
+                                        opt.ransac_iterations, static_cast<float>(opt.ransac_reprojection_px),
+                                        opt.ransac_confidence, inliers, cv::SOLVEPNP_ITERATIVE);
+  if (!found || static_cast<int>(inliers.size()) < opt.min_inliers) {
+    r.inliers = static_cast<int>(inliers.size());
+    return r;
+  }
+  std::vector<cv::Point3f> obj;
+  std::vector<cv::Point2f> img;
+  for (int i : inliers) {
+    obj.push_back(c.p_in_keyframe[i]);
+    img.push_back(c.px_in_current[i]);
+  }
+  cv::solvePnPRefineLM(obj, img, Kcv, cv::noArray(), rvec, tvec);
+  r.ok = true;
+  r.inliers = static_cast<int>(inliers.size());
+  for (int k = 0; k < 3; ++k) {
+    r.params[k] = rvec.at<double>(k);
+    r.params[3 + k] = tvec.at<double>(k);
+  }
+  covariance_at(obj, img, Kcv, rvec, tvec, r);
+  return r;
+}
+
+}  // namespace fusionmap
