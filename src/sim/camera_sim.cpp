@@ -134,14 +134,14 @@ CameraFrame make_sensor_frame(const CleanRender& clean, const CameraIntrinsics& 
     for (int u = 0; u < K.width; ++u) {
       for (int c = 0; c < 3; ++c) {
         const double x = rad[u][2 - c] + opt.rgb_noise_sigma * approx_normal(rng.next_u64());
-        bgr[u][c] = static_cast<uint8_t>(std::lround(std::clamp(x, 0.0, 1.0) * 255.0));
+        bgr[u][c] = static_cast<uint8_t>(std::clamp(x, 0.0, 1.0) * 255.0 + 0.5);  // Rounded: x >= 0.
       }
       const double zt = z[u];
       const double noise = rng.normal();
       const bool dropout = rng.uniform() < opt.depth_dropout_prob;
       const bool edge = far_side_of_edge(clean.depth_m, v, u, opt.edge_jump_ratio) && rng.uniform() < opt.edge_invalid_prob;
       const double zm = zt + opt.depth_sigma(zt) * noise;
-      const double units = std::round(zm * K.depth_scale);
+      const double units = std::floor(zm * K.depth_scale + 0.5);
       const bool valid = zt >= opt.depth_min_m && zt <= opt.depth_max_m && !dropout && !edge && units >= 1 && units <= max_units;
       dep[u] = valid ? static_cast<uint16_t>(units) : 0;
     }

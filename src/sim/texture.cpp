@@ -23,6 +23,9 @@ float lattice(int64_t i, int64_t j, uint64_t salt) {
 
 float smooth(float x) { return x * x * (3.0f - 2.0f * x); }
 
+/// Contrast stretch of a noise value around its mean 0.5, kept in [0, 1]: blotches with edges.
+float detail(float n) { return std::clamp(0.5f + 2.0f * (n - 0.5f), 0.0f, 1.0f); }
+
 /// 1 while `footprint` is well below `wavelength`, fading to 0 as they meet.
 float detail_weight(double wavelength, double footprint) {
   const double r = footprint / wavelength;
@@ -54,7 +57,7 @@ float TextureSampler::value_noise(double u, double v, uint64_t salt) const {
 float TextureSampler::fractal_noise(double u, double v, double scale, int octaves, double footprint,
                                     uint64_t salt) const {
   float sum = 0.0f, norm = 0.0f, amp = 1.0f;
-  for (int k = 0; k < octaves; ++k, scale *= 0.5, amp *= 0.6f) {
+  for (int k = 0; k < octaves; ++k, scale *= 0.5, amp *= 0.7f) {
     const float w = detail_weight(scale, footprint);
     norm += amp;
     if (w == 0.0f) {
@@ -85,14 +88,14 @@ Eigen::Vector3f TextureSampler::albedo(double u, double v, double footprint) con
       const bool odd = (static_cast<int64_t>(std::floor(u / scale_m_)) + static_cast<int64_t>(std::floor(v / scale_m_))) & 1;
       const float w = detail_weight(2.0 * scale_m_, footprint);
       shade = 0.75f + w * (odd ? 0.3f : -0.3f);
-      shade *= 0.8f + 0.4f * fractal_noise(u, v, scale_m_ / 3.0, 3, footprint, seed_);
+      shade *= 0.45f + 1.1f * detail(fractal_noise(u, v, scale_m_ / 3.0, 4, footprint, seed_));
       break;
     }
     case Kind::kStripes: {
       const bool band = static_cast<int64_t>(std::floor(u / scale_m_)) & 1;
       const float w = detail_weight(2.0 * scale_m_, footprint);
       shade = 0.8f + w * (band ? 0.25f : -0.25f);
-      shade *= 0.85f + 0.3f * fractal_noise(u, v, scale_m_ / 4.0, 3, footprint, seed_);
+      shade *= 0.5f + 1.0f * detail(fractal_noise(u, v, scale_m_ / 3.0, 4, footprint, seed_));
       break;
     }
   }

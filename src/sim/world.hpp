@@ -37,7 +37,7 @@ struct WorldOptions {
                                      {"plain", 12, 0.3, {0.85, 0.85, 0.82}},
                                      {"stripes", 13, 0.4, {0.55, 0.62, 0.70}},
                                      {"plain", 14, 0.3, {0.80, 0.80, 0.78}}};
-  Texture floor_texture{"checker", 21, 0.5, {0.45, 0.38, 0.30}};
+  Texture floor_texture{"checker", 21, 0.4, {0.45, 0.38, 0.30}};
   Texture ceiling_texture{"plain", 22, 1.0, {0.95, 0.95, 0.95}};
   /// Furniture along the walls, clear of the paper's driving paths.
   std::vector<Furniture> furniture{

@@ -74,13 +74,15 @@ PnpResult solve_pnp(const Correspondences& c, const CameraIntrinsics& K, const V
     img.push_back(c.px_in_current[i]);
   }
   cv::solvePnPRefineLM(obj, img, Kcv, cv::noArray(), rvec, tvec);
-  r.ok = true;
-  r.inliers = static_cast<int>(inliers.size());
   for (int k = 0; k < 3; ++k) {
     r.params[k] = rvec.at<double>(k);
     r.params[3 + k] = tvec.at<double>(k);
   }
+  r.inliers = static_cast<int>(inliers.size());
+  if (!r.params.allFinite()) return r;
   covariance_at(obj, img, Kcv, rvec, tvec, r);
+  // A refinement that wandered off the RANSAC consensus (degenerate or ambiguous geometry) fails.
+  r.ok = r.rmse_px <= opt.ransac_reprojection_px && r.cov_params.allFinite();
   return r;
 }
 

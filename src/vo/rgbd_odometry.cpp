@@ -1,5 +1,6 @@
 #include "vo/rgbd_odometry.hpp"
 
+#include <cmath>
 #include <opencv2/imgproc.hpp>
 
 namespace fusionmap {
@@ -68,8 +69,18 @@ VoStep RgbdOdometry::track(const RgbdFrame& frame, const Eigen::Matrix3d* R_prev
   const PnpResult r = solve_pnp(c, K_, opt_, T_kf_cur_pred.inverse());
   s.inliers = r.inliers;
   s.keyframe_id = keyframe_id_;
-  Eigen::Isometry3d T_odom_cur;
-  if (!r.ok) {
+  Eigen::Isometry3d T_odom_cur = T_odom_kf_ * T_kf_cur_pred;
+  bool ok = r.ok;
+  if (ok) {
+    T_odom_cur = T_odom_kf_ * pose_from_params(r.params).inverse();
+    // The gyro is the better rotation sensor over a frame gap: a pose that disagrees with it is wrong.
+    if (R_prev_cur) {
+      const Eigen::Matrix3d R_vo = (T_odom_prev_.inverse() * T_odom_cur).linear();
+      ok = Eigen::AngleAxisd(R_prev_cur->transpose() * R_vo).angle() <= opt_.max_gyro_disagreement_deg * M_PI / 180.0;
+    }
+    ok = ok && T_odom_cur.matrix().allFinite();
+  }
+  if (!ok) {
     // Lost: restart from this frame at the predicted pose, and forget the velocity.
     T_odom_cur = T_odom_kf_ * T_kf_cur_pred;
     velocity_in_prev_.setZero();
@@ -78,7 +89,6 @@ VoStep RgbdOdometry::track(const RgbdFrame& frame, const Eigen::Matrix3d* R_prev
     set_keyframe(std::move(cur), T_odom_cur);
     s.new_keyframe = true;
   } else {
-    T_odom_cur = T_odom_kf_ * pose_from_params(r.params).inverse();
     s.status = VoStatus::kTracked;
     s.rmse_px = r.rmse_px;
     s.T_odom_base = to_base(T_odom_cur);

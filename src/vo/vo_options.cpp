@@ -12,6 +12,7 @@ void VoOptions::validate(const std::string& where) const {
   if (!(ratio_test > 0 && ratio_test <= 1)) throw ConfigError(where, key("ratio_test"), "must be in (0, 1]");
   if (max_hamming < 1 || max_hamming > 256) throw ConfigError(where, key("max_hamming"), "must be in [1, 256]");
   if (!(search_radius_px > 0)) throw ConfigError(where, key("search_radius_px"), "must be > 0");
+  if (!(max_gyro_disagreement_deg > 0)) throw ConfigError(where, key("max_gyro_disagreement_deg"), "must be > 0");
   if (!(gyro_bias_rest_s >= 0)) throw ConfigError(where, key("gyro_bias_rest_s"), "must be >= 0");
   if (!(min_depth_m > 0 && max_depth_m > min_depth_m)) {
     throw ConfigError(where, key("max_depth_m"), "needs 0 < min_depth_m < max_depth_m");
@@ -37,6 +38,7 @@ VoOptions load_vo_options(const std::string& path) {
   r.read("max_hamming", o.max_hamming);
   r.read("search_radius_px", o.search_radius_px);
   r.read("use_gyro_prior", o.use_gyro_prior);
+  r.read("max_gyro_disagreement_deg", o.max_gyro_disagreement_deg);
   r.read("gyro_bias_rest_s", o.gyro_bias_rest_s);
   r.read("min_depth_m", o.min_depth_m);
   r.read("max_depth_m", o.max_depth_m);

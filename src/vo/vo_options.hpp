@@ -14,6 +14,7 @@ struct VoOptions {
   int max_hamming = 64;             ///< Matches with a larger descriptor distance are dropped (of 256 bits).
   double search_radius_px = 60.0;   ///< Guided search: a keyframe point is matched only this close to its predicted pixel.
   bool use_gyro_prior = true;       ///< Predict each frame's rotation from the IMU gyro (the base method's IMU).
+  double max_gyro_disagreement_deg = 2.0;  ///< A pose whose rotation differs from the gyro's by more is rejected (a loss).
   double gyro_bias_rest_s = 0.5;    ///< Gyro bias = mean rate over this first stretch, assumed at rest (0: no bias removal).
   // Pose.
   double min_depth_m = 0.2;         ///< Keyframe points nearer than this are not used.
