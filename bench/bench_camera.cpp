@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
 
+#include "io/png_writer.hpp"
 #include "sim/camera_sim.hpp"
 #include "sim/camera_writer.hpp"
 #include "sim/pose_helpers.hpp"
@@ -43,13 +44,20 @@ static void BM_CameraEncodePng(benchmark::State& state) {
   FrameSetup s;
   const CleanRender r = render_clean(s.scene, s.sc.robot.camera, s.T_map_camera, s.sc.camera);
   const CameraFrame f = make_sensor_frame(r, s.sc.robot.camera, s.sc.camera, {0, 0.78, 0}, 1, 0);
-  std::vector<uchar> buf;
+  const auto dir = std::filesystem::temp_directory_path();
   for (auto _ : state) {
-    cv::imencode(".png", f.bgr, buf, {cv::IMWRITE_PNG_COMPRESSION, 1});
-    cv::imencode(".png", f.depth, buf, {cv::IMWRITE_PNG_COMPRESSION, 1});
+    if (state.range(0) == 0) {
+      write_png_fast((dir / "fusionmap_bench_rgb.png").string(), f.bgr);
+      write_png_fast((dir / "fusionmap_bench_depth.png").string(), f.depth);
+    } else {
+      cv::imwrite((dir / "fusionmap_bench_rgb.png").string(), f.bgr, {cv::IMWRITE_PNG_COMPRESSION, 1});
+      cv::imwrite((dir / "fusionmap_bench_depth.png").string(), f.depth, {cv::IMWRITE_PNG_COMPRESSION, 1});
+    }
   }
+  state.SetLabel(state.range(0) == 0 ? "libpng Sub + Huffman (ours)" : "cv::imwrite level 1");
 }
-BENCHMARK(BM_CameraEncodePng)->Unit(benchmark::kMillisecond);
+/// Colour + depth PNG of one frame: arg 0 = our writer, 1 = OpenCV's.
+BENCHMARK(BM_CameraEncodePng)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 /// The whole 60 s scenario at 30 Hz, on every core, files written (arg: scenario duration, s).
 static void BM_CameraWriteScenario(benchmark::State& state) {

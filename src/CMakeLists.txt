@@ -14,11 +14,13 @@ add_library(fusionmap_io
   io/calibration.cpp
   io/csv.cpp
   io/dataset.cpp
+  io/png_writer.cpp
   io/rgbd.cpp
   io/rosbag.cpp
   io/ros_msgs.cpp
   io/trajectory_io.cpp)
-target_link_libraries(fusionmap_io PUBLIC fusionmap_core ${OpenCV_LIBS} PRIVATE BZip2::BZip2)
+find_package(PNG REQUIRED)
+target_link_libraries(fusionmap_io PUBLIC fusionmap_core ${OpenCV_LIBS} PRIVATE BZip2::BZip2 PNG::PNG)
 target_include_directories(fusionmap_io SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 
 add_library(fusionmap_sim

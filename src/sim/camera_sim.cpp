@@ -58,8 +58,9 @@ CleanRender render_clean(const Scene& scene, const CameraIntrinsics& K, const Ei
         continue;
       }
       const Eigen::Vector3d p = o + hit.t * d;
-      const double range = hit.t * d.norm();
-      const double cos_view = std::max(0.05, std::abs(hit.n_in_map.dot(d)) / d.norm());
+      const double d_norm = d.norm();
+      const double range = hit.t * d_norm;
+      const double cos_view = std::max(0.05, std::abs(hit.n_in_map.dot(d)) / d_norm);
       const double footprint = range / (K.fx * cos_view);
       const Eigen::Vector3f a = tex[hit.texture].albedo(hit.uv_m.x(), hit.uv_m.y(), footprint);
       const Eigen::Vector3d to_light = scene.light_in_map() - p;

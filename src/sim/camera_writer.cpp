@@ -11,6 +11,7 @@
 
 #include "core/error.hpp"
 #include "io/csv.hpp"
+#include "io/png_writer.hpp"
 #include "sim/camera_sim.hpp"
 #include "sim/pose_helpers.hpp"
 
@@ -27,8 +28,9 @@ std::vector<double> camera_stamps(const Scenario& sc) {
 
 namespace {
 
-void write_image(const fs::path& path, const cv::Mat& img, const std::vector<int>& params) {
-  if (!cv::imwrite(path.string(), img, params)) throw Error(fmt::format("{}: could not write the image", path.string()));
+void write_image(const fs::path& path, const cv::Mat& img, const std::vector<int>& jpeg_params) {
+  if (jpeg_params.empty()) return write_png_fast(path.string(), img);
+  if (!cv::imwrite(path.string(), img, jpeg_params)) throw Error(fmt::format("{}: could not write the image", path.string()));
 }
 
 std::string list_file(const char* what, const std::vector<double>& t, const std::vector<std::string>& names) {
@@ -56,9 +58,10 @@ CameraWriteStats write_camera_stream(const Scenario& sc, uint64_t seed, const st
     rgb_names[k] = fmt::format("rgb/{:.6f}.{}", stamps[k], opt.rgb_format);
     depth_names[k] = fmt::format("depth/{:.6f}.png", stamps[k]);
   }
-  const std::vector<int> rgb_params = opt.rgb_format == "jpg" ? std::vector<int>{cv::IMWRITE_JPEG_QUALITY, opt.jpeg_quality}
-                                                              : std::vector<int>{cv::IMWRITE_PNG_COMPRESSION, 1, cv::IMWRITE_PNG_STRATEGY, cv::IMWRITE_PNG_STRATEGY_RLE};
-  const std::vector<int> depth_params{cv::IMWRITE_PNG_COMPRESSION, 1, cv::IMWRITE_PNG_STRATEGY, cv::IMWRITE_PNG_STRATEGY_RLE};
+  // JPEG through OpenCV; PNG (empty parameters) through the fast libpng writer.
+  const std::vector<int> rgb_params =
+      opt.rgb_format == "jpg" ? std::vector<int>{cv::IMWRITE_JPEG_QUALITY, opt.jpeg_quality} : std::vector<int>{};
+  const std::vector<int> depth_params{};
   const Eigen::Matrix3d R_camera_base = sc.robot.T_base_camera.linear().transpose();
 
   std::atomic<int> next{0}, done{0};

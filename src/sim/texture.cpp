@@ -15,10 +15,15 @@ uint64_t mix(uint64_t z) {
   return z ^ (z >> 31);
 }
 
-/// A repeatable value in [0, 1) for a lattice point.
+/// A repeatable value in [0, 1) for a lattice point (a 32-bit integer hash: fast, and plenty for texture).
 float lattice(int64_t i, int64_t j, uint64_t salt) {
-  const uint64_t h = mix((static_cast<uint64_t>(i) * 0x9e3779b97f4a7c15ULL) ^ (static_cast<uint64_t>(j) * 0xc2b2ae3d27d4eb4fULL) ^ salt);
-  return static_cast<float>(h >> 40) * (1.0f / 16777216.0f);
+  uint32_t h = static_cast<uint32_t>(i) * 0x27d4eb2dU ^ static_cast<uint32_t>(j) * 0x165667b1U ^ static_cast<uint32_t>(salt);
+  h ^= h >> 15;
+  h *= 0x2c1b3c6dU;
+  h ^= h >> 12;
+  h *= 0x297a2d39U;
+  h ^= h >> 15;
+  return static_cast<float>(h >> 8) * (1.0f / 16777216.0f);
 }
 
 float smooth(float x) { return x * x * (3.0f - 2.0f * x); }

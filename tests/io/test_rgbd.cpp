@@ -5,6 +5,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "core/error.hpp"
+#include "io/png_writer.hpp"
 #include "io/rgbd.hpp"
 #include "test_util.hpp"
 
@@ -99,6 +100,27 @@ TEST(Rgbd, BadFramesGiveReasons) {
   EXPECT_NE(test::error_of<Error>([&] { read_tum_rgbd(d.str()); }).find("rgb.txt: file not found"), std::string::npos);
   test::write_file(d.file("bad.log"), "0 0 1\n1 0 0 0\n0 1 0 0\n");
   EXPECT_NE(test::error_of<ParseError>([&] { read_open3d_log(d.file("bad.log")); }).find("truncated"), std::string::npos);
+}
+
+TEST(PngWriter, RoundTripsColourGreyAndSixteenBitExactly) {
+  test::TempDir d;
+  cv::Mat bgr(37, 53, CV_8UC3), grey(37, 53, CV_8UC1), depth(37, 53, CV_16UC1);
+  cv::randu(bgr, 0, 256);
+  cv::randu(grey, 0, 256);
+  cv::randu(depth, 0, 65536);
+  depth.at<uint16_t>(0, 0) = 65535;
+  depth.at<uint16_t>(0, 1) = 1;  // Both bytes matter: a byte-order slip would show here.
+  for (const cv::Mat& m : {bgr, grey, depth}) {
+    write_png_fast(d.file("x.png"), m);
+    const cv::Mat back = cv::imread(d.file("x.png"), cv::IMREAD_UNCHANGED);
+    ASSERT_EQ(back.type(), m.type());
+    EXPECT_EQ(cv::norm(back, m, cv::NORM_INF), 0.0);
+  }
+  EXPECT_FALSE(std::filesystem::exists(d.file("x.png.tmp")));
+  EXPECT_NE(test::error_of<Error>([&] { write_png_fast(d.file("f.png"), cv::Mat(4, 4, CV_32FC1)); }).find("f.png"),
+            std::string::npos);
+  EXPECT_NE(test::error_of<Error>([&] { write_png_fast(d.file("no/such/dir/a.png"), grey); }).find("cannot open"),
+            std::string::npos);
 }
 
 }  // namespace fusionmap
