@@ -1,4 +1,4 @@
 # Speed figures are measured here, with Google Benchmark, not asserted by timed unit tests.
 # Run: ./build/bin/fusionmap_bench  (add --benchmark_filter=NAME to pick one)
-add_executable(fusionmap_bench bench_sim.cpp bench_camera.cpp bench_fusion.cpp bench_eval.cpp)
-target_link_libraries(fusionmap_bench PRIVATE fusionmap_sim fusionmap_eval fusionmap_fusion benchmark::benchmark_main)
+add_executable(fusionmap_bench bench_sim.cpp bench_camera.cpp bench_vo.cpp bench_fusion.cpp bench_eval.cpp)
+target_link_libraries(fusionmap_bench PRIVATE fusionmap_sim fusionmap_eval fusionmap_fusion fusionmap_vo benchmark::benchmark_main)

@@ -1,0 +1,100 @@
+// Visual odometry on rendered paper scenarios: it tracks, its losses are counted, its ATE is
+// measured against ground truth at the camera rate and at the paper computer's ~1 Hz, and the
+// gyro prior is what keeps the low-rate VO tracking through turns.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <map>
+
+#include "eval/metrics.hpp"
+#include "sim/camera_writer.hpp"
+#include "sim/simulator.hpp"
+#include "test_util.hpp"
+#include "vo/vo_runner.hpp"
+
+namespace fusionmap {
+namespace {
+
+struct Outcome {
+  double ate_m = 0.0;  ///< Mean ATE after SE(3) alignment (the paper's measure).
+  int losses = 0;
+  int tracked = 0;
+};
+
+Trajectory tracked_poses(const VoRun& run) {
+  Trajectory t;
+  for (const VoStep& s : run.steps) {
+    if (s.status == VoStatus::kLost) continue;
+    StampedPose p;
+    p.t = s.t;
+    p.p = s.T_odom_base.translation();
+    p.q = Eigen::Quaterniond(s.T_odom_base.linear());
+    t.push_back(p);
+  }
+  return t;
+}
+
+/// A rendered dataset of a paper scenario: 30 s at 10 Hz (a shortened stream, so CI stays quick).
+class RenderedScenario {
+ public:
+  explicit RenderedScenario(const std::string& name) {
+    Scenario sc = load_scenario(resolve_scenario(name));
+    sc.duration_s = 30.0;
+    sc.camera.rate_hz = 10.0;
+    const SimulationResult r = simulate(sc, 3);
+    write_simulation(dir_.str(), r, name, 3);
+    write_camera_stream(sc, 3, dir_.str(), 0);
+    dataset_ = r.dataset;
+    seq_ = read_rgbd_sequence(dir_.str());
+  }
+  Outcome run(double max_rate_hz, bool gyro) const {
+    VoOptions opt;
+    opt.max_rate_hz = max_rate_hz;
+    opt.use_gyro_prior = gyro;
+    const VoRun run = run_vo(seq_, dataset_.calibration, dataset_.imu, opt);
+    Outcome o;
+    o.losses = run.losses;
+    const Trajectory est = tracked_poses(run);
+    o.tracked = static_cast<int>(est.size());
+    o.ate_m = compute_ate(dataset_.groundtruth, est).translation_m.mean;
+    return o;
+  }
+
+ private:
+  test::TempDir dir_;
+  Dataset dataset_;
+  RgbdSequence seq_;
+};
+
+TEST(VoSim, PaperScenariosAteAtTheCameraRateAndAt1Hz) {
+  const std::vector<std::string> names{"paper_v015_w039", "paper_v015_w078", "paper_v030_w039", "paper_v030_w078"};
+  std::map<std::string, Outcome> full, slow;
+  for (const std::string& name : names) {
+    SCOPED_TRACE(name);
+    const RenderedScenario data(name);
+    full[name] = data.run(0.0, true);
+    slow[name] = data.run(1.0, true);
+    std::printf("%s: 10 Hz ATE %.1f mm (%d losses, %d tracked); 1 Hz ATE %.1f mm (%d losses, %d tracked)\n", name.c_str(),
+                1e3 * full[name].ate_m, full[name].losses, full[name].tracked, 1e3 * slow[name].ate_m, slow[name].losses,
+                slow[name].tracked);
+    // At the camera rate the VO tracks nearly every frame, within a few centimetres.
+    EXPECT_GT(full[name].tracked, 290);
+    EXPECT_LT(full[name].ate_m, 0.06);
+    // At 1 Hz it still tracks (the gyro bridges the turns), but less accurately.
+    EXPECT_GE(slow[name].tracked, 25);
+    EXPECT_LT(slow[name].ate_m, 0.5);
+  }
+  // The paper's finding: the low-rate base method's error grows with speed.
+  EXPECT_GT(slow["paper_v030_w078"].ate_m, slow["paper_v015_w039"].ate_m);
+}
+
+TEST(VoSim, GyroPriorKeepsTheLowRateVoTrackingThroughTurns) {
+  const RenderedScenario data("paper_v030_w078");
+  const Outcome with = data.run(1.0, true), without = data.run(1.0, false);
+  std::printf("1 Hz, v 0.3, w 0.78: with the gyro prior %.1f mm, %d losses; without %.1f mm, %d losses\n",
+              1e3 * with.ate_m, with.losses, 1e3 * without.ate_m, without.losses);
+  EXPECT_LT(with.losses, without.losses);
+}
+
+}  // namespace
+}  // namespace fusionmap
