@@ -49,30 +49,56 @@ void covariance_at(const std::vector<cv::Point3f>& obj, const std::vector<cv::Po
   r.cov_params = sigma2 * info.ldlt().solve(Matrix6d::Identity());
 }
 
+void select(const Correspondences& c, const std::vector<int>& idx, std::vector<cv::Point3f>& obj,
+            std::vector<cv::Point2f>& img) {
+  obj.clear();
+  img.clear();
+  for (int i : idx) {
+    obj.push_back(c.p_in_keyframe[i]);
+    img.push_back(c.px_in_current[i]);
+  }
+}
+
+/// Indices of the correspondences that reproject within `threshold_px` at (rvec, tvec).
+std::vector<int> consensus(const Correspondences& c, const cv::Mat& Kcv, const cv::Mat& rvec, const cv::Mat& tvec,
+                           double threshold_px) {
+  std::vector<cv::Point2f> proj;
+  cv::projectPoints(c.p_in_keyframe, rvec, tvec, Kcv, cv::noArray(), proj);
+  std::vector<int> idx;
+  const double t2 = threshold_px * threshold_px;
+  for (std::size_t i = 0; i < proj.size(); ++i) {
+    const cv::Point2f d = proj[i] - c.px_in_current[i];
+    if (d.x * d.x + d.y * d.y < t2) idx.push_back(static_cast<int>(i));
+  }
+  return idx;
+}
+
 }  // namespace
 
-PnpResult solve_pnp(const Correspondences& c, const CameraIntrinsics& K, const VoOptions& opt,
-                    const Eigen::Isometry3d& T_cur_kf_guess) {
+PnpResult solve_pnp(const Correspondences& c, const CameraIntrinsics& K, const VoOptions& opt) {
   PnpResult r;
   if (static_cast<int>(c.p_in_keyframe.size()) < std::max(6, opt.min_inliers)) return r;
   const cv::Mat Kcv = camera_matrix(K);
-  const Vector6d guess = params_from_pose(T_cur_kf_guess);
-  cv::Mat rvec = (cv::Mat_<double>(3, 1) << guess[0], guess[1], guess[2]);
-  cv::Mat tvec = (cv::Mat_<double>(3, 1) << guess[3], guess[4], guess[5]);
+  cv::Mat rvec(3, 1, CV_64F, cv::Scalar(0)), tvec(3, 1, CV_64F, cv::Scalar(0));
   std::vector<int> inliers;
-  const bool found = cv::solvePnPRansac(c.p_in_keyframe, c.px_in_current, Kcv, cv::noArray(), rvec, tvec, true,
+  // Minimal AP3P hypotheses, then OpenCV's EPnP over the consensus set. (The iterative solver with
+  // an extrinsic guess sometimes returned poses with reprojection errors of hundreds of pixels.)
+  const bool found = cv::solvePnPRansac(c.p_in_keyframe, c.px_in_current, Kcv, cv::noArray(), rvec, tvec, false,
                                         opt.ransac_iterations, static_cast<float>(opt.ransac_reprojection_px),
-                                        opt.ransac_confidence, inliers, cv::SOLVEPNP_ITERATIVE);
+                                        opt.ransac_confidence, inliers, cv::SOLVEPNP_AP3P);
   if (!found || static_cast<int>(inliers.size()) < opt.min_inliers) {
     r.inliers = static_cast<int>(inliers.size());
     return r;
   }
+  // Refine on the consensus, then once more on every correspondence that the refined pose
+  // reprojects within the threshold (RANSAC's set comes from a noisy minimal sample).
   std::vector<cv::Point3f> obj;
   std::vector<cv::Point2f> img;
-  for (int i : inliers) {
-    obj.push_back(c.p_in_keyframe[i]);
-    img.push_back(c.px_in_current[i]);
-  }
+  select(c, inliers, obj, img);
+  cv::solvePnPRefineLM(obj, img, Kcv, cv::noArray(), rvec, tvec);
+  inliers = consensus(c, Kcv, rvec, tvec, opt.ransac_reprojection_px);
+  if (static_cast<int>(inliers.size()) < opt.min_inliers) return r;
+  select(c, inliers, obj, img);
   cv::solvePnPRefineLM(obj, img, Kcv, cv::noArray(), rvec, tvec);
   for (int k = 0; k < 3; ++k) {
     r.params[k] = rvec.at<double>(k);

@@ -1,6 +1,6 @@
 #pragma once
-// Camera pose from 2D-3D correspondences: OpenCV's PnP RANSAC seeded with a predicted pose,
-// Levenberg-Marquardt refinement on the inliers, and the covariance of the result from the
+// Camera pose from 2D-3D correspondences: OpenCV's PnP RANSAC (AP3P hypotheses, EPnP on the
+// consensus), Levenberg-Marquardt refinement on the inliers, and the covariance of the result from the
 // refinement's Jacobian, sigma^2 (J^T J)^-1 with sigma^2 from the inlier residuals.
 #include <Eigen/Geometry>
 
@@ -21,8 +21,7 @@ struct PnpResult {
 };
 
 /// Pose of the keyframe in the current camera (T_cur_kf) from keyframe points seen in the current image.
-PnpResult solve_pnp(const Correspondences& c, const CameraIntrinsics& K, const VoOptions& opt,
-                    const Eigen::Isometry3d& T_cur_kf_guess);
+PnpResult solve_pnp(const Correspondences& c, const CameraIntrinsics& K, const VoOptions& opt);
 
 /// T from (rotation vector, translation).
 Eigen::Isometry3d pose_from_params(const Vector6d& params);

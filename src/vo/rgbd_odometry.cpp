@@ -66,7 +66,7 @@ VoStep RgbdOdometry::track(const RgbdFrame& frame, const Eigen::Matrix3d* R_prev
 
   const Correspondences c = match_features(keyframe_, cur, K_, opt_, R_prev_cur ? &T_kf_cur_pred : nullptr);
   s.matches = static_cast<int>(c.p_in_keyframe.size());
-  const PnpResult r = solve_pnp(c, K_, opt_, T_kf_cur_pred.inverse());
+  const PnpResult r = solve_pnp(c, K_, opt_);
   s.inliers = r.inliers;
   s.keyframe_id = keyframe_id_;
   Eigen::Isometry3d T_odom_cur = T_odom_kf_ * T_kf_cur_pred;
@@ -81,14 +81,16 @@ VoStep RgbdOdometry::track(const RgbdFrame& frame, const Eigen::Matrix3d* R_prev
     ok = ok && T_odom_cur.matrix().allFinite();
   }
   if (!ok) {
-    // Lost: restart from this frame at the predicted pose, and forget the velocity.
+    // Lost: restart from this frame at the predicted pose (gyro rotation, constant velocity). After
+    // a few losses in a row the velocity is no longer trusted.
     T_odom_cur = T_odom_kf_ * T_kf_cur_pred;
-    velocity_in_prev_.setZero();
+    if (++consecutive_losses_ > kMaxCoastFrames) velocity_in_prev_.setZero();
     s.status = VoStatus::kLost;
     s.T_odom_base = to_base(T_odom_cur);
     set_keyframe(std::move(cur), T_odom_cur);
     s.new_keyframe = true;
   } else {
+    consecutive_losses_ = 0;
     s.status = VoStatus::kTracked;
     s.rmse_px = r.rmse_px;
     s.T_odom_base = to_base(T_odom_cur);

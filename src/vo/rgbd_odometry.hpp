@@ -3,7 +3,7 @@
 // keyframe's 3D points (guided by a predicted pose: gyro rotation, constant-velocity translation)
 // and the pose comes from PnP RANSAC. A frame with fewer than `min_inliers` inliers is a
 // tracking loss: it is counted, gets no pose, and tracking restarts from it at the predicted
-// pose. Poses are of base_link in the odom frame (base_link at the first frame), through the
+// pose (gyro rotation and the last velocity, for up to three losses in a row). Poses are of base_link in the odom frame (base_link at the first frame), through the
 // camera extrinsic T_base_camera.
 #include <Eigen/Geometry>
 
@@ -58,6 +58,8 @@ class RgbdOdometry {
   Eigen::Vector3d velocity_in_prev_ = Eigen::Vector3d::Zero();     ///< Camera velocity in the previous camera's axes, m/s.
   double t_prev_ = 0.0;
   int keyframe_id_ = 0;
+  int consecutive_losses_ = 0;
+  static constexpr int kMaxCoastFrames = 3;  ///< Losses in a row that still predict with the last velocity.
 };
 
 }  // namespace fusionmap

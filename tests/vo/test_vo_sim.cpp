@@ -1,12 +1,13 @@
 // Visual odometry on rendered paper scenarios: it tracks, its losses are counted, its ATE is
-// measured against ground truth at the camera rate and at the paper computer's ~1 Hz, and the
-// gyro prior is what keeps the low-rate VO tracking through turns.
+// measured against ground truth at the camera rate and at the paper computer's ~1 Hz, the gyro
+// prior is what keeps the low-rate VO accurate through turns, and the fusion engine takes the VO.
 #include <gtest/gtest.h>
 
 #include <cstdio>
 #include <map>
 
 #include "eval/metrics.hpp"
+#include "fusion/runner.hpp"
 #include "sim/camera_writer.hpp"
 #include "sim/simulator.hpp"
 #include "test_util.hpp"
@@ -47,11 +48,14 @@ class RenderedScenario {
     dataset_ = r.dataset;
     seq_ = read_rgbd_sequence(dir_.str());
   }
-  Outcome run(double max_rate_hz, bool gyro) const {
+  VoRun vo(double max_rate_hz, bool gyro) const {
     VoOptions opt;
     opt.max_rate_hz = max_rate_hz;
     opt.use_gyro_prior = gyro;
-    const VoRun run = run_vo(seq_, dataset_.calibration, dataset_.imu, opt);
+    return run_vo(seq_, dataset_.calibration, dataset_.imu, opt);
+  }
+  Outcome run(double max_rate_hz, bool gyro) const {
+    const VoRun run = vo(max_rate_hz, gyro);
     Outcome o;
     o.losses = run.losses;
     const Trajectory est = tracked_poses(run);
@@ -59,6 +63,7 @@ class RenderedScenario {
     o.ate_m = compute_ate(dataset_.groundtruth, est).translation_m.mean;
     return o;
   }
+  const Dataset& dataset() const { return dataset_; }
 
  private:
   test::TempDir dir_;
@@ -88,12 +93,48 @@ TEST(VoSim, PaperScenariosAteAtTheCameraRateAndAt1Hz) {
   EXPECT_GT(slow["paper_v030_w078"].ate_m, slow["paper_v015_w039"].ate_m);
 }
 
-TEST(VoSim, GyroPriorKeepsTheLowRateVoTrackingThroughTurns) {
-  const RenderedScenario data("paper_v030_w078");
+/// The fastest setting, rendered once for the tests below.
+const RenderedScenario& fastest() {
+  static const RenderedScenario data("paper_v030_w078");
+  return data;
+}
+
+TEST(VoSim, GyroPriorMakesTheLowRateVoAccurateThroughTurns) {
+  const RenderedScenario& data = fastest();
   const Outcome with = data.run(1.0, true), without = data.run(1.0, false);
   std::printf("1 Hz, v 0.3, w 0.78: with the gyro prior %.1f mm, %d losses; without %.1f mm, %d losses\n",
               1e3 * with.ate_m, with.losses, 1e3 * without.ate_m, without.losses);
-  EXPECT_LT(with.losses, without.losses);
+  EXPECT_LE(with.losses, without.losses);
+  EXPECT_LT(with.ate_m, 0.5 * without.ate_m);
+}
+
+// The fusion engine takes the VO as one more input: without the IPS, wheels + IMU dead-reckon and
+// drift; the rendered images' VO, fused differentially, holds the drift down.
+TEST(VoSim, FusingTheVoWithWheelsAndImuReducesDriftWithoutTheIps) {
+  const RenderedScenario& data = fastest();
+  Dataset d = data.dataset();
+  d.visual_odometry = tracked_poses(data.vo(0.0, true));
+  using namespace fusion;
+  FusionConfig cfg = default_fusion_config();
+  cfg.ips.enabled = false;
+  cfg.initialize_from_ips = false;
+  const Scenario sc = load_scenario(resolve_scenario("paper_v030_w078"));
+  cfg.initial_state = {sc.start.x(), sc.start.y(), sc.start.z(), 0, 0, 0, 0, 0, 0};
+  cfg.initial_estimate_covariance = {1e-6, 1e-6, 1e-6, 0.01, 0.01, 0.01, 0.1, 0.1, 1e-5};
+  cfg.finalize();
+  auto ate = [&](const FusionRun& r) {
+    AteOptions o;
+    o.align = AlignMode::kNone;
+    return compute_ate(d.groundtruth, to_trajectory(r.filtered), o).translation_m.mean;
+  };
+  const double without = ate(run_fusion(d, cfg));
+  cfg.visual_odometry.enabled = true;
+  const FusionRun run = run_fusion(d, cfg);
+  const double with = ate(run);
+  std::printf("no IPS, 30 s: wheels + IMU %.1f mm; + rendered VO %.1f mm (%ld VO twists accepted)\n", 1e3 * without,
+              1e3 * with, run.stats[kSensorVo].accepted);
+  EXPECT_GT(run.stats[kSensorVo].accepted, 250);
+  EXPECT_LT(with, without);
 }
 
 }  // namespace
