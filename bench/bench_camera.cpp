@@ -69,6 +69,6 @@ static void BM_CameraWriteScenario(benchmark::State& state) {
   state.counters["frames_per_s"] = benchmark::Counter(frames, benchmark::Counter::kIsRate);
   std::filesystem::remove_all(dir);
 }
-BENCHMARK(BM_CameraWriteScenario)->Arg(60)->Unit(benchmark::kSecond)->Iterations(1);
+BENCHMARK(BM_CameraWriteScenario)->Arg(60)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
 
 }  // namespace fusionmap

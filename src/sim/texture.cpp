@@ -26,6 +26,12 @@ float lattice(int64_t i, int64_t j, uint64_t salt) {
   return static_cast<float>(h >> 8) * (1.0f / 16777216.0f);
 }
 
+/// floor() without a library call on baseline x86-64 (no SSE4.1 round instruction).
+int64_t fast_floor(double x) {
+  const auto i = static_cast<int64_t>(x);
+  return x < static_cast<double>(i) ? i - 1 : i;
+}
+
 float smooth(float x) { return x * x * (3.0f - 2.0f * x); }
 
 /// Contrast stretch of a noise value around its mean 0.5, kept in [0, 1]: blotches with edges.
@@ -51,8 +57,8 @@ TextureSampler::TextureSampler(const Texture& t) : seed_(mix(t.seed)), scale_m_(
 }
 
 float TextureSampler::value_noise(double u, double v, uint64_t salt) const {
-  const double fu = std::floor(u), fv = std::floor(v);
-  const auto i = static_cast<int64_t>(fu), j = static_cast<int64_t>(fv);
+  const int64_t i = fast_floor(u), j = fast_floor(v);
+  const auto fu = static_cast<double>(i), fv = static_cast<double>(j);
   const float a = smooth(static_cast<float>(u - fu)), b = smooth(static_cast<float>(v - fv));
   const float v00 = lattice(i, j, salt), v10 = lattice(i + 1, j, salt);
   const float v01 = lattice(i, j + 1, salt), v11 = lattice(i + 1, j + 1, salt);
@@ -90,14 +96,14 @@ Eigen::Vector3f TextureSampler::albedo(double u, double v, double footprint) con
       break;
     }
     case Kind::kChecker: {
-      const bool odd = (static_cast<int64_t>(std::floor(u / scale_m_)) + static_cast<int64_t>(std::floor(v / scale_m_))) & 1;
+      const bool odd = (fast_floor(u / scale_m_) + fast_floor(v / scale_m_)) & 1;
       const float w = detail_weight(2.0 * scale_m_, footprint);
       shade = 0.75f + w * (odd ? 0.3f : -0.3f);
       shade *= 0.45f + 1.1f * detail(fractal_noise(u, v, scale_m_ / 3.0, 4, footprint, seed_));
       break;
     }
     case Kind::kStripes: {
-      const bool band = static_cast<int64_t>(std::floor(u / scale_m_)) & 1;
+      const bool band = fast_floor(u / scale_m_) & 1;
       const float w = detail_weight(2.0 * scale_m_, footprint);
       shade = 0.8f + w * (band ? 0.25f : -0.25f);
       shade *= 0.5f + 1.0f * detail(fractal_noise(u, v, scale_m_ / 3.0, 4, footprint, seed_));
