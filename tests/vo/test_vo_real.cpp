@@ -10,6 +10,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "core/error.hpp"
+#include "fusion/config.hpp"
 #include "io/rgbd.hpp"
 #include "vo/vo_runner.hpp"
 #include "test_util.hpp"
@@ -98,6 +99,29 @@ TEST(VoReal, BadFramesAreCountedAndSkippedWithTheirReason) {
     EXPECT_EQ(run.steps.size(), 4u);  // The other frames still run, and frame 3 tracks against frame 1.
     EXPECT_EQ(run.losses, 0);
   }
+}
+
+// The reference file documents the defaults: it must load and equal them.
+TEST(VoReal, ReferenceConfigHoldsTheDefaults) {
+  const VoOptions f = load_vo_options(fusion::builtin_config_path("visual_odometry.yaml"));
+  const VoOptions d;
+  EXPECT_EQ(f.max_features, d.max_features);
+  EXPECT_EQ(f.pyramid_levels, d.pyramid_levels);
+  EXPECT_EQ(f.fast_threshold, d.fast_threshold);
+  EXPECT_EQ(f.ratio_test, d.ratio_test);
+  EXPECT_EQ(f.max_hamming, d.max_hamming);
+  EXPECT_EQ(f.search_radius_px, d.search_radius_px);
+  EXPECT_EQ(f.use_gyro_prior, d.use_gyro_prior);
+  EXPECT_EQ(f.max_gyro_disagreement_deg, d.max_gyro_disagreement_deg);
+  EXPECT_EQ(f.gyro_bias_rest_s, d.gyro_bias_rest_s);
+  EXPECT_EQ(f.min_depth_m, d.min_depth_m);
+  EXPECT_EQ(f.max_depth_m, d.max_depth_m);
+  EXPECT_EQ(f.ransac_reprojection_px, d.ransac_reprojection_px);
+  EXPECT_EQ(f.ransac_iterations, d.ransac_iterations);
+  EXPECT_EQ(f.ransac_confidence, d.ransac_confidence);
+  EXPECT_EQ(f.min_inliers, d.min_inliers);
+  EXPECT_EQ(f.keyframe_inlier_ratio, d.keyframe_inlier_ratio);
+  EXPECT_EQ(f.max_rate_hz, d.max_rate_hz);
 }
 
 TEST(VoReal, AnUnknownConfigKeyIsAnErrorNamingIt) {
