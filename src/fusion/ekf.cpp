@@ -150,7 +150,7 @@ CorrectResult Ekf<Model>::update(const Measurement& m, const MeasVec& y_in, cons
   BHt.noalias() -= K.lazyProduct(R);
   P_ = B;
   P_.noalias() -= BHt.lazyProduct(K.transpose());
-  P_ = 0.5 * (P_ + P_.transpose());
+  symmetrize(P_);
   res.accepted = true;
   return res;
 }

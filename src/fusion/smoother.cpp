@@ -26,7 +26,7 @@ std::vector<SmoothedState<Model::N>> rts_smooth(const std::vector<PredictRecord<
     s.x = r.x0 + C * dx;
     for (int a : Model::State::kAngles) s.x[a] = wrap_angle(s.x[a]);
     s.P = r.P0 + C * (next.P - r.P_pred) * C.transpose();
-    s.P = 0.5 * (s.P + s.P.transpose());
+    symmetrize(s.P);
   }
   return out;
 }

@@ -49,6 +49,15 @@ using Vec = Eigen::Matrix<double, N, 1>;
 template <int N>
 using Mat = Eigen::Matrix<double, N, N>;
 
+/// P <- (P + P^T) / 2 in place. (Written as `P = 0.5 * (P + P.transpose())` Eigen would read
+/// entries it has already overwritten: an aliasing bug that release builds do not detect.)
+template <int N>
+void symmetrize(Mat<N>& P) {
+  for (int c = 0; c < N; ++c) {
+    for (int r = c + 1; r < N; ++r) P(r, c) = P(c, r) = 0.5 * (P(r, c) + P(c, r));
+  }
+}
+
 /// Measurements have at most this many components; their vectors live inside the measurement
 /// (no heap). Larger sources are split, as robot_localization splits an IMU message into its
 /// orientation, angular velocity and acceleration parts.

@@ -34,7 +34,8 @@ Measurement ips(double t, double x, double y, double var = 4e-4) {
 }
 
 bool symmetric_pd(const Mat<9>& P) {
-  if ((P - P.transpose()).cwiseAbs().maxCoeff() > 1e-12) return false;
+  // Exactly symmetric: the correction ends with symmetrize().
+  if ((P - P.transpose()).cwiseAbs().maxCoeff() != 0.0) return false;
   return Eigen::SelfAdjointEigenSolver<Mat<9>>(P).eigenvalues().minCoeff() > 0;
 }
 }  // namespace
@@ -156,6 +157,15 @@ TEST(Ekf, PredictAddsProcessNoiseTimesDt) {
   EXPECT_NEAR(f.P()(S::kYaw, S::kVyaw), 0.0, 1e-15);
   f.predict_to(0.1);  // Never backwards.
   EXPECT_DOUBLE_EQ(f.time(), 0.2);
+}
+
+TEST(Ekf, SymmetrizeAveragesBothTrianglesWithoutAliasing) {
+  Mat<3> P;
+  P << 1, 2, 3, 4, 5, 6, 7, 8, 9;
+  symmetrize(P);
+  Mat<3> expected;
+  expected << 1, 3, 5, 3, 5, 7, 5, 7, 9;
+  EXPECT_EQ(P, expected);
 }
 
 }  // namespace fusionmap::fusion
