@@ -10,7 +10,8 @@
 int main(int argc, char** argv) {
   CLI::App app{
       "fusionmap: fast, accurate indoor 3D mapping with multi-sensor fusion.\n"
-      "Simulate the paper's robot, fuse IPS + wheel encoders + IMU with an EKF, and evaluate trajectories."};
+      "Simulate the paper's robot (with a rendered RGB-D camera), fuse IPS + wheel encoders + IMU with an EKF,\n"
+      "run RGB-D visual odometry (the paper's base method), and evaluate trajectories."};
   app.require_subcommand(1);
   bool verbose = false;
   app.add_flag("-v,--verbose", verbose, "Print debug messages");
@@ -20,7 +21,7 @@ int main(int argc, char** argv) {
     CLI::App* sub = app.add_subcommand(name, help);
     runners[sub] = adder(*sub);
   };
-  add("simulate", "Simulate a scenario: the robot, its IPS, wheel encoders and IMU, written as a dataset",
+  add("simulate", "Simulate a scenario: the robot, its IPS, wheel encoders, IMU and (--camera) RGB-D camera, as a dataset",
       fusionmap::app::add_simulate);
   add("fuse", "Fuse a dataset's IPS, wheel and IMU data with the EKF into filtered odometry (TUM + CSV)",
       fusionmap::app::add_fuse);
