@@ -5,7 +5,8 @@
 # odometry with the gyro prior at the camera rate and at the paper computer's 1 Hz (the base
 # method), and evaluate everything against ground truth.
 # Results go to out/demo/<scenario>/ (datasets, trajectories, eval/ and eval_vo/ reports).
-# CAMERA=0 skips the camera and VO (the rendered images take about 1.5 GB and 1.5 min per scenario).
+# CAMERA=0 skips the camera and VO (the rendered images take about 1.5 GB and 2 min per scenario;
+# the whole demo took 26 min on a 2-core machine, build included).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ./scripts/setup.sh
