@@ -77,8 +77,20 @@ VoRun run_vo(const RgbdSequence& seq, const Calibration& calib, const std::vecto
   return run;
 }
 
-void write_vo(const std::string& tum_path, const VoRun& run) {
+Trajectory vo_trajectory(const VoRun& run) {
   Trajectory traj;
+  for (const VoStep& s : run.steps) {
+    if (s.status == VoStatus::kLost) continue;
+    StampedPose p;
+    p.t = s.t;
+    p.p = s.T_odom_base.translation();
+    p.q = Eigen::Quaterniond(s.T_odom_base.linear()).normalized();
+    traj.push_back(p);
+  }
+  return traj;
+}
+
+void write_vo(const std::string& tum_path, const VoRun& run) {
   fmt::memory_buffer b;
   fmt::format_to(std::back_inserter(b), "t_s,status,features,matches,inliers,rmse_px,keyframe,new_keyframe");
   for (int i = 0; i < 6; ++i) {
@@ -86,13 +98,6 @@ void write_vo(const std::string& tum_path, const VoRun& run) {
   }
   fmt::format_to(std::back_inserter(b), "\n");
   for (const VoStep& s : run.steps) {
-    if (s.status != VoStatus::kLost) {
-      StampedPose p;
-      p.t = s.t;
-      p.p = s.T_odom_base.translation();
-      p.q = Eigen::Quaterniond(s.T_odom_base.linear()).normalized();
-      traj.push_back(p);
-    }
     fmt::format_to(std::back_inserter(b), "{:.6f},{},{},{},{},{:.3f},{},{}", s.t, vo_status_name(s.status), s.features,
                    s.matches, s.inliers, s.rmse_px, s.keyframe_id, s.new_keyframe ? 1 : 0);
     for (int i = 0; i < 6; ++i) {
@@ -100,7 +105,7 @@ void write_vo(const std::string& tum_path, const VoRun& run) {
     }
     fmt::format_to(std::back_inserter(b), "\n");
   }
-  write_tum(tum_path, traj);
+  write_tum(tum_path, vo_trajectory(run));
   const fs::path csv = fs::path(tum_path).replace_extension(".csv");
   write_text_file(csv.string(), fmt::to_string(b));
 }

@@ -32,6 +32,9 @@ RgbdSequence read_rgbd_sequence(const std::string& dir);
 VoRun run_vo(const RgbdSequence& seq, const Calibration& calib, const std::vector<ImuSample>& imu,
              const VoOptions& opt, const std::function<void(int, int)>& progress = {});
 
+/// The tracked and initialised frames' base_link poses (what vo.tum holds).
+Trajectory vo_trajectory(const VoRun& run);
+
 /// Writes `tum_path` (tracked frames: base_link in odom) and, beside it, `<stem>.csv` with every
 /// processed frame's status, feature / match / inlier counts, reprojection RMS, keyframe and the
 /// 21 upper-triangle entries of the 6x6 pose covariance (x y z roll pitch yaw).

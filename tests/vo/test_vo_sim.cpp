@@ -22,19 +22,6 @@ struct Outcome {
   int tracked = 0;
 };
 
-Trajectory tracked_poses(const VoRun& run) {
-  Trajectory t;
-  for (const VoStep& s : run.steps) {
-    if (s.status == VoStatus::kLost) continue;
-    StampedPose p;
-    p.t = s.t;
-    p.p = s.T_odom_base.translation();
-    p.q = Eigen::Quaterniond(s.T_odom_base.linear());
-    t.push_back(p);
-  }
-  return t;
-}
-
 /// A rendered dataset of a paper scenario: 30 s at 10 Hz (a shortened stream, so CI stays quick).
 class RenderedScenario {
  public:
@@ -58,7 +45,7 @@ class RenderedScenario {
     const VoRun run = vo(max_rate_hz, gyro);
     Outcome o;
     o.losses = run.losses;
-    const Trajectory est = tracked_poses(run);
+    const Trajectory est = vo_trajectory(run);
     o.tracked = static_cast<int>(est.size());
     o.ate_m = compute_ate(dataset_.groundtruth, est).translation_m.mean;
     return o;
@@ -113,7 +100,7 @@ TEST(VoSim, GyroPriorMakesTheLowRateVoAccurateThroughTurns) {
 TEST(VoSim, FusingTheVoWithWheelsAndImuReducesDriftWithoutTheIps) {
   const RenderedScenario& data = fastest();
   Dataset d = data.dataset();
-  d.visual_odometry = tracked_poses(data.vo(0.0, true));
+  d.visual_odometry = vo_trajectory(data.vo(0.0, true));
   using namespace fusion;
   FusionConfig cfg = default_fusion_config();
   cfg.ips.enabled = false;
