@@ -80,7 +80,8 @@ TEST(VoSim, PaperScenariosAteAtTheCameraRateAndAt1Hz) {
   EXPECT_GT(slow["paper_v030_w078"].ate_m, slow["paper_v015_w039"].ate_m);
 }
 
-/// The fastest setting, rendered once for the tests below.
+/// The fastest setting, rendered on first use. (ctest runs each test in its own process, so each
+/// test below renders it once; a direct run of test_vo renders it once for both.)
 const RenderedScenario& fastest() {
   static const RenderedScenario data("paper_v030_w078");
   return data;
