@@ -6,6 +6,7 @@
 
 #include "core/angles.hpp"
 #include "fusion/measurement_models.hpp"
+#include "fusion/small_linalg.hpp"
 
 namespace fusionmap::fusion {
 
@@ -29,31 +30,51 @@ void Ekf<Model>::reset(const Vec<N>& x, const Mat<N>& P, double t) {
 }
 
 template <class Model>
+void Ekf<Model>::propagate_covariance(const Mat<N>& F) {
+  // F = I + A, with A non-zero only at Model::kJacobianPattern, all in the first Mv rows ("moving"
+  // rows: position, orientation, velocity). Then P' = F P F^T splits as:
+  //   U = P F^T = P + P A^T        column operations over A's entries (columns >= Mv are P's);
+  //   P'[Mv:, :Mv] = U[Mv:, :Mv]   rows >= Mv of F are the identity's, so F U keeps them;
+  //   P'[Mv:, Mv:] = P[Mv:, Mv:]   untouched;
+  //   P'[:Mv, :Mv] = (F U)[:Mv, :Mv], from W = U[:, :Mv]^T by column operations again.
+  // Only the Mv x Mv block needs the second pass, and every operation runs down contiguous columns.
+  constexpr int Mv = Model::kMovingRows;
+  Mat<N> U = P_;
+  for (const auto& [i, j] : Model::kJacobianPattern) U.col(i) += (F(i, j) - (i == j ? 1.0 : 0.0)) * P_.col(j);
+  const Eigen::Matrix<double, Mv, N> W = U.template leftCols<Mv>().transpose();
+  Eigen::Matrix<double, Mv, Mv> Z = W.template leftCols<Mv>();
+  for (const auto& [i, j] : Model::kJacobianPattern) Z.col(i) += (F(i, j) - (i == j ? 1.0 : 0.0)) * W.col(j);
+  mirror_lower(Z);
+  P_.template topLeftCorner<Mv, Mv>() = Z;
+  P_.template bottomLeftCorner<N - Mv, Mv>() = U.template bottomLeftCorner<N - Mv, Mv>();
+  P_.template topRightCorner<Mv, N - Mv>() = U.template bottomLeftCorner<N - Mv, Mv>().transpose();
+}
+
+template <class Model>
 void Ekf<Model>::predict_to(double t) {
   const double dt = t - t_;
   if (!(dt > 0.0)) return;
-  Mat<N> F;
-  Vec<N> x0;
-  Mat<N> P0;
+  PredictRecord<N>* rec = nullptr;
   if (record_) {
-    x0 = x_;
-    P0 = P_;
+    rec = &record_->emplace_back();
+    rec->t0 = t_;
+    rec->t1 = t;
+    rec->x0 = x_;
+    rec->P0 = P_;
   }
+  Mat<N> F;
   Model::predict(x_, dt, &F);
-  // F = I + A with A sparse (non-zero only at Model::kJacobianPattern). U = P F^T = P + P A^T, then
-  // F P F^T = F U = (U^T + U^T A^T)^T, which is symmetric, so its transpose is itself: both steps
-  // are column operations on contiguous memory over A's few entries.
-  Mat<N> U = P_;
-  for (const auto& [i, j] : Model::kJacobianPattern) U.col(i) += (F(i, j) - (i == j ? 1.0 : 0.0)) * P_.col(j);
-  const Mat<N> V = U.transpose();
-  P_ = V;
-  for (const auto& [i, j] : Model::kJacobianPattern) P_.col(i) += (F(i, j) - (i == j ? 1.0 : 0.0)) * V.col(j);
+  propagate_covariance(F);
   if (q_diagonal_) {
     P_.diagonal() += Q_.diagonal() * dt;
   } else {
     P_ += Q_ * dt;
   }
-  if (record_) record_->push_back({t_, t, x0, P0, F, x_, P_});
+  if (rec) {
+    rec->F = F;
+    rec->x_pred = x_;
+    rec->P_pred = P_;
+  }
   t_ = t;
 }
 
@@ -105,52 +126,40 @@ CorrectResult Ekf<Model>::update(const Measurement& m, const MeasVec& y_in, cons
   const int dim = static_cast<int>(y_in.size());
   const VecM y = y_in;
   const MatM R = m.R;
-  const MatMN H = H_in;
-  // HP = H P (a gather of rows for direct measurements). S = HP H^T + R, K = (HP)^T S^-1.
-  MatMN HP(dim, N);
+  // G = P H^T (columns of P for direct measurements), S = H G + R, K = G S^-1.
+  MatNM G(N, dim);
+  MatM S = MatM::Zero(dim, dim);
   if (selector) {
-    for (int i = 0; i < dim; ++i) HP.row(i) = P_.row(m.index[i]);
+    for (int j = 0; j < dim; ++j) G.col(j) = P_.col(m.index[j]);
+    for (int j = 0; j < dim; ++j)
+      for (int i = 0; i < dim; ++i) S(i, j) = G(m.index[i], j);
   } else {
-    HP.noalias() = H.lazyProduct(P_);
-  }
-  MatM S(dim, dim);
-  if (selector) {
-    for (int j = 0; j < dim; ++j) S.col(j) = HP.col(m.index[j]);
-  } else {
-    S.noalias() = HP.lazyProduct(H.transpose());
+    const MatMN H = H_in;
+    G.noalias() = P_.lazyProduct(H.transpose());
+    S.noalias() = H.lazyProduct(G);
   }
   S += R;
-  const Eigen::LLT<MatM> llt(S);
-  if (llt.info() != Eigen::Success) {
+  MatM S_inv(dim, dim);
+  if (!invert_spd(S, S_inv)) {
     res.reason = Rejection::kSingular;
     return res;
   }
-  // S is at most 6 x 6 and positive definite: its inverse is cheap and keeps the gain a product.
-  const MatM S_inv = llt.solve(MatM::Identity(dim, dim));
   res.nis = y.dot(S_inv.lazyProduct(y));
   res.mahalanobis = std::sqrt(std::max(res.nis, 0.0));
   if (res.mahalanobis > threshold_sigmas) {
     res.reason = Rejection::kGate;
     return res;
   }
-  const MatNM K = HP.transpose().lazyProduct(S_inv);
+  const MatNM K = G.lazyProduct(S_inv);
   x_.noalias() += K.lazyProduct(y);
   for (int a : State::kAngles) x_[a] = wrap_angle(x_[a]);
-  // Joseph form, (I - KH) P (I - KH)^T + K R K^T, expanded so that it costs O(N^2 m). The
-  // products are small and fixed-size: lazyProduct keeps Eigen from its large-matrix (GEMM) path.
-  // B = (I - KH) P = P - K HP;  P+ = B - (B H^T) K^T + K R K^T = B - (B H^T - K R) K^T.
-  Mat<N> B = P_;
-  B.noalias() -= K.lazyProduct(HP);
-  MatNM BHt(N, dim);
-  if (selector) {
-    for (int j = 0; j < dim; ++j) BHt.col(j) = B.col(m.index[j]);
-  } else {
-    BHt.noalias() = B.lazyProduct(H.transpose());
-  }
-  BHt.noalias() -= K.lazyProduct(R);
-  P_ = B;
-  P_.noalias() -= BHt.lazyProduct(K.transpose());
-  symmetrize(P_);
+  // Joseph form, (I - KH) P (I - KH)^T + K R K^T, multiplied out with G = P H^T and S = H G + R:
+  //   P - K G^T - G K^T + K S K^T = P - (K D^T + D K^T),  D = G - K S / 2.
+  // This holds for any gain K (the form's point: rounding in K cannot break symmetry or
+  // positive definiteness), and is one symmetric rank-2m update of O(N^2 m). The lower triangle
+  // is computed and mirrored, so P is exactly symmetric.
+  const MatNM D = G - 0.5 * K.lazyProduct(S);
+  symmetric_rank2k_update<N, M, kMax>(P_, K, D);
   res.accepted = true;
   return res;
 }

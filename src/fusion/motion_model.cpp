@@ -42,64 +42,34 @@ void PlanarMotionModel::predict(Vec<N>& x, double dt, Mat<N>* F) {
   x[S::kVy] += (ay - w * vx) * dt;
 }
 
-namespace {
-Eigen::Matrix3d rx(double a) {
-  Eigen::Matrix3d R;
-  const double c = std::cos(a), s = std::sin(a);
-  R << 1, 0, 0, 0, c, -s, 0, s, c;
-  return R;
-}
-Eigen::Matrix3d ry(double a) {
-  Eigen::Matrix3d R;
-  const double c = std::cos(a), s = std::sin(a);
-  R << c, 0, s, 0, 1, 0, -s, 0, c;
-  return R;
-}
-Eigen::Matrix3d rz(double a) {
-  Eigen::Matrix3d R;
-  const double c = std::cos(a), s = std::sin(a);
-  R << c, -s, 0, s, c, 0, 0, 0, 1;
-  return R;
-}
-// Derivatives of the elementary rotations.
-Eigen::Matrix3d drx(double a) {
-  Eigen::Matrix3d R;
-  const double c = std::cos(a), s = std::sin(a);
-  R << 0, 0, 0, 0, -s, -c, 0, c, -s;
-  return R;
-}
-Eigen::Matrix3d dry(double a) {
-  Eigen::Matrix3d R;
-  const double c = std::cos(a), s = std::sin(a);
-  R << -s, 0, c, 0, 0, 0, -c, 0, -s;
-  return R;
-}
-Eigen::Matrix3d drz(double a) {
-  Eigen::Matrix3d R;
-  const double c = std::cos(a), s = std::sin(a);
-  R << -s, -c, 0, c, -s, 0, 0, 0, 0;
-  return R;
-}
-}  // namespace
-
 void Full3DMotionModel::predict(Vec<N>& x, double dt, Mat<N>* F) {
   using S = Full3DState;
   const double roll = x[S::kRoll], pitch = x[S::kPitch], yaw = x[S::kYaw];
-  const Eigen::Matrix3d Rx = rx(roll), Ry = ry(pitch), Rz = rz(yaw);
-  const Eigen::Matrix3d R = Rz * Ry * Rx;
+  const double cr = std::cos(roll), sr = std::sin(roll);
+  const double cp = std::cos(pitch), sp = std::sin(pitch);
+  const double cy = std::cos(yaw), sy = std::sin(yaw);
+  Eigen::Matrix3d Rx, Ry, Rz;
+  Rx << 1, 0, 0, 0, cr, -sr, 0, sr, cr;
+  Ry << cp, 0, sp, 0, 1, 0, -sp, 0, cp;
+  Rz << cy, -sy, 0, sy, cy, 0, 0, 0, 1;
+  const Eigen::Matrix3d Rzy = Rz * Ry;
+  const Eigen::Matrix3d R = Rzy * Rx;
   const Eigen::Vector3d v = x.segment<3>(S::kVx), w = x.segment<3>(S::kVroll), a = x.segment<3>(S::kAx);
   const double dt2 = 0.5 * dt * dt;
   const Eigen::Vector3d u = v * dt + a * dt2;
+  const Eigen::Vector3d Ru = R * u;
   // Euler-angle rates from body rates: rpy_dot = E(roll, pitch) w.
-  const double cr = std::cos(roll), sr = std::sin(roll), cp = std::cos(pitch), tp = std::tan(pitch);
-  const double sec = 1.0 / cp;
+  const double sec = 1.0 / cp, tp = sp * sec;
   Eigen::Matrix3d E;
   E << 1, sr * tp, cr * tp, 0, cr, -sr, 0, sr * sec, cr * sec;
   if (F) {
     F->setIdentity();
-    F->block<3, 1>(S::kX, S::kRoll) = Rz * Ry * drx(roll) * u;
-    F->block<3, 1>(S::kX, S::kPitch) = Rz * dry(pitch) * Rx * u;
-    F->block<3, 1>(S::kX, S::kYaw) = drz(yaw) * Ry * Rx * u;
+    // Derivatives of R u through the elementary rotations, dR_a/da = R_a [e_a]x:
+    //   d/droll = R (e_x x u),  d/dpitch = Rz Ry (e_y x Rx u),  d/dyaw = e_z x (R u).
+    const Eigen::Vector3d Rxu = Rx * u;
+    F->block<3, 1>(S::kX, S::kRoll) = R * Eigen::Vector3d(0.0, -u.z(), u.y());
+    F->block<3, 1>(S::kX, S::kPitch) = Rzy * Eigen::Vector3d(Rxu.z(), 0.0, -Rxu.x());
+    F->block<3, 1>(S::kX, S::kYaw) = Eigen::Vector3d(-Ru.y(), Ru.x(), 0.0);
     F->block<3, 3>(S::kX, S::kVx) = R * dt;
     F->block<3, 3>(S::kX, S::kAx) = R * dt2;
     Eigen::Matrix3d dE_droll, dE_dpitch;
@@ -111,7 +81,7 @@ void Full3DMotionModel::predict(Vec<N>& x, double dt, Mat<N>* F) {
     F->block<3, 3>(S::kRoll, S::kVroll) = E * dt;
     F->block<3, 3>(S::kVx, S::kAx) = Eigen::Matrix3d::Identity() * dt;
   }
-  x.segment<3>(S::kX) += R * u;
+  x.segment<3>(S::kX) += Ru;
   const Eigen::Vector3d rpy = x.segment<3>(S::kRoll) + E * w * dt;
   x[S::kRoll] = wrap_angle(rpy.x());
   x[S::kPitch] = wrap_angle(rpy.y());

@@ -20,6 +20,8 @@ struct PlanarMotionModel {
   static constexpr std::array<std::pair<int, int>, 17> kJacobianPattern{{
       {0, 2}, {0, 3}, {0, 4}, {0, 6}, {0, 7}, {1, 2}, {1, 3}, {1, 4}, {1, 6}, {1, 7},
       {2, 5}, {3, 4}, {3, 5}, {3, 6}, {4, 3}, {4, 5}, {4, 7}}};
+  /// Rows 0..kMovingRows-1 hold every pattern entry; F's later rows are the identity's.
+  static constexpr int kMovingRows = 5;
   /// Propagates x by dt in place and writes F (may be nullptr).
   static void predict(Vec<N>& x, double dt, Mat<N>* F);
 };
@@ -37,6 +39,7 @@ struct Full3DMotionModel {
       {3, 9}, {3, 10}, {3, 11}, {4, 10}, {4, 11}, {5, 10}, {5, 11},
       // Velocity rows: accelerations.
       {6, 12}, {7, 13}, {8, 14}}};
+  static constexpr int kMovingRows = 9;
   static void predict(Vec<N>& x, double dt, Mat<N>* F);
 };
 

@@ -5,6 +5,8 @@
 #include "core/angles.hpp"
 #include "core/rng.hpp"
 #include "fusion/ekf.hpp"
+#include "fusion/measurement_models.hpp"
+#include "fusion/small_linalg.hpp"
 
 namespace fusionmap::fusion {
 
@@ -166,6 +168,126 @@ TEST(Ekf, SymmetrizeAveragesBothTrianglesWithoutAliasing) {
   Mat<3> expected;
   expected << 1, 3, 5, 3, 5, 7, 5, 7, 9;
   EXPECT_EQ(P, expected);
+}
+
+namespace {
+template <int N>
+Mat<N> random_spd(Rng& r) {
+  Mat<N> A;
+  for (int i = 0; i < N; ++i)
+    for (int j = 0; j < N; ++j) A(i, j) = r.uniform(-1, 1);
+  Mat<N> P = A * A.transpose() + Mat<N>::Identity() * 0.1;
+  symmetrize(P);  // The product's two triangles may differ in the last bit.
+  return P;
+}
+
+template <int N>
+Vec<N> random_state(Rng& r) {
+  Vec<N> x;
+  for (int i = 0; i < N; ++i) x[i] = r.uniform(-0.8, 0.8);  // Roll and pitch well inside +-pi/2.
+  return x;
+}
+
+// The filter's propagation visits only F's pattern; it must equal the dense F P F^T + Q dt.
+template <class Model>
+void check_predict_against_dense(uint64_t seed) {
+  constexpr int N = Model::N;
+  Rng r(seed);
+  for (int trial = 0; trial < 20; ++trial) {
+    const Vec<N> x = random_state<N>(r);
+    const Mat<N> P = random_spd<N>(r);
+    const Mat<N> Q = random_spd<N>(r) * 0.01;
+    const double dt = r.uniform(0.001, 0.2);
+    Ekf<Model> f;
+    f.reset(x, P, 1.0);
+    f.set_process_noise(Q);
+    f.predict_to(1.0 + dt);
+    Vec<N> x_pred = x;
+    Mat<N> F;
+    Model::predict(x_pred, dt, &F);
+    const Mat<N> dense = F * P * F.transpose() + Q * dt;
+    EXPECT_LT((f.P() - dense).cwiseAbs().maxCoeff(), 1e-12 * dense.cwiseAbs().maxCoeff()) << "trial " << trial;
+    EXPECT_EQ((f.P() - f.P().transpose()).cwiseAbs().maxCoeff(), 0.0);
+  }
+}
+
+// The correction's rank-2m Joseph update against the textbook (I - KH) P (I - KH)^T + K R K^T.
+template <class Model>
+void check_joseph_against_dense(const Measurement& m, uint64_t seed) {
+  constexpr int N = Model::N;
+  using State = typename Model::State;
+  Rng r(seed);
+  for (int trial = 0; trial < 20; ++trial) {
+    const Vec<N> x = random_state<N>(r);
+    const Mat<N> P = random_spd<N>(r);
+    Ekf<Model> f;
+    f.reset(x, P, 0.0);
+    ASSERT_TRUE(f.correct(m, kNoGate).accepted);
+    MeasVec z_pred;
+    MeasJac<N> Hd;
+    std::array<bool, kMaxMeasDim> angle;
+    ASSERT_TRUE(linearize<State>(m, x, z_pred, Hd, angle));
+    const Eigen::MatrixXd H = Hd, R = m.R;
+    const Eigen::MatrixXd S = H * P * H.transpose() + R;
+    const Eigen::MatrixXd K = P * H.transpose() * S.inverse();
+    const Eigen::MatrixXd IKH = Eigen::MatrixXd::Identity(N, N) - K * H;
+    const Eigen::MatrixXd joseph = IKH * P * IKH.transpose() + K * R * K.transpose();
+    EXPECT_LT((f.P() - joseph).cwiseAbs().maxCoeff(), 1e-12 * P.cwiseAbs().maxCoeff()) << "trial " << trial;
+    EXPECT_EQ((f.P() - f.P().transpose()).cwiseAbs().maxCoeff(), 0.0);
+  }
+}
+
+Measurement direct(std::initializer_list<int> index, double var) {
+  Measurement m;
+  m.kind = MeasKind::kDirect;
+  m.z.setZero(static_cast<int>(index.size()));
+  m.R = MeasMat::Identity(m.z.size(), m.z.size()) * var;
+  m.R(0, m.z.size() - 1) = m.R(m.z.size() - 1, 0) = 0.3 * var;  // A correlated pair.
+  int i = 0;
+  for (int k : index) m.index[i++] = k;
+  return m;
+}
+}  // namespace
+
+TEST(Ekf, SparsePredictEqualsDensePropagation) {
+  check_predict_against_dense<PlanarMotionModel>(21);
+  check_predict_against_dense<Full3DMotionModel>(22);
+}
+
+TEST(Ekf, JosephUpdateEqualsTextbookForm) {
+  check_joseph_against_dense<PlanarMotionModel>(ips(0, 0.1, 0.2, 0.01), 31);
+  check_joseph_against_dense<PlanarMotionModel>(direct({S::kVx, S::kVy}, 1e-3), 32);
+  check_joseph_against_dense<Full3DMotionModel>(ips(0, 0.1, 0.2, 0.01), 33);
+  check_joseph_against_dense<Full3DMotionModel>(direct({Full3DState::kRoll, Full3DState::kPitch, Full3DState::kYaw}, 1e-3), 34);
+  check_joseph_against_dense<Full3DMotionModel>(
+      direct({Full3DState::kX, Full3DState::kY, Full3DState::kZ, Full3DState::kRoll, Full3DState::kPitch}, 1e-2), 35);
+}
+
+TEST(SmallLinalg, InvertSpdMatchesInverseAndRejectsIndefinite) {
+  Rng r(41);
+  const Mat<4> S = random_spd<4>(r);
+  Mat<4> S_inv;
+  ASSERT_TRUE(invert_spd(S, S_inv));
+  EXPECT_LT((S_inv * S - Mat<4>::Identity()).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_EQ(S_inv, S_inv.transpose());
+  Mat<4> indefinite = S;
+  indefinite(3, 3) = -1.0;
+  EXPECT_FALSE(invert_spd(indefinite, S_inv));
+}
+
+TEST(SmallLinalg, SymmetricRank2kUpdateMatchesDenseProduct) {
+  Rng r(42);
+  Mat<15> A = random_spd<15>(r);
+  Eigen::Matrix<double, 15, 3> U, V;
+  for (int i = 0; i < 15; ++i)
+    for (int k = 0; k < 3; ++k) {
+      U(i, k) = r.uniform(-1, 1);
+      V(i, k) = r.uniform(-1, 1);
+    }
+  const Mat<15> dense = A - (U * V.transpose() + V * U.transpose());
+  symmetric_rank2k_update<15, 3, 3>(A, U, V);
+  EXPECT_LT((A - dense).cwiseAbs().maxCoeff(), 1e-13);
+  EXPECT_EQ(A, A.transpose());
 }
 
 }  // namespace fusionmap::fusion

@@ -44,6 +44,8 @@ void check_motion_jacobian(uint64_t seed) {
     Mat<N> outside = F - Mat<N>::Identity();
     for (const auto& [i, j] : Model::kJacobianPattern) outside(i, j) = 0.0;
     EXPECT_EQ(outside.cwiseAbs().maxCoeff(), 0.0) << "F has entries outside kJacobianPattern\n" << F;
+    // ... and on every pattern entry lying in the first kMovingRows rows.
+    for (const auto& [i, j] : Model::kJacobianPattern) EXPECT_LT(i, Model::kMovingRows) << "(" << i << ", " << j << ")";
   }
 }
 
