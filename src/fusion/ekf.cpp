@@ -29,25 +29,54 @@ void Ekf<Model>::reset(const Vec<N>& x, const Mat<N>& P, double t) {
   t_ = t;
 }
 
+namespace {
+template <std::size_t K>
+constexpr bool sorted_by_row(const std::array<std::pair<int, int>, K>& pattern, int moving_rows) {
+  for (std::size_t e = 0; e < K; ++e) {
+    if (pattern[e].first >= moving_rows) return false;
+    if (e > 0 && pattern[e].first < pattern[e - 1].first) return false;
+  }
+  return true;
+}
+
+/// out.col(i) = in.col(i) + sum over the pattern's row-i entries (i, j) of A(i, j) in.col(j), for
+/// i < Mv, with A = F - I. Each output column is summed in registers and stored once.
+template <class Model, class In, class Out>
+void add_pattern_columns(const Mat<Model::N>& F, const In& in, Out& out) {
+  constexpr auto& pattern = Model::kJacobianPattern;
+  using Col = Eigen::Matrix<double, In::RowsAtCompileTime, 1>;
+  std::size_t e = 0;
+  for (int i = 0; i < Model::kMovingRows; ++i) {
+    Col acc = in.col(i);
+    for (; e < pattern.size() && pattern[e].first == i; ++e) {
+      const int j = pattern[e].second;
+      acc += (F(i, j) - (i == j ? 1.0 : 0.0)) * in.col(j);
+    }
+    out.col(i) = acc;
+  }
+}
+}  // namespace
+
 template <class Model>
 void Ekf<Model>::propagate_covariance(const Mat<N>& F) {
   // F = I + A, with A non-zero only at Model::kJacobianPattern, all in the first Mv rows ("moving"
   // rows: position, orientation, velocity). Then P' = F P F^T splits as:
-  //   U = P F^T = P + P A^T        column operations over A's entries (columns >= Mv are P's);
-  //   P'[Mv:, :Mv] = U[Mv:, :Mv]   rows >= Mv of F are the identity's, so F U keeps them;
-  //   P'[Mv:, Mv:] = P[Mv:, Mv:]   untouched;
-  //   P'[:Mv, :Mv] = (F U)[:Mv, :Mv], from W = U[:, :Mv]^T by column operations again.
-  // Only the Mv x Mv block needs the second pass, and every operation runs down contiguous columns.
+  //   U = (P F^T)[:, :Mv] = P[:, :Mv] + (P A^T)[:, :Mv]   (columns >= Mv of P F^T are P's);
+  //   P'[Mv:, :Mv] = U[Mv:, :]      rows >= Mv of F are the identity's, so F U keeps them;
+  //   P'[Mv:, Mv:] = P[Mv:, Mv:]    untouched;
+  //   P'[:Mv, :Mv] = (F U)[:Mv, :], from W = U^T by the same column operations.
+  // Every operation runs down contiguous columns, and only the Mv x Mv block needs the second pass.
   constexpr int Mv = Model::kMovingRows;
-  Mat<N> U = P_;
-  for (const auto& [i, j] : Model::kJacobianPattern) U.col(i) += (F(i, j) - (i == j ? 1.0 : 0.0)) * P_.col(j);
-  const Eigen::Matrix<double, Mv, N> W = U.template leftCols<Mv>().transpose();
-  Eigen::Matrix<double, Mv, Mv> Z = W.template leftCols<Mv>();
-  for (const auto& [i, j] : Model::kJacobianPattern) Z.col(i) += (F(i, j) - (i == j ? 1.0 : 0.0)) * W.col(j);
+  static_assert(sorted_by_row(Model::kJacobianPattern, Mv), "kJacobianPattern must be sorted by row, rows < kMovingRows");
+  Eigen::Matrix<double, N, Mv> U;
+  add_pattern_columns<Model>(F, P_, U);
+  const Eigen::Matrix<double, Mv, N> W = U.transpose();
+  Eigen::Matrix<double, Mv, Mv> Z;
+  add_pattern_columns<Model>(F, W, Z);
   mirror_lower(Z);
   P_.template topLeftCorner<Mv, Mv>() = Z;
-  P_.template bottomLeftCorner<N - Mv, Mv>() = U.template bottomLeftCorner<N - Mv, Mv>();
-  P_.template topRightCorner<Mv, N - Mv>() = U.template bottomLeftCorner<N - Mv, Mv>().transpose();
+  P_.template bottomLeftCorner<N - Mv, Mv>() = U.template bottomRows<N - Mv>();
+  P_.template topRightCorner<Mv, N - Mv>() = U.template bottomRows<N - Mv>().transpose();
 }
 
 template <class Model>

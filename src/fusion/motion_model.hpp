@@ -15,8 +15,8 @@ namespace fusionmap::fusion {
 struct PlanarMotionModel {
   using State = PlanarState;
   static constexpr int N = State::kDim;
-  /// Entries (row, col) where F - I may be non-zero; every other entry of F is the identity's.
-  /// The covariance propagation visits only these (tests check F against the pattern).
+  /// Entries (row, col) where F - I may be non-zero, sorted by row; every other entry of F is the
+  /// identity's. The covariance propagation visits only these (tests check F against the pattern).
   static constexpr std::array<std::pair<int, int>, 17> kJacobianPattern{{
       {0, 2}, {0, 3}, {0, 4}, {0, 6}, {0, 7}, {1, 2}, {1, 3}, {1, 4}, {1, 6}, {1, 7},
       {2, 5}, {3, 4}, {3, 5}, {3, 6}, {4, 3}, {4, 5}, {4, 7}}};
@@ -35,8 +35,7 @@ struct Full3DMotionModel {
       {1, 3}, {1, 4}, {1, 5}, {1, 6}, {1, 7}, {1, 8}, {1, 12}, {1, 13}, {1, 14},
       {2, 3}, {2, 4}, {2, 5}, {2, 6}, {2, 7}, {2, 8}, {2, 12}, {2, 13}, {2, 14},
       // Orientation rows: roll and pitch (through the Euler-rate matrix) and the body rates.
-      {3, 3}, {3, 4}, {4, 3}, {4, 4}, {5, 3}, {5, 4},
-      {3, 9}, {3, 10}, {3, 11}, {4, 10}, {4, 11}, {5, 10}, {5, 11},
+      {3, 3}, {3, 4}, {3, 9}, {3, 10}, {3, 11}, {4, 3}, {4, 4}, {4, 10}, {4, 11}, {5, 3}, {5, 4}, {5, 10}, {5, 11},
       // Velocity rows: accelerations.
       {6, 12}, {7, 13}, {8, 14}}};
   static constexpr int kMovingRows = 9;
