@@ -83,7 +83,9 @@ bool first_fix_from_ranges(const std::vector<Measurement>& ms, Eigen::Vector2d& 
 }
 
 /// The initial state: configured values, with x, y from the first valid IPS fix when asked.
-void initial_state(const std::vector<Measurement>& ms, const FusionConfig& cfg, PlanarVec& x0, double& t0) {
+/// `lever_xy` gets the mobile beacon's lever arm in base_link that x, y were computed with.
+void initial_state(const std::vector<Measurement>& ms, const FusionConfig& cfg, PlanarVec& x0, double& t0,
+                   Eigen::Vector2d& lever_xy) {
   for (int i = 0; i < S::kDim; ++i) x0[i] = cfg.initial_state[i];
   t0 = 1e300;
   for (const Measurement& m : ms) t0 = std::min(t0, m.t);
@@ -114,7 +116,8 @@ void initial_state(const std::vector<Measurement>& ms, const FusionConfig& cfg, 
   } else if (!first_fix_from_ranges(ms, p_hedge, lever3, t0)) {
     throw Error("fusion: initialize_from_ips is set but the dataset has no valid IPS fix (nor 3 ranges at once)");
   }
-  const Eigen::Vector2d lever = rotate2(x0[S::kYaw], lever3.head<2>());
+  lever_xy = lever3.head<2>();
+  const Eigen::Vector2d lever = rotate2(x0[S::kYaw], lever_xy);
   x0[S::kX] = p_hedge.x() - lever.x();
   x0[S::kY] = p_hedge.y() - lever.y();
 }
@@ -129,7 +132,8 @@ FusionRun run_fusion(const Dataset& d, const FusionConfig& cfg, const RunOptions
 
   PlanarVec x0;
   double t0 = 0.0;
-  initial_state(ms, cfg, x0, t0);
+  Eigen::Vector2d lever_xy = Eigen::Vector2d::Zero();
+  initial_state(ms, cfg, x0, t0, lever_xy);
   PlanarMat P0 = PlanarMat::Zero(), Q = PlanarMat::Zero();
   for (int i = 0; i < S::kDim; ++i) {
     P0(i, i) = cfg.initial_estimate_covariance[i];
@@ -142,6 +146,14 @@ FusionRun run_fusion(const Dataset& d, const FusionConfig& cfg, const RunOptions
                                                 : cfg.ips.noise_m * cfg.ips.noise_m;
     P0(S::kX, S::kX) = std::min(P0(S::kX, S::kX), var);
     P0(S::kY, S::kY) = std::min(P0(S::kY, S::kY), var);
+    // x, y = p_hedge - R(yaw0) lever, so they carry the yaw uncertainty through the lever arm:
+    // the fixes pin the mobile beacon, not base_link. Without this correlation, fixes at rest
+    // would "observe" yaw against an x, y prior that was itself derived from them.
+    const Eigen::Vector2d J = rotate2(x0[S::kYaw] + kPi / 2, lever_xy);  // d(R(yaw) lever)/dyaw.
+    const double var_yaw = P0(S::kYaw, S::kYaw);
+    P0.block<2, 2>(S::kX, S::kX) += J * J.transpose() * var_yaw;
+    P0.block<2, 1>(S::kX, S::kYaw) = -J * var_yaw;
+    P0.block<1, 2>(S::kYaw, S::kX) = -J.transpose() * var_yaw;
   }
   if (!cfg.estimate_gyro_bias) {  // Freeze the bias state at its initial value.
     P0(S::kGyroBias, S::kGyroBias) = 1e-12;

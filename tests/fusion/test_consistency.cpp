@@ -180,4 +180,20 @@ TEST(Consistency, ReportsDefaultScenarioNees) {
   EXPECT_LT(mean_of(c.nees, 20), 3.0 * hi) << "far overconfident on the realistic (mismatched) simulation";
 }
 
+// At rest, IPS fixes pin the mobile beacon, not base_link: with the beacon 5 cm off base_link,
+// every yaw fits them with some base position. So 60 s at rest must leave yaw at its prior.
+// (When x, y were initialised from the fixes without their lever-arm correlation with yaw, the
+// fixes "observed" yaw against that prior: its std fell from 0.71 to 0.35 rad at rest.)
+TEST(Consistency, YawStaysAtItsPriorAtRest) {
+  const FusedResult r = simulate_and_fuse(builtin("stationary"), 1);
+  FusionConfig cfg = default_fusion_config();
+  cfg.finalize();  // Fills the state-length defaults.
+  const double prior_std = std::sqrt(cfg.initial_estimate_covariance[PlanarState::kYaw]);
+  const FusedSample& last = r.run.filtered.back();
+  ASSERT_GT(last.t, 55.0);
+  const double yaw_std = std::sqrt(last.P(PlanarState::kYaw, PlanarState::kYaw));
+  EXPECT_NEAR(yaw_std, prior_std, 0.02 * prior_std);
+  EXPECT_NEAR(last.x[PlanarState::kYaw], cfg.initial_state[PlanarState::kYaw], 0.05);
+}
+
 }  // namespace fusionmap::fusion
