@@ -39,7 +39,7 @@ Ekf<Model> fresh_filter(const Vec<Model::N>& x0, double t0) {
 
 static void BM_PlanarEkfPredictCorrect(benchmark::State& state) {
   const std::vector<Measurement> ms = paper_mix();
-  Vec<9> x0 = Vec<9>::Zero();
+  Vec<PlanarState::kDim> x0 = Vec<PlanarState::kDim>::Zero();
   x0[0] = 1.5;
   x0[1] = 1.2;
   std::size_t n = 0;
@@ -64,10 +64,10 @@ static void BM_PlanarEngineInOrder(benchmark::State& state) {
   std::size_t n = 0;
   for (auto _ : state) {
     FusionEngine<PlanarMotionModel> e(o);
-    Vec<9> x0 = Vec<9>::Zero();
+    Vec<PlanarState::kDim> x0 = Vec<PlanarState::kDim>::Zero();
     x0[0] = 1.5;
     x0[1] = 1.2;
-    e.initialize(x0, Mat<9>::Identity() * 0.1, Mat<9>::Identity() * 0.01, ms.front().t);
+    e.initialize(x0, Mat<PlanarState::kDim>::Identity() * 0.1, Mat<PlanarState::kDim>::Identity() * 0.01, ms.front().t);
     for (const Measurement& m : ms) benchmark::DoNotOptimize(e.push(m));
     n += ms.size();
   }

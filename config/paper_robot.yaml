@@ -3,9 +3,11 @@
 # unknown key is an error. Names follow robot_localization where the meaning is the same.
 #
 # State (two_d_mode: true), in this order everywhere below:
-#   x y yaw vx vy vyaw ax ay bgz
+#   x y yaw vx vy vyaw ax ay bgz slip
 # x, y, yaw: base_link in world_frame (m, rad); vx, vy, vyaw: base_link velocity in base_link
-# (m/s, rad/s); ax, ay: base_link acceleration in base_link (m/s^2); bgz: gyro z bias (rad/s).
+# (m/s, rad/s); ax, ay: base_link acceleration in base_link (m/s^2); bgz: gyro z bias (rad/s);
+# slip: wheel slip per rad/s of yaw rate (s/rad): in a turn the encoders read (1 + slip |vyaw|)
+# times the true vx and vyaw.
 #
 # Sensor `config` masks list 15 booleans in robot_localization's order:
 #   [x, y, z, roll, pitch, yaw, vx, vy, vz, vroll, vpitch, vyaw, ax, ay, az]
@@ -14,14 +16,15 @@ frequency: 10             # Output rate, Hz: the paper's IPS-synchronised 10 Hz.
 sensor_timeout: 0.5       # With no measurement at all for this long (s), outputs are flagged predict-only.
 two_d_mode: true          # Planar state (the paper's). The 3D 15-state filter runs on ROS bag input.
 estimate_gyro_bias: true  # Estimate the gyro z bias: the D435i has no magnetometer, so yaw drifts otherwise.
+estimate_wheel_slip: true # Estimate slip: wheels slipping in turns make the encoders over-read.
 history_length: 1.0       # Late measurements up to this old (s) roll the filter back and are replayed.
 initialize_from_ips: true # Take the initial x, y from the first valid IPS fix (lever arm removed).
-initial_state: [0, 0, 0, 0, 0, 0, 0, 0, 0]   # State order above; x, y replaced when initialize_from_ips.
+initial_state: [0, 0, 0, 0, 0, 0, 0, 0, 0, 0]   # State order above; x, y replaced when initialize_from_ips.
 
 # Diagonal of the process noise Q, applied as Q * dt (robot_localization's convention), state order.
-process_noise_covariance: [1.0e-5, 1.0e-5, 1.0e-7, 0.05, 1.0e-4, 0.5, 1.0, 1.0, 1.0e-9]
+process_noise_covariance: [1.0e-5, 1.0e-5, 1.0e-7, 0.05, 1.0e-4, 0.5, 1.0, 1.0, 1.0e-9, 1.0e-6]
 # Diagonal of the initial covariance P0, state order.
-initial_estimate_covariance: [1.0, 1.0, 0.5, 0.01, 0.01, 0.01, 0.1, 0.1, 1.0e-5]
+initial_estimate_covariance: [1.0, 1.0, 0.5, 0.01, 0.01, 0.01, 0.1, 0.1, 1.0e-5, 1.0e-3]
 
 map_frame: map
 odom_frame: odom

@@ -102,12 +102,12 @@ void FusionConfig::finalize() {
   if (!(history_length >= 0 && history_length <= 60)) throw ConfigError(source, "history_length", "must be in [0, 60] s");
   if (process_noise_covariance.empty()) {
     process_noise_covariance = two_d_mode
-        ? std::vector<double>{1e-5, 1e-5, 1e-7, 0.05, 1e-4, 0.5, 1.0, 1.0, 1e-9}
+        ? std::vector<double>{1e-5, 1e-5, 1e-7, 0.05, 1e-4, 0.5, 1.0, 1.0, 1e-9, 1e-6}
         : std::vector<double>{0.05, 0.05, 0.06, 0.03, 0.03, 0.06, 0.025, 0.025, 0.04, 0.01, 0.01, 0.02, 0.01, 0.01, 0.015};
   }
   if (initial_estimate_covariance.empty()) {
     initial_estimate_covariance = two_d_mode
-        ? std::vector<double>{1.0, 1.0, 0.5, 0.01, 0.01, 0.01, 0.1, 0.1, 1e-5}
+        ? std::vector<double>{1.0, 1.0, 0.5, 0.01, 0.01, 0.01, 0.1, 0.1, 1e-5, 1e-3}
         : std::vector<double>(15, 1e-3);
   }
   if (initial_state.empty()) initial_state.assign(n, 0.0);
@@ -154,6 +154,7 @@ FusionConfig load_fusion_config(const std::string& path) {
   r.read("sensor_timeout", c.sensor_timeout);
   r.read("two_d_mode", c.two_d_mode);
   r.read("estimate_gyro_bias", c.estimate_gyro_bias);
+  r.read("estimate_wheel_slip", c.estimate_wheel_slip);
   r.read("history_length", c.history_length);
   r.read("initialize_from_ips", c.initialize_from_ips);
   r.read("initial_state", c.initial_state);

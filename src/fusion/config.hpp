@@ -58,6 +58,7 @@ struct FusionConfig {
   double sensor_timeout = 0.5;             ///< Global timeout: with no measurement for this long the filter only predicts, s.
   bool two_d_mode = true;                  ///< Planar state (the paper's); false = full 3D 15-state filter.
   bool estimate_gyro_bias = true;          ///< Planar mode: estimate the gyro z bias as a state.
+  bool estimate_wheel_slip = true;         ///< Planar mode: estimate the wheels' slip per rad/s of yaw rate as a state.
   double history_length = 1.0;             ///< How far back late measurements may arrive and be replayed, s.
   bool initialize_from_ips = true;         ///< Take the initial x, y from the first IPS fix.
   std::vector<double> initial_state;       ///< Initial state (state order); empty = zeros.
@@ -72,7 +73,7 @@ struct FusionConfig {
   ImuConfig imu;
   PoseSourceConfig visual_odometry;
 
-  int state_dim() const { return two_d_mode ? 9 : 15; }
+  int state_dim() const { return two_d_mode ? PlanarState::kDim : Full3DState::kDim; }
   /// Fills empty vectors with the mode's defaults and checks every value; throws ConfigError naming the key.
   void finalize();
 };

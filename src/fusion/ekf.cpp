@@ -132,7 +132,8 @@ CorrectResult Ekf<Model>::correct(const Measurement& m, double threshold_sigmas)
   MeasVec y = m.z - z_pred;
   for (int i = 0; i < dim; ++i)
     if (angle[i]) y[i] = wrap_angle(y[i]);
-  const bool selector = m.kind == MeasKind::kDirect;
+  const bool selector =
+      m.kind == MeasKind::kDirect || (m.kind == MeasKind::kWheelTwist && State::kWheelSlipIndex < 0);
   switch (dim) {
     case 1: return update<1>(m, y, H, selector, threshold_sigmas, res);
     case 2: return update<2>(m, y, H, selector, threshold_sigmas, res);

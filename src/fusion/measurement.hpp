@@ -12,6 +12,7 @@ namespace fusionmap::fusion {
 
 enum class MeasKind {
   kDirect,       ///< Components observe state variables directly (index[] gives which).
+  kWheelTwist,   ///< Wheel encoder twist: like kDirect, but vx and vyaw read (1 + slip |vyaw|) times the state's.
   kIpsPosition,  ///< Mobile-beacon position x, y in the world: p + R(yaw) lever.
   kRange,        ///< Distance from the mobile beacon to one stationary beacon (tight coupling).
   kGyroZ,        ///< Gyro yaw rate in base_link: vyaw + gyro bias.

@@ -35,6 +35,27 @@ bool linearize(const Measurement& m, const Vec<S::kDim>& x, MeasVec& z_pred, Mea
         angle[i] = is_angle<S>(k);
       }
       return true;
+    case MeasKind::kWheelTwist:
+      // In a turn both wheels slip and turn faster than rolling needs, by a fraction that grows with
+      // the yaw rate: the encoder speed and yaw rate read (1 + slip |vyaw|) times the true ones.
+      // (|vyaw| has a kink at 0; the Jacobian takes the one-sided slope there.)
+      for (int i = 0; i < dim; ++i) {
+        const int k = m.index[i];
+        if (k < 0 || k >= N) return false;
+        z_pred[i] = x[k];
+        H(i, k) = 1.0;
+        if constexpr (S::kWheelSlipIndex >= 0) {
+          if (k == S::kVx || k == S::kVyaw) {
+            const double w = x[S::kVyaw], aw = std::abs(w), ks = x[S::kWheelSlipIndex];
+            z_pred[i] = (1.0 + ks * aw) * x[k];
+            H(i, k) += ks * aw;
+            H(i, S::kWheelSlipIndex) = aw * x[k];
+            H(i, S::kVyaw) += ks * (w >= 0 ? 1.0 : -1.0) * x[k];
+          }
+        }
+        angle[i] = is_angle<S>(k);
+      }
+      return true;
     case MeasKind::kIpsPosition: {
       // Roll and pitch are taken as zero for the lever arm (ground robots).
       const double c = std::cos(x[S::kYaw]), s = std::sin(x[S::kYaw]);

@@ -88,7 +88,7 @@ void add_wheels(const Dataset& d, const FusionConfig& cfg, PreprocessReport& rep
     const double dr = static_cast<double>(b.right - a.right) * m_per_tick;
     const double values[3] = {0.5 * (dl + dr) / dt, 0.0, (dr - dl) / (c.wheelbase_m * dt)};
     // The mean velocity over the interval is the velocity at its midpoint (to second order).
-    Measurement m = make(0.5 * (a.t + b.t), b.t, kSensorWheels, seq++, MeasKind::kDirect, dim);
+    Measurement m = make(0.5 * (a.t + b.t), b.t, kSensorWheels, seq++, MeasKind::kWheelTwist, dim);
     int i = 0;
     for (int j = 0; j < 3; ++j) {
       if (!cfg.wheels.config[vars[j]]) continue;

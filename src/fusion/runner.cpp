@@ -159,6 +159,10 @@ FusionRun run_fusion(const Dataset& d, const FusionConfig& cfg, const RunOptions
     P0(S::kGyroBias, S::kGyroBias) = 1e-12;
     Q(S::kGyroBias, S::kGyroBias) = 0.0;
   }
+  if (!cfg.estimate_wheel_slip) {  // Freeze the slip coefficient at its initial value.
+    P0(S::kWheelSlip, S::kWheelSlip) = 1e-12;
+    Q(S::kWheelSlip, S::kWheelSlip) = 0.0;
+  }
   EngineOptions eo;
   eo.history_length_s = cfg.history_length;
   eo.sensor_names = kPlanarSensorNames;
@@ -230,7 +234,7 @@ Trajectory to_trajectory(const std::vector<FusedSample>& samples) {
 }
 
 std::string format_diagnostics(const std::vector<FusedSample>& samples) {
-  static const char* units[S::kDim] = {"m", "m", "rad", "mps", "mps", "radps", "mps2", "mps2", "radps"};
+  static const char* units[S::kDim] = {"m", "m", "rad", "mps", "mps", "radps", "mps2", "mps2", "radps", "sprad"};
   fmt::memory_buffer b;
   auto out = std::back_inserter(b);
   fmt::format_to(out, "# timed_out bits: 1 ips, 2 wheels, 4 imu_gyro, 8 imu_accel, 16 vo, 32 no sensor within sensor_timeout\n");

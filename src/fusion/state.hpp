@@ -1,6 +1,7 @@
 #pragma once
 // Filter state layouts. Two models share one engine:
-//  - Planar (the paper's state plus a gyro z-bias): x y yaw vx vy vyaw ax ay bgz
+//  - Planar (the paper's state plus a gyro z-bias and a wheel slip coefficient):
+//    x y yaw vx vy vyaw ax ay bgz slip
 //  - Full3D (robot_localization's 15 states): x y z roll pitch yaw vx vy vz vroll vpitch vyaw ax ay az
 // Positions and orientation are in the world frame (map, or odom for relative sources);
 // velocities and accelerations are in base_link, as in robot_localization.
@@ -20,10 +21,13 @@ inline constexpr std::array<std::string_view, kRlCount> kRlNames{
     "x", "y", "z", "roll", "pitch", "yaw", "vx", "vy", "vz", "vroll", "vpitch", "vyaw", "ax", "ay", "az"};
 
 struct PlanarState {
-  enum : int { kX, kY, kYaw, kVx, kVy, kVyaw, kAx, kAy, kGyroBias, kDim };
+  enum : int { kX, kY, kYaw, kVx, kVy, kVyaw, kAx, kAy, kGyroBias, kWheelSlip, kDim };
   static constexpr int kGyroBiasIndex = kGyroBias;
+  /// Wheel slip per rad/s of yaw rate: in a turn the encoders read (1 + slip |vyaw|) times the true speed.
+  static constexpr int kWheelSlipIndex = kWheelSlip;
   static constexpr std::array<int, 1> kAngles{kYaw};
-  static constexpr std::array<std::string_view, kDim> kNames{"x", "y", "yaw", "vx", "vy", "vyaw", "ax", "ay", "bgz"};
+  static constexpr std::array<std::string_view, kDim> kNames{"x",  "y",  "yaw", "vx",  "vy",
+                                                             "vyaw", "ax", "ay", "bgz", "slip"};
   /// State index of a robot_localization variable, or -1 when the planar state has none.
   static constexpr int from_rl(int v) {
     constexpr std::array<int, kRlCount> map{kX, kY, -1, -1, -1, kYaw, kVx, kVy, -1, -1, -1, kVyaw, kAx, kAy, -1};
@@ -34,6 +38,7 @@ struct PlanarState {
 struct Full3DState {
   enum : int { kX, kY, kZ, kRoll, kPitch, kYaw, kVx, kVy, kVz, kVroll, kVpitch, kVyaw, kAx, kAy, kAz, kDim };
   static constexpr int kGyroBiasIndex = -1;
+  static constexpr int kWheelSlipIndex = -1;
   static constexpr std::array<int, 3> kAngles{kRoll, kPitch, kYaw};
   static constexpr std::array<std::string_view, kDim> kNames{"x",  "y",  "z",     "roll",   "pitch", "yaw",
                                                              "vx", "vy", "vz",    "vroll",  "vpitch", "vyaw",

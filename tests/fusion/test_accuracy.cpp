@@ -140,6 +140,27 @@ TEST(Accuracy, GyroBiasStateHelps) {
   EXPECT_LT(ate_with, ate_without);
 }
 
+// The simulated wheels slip in turns (sensors.wheels.slip_per_radps). Estimating the slip
+// coefficient must lower the filter's along-track lead and its ATE at the fastest setting.
+TEST(Accuracy, WheelSlipStateHelps) {
+  double ate_with = 0, ate_without = 0, slip = 0;
+  for (int seed = 1; seed <= kSeeds; ++seed) {
+    const Scenario sc = builtin("paper_v030_w078");
+    FusionConfig cfg = default_fusion_config();
+    const FusedResult with = simulate_and_fuse(sc, seed, cfg);
+    cfg.estimate_wheel_slip = false;
+    const FusedResult without = simulate_and_fuse(sc, seed, cfg);
+    ate_with += with.ate.translation_m.mean / kSeeds;
+    ate_without += without.ate.translation_m.mean / kSeeds;
+    slip += with.run.filtered.back().x[PlanarState::kWheelSlip] / kSeeds;
+  }
+  std::printf("paper_v030_w078: ATE %.2f mm with the slip state, %.2f mm without; final slip %.4f per rad/s "
+              "(simulated %.4f)\n",
+              ate_with * 1e3, ate_without * 1e3, slip, builtin("paper_v030_w078").wheels.slip_per_radps);
+  EXPECT_LT(ate_with, 0.9 * ate_without);
+  EXPECT_GT(slip, 0.0);
+}
+
 TEST(Accuracy, OutputNeverNan) {
   const FusedResult r = simulate_and_fuse(builtin("coverage"), 1);
   for (const auto& s : r.run.filtered) {
@@ -161,8 +182,8 @@ TEST(Accuracy, RecoversFromGateLockOut) {
   using namespace fusionmap::test;
   FusionConfig cfg = default_fusion_config();
   cfg.initialize_from_ips = false;
-  cfg.initial_state = {1.5 + 0.5, 1.2 - 0.3, 0, 0, 0, 0, 0, 0, 0};
-  cfg.initial_estimate_covariance = {1e-4, 1e-4, 1e-3, 0.01, 0.01, 0.01, 0.1, 0.1, 1e-5};
+  cfg.initial_state = {1.5 + 0.5, 1.2 - 0.3, 0, 0, 0, 0, 0, 0, 0, 0};
+  cfg.initial_estimate_covariance = {1e-4, 1e-4, 1e-3, 0.01, 0.01, 0.01, 0.1, 0.1, 1e-5, 1e-3};
   const FusedResult r = simulate_and_fuse(builtin("paper_v030_w078"), 2, cfg);
   EXPECT_GE(r.run.stats[kSensorIps].forced, 1);
   double late = 0;
@@ -223,7 +244,7 @@ FusionConfig no_ips_config(const Scenario& sc) {
   FusionConfig cfg = default_fusion_config();
   cfg.ips.enabled = false;
   cfg.initialize_from_ips = false;
-  cfg.initial_state = {sc.start.x(), sc.start.y(), sc.start.z(), 0, 0, 0, 0, 0, 0};
+  cfg.initial_state = {sc.start.x(), sc.start.y(), sc.start.z(), 0, 0, 0, 0, 0, 0, 0};
   return cfg;
 }
 }  // namespace
@@ -234,7 +255,7 @@ TEST(Accuracy, DifferentialVisualOdometryReducesDrift) {
   using namespace fusionmap::test;
   const Scenario sc = builtin("paper_v030_w078");
   FusionConfig cfg = no_ips_config(sc);
-  cfg.initial_estimate_covariance = {1e-6, 1e-6, 1e-6, 0.01, 0.01, 0.01, 0.1, 0.1, 1e-5};
+  cfg.initial_estimate_covariance = {1e-6, 1e-6, 1e-6, 0.01, 0.01, 0.01, 0.1, 0.1, 1e-5, 1e-3};
   SimulationResult sim = simulate(sc, 3);
   const Eigen::Isometry3d T_vo_map = Eigen::Translation3d(10, -4, 0) * Eigen::AngleAxisd(1.0, Eigen::Vector3d::UnitZ());
   sim.dataset.visual_odometry = fake_vo(sim.dataset.groundtruth, 0.001, T_vo_map, 3);

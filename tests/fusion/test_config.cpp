@@ -41,8 +41,8 @@ TEST(FusionConfig, ErrorsNameTheKey) {
   EXPECT_NE(msg("wheels:\n  config: [true,false,false,false,false,false,true,false,false,false,false,false,false,false,false]\n")
                 .find("'x' is not something this sensor measures"),
             std::string::npos);
-  EXPECT_NE(msg("process_noise_covariance: [1, 2]\n").find("needs 9 values"), std::string::npos);
-  EXPECT_NE(msg("initial_estimate_covariance: [1, 1, 1, 1, 0, 1, 1, 1, 1]\n").find("initial_estimate_covariance[4]"),
+  EXPECT_NE(msg("process_noise_covariance: [1, 2]\n").find("needs 10 values"), std::string::npos);
+  EXPECT_NE(msg("initial_estimate_covariance: [1, 1, 1, 1, 0, 1, 1, 1, 1, 1]\n").find("initial_estimate_covariance[4]"),
             std::string::npos);
   EXPECT_NE(msg("frequency: fast\n").find("'frequency': must be a number"), std::string::npos);
   EXPECT_NE(msg("ips:\n  rejection_threshold: -2\n").find("'ips.rejection_threshold'"), std::string::npos);

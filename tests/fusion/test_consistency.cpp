@@ -56,13 +56,14 @@ FusionConfig matched_config(const Scenario& sc, uint64_t seed) {
   // The initial yaw error is drawn from the initial covariance, as the NEES test assumes.
   Rng rng(seed, "initial_state");
   const double yaw_sigma = 0.05;
-  c.initial_state.assign(9, 0.0);
+  c.initial_state.assign(PlanarState::kDim, 0.0);
   c.initial_state[PlanarState::kYaw] = sc.start.z() + rng.normal(0.0, yaw_sigma);
   c.finalize();
   c.initial_estimate_covariance[PlanarState::kYaw] = yaw_sigma * yaw_sigma;
   // Process noise for the matched model: the true motion is smooth, so far less than the default
   // (which also covers slip, wheel calibration errors and lever-arm accelerations).
-  c.process_noise_covariance = {1e-6, 1e-6, 1e-7, 1e-4, 1e-6, 0.002, 0.01, 0.01, 1e-9};
+  c.process_noise_covariance = {1e-6, 1e-6, 1e-7, 1e-4, 1e-6, 0.002, 0.01, 0.01, 1e-9, 0.0};
+  c.estimate_wheel_slip = false;  // The matched simulation has no slip.
   // The wheels give vx only: a differential drive's lateral speed is exactly zero here, and a
   // noiseless pseudo-measurement has no meaningful NIS.
   c.wheels.config.fill(false);

@@ -16,10 +16,10 @@ using S = PlanarState;
 
 Planar make_filter() {
   Planar f;
-  Vec<9> x = Vec<9>::Zero();
-  Mat<9> P = Mat<9>::Identity() * 0.5;
+  Vec<PlanarState::kDim> x = Vec<PlanarState::kDim>::Zero();
+  Mat<PlanarState::kDim> P = Mat<PlanarState::kDim>::Identity() * 0.5;
   f.reset(x, P, 0.0);
-  Mat<9> Q = Mat<9>::Identity() * 0.01;
+  Mat<PlanarState::kDim> Q = Mat<PlanarState::kDim>::Identity() * 0.01;
   f.set_process_noise(Q);
   return f;
 }
@@ -35,10 +35,10 @@ Measurement ips(double t, double x, double y, double var = 4e-4) {
   return m;
 }
 
-bool symmetric_pd(const Mat<9>& P) {
+bool symmetric_pd(const Mat<PlanarState::kDim>& P) {
   // Exactly symmetric: the correction ends with symmetrize().
   if ((P - P.transpose()).cwiseAbs().maxCoeff() != 0.0) return false;
-  return Eigen::SelfAdjointEigenSolver<Mat<9>>(P).eigenvalues().minCoeff() > 0;
+  return Eigen::SelfAdjointEigenSolver<Mat<PlanarState::kDim>>(P).eigenvalues().minCoeff() > 0;
 }
 }  // namespace
 
@@ -81,7 +81,7 @@ TEST(Ekf, CovarianceStaysSymmetricPositiveDefinite) {
 
 TEST(Ekf, GateRejectsOutlierAndCountsDistance) {
   Planar f = make_filter();
-  f.reset(Vec<9>::Zero(), Mat<9>::Identity() * 1e-4, 0.0);
+  f.reset(Vec<PlanarState::kDim>::Zero(), Mat<PlanarState::kDim>::Identity() * 1e-4, 0.0);
   const CorrectResult near = f.correct(ips(0, -0.05, 0.005), 4.0);
   EXPECT_TRUE(near.accepted);
   const CorrectResult far = f.correct(ips(0, 0.5, 0.5), 4.0);
@@ -93,7 +93,7 @@ TEST(Ekf, GateRejectsOutlierAndCountsDistance) {
 
 TEST(Ekf, BadMeasurementsRejectedWithReason) {
   Planar f = make_filter();
-  const Vec<9> before = f.x();
+  const Vec<PlanarState::kDim> before = f.x();
   Measurement nan = ips(0, std::nan(""), 0);
   EXPECT_EQ(f.correct(nan, kNoGate).reason, Rejection::kNotFinite);
   Measurement inf = ips(0, 0, 0);
@@ -109,9 +109,9 @@ TEST(Ekf, BadMeasurementsRejectedWithReason) {
 
 TEST(Ekf, YawInnovationIsWrapped) {
   Planar f = make_filter();
-  Vec<9> x = Vec<9>::Zero();
+  Vec<PlanarState::kDim> x = Vec<PlanarState::kDim>::Zero();
   x[S::kYaw] = kPi - 0.05;
-  f.reset(x, Mat<9>::Identity() * 0.01, 0.0);
+  f.reset(x, Mat<PlanarState::kDim>::Identity() * 0.01, 0.0);
   Measurement m;
   m.kind = MeasKind::kDirect;
   m.z.resize(1);
@@ -130,28 +130,28 @@ TEST(Ekf, JosephMatchesSimpleFormForOptimalGain) {
   // With the optimal gain, (I-KH)P(I-KH)^T + KRK^T equals (I-KH)P (paper eq. 6) in exact arithmetic.
   Planar f = make_filter();
   Rng r(9);
-  Mat<9> A;
-  for (int i = 0; i < 9; ++i)
-    for (int j = 0; j < 9; ++j) A(i, j) = r.uniform(-1, 1);
-  const Mat<9> P0 = A * A.transpose() + Mat<9>::Identity();
-  f.reset(Vec<9>::Zero(), P0, 0.0);
+  Mat<PlanarState::kDim> A;
+  for (int i = 0; i < PlanarState::kDim; ++i)
+    for (int j = 0; j < PlanarState::kDim; ++j) A(i, j) = r.uniform(-1, 1);
+  const Mat<PlanarState::kDim> P0 = A * A.transpose() + Mat<PlanarState::kDim>::Identity();
+  f.reset(Vec<PlanarState::kDim>::Zero(), P0, 0.0);
   const Measurement m = ips(0, 0.1, 0.2, 0.01);
   f.correct(m, kNoGate);
-  Eigen::Matrix<double, 2, 9> H = Eigen::Matrix<double, 2, 9>::Zero();
+  Eigen::Matrix<double, 2, PlanarState::kDim> H = Eigen::Matrix<double, 2, PlanarState::kDim>::Zero();
   H(0, S::kX) = 1;
   H(1, S::kY) = 1;
   H(0, S::kYaw) = -0.0;  // yaw = 0: d/dyaw of R(yaw) lever = (-ly, lx) = (0, -0.05).
   H(1, S::kYaw) = -0.05;
   const Eigen::Matrix2d Sm = H * P0 * H.transpose() + Eigen::Matrix2d::Identity() * 0.01;
-  const Eigen::Matrix<double, 9, 2> K = P0 * H.transpose() * Sm.inverse();
-  const Mat<9> simple = (Mat<9>::Identity() - K * H) * P0;
+  const Eigen::Matrix<double, PlanarState::kDim, 2> K = P0 * H.transpose() * Sm.inverse();
+  const Mat<PlanarState::kDim> simple = (Mat<PlanarState::kDim>::Identity() - K * H) * P0;
   EXPECT_LT((f.P() - simple).cwiseAbs().maxCoeff(), 1e-10);
 }
 
 TEST(Ekf, PredictAddsProcessNoiseTimesDt) {
   Planar f = make_filter();
-  f.reset(Vec<9>::Zero(), Mat<9>::Zero(), 0.0);
-  Mat<9> Q = Mat<9>::Zero();
+  f.reset(Vec<PlanarState::kDim>::Zero(), Mat<PlanarState::kDim>::Zero(), 0.0);
+  Mat<PlanarState::kDim> Q = Mat<PlanarState::kDim>::Zero();
   Q(S::kVyaw, S::kVyaw) = 0.5;
   f.set_process_noise(Q);
   f.predict_to(0.2);

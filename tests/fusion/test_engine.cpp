@@ -33,11 +33,11 @@ std::vector<Measurement> paper_measurements(uint64_t seed) {
 void init(Engine& e, const std::vector<Measurement>& ms) {
   FusionConfig cfg = default_fusion_config();
   cfg.finalize();
-  Vec<9> x0 = Vec<9>::Zero();
+  Vec<PlanarState::kDim> x0 = Vec<PlanarState::kDim>::Zero();
   x0[0] = 1.5;
   x0[1] = 1.2;
-  Mat<9> P0 = Mat<9>::Zero(), Q = Mat<9>::Zero();
-  for (int i = 0; i < 9; ++i) {
+  Mat<PlanarState::kDim> P0 = Mat<PlanarState::kDim>::Zero(), Q = Mat<PlanarState::kDim>::Zero();
+  for (int i = 0; i < PlanarState::kDim; ++i) {
     P0(i, i) = cfg.initial_estimate_covariance[i];
     Q(i, i) = cfg.process_noise_covariance[i];
   }
@@ -84,7 +84,7 @@ TEST(Engine, TooOldAndDuplicateMeasurementsAreCountedNotApplied) {
   init(e, ms);
   std::size_t i = 0;
   for (; ms[i].t < 10.0; ++i) e.push(ms[i]);
-  const Vec<9> x = e.ekf().x();
+  const Vec<PlanarState::kDim> x = e.ekf().x();
   // A measurement from 2 s ago: beyond the 0.5 s history.
   Measurement old = ms[i / 2];
   old.seq += 1000000;
@@ -118,9 +118,9 @@ TEST(Engine, EstimateAtDoesNotChangeTheFilter) {
   Engine e(options());
   init(e, ms);
   for (std::size_t i = 0; i < 500; ++i) e.push(ms[i]);
-  const Vec<9> x = e.ekf().x();
-  Vec<9> xa;
-  Mat<9> Pa;
+  const Vec<PlanarState::kDim> x = e.ekf().x();
+  Vec<PlanarState::kDim> xa;
+  Mat<PlanarState::kDim> Pa;
   e.estimate_at(e.time() + 0.3, xa, Pa);
   EXPECT_EQ(e.ekf().x(), x);
   EXPECT_GT(Pa(0, 0), e.ekf().P()(0, 0));

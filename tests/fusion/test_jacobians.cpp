@@ -100,6 +100,39 @@ TEST(Jacobians, PlanarMeasurementModels) {
   d.index[1] = PlanarState::kVy;
   d.index[2] = PlanarState::kYaw;
   check_measurement_jacobian<PlanarState>(d, 7);
+  // Wheel twist with the slip state: vx and vyaw scale with (1 + slip |vyaw|).
+  Measurement w = meas(MeasKind::kWheelTwist, 3);
+  w.index[0] = PlanarState::kVx;
+  w.index[1] = PlanarState::kVy;
+  w.index[2] = PlanarState::kVyaw;
+  check_measurement_jacobian<PlanarState>(w, 13);
+}
+
+TEST(MeasurementModels, WheelTwistReadsSlipScaledSpeed) {
+  Vec<PlanarState::kDim> x = Vec<PlanarState::kDim>::Zero();
+  x[PlanarState::kVx] = 0.3;
+  x[PlanarState::kVyaw] = -0.78;
+  x[PlanarState::kWheelSlip] = 0.02;
+  Measurement w = meas(MeasKind::kWheelTwist, 2);
+  w.index[0] = PlanarState::kVx;
+  w.index[1] = PlanarState::kVyaw;
+  MeasVec z;
+  MeasJac<PlanarState::kDim> H;
+  std::array<bool, kMaxMeasDim> angle;
+  ASSERT_TRUE(linearize<PlanarState>(w, x, z, H, angle));
+  EXPECT_NEAR(z[0], 0.3 * (1 + 0.02 * 0.78), 1e-15);
+  EXPECT_NEAR(z[1], -0.78 * (1 + 0.02 * 0.78), 1e-15);
+  // Without a slip state (3D), the wheel twist is a plain direct measurement.
+  Vec<Full3DState::kDim> x3 = Vec<Full3DState::kDim>::Zero();
+  x3[Full3DState::kVx] = 0.3;
+  x3[Full3DState::kVyaw] = -0.78;
+  Measurement w3 = w;
+  w3.index[0] = Full3DState::kVx;
+  w3.index[1] = Full3DState::kVyaw;
+  MeasJac<Full3DState::kDim> H3;
+  ASSERT_TRUE(linearize<Full3DState>(w3, x3, z, H3, angle));
+  EXPECT_EQ(z[0], 0.3);
+  EXPECT_EQ(z[1], -0.78);
 }
 
 TEST(Jacobians, Full3DMeasurementModels) {
@@ -118,7 +151,7 @@ TEST(Jacobians, Full3DMeasurementModels) {
 TEST(MotionModel, PlanarConstantTurnIsExactForSmallSteps) {
   // vx = 0.3, vyaw = 0.78 and the centripetal ay = v w for 1 s: the robot moves on a circle of
   // radius v / w and its body velocity stays (0.3, 0). The position error is first order in the step.
-  Vec<9> x = Vec<9>::Zero();
+  Vec<PlanarState::kDim> x = Vec<PlanarState::kDim>::Zero();
   x[PlanarState::kVx] = 0.3;
   x[PlanarState::kVyaw] = 0.78;
   x[PlanarState::kAy] = 0.3 * 0.78;
@@ -133,7 +166,7 @@ TEST(MotionModel, PlanarConstantTurnIsExactForSmallSteps) {
 
 TEST(MotionModel, PlanarWithoutCentripetalAccelerationGoesStraight) {
   // A body velocity with yaw rate but no lateral acceleration: in the world the velocity is constant.
-  Vec<9> x = Vec<9>::Zero();
+  Vec<PlanarState::kDim> x = Vec<PlanarState::kDim>::Zero();
   x[PlanarState::kVx] = 0.3;
   x[PlanarState::kVyaw] = 0.78;
   for (int i = 0; i < 10000; ++i) PlanarMotionModel::predict(x, 1e-4, nullptr);

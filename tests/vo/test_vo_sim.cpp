@@ -107,8 +107,8 @@ TEST(VoSim, FusingTheVoWithWheelsAndImuReducesDriftWithoutTheIps) {
   cfg.ips.enabled = false;
   cfg.initialize_from_ips = false;
   const Scenario sc = load_scenario(resolve_scenario("paper_v030_w078"));
-  cfg.initial_state = {sc.start.x(), sc.start.y(), sc.start.z(), 0, 0, 0, 0, 0, 0};
-  cfg.initial_estimate_covariance = {1e-6, 1e-6, 1e-6, 0.01, 0.01, 0.01, 0.1, 0.1, 1e-5};
+  cfg.initial_state = {sc.start.x(), sc.start.y(), sc.start.z(), 0, 0, 0, 0, 0, 0, 0};
+  cfg.initial_estimate_covariance = {1e-6, 1e-6, 1e-6, 0.01, 0.01, 0.01, 0.1, 0.1, 1e-5, 1e-3};
   cfg.finalize();
   auto ate = [&](const FusionRun& r) {
     AteOptions o;
