@@ -198,9 +198,9 @@ CorrectResult Ekf<Model>::update(const Measurement& m, const MeasVec& y_in, cons
   for (int a : State::kAngles) x_[a] = wrap_angle(x_[a]);
   // Joseph form, (I - KH) P (I - KH)^T + K R K^T, multiplied out with G = P H^T and S = H G + R:
   //   P - K G^T - G K^T + K S K^T = P - (K D^T + D K^T),  D = G - K S / 2.
-  // This holds for any gain K (the form's point: rounding in K cannot break symmetry or
-  // positive definiteness), and is one symmetric rank-2m update of O(N^2 m). The lower triangle
-  // is computed and mirrored, so P is exactly symmetric.
+  // This holds for any gain K, so, as with the Joseph form, an error in K changes P only at
+  // second order; and it is one symmetric rank-2m update of O(N^2 m). The lower triangle is
+  // computed and mirrored, so P is exactly symmetric.
   const MatNM D = G - 0.5 * K.lazyProduct(S);
   symmetric_rank2k_update<N, M, kMax>(P_, K, D);
   res.accepted = true;
