@@ -122,31 +122,19 @@ CorrectResult Ekf<Model>::correct(const Measurement& m, double threshold_sigmas)
       return res;
     }
   }
-  // Direct measurements (H only picks state entries) skip building H: the update gathers rows.
+  MeasVec z_pred;
+  MeasJac<N> H;
+  std::array<bool, kMaxMeasDim> angle;
+  if (!linearize<State>(m, x_, z_pred, H, angle)) {
+    res.reason = Rejection::kModel;
+    return res;
+  }
+  MeasVec y = m.z - z_pred;
+  for (int i = 0; i < dim; ++i)
+    if (angle[i]) y[i] = wrap_angle(y[i]);
+  // H only picks state entries (direct measurements): the update gathers rows instead of multiplying.
   const bool selector =
       m.kind == MeasKind::kDirect || (m.kind == MeasKind::kWheelTwist && State::kWheelSlipIndex < 0);
-  MeasVec y(dim);
-  MeasJac<N> H;
-  if (selector) {
-    for (int i = 0; i < dim; ++i) {
-      const int k = m.index[i];
-      if (k < 0 || k >= N) {
-        res.reason = Rejection::kModel;
-        return res;
-      }
-      y[i] = is_angle<State>(k) ? wrap_angle(m.z[i] - x_[k]) : m.z[i] - x_[k];
-    }
-  } else {
-    MeasVec z_pred;
-    std::array<bool, kMaxMeasDim> angle;
-    if (!linearize<State>(m, x_, z_pred, H, angle)) {
-      res.reason = Rejection::kModel;
-      return res;
-    }
-    y = m.z - z_pred;
-    for (int i = 0; i < dim; ++i)
-      if (angle[i]) y[i] = wrap_angle(y[i]);
-  }
   switch (dim) {
     case 1: return update<1>(m, y, H, selector, threshold_sigmas, res);
     case 2: return update<2>(m, y, H, selector, threshold_sigmas, res);

@@ -27,25 +27,18 @@ bool linearize(const Measurement& m, const Vec<S::kDim>& x, MeasVec& z_pred, Mea
   angle.fill(false);
   switch (m.kind) {
     case MeasKind::kDirect:
+    case MeasKind::kWheelTwist:
       for (int i = 0; i < dim; ++i) {
         const int k = m.index[i];
         if (k < 0 || k >= N) return false;
         z_pred[i] = x[k];
         H(i, k) = 1.0;
         angle[i] = is_angle<S>(k);
-      }
-      return true;
-    case MeasKind::kWheelTwist:
-      // In a turn both wheels slip and turn faster than rolling needs, by a fraction that grows with
-      // the yaw rate: the encoder speed and yaw rate read (1 + slip |vyaw|) times the true ones.
-      // (|vyaw| has a kink at 0; the Jacobian takes the one-sided slope there.)
-      for (int i = 0; i < dim; ++i) {
-        const int k = m.index[i];
-        if (k < 0 || k >= N) return false;
-        z_pred[i] = x[k];
-        H(i, k) = 1.0;
         if constexpr (S::kWheelSlipIndex >= 0) {
-          if (k == S::kVx || k == S::kVyaw) {
+          // In a turn both wheels slip and turn faster than rolling needs, by a fraction that grows
+          // with the yaw rate: the encoder speed and yaw rate read (1 + slip |vyaw|) times the true
+          // ones. (|vyaw| has a kink at 0; the Jacobian takes the one-sided slope there.)
+          if (m.kind == MeasKind::kWheelTwist && (k == S::kVx || k == S::kVyaw)) {
             const double w = x[S::kVyaw], aw = std::abs(w), ks = x[S::kWheelSlipIndex];
             z_pred[i] = (1.0 + ks * aw) * x[k];
             H(i, k) += ks * aw;
@@ -53,7 +46,6 @@ bool linearize(const Measurement& m, const Vec<S::kDim>& x, MeasVec& z_pred, Mea
             H(i, S::kVyaw) += ks * (w >= 0 ? 1.0 : -1.0) * x[k];
           }
         }
-        angle[i] = is_angle<S>(k);
       }
       return true;
     case MeasKind::kIpsPosition: {
