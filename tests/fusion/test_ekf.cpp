@@ -7,6 +7,7 @@
 #include "fusion/ekf.hpp"
 #include "fusion/measurement_models.hpp"
 #include "fusion/small_linalg.hpp"
+#include "random_models.hpp"
 
 namespace fusionmap::fusion {
 
@@ -171,22 +172,7 @@ TEST(Ekf, SymmetrizeAveragesBothTrianglesWithoutAliasing) {
 }
 
 namespace {
-template <int N>
-Mat<N> random_spd(Rng& r) {
-  Mat<N> A;
-  for (int i = 0; i < N; ++i)
-    for (int j = 0; j < N; ++j) A(i, j) = r.uniform(-1, 1);
-  Mat<N> P = A * A.transpose() + Mat<N>::Identity() * 0.1;
-  symmetrize(P);  // The product's two triangles may differ in the last bit.
-  return P;
-}
-
-template <int N>
-Vec<N> random_state(Rng& r) {
-  Vec<N> x;
-  for (int i = 0; i < N; ++i) x[i] = r.uniform(-0.8, 0.8);  // Roll and pitch well inside +-pi/2.
-  return x;
-}
+using test::random_spd;
 
 // The filter's propagation visits only F's pattern; it must equal the dense F P F^T + Q dt.
 template <class Model>
@@ -194,7 +180,7 @@ void check_predict_against_dense(uint64_t seed) {
   constexpr int N = Model::N;
   Rng r(seed);
   for (int trial = 0; trial < 20; ++trial) {
-    const Vec<N> x = random_state<N>(r);
+    const Vec<N> x = test::random_state<N>(r, 0.8);  // Roll and pitch well inside +-pi/2.
     const Mat<N> P = random_spd<N>(r);
     const Mat<N> Q = random_spd<N>(r) * 0.01;
     const double dt = r.uniform(0.001, 0.2);
@@ -218,7 +204,7 @@ void check_joseph_against_dense(const Measurement& m, uint64_t seed) {
   using State = typename Model::State;
   Rng r(seed);
   for (int trial = 0; trial < 20; ++trial) {
-    const Vec<N> x = random_state<N>(r);
+    const Vec<N> x = test::random_state<N>(r, 0.8);  // Roll and pitch well inside +-pi/2.
     const Mat<N> P = random_spd<N>(r);
     Ekf<Model> f;
     f.reset(x, P, 0.0);

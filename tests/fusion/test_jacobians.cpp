@@ -5,24 +5,18 @@
 #include "core/rng.hpp"
 #include "fusion/measurement_models.hpp"
 #include "fusion/motion_model.hpp"
+#include "random_models.hpp"
 
 namespace fusionmap::fusion {
 
 namespace {
-
-template <int N>
-Vec<N> random_state(Rng& r) {
-  Vec<N> x;
-  for (int i = 0; i < N; ++i) x[i] = r.uniform(-1.5, 1.5);
-  return x;
-}
 
 template <class Model>
 void check_motion_jacobian(uint64_t seed) {
   constexpr int N = Model::N;
   Rng r(seed);
   for (int trial = 0; trial < 50; ++trial) {
-    const Vec<N> x = random_state<N>(r);
+    const Vec<N> x = test::random_state<N>(r, 1.5);
     const double dt = r.uniform(0.001, 0.2);
     Vec<N> fx = x;
     Mat<N> F;
@@ -54,7 +48,7 @@ void check_measurement_jacobian(const Measurement& m, uint64_t seed) {
   constexpr int N = S::kDim;
   Rng r(seed);
   for (int trial = 0; trial < 30; ++trial) {
-    const Vec<N> x = random_state<N>(r);
+    const Vec<N> x = test::random_state<N>(r, 1.5);
     MeasVec z;
     MeasJac<N> H;
     std::array<bool, kMaxMeasDim> angle;
