@@ -31,7 +31,7 @@ Runner add_fuse(CLI::App& app) {
   app.add_option("dataset", o->dataset, "Dataset directory (see docs/dataset_format.md)")->required();
   app.add_option("--config", o->config, "Fusion configuration YAML (default: config/paper_robot.yaml)");
   app.add_option("--out", o->out, "Output TUM trajectory; the diagnostics CSV is written beside it")->capture_default_str();
-  app.add_flag("--smooth", o->smooth, "Also write the RTS-smoothed trajectory (<out>.smoothed.tum)");
+  app.add_flag("--smooth", o->smooth, "Also write the RTS-smoothed trajectory (<out>.smoothed.tum) and its covariance (<out>.smoothed.csv)");
   app.add_option("--vo", o->vo, "Visual odometry to fuse as one more input (TUM, base_link poses); enables it");
   app.add_flag("--sorted", o->sorted,
                "Feed measurements by measurement time instead of arrival time (no late-arrival rollbacks)");
@@ -56,7 +56,10 @@ Runner add_fuse(CLI::App& app) {
     }
     write_tum(o->out, fusion::to_trajectory(run.filtered));
     write_text_file(sibling(o->out, ".csv"), fusion::format_diagnostics(run.filtered));
-    if (o->smooth) write_tum(sibling(o->out, ".smoothed.tum"), fusion::to_trajectory(run.smoothed));
+    if (o->smooth) {
+      write_tum(sibling(o->out, ".smoothed.tum"), fusion::to_trajectory(run.smoothed));
+      write_text_file(sibling(o->out, ".smoothed.csv"), fusion::format_diagnostics(run.smoothed));
+    }
 
     spdlog::info("fused {} measurements in {:.3f} s ({:.0f} per second) with {}", run.measurements, run.wall_time_s,
                  run.measurements / std::max(run.wall_time_s, 1e-9), cfg_path);
@@ -72,7 +75,7 @@ Runner add_fuse(CLI::App& app) {
     }
     spdlog::info("wrote {} ({} poses at {} Hz) and {}", o->out, run.filtered.size(), cfg.frequency,
                  sibling(o->out, ".csv"));
-    if (o->smooth) spdlog::info("wrote {}", sibling(o->out, ".smoothed.tum"));
+    if (o->smooth) spdlog::info("wrote {} and {}", sibling(o->out, ".smoothed.tum"), sibling(o->out, ".smoothed.csv"));
     return 0;
   };
 }

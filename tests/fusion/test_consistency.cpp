@@ -84,9 +84,23 @@ struct Consistency {
   std::vector<double> nees;  ///< Per epoch, averaged over runs.
   std::vector<std::vector<double>> nis;  ///< Per sensor, per measurement index, averaged over runs.
   std::vector<int> nis_dim;
+  // With smoothing: the smoothed pose NEES per epoch, and over all runs and epochs the mean
+  // position error and mean model position std, sqrt(P_xx + P_yy), of the filter and smoother.
+  std::vector<double> nees_smoothed;
+  double error_filter = 0, error_smoother = 0, std_filter = 0, std_smoother = 0;
 };
 
-Consistency monte_carlo(const std::string& scenario, bool matched_models) {
+/// Pose (x, y, yaw) error of a fused sample against the ground truth at its time (100 Hz).
+Eigen::Vector3d pose_error(const FusedSample& s, const Trajectory& gt) {
+  const StampedPose& g = gt[std::min<std::size_t>(std::lround(s.t * 100.0), gt.size() - 1)];
+  return {s.x[0] - g.p.x(), s.x[1] - g.p.y(), wrap_angle(s.x[2] - yaw_from_quat(g.q))};
+}
+double pose_nees(const FusedSample& s, const Eigen::Vector3d& e) {
+  const Eigen::Matrix3d P = s.P.topLeftCorner<3, 3>();
+  return e.dot(P.ldlt().solve(e));
+}
+
+Consistency monte_carlo(const std::string& scenario, bool matched_models, bool smooth = false) {
   Consistency c;
   c.nis.resize(kSensorCount);
   c.nis_dim.assign(kSensorCount, 0);
@@ -99,16 +113,26 @@ Consistency monte_carlo(const std::string& scenario, bool matched_models) {
     }();
     RunOptions ro;
     ro.keep_decisions = true;
+    ro.smooth = smooth;
     const FusedResult r = simulate_and_fuse(sc, 1000 + run, cfg, ro);
     EXPECT_LT(r.ate.translation_m.max, 0.1) << "run " << run << " diverged";
     const Trajectory& gt = r.sim.dataset.groundtruth;
-    if (c.nees.empty()) c.nees.assign(r.run.filtered.size(), 0.0);
-    for (std::size_t k = 0; k < r.run.filtered.size() && k < c.nees.size(); ++k) {
-      const FusedSample& s = r.run.filtered[k];
-      const StampedPose& g = gt[std::min<std::size_t>(std::lround(s.t * 100.0), gt.size() - 1)];
-      const Eigen::Vector3d e(s.x[0] - g.p.x(), s.x[1] - g.p.y(), wrap_angle(s.x[2] - yaw_from_quat(g.q)));
-      const Eigen::Matrix3d P = s.P.topLeftCorner<3, 3>();
-      c.nees[k] += e.dot(P.ldlt().solve(e)) / kRuns;
+    const std::size_t epochs = r.run.filtered.size();
+    if (c.nees.empty()) c.nees.assign(epochs, 0.0);
+    if (smooth && c.nees_smoothed.empty()) c.nees_smoothed.assign(epochs, 0.0);
+    for (std::size_t k = 0; k < epochs && k < c.nees.size(); ++k) {
+      const FusedSample& f = r.run.filtered[k];
+      const Eigen::Vector3d e = pose_error(f, gt);
+      c.nees[k] += pose_nees(f, e) / kRuns;
+      if (!smooth) continue;
+      const FusedSample& sm = r.run.smoothed[k];
+      const Eigen::Vector3d es = pose_error(sm, gt);
+      c.nees_smoothed[k] += pose_nees(sm, es) / kRuns;
+      const double n = static_cast<double>(kRuns * c.nees.size());
+      c.error_filter += e.head<2>().norm() / n;
+      c.error_smoother += es.head<2>().norm() / n;
+      c.std_filter += std::sqrt(f.P(0, 0) + f.P(1, 1)) / n;
+      c.std_smoother += std::sqrt(sm.P(0, 0) + sm.P(1, 1)) / n;
     }
     for (int sensor = 0; sensor < kSensorCount; ++sensor) {
       const auto& d = r.run.decisions[sensor];
@@ -171,6 +195,29 @@ TEST(Consistency, PoseNeesAndSensorNisOnMatchedModels) {
       }
     }
   }
+}
+
+// The RTS smoother on matched runs (the filter's NEES test above has no smoother; test_smoother.cpp
+// checks it on linear models only). Its pose NEES mean must sit in the chi-square band, and it must
+// beat the filter by far. Epoch by epoch it is held to 50 %, not the filter's 80 %: measured, 63 %
+// of epochs inside, with the mean (2.58) in the lower half of the band. A likely cause, not yet
+// checked: the process noise on vyaw stands in for each turn's angular acceleration, which is not
+// white. The ratio of the covariances' position stds, next to the measured error ratio, is printed.
+TEST(Consistency, SmootherConsistentOnMatchedModels) {
+  const Consistency c = monte_carlo("paper_v030_w078", true, true);
+  const auto [lo, hi] = chi2_bounds(3.0 * kRuns, kRuns);
+  const std::size_t skip = 20;
+  const double inside = fraction_inside(c.nees_smoothed, lo, hi, skip);
+  const double mean = mean_of(c.nees_smoothed, skip);
+  std::printf("smoothed pose NEES mean %.2f (band [%.2f, %.2f]), %.0f %% of epochs inside\n", mean, lo, hi, 100 * inside);
+  std::printf("mean position error: filter %.2f mm, smoother %.2f mm, ratio %.2f; mean position std: filter %.2f mm, "
+              "smoother %.2f mm, ratio %.2f\n",
+              1e3 * c.error_filter, 1e3 * c.error_smoother, c.error_filter / c.error_smoother, 1e3 * c.std_filter,
+              1e3 * c.std_smoother, c.std_filter / c.std_smoother);
+  EXPECT_GE(inside, 0.50);
+  EXPECT_GT(mean, lo);
+  EXPECT_LT(mean, hi);
+  EXPECT_LT(c.error_smoother, c.error_filter / 1.5);
 }
 
 TEST(Consistency, ReportsDefaultScenarioNees) {
