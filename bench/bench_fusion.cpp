@@ -15,6 +15,7 @@
 #include "fusion/ekf.hpp"
 #include "fusion/engine.hpp"
 #include "fusion/preprocess.hpp"
+#include "fusion/simd_kernels.hpp"
 #include "robot_localization_core.hpp"
 #include "sim/simulator.hpp"
 
@@ -40,7 +41,15 @@ Ekf<Model> fresh_filter(const Vec<Model::N>& x0, double t0) {
 }
 }  // namespace
 
+/// Arg 1: the AVX2 kernels when the CPU has them (the default); arg 0: the portable kernels.
+class SimdChoice {
+ public:
+  explicit SimdChoice(const benchmark::State& state) { simd::set_simd_enabled(state.range(0) != 0); }
+  ~SimdChoice() { simd::set_simd_enabled(true); }
+};
+
 static void BM_PlanarEkfPredictCorrect(benchmark::State& state) {
+  const SimdChoice simd_choice(state);
   const std::vector<Measurement> ms = paper_mix();
   Vec<PlanarState::kDim> x0 = Vec<PlanarState::kDim>::Zero();
   x0[0] = 1.5;
@@ -56,7 +65,7 @@ static void BM_PlanarEkfPredictCorrect(benchmark::State& state) {
   }
   state.counters["measurements_per_s"] = benchmark::Counter(static_cast<double>(n), benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_PlanarEkfPredictCorrect)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PlanarEkfPredictCorrect)->Unit(benchmark::kMillisecond)->ArgName("avx2")->Arg(1)->Arg(0);
 
 // The same mix through the full engine: history, snapshots and out-of-order handling included.
 static void BM_PlanarEngineInOrder(benchmark::State& state) {
@@ -79,6 +88,7 @@ static void BM_PlanarEngineInOrder(benchmark::State& state) {
 BENCHMARK(BM_PlanarEngineInOrder)->Unit(benchmark::kMillisecond);
 
 static void BM_Full3DEkfPredictCorrect(benchmark::State& state) {
+  const SimdChoice simd_choice(state);
   const std::vector<Measurement> ms = bench::full3d_stream(20000);
   std::size_t n = 0;
   for (auto _ : state) {
@@ -91,7 +101,7 @@ static void BM_Full3DEkfPredictCorrect(benchmark::State& state) {
   }
   state.counters["predict_correct_per_s"] = benchmark::Counter(static_cast<double>(n), benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_Full3DEkfPredictCorrect)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Full3DEkfPredictCorrect)->Unit(benchmark::kMillisecond)->ArgName("avx2")->Arg(1)->Arg(0);
 
 // The same stream through the robot_localization reference (robot_localization_core.hpp): run
 // next to BM_Full3DEkfPredictCorrect, the ratio of the rates is the speed-up on this machine now.

@@ -6,6 +6,7 @@
 
 #include "core/angles.hpp"
 #include "fusion/measurement_models.hpp"
+#include "fusion/simd_kernels.hpp"
 #include "fusion/small_linalg.hpp"
 
 namespace fusionmap::fusion {
@@ -55,6 +56,41 @@ void add_pattern_columns(const Mat<Model::N>& F, const In& in, Out& out) {
     out.col(i) = acc;
   }
 }
+/// The pattern's rows and columns as two arrays, for the AVX2 kernel.
+template <std::size_t K>
+struct PatternArrays {
+  std::array<int, K> row{}, col{};
+};
+template <std::size_t K>
+constexpr PatternArrays<K> pattern_arrays(const std::array<std::pair<int, int>, K>& pattern) {
+  PatternArrays<K> a;
+  for (std::size_t e = 0; e < K; ++e) {
+    a.row[e] = pattern[e].first;
+    a.col[e] = pattern[e].second;
+  }
+  return a;
+}
+
+/// The same column operations as add_pattern_columns, through the AVX2 kernel, on both passes.
+template <class Model>
+void propagate_pattern_avx2(const Mat<Model::N>& F, const Mat<Model::N>& P,
+                            Eigen::Matrix<double, Model::N, Model::kMovingRows>& U,
+                            Eigen::Matrix<double, Model::kMovingRows, Model::kMovingRows>& Z) {
+  constexpr int N = Model::N, Mv = Model::kMovingRows;
+  constexpr auto& pattern = Model::kJacobianPattern;
+  static constexpr PatternArrays<pattern.size()> arrays = pattern_arrays(pattern);
+  std::array<double, pattern.size()> coef;
+  for (std::size_t e = 0; e < pattern.size(); ++e) {
+    const auto [i, j] = pattern[e];
+    coef[e] = F(i, j) - (i == j ? 1.0 : 0.0);
+  }
+  constexpr int entries = static_cast<int>(pattern.size());
+  simd::add_pattern_columns_avx2(P.data(), N, N, arrays.row.data(), arrays.col.data(), coef.data(), entries, Mv,
+                                 U.data(), N);
+  const Eigen::Matrix<double, Mv, N> W = U.transpose();
+  simd::add_pattern_columns_avx2(W.data(), Mv, Mv, arrays.row.data(), arrays.col.data(), coef.data(), entries, Mv,
+                                 Z.data(), Mv);
+}
 }  // namespace
 
 template <class Model>
@@ -69,10 +105,14 @@ void Ekf<Model>::propagate_covariance(const Mat<N>& F) {
   constexpr int Mv = Model::kMovingRows;
   static_assert(sorted_by_row(Model::kJacobianPattern, Mv), "kJacobianPattern must be sorted by row, rows < kMovingRows");
   Eigen::Matrix<double, N, Mv> U;
-  add_pattern_columns<Model>(F, P_, U);
-  const Eigen::Matrix<double, Mv, N> W = U.transpose();
   Eigen::Matrix<double, Mv, Mv> Z;
-  add_pattern_columns<Model>(F, W, Z);
+  if (simd::simd_enabled()) {
+    propagate_pattern_avx2<Model>(F, P_, U, Z);
+  } else {
+    add_pattern_columns<Model>(F, P_, U);
+    const Eigen::Matrix<double, Mv, N> W = U.transpose();
+    add_pattern_columns<Model>(F, W, Z);
+  }
   mirror_lower(Z);
   P_.template topLeftCorner<Mv, Mv>() = Z;
   P_.template bottomLeftCorner<N - Mv, Mv>() = U.template bottomRows<N - Mv>();
@@ -190,7 +230,11 @@ CorrectResult Ekf<Model>::update(const Measurement& m, const MeasVec& y_in, cons
   // second order; and it is one symmetric rank-2m update of O(N^2 m). The lower triangle is
   // computed and mirrored, so P is exactly symmetric.
   const MatNM D = G - 0.5 * K.lazyProduct(S);
-  symmetric_rank2k_update<N, M, kMax>(P_, K, D);
+  if (simd::simd_enabled()) {
+    simd::symmetric_rank2k_update_avx2(P_.data(), K.data(), D.data(), N, dim);
+  } else {
+    symmetric_rank2k_update<N, M, kMax>(P_, K, D);
+  }
   res.accepted = true;
   return res;
 }

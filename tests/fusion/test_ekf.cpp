@@ -6,6 +6,7 @@
 #include "core/rng.hpp"
 #include "fusion/ekf.hpp"
 #include "fusion/measurement_models.hpp"
+#include "fusion/simd_kernels.hpp"
 #include "fusion/small_linalg.hpp"
 #include "random_models.hpp"
 
@@ -235,18 +236,68 @@ Measurement direct(std::initializer_list<int> index, double var) {
 }
 }  // namespace
 
+/// Runs `body` with the AVX2 kernels (when this CPU has them) and with the portable ones.
+template <class Body>
+void on_both_kernel_paths(Body body) {
+  for (const bool avx2 : {true, false}) {
+    simd::set_simd_enabled(avx2);
+    SCOPED_TRACE(simd::simd_enabled() ? "AVX2 kernels" : "portable kernels");
+    body();
+  }
+  simd::set_simd_enabled(true);
+}
+
 TEST(Ekf, SparsePredictEqualsDensePropagation) {
-  check_predict_against_dense<PlanarMotionModel>(21);
-  check_predict_against_dense<Full3DMotionModel>(22);
+  on_both_kernel_paths([] {
+    check_predict_against_dense<PlanarMotionModel>(21);
+    check_predict_against_dense<Full3DMotionModel>(22);
+  });
 }
 
 TEST(Ekf, JosephUpdateEqualsTextbookForm) {
-  check_joseph_against_dense<PlanarMotionModel>(ips(0, 0.1, 0.2, 0.01), 31);
-  check_joseph_against_dense<PlanarMotionModel>(direct({S::kVx, S::kVy}, 1e-3), 32);
-  check_joseph_against_dense<Full3DMotionModel>(ips(0, 0.1, 0.2, 0.01), 33);
-  check_joseph_against_dense<Full3DMotionModel>(direct({Full3DState::kRoll, Full3DState::kPitch, Full3DState::kYaw}, 1e-3), 34);
-  check_joseph_against_dense<Full3DMotionModel>(
-      direct({Full3DState::kX, Full3DState::kY, Full3DState::kZ, Full3DState::kRoll, Full3DState::kPitch}, 1e-2), 35);
+  on_both_kernel_paths([] {
+    check_joseph_against_dense<PlanarMotionModel>(ips(0, 0.1, 0.2, 0.01), 31);
+    check_joseph_against_dense<PlanarMotionModel>(direct({S::kVx, S::kVy}, 1e-3), 32);
+    check_joseph_against_dense<Full3DMotionModel>(ips(0, 0.1, 0.2, 0.01), 33);
+    check_joseph_against_dense<Full3DMotionModel>(direct({Full3DState::kRoll, Full3DState::kPitch, Full3DState::kYaw}, 1e-3), 34);
+    check_joseph_against_dense<Full3DMotionModel>(
+        direct({Full3DState::kX, Full3DState::kY, Full3DState::kZ, Full3DState::kRoll, Full3DState::kPitch}, 1e-2), 35);
+  });
+}
+
+TEST(SimdKernels, SwitchFollowsTheCpu) {
+  simd::set_simd_enabled(false);
+  EXPECT_FALSE(simd::simd_enabled());
+  simd::set_simd_enabled(true);
+  EXPECT_EQ(simd::simd_enabled(), simd::cpu_has_avx2_fma());
+  if (!simd::cpu_has_avx2_fma()) GTEST_SKIP() << "this CPU has no AVX2 + FMA: only the portable kernels ran";
+}
+
+// The sizes the motion models do not use go through the kernels' plain-loop fallbacks.
+TEST(SimdKernels, OtherSizesMatchDenseProducts) {
+  if (!simd::cpu_has_avx2_fma()) GTEST_SKIP() << "this CPU has no AVX2 + FMA";
+  Rng r(51);
+  const Mat<7> A = random_spd<7>(r);
+  Eigen::Matrix<double, 7, 2> U, V;
+  for (int i = 0; i < 7; ++i)
+    for (int k = 0; k < 2; ++k) {
+      U(i, k) = r.uniform(-1, 1);
+      V(i, k) = r.uniform(-1, 1);
+    }
+  Mat<7> B = A;
+  simd::symmetric_rank2k_update_avx2(B.data(), U.data(), V.data(), 7, 2);
+  EXPECT_LT((B - (A - (U * V.transpose() + V * U.transpose()))).cwiseAbs().maxCoeff(), 1e-13);
+  EXPECT_EQ(B, B.transpose());
+  // out.col(i) = in.col(i) + sum of coef * in.col(j) over row i's entries, for 7-row columns.
+  const int row[] = {0, 0, 1, 2}, col[] = {3, 5, 6, 2};
+  const double coef[] = {0.5, -2.0, 1.5, 0.25};
+  Eigen::Matrix<double, 7, 3> out;
+  simd::add_pattern_columns_avx2(A.data(), 7, 7, row, col, coef, 4, 3, out.data(), 7);
+  Eigen::Matrix<double, 7, 3> expected;
+  expected.col(0) = A.col(0) + 0.5 * A.col(3) - 2.0 * A.col(5);
+  expected.col(1) = A.col(1) + 1.5 * A.col(6);
+  expected.col(2) = A.col(2) + 0.25 * A.col(2);
+  EXPECT_LT((out - expected).cwiseAbs().maxCoeff(), 1e-13);
 }
 
 TEST(SmallLinalg, InvertSpdMatchesInverseAndRejectsIndefinite) {

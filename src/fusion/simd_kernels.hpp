@@ -1,0 +1,30 @@
+#pragma once
+// AVX2 + FMA builds of the filter's two O(N^2) kernels, chosen at run time when the CPU has them
+// (the rest of the build targets baseline x86-64). They work on raw column-major arrays with at
+// most 16 rows, four rows per instruction, the last group masked. simd_kernels.cpp is the only
+// file compiled with -mavx2 -mfma, and it uses no Eigen or other inline library code, so no
+// AVX2 instruction can leak into code that runs on a CPU without it.
+//
+// They round differently from the portable kernels (a fused multiply-add rounds once), so results
+// agree to about 1e-15 relative, not bit for bit. set_simd_enabled(false) forces the portable path.
+
+namespace fusionmap::fusion::simd {
+
+/// True when the CPU has AVX2 and FMA and the library was built for x86-64.
+bool cpu_has_avx2_fma();
+/// Whether the filter uses these kernels: the CPU's capability, unless set_simd_enabled(false).
+bool simd_enabled();
+/// Turns the AVX2 kernels on (only if the CPU has them) or off, for tests and benchmarks.
+void set_simd_enabled(bool on);
+
+/// out.col(i) = in.col(i) + sum over the entries e with row[e] == i of coef[e] * in.col(col[e]),
+/// for i < moving. in: `rows` x (>= max col + 1), leading dimension ld_in; out: rows x moving,
+/// leading dimension ld_out. The entries are sorted by row. rows <= 16.
+void add_pattern_columns_avx2(const double* in, int rows, int ld_in, const int* row, const int* col,
+                              const double* coef, int entries, int moving, double* out, int ld_out);
+
+/// A <- A - (U V^T + V U^T) for a symmetric n x n A (ld n), U and V n x k (ld n). A stays exactly
+/// symmetric. n <= 16.
+void symmetric_rank2k_update_avx2(double* A, const double* U, const double* V, int n, int k);
+
+}  // namespace fusionmap::fusion::simd
