@@ -10,6 +10,7 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <chrono>
 
 #include "core/rng.hpp"
 #include "fusion/ekf.hpp"
@@ -49,7 +50,6 @@ class SimdChoice {
 };
 
 static void BM_PlanarEkfPredictCorrect(benchmark::State& state) {
-  const SimdChoice simd_choice(state);
   const std::vector<Measurement> ms = paper_mix();
   Vec<PlanarState::kDim> x0 = Vec<PlanarState::kDim>::Zero();
   x0[0] = 1.5;
@@ -65,7 +65,7 @@ static void BM_PlanarEkfPredictCorrect(benchmark::State& state) {
   }
   state.counters["measurements_per_s"] = benchmark::Counter(static_cast<double>(n), benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_PlanarEkfPredictCorrect)->Unit(benchmark::kMillisecond)->ArgName("avx2")->Arg(1)->Arg(0);
+BENCHMARK(BM_PlanarEkfPredictCorrect)->Unit(benchmark::kMillisecond);
 
 // The same mix through the full engine: history, snapshots and out-of-order handling included.
 static void BM_PlanarEngineInOrder(benchmark::State& state) {
@@ -136,5 +136,40 @@ static void BM_Full3DRobotLocalizationCore(benchmark::State& state) {
   state.counters["predict_correct_per_s"] = benchmark::Counter(static_cast<double>(n), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_Full3DRobotLocalizationCore)->Unit(benchmark::kMillisecond);
+
+// The speed-up itself, robust to this VM's drifting speed: each iteration runs our 3D filter and
+// then the robot_localization core over the same stream, back to back, and the counters compare
+// the summed times. Arg 1/0 as above: our AVX2 or portable kernels (the core is always built for
+// baseline x86-64, as robot_localization's binary packages are).
+static void BM_Full3DSpeedupOverRobotLocalizationCore(benchmark::State& state) {
+  const SimdChoice simd_choice(state);
+  const std::vector<Measurement> ms = bench::full3d_stream(20000);
+  const std::vector<bench::FullSizeMeasurement> full = bench::to_full_size(ms);
+  double ours_s = 0.0, core_s = 0.0;
+  using Clock = std::chrono::steady_clock;
+  for (auto _ : state) {
+    const Clock::time_point t0 = Clock::now();
+    Ekf<Full3DMotionModel> f = fresh_filter<Full3DMotionModel>(Vec<15>::Zero(), 0.0);
+    for (const Measurement& m : ms) {
+      f.predict_to(m.t);
+      benchmark::DoNotOptimize(f.correct(m, kNoGate));
+    }
+    const Clock::time_point t1 = Clock::now();
+    bench::RobotLocalizationCore core(bench::RobotLocalizationCore::Level::kFullCore);
+    for (const bench::FullSizeMeasurement& m : full) {
+      core.predict_to(m.t);
+      core.correct(m);
+    }
+    benchmark::DoNotOptimize(core.x().data());
+    const Clock::time_point t2 = Clock::now();
+    ours_s += std::chrono::duration<double>(t1 - t0).count();
+    core_s += std::chrono::duration<double>(t2 - t1).count();
+  }
+  const double n = static_cast<double>(state.iterations() * ms.size());
+  state.counters["ours_per_s"] = n / ours_s;
+  state.counters["core_per_s"] = n / core_s;
+  state.counters["speedup"] = core_s / ours_s;
+}
+BENCHMARK(BM_Full3DSpeedupOverRobotLocalizationCore)->Unit(benchmark::kMillisecond)->ArgName("avx2")->Arg(1)->Arg(0);
 
 }  // namespace fusionmap::fusion

@@ -106,7 +106,7 @@ void Ekf<Model>::propagate_covariance(const Mat<N>& F) {
   static_assert(sorted_by_row(Model::kJacobianPattern, Mv), "kJacobianPattern must be sorted by row, rows < kMovingRows");
   Eigen::Matrix<double, N, Mv> U;
   Eigen::Matrix<double, Mv, Mv> Z;
-  if (simd::simd_enabled()) {
+  if (kUseSimd && simd::simd_enabled()) {
     propagate_pattern_avx2<Model>(F, P_, U, Z);
   } else {
     add_pattern_columns<Model>(F, P_, U);
@@ -230,7 +230,7 @@ CorrectResult Ekf<Model>::update(const Measurement& m, const MeasVec& y_in, cons
   // second order; and it is one symmetric rank-2m update of O(N^2 m). The lower triangle is
   // computed and mirrored, so P is exactly symmetric.
   const MatNM D = G - 0.5 * K.lazyProduct(S);
-  if (simd::simd_enabled()) {
+  if (kUseSimd && simd::simd_enabled()) {
     simd::symmetric_rank2k_update_avx2(P_.data(), K.data(), D.data(), N, dim);
   } else {
     symmetric_rank2k_update<N, M, kMax>(P_, K, D);

@@ -66,6 +66,10 @@ class Ekf {
   CorrectResult update(const Measurement& m, const MeasVec& y, const MeasJac<N>& H, bool selector,
                        double threshold_sigmas, CorrectResult res);
 
+  /// The AVX2 kernels pay off for the 15-state model only: for the planar one (N = 10) the
+  /// portable kernels, inlined at compile-time sizes, measured faster (BM_PlanarEkfPredictCorrect).
+  static constexpr bool kUseSimd = N >= 15;
+
   Vec<N> x_ = Vec<N>::Zero();
   Mat<N> P_ = Mat<N>::Identity();
   Mat<N> Q_ = Mat<N>::Zero();
