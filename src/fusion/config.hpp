@@ -73,7 +73,7 @@ struct FusionConfig {
   ImuConfig imu;
   PoseSourceConfig visual_odometry;
 
-  int state_dim() const { return two_d_mode ? PlanarState::kDim : Full3DState::kDim; }
+  int state_dim() const { return two_d_mode ? int{PlanarState::kDim} : int{Full3DState::kDim}; }
   /// Fills empty vectors with the mode's defaults and checks every value; throws ConfigError naming the key.
   void finalize();
 };
