@@ -93,8 +93,9 @@ TEST(Stationary, DriftJumpStdAndPeakToPeak) {
 TEST(Association, GreedyIsOneToOne) {
   // evo iterates the shorter trajectory and takes each pose's nearest partner, so two estimate
   // stamps can share one ground-truth pose; TUM's greedy matching uses each stamp once.
-  const Trajectory gt = {{0.0, {0, 0, 0}, {}}, {0.1, {1, 0, 0}, {}}, {0.2, {2, 0, 0}, {}}};
-  const Trajectory est = {{0.004, {0, 0, 0}, {}}, {0.012, {0, 0, 0}, {}}};
+  const Eigen::Quaterniond q = Eigen::Quaterniond::Identity();  // The default one is uninitialised.
+  const Trajectory gt = {{0.0, {0, 0, 0}, q}, {0.1, {1, 0, 0}, q}, {0.2, {2, 0, 0}, q}};
+  const Trajectory est = {{0.004, {0, 0, 0}, q}, {0.012, {0, 0, 0}, q}};
   AssociationOptions o;
   o.max_diff_s = 0.02;
   const Association nn = associate(gt, est, o);

@@ -123,7 +123,9 @@ TEST(Camera, DepthErrorFollowsTheD435ModelStatistically) {
     EXPECT_NEAR(s.std_z, 1.0, 0.01);
     EXPECT_NEAR(s.within_1sigma, 0.6827, 0.01);
     // Beyond range every pixel is invalid; in range few are (dropouts and depth edges).
-    if (s.far > 0) EXPECT_EQ(s.far_invalid, s.far);
+    if (s.far > 0) {
+      EXPECT_EQ(s.far_invalid, s.far);
+    }
     EXPECT_GT(static_cast<double>(s.valid) / s.in_range, 0.98);
   }
 }

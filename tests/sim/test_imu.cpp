@@ -43,11 +43,15 @@ TEST(ImuSim, RatesAndUnsynchronisedStreams) {
   for (const auto& s : imu) {
     if (s.kind == ImuKind::kGyro) {
       ++g;
-      if (last_g >= 0) EXPECT_NEAR(s.t - last_g, 1.0 / 200, 1e-9);
+      if (last_g >= 0) {
+        EXPECT_NEAR(s.t - last_g, 1.0 / 200, 1e-9);
+      }
       last_g = s.t;
     } else {
       ++a;
-      if (last_a >= 0) EXPECT_NEAR(s.t - last_a, 1.0 / 250, 1e-9);
+      if (last_a >= 0) {
+        EXPECT_NEAR(s.t - last_a, 1.0 / 250, 1e-9);
+      }
       last_a = s.t;
       EXPECT_GT(std::abs(std::remainder(s.t, 1.0 / 200)), 1e-6) << "accel shares a gyro stamp at " << s.t;
     }

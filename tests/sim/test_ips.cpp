@@ -56,7 +56,7 @@ TEST(Multilateration, ExactRangesGiveExactPoint) {
 // The fix error std over 10^4 fixes is within 10 % of what the range noise and geometry predict
 // (sigma^2 (J^T J)^-1), at two places whose geometry differs.
 TEST(IpsSim, FixErrorMatchesGeometryPrediction) {
-  for (const Eigen::Vector3d start : {Eigen::Vector3d(3.0, 2.5, 0.0), Eigen::Vector3d(0.8, 0.7, 0.6)}) {
+  for (const Eigen::Vector3d& start : {Eigen::Vector3d(3.0, 2.5, 0.0), Eigen::Vector3d(0.8, 0.7, 0.6)}) {
     Scenario sc = quiet_scenario(10000.0 / 12.0 + 1.0, {wait(1e4)});
     sc.start = start;
     const GroundTruth gt(sc.start, sc.path, sc.limits, sc.duration_s);
@@ -132,7 +132,9 @@ TEST(IpsSim, LatencyAndRate) {
     EXPECT_GE(lat, sc.ips.latency_min_s - 1e-3);
     EXPECT_LE(lat, sc.ips.latency_max_s + 1e-3);
     EXPECT_NEAR(out.fixes[i].t - lat, out.truth[i].t_emit, 0.6e-3);  // Whole-ms field.
-    if (i > 0) EXPECT_GE(out.fixes[i].t, out.fixes[i - 1].t);
+    if (i > 0) {
+      EXPECT_GE(out.fixes[i].t, out.fixes[i - 1].t);
+    }
     sum += lat;
   }
   EXPECT_NEAR(sum / out.fixes.size(), sc.ips.latency_mean_s, 0.005);
