@@ -3,6 +3,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
 #include <cmath>
+#include <utility>
 
 #include "core/angles.hpp"
 #include "fusion/measurement_models.hpp"
@@ -56,19 +57,12 @@ void add_pattern_columns(const Mat<Model::N>& F, const In& in, Out& out) {
     out.col(i) = acc;
   }
 }
-/// The pattern's rows and columns as two arrays, for the AVX2 kernel.
-template <std::size_t K>
-struct PatternArrays {
-  std::array<int, K> row{}, col{};
-};
-template <std::size_t K>
-constexpr PatternArrays<K> pattern_arrays(const std::array<std::pair<int, int>, K>& pattern) {
-  PatternArrays<K> a;
-  for (std::size_t e = 0; e < K; ++e) {
-    a.row[e] = pattern[e].first;
-    a.col[e] = pattern[e].second;
-  }
-  return a;
+/// coef[e] = (F - I) at the pattern's entry e, unrolled at compile time (as a loop over the
+/// pattern it cost 480 instructions per predict, callgrind).
+template <class Model, std::size_t... E>
+void pattern_coefficients(const Mat<Model::N>& F, double* coef, std::index_sequence<E...>) {
+  constexpr auto& p = Model::kJacobianPattern;
+  ((coef[E] = F(p[E].first, p[E].second) - (p[E].first == p[E].second ? 1.0 : 0.0)), ...);
 }
 
 /// The same column operations as add_pattern_columns, through the AVX2 kernel, on both passes.
@@ -78,18 +72,12 @@ void propagate_pattern_avx2(const Mat<Model::N>& F, const Mat<Model::N>& P,
                             Eigen::Matrix<double, Model::kMovingRows, Model::kMovingRows>& Z) {
   constexpr int N = Model::N, Mv = Model::kMovingRows;
   constexpr auto& pattern = Model::kJacobianPattern;
-  static constexpr PatternArrays<pattern.size()> arrays = pattern_arrays(pattern);
+  constexpr patterns::PatternId id = Model::JacobianPattern::kId;
   std::array<double, pattern.size()> coef;
-  for (std::size_t e = 0; e < pattern.size(); ++e) {
-    const auto [i, j] = pattern[e];
-    coef[e] = F(i, j) - (i == j ? 1.0 : 0.0);
-  }
-  constexpr int entries = static_cast<int>(pattern.size());
-  simd::add_pattern_columns_avx2(P.data(), N, N, arrays.row.data(), arrays.col.data(), coef.data(), entries, Mv,
-                                 U.data(), N);
+  pattern_coefficients<Model>(F, coef.data(), std::make_index_sequence<pattern.size()>{});
+  simd::pattern_columns_avx2(id, P.data(), N, coef.data(), U.data());
   const Eigen::Matrix<double, Mv, N> W = U.transpose();
-  simd::add_pattern_columns_avx2(W.data(), Mv, Mv, arrays.row.data(), arrays.col.data(), coef.data(), entries, Mv,
-                                 Z.data(), Mv);
+  simd::pattern_columns_avx2(id, W.data(), Mv, coef.data(), Z.data());
 }
 }  // namespace
 

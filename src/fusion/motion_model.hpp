@@ -8,20 +8,29 @@
 #include <array>
 #include <utility>
 
+#include "fusion/jacobian_patterns.hpp"
 #include "fusion/state.hpp"
 
 namespace fusionmap::fusion {
+
+/// A pattern of fusion/jacobian_patterns.hpp as (row, col) pairs.
+template <class Pattern>
+constexpr std::array<std::pair<int, int>, Pattern::kEntries> as_pairs() {
+  std::array<std::pair<int, int>, Pattern::kEntries> a{};
+  for (int e = 0; e < Pattern::kEntries; ++e) a[e] = {Pattern::kRow[e], Pattern::kCol[e]};
+  return a;
+}
 
 struct PlanarMotionModel {
   using State = PlanarState;
   static constexpr int N = State::kDim;
   /// Entries (row, col) where F - I may be non-zero, sorted by row; every other entry of F is the
   /// identity's. The covariance propagation visits only these (tests check F against the pattern).
-  static constexpr std::array<std::pair<int, int>, 17> kJacobianPattern{{
-      {0, 2}, {0, 3}, {0, 4}, {0, 6}, {0, 7}, {1, 2}, {1, 3}, {1, 4}, {1, 6}, {1, 7},
-      {2, 5}, {3, 4}, {3, 5}, {3, 6}, {4, 3}, {4, 5}, {4, 7}}};
+  using JacobianPattern = patterns::Planar;
+  static constexpr auto kJacobianPattern = as_pairs<JacobianPattern>();
   /// Rows 0..kMovingRows-1 hold every pattern entry; F's later rows are the identity's.
-  static constexpr int kMovingRows = 5;
+  static constexpr int kMovingRows = patterns::Planar::kMovingRows;
+  static_assert(patterns::Planar::kDim == N);
   /// Propagates x by dt in place and writes F (may be nullptr).
   static void predict(Vec<N>& x, double dt, Mat<N>* F);
 };
@@ -29,16 +38,10 @@ struct PlanarMotionModel {
 struct Full3DMotionModel {
   using State = Full3DState;
   static constexpr int N = State::kDim;
-  static constexpr std::array<std::pair<int, int>, 43> kJacobianPattern{{
-      // Position rows: orientation, velocity and acceleration columns.
-      {0, 3}, {0, 4}, {0, 5}, {0, 6}, {0, 7}, {0, 8}, {0, 12}, {0, 13}, {0, 14},
-      {1, 3}, {1, 4}, {1, 5}, {1, 6}, {1, 7}, {1, 8}, {1, 12}, {1, 13}, {1, 14},
-      {2, 3}, {2, 4}, {2, 5}, {2, 6}, {2, 7}, {2, 8}, {2, 12}, {2, 13}, {2, 14},
-      // Orientation rows: roll and pitch (through the Euler-rate matrix) and the body rates.
-      {3, 3}, {3, 4}, {3, 9}, {3, 10}, {3, 11}, {4, 3}, {4, 4}, {4, 10}, {4, 11}, {5, 3}, {5, 4}, {5, 10}, {5, 11},
-      // Velocity rows: accelerations.
-      {6, 12}, {7, 13}, {8, 14}}};
-  static constexpr int kMovingRows = 9;
+  using JacobianPattern = patterns::Full3D;
+  static constexpr auto kJacobianPattern = as_pairs<JacobianPattern>();
+  static constexpr int kMovingRows = patterns::Full3D::kMovingRows;
+  static_assert(patterns::Full3D::kDim == N);
   static void predict(Vec<N>& x, double dt, Mat<N>* F);
 };
 

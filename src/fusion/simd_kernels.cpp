@@ -5,6 +5,8 @@
 #if defined(__AVX2__) && defined(__FMA__)
 #include <immintrin.h>
 
+#include <utility>  // Only std::integer_sequence, a compile-time type: no code of it is emitted here.
+
 namespace fusionmap::fusion::simd {
 
 namespace {
@@ -35,27 +37,49 @@ struct Column {
   }
 };
 
-template <int kGroups, int kRem>
-void pattern_columns(const double* in, int ld_in, const int* row, const int* col, const double* coef, int entries,
-                     int moving, double* out, int ld_out) {
-  const __m256i mask = tail_mask(kRem);
+/// Entries of row i of the pattern: [row_begin(i), row_begin(i + 1)).
+template <class Pat>
+constexpr int row_begin(int i) {
   int e = 0;
-  for (int i = 0; i < moving; ++i) {
-    // Two accumulators, for alternate entries, halve the chain of dependent multiply-adds.
-    Column<kGroups, kRem> acc, acc2;
-    acc.load(in + i * ld_in, mask);
-    for (auto& p : acc2.p) p = _mm256_setzero_pd();
-    for (; e + 1 < entries && row[e + 1] == i; e += 2) {
-      acc.fmadd(coef[e], in + col[e] * ld_in, mask);
-      acc2.fmadd(coef[e + 1], in + col[e + 1] * ld_in, mask);
-    }
-    if (e < entries && row[e] == i) {
-      acc.fmadd(coef[e], in + col[e] * ld_in, mask);
-      ++e;
-    }
-    for (int g = 0; g < Column<kGroups, kRem>::kPackets; ++g) acc.p[g] = _mm256_add_pd(acc.p[g], acc2.p[g]);
-    acc.store(out + i * ld_out, mask);
+  while (e < Pat::kEntries && Pat::kRow[e] < i) ++e;
+  return e;
+}
+
+/// Entries E..End-1 of one row: multiply-adds at compile-time offsets, alternating between two
+/// accumulators (which halves the chain of dependent multiply-adds).
+template <class Pat, int kGroups, int kRem, int E, int End, bool kFirst = true>
+void row_entries(const double* in, const double* coef, Column<kGroups, kRem>& a, Column<kGroups, kRem>& b,
+                 __m256i mask) {
+  if constexpr (E < End) {
+    constexpr int ld = 4 * kGroups + kRem;
+    (kFirst ? a : b).fmadd(coef[E], in + Pat::kCol[E] * ld, mask);
+    row_entries<Pat, kGroups, kRem, E + 1, End, !kFirst>(in, coef, a, b, mask);
   }
+}
+
+template <class Pat, int kGroups, int kRem, int I>
+void pattern_row(const double* in, const double* coef, double* out, __m256i mask) {
+  constexpr int ld = 4 * kGroups + kRem;
+  Column<kGroups, kRem> a, b;
+  a.load(in + I * ld, mask);
+  for (auto& p : b.p) p = _mm256_setzero_pd();
+  row_entries<Pat, kGroups, kRem, row_begin<Pat>(I), row_begin<Pat>(I + 1)>(in, coef, a, b, mask);
+  for (int g = 0; g < Column<kGroups, kRem>::kPackets; ++g) a.p[g] = _mm256_add_pd(a.p[g], b.p[g]);
+  a.store(out + I * ld, mask);
+}
+
+/// out.col(i) = in.col(i) + sum over row i's entries of coef[e] * in.col(kCol[e]), i < moving rows,
+/// with the pattern known at compile time, so it unrolls into straight-line multiply-adds at fixed
+/// offsets. Columns have kGroups * 4 + kRem rows, which is also the leading dimension.
+template <class Pat, int kGroups, int kRem, int... I>
+void pattern_rows(const double* in, const double* coef, double* out, std::integer_sequence<int, I...>) {
+  const __m256i mask = tail_mask(kRem);
+  (pattern_row<Pat, kGroups, kRem, I>(in, coef, out, mask), ...);
+}
+
+template <class Pat, int kGroups, int kRem>
+void pattern_columns(const double* in, const double* coef, double* out) {
+  pattern_rows<Pat, kGroups, kRem>(in, coef, out, std::make_integer_sequence<int, Pat::kMovingRows>{});
 }
 
 /// Whole columns: A(r, c) -= sum_k U(r, k) V(c, k) + V(r, k) U(c, k), with the U and V products
@@ -111,28 +135,14 @@ void rank2k_lower_any(double* A, const double* U, const double* V, int n, int k)
 
 }  // namespace
 
-void add_pattern_columns_avx2(const double* in, int rows, int ld_in, const int* row, const int* col,
-                              const double* coef, int entries, int moving, double* out, int ld_out) {
-  // The row counts the two motion models need get registers-only columns; others are not used.
-  switch (rows) {
-    case 15: return pattern_columns<3, 3>(in, ld_in, row, col, coef, entries, moving, out, ld_out);
-    case 10: return pattern_columns<2, 2>(in, ld_in, row, col, coef, entries, moving, out, ld_out);
-    case 9: return pattern_columns<2, 1>(in, ld_in, row, col, coef, entries, moving, out, ld_out);
-    case 5: return pattern_columns<1, 1>(in, ld_in, row, col, coef, entries, moving, out, ld_out);
-    case 16: return pattern_columns<4, 0>(in, ld_in, row, col, coef, entries, moving, out, ld_out);
-    case 8: return pattern_columns<2, 0>(in, ld_in, row, col, coef, entries, moving, out, ld_out);
-    case 4: return pattern_columns<1, 0>(in, ld_in, row, col, coef, entries, moving, out, ld_out);
-    default: break;
-  }
-  for (int i = 0; i < moving; ++i) {  // Any other size: plain loops (still compiled for AVX2).
-    int e = 0;
-    while (e < entries && row[e] < i) ++e;
-    for (int r = 0; r < rows; ++r) {
-      double s = in[i * ld_in + r];
-      for (int f = e; f < entries && row[f] == i; ++f) s += coef[f] * in[col[f] * ld_in + r];
-      out[i * ld_out + r] = s;
-    }
-  }
+bool pattern_columns_avx2(patterns::PatternId pattern, const double* in, int rows, const double* coef, double* out) {
+  using patterns::Full3D;
+  using patterns::Planar;
+  if (pattern == patterns::PatternId::kFull3D && rows == Full3D::kDim) return pattern_columns<Full3D, 3, 3>(in, coef, out), true;
+  if (pattern == patterns::PatternId::kFull3D && rows == Full3D::kMovingRows) return pattern_columns<Full3D, 2, 1>(in, coef, out), true;
+  if (pattern == patterns::PatternId::kPlanar && rows == Planar::kDim) return pattern_columns<Planar, 2, 2>(in, coef, out), true;
+  if (pattern == patterns::PatternId::kPlanar && rows == Planar::kMovingRows) return pattern_columns<Planar, 1, 1>(in, coef, out), true;
+  return false;
 }
 
 void symmetric_rank2k_update_avx2(double* A, const double* U, const double* V, int n, int k) {
@@ -150,7 +160,7 @@ void symmetric_rank2k_update_avx2(double* A, const double* U, const double* V, i
 #else  // Built without AVX2: never called, since cpu_has_avx2_fma() is then false.
 
 namespace fusionmap::fusion::simd {
-void add_pattern_columns_avx2(const double*, int, int, const int*, const int*, const double*, int, int, double*, int) {}
+bool pattern_columns_avx2(patterns::PatternId, const double*, int, const double*, double*) { return false; }
 void symmetric_rank2k_update_avx2(double*, const double*, const double*, int, int) {}
 }  // namespace fusionmap::fusion::simd
 

@@ -8,6 +8,8 @@
 // They round differently from the portable kernels (a fused multiply-add rounds once), so results
 // agree to about 1e-15 relative, not bit for bit. set_simd_enabled(false) forces the portable path.
 
+#include "fusion/jacobian_patterns.hpp"
+
 namespace fusionmap::fusion::simd {
 
 /// True when the CPU has AVX2 and FMA and the library was built for x86-64.
@@ -17,11 +19,12 @@ bool simd_enabled();
 /// Turns the AVX2 kernels on (only if the CPU has them) or off, for tests and benchmarks.
 void set_simd_enabled(bool on);
 
-/// out.col(i) = in.col(i) + sum over the entries e with row[e] == i of coef[e] * in.col(col[e]),
-/// for i < moving. in: `rows` x (>= max col + 1), leading dimension ld_in; out: rows x moving,
-/// leading dimension ld_out. The entries are sorted by row. rows <= 16.
-void add_pattern_columns_avx2(const double* in, int rows, int ld_in, const int* row, const int* col,
-                              const double* coef, int entries, int moving, double* out, int ld_out);
+/// For one of the motion models' Jacobian patterns (fusion/jacobian_patterns.hpp):
+/// out.col(i) = in.col(i) + sum over the pattern's entries e in row i of coef[e] * in.col(col[e]),
+/// for i < the pattern's moving rows. in and out have `rows` rows (their leading dimension), which
+/// must be the pattern's state dimension (first pass of F P F^T) or its moving rows (second pass);
+/// returns false otherwise.
+bool pattern_columns_avx2(patterns::PatternId pattern, const double* in, int rows, const double* coef, double* out);
 
 /// A <- A - (U V^T + V U^T) for a symmetric n x n A (ld n), U and V n x k (ld n). A stays exactly
 /// symmetric. n <= 16.

@@ -274,7 +274,7 @@ TEST(SimdKernels, SwitchFollowsTheCpu) {
 }
 
 // The sizes the motion models do not use go through the kernels' plain-loop fallbacks.
-TEST(SimdKernels, OtherSizesMatchDenseProducts) {
+TEST(SimdKernels, OtherSizes) {
   if (!simd::cpu_has_avx2_fma()) GTEST_SKIP() << "this CPU has no AVX2 + FMA";
   Rng r(51);
   const Mat<7> A = random_spd<7>(r);
@@ -288,16 +288,31 @@ TEST(SimdKernels, OtherSizesMatchDenseProducts) {
   simd::symmetric_rank2k_update_avx2(B.data(), U.data(), V.data(), 7, 2);
   EXPECT_LT((B - (A - (U * V.transpose() + V * U.transpose()))).cwiseAbs().maxCoeff(), 1e-13);
   EXPECT_EQ(B, B.transpose());
-  // out.col(i) = in.col(i) + sum of coef * in.col(j) over row i's entries, for 7-row columns.
-  const int row[] = {0, 0, 1, 2}, col[] = {3, 5, 6, 2};
-  const double coef[] = {0.5, -2.0, 1.5, 0.25};
-  Eigen::Matrix<double, 7, 3> out;
-  simd::add_pattern_columns_avx2(A.data(), 7, 7, row, col, coef, 4, 3, out.data(), 7);
-  Eigen::Matrix<double, 7, 3> expected;
-  expected.col(0) = A.col(0) + 0.5 * A.col(3) - 2.0 * A.col(5);
-  expected.col(1) = A.col(1) + 1.5 * A.col(6);
-  expected.col(2) = A.col(2) + 0.25 * A.col(2);
-  EXPECT_LT((out - expected).cwiseAbs().maxCoeff(), 1e-13);
+  // The propagation kernel serves only the two models' own sizes; it refuses others.
+  double zero[patterns::Full3D::kEntries] = {};
+  EXPECT_FALSE(simd::pattern_columns_avx2(patterns::PatternId::kFull3D, A.data(), 7, zero, B.data()));
+}
+
+// The filter uses the propagation kernel for the 3D model only (tested through the filter above);
+// its planar instantiation is checked here against dense products, on both passes.
+TEST(SimdKernels, PlanarPatternPassesMatchDenseProducts) {
+  if (!simd::cpu_has_avx2_fma()) GTEST_SKIP() << "this CPU has no AVX2 + FMA";
+  using Pat = patterns::Planar;
+  Rng r(52);
+  const Mat<10> P = random_spd<10>(r);
+  double coef[Pat::kEntries];
+  Mat<10> F = Mat<10>::Identity();
+  for (int e = 0; e < Pat::kEntries; ++e) {
+    coef[e] = r.uniform(-1, 1);
+    F(Pat::kRow[e], Pat::kCol[e]) += coef[e];
+  }
+  Eigen::Matrix<double, 10, 5> U;
+  ASSERT_TRUE(simd::pattern_columns_avx2(Pat::kId, P.data(), 10, coef, U.data()));
+  EXPECT_LT((U - (P * F.transpose()).leftCols<5>()).cwiseAbs().maxCoeff(), 1e-13);
+  const Eigen::Matrix<double, 5, 10> W = U.transpose();
+  Eigen::Matrix<double, 5, 5> Z;
+  ASSERT_TRUE(simd::pattern_columns_avx2(Pat::kId, W.data(), 5, coef, Z.data()));
+  EXPECT_LT((Z - (W * F.transpose()).leftCols<5>()).cwiseAbs().maxCoeff(), 1e-13);
 }
 
 TEST(SmallLinalg, InvertSpdMatchesInverseAndRejectsIndefinite) {
