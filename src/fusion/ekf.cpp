@@ -41,49 +41,36 @@ constexpr bool sorted_by_row(const std::array<std::pair<int, int>, K>& pattern, 
   return true;
 }
 
-/// out.col(i) = in.col(i) + sum over the pattern's row-i entries (i, j) of A(i, j) in.col(j), for
-/// i < Mv, with A = F - I. Each output column is summed in registers and stored once.
+/// out.col(i) = in.col(i) + sum over the pattern's row-i entries e = (i, j) of J[e] in.col(j), for
+/// i < Mv, with J = F - I at the pattern. Each output column is summed in registers and stored once.
 template <class Model, class In, class Out>
-void add_pattern_columns(const Mat<Model::N>& F, const In& in, Out& out) {
+void add_pattern_columns(const typename Model::JacobianValues& J, const In& in, Out& out) {
   constexpr auto& pattern = Model::kJacobianPattern;
   using Col = Eigen::Matrix<double, In::RowsAtCompileTime, 1>;
   std::size_t e = 0;
   for (int i = 0; i < Model::kMovingRows; ++i) {
     Col acc = in.col(i);
-    for (; e < pattern.size() && pattern[e].first == i; ++e) {
-      const int j = pattern[e].second;
-      acc += (F(i, j) - (i == j ? 1.0 : 0.0)) * in.col(j);
-    }
+    for (; e < pattern.size() && pattern[e].first == i; ++e) acc += J[e] * in.col(pattern[e].second);
     out.col(i) = acc;
   }
-}
-/// coef[e] = (F - I) at the pattern's entry e, unrolled at compile time (as a loop over the
-/// pattern it cost 480 instructions per predict, callgrind).
-template <class Model, std::size_t... E>
-void pattern_coefficients(const Mat<Model::N>& F, double* coef, std::index_sequence<E...>) {
-  constexpr auto& p = Model::kJacobianPattern;
-  ((coef[E] = F(p[E].first, p[E].second) - (p[E].first == p[E].second ? 1.0 : 0.0)), ...);
 }
 
 /// The same column operations as add_pattern_columns, through the AVX2 kernel, on both passes.
 template <class Model>
-void propagate_pattern_avx2(const Mat<Model::N>& F, const Mat<Model::N>& P,
+void propagate_pattern_avx2(const typename Model::JacobianValues& J, const Mat<Model::N>& P,
                             Eigen::Matrix<double, Model::N, Model::kMovingRows>& U,
                             Eigen::Matrix<double, Model::kMovingRows, Model::kMovingRows>& Z) {
   constexpr int N = Model::N, Mv = Model::kMovingRows;
-  constexpr auto& pattern = Model::kJacobianPattern;
   constexpr patterns::PatternId id = Model::JacobianPattern::kId;
-  std::array<double, pattern.size()> coef;
-  pattern_coefficients<Model>(F, coef.data(), std::make_index_sequence<pattern.size()>{});
-  simd::pattern_columns_avx2(id, P.data(), N, coef.data(), U.data());
+  simd::pattern_columns_avx2(id, P.data(), N, J.data(), U.data());
   const Eigen::Matrix<double, Mv, N> W = U.transpose();
-  simd::pattern_columns_avx2(id, W.data(), Mv, coef.data(), Z.data());
+  simd::pattern_columns_avx2(id, W.data(), Mv, J.data(), Z.data());
 }
 }  // namespace
 
 template <class Model>
-void Ekf<Model>::propagate_covariance(const Mat<N>& F) {
-  // F = I + A, with A non-zero only at Model::kJacobianPattern, all in the first Mv rows ("moving"
+void Ekf<Model>::propagate_covariance(const JacobianValues& J) {
+  // F = I + A, with A = J non-zero only at Model::kJacobianPattern, all in the first Mv rows ("moving"
   // rows: position, orientation, velocity). Then P' = F P F^T splits as:
   //   U = (P F^T)[:, :Mv] = P[:, :Mv] + (P A^T)[:, :Mv]   (columns >= Mv of P F^T are P's);
   //   P'[Mv:, :Mv] = U[Mv:, :]      rows >= Mv of F are the identity's, so F U keeps them;
@@ -95,11 +82,11 @@ void Ekf<Model>::propagate_covariance(const Mat<N>& F) {
   Eigen::Matrix<double, N, Mv> U;
   Eigen::Matrix<double, Mv, Mv> Z;
   if (kUseSimd && simd::simd_enabled()) {
-    propagate_pattern_avx2<Model>(F, P_, U, Z);
+    propagate_pattern_avx2<Model>(J, P_, U, Z);
   } else {
-    add_pattern_columns<Model>(F, P_, U);
+    add_pattern_columns<Model>(J, P_, U);
     const Eigen::Matrix<double, Mv, N> W = U.transpose();
-    add_pattern_columns<Model>(F, W, Z);
+    add_pattern_columns<Model>(J, W, Z);
   }
   mirror_lower(Z);
   P_.template topLeftCorner<Mv, Mv>() = Z;
@@ -119,16 +106,16 @@ void Ekf<Model>::predict_to(double t) {
     rec->x0 = x_;
     rec->P0 = P_;
   }
-  Mat<N> F;
-  Model::predict(x_, dt, &F);
-  propagate_covariance(F);
+  JacobianValues J;
+  Model::predict_sparse(x_, dt, &J);
+  propagate_covariance(J);
   if (q_diagonal_) {
     P_.diagonal() += Q_.diagonal() * dt;
   } else {
     P_ += Q_ * dt;
   }
   if (rec) {
-    rec->F = F;
+    rec->F = jacobian_matrix<Model>(J);
     rec->x_pred = x_;
     rec->P_pred = P_;
   }

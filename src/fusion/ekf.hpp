@@ -58,10 +58,11 @@ class Ekf {
   void record_to(std::vector<PredictRecord<N>>* rec) { record_ = rec; }
 
  private:
+  using JacobianValues = typename Model::JacobianValues;
+  /// P <- F P F^T, visiting only F's non-identity entries, whose values (F - I) J holds.
+  void propagate_covariance(const JacobianValues& J);
   /// The gain, state and Joseph update for an m-dimensional measurement, with fixed sizes where M
   /// is known. `selector`: H only picks state entries (direct measurements), so H P is a gather.
-  /// P <- F P F^T, visiting only F's non-identity entries.
-  void propagate_covariance(const Mat<N>& F);
   template <int M>
   CorrectResult update(const Measurement& m, const MeasVec& y, const MeasJac<N>& H, bool selector,
                        double threshold_sigmas, CorrectResult res);

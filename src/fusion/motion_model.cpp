@@ -7,31 +7,25 @@
 namespace fusionmap::fusion {
 
 void PlanarMotionModel::predict(Vec<N>& x, double dt, Mat<N>* F) {
+  if (!F) return predict_sparse(x, dt, nullptr);
+  JacobianValues J;
+  predict_sparse(x, dt, &J);
+  *F = jacobian_matrix<PlanarMotionModel>(J);
+}
+
+void PlanarMotionModel::predict_sparse(Vec<N>& x, double dt, JacobianValues* J) {
   using S = PlanarState;
   const double c = std::cos(x[S::kYaw]), s = std::sin(x[S::kYaw]);
   const double vx = x[S::kVx], vy = x[S::kVy], w = x[S::kVyaw], ax = x[S::kAx], ay = x[S::kAy];
   const double dt2 = 0.5 * dt * dt;
   // Displacement in the body frame: u = v dt + a dt^2 / 2, rotated into the world by yaw.
   const double ux = vx * dt + ax * dt2, uy = vy * dt + ay * dt2;
-  if (F) {
-    F->setIdentity();
-    (*F)(S::kX, S::kYaw) = -s * ux - c * uy;
-    (*F)(S::kY, S::kYaw) = c * ux - s * uy;
-    (*F)(S::kX, S::kVx) = c * dt;
-    (*F)(S::kX, S::kVy) = -s * dt;
-    (*F)(S::kY, S::kVx) = s * dt;
-    (*F)(S::kY, S::kVy) = c * dt;
-    (*F)(S::kX, S::kAx) = c * dt2;
-    (*F)(S::kX, S::kAy) = -s * dt2;
-    (*F)(S::kY, S::kAx) = s * dt2;
-    (*F)(S::kY, S::kAy) = c * dt2;
-    (*F)(S::kYaw, S::kVyaw) = dt;
-    (*F)(S::kVx, S::kAx) = dt;
-    (*F)(S::kVy, S::kAy) = dt;
-    (*F)(S::kVx, S::kVy) = w * dt;
-    (*F)(S::kVx, S::kVyaw) = vy * dt;
-    (*F)(S::kVy, S::kVx) = -w * dt;
-    (*F)(S::kVy, S::kVyaw) = -vx * dt;
+  if (J) {  // In pattern order (fusion/jacobian_patterns.hpp).
+    *J = {-s * ux - c * uy, c * dt, -s * dt, c * dt2, -s * dt2,  // x by yaw, vx, vy, ax, ay
+          c * ux - s * uy, s * dt, c * dt, s * dt2, c * dt2,     // y by the same
+          dt,                                                    // yaw by vyaw
+          w * dt, vy * dt, dt,                                   // vx by vy, vyaw, ax
+          -w * dt, -vx * dt, dt};                                // vy by vx, vyaw, ay
   }
   x[S::kX] += c * ux - s * uy;
   x[S::kY] += s * ux + c * uy;
@@ -43,6 +37,13 @@ void PlanarMotionModel::predict(Vec<N>& x, double dt, Mat<N>* F) {
 }
 
 void Full3DMotionModel::predict(Vec<N>& x, double dt, Mat<N>* F) {
+  if (!F) return predict_sparse(x, dt, nullptr);
+  JacobianValues J;
+  predict_sparse(x, dt, &J);
+  *F = jacobian_matrix<Full3DMotionModel>(J);
+}
+
+void Full3DMotionModel::predict_sparse(Vec<N>& x, double dt, JacobianValues* J) {
   using S = Full3DState;
   const double roll = x[S::kRoll], pitch = x[S::kPitch], yaw = x[S::kYaw];
   const double cr = std::cos(roll), sr = std::sin(roll);
@@ -62,24 +63,34 @@ void Full3DMotionModel::predict(Vec<N>& x, double dt, Mat<N>* F) {
   const double sec = 1.0 / cp, tp = sp * sec;
   Eigen::Matrix3d E;
   E << 1, sr * tp, cr * tp, 0, cr, -sr, 0, sr * sec, cr * sec;
-  if (F) {
-    F->setIdentity();
+  if (J) {  // In pattern order (fusion/jacobian_patterns.hpp).
+    double* j = J->data();
     // Derivatives of R u through the elementary rotations, dR_a/da = R_a [e_a]x:
     //   d/droll = R (e_x x u),  d/dpitch = Rz Ry (e_y x Rx u),  d/dyaw = e_z x (R u).
     const Eigen::Vector3d Rxu = Rx * u;
-    F->block<3, 1>(S::kX, S::kRoll) = R * Eigen::Vector3d(0.0, -u.z(), u.y());
-    F->block<3, 1>(S::kX, S::kPitch) = Rzy * Eigen::Vector3d(Rxu.z(), 0.0, -Rxu.x());
-    F->block<3, 1>(S::kX, S::kYaw) = Eigen::Vector3d(-Ru.y(), Ru.x(), 0.0);
-    F->block<3, 3>(S::kX, S::kVx) = R * dt;
-    F->block<3, 3>(S::kX, S::kAx) = R * dt2;
+    const Eigen::Vector3d d_roll = R * Eigen::Vector3d(0.0, -u.z(), u.y());
+    const Eigen::Vector3d d_pitch = Rzy * Eigen::Vector3d(Rxu.z(), 0.0, -Rxu.x());
+    const Eigen::Vector3d d_yaw(-Ru.y(), Ru.x(), 0.0);
+    for (int i = 0; i < 3; ++i, j += 9) {  // Position rows: roll pitch yaw, vx vy vz, ax ay az.
+      j[0] = d_roll[i];
+      j[1] = d_pitch[i];
+      j[2] = d_yaw[i];
+      for (int k = 0; k < 3; ++k) {
+        j[3 + k] = R(i, k) * dt;
+        j[6 + k] = R(i, k) * dt2;
+      }
+    }
     Eigen::Matrix3d dE_droll, dE_dpitch;
     dE_droll << 0, cr * tp, -sr * tp, 0, -sr, -cr, 0, cr * sec, -sr * sec;
     const double sec2 = sec * sec;
     dE_dpitch << 0, sr * sec2, cr * sec2, 0, 0, 0, 0, sr * sec * tp, cr * sec * tp;
-    F->block<3, 1>(S::kRoll, S::kRoll) += dE_droll * w * dt;
-    F->block<3, 1>(S::kRoll, S::kPitch) += dE_dpitch * w * dt;
-    F->block<3, 3>(S::kRoll, S::kVroll) = E * dt;
-    F->block<3, 3>(S::kVx, S::kAx) = Eigen::Matrix3d::Identity() * dt;
+    const Eigen::Vector3d e_roll = dE_droll * w * dt, e_pitch = dE_dpitch * w * dt;
+    // Orientation rows: roll, pitch (through E), then the body rates (E dt; E(1, 0) = E(2, 0) = 0).
+    const double orientation_rows[13] = {e_roll[0], e_pitch[0], dt,           E(0, 1) * dt, E(0, 2) * dt,  // roll
+                                         e_roll[1], e_pitch[1], E(1, 1) * dt, E(1, 2) * dt,                // pitch
+                                         e_roll[2], e_pitch[2], E(2, 1) * dt, E(2, 2) * dt};               // yaw
+    for (int k = 0; k < 13; ++k) j[k] = orientation_rows[k];
+    j[13] = j[14] = j[15] = dt;  // Velocity rows: the accelerations.
   }
   x.segment<3>(S::kX) += Ru;
   const Eigen::Vector3d rpy = x.segment<3>(S::kRoll) + E * w * dt;

@@ -31,6 +31,10 @@ struct PlanarMotionModel {
   /// Rows 0..kMovingRows-1 hold every pattern entry; F's later rows are the identity's.
   static constexpr int kMovingRows = patterns::Planar::kMovingRows;
   static_assert(patterns::Planar::kDim == N);
+  /// F - I at kJacobianPattern's entries, in its order.
+  using JacobianValues = std::array<double, kJacobianPattern.size()>;
+  /// Propagates x by dt in place and writes F's pattern values (J may be nullptr).
+  static void predict_sparse(Vec<N>& x, double dt, JacobianValues* J);
   /// Propagates x by dt in place and writes F (may be nullptr).
   static void predict(Vec<N>& x, double dt, Mat<N>* F);
 };
@@ -42,7 +46,17 @@ struct Full3DMotionModel {
   static constexpr auto kJacobianPattern = as_pairs<JacobianPattern>();
   static constexpr int kMovingRows = patterns::Full3D::kMovingRows;
   static_assert(patterns::Full3D::kDim == N);
+  using JacobianValues = std::array<double, kJacobianPattern.size()>;
+  static void predict_sparse(Vec<N>& x, double dt, JacobianValues* J);
   static void predict(Vec<N>& x, double dt, Mat<N>* F);
 };
+
+/// F = I + (the pattern values J at the pattern's entries).
+template <class Model>
+Mat<Model::N> jacobian_matrix(const typename Model::JacobianValues& J) {
+  Mat<Model::N> F = Mat<Model::N>::Identity();
+  for (std::size_t e = 0; e < J.size(); ++e) F(Model::kJacobianPattern[e].first, Model::kJacobianPattern[e].second) += J[e];
+  return F;
+}
 
 }  // namespace fusionmap::fusion
