@@ -196,20 +196,22 @@ CorrectResult Ekf<Model>::update(const Measurement& m, const MeasVec& y_in, cons
     res.reason = Rejection::kGate;
     return res;
   }
-  const MatNM K = G.lazyProduct(S_inv);
-  x_.noalias() += K.lazyProduct(y);
-  for (int a : State::kAngles) x_[a] = wrap_angle(x_[a]);
   // Joseph form, (I - KH) P (I - KH)^T + K R K^T, multiplied out with G = P H^T and S = H G + R:
   //   P - K G^T - G K^T + K S K^T = P - (K D^T + D K^T),  D = G - K S / 2.
   // This holds for any gain K, so, as with the Joseph form, an error in K changes P only at
   // second order; and it is one symmetric rank-2m update of O(N^2 m). The lower triangle is
   // computed and mirrored, so P is exactly symmetric.
-  const MatNM D = G - 0.5 * K.lazyProduct(S);
-  if (kUseSimd && simd::simd_enabled()) {
+  MatNM K(N, dim), D(N, dim);
+  if (kUseSimd && simd::simd_enabled() &&
+      simd::gain_update_avx2(G.data(), S.data(), S_inv.data(), y.data(), N, dim, K.data(), D.data(), x_.data())) {
     simd::symmetric_rank2k_update_avx2(P_.data(), K.data(), D.data(), N, dim);
   } else {
+    K.noalias() = G.lazyProduct(S_inv);
+    x_.noalias() += K.lazyProduct(y);
+    D = G - 0.5 * K.lazyProduct(S);
     symmetric_rank2k_update<N, M, kMax>(P_, K, D);
   }
+  for (int a : State::kAngles) x_[a] = wrap_angle(x_[a]);
   res.accepted = true;
   return res;
 }

@@ -118,6 +118,46 @@ void rank2k_full(double* A, const double* U, const double* V, int k) {
   }
 }
 
+/// K = G S^-1, D = G - K S / 2 and x += K y for 15-row columns, each output column a few
+/// multiply-adds of whole columns.
+void gain_15(const double* G, const double* S, const double* S_inv, const double* y, int m, double* K, double* D,
+             double* x) {
+  constexpr int n = 15;
+  const __m256i mask = tail_mask(3);
+  auto load = [&](const double* p, int g) { return g == 3 ? _mm256_maskload_pd(p + 12, mask) : _mm256_loadu_pd(p + 4 * g); };
+  auto store = [&](double* p, int g, __m256d v) {
+    if (g == 3) {
+      _mm256_maskstore_pd(p + 12, mask, v);
+    } else {
+      _mm256_storeu_pd(p + 4 * g, v);
+    }
+  };
+  __m256d xs[4];
+  for (int g = 0; g < 4; ++g) xs[g] = load(x, g);
+  for (int j = 0; j < m; ++j) {
+    __m256d k[4] = {_mm256_setzero_pd(), _mm256_setzero_pd(), _mm256_setzero_pd(), _mm256_setzero_pd()};
+    for (int l = 0; l < m; ++l) {
+      const __m256d c = _mm256_set1_pd(S_inv[j * m + l]);  // S^-1(l, j).
+      for (int g = 0; g < 4; ++g) k[g] = _mm256_fmadd_pd(load(G + l * n, g), c, k[g]);
+    }
+    const __m256d yj = _mm256_set1_pd(y[j]);
+    for (int g = 0; g < 4; ++g) {
+      store(K + j * n, g, k[g]);
+      xs[g] = _mm256_fmadd_pd(k[g], yj, xs[g]);
+    }
+  }
+  for (int g = 0; g < 4; ++g) store(x, g, xs[g]);
+  for (int j = 0; j < m; ++j) {
+    __m256d d[4];
+    for (int g = 0; g < 4; ++g) d[g] = load(G + j * n, g);
+    for (int l = 0; l < m; ++l) {
+      const __m256d c = _mm256_set1_pd(-0.5 * S[j * m + l]);  // -S(l, j) / 2.
+      for (int g = 0; g < 4; ++g) d[g] = _mm256_fmadd_pd(load(K + l * n, g), c, d[g]);
+    }
+    for (int g = 0; g < 4; ++g) store(D + j * n, g, d[g]);
+  }
+}
+
 /// Any other size: plain loops (still compiled for AVX2), then the mirror.
 void mirror(double* A, int n) {
   for (int c = 1; c < n; ++c)
@@ -145,6 +185,13 @@ bool pattern_columns_avx2(patterns::PatternId pattern, const double* in, int row
   return false;
 }
 
+bool gain_update_avx2(const double* G, const double* S, const double* S_inv, const double* y, int n, int m, double* K,
+                      double* D, double* x) {
+  if (n != 15) return false;
+  gain_15(G, S, S_inv, y, m, K, D, x);
+  return true;
+}
+
 void symmetric_rank2k_update_avx2(double* A, const double* U, const double* V, int n, int k) {
   switch (n) {
     case 15: return rank2k_full<3, 3>(A, U, V, k);
@@ -161,6 +208,9 @@ void symmetric_rank2k_update_avx2(double* A, const double* U, const double* V, i
 
 namespace fusionmap::fusion::simd {
 bool pattern_columns_avx2(patterns::PatternId, const double*, int, const double*, double*) { return false; }
+bool gain_update_avx2(const double*, const double*, const double*, const double*, int, int, double*, double*, double*) {
+  return false;
+}
 void symmetric_rank2k_update_avx2(double*, const double*, const double*, int, int) {}
 }  // namespace fusionmap::fusion::simd
 

@@ -26,6 +26,12 @@ void set_simd_enabled(bool on);
 /// returns false otherwise.
 bool pattern_columns_avx2(patterns::PatternId pattern, const double* in, int rows, const double* coef, double* out);
 
+/// The correction's gain step for an n-state filter and an m-dimensional measurement:
+/// K = G S^-1, D = G - K S / 2 (the Joseph update's second factor) and x += K y, with G n x m
+/// (ld n), S and S^-1 m x m (ld m), y an m-vector. Handles n = 15; returns false otherwise.
+bool gain_update_avx2(const double* G, const double* S, const double* S_inv, const double* y, int n, int m, double* K,
+                      double* D, double* x);
+
 /// A <- A - (U V^T + V U^T) for a symmetric n x n A (ld n), U and V n x k (ld n). A stays exactly
 /// symmetric. n <= 16.
 void symmetric_rank2k_update_avx2(double* A, const double* U, const double* V, int n, int k);

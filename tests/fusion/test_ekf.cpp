@@ -198,7 +198,8 @@ void check_predict_against_dense(uint64_t seed) {
   }
 }
 
-// The correction's rank-2m Joseph update against the textbook (I - KH) P (I - KH)^T + K R K^T.
+// The correction's rank-2m Joseph update against the textbook (I - KH) P (I - KH)^T + K R K^T,
+// and its state update against x + K (z - h(x)).
 template <class Model>
 void check_joseph_against_dense(const Measurement& m, uint64_t seed) {
   constexpr int N = Model::N;
@@ -220,6 +221,12 @@ void check_joseph_against_dense(const Measurement& m, uint64_t seed) {
     const Eigen::MatrixXd IKH = Eigen::MatrixXd::Identity(N, N) - K * H;
     const Eigen::MatrixXd joseph = IKH * P * IKH.transpose() + K * R * K.transpose();
     EXPECT_LT((f.P() - joseph).cwiseAbs().maxCoeff(), 1e-12 * P.cwiseAbs().maxCoeff()) << "trial " << trial;
+    Eigen::VectorXd y = m.z - z_pred;
+    for (int i = 0; i < y.size(); ++i)
+      if (angle[i]) y[i] = wrap_angle(y[i]);
+    Vec<N> x_expected = x + K * y;
+    for (int a : State::kAngles) x_expected[a] = wrap_angle(x_expected[a]);
+    EXPECT_LT((f.x() - x_expected).cwiseAbs().maxCoeff(), 1e-12) << "trial " << trial;
     EXPECT_EQ((f.P() - f.P().transpose()).cwiseAbs().maxCoeff(), 0.0);
   }
 }
