@@ -200,9 +200,10 @@ TEST(Consistency, PoseNeesAndSensorNisOnMatchedModels) {
 // The RTS smoother on matched runs (the filter's NEES test above has no smoother; test_smoother.cpp
 // checks it on linear models only). Its pose NEES mean must sit in the chi-square band, and it must
 // beat the filter by far. Epoch by epoch it is held to 50 %, not the filter's 80 %: measured, 63 %
-// of epochs inside, with the mean (2.58) in the lower half of the band. A likely cause, not yet
-// checked: the process noise on vyaw stands in for each turn's angular acceleration, which is not
-// white. The ratio of the covariances' position stds, next to the measured error ratio, is printed.
+// of epochs inside, with the mean (2.58) in the lower half of the band. By 5 s windows it is inside
+// the band at every epoch of the first 25 s, and below it (conservative) at 8-100 % of the epochs
+// after that, while the filter's NEES stays at 2.6-3.3 throughout. The cause is not found yet.
+// The ratio of the covariances' position stds, next to the measured error ratio, is printed.
 TEST(Consistency, SmootherConsistentOnMatchedModels) {
   const Consistency c = monte_carlo("paper_v030_w078", true, true);
   const auto [lo, hi] = chi2_bounds(3.0 * kRuns, kRuns);
