@@ -61,7 +61,7 @@ add_library(fusionmap_fusion
   fusion/smoother.cpp
   fusion/wheel_odometry.cpp)
 target_link_libraries(fusionmap_fusion PUBLIC fusionmap_io)
-# The filter's two O(N^2) kernels also get an AVX2 + FMA build, chosen at run time when the CPU has
+# The filter's inner kernels also get an AVX2 + FMA build, chosen at run time when the CPU has
 # it (fusion/simd_kernels.hpp). Only that file is compiled for AVX2.
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64" AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   set_source_files_properties(fusion/simd_kernels.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma")

@@ -1,5 +1,5 @@
 // The AVX2 + FMA kernels (see simd_kernels.hpp). This file alone is compiled with -mavx2 -mfma,
-// and everything in it but the two entry points has internal linkage.
+// and everything in it but the three entry points has internal linkage.
 #include "fusion/simd_kernels.hpp"
 
 #if defined(__AVX2__) && defined(__FMA__)

@@ -1,9 +1,10 @@
 #pragma once
-// AVX2 + FMA builds of the filter's two O(N^2) kernels, chosen at run time when the CPU has them
-// (the rest of the build targets baseline x86-64). They work on raw column-major arrays with at
-// most 16 rows, four rows per instruction, the last group masked. simd_kernels.cpp is the only
-// file compiled with -mavx2 -mfma, and it uses no Eigen or other inline library code, so no
-// AVX2 instruction can leak into code that runs on a CPU without it.
+// AVX2 + FMA builds of the filter's inner kernels (covariance propagation, gain step, Joseph update),
+// chosen at run time when the CPU has them (the rest of the build targets baseline x86-64). They
+// work on raw column-major arrays with at most 16 rows, four rows per instruction, the last group
+// masked. simd_kernels.cpp is the only file compiled with -mavx2 -mfma, and it uses no Eigen or
+// other inline library code, so no AVX2 instruction can leak into code that runs on a CPU
+// without it.
 //
 // They round differently from the portable kernels (a fused multiply-add rounds once), so results
 // agree to about 1e-15 relative, not bit for bit. set_simd_enabled(false) forces the portable path.
