@@ -115,7 +115,7 @@ void Ekf<Model>::predict_to(double t) {
     P_ += Q_ * dt;
   }
   if (rec) {
-    rec->F = jacobian_matrix<Model>(J);
+    rec->F = Model::jacobian_matrix(J);
     rec->x_pred = x_;
     rec->P_pred = P_;
   }

@@ -6,13 +6,6 @@
 
 namespace fusionmap::fusion {
 
-void PlanarMotionModel::predict(Vec<N>& x, double dt, Mat<N>* F) {
-  if (!F) return predict_sparse(x, dt, nullptr);
-  JacobianValues J;
-  predict_sparse(x, dt, &J);
-  *F = jacobian_matrix<PlanarMotionModel>(J);
-}
-
 void PlanarMotionModel::predict_sparse(Vec<N>& x, double dt, JacobianValues* J) {
   using S = PlanarState;
   const double c = std::cos(x[S::kYaw]), s = std::sin(x[S::kYaw]);
@@ -34,13 +27,6 @@ void PlanarMotionModel::predict_sparse(Vec<N>& x, double dt, JacobianValues* J) 
   // accelerometer's centripetal reading would wrongly grow vy in every turn.
   x[S::kVx] += (ax + w * vy) * dt;
   x[S::kVy] += (ay - w * vx) * dt;
-}
-
-void Full3DMotionModel::predict(Vec<N>& x, double dt, Mat<N>* F) {
-  if (!F) return predict_sparse(x, dt, nullptr);
-  JacobianValues J;
-  predict_sparse(x, dt, &J);
-  *F = jacobian_matrix<Full3DMotionModel>(J);
 }
 
 void Full3DMotionModel::predict_sparse(Vec<N>& x, double dt, JacobianValues* J) {

@@ -21,42 +21,44 @@ constexpr std::array<std::pair<int, int>, Pattern::kEntries> as_pairs() {
   return a;
 }
 
-struct PlanarMotionModel {
-  using State = PlanarState;
+/// What every motion model shares: its state, its Jacobian pattern (fusion/jacobian_patterns.hpp),
+/// and the dense F built from the pattern values that Model::predict_sparse writes.
+template <class Model, class StateT, class Pattern>
+struct MotionModelBase {
+  using State = StateT;
   static constexpr int N = State::kDim;
   /// Entries (row, col) where F - I may be non-zero, sorted by row; every other entry of F is the
   /// identity's. The covariance propagation visits only these (tests check F against the pattern).
-  using JacobianPattern = patterns::Planar;
-  static constexpr auto kJacobianPattern = as_pairs<JacobianPattern>();
+  using JacobianPattern = Pattern;
+  static constexpr auto kJacobianPattern = as_pairs<Pattern>();
   /// Rows 0..kMovingRows-1 hold every pattern entry; F's later rows are the identity's.
-  static constexpr int kMovingRows = patterns::Planar::kMovingRows;
-  static_assert(patterns::Planar::kDim == N);
+  static constexpr int kMovingRows = Pattern::kMovingRows;
+  static_assert(Pattern::kDim == N);
   /// F - I at kJacobianPattern's entries, in its order.
-  using JacobianValues = std::array<double, kJacobianPattern.size()>;
+  using JacobianValues = std::array<double, Pattern::kEntries>;
+
+  /// F = I + (the values J at the pattern's entries).
+  static Mat<N> jacobian_matrix(const JacobianValues& J) {
+    Mat<N> F = Mat<N>::Identity();
+    for (int e = 0; e < Pattern::kEntries; ++e) F(Pattern::kRow[e], Pattern::kCol[e]) += J[e];
+    return F;
+  }
+  /// Propagates x by dt in place and writes F (may be nullptr).
+  static void predict(Vec<N>& x, double dt, Mat<N>* F) {
+    if (!F) return Model::predict_sparse(x, dt, nullptr);
+    JacobianValues J;
+    Model::predict_sparse(x, dt, &J);
+    *F = jacobian_matrix(J);
+  }
+};
+
+struct PlanarMotionModel : MotionModelBase<PlanarMotionModel, PlanarState, patterns::Planar> {
   /// Propagates x by dt in place and writes F's pattern values (J may be nullptr).
   static void predict_sparse(Vec<N>& x, double dt, JacobianValues* J);
-  /// Propagates x by dt in place and writes F (may be nullptr).
-  static void predict(Vec<N>& x, double dt, Mat<N>* F);
 };
 
-struct Full3DMotionModel {
-  using State = Full3DState;
-  static constexpr int N = State::kDim;
-  using JacobianPattern = patterns::Full3D;
-  static constexpr auto kJacobianPattern = as_pairs<JacobianPattern>();
-  static constexpr int kMovingRows = patterns::Full3D::kMovingRows;
-  static_assert(patterns::Full3D::kDim == N);
-  using JacobianValues = std::array<double, kJacobianPattern.size()>;
+struct Full3DMotionModel : MotionModelBase<Full3DMotionModel, Full3DState, patterns::Full3D> {
   static void predict_sparse(Vec<N>& x, double dt, JacobianValues* J);
-  static void predict(Vec<N>& x, double dt, Mat<N>* F);
 };
-
-/// F = I + (the pattern values J at the pattern's entries).
-template <class Model>
-Mat<Model::N> jacobian_matrix(const typename Model::JacobianValues& J) {
-  Mat<Model::N> F = Mat<Model::N>::Identity();
-  for (std::size_t e = 0; e < J.size(); ++e) F(Model::kJacobianPattern[e].first, Model::kJacobianPattern[e].second) += J[e];
-  return F;
-}
 
 }  // namespace fusionmap::fusion
