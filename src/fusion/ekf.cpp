@@ -199,8 +199,9 @@ CorrectResult Ekf<Model>::update(const Measurement& m, const MeasVec& y_in, cons
   // Joseph form, (I - KH) P (I - KH)^T + K R K^T, multiplied out with G = P H^T and S = H G + R:
   //   P - K G^T - G K^T + K S K^T = P - (K D^T + D K^T),  D = G - K S / 2.
   // This holds for any gain K, so, as with the Joseph form, an error in K changes P only at
-  // second order; and it is one symmetric rank-2m update of O(N^2 m). The lower triangle is
-  // computed and mirrored, so P is exactly symmetric.
+  // second order; and it is one symmetric rank-2m update of O(N^2 m). P stays exactly symmetric:
+  // the portable kernel computes the lower triangle and mirrors it, and the AVX2 one sums entries
+  // (r, c) and (c, r) from the same products in the same order.
   MatNM K(N, dim), D(N, dim);
   if (kUseSimd && simd::simd_enabled() &&
       simd::gain_update_avx2(G.data(), S.data(), S_inv.data(), y.data(), N, dim, K.data(), D.data(), x_.data())) {
