@@ -1,6 +1,8 @@
 // Every analytic Jacobian against central differences (GTSAM / manif style).
 #include <gtest/gtest.h>
 
+#include <initializer_list>
+
 #include "core/angles.hpp"
 #include "core/rng.hpp"
 #include "fusion/measurement_models.hpp"
@@ -79,6 +81,14 @@ Measurement meas(MeasKind kind, int dim) {
   return m;
 }
 
+/// A measurement of the state entries `index` (kDirect and kWheelTwist).
+Measurement meas(MeasKind kind, std::initializer_list<int> index) {
+  Measurement m = meas(kind, static_cast<int>(index.size()));
+  int i = 0;
+  for (int k : index) m.index[i++] = k;
+  return m;
+}
+
 }  // namespace
 
 TEST(Jacobians, PlanarMotionModel) { check_motion_jacobian<PlanarMotionModel>(1); }
@@ -89,17 +99,10 @@ TEST(Jacobians, PlanarMeasurementModels) {
   check_measurement_jacobian<PlanarState>(meas(MeasKind::kRange, 1), 4);
   check_measurement_jacobian<PlanarState>(meas(MeasKind::kGyroZ, 1), 5);
   check_measurement_jacobian<PlanarState>(meas(MeasKind::kAccelXY, 2), 6);
-  Measurement d = meas(MeasKind::kDirect, 3);
-  d.index[0] = PlanarState::kVx;
-  d.index[1] = PlanarState::kVy;
-  d.index[2] = PlanarState::kYaw;
-  check_measurement_jacobian<PlanarState>(d, 7);
+  check_measurement_jacobian<PlanarState>(meas(MeasKind::kDirect, {PlanarState::kVx, PlanarState::kVy, PlanarState::kYaw}), 7);
   // Wheel twist with the slip state: vx and vyaw scale with (1 + slip |vyaw|).
-  Measurement w = meas(MeasKind::kWheelTwist, 3);
-  w.index[0] = PlanarState::kVx;
-  w.index[1] = PlanarState::kVy;
-  w.index[2] = PlanarState::kVyaw;
-  check_measurement_jacobian<PlanarState>(w, 13);
+  check_measurement_jacobian<PlanarState>(
+      meas(MeasKind::kWheelTwist, {PlanarState::kVx, PlanarState::kVy, PlanarState::kVyaw}), 13);
 }
 
 TEST(MeasurementModels, WheelTwistReadsSlipScaledSpeed) {
@@ -107,9 +110,7 @@ TEST(MeasurementModels, WheelTwistReadsSlipScaledSpeed) {
   x[PlanarState::kVx] = 0.3;
   x[PlanarState::kVyaw] = -0.78;
   x[PlanarState::kWheelSlip] = 0.02;
-  Measurement w = meas(MeasKind::kWheelTwist, 2);
-  w.index[0] = PlanarState::kVx;
-  w.index[1] = PlanarState::kVyaw;
+  const Measurement w = meas(MeasKind::kWheelTwist, {PlanarState::kVx, PlanarState::kVyaw});
   MeasVec z;
   MeasJac<PlanarState::kDim> H;
   std::array<bool, kMaxMeasDim> angle;
@@ -120,9 +121,7 @@ TEST(MeasurementModels, WheelTwistReadsSlipScaledSpeed) {
   Vec<Full3DState::kDim> x3 = Vec<Full3DState::kDim>::Zero();
   x3[Full3DState::kVx] = 0.3;
   x3[Full3DState::kVyaw] = -0.78;
-  Measurement w3 = w;
-  w3.index[0] = Full3DState::kVx;
-  w3.index[1] = Full3DState::kVyaw;
+  const Measurement w3 = meas(MeasKind::kWheelTwist, {Full3DState::kVx, Full3DState::kVyaw});
   MeasJac<Full3DState::kDim> H3;
   ASSERT_TRUE(linearize<Full3DState>(w3, x3, z, H3, angle));
   EXPECT_EQ(z[0], 0.3);
@@ -134,12 +133,8 @@ TEST(Jacobians, Full3DMeasurementModels) {
   check_measurement_jacobian<Full3DState>(meas(MeasKind::kRange, 1), 9);
   check_measurement_jacobian<Full3DState>(meas(MeasKind::kGyroZ, 1), 10);
   check_measurement_jacobian<Full3DState>(meas(MeasKind::kAccelXY, 2), 11);
-  Measurement d = meas(MeasKind::kDirect, 4);
-  d.index[0] = Full3DState::kRoll;
-  d.index[1] = Full3DState::kVz;
-  d.index[2] = Full3DState::kAz;
-  d.index[3] = Full3DState::kVyaw;
-  check_measurement_jacobian<Full3DState>(d, 12);
+  check_measurement_jacobian<Full3DState>(
+      meas(MeasKind::kDirect, {Full3DState::kRoll, Full3DState::kVz, Full3DState::kAz, Full3DState::kVyaw}), 12);
 }
 
 TEST(MotionModel, PlanarConstantTurnIsExactForSmallSteps) {
