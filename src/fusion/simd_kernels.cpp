@@ -31,6 +31,12 @@ struct Column {
     for (int g = 0; g < kGroups; ++g) p[g] = _mm256_fmadd_pd(b, _mm256_loadu_pd(c + 4 * g), p[g]);
     if constexpr (kRem > 0) p[kGroups] = _mm256_fmadd_pd(b, _mm256_maskload_pd(c + 4 * kGroups, mask), p[kGroups]);
   }
+  void zero() {
+    for (auto& q : p) q = _mm256_setzero_pd();
+  }
+  void add(const Column& o) {
+    for (int g = 0; g < kPackets; ++g) p[g] = _mm256_add_pd(p[g], o.p[g]);
+  }
   void store(double* c, __m256i mask) const {
     for (int g = 0; g < kGroups; ++g) _mm256_storeu_pd(c + 4 * g, p[g]);
     if constexpr (kRem > 0) _mm256_maskstore_pd(c + 4 * kGroups, mask, p[kGroups]);
@@ -62,9 +68,9 @@ void pattern_row(const double* in, const double* coef, double* out, __m256i mask
   constexpr int ld = 4 * kGroups + kRem;
   Column<kGroups, kRem> a, b;
   a.load(in + I * ld, mask);
-  for (auto& p : b.p) p = _mm256_setzero_pd();
+  b.zero();
   row_entries<Pat, kGroups, kRem, row_begin<Pat>(I), row_begin<Pat>(I + 1)>(in, coef, a, b, mask);
-  for (int g = 0; g < Column<kGroups, kRem>::kPackets; ++g) a.p[g] = _mm256_add_pd(a.p[g], b.p[g]);
+  a.add(b);
   a.store(out + I * ld, mask);
 }
 
@@ -89,32 +95,19 @@ void pattern_columns(const double* in, const double* coef, double* out) {
 template <int kGroups, int kRem>
 void rank2k_full(double* A, const double* U, const double* V, int k) {
   constexpr int n = 4 * kGroups + kRem;
-  constexpr int kPackets = kGroups + (kRem > 0 ? 1 : 0);
   const __m256i mask = tail_mask(kRem);
-  auto load = [&](const double* p, int g) {
-    return (kRem > 0 && g == kGroups) ? _mm256_maskload_pd(p + 4 * g, mask) : _mm256_loadu_pd(p + 4 * g);
-  };
   for (int c = 0; c < n; ++c) {
-    double* a = A + c * n;
-    __m256d acc[kPackets], acc2[kPackets];
-    for (int g = 0; g < kPackets; ++g) acc[g] = acc2[g] = _mm256_setzero_pd();
+    Column<kGroups, kRem> acc, acc2, a;
+    acc.zero();
+    acc2.zero();
     for (int kk = 0; kk < k; ++kk) {
-      const double* u = U + kk * n;
-      const double* v = V + kk * n;
-      const __m256d vc = _mm256_set1_pd(v[c]), uc = _mm256_set1_pd(u[c]);
-      for (int g = 0; g < kPackets; ++g) {
-        acc[g] = _mm256_fnmadd_pd(load(u, g), vc, acc[g]);
-        acc2[g] = _mm256_fnmadd_pd(load(v, g), uc, acc2[g]);
-      }
+      acc.fmadd(-V[kk * n + c], U + kk * n, mask);
+      acc2.fmadd(-U[kk * n + c], V + kk * n, mask);
     }
-    for (int g = 0; g < kPackets; ++g) {
-      const __m256d r = _mm256_add_pd(load(a, g), _mm256_add_pd(acc[g], acc2[g]));
-      if (kRem > 0 && g == kGroups) {
-        _mm256_maskstore_pd(a + 4 * g, mask, r);
-      } else {
-        _mm256_storeu_pd(a + 4 * g, r);
-      }
-    }
+    acc.add(acc2);
+    a.load(A + c * n, mask);
+    a.add(acc);
+    a.store(A + c * n, mask);
   }
 }
 
@@ -124,37 +117,21 @@ void gain_15(const double* G, const double* S, const double* S_inv, const double
              double* x) {
   constexpr int n = 15;
   const __m256i mask = tail_mask(3);
-  auto load = [&](const double* p, int g) { return g == 3 ? _mm256_maskload_pd(p + 12, mask) : _mm256_loadu_pd(p + 4 * g); };
-  auto store = [&](double* p, int g, __m256d v) {
-    if (g == 3) {
-      _mm256_maskstore_pd(p + 12, mask, v);
-    } else {
-      _mm256_storeu_pd(p + 4 * g, v);
-    }
-  };
-  __m256d xs[4];
-  for (int g = 0; g < 4; ++g) xs[g] = load(x, g);
+  Column<3, 3> xs;
+  xs.load(x, mask);
   for (int j = 0; j < m; ++j) {
-    __m256d k[4] = {_mm256_setzero_pd(), _mm256_setzero_pd(), _mm256_setzero_pd(), _mm256_setzero_pd()};
-    for (int l = 0; l < m; ++l) {
-      const __m256d c = _mm256_set1_pd(S_inv[j * m + l]);  // S^-1(l, j).
-      for (int g = 0; g < 4; ++g) k[g] = _mm256_fmadd_pd(load(G + l * n, g), c, k[g]);
-    }
-    const __m256d yj = _mm256_set1_pd(y[j]);
-    for (int g = 0; g < 4; ++g) {
-      store(K + j * n, g, k[g]);
-      xs[g] = _mm256_fmadd_pd(k[g], yj, xs[g]);
-    }
+    Column<3, 3> kj;
+    kj.zero();
+    for (int l = 0; l < m; ++l) kj.fmadd(S_inv[j * m + l], G + l * n, mask);  // S^-1(l, j).
+    kj.store(K + j * n, mask);
+    xs.fmadd(y[j], K + j * n, mask);
   }
-  for (int g = 0; g < 4; ++g) store(x, g, xs[g]);
+  xs.store(x, mask);
   for (int j = 0; j < m; ++j) {
-    __m256d d[4];
-    for (int g = 0; g < 4; ++g) d[g] = load(G + j * n, g);
-    for (int l = 0; l < m; ++l) {
-      const __m256d c = _mm256_set1_pd(-0.5 * S[j * m + l]);  // -S(l, j) / 2.
-      for (int g = 0; g < 4; ++g) d[g] = _mm256_fmadd_pd(load(K + l * n, g), c, d[g]);
-    }
-    for (int g = 0; g < 4; ++g) store(D + j * n, g, d[g]);
+    Column<3, 3> dj;
+    dj.load(G + j * n, mask);
+    for (int l = 0; l < m; ++l) dj.fmadd(-0.5 * S[j * m + l], K + l * n, mask);  // -S(l, j) / 2.
+    dj.store(D + j * n, mask);
   }
 }
 
@@ -194,8 +171,7 @@ bool gain_update_avx2(const double* G, const double* S, const double* S_inv, con
 
 void symmetric_rank2k_update_avx2(double* A, const double* U, const double* V, int n, int k) {
   switch (n) {
-    case 15: return rank2k_full<3, 3>(A, U, V, k);
-    case 10: return rank2k_full<2, 2>(A, U, V, k);
+    case 15: return rank2k_full<3, 3>(A, U, V, k);  // The 3D filter's size; others are not on a hot path.
     default:
       rank2k_lower_any(A, U, V, n, k);
       mirror(A, n);
