@@ -49,10 +49,10 @@ TEST(Accuracy, PaperSpeedSettings) {
                 fused * 1e3, raw * 1e3, raw / fused, smooth * 1e3, fused / smooth);
     EXPECT_LE(fused, 0.01) << name;
     EXPECT_GE(raw / fused, 3.0) << name;
-    // The target is filter ATE <= 1.5x the smoother's. Measured: 1.83-1.90x. Smoothing gains
-    // sqrt(2) only where the error is a random walk, and about 2 where a random-walking velocity
-    // (heading, slip) drives it (Smoother.* tests); docs/fusion.md splits the gap by phase. This
-    // bound guards the measured level.
+    // The target is filter ATE <= 1.5x the smoother's. Measured: 1.83-1.90x. No causal
+    // estimator can reach 1.5x against a smoother with the same information: the Riccati bound
+    // (SmoothingBound.*, test_smoothing_bound.cpp) gives the optimal filter 2.25-2.37x the optimal
+    // smoother's RMSE on these scenarios. This guards the measured level.
     EXPECT_LE(fused / smooth, 2.1) << name;
   }
 }
