@@ -202,7 +202,10 @@ TEST(Consistency, PoseNeesAndSensorNisOnMatchedModels) {
 // beat the filter by far. Epoch by epoch it is held to 50 %, not the filter's 80 %: measured, 63 %
 // of epochs inside, with the mean (2.58) in the lower half of the band. By 5 s windows it is inside
 // the band at every epoch of the first 25 s, and below it (conservative) at 8-100 % of the epochs
-// after that, while the filter's NEES stays at 2.6-3.3 throughout. The cause is not found yet.
+// after that, while the filter's NEES stays at 2.6-3.3 throughout. Split into parts: the position
+// part is conservative throughout (0.62-0.90 per dof; the position process noise covers a random
+// walk the simulated truth does not have), the yaw part overconfident in the first 20 s (1.39-1.60;
+// the RTS pass linearises at the filter's early yaw estimates); docs/fusion.md has the figures.
 // The ratio of the covariances' position stds, next to the measured error ratio, is printed.
 TEST(Consistency, SmootherConsistentOnMatchedModels) {
   const Consistency c = monte_carlo("paper_v030_w078", true, true);
