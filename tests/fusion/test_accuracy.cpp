@@ -51,7 +51,7 @@ TEST(Accuracy, PaperSpeedSettings) {
     EXPECT_GE(raw / fused, 3.0) << name;
     // The target is filter ATE <= 1.5x the smoother's. Measured: 1.83-1.90x. No causal
     // estimator can reach 1.5x against a smoother with the same information: the Riccati bound
-    // (SmoothingBound.*, test_smoothing_bound.cpp) gives the optimal filter 2.25-2.37x the optimal
+    // (SmoothingBound.*, test_smoothing_bound.cpp) gives the optimal filter 2.28-2.40x the optimal
     // smoother's RMSE on these scenarios. This guards the measured level.
     EXPECT_LE(fused / smooth, 2.1) << name;
   }

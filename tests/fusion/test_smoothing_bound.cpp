@@ -16,6 +16,7 @@
 // says how much of the smoother's gain is left for a better filter to win.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <cmath>
@@ -46,8 +47,10 @@ struct Bound {
   double smoother_rmse_after_9s_m = 0;
 };
 
-/// Riccati forward pass and RTS backward pass along the simulated truth.
-Bound riccati_bound(const SimulationResult& sim, const Scenario& sc, const BoundOptions& o) {
+/// Riccati forward pass and RTS backward pass along the simulated truth; the errors are taken at
+/// `output_times` (those of our filter's output).
+Bound riccati_bound(const SimulationResult& sim, const Scenario& sc, const BoundOptions& o,
+                    const std::vector<double>& output_times) {
   const auto& gt = sim.dataset.groundtruth;
   const auto& tw = sim.dataset.groundtruth_twist;
   const Calibration& cal = sim.dataset.calibration;
@@ -114,17 +117,16 @@ Bound riccati_bound(const SimulationResult& sim, const Scenario& sc, const Bound
     P_s[k] = P_filt[k] + C * (P_s[k + 1] - P_pred[k + 1]) * C.transpose();
   }
 
-  // The 10 Hz output times of `fusionmap fuse`, from 1 s on (the filter starts on the first fixes).
   Bound b;
   double sf = 0, ss = 0, sf9 = 0, ss9 = 0;
   int m = 0, m9 = 0;
-  const auto step = static_cast<std::size_t>(std::lround(0.1 / dt));
-  for (std::size_t k = static_cast<std::size_t>(std::lround(1.0 / dt)); k < n; k += step) {
+  for (const double t : output_times) {
+    const auto k = std::min(n - 1, static_cast<std::size_t>(std::lround(t / dt)));
     const double pf = P_filt[k](kX, kX) + P_filt[k](kY, kY), ps = P_s[k](kX, kX) + P_s[k](kY, kY);
     sf += pf;
     ss += ps;
     ++m;
-    if (gt[k].t >= 9.0) {
+    if (t >= 9.0) {
       sf9 += pf;
       ss9 += ps;
       ++m9;
@@ -160,7 +162,11 @@ TEST(SmoothingBound, OptimalFilterIsMoreThanTwiceTheOptimalSmootherOnThePaperSce
       const AteResult smoothed = ate_of(r.sim.dataset.groundtruth, to_trajectory(r.run.smoothed));
       ours_filter += std::pow(r.ate.translation_m.rmse, 2) / kSeeds;
       ours_smoother += std::pow(smoothed.translation_m.rmse, 2) / kSeeds;
-      if (seed == 1) bound = riccati_bound(r.sim, sc, o);  // Depends on the truth and noise levels only.
+      if (seed == 1) {  // The bound depends on the truth and the noise levels only.
+        std::vector<double> times;
+        for (const FusedSample& f : r.run.filtered) times.push_back(f.t);
+        bound = riccati_bound(r.sim, sc, o, times);
+      }
     }
     ours_filter = std::sqrt(ours_filter);
     ours_smoother = std::sqrt(ours_smoother);
