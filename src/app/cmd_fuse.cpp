@@ -69,7 +69,7 @@ Runner add_fuse(CLI::App& app) {
     for (const auto& s : run.stats) {
       if (s.accepted + s.rejected_gate + s.rejected_other + s.too_old == 0) continue;
       spdlog::info("  {:<10} accepted {:>7}  gated {:>5}  other {:>3}  too old {:>3}  duplicate {:>3}  replays {:>5}  "
-                   "forced {:>3}  mean NIS/dof {:.2f}",
+                   "forced {:>3}  mean NIS/dof of accepted {:.2f}",
                    s.name, s.accepted, s.rejected_gate, s.rejected_other, s.too_old, s.duplicate, s.replays, s.forced,
                    s.nis_dof ? s.nis_sum / s.nis_dof : 0.0);
     }

@@ -41,7 +41,7 @@ void FusionEngine<Model>::count(const Measurement& m, const CorrectResult& r, in
   } else {
     s.rejected_other += sign;
   }
-  if (r.accepted || r.reason == Rejection::kGate) {
+  if (r.accepted) {
     s.nis_sum += sign * r.nis;
     s.nis_count += sign;
     s.nis_dof += sign * r.dim;

@@ -22,7 +22,10 @@ struct SensorStats {
   long duplicate = 0;        ///< Same sensor, same stamp as an earlier measurement.
   long replays = 0;          ///< Late arrivals that caused a rollback.
   long forced = 0;           ///< Measurements applied without the gate to end a lock-out.
-  double nis_sum = 0.0;      ///< Sum of NIS over accepted and gated measurements.
+  /// Sum of NIS over the accepted measurements. Divided by nis_dof it is near 1 when the
+  /// configured noise (R and Q) matches the data; the gated ones are left out, since they are the
+  /// outliers the gate is there for, and a few of them would swamp the mean.
+  double nis_sum = 0.0;
   long nis_count = 0;
   long nis_dof = 0;          ///< Sum of measurement dimensions over nis_count.
   double last_time = -1e300; ///< Time of its latest processed measurement.

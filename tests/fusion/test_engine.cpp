@@ -57,7 +57,9 @@ TEST(Engine, ShuffledArrivalEqualsSortedArrival) {
                    [](const Measurement& a, const Measurement& b) { return a.t_arrival < b.t_arrival; });
   ASSERT_FALSE(std::is_sorted(shuffled.begin(), shuffled.end(), process_before));
 
-  Engine a(options()), b(options());
+  EngineOptions o = options();
+  o.record_decisions = true;
+  Engine a(o), b(o);
   init(a, sorted);
   init(b, sorted);
   for (const auto& m : sorted) a.push(m);
@@ -72,6 +74,20 @@ TEST(Engine, ShuffledArrivalEqualsSortedArrival) {
   for (int s = 0; s < kSensorCount; ++s) {
     EXPECT_EQ(a.stats()[s].accepted, b.stats()[s].accepted);
     EXPECT_EQ(a.stats()[s].rejected_gate, b.stats()[s].rejected_gate);
+    // The NIS summary survives the rollbacks: it is the mean over the final decisions of the
+    // accepted measurements, in both orders.
+    if (b.stats()[s].accepted == 0) continue;  // No such sensor in the stream (visual odometry).
+    double nis = 0;
+    long dof = 0;
+    for (const CorrectResult& d : b.decisions()[s]) {
+      if (!d.accepted) continue;
+      nis += d.nis;
+      dof += d.dim;
+    }
+    ASSERT_GT(dof, 0) << s;
+    EXPECT_EQ(b.stats()[s].nis_dof, dof) << s;
+    EXPECT_NEAR(b.stats()[s].nis_sum / dof, nis / dof, 1e-9 * (1 + nis / dof)) << s;
+    EXPECT_NEAR(a.stats()[s].nis_sum / dof, nis / dof, 1e-9 * (1 + nis / dof)) << s;
   }
   long replays = 0;
   for (const auto& s : b.stats()) replays += s.replays;
