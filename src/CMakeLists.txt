@@ -14,6 +14,7 @@ add_library(fusionmap_io
   io/calibration.cpp
   io/csv.cpp
   io/dataset.cpp
+  io/marvelmind.cpp
   io/png_writer.cpp
   io/rgbd.cpp
   io/rosbag.cpp

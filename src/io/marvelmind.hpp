@@ -1,0 +1,119 @@
+#pragma once
+// The Marvelmind streaming protocol (SENSORS.md), as the mobile beacon ("hedgehog") sends it over
+// USB CDC or UART: frames of
+//   0xFF  0x47  code (u16)  N (u8)  N payload bytes  CRC-16/MODBUS (u16)
+// with every multi-byte field little-endian. StreamDecoder cuts a byte stream into frames and
+// decodes the codes the fusion uses; everything it drops is counted by reason, and it resynchronises
+// on the next frame header after garbage or a corrupt frame. The encoders write the same frames
+// (for tests, and for replaying simulated data as a device would send it).
+#include <Eigen/Core>
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <variant>
+#include <vector>
+
+#include "io/calibration.hpp"
+
+namespace fusionmap::marvelmind {
+
+/// Data codes (SENSORS.md).
+enum Code : uint16_t {
+  kPositionCm = 0x0001,
+  kBeaconsCm = 0x0002,
+  kRawImu = 0x0003,
+  kRawDistances = 0x0004,
+  kPositionMm = 0x0011,
+  kBeaconsMm = 0x0012,
+  kPositionMmRealTime = 0x0081,
+};
+
+/// CRC-16/MODBUS: reflected polynomial 0xA001, initial value 0xFFFF, no final xor.
+uint16_t crc16_modbus(const uint8_t* data, std::size_t n);
+
+/// A position fix of a mobile beacon (codes 0x0001, 0x0011, 0x0081).
+struct HedgePosition {
+  uint16_t code = kPositionMm;            ///< Which code carried it; the encoder writes this one.
+  uint32_t device_timestamp = 0;          ///< Since the beacon's wake-up; unit by flags bit1 (not in 0x0081).
+  std::optional<int64_t> unix_time_ms;    ///< Real time, 0x0081 only.
+  Eigen::Vector3d p_m = Eigen::Vector3d::Zero();  ///< Position in the beacons' map frame, m.
+  uint8_t flags = 0;                      ///< bit0 = not valid, bit1 = timestamp in ms (else 1/64 s).
+  uint8_t address = 0;                    ///< Mobile beacon address.
+  uint16_t angle_raw = 0;                 ///< Paired-beacon orientation field, as sent.
+  double time_since_emission_s = 0.0;     ///< Age of the fix when sent, s (ms resolution).
+  bool valid() const { return (flags & 0x01) == 0; }
+  /// device_timestamp in seconds (ms or 1/64 s, by flags bit1).
+  double device_time_s() const { return (flags & 0x02) ? device_timestamp * 1e-3 : device_timestamp / 64.0; }
+};
+
+/// The stationary beacons' positions (codes 0x0002, 0x0012), sent about every 10 s.
+struct BeaconPositions {
+  uint16_t code = kBeaconsMm;
+  std::vector<Beacon> beacons;  ///< Address and position, m.
+};
+
+/// Raw distances from one mobile beacon to up to four stationary ones (code 0x0004).
+struct RawDistances {
+  struct Entry {
+    uint8_t beacon_address = 0;
+    double distance_m = 0.0;
+    bool available = true;      ///< Flags bit0 clear.
+  };
+  uint8_t hedge_address = 0;
+  std::vector<Entry> entries;   ///< Only the slots with a beacon address (0 = empty slot).
+  uint32_t device_timestamp = 0;
+  double time_shift_s = 0.0;
+};
+
+/// Raw IMU of the mobile beacon (code 0x0003), about 100 Hz.
+struct RawImu {
+  Eigen::Vector3d accel_mps2 = Eigen::Vector3d::Zero();  ///< 1 mg per LSB.
+  Eigen::Vector3d gyro_radps = Eigen::Vector3d::Zero();  ///< 0.0175 deg/s per LSB.
+  Eigen::Vector3i compass_raw = Eigen::Vector3i::Zero();
+  uint8_t address = 0;
+  uint32_t device_timestamp = 0;  ///< ms.
+  uint8_t flags = 0;
+};
+
+using Packet = std::variant<HedgePosition, BeaconPositions, RawDistances, RawImu>;
+
+/// What the decoder dropped, by reason, and what it kept.
+struct DecoderStats {
+  long frames = 0;          ///< Frames decoded into packets.
+  long crc_errors = 0;      ///< Headers whose frame failed the CRC (corrupt, or a false header in the data).
+  long bad_length = 0;      ///< Headers of a decoded code with a length it does not have; beacon lists that do not add up.
+  long unsupported = 0;     ///< Frames with a good CRC and a code not decoded here (telemetry, fused IMU, ...).
+  long bytes_skipped = 0;   ///< Bytes thrown away while looking for a frame header.
+};
+
+class StreamDecoder {
+ public:
+  /// Appends n bytes of the stream and decodes every frame they complete into `out`. A frame split
+  /// across calls is kept until its last byte arrives. A false header of a code not decoded here
+  /// holds back what follows it until its claimed length (at most 262 bytes) has arrived and
+  /// failed the CRC; the frames behind it then come out, none lost.
+  void feed(const uint8_t* data, std::size_t n, std::vector<Packet>& out);
+  /// At the end of the stream: decodes whatever frames the held-back bytes still contain, and
+  /// drops the rest (a truncated last frame), counted in bytes_skipped.
+  void finish(std::vector<Packet>& out);
+  const DecoderStats& stats() const { return stats_; }
+  /// Bytes held back: an incomplete frame, or a possible header at the end.
+  std::size_t pending() const { return buf_.size() - start_; }
+
+ private:
+  /// Decodes the frame at buf_[start_] if it is complete; returns false when more bytes are needed.
+  bool take_frame(std::vector<Packet>& out);
+  std::vector<uint8_t> buf_;
+  std::size_t start_ = 0;
+  DecoderStats stats_;
+};
+
+/// One frame with this code and payload, CRC included.
+std::vector<uint8_t> encode_frame(uint16_t code, const std::vector<uint8_t>& payload);
+/// Frames of a packet, with the code it names (0x0001 / 0x0011 / 0x0081; 0x0002 / 0x0012).
+std::vector<uint8_t> encode(const HedgePosition& p);
+std::vector<uint8_t> encode(const BeaconPositions& b);
+std::vector<uint8_t> encode(const RawDistances& d);
+std::vector<uint8_t> encode(const RawImu& m);
+
+}  // namespace fusionmap::marvelmind
