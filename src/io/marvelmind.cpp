@@ -59,6 +59,17 @@ Eigen::Vector3d read_xyz(Reader& r, double to_m) {
   return Eigen::Vector3d(x, y, z) * to_m;
 }
 
+/// x, y, z as i16 cm or i32 mm, the two layouts every position-carrying code uses.
+void put_xyz(Writer& w, const Eigen::Vector3d& p_m, bool cm, const char* what) {
+  for (int i = 0; i < 3; ++i) {
+    if (cm) {
+      w.put_scaled<int16_t>(p_m[i], 100.0, what);
+    } else {
+      w.put_scaled<int32_t>(p_m[i], 1000.0, what);
+    }
+  }
+}
+
 /// Expected payload length of a code, or -1 when it depends on the content (beacon lists).
 int fixed_length(uint16_t code) {
   switch (code) {
@@ -239,13 +250,7 @@ std::vector<uint8_t> encode(const HedgePosition& p) {
   } else {
     w.put<uint32_t>(p.device_timestamp);
   }
-  for (int i = 0; i < 3; ++i) {
-    if (p.code == kPositionCm) {
-      w.put_scaled<int16_t>(p.p_m[i], 100.0, "position (cm)");
-    } else {
-      w.put_scaled<int32_t>(p.p_m[i], 1000.0, "position (mm)");
-    }
-  }
+  put_xyz(w, p.p_m, p.code == kPositionCm, "position");
   w.put<uint8_t>(p.flags);
   w.put<uint8_t>(p.address);
   w.put<uint16_t>(p.angle_raw);
@@ -262,13 +267,7 @@ std::vector<uint8_t> encode(const BeaconPositions& b) {
   w.put<uint8_t>(static_cast<uint8_t>(b.beacons.size()));
   for (const Beacon& beacon : b.beacons) {
     w.put<uint8_t>(static_cast<uint8_t>(beacon.address));
-    for (int i = 0; i < 3; ++i) {
-      if (b.code == kBeaconsCm) {
-        w.put_scaled<int16_t>(beacon.p_in_map[i], 100.0, "beacon position (cm)");
-      } else {
-        w.put_scaled<int32_t>(beacon.p_in_map[i], 1000.0, "beacon position (mm)");
-      }
-    }
+    put_xyz(w, beacon.p_in_map, b.code == kBeaconsCm, "beacon position");
     w.put<uint8_t>(0);
   }
   return encode_frame(b.code, w.out);
