@@ -60,7 +60,8 @@ Eigen::Vector3d read_xyz(Reader& r, double to_m) {
 }
 
 /// x, y, z as i16 cm or i32 mm, the two layouts every position-carrying code uses.
-void put_xyz(Writer& w, const Eigen::Vector3d& p_m, bool cm, const char* what) {
+Eigen::Vector3d read_cm_or_mm(Reader& r, bool cm) { return cm ? read_xyz<int16_t>(r, 0.01) : read_xyz<int32_t>(r, 0.001); }
+void put_cm_or_mm(Writer& w, const Eigen::Vector3d& p_m, bool cm, const char* what) {
   for (int i = 0; i < 3; ++i) {
     if (cm) {
       w.put_scaled<int16_t>(p_m[i], 100.0, what);
@@ -90,7 +91,7 @@ HedgePosition decode_position(uint16_t code, Reader r) {
   } else {
     h.device_timestamp = r.get<uint32_t>();
   }
-  h.p_m = code == kPositionCm ? read_xyz<int16_t>(r, 0.01) : read_xyz<int32_t>(r, 0.001);
+  h.p_m = read_cm_or_mm(r, code == kPositionCm);
   h.flags = r.get<uint8_t>();
   h.address = r.get<uint8_t>();
   h.angle_raw = r.get<uint16_t>();
@@ -109,7 +110,7 @@ std::optional<BeaconPositions> decode_beacons(uint16_t code, Reader r, std::size
   for (std::size_t i = 0; i < count; ++i) {
     Beacon beacon;
     beacon.address = r.get<uint8_t>();
-    beacon.p_in_map = code == kBeaconsCm ? read_xyz<int16_t>(r, 0.01) : read_xyz<int32_t>(r, 0.001);
+    beacon.p_in_map = read_cm_or_mm(r, code == kBeaconsCm);
     r.skip(1);
     b.beacons.push_back(beacon);
   }
@@ -175,10 +176,14 @@ void StreamDecoder::finish(std::vector<Packet>& out) {
   // What is held back is a truncated last frame or a false header with frames behind it: drop
   // its first byte and look again, until nothing is held.
   while (pending() > 0) {
-    ++stats_.bytes_skipped;
-    ++start_;
+    skip_byte();
     feed(nullptr, 0, out);
   }
+}
+
+void StreamDecoder::skip_byte() {
+  ++stats_.bytes_skipped;
+  ++start_;
 }
 
 bool StreamDecoder::take_frame(std::vector<Packet>& out) {
@@ -192,16 +197,14 @@ bool StreamDecoder::take_frame(std::vector<Packet>& out) {
     // A code we decode with a length it does not have: a false or corrupt header, or a firmware
     // variant. Rejected at once, not after waiting for n more bytes, so that it delays nothing.
     ++stats_.bad_length;
-    ++stats_.bytes_skipped;
-    ++start_;
+    skip_byte();
     return true;
   }
   if (avail < n + kOverhead) return false;
   if (crc16_modbus(f, n + kOverhead) != 0) {
     // Corrupt, or a header-like pair inside other data: move one byte on and look again.
     ++stats_.crc_errors;
-    ++stats_.bytes_skipped;
-    ++start_;
+    skip_byte();
     return true;
   }
   start_ += n + kOverhead;
@@ -250,7 +253,7 @@ std::vector<uint8_t> encode(const HedgePosition& p) {
   } else {
     w.put<uint32_t>(p.device_timestamp);
   }
-  put_xyz(w, p.p_m, p.code == kPositionCm, "position");
+  put_cm_or_mm(w, p.p_m, p.code == kPositionCm, "position");
   w.put<uint8_t>(p.flags);
   w.put<uint8_t>(p.address);
   w.put<uint16_t>(p.angle_raw);
@@ -267,7 +270,7 @@ std::vector<uint8_t> encode(const BeaconPositions& b) {
   w.put<uint8_t>(static_cast<uint8_t>(b.beacons.size()));
   for (const Beacon& beacon : b.beacons) {
     w.put<uint8_t>(static_cast<uint8_t>(beacon.address));
-    put_xyz(w, beacon.p_in_map, b.code == kBeaconsCm, "beacon position");
+    put_cm_or_mm(w, beacon.p_in_map, b.code == kBeaconsCm, "beacon position");
     w.put<uint8_t>(0);
   }
   return encode_frame(b.code, w.out);

@@ -5,7 +5,7 @@
 // with every multi-byte field little-endian. StreamDecoder cuts a byte stream into frames and
 // decodes the codes the fusion uses; everything it drops is counted by reason, and it resynchronises
 // on the next frame header after garbage or a corrupt frame. The encoders write the same frames
-// (for tests, and for replaying simulated data as a device would send it).
+// (used by the tests and the benchmark).
 #include <Eigen/Core>
 #include <cstddef>
 #include <cstdint>
@@ -103,6 +103,8 @@ class StreamDecoder {
  private:
   /// Decodes the frame at buf_[start_] if it is complete; returns false when more bytes are needed.
   bool take_frame(std::vector<Packet>& out);
+  /// Drops the byte at start_ (a header that led nowhere) so that the scan resumes after it.
+  void skip_byte();
   std::vector<uint8_t> buf_;
   std::size_t start_ = 0;
   DecoderStats stats_;
