@@ -8,7 +8,7 @@
 namespace fusionmap {
 
 struct StampedPose {
-  double t = 0.0;                                      ///< Time, seconds.
+  double t = 0.0;  ///< Time, s: as in the file, or since an origin the reader was given (StampOptions).
   Eigen::Vector3d p = Eigen::Vector3d::Zero();         ///< Position of the body in the fixed frame, m.
   Eigen::Quaterniond q = Eigen::Quaterniond::Identity();  ///< Orientation of the body in the fixed frame.
 
