@@ -34,6 +34,7 @@ struct Opts {
   double rpe_delta = 1.0;
   std::string rpe_unit = "f";
   bool all_pairs = false;
+  bool pairs_from_reference = false;
   bool segments = false;
   std::vector<double> segment_lengths;
   std::string gt_kitti_times;
@@ -43,15 +44,30 @@ struct Opts {
   std::string out;
 };
 
-nlohmann::json evaluate_one(const Opts& o, const Trajectory& gt, std::size_t k, EstimateReport& rep) {
+/// Reads an evaluation input (TUM, EuRoC, or KITTI with `kitti_times`): equal stamps are accepted
+/// with a warning, stamps going back are an error.
+Trajectory read_input(const std::string& path, const std::string& kitti_times, const StampOptions& stamps) {
+  const Trajectory t = kitti_times.empty() ? read_trajectory(path, stamps) : read_kitti(path, kitti_times, stamps);
+  if (const std::size_t dup = count_duplicate_stamps(t); dup > 0) {
+    spdlog::warn("{}: {} poses have the same stamp as the one before; each is matched as evo does (the nearest "
+                 "stamp within --max-diff, the first row on a tie)",
+                 path, dup);
+  }
+  return t;
+}
+
+nlohmann::json evaluate_one(const Opts& o, const Trajectory& gt, const StampOptions& stamps, std::size_t k,
+                            EstimateReport& rep) {
   const std::string& path = o.est[k];
   AteOptions opt;
   opt.align = parse_align_mode(o.align);
   opt.n_align = o.n_align;
   opt.association = {o.max_diff, o.offset, o.greedy};
-  const Trajectory est = k < o.est_kitti_times.size() ? read_kitti(path, o.est_kitti_times[k]) : read_trajectory(path);
+  const Trajectory est = read_input(path, k < o.est_kitti_times.size() ? o.est_kitti_times[k] : "", stamps);
   const AteResult r = compute_ate(gt, est, opt);
-  const RpeResult rpe = compute_rpe(r.gt_matched, r.est_aligned, {o.rpe_delta, parse_delta_unit(o.rpe_unit), o.all_pairs});
+  RpeOptions rpe_opt{o.rpe_delta, parse_delta_unit(o.rpe_unit), o.all_pairs};
+  rpe_opt.pairs_from_reference = o.pairs_from_reference;
+  const RpeResult rpe = compute_rpe(r.gt_matched, r.est_aligned, rpe_opt);
   rep.name = std::filesystem::path(path).filename().string();
   rep.ate = r;
   rep.rpe = rpe;
@@ -72,7 +88,7 @@ nlohmann::json evaluate_one(const Opts& o, const Trajectory& gt, std::size_t k, 
                       {"ate_translation_m", stats_json(r.translation_m)},
                       {"ate_rotation_deg", stats_json(r.rotation_deg)},
                       {"rpe", {{"delta", o.rpe_delta}, {"unit", o.rpe_unit}, {"all_pairs", o.all_pairs},
-                               {"pairs", rpe.pairs}, {"translation_m", stats_json(rpe.translation_m)},
+                               {"pairs_from_reference", o.pairs_from_reference}, {"pairs", rpe.pairs}, {"translation_m", stats_json(rpe.translation_m)},
                                {"rotation_deg", stats_json(rpe.rotation_deg)}}}};
   if (o.segments) {
     nlohmann::json segs = nlohmann::json::array();
@@ -110,13 +126,15 @@ Runner add_eval(CLI::App& app) {
   app.add_option("--gt", o->gt, "Ground-truth trajectory (TUM, or EuRoC .csv)")->required();
   app.add_option("--est", o->est, "Estimated trajectories (TUM, or EuRoC .csv); repeat for several")->required();
   app.add_option("--align", o->align, "Alignment: none, origin, se2, se3, sim3, posyaw")->capture_default_str();
-  app.add_option("--n-align", o->n_align, "Align on the first N matched poses only (0 = all)")->capture_default_str();
+  app.add_option("--n-align", o->n_align, "Align on the first N matched poses only (0 = all; se3 and sim3 need 3, se2 and posyaw work from 1)")->capture_default_str();
   app.add_option("--max-diff", o->max_diff, "Largest time difference for matching poses, s")->capture_default_str();
   app.add_option("--offset", o->offset, "Time offset added to the estimates' stamps, s")->capture_default_str();
   app.add_flag("--greedy", o->greedy, "TUM benchmark's one-to-one greedy association (use --max-diff 0.02 as TUM)");
   app.add_option("--rpe-delta", o->rpe_delta, "RPE pose-pair spacing")->capture_default_str();
   app.add_option("--rpe-unit", o->rpe_unit, "RPE spacing unit: f (frames), m (metres), s (seconds)")->capture_default_str();
   app.add_flag("--all-pairs", o->all_pairs, "RPE over all pairs, not only consecutive ones");
+  app.add_flag("--pairs-from-reference", o->pairs_from_reference,
+               "Choose the RPE pairs on the ground truth (evo's --pairs_from_reference), not on the estimate");
   app.add_flag("--segments", o->segments, "rpg-style relative error over 10-50 % sub-trajectory lengths");
   app.add_option("--segment-lengths", o->segment_lengths, "Sub-trajectory lengths in metres instead (implies --segments)");
   app.add_option("--gt-kitti-times", o->gt_kitti_times, "The ground truth is KITTI poses; their stamps are in this file");
@@ -126,7 +144,12 @@ Runner add_eval(CLI::App& app) {
   app.add_option("--out", o->out, "Output directory: results.json, plots/ (PNG, SVG) and report.html");
   app.add_flag("--no-report", o->no_report, "With --out, write results.json only (no plots, no HTML)");
   return [o]() {
-    const Trajectory gt = o->gt_kitti_times.empty() ? read_trajectory(o->gt) : read_kitti(o->gt, o->gt_kitti_times);
+    // Stamps are read exactly and kept as seconds since the ground truth's first stamp, so that
+    // nanosecond stamps near 1.4e18 stay distinct in a double.
+    StampOptions stamps;
+    stamps.order = StampOrder::kNonDecreasing;
+    stamps.origin_ns = first_stamp_ns(o->gt_kitti_times.empty() ? o->gt : o->gt_kitti_times);
+    const Trajectory gt = read_input(o->gt, o->gt_kitti_times, stamps);
     if (!o->segment_lengths.empty()) o->segments = true;
     if (!o->est_kitti_times.empty() && o->est_kitti_times.size() != o->est.size()) {
       spdlog::error("--est-kitti-times needs one file per --est ({} given for {})", o->est_kitti_times.size(), o->est.size());
@@ -136,10 +159,10 @@ Runner add_eval(CLI::App& app) {
                "rmse", "median", "std", "max", "rot rmse", "RPE rmse");
     nlohmann::json results = nlohmann::json::array();
     std::vector<EstimateReport> reports(o->est.size());
-    for (std::size_t i = 0; i < o->est.size(); ++i) results.push_back(evaluate_one(*o, gt, i, reports[i]));
+    for (std::size_t i = 0; i < o->est.size(); ++i) results.push_back(evaluate_one(*o, gt, stamps, i, reports[i]));
     if (!o->out.empty()) {
       std::filesystem::create_directories(o->out);
-      const nlohmann::json doc = {{"groundtruth", o->gt}, {"results", results}};
+      const nlohmann::json doc = {{"groundtruth", o->gt}, {"time_origin_ns", *stamps.origin_ns}, {"results", results}};
       write_text_file((std::filesystem::path(o->out) / "results.json").string(), doc.dump(2) + "\n");
       spdlog::info("wrote {}/results.json", o->out);
       if (!o->no_report) {

@@ -32,15 +32,14 @@ std::string to_string(AlignMode m) {
 }
 
 namespace {
-void need_points(std::size_t n_est, std::size_t n_gt) {
+void need_points(std::size_t n_est, std::size_t n_gt, std::size_t min_points, const char* why) {
   if (n_est != n_gt) throw Error("alignment: point sets differ in size");
-  if (n_est < 3) throw Error(fmt::format("alignment needs at least 3 matched poses, got {}", n_est));
+  if (n_est < min_points) throw Error(fmt::format("alignment needs at least {} matched poses, got {}{}", min_points, n_est, why));
 }
 
-/// Checks the sets and returns their centroids.
+/// The centroids of the two sets.
 void centroids(const std::vector<Eigen::Vector3d>& est, const std::vector<Eigen::Vector3d>& gt, Eigen::Vector3d& mu_e,
                Eigen::Vector3d& mu_g) {
-  need_points(est.size(), gt.size());
   mu_e.setZero();
   mu_g.setZero();
   for (std::size_t i = 0; i < est.size(); ++i) {
@@ -50,9 +49,21 @@ void centroids(const std::vector<Eigen::Vector3d>& est, const std::vector<Eigen:
   mu_e /= static_cast<double>(est.size());
   mu_g /= static_cast<double>(est.size());
 }
+
+/// The rotation by `yaw` about z, and the translation that then takes mu_e onto mu_g (in x-y only
+/// when !translate_z).
+Alignment yaw_and_translation(double yaw, const Eigen::Vector3d& mu_e, const Eigen::Vector3d& mu_g, bool translate_z) {
+  Alignment a;
+  a.R = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  a.t = mu_g - a.R * mu_e;
+  if (!translate_z) a.t.z() = 0.0;
+  return a;
+}
 }  // namespace
 
 Alignment umeyama(const std::vector<Eigen::Vector3d>& est, const std::vector<Eigen::Vector3d>& gt, bool with_scale) {
+  need_points(est.size(), gt.size(), 3,
+              ": with 1 or 2 the se3/sim3 rotation is undetermined (origin aligns on the first pose, posyaw and se2 from 1)");
   Eigen::Vector3d mu_e, mu_g;
   centroids(est, gt, mu_e, mu_g);
   const double n = static_cast<double>(est.size());
@@ -81,6 +92,7 @@ Alignment umeyama(const std::vector<Eigen::Vector3d>& est, const std::vector<Eig
 }
 
 Alignment align_yaw(const std::vector<Eigen::Vector3d>& est, const std::vector<Eigen::Vector3d>& gt, bool translate_z) {
+  need_points(est.size(), gt.size(), 2, "; from 1 pose the yaw comes from its orientation (align_yaw_first_pose)");
   Eigen::Vector3d mu_e, mu_g;
   centroids(est, gt, mu_e, mu_g);
   // The yaw maximising sum <g_i, Rz(yaw) e_i> over centred x-y coordinates.
@@ -91,29 +103,33 @@ Alignment align_yaw(const std::vector<Eigen::Vector3d>& est, const std::vector<E
     sin_sum += e.x() * g.y() - e.y() * g.x();
   }
   if (std::hypot(sin_sum, cos_sum) < 1e-15) throw Error("alignment: the matched positions do not span the x-y plane; yaw is undetermined");
-  const double yaw = std::atan2(sin_sum, cos_sum);
-  Alignment a;
-  a.R = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  a.t = mu_g - a.R * mu_e;
-  if (!translate_z) a.t.z() = 0.0;
-  return a;
+  return yaw_and_translation(std::atan2(sin_sum, cos_sum), mu_e, mu_g, translate_z);
+}
+
+Alignment align_yaw_first_pose(const Eigen::Vector3d& est_p0, const Eigen::Vector3d& gt_p0,
+                               const Eigen::Quaterniond& est_q0, const Eigen::Quaterniond& gt_q0, bool translate_z) {
+  // rpg's get_best_yaw: the yaw maximising trace(Rz(yaw) C), C = R_est0 R_gt0^T.
+  const Eigen::Matrix3d C = est_q0.toRotationMatrix() * gt_q0.toRotationMatrix().transpose();
+  const double yaw = std::atan2(C(0, 1) - C(1, 0), C(0, 0) + C(1, 1));
+  return yaw_and_translation(yaw, est_p0, gt_p0, translate_z);
 }
 
 Alignment align(AlignMode mode, const std::vector<Eigen::Vector3d>& est, const std::vector<Eigen::Vector3d>& gt,
                 const Eigen::Quaterniond& est_q0, const Eigen::Quaterniond& gt_q0) {
+  need_points(est.size(), gt.size(), 1, "");
+  const bool translate_z = mode == AlignMode::kPosYaw;
   switch (mode) {
-    case AlignMode::kNone:
-      need_points(est.size(), gt.size());
-      return {};
+    case AlignMode::kNone: return {};
     case AlignMode::kOrigin: {
-      need_points(est.size(), gt.size());
       Alignment a;
       a.R = (gt_q0 * est_q0.conjugate()).toRotationMatrix();
       a.t = gt.front() - a.R * est.front();
       return a;
     }
-    case AlignMode::kSE2: return align_yaw(est, gt, false);
-    case AlignMode::kPosYaw: return align_yaw(est, gt, true);
+    case AlignMode::kSE2:
+    case AlignMode::kPosYaw:
+      return est.size() == 1 ? align_yaw_first_pose(est[0], gt[0], est_q0, gt_q0, translate_z)
+                             : align_yaw(est, gt, translate_z);
     case AlignMode::kSE3: return umeyama(est, gt, false);
     case AlignMode::kSim3: return umeyama(est, gt, true);
   }

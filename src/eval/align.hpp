@@ -6,7 +6,10 @@
 //   sim3    Umeyama with scale               (evo: -as; rpg: sim3)
 //   se2     yaw + x,y translation            (planar robots; z untouched)
 //   posyaw  yaw + x,y,z translation          (rpg: posyaw, the 4-DOF of visual-inertial odometry)
-// With n_align > 0 only the first n_align matched poses are used (evo: --n_to_align).
+// With n_align > 0 only the first n_align matched poses are used (evo: --n_to_align; rpg:
+// align_num_frames). se3 and sim3 need 3 of them; se2 and posyaw work from 1: with one pose they take
+// the yaw between the first orientations and make the first positions equal (rpg's posyaw with
+// n_aligned = 1), with 2 or more the yaw that best fits the positions; origin uses the first pose.
 #include <Eigen/Geometry>
 #include <string>
 #include <vector>
@@ -26,11 +29,18 @@ struct Alignment {
 };
 
 /// Least-squares alignment of matched point sets: gt[i] ~ s R est[i] + t (Umeyama 1991).
-/// Throws Error for fewer than 3 points, or points too degenerate for the mode (collinear for sim3/se3).
+/// Throws Error for fewer than 3 points, or points too degenerate (collinear or coincident).
 Alignment umeyama(const std::vector<Eigen::Vector3d>& est, const std::vector<Eigen::Vector3d>& gt, bool with_scale);
 
-/// Yaw-only rotation plus translation (posyaw), or plus x-y translation only (se2).
+/// Yaw-only rotation plus translation (posyaw), or plus x-y translation only (se2), fitted to the
+/// positions (at least 2; rpg's align_umeyama with yaw_only).
 Alignment align_yaw(const std::vector<Eigen::Vector3d>& est, const std::vector<Eigen::Vector3d>& gt, bool translate_z);
+
+/// The same from one pose (rpg's alignPositionYawSingle): the yaw that best turns the estimate's
+/// first orientation onto the ground truth's, and the translation that makes the first positions
+/// equal (in x-y only when !translate_z).
+Alignment align_yaw_first_pose(const Eigen::Vector3d& est_p0, const Eigen::Vector3d& gt_p0,
+                               const Eigen::Quaterniond& est_q0, const Eigen::Quaterniond& gt_q0, bool translate_z);
 
 /// Alignment by mode. `est_q0`/`gt_q0` are the first matched orientations (for origin).
 Alignment align(AlignMode mode, const std::vector<Eigen::Vector3d>& est, const std::vector<Eigen::Vector3d>& gt,

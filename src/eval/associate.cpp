@@ -8,13 +8,14 @@
 namespace fusionmap {
 
 namespace {
-/// Index of the stamp in `stamps` (sorted) nearest to t (ties: the earlier one, as numpy argmin).
+/// Index of the stamp in `stamps` (sorted, equal stamps allowed) nearest to t; on a tie the first
+/// such row, as numpy's argmin over |stamps - t| in evo.
 std::size_t nearest(const std::vector<double>& stamps, double t) {
   auto it = std::lower_bound(stamps.begin(), stamps.end(), t);
-  if (it == stamps.begin()) return 0;
-  if (it == stamps.end()) return stamps.size() - 1;
-  const std::size_t hi = static_cast<std::size_t>(it - stamps.begin());
-  return (std::abs(stamps[hi] - t) < std::abs(stamps[hi - 1] - t)) ? hi : hi - 1;
+  std::size_t k = static_cast<std::size_t>(it - stamps.begin());
+  if (k == stamps.size() || (k > 0 && std::abs(stamps[k - 1] - t) <= std::abs(stamps[k] - t))) --k;
+  while (k > 0 && std::abs(stamps[k - 1] - t) == std::abs(stamps[k] - t)) --k;
+  return k;
 }
 }  // namespace
 
@@ -36,17 +37,20 @@ Association associate(const Trajectory& gt, const Trajectory& est, const Associa
   Association a;
   if (gt.empty() || est.empty()) return a;
   if (opt.greedy) return associate_greedy_tum(gt, est, opt);
-  std::vector<double> t_gt(gt.size()), t_est(est.size());
-  for (std::size_t i = 0; i < gt.size(); ++i) t_gt[i] = gt[i].t;
-  for (std::size_t i = 0; i < est.size(); ++i) t_est[i] = est[i].t + opt.offset_s;
-  const bool gt_longer = gt.size() > est.size();
-  const std::vector<double>& shorter = gt_longer ? t_est : t_gt;
-  const std::vector<double>& longer = gt_longer ? t_gt : t_est;
+  // As evo's associate_trajectories(ref, est): it iterates the estimate unless the estimate is
+  // strictly longer, and applies the offset to the stamps it searches (+ to the estimate's, - to
+  // the ground truth's).
+  const bool est_longer = est.size() > gt.size();
+  std::vector<double> t_gt, t_est;
+  for (const auto& g : gt) t_gt.push_back(est_longer ? g.t : g.t - opt.offset_s);
+  for (const auto& e : est) t_est.push_back(est_longer ? e.t + opt.offset_s : e.t);
+  const std::vector<double>& shorter = est_longer ? t_gt : t_est;
+  const std::vector<double>& longer = est_longer ? t_est : t_gt;
   for (std::size_t i = 0; i < shorter.size(); ++i) {
     const std::size_t j = nearest(longer, shorter[i]);
     if (std::abs(longer[j] - shorter[i]) <= opt.max_diff_s) {
-      a.gt_index.push_back(gt_longer ? j : i);
-      a.est_index.push_back(gt_longer ? i : j);
+      a.gt_index.push_back(est_longer ? i : j);
+      a.est_index.push_back(est_longer ? j : i);
     }
   }
   return a;

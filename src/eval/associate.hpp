@@ -1,6 +1,7 @@
 #pragma once
 // Timestamp association of two trajectories, as evo's `associate_trajectories`: for each pose of
-// the shorter trajectory, the nearest-in-time pose of the other, kept when |dt| <= max_diff.
+// the shorter trajectory (the estimate when both are as long), the nearest-in-time pose of the
+// other, kept when |dt| <= max_diff; on a tie (equal stamps, or two stamps as near) the first row.
 // Optionally the TUM benchmark's greedy one-to-one matching.
 #include <vector>
 

@@ -46,6 +46,11 @@ AteResult compute_ate(const Trajectory& gt, const Trajectory& est, const AteOpti
                             opt.association.max_diff_s));
   }
   const std::size_t n_align = opt.n_align > 0 ? std::min(opt.n_align, a.size()) : a.size();
+  if (n_align < 3 && (opt.align == AlignMode::kSE3 || opt.align == AlignMode::kSim3)) {
+    throw Error(fmt::format("ATE: {} alignment needs at least 3 poses, n_align is {}: the rotation is undetermined; "
+                            "with 1 or 2 use origin, se2 or posyaw",
+                            to_string(opt.align), n_align));
+  }
   std::vector<Eigen::Vector3d> pe(n_align), pg(n_align);
   for (std::size_t i = 0; i < n_align; ++i) {
     pe[i] = est[a.est_index[i]].p;

@@ -20,7 +20,7 @@ ErrorStats compute_stats(std::vector<double> errors);
 struct AteOptions {
   AssociationOptions association;
   AlignMode align = AlignMode::kSE3;
-  std::size_t n_align = 0;  ///< Align on the first n matched poses only; 0 = all.
+  std::size_t n_align = 0;  ///< Align on the first n matched poses only; 0 = all. se3/sim3 need n >= 3.
 };
 
 struct AteResult {

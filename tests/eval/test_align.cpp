@@ -87,6 +87,44 @@ TEST(Align, DegenerateInputsAreClearErrors) {
   EXPECT_NE(error_of<Error>([] { parse_align_mode("sim2"); }).find("unknown alignment mode 'sim2'"), std::string::npos);
 }
 
+TEST(Align, PosYawOnOnePoseTakesTheYawOfTheFirstOrientations) {
+  // Both first orientations share the same tilt T after their yaw (0.3 and -1.0 rad), so the yaw
+  // between them is exactly -1.3 rad (rpg's posyaw with n_aligned = 1), and the translation makes
+  // the first positions equal: t = gt0 - Rz(-1.3) est0.
+  const Eigen::Quaterniond tilt = quat_from_rpy(0.1, -0.2, 0.0);
+  const Eigen::Quaterniond qe = quat_from_yaw(0.3) * tilt, qg = quat_from_yaw(-1.0) * tilt;
+  const Eigen::Vector3d e0(1, 2, 3), g0(4, 5, 6);
+  const double c = std::cos(-1.3), s = std::sin(-1.3);
+  const Eigen::Vector3d t = g0 - Eigen::Vector3d(c * 1 - s * 2, s * 1 + c * 2, 3);
+  const Alignment posyaw = align(AlignMode::kPosYaw, {e0}, {g0}, qe, qg);
+  EXPECT_TRUE(posyaw.R.isApprox(Eigen::AngleAxisd(-1.3, Eigen::Vector3d::UnitZ()).toRotationMatrix(), 1e-12));
+  EXPECT_TRUE(posyaw.t.isApprox(t, 1e-12));
+  EXPECT_LT((posyaw.apply(e0) - g0).norm(), 1e-12);
+  const Alignment se2 = align(AlignMode::kSE2, {e0}, {g0}, qe, qg);
+  EXPECT_TRUE(se2.R.isApprox(posyaw.R, 1e-12));
+  EXPECT_TRUE(se2.t.isApprox(Eigen::Vector3d(t.x(), t.y(), 0.0), 1e-12));
+}
+
+TEST(Align, YawModesOnTwoPositions) {
+  // (0,0,0) -> (5,5,1) and (1,0,0) -> (5,6,1): a quarter turn and the shift (5, 5, 1). The
+  // orientations are not used with two or more poses.
+  const Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
+  const Alignment a = align(AlignMode::kPosYaw, {{0, 0, 0}, {1, 0, 0}}, {{5, 5, 1}, {5, 6, 1}}, q, q);
+  EXPECT_TRUE(a.R.isApprox(Eigen::AngleAxisd(kPi / 2, Eigen::Vector3d::UnitZ()).toRotationMatrix(), 1e-12));
+  EXPECT_TRUE(a.t.isApprox(Eigen::Vector3d(5, 5, 1), 1e-12));
+  // Two positions on the same vertical line give no yaw.
+  EXPECT_NE(error_of<Error>([&] { align(AlignMode::kSE2, {{0, 0, 0}, {0, 0, 1}}, {{1, 1, 0}, {1, 1, 1}}, q, q); })
+                .find("do not span the x-y plane"),
+            std::string::npos);
+  // se3 / sim3 need three.
+  for (AlignMode m : {AlignMode::kSE3, AlignMode::kSim3}) {
+    EXPECT_NE(error_of<Error>([&] { align(m, {{0, 0, 0}, {1, 0, 0}}, {{5, 5, 1}, {5, 6, 1}}, q, q); })
+                  .find("at least 3 matched poses, got 2"),
+              std::string::npos);
+    EXPECT_NE(error_of<Error>([&] { align(m, {{0, 0, 0}}, {{5, 5, 1}}, q, q); }).find("got 1"), std::string::npos);
+  }
+}
+
 TEST(Align, ModeNamesRoundTrip) {
   for (const char* n : {"none", "origin", "se2", "se3", "sim3", "posyaw"}) EXPECT_EQ(to_string(parse_align_mode(n)), n);
 }

@@ -114,4 +114,81 @@ TEST(Ate, FirstNAlignment) {
   EXPECT_NEAR(a.translation_errors_m[199], 0.99, 1e-6);
 }
 
+namespace {
+Trajectory stamped(const std::vector<double>& t) {
+  Trajectory traj;
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    traj.push_back({t[i], {static_cast<double>(i), 0, 0}, Eigen::Quaterniond::Identity()});
+  }
+  return traj;
+}
+}  // namespace
+
+TEST(Association, EqualLengthsIterateTheEstimate) {
+  // evo's associate_trajectories(ref, est) searches the ground truth for each estimate pose unless
+  // the estimate is strictly longer. Iterating the estimate, both 0.004 and 0.008 find 0.0 (3 pairs);
+  // iterating the ground truth, 0.1 would find nothing within 10 ms (2 pairs).
+  const Trajectory gt = stamped({0.0, 0.1, 0.2});
+  const Trajectory est = stamped({0.004, 0.008, 0.2});
+  const Association a = associate(gt, est);
+  EXPECT_EQ(a.gt_index, (std::vector<std::size_t>{0, 0, 2}));
+  EXPECT_EQ(a.est_index, (std::vector<std::size_t>{0, 1, 2}));
+}
+
+TEST(Association, EqualStampsMatchTheFirstRow) {
+  // Stamps in quarters of a second (exact in binary). The ground truth repeats 0.25 s in rows 1 and 2.
+  AssociationOptions o;
+  o.max_diff_s = 0.2;
+  const Trajectory gt = stamped({0.0, 0.25, 0.25, 0.5});
+  // 0.25 is in rows 1 and 2; 0.375 is 0.125 s from rows 1, 2 and 3: row 1 both times, as numpy's argmin.
+  Association a = associate(gt, stamped({0.25, 0.375}), o);
+  EXPECT_EQ(a.gt_index, (std::vector<std::size_t>{1, 1}));
+  EXPECT_EQ(a.est_index, (std::vector<std::size_t>{0, 1}));
+  // The same when the repeated stamps are the estimate's and the estimate is the longer one.
+  a = associate(stamped({0.25}), gt, o);
+  EXPECT_EQ(a.gt_index, (std::vector<std::size_t>{0}));
+  EXPECT_EQ(a.est_index, (std::vector<std::size_t>{1}));
+  // Each of two equal estimate stamps is matched (to the same ground-truth pose).
+  a = associate(stamped({0.0, 0.5, 1.0, 1.5, 2.0}), stamped({0.5, 0.5, 1.5}), o);
+  EXPECT_EQ(a.gt_index, (std::vector<std::size_t>{1, 1, 3}));
+  EXPECT_EQ(a.est_index, (std::vector<std::size_t>{0, 1, 2}));
+}
+
+// The estimate is the ground truth seen from a frame turned by 0.8 rad about z and shifted by
+// (1, -1, 0.5), plus a drift of 0.01 m per pose along its own x from pose 2 on, so that only the first
+// two poses fit exactly. The first orientation (n_align = 1) or the first two positions (n_align = 2)
+// then give the transform exactly, and the error of pose i is the drift, 0.01 (i - 1) m.
+TEST(Ate, YawModesAlignOnOneOrTwoPoses) {
+  const Trajectory gt = circle(200, 0.1);
+  const Eigen::Isometry3d T = Eigen::Translation3d(1, -1, 0.5) * quat_from_yaw(0.8);
+  Trajectory est = gt;
+  for (std::size_t i = 0; i < est.size(); ++i) {
+    est[i].p = T.inverse() * gt[i].p + Eigen::Vector3d(0.01 * std::max(0.0, i - 1.0), 0, 0);
+    est[i].q = Eigen::Quaterniond(T.linear().transpose()) * gt[i].q;
+  }
+  AteOptions opt;
+  opt.align = AlignMode::kPosYaw;
+  for (std::size_t n : {1u, 2u}) {
+    opt.n_align = n;
+    const AteResult a = compute_ate(gt, est, opt);
+    EXPECT_TRUE(a.alignment.R.isApprox(T.linear(), 1e-12)) << n;
+    EXPECT_TRUE(a.alignment.t.isApprox(Eigen::Vector3d(1, -1, 0.5), 1e-12)) << n;
+    EXPECT_LT(a.translation_errors_m[0], 1e-12);
+    EXPECT_NEAR(a.translation_errors_m[51], 0.5, 1e-12);
+  }
+  // se2 leaves z alone: the 0.5 m height offset stays in every error.
+  opt.align = AlignMode::kSE2;
+  opt.n_align = 1;
+  const AteResult s = compute_ate(gt, est, opt);
+  EXPECT_TRUE(s.alignment.t.isApprox(Eigen::Vector3d(1, -1, 0), 1e-12));
+  EXPECT_NEAR(s.translation_errors_m[0], 0.5, 1e-12);
+  // se3 and sim3 need three poses.
+  for (AlignMode m : {AlignMode::kSE3, AlignMode::kSim3}) {
+    opt.align = m;
+    opt.n_align = 2;
+    EXPECT_NE(error_of<Error>([&] { compute_ate(gt, est, opt); }).find("needs at least 3 poses, n_align is 2"),
+              std::string::npos);
+  }
+}
+
 }  // namespace fusionmap
