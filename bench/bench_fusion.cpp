@@ -3,7 +3,8 @@
 //    paper run (target: >= 1,000,000 measurements per second).
 //  - Full3D: predict + correct with robot_localization-like inputs: an IMU message as its three
 //    parts (orientation, angular velocity, linear acceleration; 3 variables each, as
-//    robot_localization splits it) and a 4-variable wheel twist. robot_localization's EKF core takes about 13 us
+//    robot_localization splits it, all at the message's stamp, so the second and third only
+//    correct) and a 4-variable wheel twist. robot_localization's EKF core takes about 13 us
 //    per predict + correct on these machines; the target is 10x that rate. For a ratio measured
 //    in the same run, BM_Full3DRobotLocalizationCore runs that core's work on the same stream and
 //    BM_Full3DRobotLocalizationArithmetic only its dense arithmetic (robot_localization_core.hpp).
