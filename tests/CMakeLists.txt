@@ -2,14 +2,14 @@ find_package(GTest REQUIRED)
 find_package(PNG REQUIRED)
 include(GoogleTest)
 
-# Tests may read the shared reference data beside the repository (../shared/data).
-get_filename_component(FUSIONMAP_SHARED_DIR "${FUSIONMAP_SOURCE_DIR}/../shared" ABSOLUTE)
+# Real reference data the tests read, carried in the repository (tests/data, each with LICENSE and README).
+set(FUSIONMAP_TEST_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/data")
 
 function(fusionmap_test name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE fusionmap_sim fusionmap_eval fusionmap_fusion GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_compile_definitions(${name} PRIVATE FUSIONMAP_SHARED_DIR="${FUSIONMAP_SHARED_DIR}")
+  target_compile_definitions(${name} PRIVATE FUSIONMAP_TEST_DATA_DIR="${FUSIONMAP_TEST_DATA_DIR}")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
 endfunction()
 

@@ -1,7 +1,7 @@
 #pragma once
 // Ultrasonic IPS (Marvelmind-style) simulator: ranges from the mobile beacon to each wall
 // beacon, then the device's own multilateration, so the fix error depends on geometry.
-// Defaults from ../shared/SENSORS.md.
+// Defaults from the vendor figures the team collected (SENSORS.md).
 #include <utility>
 #include <vector>
 

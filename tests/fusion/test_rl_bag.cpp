@@ -14,7 +14,7 @@
 namespace fusionmap::fusion {
 
 namespace {
-const std::string kBag = std::string(FUSIONMAP_SHARED_DIR) + "/data/robot_localization/test2.bag";
+const std::string kBag = std::string(FUSIONMAP_TEST_DATA_DIR) + "/robot_localization/test2.bag";
 }
 
 TEST(RlBag, ReadsTopicsAndMessages) {

@@ -1,4 +1,4 @@
-// RGB-D input: the real Open3D frames in ../shared/data, a TUM-layout sequence written here, and
+// RGB-D input: the real Open3D frames in tests/data, a TUM-layout sequence written here, and
 // every bad-input case giving a reason instead of a crash.
 #include <gtest/gtest.h>
 
@@ -15,7 +15,7 @@
 namespace fusionmap {
 
 namespace {
-const std::string kOpen3d = std::string(FUSIONMAP_SHARED_DIR) + "/data/open3d-rgbd";
+const std::string kOpen3d = std::string(FUSIONMAP_TEST_DATA_DIR) + "/open3d-rgbd";
 
 void write_pair(const std::string& rgb, const std::string& depth, cv::Size rgb_size, cv::Size depth_size,
                 uint16_t depth_value) {

@@ -19,7 +19,7 @@ namespace fusionmap {
 namespace {
 
 namespace fs = std::filesystem;
-const std::string kOpen3d = std::string(FUSIONMAP_SHARED_DIR) + "/data/open3d-rgbd";
+const std::string kOpen3d = std::string(FUSIONMAP_TEST_DATA_DIR) + "/open3d-rgbd";
 
 double angle_deg(const Eigen::Matrix3d& R) { return Eigen::AngleAxisd(R).angle() * 180.0 / M_PI; }
 
