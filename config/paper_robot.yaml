@@ -18,6 +18,8 @@ two_d_mode: true          # Planar state (the paper's). The 3D 15-state filter r
 estimate_gyro_bias: true  # Estimate the gyro z bias: the D435i has no magnetometer, so yaw drifts otherwise.
 estimate_wheel_slip: true # Estimate slip: wheels slipping in turns make the encoders over-read.
 history_length: 1.0       # Late measurements up to this old (s) roll the filter back and are replayed.
+max_time_jump: 10.0       # A stamp more than this (s) ahead of the filter is taken as corrupt and refused, unless
+                          # 3 in a row confirm the jump (a real gap in the data). .inf disables the check.
 initialize_from_ips: true # Take the initial x, y from the first valid IPS fix (lever arm removed).
 initial_state: [0, 0, 0, 0, 0, 0, 0, 0, 0, 0]   # State order above; x, y replaced when initialize_from_ips.
 

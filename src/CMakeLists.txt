@@ -52,6 +52,7 @@ target_link_libraries(fusionmap_eval PUBLIC fusionmap_io)
 add_library(fusionmap_fusion
   fusion/bag_fusion.cpp
   fusion/config.cpp
+  fusion/config_checks.cpp
   fusion/ekf.cpp
   fusion/engine.cpp
   fusion/motion_model.cpp

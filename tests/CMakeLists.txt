@@ -19,10 +19,10 @@ fusionmap_test(test_sim sim/test_motion.cpp sim/test_ips.cpp sim/test_wheels.cpp
 fusionmap_test(test_eval eval/test_align.cpp eval/test_metrics.cpp eval/test_relative.cpp)
 fusionmap_test(test_report eval/test_report.cpp)
 target_link_libraries(test_report PRIVATE PNG::PNG)
-fusionmap_test(test_fusion_models fusion/test_jacobians.cpp fusion/test_ekf.cpp fusion/test_rl_reference.cpp)
+fusionmap_test(test_fusion_models fusion/test_jacobians.cpp fusion/test_ekf.cpp fusion/test_ekf_robustness.cpp fusion/test_rl_reference.cpp)
 # The speed benchmark's robot_localization reference is checked against our filter.
 target_include_directories(test_fusion_models PRIVATE ${FUSIONMAP_SOURCE_DIR}/bench)
-fusionmap_test(test_fusion_engine fusion/test_engine.cpp fusion/test_config.cpp)
+fusionmap_test(test_fusion_engine fusion/test_engine.cpp fusion/test_engine_edges.cpp fusion/test_config.cpp)
 fusionmap_test(test_fusion_accuracy fusion/test_accuracy.cpp fusion/test_smoothing_bound.cpp)
 fusionmap_test(test_fusion_consistency fusion/test_consistency.cpp fusion/test_smoother.cpp)
 fusionmap_test(test_fusion_bag fusion/test_rl_bag.cpp)

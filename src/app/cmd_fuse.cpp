@@ -67,11 +67,17 @@ Runner add_fuse(CLI::App& app) {
     if (run.preprocess.ips_invalid) spdlog::info("  skipped {} IPS fixes flagged invalid", run.preprocess.ips_invalid);
     if (run.before_init) spdlog::info("  skipped {} measurements older than the initialisation", run.before_init);
     for (const auto& s : run.stats) {
-      if (s.accepted + s.rejected_gate + s.rejected_other + s.too_old == 0) continue;
+      if (s.accepted + s.rejected_gate + s.rejected_other + s.too_old + s.duplicate + s.time_jump + s.bad_stamp == 0) {
+        continue;
+      }
       spdlog::info("  {:<10} accepted {:>7}  gated {:>5}  other {:>3}  too old {:>3}  duplicate {:>3}  replays {:>5}  "
                    "forced {:>3}  mean NIS/dof of accepted {:.2f}",
                    s.name, s.accepted, s.rejected_gate, s.rejected_other, s.too_old, s.duplicate, s.replays, s.forced,
                    s.nis_dof ? s.nis_sum / s.nis_dof : 0.0);
+      if (s.time_jump + s.bad_stamp > 0) {
+        spdlog::warn("  {:<10} refused {} stamps far ahead of the filter (max_time_jump) and {} non-finite stamps",
+                     s.name, s.time_jump, s.bad_stamp);
+      }
     }
     spdlog::info("wrote {} ({} poses at {} Hz) and {}", o->out, run.filtered.size(), cfg.frequency,
                  sibling(o->out, ".csv"));

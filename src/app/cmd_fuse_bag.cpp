@@ -25,9 +25,12 @@ Runner add_fuse_bag(CLI::App& app) {
     const auto& x = run.final_state;
     spdlog::info("fused {} messages from {} ({} chunks); {} variances raised to 1e-9", run.messages, o->bag, bag.chunks,
                  run.covariance_repairs);
+    if (run.absent_imu_parts > 0) {
+      spdlog::info("{} IMU parts flagged absent (covariance[0] = -1) were not fused", run.absent_imu_parts);
+    }
     for (const auto& s : run.stats) {
-      spdlog::info("  {:<36} accepted {:>6}  gated {:>4}  other {:>3}", s.name, s.accepted, s.rejected_gate,
-                   s.rejected_other);
+      spdlog::info("  {:<36} accepted {:>6}  gated {:>4}  other {:>3}  too old {:>3}  duplicate {:>3}  time jump {:>3}",
+                   s.name, s.accepted, s.rejected_gate, s.rejected_other, s.too_old, s.duplicate, s.time_jump);
     }
     spdlog::info("final position at t={:.3f} s: ({:.4f}, {:.4f}, {:.4f}); wrote {}", run.final_time, x[0], x[1], x[2],
                  o->out);

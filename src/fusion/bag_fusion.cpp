@@ -8,6 +8,7 @@
 #include "core/angles.hpp"
 #include "core/error.hpp"
 #include "core/yaml_reader.hpp"
+#include "fusion/config_checks.hpp"
 #include "io/ros_msgs.hpp"
 
 namespace fusionmap::fusion {
@@ -18,19 +19,38 @@ using S = Full3DState;
 
 void read_source(YamlReader r, BagSource& s, bool imu) {
   r.require("topic", s.topic);
-  std::vector<bool> mask;
-  r.require("config", mask);
-  if (mask.size() != kRlCount) throw r.error("config", "must list 15 true/false values in robot_localization order");
-  for (int i = 0; i < kRlCount; ++i) s.config[i] = mask[i];
-  std::string thr = "inf";
-  r.read("rejection_threshold", thr);
-  if (thr != "inf" && thr != ".inf") r.read("rejection_threshold", s.rejection_threshold);
+  if (s.topic.empty()) throw r.error("topic", "must name a topic");
+  read_mask(r, "config", s.config, true);
+  read_rejection_threshold(r, s.rejection_threshold);
   if (imu) r.read("remove_gravitational_acceleration", s.remove_gravitational_acceleration);
   r.finish();
+  if (imu) {
+    check_mask(r.file(), r.path("config"), s.config,
+               {kRlRoll, kRlPitch, kRlYaw, kRlVroll, kRlVpitch, kRlVyaw, kRlAx, kRlAy, kRlAz});
+  } else {
+    check_mask(r.file(), r.path("config"), s.config,
+               {kRlX, kRlY, kRlZ, kRlRoll, kRlPitch, kRlYaw, kRlVx, kRlVy, kRlVz, kRlVroll, kRlVpitch, kRlVyaw, kRlAx,
+                kRlAy, kRlAz});
+  }
 }
 
-void check15(const YamlReader& r, const char* key, const std::vector<double>& v) {
-  if (v.size() != 15) throw r.error(key, fmt::format("needs 15 values, got {}", v.size()));
+/// Every value the filter will use, checked in one place; errors name the key.
+void validate(const YamlReader& r, const BagFusionConfig& c) {
+  const std::string& f = r.file();
+  if (!(c.frequency > 0 && c.frequency <= 1000)) throw ConfigError(f, "frequency", "must be in (0, 1000] Hz");
+  if (!(c.sensor_timeout > 0) || !std::isfinite(c.sensor_timeout)) throw ConfigError(f, "sensor_timeout", "must be > 0");
+  if (!(c.history_length >= 0 && c.history_length <= 60)) throw ConfigError(f, "history_length", "must be in [0, 60] s");
+  if (!(c.max_time_jump > 0)) throw ConfigError(f, "max_time_jump", "must be > 0 s (.inf disables the check)");
+  if (!(c.gravitational_acceleration > 0) || !std::isfinite(c.gravitational_acceleration)) {
+    throw ConfigError(f, "gravitational_acceleration", "must be finite and > 0");
+  }
+  check_diagonal(f, "process_noise_covariance", c.process_noise_covariance, 15, true);
+  check_diagonal(f, "initial_estimate_covariance", c.initial_estimate_covariance, 15, false);
+  if (c.initial_state.size() != 15) {
+    throw ConfigError(f, "initial_state", fmt::format("needs 15 values, got {}", c.initial_state.size()));
+  }
+  check_finite(f, "initial_state", c.initial_state);
+  if (c.odometry.empty() && c.imu.empty()) throw ConfigError(f, "odometry", "no source configured");
 }
 
 /// A direct measurement of the selected variables among `first .. first + count` (robot_localization
@@ -64,6 +84,18 @@ bool direct(const BagSource& src, int first, const Eigen::Matrix<double, C, 1>& 
   return true;
 }
 
+/// A covariance whose first entry is -1: the message does not provide that quantity.
+bool absent(const Eigen::Matrix3d& cov) { return std::abs(cov(0, 0) + 1.0) < 1e-9; }
+
+/// The first direct measurement with a finite stamp, value and covariance (ms.size() if none).
+std::size_t initial_measurement(const std::vector<Measurement>& ms) {
+  for (std::size_t i = 0; i < ms.size(); ++i) {
+    const Measurement& m = ms[i];
+    if (m.kind == MeasKind::kDirect && std::isfinite(m.t) && m.z.allFinite() && m.R.allFinite()) return i;
+  }
+  return ms.size();
+}
+
 }  // namespace
 
 BagFusionConfig load_bag_fusion_config(const std::string& path) {
@@ -77,13 +109,11 @@ BagFusionConfig load_bag_fusion_config(const std::string& path) {
   r.read("sensor_timeout", c.sensor_timeout);
   r.read("history_length", c.history_length);
   r.read("gravitational_acceleration", c.gravitational_acceleration);
+  r.read("max_time_jump", c.max_time_jump);
   r.require("process_noise_covariance", c.process_noise_covariance);
   r.require("initial_estimate_covariance", c.initial_estimate_covariance);
   c.initial_state.assign(15, 0.0);
   r.read("initial_state", c.initial_state);
-  check15(r, "process_noise_covariance", c.process_noise_covariance);
-  check15(r, "initial_estimate_covariance", c.initial_estimate_covariance);
-  check15(r, "initial_state", c.initial_state);
   for (YamlReader s : r.sequence("odometry")) {
     c.odometry.emplace_back();
     read_source(s, c.odometry.back(), false);
@@ -93,8 +123,7 @@ BagFusionConfig load_bag_fusion_config(const std::string& path) {
     read_source(s, c.imu.back(), true);
   }
   r.finish();
-  if (!(c.frequency > 0)) throw ConfigError(path, "frequency", "must be > 0");
-  if (c.odometry.empty() && c.imu.empty()) throw ConfigError(path, "odometry", "no source configured");
+  validate(r, c);
   return c;
 }
 
@@ -130,23 +159,35 @@ BagFusionRun fuse_bag(const Bag& bag, const BagFusionConfig& cfg) {
     for (const BagMessage* msg : bag.on_topic(src.topic)) {
       const ros::Imu imu = ros::decode_imu(msg->data);
       ++run.messages;
+      // sensor_msgs/Imu: a first covariance entry of -1 means "this part is not provided".
+      const bool has_orientation = !absent(imu.orientation_covariance);
+      const bool has_rates = !absent(imu.angular_velocity_covariance);
+      const bool has_accel = !absent(imu.linear_acceleration_covariance);
+      run.absent_imu_parts += !has_orientation + !has_rates + !has_accel;
       Measurement m;
-      const Eigen::Vector3d rpy = rpy_from_quat(imu.orientation.normalized());
-      if (direct<3>(src, kRlRoll, rpy, imu.orientation_covariance, imu.header.stamp, sensor, 0, seq, m,
-                    run.covariance_repairs)) {
+      if (has_orientation &&
+          direct<3>(src, kRlRoll, rpy_from_quat(imu.orientation.normalized()), imu.orientation_covariance,
+                    imu.header.stamp, sensor, 0, seq, m, run.covariance_repairs)) {
         ms.push_back(m);
       }
-      if (direct<3>(src, kRlVroll, imu.angular_velocity, imu.angular_velocity_covariance, imu.header.stamp, sensor, 1,
-                    seq, m, run.covariance_repairs)) {
+      if (has_rates && direct<3>(src, kRlVroll, imu.angular_velocity, imu.angular_velocity_covariance,
+                                 imu.header.stamp, sensor, 1, seq, m, run.covariance_repairs)) {
         ms.push_back(m);
       }
       Eigen::Vector3d acc = imu.linear_acceleration;
-      if (src.remove_gravitational_acceleration) {
+      const bool gravity_from_message = src.remove_gravitational_acceleration && has_orientation;
+      if (gravity_from_message) {
         // Gravity's reaction as the IMU sees it, from the message's own orientation.
         acc -= imu.orientation.normalized().conjugate() * Eigen::Vector3d(0, 0, cfg.gravitational_acceleration);
       }
-      if (direct<3>(src, kRlAx, acc, imu.linear_acceleration_covariance, imu.header.stamp, sensor, 2, seq, m,
-                    run.covariance_repairs)) {
+      if (has_accel && direct<3>(src, kRlAx, acc, imu.linear_acceleration_covariance, imu.header.stamp, sensor, 2,
+                                 seq, m, run.covariance_repairs)) {
+        if (src.remove_gravitational_acceleration && !has_orientation) {
+          // No orientation in the message: gravity comes off through the filter's own roll and
+          // pitch (robot_localization uses its state's orientation the same way).
+          m.kind = MeasKind::kAccelGravity;
+          m.gravity_mps2 = cfg.gravitational_acceleration;
+        }
         ms.push_back(m);
       }
       ++seq;
@@ -157,7 +198,8 @@ BagFusionRun fuse_bag(const Bag& bag, const BagFusionConfig& cfg) {
   std::stable_sort(ms.begin(), ms.end(), process_before);
 
   // robot_localization initialises from its first measurement: the fused variables take the
-  // measured values and covariance; that measurement is not also used as a correction.
+  // measured values and covariance; that measurement is not also used as a correction. Here it is
+  // the first direct one with finite values (a NaN would otherwise poison the state for good).
   Vec<15> x0;
   Mat<15> P0 = Mat<15>::Zero(), Q = Mat<15>::Zero();
   for (int i = 0; i < 15; ++i) {
@@ -165,13 +207,16 @@ BagFusionRun fuse_bag(const Bag& bag, const BagFusionConfig& cfg) {
     P0(i, i) = cfg.initial_estimate_covariance[i];
     Q(i, i) = cfg.process_noise_covariance[i];
   }
-  const Measurement& first = ms.front();
+  const std::size_t i0 = initial_measurement(ms);
+  if (i0 == ms.size()) throw Error("bag fusion: no message gives a finite value to start the filter from");
+  const Measurement& first = ms[i0];
   for (int a = 0; a < first.z.size(); ++a) {
     x0[first.index[a]] = first.z[a];
     for (int b = 0; b < first.z.size(); ++b) P0(first.index[a], first.index[b]) = first.R(a, b);
   }
   EngineOptions eo;
   eo.history_length_s = cfg.history_length;
+  eo.max_time_jump_s = cfg.max_time_jump;
   eo.sensor_names = names;
   for (const auto& s : cfg.odometry) eo.rejection_threshold.push_back(s.rejection_threshold);
   for (const auto& s : cfg.imu) eo.rejection_threshold.push_back(s.rejection_threshold);
@@ -186,7 +231,7 @@ BagFusionRun fuse_bag(const Bag& bag, const BagFusionConfig& cfg) {
     engine.estimate_at(t, x, P);
     run.filtered.push_back({t, x.segment<3>(S::kX), quat_from_rpy(x[S::kRoll], x[S::kPitch], x[S::kYaw])});
   };
-  for (std::size_t i = 1; i < ms.size(); ++i) {
+  for (std::size_t i = i0 + 1; i < ms.size(); ++i) {
     while (k * period < ms[i].t) emit(static_cast<double>(k++) * period);
     engine.push(ms[i]);
   }

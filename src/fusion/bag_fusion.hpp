@@ -25,6 +25,7 @@ struct BagFusionConfig {
   double frequency = 50.0;         ///< Output rate, Hz.
   double sensor_timeout = 0.1;     ///< robot_localization's sensor_timeout, s (reported, not used to gate).
   double history_length = 0.5;     ///< Late-arrival window, s.
+  double max_time_jump = 10.0;     ///< A stamp this far ahead of the filter is taken as corrupt (EngineOptions), s.
   double gravitational_acceleration = 9.80665;  ///< m/s^2.
   std::vector<double> process_noise_covariance;     ///< 15 diagonal values, applied as Q dt.
   std::vector<double> initial_estimate_covariance;  ///< 15 diagonal values.
@@ -42,6 +43,7 @@ struct BagFusionRun {
   double final_time = 0.0;
   std::vector<SensorStats> stats;
   long covariance_repairs = 0;         ///< Variances below 1e-9 raised to 1e-9 (robot_localization's repair).
+  long absent_imu_parts = 0;           ///< IMU orientation / rate / acceleration parts flagged absent (covariance[0] = -1).
   long messages = 0;
 };
 

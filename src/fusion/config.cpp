@@ -7,6 +7,7 @@
 #include <filesystem>
 
 #include "core/yaml_reader.hpp"
+#include "fusion/config_checks.hpp"
 
 namespace fusionmap::fusion {
 
@@ -18,60 +19,20 @@ std::array<bool, kRlCount> mask_of(std::initializer_list<int> vars) {
   return m;
 }
 
-void read_mask(YamlReader& r, std::array<bool, kRlCount>& mask) {
-  std::vector<bool> v;
-  if (!r.has("config")) return;
-  r.read("config", v);
-  if (v.size() != kRlCount) {
-    throw r.error("config", fmt::format("must list 15 true/false values in robot_localization order "
-                                        "(x y z roll pitch yaw vx vy vz vroll vpitch vyaw ax ay az), got {}",
-                                        v.size()));
-  }
-  for (int i = 0; i < kRlCount; ++i) mask[i] = v[i];
-}
-
 void read_common(YamlReader& r, SensorCommon& s) {
   r.read("enabled", s.enabled);
-  read_mask(r, s.config);
-  if (r.has("rejection_threshold")) {
-    // A number of sigmas, or .inf (robot_localization's default: no gate).
-    std::string text;
-    r.read("rejection_threshold", text);
-    if (text == ".inf" || text == "inf" || text == ".Inf") {
-      s.rejection_threshold = kNoGate;
-    } else {
-      r.read("rejection_threshold", s.rejection_threshold);
-      if (!(s.rejection_threshold > 0)) throw r.error("rejection_threshold", "must be > 0 (sigmas) or .inf");
-    }
-  }
+  read_mask(r, "config", s.config, false);
+  read_rejection_threshold(r, s.rejection_threshold);
   r.read("timeout_s", s.timeout_s);
   if (!(s.timeout_s > 0)) throw r.error("timeout_s", "must be > 0");
   r.read("max_consecutive_rejections", s.max_consecutive_rejections);
   if (s.max_consecutive_rejections < 0) throw r.error("max_consecutive_rejections", "must be >= 0");
 }
 
-void check_mask(const std::string& file, const std::string& sensor, const std::array<bool, kRlCount>& mask,
-                std::initializer_list<int> allowed) {
-  for (int i = 0; i < kRlCount; ++i) {
-    if (!mask[i]) continue;
-    bool ok = false;
-    for (int a : allowed) ok |= a == i;
-    if (!ok) {
-      throw ConfigError(file, sensor + ".config",
-                        fmt::format("'{}' is not something this sensor measures", kRlNames[i]));
-    }
-  }
-}
-
-void check_diag(const std::string& file, const char* key, std::vector<double>& v, int n, bool allow_zero) {
-  if (static_cast<int>(v.size()) != n) {
-    throw ConfigError(file, key, fmt::format("needs {} values (the state's diagonal), got {}", n, v.size()));
-  }
-  for (std::size_t i = 0; i < v.size(); ++i) {
-    if (!std::isfinite(v[i]) || v[i] < 0 || (!allow_zero && v[i] == 0)) {
-      throw ConfigError(file, fmt::format("{}[{}]", key, i), allow_zero ? "must be >= 0" : "must be > 0");
-    }
-  }
+/// A sensor's mask, checked only when the sensor is in use (a disabled one may select nothing).
+void check_sensor_mask(const std::string& file, const std::string& sensor, const SensorCommon& s,
+                       std::initializer_list<int> allowed) {
+  if (s.enabled) check_mask(file, sensor + ".config", s.config, allowed);
 }
 
 }  // namespace
@@ -100,6 +61,7 @@ void FusionConfig::finalize() {
   if (!(frequency >= 0 && frequency <= 1000)) throw ConfigError(source, "frequency", "must be in [0, 1000] Hz");
   if (!(sensor_timeout > 0)) throw ConfigError(source, "sensor_timeout", "must be > 0");
   if (!(history_length >= 0 && history_length <= 60)) throw ConfigError(source, "history_length", "must be in [0, 60] s");
+  if (!(max_time_jump > 0)) throw ConfigError(source, "max_time_jump", "must be > 0 s (.inf disables the check)");
   if (process_noise_covariance.empty()) {
     process_noise_covariance = two_d_mode
         ? std::vector<double>{1e-5, 1e-5, 1e-7, 0.05, 1e-4, 0.5, 1.0, 1.0, 1e-9, 1e-6}
@@ -111,8 +73,9 @@ void FusionConfig::finalize() {
         : std::vector<double>(15, 1e-3);
   }
   if (initial_state.empty()) initial_state.assign(n, 0.0);
-  check_diag(source, "process_noise_covariance", process_noise_covariance, n, true);
-  check_diag(source, "initial_estimate_covariance", initial_estimate_covariance, n, false);
+  check_diagonal(source, "process_noise_covariance", process_noise_covariance, n, true);
+  check_diagonal(source, "initial_estimate_covariance", initial_estimate_covariance, n, false);
+  check_finite(source, "initial_state", initial_state);
   if (static_cast<int>(initial_state.size()) != n) {
     throw ConfigError(source, "initial_state", fmt::format("needs {} values, got {}", n, initial_state.size()));
   }
@@ -126,13 +89,13 @@ void FusionConfig::finalize() {
   if (!(imu.gyro_noise_radps > 0)) throw ConfigError(source, "imu.gyro_noise_radps", "must be > 0");
   if (!(imu.accel_noise_mps2 > 0)) throw ConfigError(source, "imu.accel_noise_mps2", "must be > 0");
   if (!(imu.calibrate_at_rest_s >= 0)) throw ConfigError(source, "imu.calibrate_at_rest_s", "must be >= 0");
-  check_mask(source, "ips", ips.config, {kRlX, kRlY});
-  check_mask(source, "wheels", wheels.config, {kRlVx, kRlVy, kRlVyaw});
-  check_mask(source, "imu", imu.config, {kRlVyaw, kRlAx, kRlAy});
+  check_sensor_mask(source, "ips", ips, {kRlX, kRlY});
+  check_sensor_mask(source, "wheels", wheels, {kRlVx, kRlVy, kRlVyaw});
+  check_sensor_mask(source, "imu", imu, {kRlVyaw, kRlAx, kRlAy});
   if (visual_odometry.differential) {
-    check_mask(source, "visual_odometry", visual_odometry.config, {kRlVx, kRlVy, kRlVyaw});
+    check_sensor_mask(source, "visual_odometry", visual_odometry, {kRlVx, kRlVy, kRlVyaw});
   } else {
-    check_mask(source, "visual_odometry", visual_odometry.config, {kRlX, kRlY, kRlYaw});
+    check_sensor_mask(source, "visual_odometry", visual_odometry, {kRlX, kRlY, kRlYaw});
   }
   for (double v : {visual_odometry.position_noise_m, visual_odometry.yaw_noise_rad, visual_odometry.linear_noise_mps,
                     visual_odometry.angular_noise_radps}) {
@@ -156,6 +119,7 @@ FusionConfig load_fusion_config(const std::string& path) {
   r.read("estimate_gyro_bias", c.estimate_gyro_bias);
   r.read("estimate_wheel_slip", c.estimate_wheel_slip);
   r.read("history_length", c.history_length);
+  r.read("max_time_jump", c.max_time_jump);
   r.read("initialize_from_ips", c.initialize_from_ips);
   r.read("initial_state", c.initial_state);
   r.read("process_noise_covariance", c.process_noise_covariance);

@@ -60,6 +60,7 @@ struct FusionConfig {
   bool estimate_gyro_bias = true;          ///< Planar mode: estimate the gyro z bias as a state.
   bool estimate_wheel_slip = true;         ///< Planar mode: estimate the wheels' slip per rad/s of yaw rate as a state.
   double history_length = 1.0;             ///< How far back late measurements may arrive and be replayed, s.
+  double max_time_jump = 10.0;             ///< A stamp this far ahead of the filter is refused as corrupt, unless confirmed (fusion/engine.hpp), s.
   bool initialize_from_ips = true;         ///< Take the initial x, y from the first IPS fix.
   std::vector<double> initial_state;       ///< Initial state (state order); empty = zeros.
   std::vector<double> process_noise_covariance;     ///< Diagonal of Q (per second), state order.

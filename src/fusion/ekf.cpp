@@ -6,6 +6,7 @@
 #include <utility>
 
 #include "core/angles.hpp"
+#include "fusion/joseph.hpp"
 #include "fusion/measurement_models.hpp"
 #include "fusion/simd_kernels.hpp"
 #include "fusion/small_linalg.hpp"
@@ -20,6 +21,10 @@ const char* to_string(Rejection r) {
     case Rejection::kBadCovariance: return "bad_covariance";
     case Rejection::kModel: return "model_mismatch";
     case Rejection::kSingular: return "singular_innovation";
+    case Rejection::kNumerical: return "numerical_failure";
+    case Rejection::kTooOld: return "too_old";
+    case Rejection::kDuplicate: return "duplicate";
+    case Rejection::kTimeJump: return "time_jump";
   }
   return "?";
 }
@@ -32,6 +37,36 @@ void Ekf<Model>::reset(const Vec<N>& x, const Mat<N>& P, double t) {
 }
 
 namespace {
+/// x and P finite, P's diagonal not negative, and x where the model is defined: what every step
+/// must leave behind.
+template <class Model, int N>
+bool state_usable(const Vec<N>& x, const Mat<N>& P) {
+  // One sum finds any NaN or Inf (they propagate through it) at a tenth of the cost of testing
+  // each entry; a sum of finite entries that overflows means entries near 1e306, refused as well.
+  if (!std::isfinite(x.sum() + P.sum())) return false;
+  for (int i = 0; i < N; ++i)
+    if (P(i, i) < 0.0) return false;
+  return Model::in_domain(x);
+}
+
+/// R (finite already) is symmetric to rounding and positive definite. A diagonal R needs only
+/// positive variances; otherwise its Cholesky factor must exist.
+bool measurement_covariance_ok(const MeasMat& R) {
+  const Eigen::Index m = R.rows();
+  bool diagonal = true;
+  for (Eigen::Index i = 0; i < m; ++i) {
+    if (!(R(i, i) > 0.0)) return false;
+    for (Eigen::Index j = 0; j < i; ++j) {
+      const double tol = 1e-9 * std::sqrt(R(i, i) * R(j, j));
+      if (std::abs(R(i, j) - R(j, i)) > tol) return false;
+      diagonal = diagonal && R(i, j) == 0.0 && R(j, i) == 0.0;
+    }
+  }
+  if (diagonal) return true;
+  const MeasMat R_sym = 0.5 * (R + R.transpose());
+  return Eigen::LLT<MeasMat>(R_sym).info() == Eigen::Success;
+}
+
 template <std::size_t K>
 constexpr bool sorted_by_row(const std::array<std::pair<int, int>, K>& pattern, int moving_rows) {
   for (std::size_t e = 0; e < K; ++e) {
@@ -95,17 +130,12 @@ void Ekf<Model>::propagate_covariance(const JacobianValues& J) {
 }
 
 template <class Model>
-void Ekf<Model>::predict_to(double t) {
+bool Ekf<Model>::predict_to(double t) {
+  if (!std::isfinite(t)) return false;
   const double dt = t - t_;
-  if (!(dt > 0.0)) return;
-  PredictRecord<N>* rec = nullptr;
-  if (record_) {
-    rec = &record_->emplace_back();
-    rec->t0 = t_;
-    rec->t1 = t;
-    rec->x0 = x_;
-    rec->P0 = P_;
-  }
+  if (!(dt > 0.0)) return true;
+  const Vec<N> x_before = x_;
+  const Mat<N> P_before = P_;
   JacobianValues J;
   Model::predict_sparse(x_, dt, &J);
   propagate_covariance(J);
@@ -114,12 +144,20 @@ void Ekf<Model>::predict_to(double t) {
   } else {
     P_ += Q_ * dt;
   }
-  if (rec) {
-    rec->F = Model::jacobian_matrix(J);
-    rec->x_pred = x_;
-    rec->P_pred = P_;
+  if (!state_usable<Model>(x_, P_)) {  // A huge dt, or a step into a model singularity.
+    x_ = x_before;
+    P_ = P_before;
+    return false;
+  }
+  if (record_) {
+    PredictRecord<N>& rec = record_->emplace_back();
+    rec.t0 = t_;
+    rec.t1 = t;
+    rec.x0 = x_before;
+    rec.set_P0(P_before);
   }
   t_ = t;
+  return true;
 }
 
 template <class Model>
@@ -127,15 +165,17 @@ CorrectResult Ekf<Model>::correct(const Measurement& m, double threshold_sigmas)
   CorrectResult res;
   const int dim = static_cast<int>(m.z.size());
   res.dim = dim;
+  if (m.R.rows() != dim || m.R.cols() != dim || dim < 1 || dim > kMaxMeasDim) {
+    res.reason = Rejection::kModel;
+    return res;
+  }
   if (!m.z.allFinite() || !m.R.allFinite()) {
     res.reason = Rejection::kNotFinite;
     return res;
   }
-  for (int i = 0; i < dim; ++i) {
-    if (!(m.R(i, i) > 0.0)) {
-      res.reason = Rejection::kBadCovariance;
-      return res;
-    }
+  if (!measurement_covariance_ok(m.R)) {
+    res.reason = Rejection::kBadCovariance;
+    return res;
   }
   MeasVec z_pred;
   MeasJac<N> H;
@@ -171,7 +211,7 @@ CorrectResult Ekf<Model>::update(const Measurement& m, const MeasVec& y_in, cons
   using MatNM = Eigen::Matrix<double, N, M, 0, N, kMax>;
   const int dim = static_cast<int>(y_in.size());
   const VecM y = y_in;
-  const MatM R = m.R;
+  const MatM R = 0.5 * (m.R + m.R.transpose());  // Symmetric to rounding already (checked).
   // G = P H^T (columns of P for direct measurements), S = H G + R, K = G S^-1.
   MatNM G(N, dim);
   MatM S = MatM::Zero(dim, dim);
@@ -184,6 +224,7 @@ CorrectResult Ekf<Model>::update(const Measurement& m, const MeasVec& y_in, cons
     G.noalias() = P_.lazyProduct(H.transpose());
     S.noalias() = H.lazyProduct(G);
   }
+  const MatM S0 = S;  // H P H^T, before R: the Joseph update adds R on its own (fusion/joseph.hpp).
   S += R;
   MatM S_inv(dim, dim);
   if (!invert_spd(S, S_inv)) {
@@ -191,26 +232,29 @@ CorrectResult Ekf<Model>::update(const Measurement& m, const MeasVec& y_in, cons
     return res;
   }
   res.nis = y.dot(S_inv.lazyProduct(y));
+  if (!std::isfinite(res.nis)) {
+    res.reason = Rejection::kNotFinite;
+    return res;
+  }
   res.mahalanobis = std::sqrt(std::max(res.nis, 0.0));
   if (res.mahalanobis > threshold_sigmas) {
     res.reason = Rejection::kGate;
     return res;
   }
-  // Joseph form, (I - KH) P (I - KH)^T + K R K^T, multiplied out with G = P H^T and S = H G + R:
-  //   P - K G^T - G K^T + K S K^T = P - (K D^T + D K^T),  D = G - K S / 2.
-  // This holds for any gain K, so, as with the Joseph form, an error in K changes P only at
-  // second order; and it is one symmetric rank-2m update of O(N^2 m). P stays exactly symmetric:
-  // the portable kernel computes the lower triangle and mirrors it, and the AVX2 one sums entries
-  // (r, c) and (c, r) from the same products in the same order.
-  MatNM K(N, dim), D(N, dim);
-  if (kUseSimd && simd::simd_enabled() &&
-      simd::gain_update_avx2(G.data(), S.data(), S_inv.data(), y.data(), N, dim, K.data(), D.data(), x_.data())) {
-    simd::symmetric_rank2k_update_avx2(P_.data(), K.data(), D.data(), N, dim);
-  } else {
+  const Vec<N> x_before = x_;
+  const Mat<N> P_before = P_;
+  MatNM K(N, dim);
+  if (!(kUseSimd && simd::simd_enabled() &&
+        simd::gain_update_avx2(G.data(), S_inv.data(), y.data(), N, dim, K.data(), x_.data()))) {
     K.noalias() = G.lazyProduct(S_inv);
     x_.noalias() += K.lazyProduct(y);
-    D = G - 0.5 * K.lazyProduct(S);
-    symmetric_rank2k_update<N, M, kMax>(P_, K, D);
+  }
+  joseph_update<N, M, kMax>(P_, K, G, S0, R);
+  if (!state_usable<Model>(x_, P_)) {  // Overflow (finite inputs near 1e154 and up), or a jump into a singularity.
+    x_ = x_before;
+    P_ = P_before;
+    res.reason = Rejection::kNumerical;
+    return res;
   }
   for (int a : State::kAngles) x_[a] = wrap_angle(x_[a]);
   res.accepted = true;

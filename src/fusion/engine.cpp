@@ -1,6 +1,7 @@
 #include "fusion/engine.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <stdexcept>
 
 namespace fusionmap::fusion {
@@ -24,11 +25,15 @@ void FusionEngine<Model>::initialize(const Vec<N>& x0, const Mat<N>& P0, const M
   base_x_ = x0;
   base_P_ = P0;
   base_t_ = t0;
+  pruned_ = false;
+  jumps_in_a_row_ = 0;
   base_records_ = 0;
   base_gated_.fill(0);
   gated_.fill(0);
   history_.clear();
   records_.clear();
+  for (SensorStats& s : stats_) s = SensorStats{.name = s.name};
+  for (auto& d : decisions_) d.clear();
 }
 
 template <class Model>
@@ -50,7 +55,17 @@ void FusionEngine<Model>::count(const Measurement& m, const CorrectResult& r, in
 
 template <class Model>
 CorrectResult FusionEngine<Model>::process(const Measurement& m) {
-  ekf_.predict_to(m.t);
+  if (!ekf_.predict_to(m.t)) {
+    // The prediction to m.t would make the state non-finite (a huge step, or a model singularity):
+    // m is refused and the filter stays where it was.
+    CorrectResult r;
+    r.dim = static_cast<int>(m.z.size());
+    r.reason = Rejection::kNumerical;
+    count(m, r, +1);
+    history_.push_back({m, ekf_.x(), ekf_.P(), records_.size(), r, gated_, false});
+    if (opt_.record_decisions) record_decision(m, r);
+    return r;
+  }
   const int limit = opt_.max_consecutive_rejections[m.sensor];
   const bool force = limit > 0 && gated_[m.sensor] >= limit;
   if (force && !opt_.reset_on_force[m.sensor].empty()) {
@@ -69,29 +84,65 @@ CorrectResult FusionEngine<Model>::process(const Measurement& m) {
   s.last_time = std::max(s.last_time, m.t);
   if (force) ++s.forced;
   history_.push_back({m, ekf_.x(), ekf_.P(), records_.size(), r, gated_, force});
-  if (opt_.record_decisions) {
-    auto& d = decisions_[m.sensor];
-    if (d.size() <= m.seq) d.resize(m.seq + 1);
-    d[m.seq] = r;  // A replay overwrites: the last write is the final decision.
-  }
+  if (opt_.record_decisions) record_decision(m, r);
   return r;
 }
 
 template <class Model>
-CorrectResult FusionEngine<Model>::push(const Measurement& m) {
-  SensorStats& s = stats_.at(m.sensor);
-  CorrectResult refused;
-  refused.reason = Rejection::kModel;
-  refused.dim = static_cast<int>(m.z.size());
-  if (m.t < base_t_) {
-    ++s.too_old;
-    return refused;
+void FusionEngine<Model>::record_decision(const Measurement& m, const CorrectResult& r) {
+  auto& d = decisions_[m.sensor];
+  if (d.size() <= m.seq) d.resize(m.seq + 1);
+  d[m.seq] = r;  // A replay overwrites: the last write is the final decision.
+}
+
+template <class Model>
+CorrectResult FusionEngine<Model>::refuse(const Measurement& m, Rejection why) {
+  SensorStats& s = stats_[m.sensor];
+  switch (why) {
+    case Rejection::kTooOld: ++s.too_old; break;
+    case Rejection::kDuplicate: ++s.duplicate; break;
+    case Rejection::kTimeJump: ++s.time_jump; break;
+    default: ++s.bad_stamp; break;
   }
+  CorrectResult r;
+  r.reason = why;
+  r.dim = static_cast<int>(m.z.size());
+  if (opt_.record_decisions) record_decision(m, r);
+  return r;
+}
+
+template <class Model>
+Rejection FusionEngine<Model>::screen(const Measurement& m) {
+  if (!std::isfinite(m.t)) return Rejection::kNotFinite;
+  // Once something is pruned, base_t_ is the stamp of a measurement already folded into the base
+  // state: one at that stamp can be neither placed before it nor told apart from a re-sent copy.
+  if (m.t < base_t_ || (pruned_ && m.t <= base_t_)) return Rejection::kTooOld;
+  if (m.t - ekf_.time() > opt_.max_time_jump_s) {
+    if (++jumps_in_a_row_ <= kTimeJumpConfirmations) return Rejection::kTimeJump;
+  }
+  jumps_in_a_row_ = 0;
+  return Rejection::kNone;
+}
+
+template <class Model>
+bool FusionEngine<Model>::already_processed(const Measurement& m,
+                                            typename std::deque<Snapshot>::const_iterator pos) const {
+  for (auto j = pos; j != history_.end() && j->m.t == m.t; ++j)
+    if (same_stamp(j->m, m)) return true;
+  for (auto j = pos; j != history_.begin();) {
+    --j;
+    if (j->m.t != m.t) break;
+    if (same_stamp(j->m, m)) return true;
+  }
+  return false;
+}
+
+template <class Model>
+CorrectResult FusionEngine<Model>::push(const Measurement& m) {
+  stats_.at(m.sensor);  // Throws for a sensor index the engine was not configured with.
+  if (const Rejection why = screen(m); why != Rejection::kNone) return refuse(m, why);
   if (history_.empty() || process_before(history_.back().m, m)) {
-    if (!history_.empty() && same_stamp(history_.back().m, m)) {
-      ++s.duplicate;
-      return refused;
-    }
+    if (already_processed(m, history_.end())) return refuse(m, Rejection::kDuplicate);
     const CorrectResult r = process(m);
     prune();
     return r;
@@ -99,14 +150,8 @@ CorrectResult FusionEngine<Model>::push(const Measurement& m) {
   // Late: find where m belongs, restore the state just before it and replay what follows.
   const auto it = std::upper_bound(history_.begin(), history_.end(), m,
                                    [](const Measurement& a, const Snapshot& b) { return process_before(a, b.m); });
-  for (auto j = it; j != history_.begin();) {  // Same sensor and stamp already processed?
-    --j;
-    if (j->m.t != m.t) break;
-    if (same_stamp(j->m, m)) {
-      ++s.duplicate;
-      return refused;
-    }
-  }
+  if (already_processed(m, it)) return refuse(m, Rejection::kDuplicate);
+  SensorStats& s = stats_[m.sensor];
   ++s.replays;
   const std::size_t keep = static_cast<std::size_t>(it - history_.begin());
   std::vector<Measurement> replay;
@@ -134,6 +179,11 @@ CorrectResult FusionEngine<Model>::push(const Measurement& m) {
 }
 
 template <class Model>
+void FusionEngine<Model>::reserve_records(std::size_t n) {
+  records_.reserve(n);
+}
+
+template <class Model>
 void FusionEngine<Model>::prune() {
   const double horizon = ekf_.time() - opt_.history_length_s;
   while (history_.size() > 1 && history_.front().m.t < horizon) {
@@ -142,6 +192,7 @@ void FusionEngine<Model>::prune() {
     base_t_ = history_.front().m.t;
     base_records_ = history_.front().records;
     base_gated_ = history_.front().gated_in_a_row;
+    pruned_ = true;
     history_.pop_front();
   }
 }

@@ -5,6 +5,7 @@
 // (time, sensor, sequence), so any arrival order inside the window gives the same estimate.
 #include <array>
 #include <deque>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -18,8 +19,10 @@ struct SensorStats {
   long accepted = 0;
   long rejected_gate = 0;
   long rejected_other = 0;   ///< Not finite, bad covariance, singular, model mismatch.
-  long too_old = 0;          ///< Arrived later than history_length allows.
-  long duplicate = 0;        ///< Same sensor, same stamp as an earlier measurement.
+  long too_old = 0;          ///< At or before the oldest time the history keeps (arrived too late).
+  long duplicate = 0;        ///< Same sensor, channel and stamp as an earlier measurement.
+  long time_jump = 0;        ///< Stamp more than max_time_jump_s ahead of the filter, not confirmed.
+  long bad_stamp = 0;        ///< Stamp not finite.
   long replays = 0;          ///< Late arrivals that caused a rollback.
   long forced = 0;           ///< Measurements applied without the gate to end a lock-out.
   /// Sum of NIS over the accepted measurements. Divided by nis_dof it is near 1 when the
@@ -43,6 +46,12 @@ struct EngineOptions {
   /// explained through weakly known ones (yaw, through the lever arm).
   std::vector<std::vector<std::pair<int, double>>> reset_on_force;
   std::vector<std::string> sensor_names;
+  /// A measurement stamped more than this ahead of the filter's time is taken for a corrupt stamp
+  /// and refused (counted as time_jump), since one bad stamp would otherwise carry the filter far
+  /// into the future and make every later measurement too old. When kTimeJumpConfirmations
+  /// measurements in a row are all that far ahead, the data has really jumped (a gap in the
+  /// recording), and the next one is accepted. Infinity disables the check.
+  double max_time_jump_s = std::numeric_limits<double>::infinity();
   /// When true the engine keeps every predict step for the RTS smoother.
   bool record_for_smoother = false;
   /// When true the engine keeps the final decision on every measurement, by sensor and sequence.
@@ -54,7 +63,12 @@ class FusionEngine {
  public:
   static constexpr int N = Model::N;
 
+  /// Measurements in a row beyond max_time_jump_s after which a jump is taken as real.
+  static constexpr int kTimeJumpConfirmations = 3;
+
   explicit FusionEngine(EngineOptions opt);
+  /// Starts (or restarts) the filter at t0: the state, the history, the counters and the
+  /// decisions all start afresh. A measurement at exactly t0 is still accepted.
   void initialize(const Vec<N>& x0, const Mat<N>& P0, const Mat<N>& Q, double t0);
 
   /// Processes one measurement (in arrival order). Returns the correction result (for a late
@@ -68,6 +82,9 @@ class FusionEngine {
   const std::vector<SensorStats>& stats() const { return stats_; }
   /// Predict records in processing order (when recording for the smoother).
   const std::vector<PredictRecord<N>>& records() const { return records_; }
+  /// Room for n predict records, so that recording never reallocates (at most one per
+  /// measurement: replays rewrite records, they do not add to the final count).
+  void reserve_records(std::size_t n);
 
   /// Posterior after every processed measurement still in the history (for tests).
   static constexpr int kMaxSensors = 8;
@@ -89,12 +106,21 @@ class FusionEngine {
   CorrectResult process(const Measurement& m);
   void count(const Measurement& m, const CorrectResult& r, int sign);
   void prune();
+  /// The engine's own refusals (before the filter sees m), or kNone.
+  Rejection screen(const Measurement& m);
+  /// Whether a measurement with m's stream and stamp is already in the history, searching both
+  /// ways from `pos` within the equal stamp.
+  bool already_processed(const Measurement& m, typename std::deque<Snapshot>::const_iterator pos) const;
+  CorrectResult refuse(const Measurement& m, Rejection why);
+  void record_decision(const Measurement& m, const CorrectResult& r);
 
   EngineOptions opt_;
   Ekf<Model> ekf_;
   Vec<N> base_x_;  ///< State before the oldest snapshot in history_.
   Mat<N> base_P_;
   double base_t_ = 0.0;
+  bool pruned_ = false;  ///< Something was pruned: base_t_ is then a processed stamp, itself too old.
+  int jumps_in_a_row_ = 0;
   std::size_t base_records_ = 0;
   Counters base_gated_{};
   Counters gated_{};

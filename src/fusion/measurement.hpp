@@ -17,6 +17,11 @@ enum class MeasKind {
   kRange,        ///< Distance from the mobile beacon to one stationary beacon (tight coupling).
   kGyroZ,        ///< Gyro yaw rate in base_link: vyaw + gyro bias.
   kAccelXY,      ///< Accelerometer x, y in base_link (gravity removed): a + centripetal at the lever arm.
+  /// Accelerometer with gravity still in it (3D state; an IMU message without orientation):
+  /// the components `index[]` picks of a + R(roll, pitch, yaw)^T (0, 0, g), the specific force in
+  /// base_link. Gravity comes off through the filter's own roll and pitch, taken as known (the
+  /// Jacobian has the acceleration columns only), as robot_localization does. g is in `gravity_mps2`.
+  kAccelGravity,
 };
 
 struct Measurement {
@@ -31,6 +36,7 @@ struct Measurement {
   std::array<int, kMaxMeasDim> index{};  ///< kDirect: the state index of each component.
   Eigen::Vector3d lever = Eigen::Vector3d::Zero();   ///< Sensor position in base_link (IPS, range, accel), m.
   Eigen::Vector3d anchor = Eigen::Vector3d::Zero();  ///< kRange: the stationary beacon in the world, m.
+  double gravity_mps2 = 0.0;  ///< kAccelGravity: gravitational acceleration, m/s^2.
 };
 
 /// The filter's processing order: by time, sensor, channel, then sequence. Arrival order never matters.

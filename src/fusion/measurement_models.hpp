@@ -15,6 +15,18 @@ constexpr bool is_angle(int state_index) {
   return false;
 }
 
+/// The number of components a measurement of this kind has (`dim` itself for the direct kinds,
+/// which take any number).
+constexpr int expected_dim(MeasKind kind, int dim) {
+  switch (kind) {
+    case MeasKind::kIpsPosition:
+    case MeasKind::kAccelXY: return 2;
+    case MeasKind::kRange:
+    case MeasKind::kGyroZ: return 1;
+    default: return dim;
+  }
+}
+
 /// Predicted measurement and Jacobian at x. `angle[i]` tells which components are angles (their
 /// innovation is wrapped). Returns false when the model does not apply to this state layout.
 template <class S>
@@ -22,6 +34,7 @@ bool linearize(const Measurement& m, const Vec<S::kDim>& x, MeasVec& z_pred, Mea
                std::array<bool, kMaxMeasDim>& angle) {
   constexpr int N = S::kDim;
   const int dim = static_cast<int>(m.z.size());
+  if (dim < 1 || dim > kMaxMeasDim || dim != expected_dim(m.kind, dim)) return false;  // Before any indexing.
   z_pred.resize(dim);
   H.setZero(dim, N);
   angle.fill(false);
@@ -58,7 +71,7 @@ bool linearize(const Measurement& m, const Vec<S::kDim>& x, MeasVec& z_pred, Mea
       H(1, S::kY) = 1.0;
       H(0, S::kYaw) = -s * lx - c * ly;
       H(1, S::kYaw) = c * lx - s * ly;
-      return dim == 2;
+      return true;
     }
     case MeasKind::kRange: {
       const double c = std::cos(x[S::kYaw]), s = std::sin(x[S::kYaw]);
@@ -74,7 +87,7 @@ bool linearize(const Measurement& m, const Vec<S::kDim>& x, MeasVec& z_pred, Mea
       H(0, S::kY) = u.y();
       if constexpr (requires { S::kZ; }) H(0, S::kZ) = u.z();
       H(0, S::kYaw) = u.x() * (-s * lx - c * ly) + u.y() * (c * lx - s * ly);
-      return dim == 1;
+      return true;
     }
     case MeasKind::kGyroZ:
       z_pred[0] = x[S::kVyaw];
@@ -83,7 +96,7 @@ bool linearize(const Measurement& m, const Vec<S::kDim>& x, MeasVec& z_pred, Mea
         z_pred[0] += x[S::kGyroBiasIndex];
         H(0, S::kGyroBiasIndex) = 1.0;
       }
-      return dim == 1;
+      return true;
     case MeasKind::kAccelXY: {
       // Acceleration of the IMU point r in base_link: a + w x (w x r) = a - w^2 r_xy (the angular
       // acceleration term is not in the state and goes into the noise).
@@ -94,8 +107,29 @@ bool linearize(const Measurement& m, const Vec<S::kDim>& x, MeasVec& z_pred, Mea
       H(1, S::kAy) = 1.0;
       H(0, S::kVyaw) = -2.0 * w * m.lever.x();
       H(1, S::kVyaw) = -2.0 * w * m.lever.y();
-      return dim == 2;
+      return true;
     }
+    case MeasKind::kAccelGravity:
+      if constexpr (requires { S::kRoll; S::kPitch; S::kAx; }) {
+        // R = Rz(yaw) Ry(pitch) Rx(roll); R^T e_z = (-sin p, sin r cos p, cos r cos p): yaw drops out.
+        // H has the acceleration columns only: the state's roll and pitch take gravity off, as
+        // robot_localization does for an IMU without orientation, and the reading does not
+        // correct them. With the roll and pitch columns in H the filter explained the robot's
+        // accelerations as tilt (test2.bag without orientation: roll -0.29 rad against -0.06
+        // with it), since in this constant-acceleration model a tilt and an acceleration look
+        // alike to the accelerometer.
+        const double sr = std::sin(x[S::kRoll]), cr = std::cos(x[S::kRoll]);
+        const double sp = std::sin(x[S::kPitch]), cp = std::cos(x[S::kPitch]);
+        const double up[3] = {-sp, sr * cp, cr * cp};
+        for (int i = 0; i < dim; ++i) {
+          const int axis = m.index[i] - S::kAx;
+          if (axis < 0 || axis > 2) return false;
+          z_pred[i] = x[m.index[i]] + m.gravity_mps2 * up[axis];
+          H(i, m.index[i]) = 1.0;
+        }
+        return true;
+      }
+      return false;
   }
   return false;
 }

@@ -45,8 +45,12 @@ void Full3DMotionModel::predict_sparse(Vec<N>& x, double dt, JacobianValues* J) 
   const double dt2 = 0.5 * dt * dt;
   const Eigen::Vector3d u = v * dt + a * dt2;
   const Eigen::Vector3d Ru = R * u;
-  // Euler-angle rates from body rates: rpy_dot = E(roll, pitch) w.
-  const double sec = 1.0 / cp, tp = sp * sec;
+  // Euler-angle rates from body rates: rpy_dot = E(roll, pitch) w. E is singular at pitch = +-90
+  // degrees (gimbal lock, 1 / cos(pitch)); robot_localization's model has the same singularity.
+  // The filter never predicts from a state outside in_domain(); should anyone else, |cos(pitch)|
+  // is held at kMinCosPitch so that the result is at least finite.
+  const double cp_safe = std::abs(cp) < kMinCosPitch ? std::copysign(kMinCosPitch, cp) : cp;
+  const double sec = 1.0 / cp_safe, tp = sp * sec;
   Eigen::Matrix3d E;
   E << 1, sr * tp, cr * tp, 0, cr, -sr, 0, sr * sec, cr * sec;
   if (J) {  // In pattern order (fusion/jacobian_patterns.hpp).

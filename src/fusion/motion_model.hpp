@@ -4,8 +4,9 @@
 //    (the transport term of a rotating frame, which robot_localization's model leaves out), so a
 //    centripetal acceleration in a turn keeps vy at zero instead of growing it.
 //  - Full3D: robot_localization's omnidirectional model (v += a dt), kept as that package has it
-//    so that its test results can be compared.
+//    so that its test results can be compared. Defined away from pitch = +-90 degrees (in_domain).
 #include <array>
+#include <cmath>
 #include <utility>
 
 #include "fusion/jacobian_patterns.hpp"
@@ -43,6 +44,8 @@ struct MotionModelBase {
     for (int e = 0; e < Pattern::kEntries; ++e) F(Pattern::kRow[e], Pattern::kCol[e]) += J[e];
     return F;
   }
+  /// Whether the model is defined at x (every state, unless the model says otherwise).
+  static bool in_domain(const Vec<N>&) { return true; }
   /// Propagates x by dt in place and writes F (may be nullptr).
   static void predict(Vec<N>& x, double dt, Mat<N>* F) {
     if (!F) return Model::predict_sparse(x, dt, nullptr);
@@ -58,6 +61,11 @@ struct PlanarMotionModel : MotionModelBase<PlanarMotionModel, PlanarState, patte
 };
 
 struct Full3DMotionModel : MotionModelBase<Full3DMotionModel, Full3DState, patterns::Full3D> {
+  /// The Euler-angle rates have 1 / cos(pitch) in them (gimbal lock at +-90 degrees). The filter
+  /// keeps |cos(pitch)| >= this: within about 0.57 degrees of the singularity one prediction step
+  /// multiplies P by up to (w dt / cos^2 pitch)^2, and a few steps overflow it.
+  static constexpr double kMinCosPitch = 0.01;
+  static bool in_domain(const Vec<N>& x) { return std::abs(std::cos(x[State::kPitch])) >= kMinCosPitch; }
   static void predict_sparse(Vec<N>& x, double dt, JacobianValues* J);
 };
 

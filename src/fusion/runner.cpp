@@ -165,6 +165,7 @@ FusionRun run_fusion(const Dataset& d, const FusionConfig& cfg, const RunOptions
   }
   EngineOptions eo;
   eo.history_length_s = cfg.history_length;
+  eo.max_time_jump_s = cfg.max_time_jump;
   eo.sensor_names = kPlanarSensorNames;
   eo.rejection_threshold = {cfg.ips.rejection_threshold, cfg.wheels.rejection_threshold, cfg.imu.rejection_threshold,
                             cfg.imu.rejection_threshold, cfg.visual_odometry.rejection_threshold};
@@ -177,6 +178,7 @@ FusionRun run_fusion(const Dataset& d, const FusionConfig& cfg, const RunOptions
   eo.record_decisions = opt.keep_decisions;
   Engine engine(eo);
   engine.initialize(x0, P0, Q, t0);
+  if (opt.smooth) engine.reserve_records(ms.size());  // At most one predict step per measurement.
   run.t_init = t0;
 
   const auto wall0 = std::chrono::steady_clock::now();
@@ -207,13 +209,15 @@ FusionRun run_fusion(const Dataset& d, const FusionConfig& cfg, const RunOptions
   run.stats = engine.stats();
   run.decisions = engine.decisions();
   if (opt.smooth) {
-    const auto sm = rts_smooth<PlanarMotionModel>(engine.records(), engine.ekf().x(), engine.ekf().P(), engine.time());
-    for (const FusedSample& f : run.filtered) {
-      FusedSample s = f;
-      const auto st = smoothed_at<PlanarMotionModel>(sm, f.t);
-      s.x = st.x;
-      s.P = st.P;
-      run.smoothed.push_back(s);
+    std::vector<double> times;
+    times.reserve(run.filtered.size());
+    for (const FusedSample& f : run.filtered) times.push_back(f.t);
+    const auto sm = rts_smooth_at<PlanarMotionModel>(engine.records(), engine.ekf().Q(), engine.ekf().x(),
+                                                     engine.ekf().P(), engine.time(), times);
+    run.smoothed = run.filtered;
+    for (std::size_t i = 0; i < sm.size(); ++i) {
+      run.smoothed[i].x = sm[i].x;
+      run.smoothed[i].P = sm[i].P;
     }
   }
   run.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();

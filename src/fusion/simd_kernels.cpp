@@ -111,10 +111,9 @@ void rank2k_full(double* A, const double* U, const double* V, int k) {
   }
 }
 
-/// K = G S^-1, D = G - K S / 2 and x += K y for 15-row columns, each output column a few
-/// multiply-adds of whole columns.
-void gain_15(const double* G, const double* S, const double* S_inv, const double* y, int m, double* K, double* D,
-             double* x) {
+/// K = G S^-1 and x += K y for 15-row columns, each output column a few multiply-adds of whole
+/// columns.
+void gain_15(const double* G, const double* S_inv, const double* y, int m, double* K, double* x) {
   constexpr int n = 15;
   const __m256i mask = tail_mask(3);
   Column<3, 3> xs;
@@ -127,12 +126,6 @@ void gain_15(const double* G, const double* S, const double* S_inv, const double
     xs.fmadd(y[j], K + j * n, mask);
   }
   xs.store(x, mask);
-  for (int j = 0; j < m; ++j) {
-    Column<3, 3> dj;
-    dj.load(G + j * n, mask);
-    for (int l = 0; l < m; ++l) dj.fmadd(-0.5 * S[j * m + l], K + l * n, mask);  // -S(l, j) / 2.
-    dj.store(D + j * n, mask);
-  }
 }
 
 /// Any other size: plain loops (still compiled for AVX2), then the mirror.
@@ -162,10 +155,9 @@ bool pattern_columns_avx2(patterns::PatternId pattern, const double* in, int row
   return false;
 }
 
-bool gain_update_avx2(const double* G, const double* S, const double* S_inv, const double* y, int n, int m, double* K,
-                      double* D, double* x) {
+bool gain_update_avx2(const double* G, const double* S_inv, const double* y, int n, int m, double* K, double* x) {
   if (n != 15) return false;
-  gain_15(G, S, S_inv, y, m, K, D, x);
+  gain_15(G, S_inv, y, m, K, x);
   return true;
 }
 
@@ -184,9 +176,7 @@ void symmetric_rank2k_update_avx2(double* A, const double* U, const double* V, i
 
 namespace fusionmap::fusion::simd {
 bool pattern_columns_avx2(patterns::PatternId, const double*, int, const double*, double*) { return false; }
-bool gain_update_avx2(const double*, const double*, const double*, const double*, int, int, double*, double*, double*) {
-  return false;
-}
+bool gain_update_avx2(const double*, const double*, const double*, int, int, double*, double*) { return false; }
 void symmetric_rank2k_update_avx2(double*, const double*, const double*, int, int) {}
 }  // namespace fusionmap::fusion::simd
 

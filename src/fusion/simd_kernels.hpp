@@ -1,5 +1,6 @@
 #pragma once
-// AVX2 + FMA builds of the filter's inner kernels (covariance propagation, gain step, Joseph update),
+// AVX2 + FMA builds of the filter's inner kernels (covariance propagation, gain step, the Joseph update's
+// rank-2m steps),
 // chosen at run time when the CPU has them (the rest of the build targets baseline x86-64). They
 // work on raw column-major arrays with at most 16 rows, four rows per instruction, the last group
 // masked. simd_kernels.cpp is the only file compiled with -mavx2 -mfma, and it uses no Eigen or
@@ -28,10 +29,9 @@ void set_simd_enabled(bool on);
 bool pattern_columns_avx2(patterns::PatternId pattern, const double* in, int rows, const double* coef, double* out);
 
 /// The correction's gain step for an n-state filter and an m-dimensional measurement:
-/// K = G S^-1, D = G - K S / 2 (the Joseph update's second factor) and x += K y, with G n x m
-/// (ld n), S and S^-1 m x m (ld m), y an m-vector. Handles n = 15; returns false otherwise.
-bool gain_update_avx2(const double* G, const double* S, const double* S_inv, const double* y, int n, int m, double* K,
-                      double* D, double* x);
+/// K = G S^-1 and x += K y, with G n x m (ld n), S^-1 m x m (ld m), y an m-vector. Handles n = 15;
+/// returns false otherwise.
+bool gain_update_avx2(const double* G, const double* S_inv, const double* y, int n, int m, double* K, double* x);
 
 /// A <- A - (U V^T + V U^T) for a symmetric n x n A (ld n), U and V n x k (ld n). A stays exactly
 /// symmetric. n <= 16.

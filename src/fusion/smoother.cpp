@@ -1,33 +1,119 @@
 #include "fusion/smoother.hpp"
 
 #include <Eigen/Cholesky>
+#include <Eigen/QR>
 #include <algorithm>
+#include <cmath>
 
 #include "core/angles.hpp"
 
 namespace fusionmap::fusion {
 
+namespace {
+
+/// out = A B, column by column as sums of A's columns: fixed-size vector operations that unroll
+/// and vectorise, where Eigen's product of two 10 x 10 matrices takes its general (blocked) path.
+template <int N>
+Mat<N> multiply(const Mat<N>& A, const Mat<N>& B) {
+  Mat<N> out;
+  for (int j = 0; j < N; ++j) {
+    Vec<N> acc = A.col(0) * B(0, j);
+    for (int k = 1; k < N; ++k) acc += A.col(k) * B(k, j);
+    out.col(j) = acc;
+  }
+  return out;
+}
+
+/// In place: the lower triangle of S becomes its Cholesky factor L (S = L L^T). False when S is
+/// not positive definite.
+template <int N>
+bool cholesky_lower(Mat<N>& S) {
+  for (int j = 0; j < N; ++j) {
+    for (int k = 0; k < j; ++k) S.col(j).tail(N - j) -= S(j, k) * S.col(k).tail(N - j);
+    if (!(S(j, j) > 0.0)) return false;
+    const double d = std::sqrt(S(j, j));
+    S.col(j).tail(N - j) /= d;
+  }
+  return true;
+}
+
+/// X^T <- (L L^T)^-1 X^T for X given as Xt = X^T: with B = X^T the solve runs down B's columns as
+/// row operations on X, that is whole-column operations on Xt (contiguous, vectorised).
+template <int N>
+void cholesky_solve_transposed(const Mat<N>& L, Mat<N>& Xt) {
+  for (int i = 0; i < N; ++i) {  // L y = b.
+    for (int k = 0; k < i; ++k) Xt.col(i) -= L(i, k) * Xt.col(k);
+    Xt.col(i) /= L(i, i);
+  }
+  for (int i = N; i-- > 0;) {  // L^T x = y.
+    for (int k = i + 1; k < N; ++k) Xt.col(i) -= L(k, i) * Xt.col(k);
+    Xt.col(i) /= L(i, i);
+  }
+}
+
+/// One backward RTS step: the smoothed state at r.t0 from the smoothed state `next` at r.t1.
+template <class Model>
+SmoothedState<Model::N> backward_step(const PredictRecord<Model::N>& r, const Mat<Model::N>& Q,
+                                      const SmoothedState<Model::N>& next) {
+  constexpr int N = Model::N;
+  Vec<N> x_pred = r.x0;
+  typename Model::JacobianValues J;
+  Model::predict_sparse(x_pred, r.t1 - r.t0, &J);
+  // F = I + A with A non-zero only at the model's Jacobian pattern: F P0 = P0 + A P0 and
+  // (F P0) F^T = F P0 + (F P0) A^T, a few row and column operations instead of dense products.
+  const Mat<N> P0 = r.P0();
+  Mat<N> FP0 = P0;
+  for (std::size_t e = 0; e < J.size(); ++e) {
+    const auto [i, j] = Model::kJacobianPattern[e];
+    FP0.row(i) += J[e] * P0.row(j);
+  }
+  Mat<N> P_pred = FP0;
+  for (std::size_t e = 0; e < J.size(); ++e) {
+    const auto [i, j] = Model::kJacobianPattern[e];
+    P_pred.col(i) += J[e] * FP0.col(j);
+  }
+  P_pred += Q * (r.t1 - r.t0);
+  symmetrize(P_pred);
+  // C = P0 F^T P_pred^-1, computed as (P_pred^-1 F P0)^T since both covariances are symmetric
+  // (P_pred is positive definite: P0 is, and Q is at least semi-definite).
+  // C = P0 F^T P_pred^-1 = (P_pred^-1 F P0)^T: with Xt = (F P0)^T the solve leaves C itself.
+  Mat<N> L = P_pred, C = FP0.transpose();
+  if (cholesky_lower(L)) {
+    cholesky_solve_transposed(L, C);
+  } else {  // Only if the filter's P lost definiteness, which its Joseph update guards against.
+    C = P_pred.completeOrthogonalDecomposition().solve(FP0).transpose();
+  }
+  Vec<N> dx = next.x - x_pred;
+  for (int a : Model::State::kAngles) dx[a] = wrap_angle(dx[a]);
+  SmoothedState<N> s;
+  s.t = r.t0;
+  s.x = r.x0 + C * dx;
+  for (int a : Model::State::kAngles) s.x[a] = wrap_angle(s.x[a]);
+  // P_k|N = P0 + C (P_k+1|N - P_k+1|k) C^T.
+  s.P = P0 + multiply<N>(multiply<N>(C, next.P - P_pred), C.transpose());
+  symmetrize(s.P);
+  return s;
+}
+
+/// The smoothed state s (at s.t <= t) predicted forward to t (the covariance is s's).
+template <class Model>
+SmoothedState<Model::N> forward_to(SmoothedState<Model::N> s, double t) {
+  if (t > s.t) {
+    Model::predict(s.x, t - s.t, nullptr);
+    s.t = t;
+  }
+  return s;
+}
+
+}  // namespace
+
 template <class Model>
 std::vector<SmoothedState<Model::N>> rts_smooth(const std::vector<PredictRecord<Model::N>>& records,
-                                                const Vec<Model::N>& x_final, const Mat<Model::N>& P_final,
-                                                double t_final) {
-  constexpr int N = Model::N;
-  std::vector<SmoothedState<N>> out(records.size() + 1);
+                                                const Mat<Model::N>& Q, const Vec<Model::N>& x_final,
+                                                const Mat<Model::N>& P_final, double t_final) {
+  std::vector<SmoothedState<Model::N>> out(records.size() + 1);
   out.back() = {t_final, x_final, P_final};
-  for (std::size_t i = records.size(); i-- > 0;) {
-    const PredictRecord<N>& r = records[i];
-    const SmoothedState<N>& next = out[i + 1];
-    // C = P0 F^T P_pred^-1, computed as (P_pred^-1 F P0)^T since both covariances are symmetric.
-    const Mat<N> C = r.P_pred.ldlt().solve(r.F * r.P0).transpose();
-    Vec<N> dx = next.x - r.x_pred;
-    for (int a : Model::State::kAngles) dx[a] = wrap_angle(dx[a]);
-    SmoothedState<N>& s = out[i];
-    s.t = r.t0;
-    s.x = r.x0 + C * dx;
-    for (int a : Model::State::kAngles) s.x[a] = wrap_angle(s.x[a]);
-    s.P = r.P0 + C * (next.P - r.P_pred) * C.transpose();
-    symmetrize(s.P);
-  }
+  for (std::size_t i = records.size(); i-- > 0;) out[i] = backward_step<Model>(records[i], Q, out[i + 1]);
   return out;
 }
 
@@ -35,23 +121,48 @@ template <class Model>
 SmoothedState<Model::N> smoothed_at(const std::vector<SmoothedState<Model::N>>& s, double t) {
   auto it = std::upper_bound(s.begin(), s.end(), t, [](double tt, const SmoothedState<Model::N>& x) { return tt < x.t; });
   if (it != s.begin()) --it;
-  SmoothedState<Model::N> r = *it;
-  if (t > r.t) {
-    Model::predict(r.x, t - r.t, nullptr);
-    r.t = t;
-  }
-  return r;
+  return forward_to<Model>(*it, t);
 }
 
-template std::vector<SmoothedState<PlanarMotionModel::N>> rts_smooth<PlanarMotionModel>(
-    const std::vector<PredictRecord<PlanarMotionModel::N>>&, const Vec<PlanarMotionModel::N>&,
-    const Mat<PlanarMotionModel::N>&, double);
-template std::vector<SmoothedState<Full3DMotionModel::N>> rts_smooth<Full3DMotionModel>(
-    const std::vector<PredictRecord<Full3DMotionModel::N>>&, const Vec<Full3DMotionModel::N>&,
-    const Mat<Full3DMotionModel::N>&, double);
-template SmoothedState<PlanarMotionModel::N> smoothed_at<PlanarMotionModel>(
-    const std::vector<SmoothedState<PlanarMotionModel::N>>&, double);
-template SmoothedState<Full3DMotionModel::N> smoothed_at<Full3DMotionModel>(
-    const std::vector<SmoothedState<Full3DMotionModel::N>>&, double);
+template <class Model>
+std::vector<SmoothedState<Model::N>> rts_smooth_at(const std::vector<PredictRecord<Model::N>>& records,
+                                                   const Mat<Model::N>& Q, const Vec<Model::N>& x_final,
+                                                   const Mat<Model::N>& P_final, double t_final,
+                                                   const std::vector<double>& times) {
+  std::vector<SmoothedState<Model::N>> out(times.size());
+  SmoothedState<Model::N> cur{t_final, x_final, P_final};
+  std::size_t k = times.size();
+  // Output times at or after the final state's take it; then walk the records backwards, and each
+  // time at or after a record's t0 (and before the later state's time) takes the state at t0.
+  while (k > 0 && times[k - 1] >= cur.t) {
+    --k;
+    out[k] = forward_to<Model>(cur, times[k]);
+  }
+  for (std::size_t i = records.size(); i-- > 0 && k > 0;) {
+    cur = backward_step<Model>(records[i], Q, cur);
+    while (k > 0 && (times[k - 1] >= cur.t || i == 0)) {
+      --k;
+      out[k] = forward_to<Model>(cur, times[k]);
+    }
+  }
+  while (k > 0) {  // No records at all: every time takes the final state.
+    --k;
+    out[k] = forward_to<Model>(cur, times[k]);
+  }
+  return out;
+}
+
+#define FUSIONMAP_SMOOTHER_INSTANCES(Model)                                                                        \
+  template std::vector<SmoothedState<Model::N>> rts_smooth<Model>(                                              \
+      const std::vector<PredictRecord<Model::N>>&, const Mat<Model::N>&, const Vec<Model::N>&,                  \
+      const Mat<Model::N>&, double);                                                                            \
+  template SmoothedState<Model::N> smoothed_at<Model>(const std::vector<SmoothedState<Model::N>>&, double);     \
+  template std::vector<SmoothedState<Model::N>> rts_smooth_at<Model>(                                           \
+      const std::vector<PredictRecord<Model::N>>&, const Mat<Model::N>&, const Vec<Model::N>&,                  \
+      const Mat<Model::N>&, double, const std::vector<double>&);
+
+FUSIONMAP_SMOOTHER_INSTANCES(PlanarMotionModel)
+FUSIONMAP_SMOOTHER_INSTANCES(Full3DMotionModel)
+#undef FUSIONMAP_SMOOTHER_INSTANCES
 
 }  // namespace fusionmap::fusion

@@ -2,6 +2,8 @@
 // Rauch-Tung-Striebel smoother over the filter's predict records:
 //   C_k = P_k|k F_k^T P_k+1|k^-1
 //   x_k|N = x_k|k + C_k (x_k+1|N - x_k+1|k),   P_k|N = P_k|k + C_k (P_k+1|N - P_k+1|k) C_k^T
+// A record holds only x_k|k and P_k|k; the prediction x_k+1|k, F_k and P_k+1|k = F P F^T + Q dt
+// is recomputed here from them and the filter's process noise Q.
 #include <vector>
 
 #include "fusion/ekf.hpp"
@@ -15,14 +17,23 @@ struct SmoothedState {
   Mat<N> P;
 };
 
-/// Smoothed states at each record's t0, plus the final filtered state at the end.
+/// Smoothed states at each record's t0, plus the final filtered state at the end. `Q` is the
+/// filter's process noise density.
 template <class Model>
 std::vector<SmoothedState<Model::N>> rts_smooth(const std::vector<PredictRecord<Model::N>>& records,
-                                                const Vec<Model::N>& x_final, const Mat<Model::N>& P_final,
-                                                double t_final);
+                                                const Mat<Model::N>& Q, const Vec<Model::N>& x_final,
+                                                const Mat<Model::N>& P_final, double t_final);
 
 /// The smoothed estimate at time t: the smoothed state before t, predicted forward to t.
 template <class Model>
 SmoothedState<Model::N> smoothed_at(const std::vector<SmoothedState<Model::N>>& s, double t);
+
+/// smoothed_at(rts_smooth(...), t) for every t of `times` (ascending), in one backward pass that
+/// keeps only the states asked for: memory O(times), not O(records).
+template <class Model>
+std::vector<SmoothedState<Model::N>> rts_smooth_at(const std::vector<PredictRecord<Model::N>>& records,
+                                                   const Mat<Model::N>& Q, const Vec<Model::N>& x_final,
+                                                   const Mat<Model::N>& P_final, double t_final,
+                                                   const std::vector<double>& times);
 
 }  // namespace fusionmap::fusion

@@ -1,6 +1,9 @@
 #include <gtest/gtest.h>
 
+#include <fstream>
+
 #include "core/error.hpp"
+#include "fusion/bag_fusion.hpp"
 #include "fusion/config.hpp"
 #include "test_util.hpp"
 
@@ -46,6 +49,69 @@ TEST(FusionConfig, ErrorsNameTheKey) {
             std::string::npos);
   EXPECT_NE(msg("frequency: fast\n").find("'frequency': must be a number"), std::string::npos);
   EXPECT_NE(msg("ips:\n  rejection_threshold: -2\n").find("'ips.rejection_threshold'"), std::string::npos);
+  EXPECT_NE(msg("initial_state: [0, 0, .nan, 0, 0, 0, 0, 0, 0, 0]\n").find("'initial_state[2]': must be finite"),
+            std::string::npos);
+  EXPECT_NE(msg("max_time_jump: 0\n").find("'max_time_jump'"), std::string::npos);
+  EXPECT_NE(msg("imu:\n  config: [false,false,false,false,false,false,false,false,false,false,false,false,false,false,false]\n")
+                .find("'imu.config': selects no variable"),
+            std::string::npos);
+}
+
+namespace {
+/// robot_localization_test2.yaml with one line replaced (or appended when `from` is empty).
+std::string bag_config_with(const std::string& from, const std::string& to) {
+  std::ifstream in(builtin_config_path("robot_localization_test2.yaml"));
+  std::string text((std::istreambuf_iterator<char>(in)), {});
+  if (from.empty()) return text + to + "\n";
+  const auto at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  return text.replace(at, from.size(), to);
+}
+}  // namespace
+
+// The bag config is validated as the planar one is: every bad value is an error naming its key.
+TEST(BagFusionConfig, ErrorsNameTheKey) {
+  TempDir d;
+  auto msg = [&](const std::string& from, const std::string& to) {
+    write_file(d.file("b.yaml"), bag_config_with(from, to));
+    return error_of<ConfigError>([&] { load_bag_fusion_config(d.file("b.yaml")); });
+  };
+  write_file(d.file("ok.yaml"), bag_config_with("", ""));
+  EXPECT_NO_THROW(load_bag_fusion_config(d.file("ok.yaml")));
+  EXPECT_NE(msg("[0.03, 0.03, 0.4,", "[0.03, 0.03, -0.4,").find("'process_noise_covariance[2]': must be finite and >= 0"),
+            std::string::npos);
+  EXPECT_NE(msg("initial_estimate_covariance: [1e-9,", "initial_estimate_covariance: [.nan,")
+                .find("'initial_estimate_covariance[0]'"),
+            std::string::npos);
+  EXPECT_NE(msg("initial_estimate_covariance: [1e-9,", "initial_estimate_covariance: [0,")
+                .find("'initial_estimate_covariance[0]': must be finite and > 0"),
+            std::string::npos);
+  EXPECT_NE(msg("history_length: 0.5", "history_length: -1").find("'history_length': must be in [0, 60] s"),
+            std::string::npos);
+  EXPECT_NE(msg("frequency: 50", "frequency: 0").find("'frequency'"), std::string::npos);
+  EXPECT_NE(msg("sensor_timeout: 0.1", "sensor_timeout: -0.1").find("'sensor_timeout'"), std::string::npos);
+  EXPECT_NE(msg("gravitational_acceleration: 9.80665", "gravitational_acceleration: .inf")
+                .find("'gravitational_acceleration'"),
+            std::string::npos);
+  EXPECT_NE(msg("initial_state: [0, 0,", "initial_state: [0, .inf,").find("'initial_state[1]': must be finite"),
+            std::string::npos);
+  EXPECT_NE(msg("    remove_gravitational_acceleration: true", "    remove_gravitational_acceleration: true\n    rejection_threshold: -3")
+                .find("rejection_threshold': must be > 0"),
+            std::string::npos);
+  // An IMU does not measure position; a mask must select something; and it has 15 entries.
+  EXPECT_NE(msg("config: [false, false, false, true, true, true, false, false, false, true, true, true, true, true, true]",
+                "config: [true, false, false, true, true, true, false, false, false, true, true, true, true, true, true]")
+                .find("'x' is not something this sensor measures"),
+            std::string::npos);
+  EXPECT_NE(msg("config: [false, false, false, false, false, false, true, true, true, false, false, true, false, false, false]",
+                "config: [false, false, false, false, false, false, false, false, false, false, false, false, false, false, false]")
+                .find("selects no variable"),
+            std::string::npos);
+  EXPECT_NE(msg("config: [false, false, false, false, false, false, true, true, true, false, false, true, false, false, false]",
+                "config: [false, true]")
+                .find("must list 15"),
+            std::string::npos);
+  EXPECT_NE(msg("", "bogus_key: 1").find("'bogus_key': unknown key"), std::string::npos);
 }
 
 TEST(FusionConfig, InfiniteThresholdDisablesGate) {

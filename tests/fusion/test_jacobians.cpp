@@ -137,6 +137,62 @@ TEST(Jacobians, Full3DMeasurementModels) {
       meas(MeasKind::kDirect, {Full3DState::kRoll, Full3DState::kVz, Full3DState::kAz, Full3DState::kVyaw}), 12);
 }
 
+// The gravity-carrying accelerometer: its acceleration columns against central differences; its
+// roll and pitch columns are zero by design (robot_localization's treatment, see
+// measurement_models.hpp), while the prediction itself does depend on roll and pitch.
+TEST(Jacobians, AccelWithGravityTakesTheOrientationAsKnown) {
+  using S3 = Full3DState;
+  Measurement m = meas(MeasKind::kAccelGravity, {S3::kAx, S3::kAy, S3::kAz});
+  m.gravity_mps2 = 9.80665;
+  Rng r(14);
+  for (int trial = 0; trial < 30; ++trial) {
+    const Vec<15> x = test::random_state<15>(r, 1.2);
+    MeasVec z, zp, zm;
+    MeasJac<15> H, tmp;
+    std::array<bool, kMaxMeasDim> angle;
+    ASSERT_TRUE(linearize<S3>(m, x, z, H, angle));
+    for (int j = 0; j < 15; ++j) {
+      Vec<15> xp = x, xm = x;
+      xp[j] += 1e-6;
+      xm[j] -= 1e-6;
+      linearize<S3>(m, xp, zp, tmp, angle);
+      linearize<S3>(m, xm, zm, tmp, angle);
+      const MeasVec numeric = (zp - zm) / 2e-6;
+      if (j == S3::kRoll || j == S3::kPitch) {
+        EXPECT_EQ(H.col(j).cwiseAbs().maxCoeff(), 0.0) << j;
+        EXPECT_GT(numeric.cwiseAbs().maxCoeff(), 1e-3) << "the prediction must depend on " << j;
+      } else {
+        EXPECT_LT((H.col(j) - numeric).cwiseAbs().maxCoeff(), 1e-7) << "column " << j;
+      }
+    }
+  }
+}
+
+// Level, the accelerometer reads a + (0, 0, g). Pitched by +30 degrees (REP-103: nose down),
+// gravity's reaction in base_link is g (-sin 30, 0, cos 30). Values by hand.
+TEST(MeasurementModels, AccelWithGravityReadsTheSpecificForce) {
+  Measurement m = meas(MeasKind::kAccelGravity, {Full3DState::kAx, Full3DState::kAy, Full3DState::kAz});
+  m.gravity_mps2 = 10.0;
+  Vec<Full3DState::kDim> x = Vec<Full3DState::kDim>::Zero();
+  x[Full3DState::kAx] = 0.5;
+  MeasVec z;
+  MeasJac<Full3DState::kDim> H;
+  std::array<bool, kMaxMeasDim> angle;
+  ASSERT_TRUE(linearize<Full3DState>(m, x, z, H, angle));
+  EXPECT_NEAR(z[0], 0.5, 1e-15);
+  EXPECT_NEAR(z[1], 0.0, 1e-15);
+  EXPECT_NEAR(z[2], 10.0, 1e-15);
+  x[Full3DState::kPitch] = kPi / 6;
+  x[Full3DState::kYaw] = 1.0;        // Yaw changes nothing.
+  ASSERT_TRUE(linearize<Full3DState>(m, x, z, H, angle));
+  EXPECT_NEAR(z[0], 0.5 - 10.0 * 0.5, 1e-12);
+  EXPECT_NEAR(z[2], 10.0 * std::sqrt(3.0) / 2, 1e-12);
+  // The planar state has no roll or pitch: the model does not apply.
+  MeasJac<PlanarState::kDim> H2;
+  const Vec<PlanarState::kDim> x2 = Vec<PlanarState::kDim>::Zero();
+  EXPECT_FALSE(linearize<PlanarState>(m, x2, z, H2, angle));
+}
+
 TEST(MotionModel, PlanarConstantTurnIsExactForSmallSteps) {
   // vx = 0.3, vyaw = 0.78 and the centripetal ay = v w for 1 s: the robot moves on a circle of
   // radius v / w and its body velocity stays (0.3, 0). The position error is first order in the step.

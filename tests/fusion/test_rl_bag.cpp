@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <cstring>
 #include <fstream>
 
 #include "core/error.hpp"
@@ -43,6 +44,53 @@ TEST(RlBag, FinalPositionWithinRobotLocalizationTolerance) {
   EXPECT_NEAR(run.final_time, 108.78, 0.01);
   EXPECT_GT(run.filtered.size(), 3000u);  // 50 Hz over 61 s.
   EXPECT_TRUE(run.final_state.allFinite());
+}
+
+namespace {
+/// Byte offset of sensor_msgs/Imu's orientation in a serialised message: after the header (seq,
+/// stamp, frame_id as a length-prefixed string).
+std::size_t imu_orientation_offset(const std::vector<uint8_t>& data) {
+  uint32_t len = 0;
+  std::memcpy(&len, data.data() + 12, 4);
+  return 16 + len;
+}
+}  // namespace
+
+// sensor_msgs/Imu with orientation_covariance[0] = -1 has no orientation (its quaternion is all
+// zeros). The orientation is not fused; the rates and the accelerations still are, gravity coming
+// off through the filter's own roll and pitch. test2.bag's IMU, with its orientation taken out.
+TEST(RlBag, ImuWithoutOrientationStillFusesRatesAndAccelerations) {
+  Bag bag = read_bag(kBag);
+  uint32_t imu_connection = 0;
+  for (const auto& [id, c] : bag.connections)
+    if (c.topic == "/imu/data") imu_connection = id;
+  for (BagMessage& msg : bag.messages) {
+    if (msg.connection != imu_connection) continue;
+    const std::size_t at = imu_orientation_offset(msg.data);
+    std::fill(msg.data.begin() + at, msg.data.begin() + at + 32, 0);  // Quaternion (0, 0, 0, 0).
+    const double minus_one = -1.0;
+    std::memcpy(msg.data.data() + at + 32, &minus_one, 8);             // orientation_covariance[0].
+  }
+  ASSERT_NEAR(ros::decode_imu(bag.on_topic("/imu/data").front()->data).orientation_covariance(0, 0), -1.0, 0.0);
+  const BagFusionConfig cfg = load_bag_fusion_config(builtin_config_path("robot_localization_test2.yaml"));
+  const BagFusionRun run = fuse_bag(bag, cfg);
+  const SensorStats& imu = run.stats[1];
+  std::printf("IMU without orientation: %ld parts absent; accepted %ld, rejected %ld (gate) + %ld (other); "
+              "final position (%.3f, %.3f, %.3f), roll %.3f pitch %.3f rad, az %.3f m/s^2\n",
+              run.absent_imu_parts, imu.accepted, imu.rejected_gate, imu.rejected_other, run.final_state[0],
+              run.final_state[1], run.final_state[2], run.final_state[Full3DState::kRoll],
+              run.final_state[Full3DState::kPitch], run.final_state[Full3DState::kAz]);
+  EXPECT_EQ(run.absent_imu_parts, 3061);
+  // Rates and accelerations, not the orientation (the first message may start the filter).
+  EXPECT_GE(imu.accepted, 2 * 3061 - 2);
+  EXPECT_LE(imu.accepted, 2 * 3061);
+  EXPECT_EQ(imu.rejected_other, 0);
+  EXPECT_TRUE(run.final_state.allFinite());
+  // Gravity is off (it would leave az near 9.8); roll and pitch stay near the level the run with
+  // orientation reaches (-0.06, 0.03 rad); yaw and position drift, with nothing to hold yaw.
+  EXPECT_LT(std::abs(run.final_state[Full3DState::kAz]), 0.2) << "gravity was not removed";
+  EXPECT_LT(std::abs(run.final_state[Full3DState::kRoll]), 0.1);
+  EXPECT_LT(std::abs(run.final_state[Full3DState::kPitch]), 0.1);
 }
 
 TEST(RlBag, BadFilesGiveNamedErrors) {

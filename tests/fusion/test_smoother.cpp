@@ -67,9 +67,15 @@ MonteCarlo run(double q_x, double q_v) {
       filtered.push_back(f.x()[S::kX]);
       filtered_var.push_back(f.P()(S::kX, S::kX));
     }
-    const auto sm = rts_smooth<PlanarMotionModel>(records, f.x(), f.P(), f.time());
+    const auto sm = rts_smooth<PlanarMotionModel>(records, f.Q(), f.x(), f.P(), f.time());
+    std::vector<double> times;
+    for (int k = kFrom; k < kTo; ++k) times.push_back(k * kDt);
+    const auto at = rts_smooth_at<PlanarMotionModel>(records, f.Q(), f.x(), f.P(), f.time(), times);
     for (int k = kFrom; k < kTo; ++k) {
       const SmoothedState<N> s = smoothed_at<PlanarMotionModel>(sm, k * kDt);
+      // The one-pass version keeps only these times; it must give the same states.
+      EXPECT_EQ(at[k - kFrom].x, s.x);
+      EXPECT_EQ(at[k - kFrom].P, s.P);
       const double n = static_cast<double>(kRuns * (kTo - kFrom));
       mc.mse_filter += std::pow(filtered[k] - truth[k], 2) / n;
       mc.mse_smoother += std::pow(s.x[S::kX] - truth[k], 2) / n;

@@ -1,0 +1,67 @@
+#include "fusion/config_checks.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+
+namespace fusionmap::fusion {
+
+void check_diagonal(const std::string& file, const std::string& key, const std::vector<double>& v, int n,
+                    bool allow_zero) {
+  if (static_cast<int>(v.size()) != n) {
+    throw ConfigError(file, key, fmt::format("needs {} values (the state's diagonal), got {}", n, v.size()));
+  }
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    if (!std::isfinite(v[i]) || v[i] < 0 || (!allow_zero && v[i] == 0)) {
+      throw ConfigError(file, fmt::format("{}[{}]", key, i), allow_zero ? "must be finite and >= 0" : "must be finite and > 0");
+    }
+  }
+}
+
+void check_finite(const std::string& file, const std::string& key, const std::vector<double>& v) {
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    if (!std::isfinite(v[i])) throw ConfigError(file, fmt::format("{}[{}]", key, i), "must be finite");
+  }
+}
+
+void check_mask(const std::string& file, const std::string& key, const std::array<bool, kRlCount>& mask,
+                std::initializer_list<int> allowed) {
+  bool any = false;
+  for (int i = 0; i < kRlCount; ++i) {
+    if (!mask[i]) continue;
+    any = true;
+    bool ok = false;
+    for (int a : allowed) ok |= a == i;
+    if (!ok) throw ConfigError(file, key, fmt::format("'{}' is not something this sensor measures", kRlNames[i]));
+  }
+  if (!any) throw ConfigError(file, key, "selects no variable: set enabled: false to leave the sensor out");
+}
+
+void read_rejection_threshold(YamlReader& r, double& value) {
+  if (!r.has("rejection_threshold")) return;
+  std::string text;
+  r.read("rejection_threshold", text);
+  if (text == ".inf" || text == "inf" || text == ".Inf") {
+    value = kNoGate;
+    return;
+  }
+  r.read("rejection_threshold", value);
+  if (!(value > 0) || !std::isfinite(value)) throw r.error("rejection_threshold", "must be > 0 (sigmas) or .inf");
+}
+
+void read_mask(YamlReader& r, const std::string& key, std::array<bool, kRlCount>& mask, bool required) {
+  if (!r.has(key)) {
+    if (required) throw r.error(key, "is required but missing");
+    return;
+  }
+  std::vector<bool> v;
+  r.read(key, v);
+  if (v.size() != kRlCount) {
+    throw r.error(key, fmt::format("must list 15 true/false values in robot_localization order "
+                                   "(x y z roll pitch yaw vx vy vz vroll vpitch vyaw ax ay az), got {}",
+                                   v.size()));
+  }
+  for (int i = 0; i < kRlCount; ++i) mask[i] = v[i];
+}
+
+}  // namespace fusionmap::fusion

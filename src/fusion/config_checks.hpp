@@ -1,0 +1,34 @@
+#pragma once
+// Validation shared by the planar fusion config and the bag (3D) config, so that both refuse the
+// same bad values with errors that name the file and the key.
+#include <array>
+#include <initializer_list>
+#include <string>
+#include <vector>
+
+#include "core/yaml_reader.hpp"
+#include "fusion/state.hpp"
+
+namespace fusionmap::fusion {
+
+/// Throws ConfigError naming `key[i]` unless `v` has `n` finite values, each >= 0 (> 0 when
+/// !allow_zero).
+void check_diagonal(const std::string& file, const std::string& key, const std::vector<double>& v, int n,
+                    bool allow_zero);
+
+/// Throws ConfigError naming `key[i]` unless every value is finite.
+void check_finite(const std::string& file, const std::string& key, const std::vector<double>& v);
+
+/// Throws ConfigError naming `key` unless the mask selects only variables in `allowed`
+/// (robot_localization order) and at least one of them.
+void check_mask(const std::string& file, const std::string& key, const std::array<bool, kRlCount>& mask,
+                std::initializer_list<int> allowed);
+
+/// Reads `rejection_threshold` if present into `value`: a number of sigmas > 0, or .inf
+/// (robot_localization's default: no gate).
+void read_rejection_threshold(YamlReader& r, double& value);
+
+/// Reads a 15-entry robot_localization mask from `key` (required when `required`).
+void read_mask(YamlReader& r, const std::string& key, std::array<bool, kRlCount>& mask, bool required);
+
+}  // namespace fusionmap::fusion
