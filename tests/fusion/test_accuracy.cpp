@@ -1,4 +1,6 @@
 // Accuracy of the fused estimate against ground truth on the simulated paper scenarios.
+// Every guard sits at about 1.5x the figure the test itself prints (same seeds and durations as
+// CI), so that a 50 % regression fails; the paper's targets, where looser, are said beside them.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -14,7 +16,7 @@ namespace {
 constexpr int kSeeds = 5;
 }
 
-// Paper Sec. III-A: error std at rest over 60 s <= 5 mm on each axis.
+// Paper Sec. III-A: error std at rest over 60 s <= 5 mm on each axis. Measured 1.4-2.5 mm.
 TEST(Accuracy, ErrorStdAtRestBelow5mm) {
   for (int seed = 1; seed <= kSeeds; ++seed) {
     const FusedResult r = simulate_and_fuse(builtin("stationary"), seed);
@@ -27,8 +29,8 @@ TEST(Accuracy, ErrorStdAtRestBelow5mm) {
     const Eigen::Vector2d std = (s2 / n - (s / n).cwiseProduct(s / n)).cwiseSqrt();
     std::printf("stationary seed %d: error std x %.2f mm, y %.2f mm, ATE %.2f mm\n", seed, std.x() * 1e3,
                 std.y() * 1e3, r.ate.translation_m.mean * 1e3);
-    EXPECT_LE(std.x(), 0.005);
-    EXPECT_LE(std.y(), 0.005);
+    EXPECT_LE(std.x(), 0.0038);
+    EXPECT_LE(std.y(), 0.0038);
   }
 }
 
@@ -47,19 +49,21 @@ TEST(Accuracy, PaperSpeedSettings) {
     }
     std::printf("%-16s fused ATE %.2f mm | raw IPS %.2f mm (%.1fx) | smoother %.2f mm (filter/smoother %.2f)\n", name,
                 fused * 1e3, raw * 1e3, raw / fused, smooth * 1e3, fused / smooth);
-    EXPECT_LE(fused, 0.01) << name;
-    EXPECT_GE(raw / fused, 3.0) << name;
-    // The target is filter ATE <= 1.5x the smoother's. Measured: 1.83-1.90x. No causal
-    // estimator can reach 1.5x against a smoother with the same information: the Riccati bound
-    // (SmoothingBound.*, test_smoothing_bound.cpp) gives the optimal filter 2.28-2.40x the optimal
-    // smoother's RMSE on these scenarios. This guards the measured level.
+    // Goals: <= 1 cm and >= 3x better than raw IPS. Measured 2.8-3.0 mm and 6.7-7.4x.
+    EXPECT_LE(fused, 0.0045) << name;
+    EXPECT_GE(raw / fused, 4.5) << name;
+    // The old filter/smoother target of 1.5x is retired: the Riccati bound (SmoothingBound.*,
+    // test_smoothing_bound.cpp) gives the optimal filter 2.28-2.40x the optimal smoother's RMSE on
+    // these scenarios, so no causal estimator reaches it. Measured 1.83-1.90x; this guards it.
     EXPECT_LE(fused / smooth, 2.1) << name;
   }
 }
 
-// Injected multipath jumps of 0.3 m or more are rejected at least 99 % of the time.
+// Injected multipath jumps of 0.3 m or more are rejected at least 99 % of the time. Only fixes
+// the filter decided on count: those before the initialisation never reach it (their decision
+// slot stays empty, dim 0), and taking them for rejections would flatter the rate.
 TEST(Accuracy, MultipathJumpsRejected) {
-  int big = 0, rejected = 0;
+  int big = 0, rejected = 0, undecided = 0;
   for (int seed = 1; seed <= 10; ++seed) {
     Scenario sc = builtin("paper_v030_w078");
     sc.ips.outlier_prob = 0.10;
@@ -72,14 +76,19 @@ TEST(Accuracy, MultipathJumpsRejected) {
       const IpsFix& f = r.sim.dataset.ips[i];
       if (!f.valid()) continue;
       const double jump = (f.p_hedge_in_map - r.sim.ips_truth[i].p_hedge_in_map).head<2>().norm();
-      if (r.sim.ips_truth[i].outlier_m > 0 && jump >= 0.3 && seq < dec.size()) {
-        ++big;
-        rejected += !dec[seq].accepted;
+      if (r.sim.ips_truth[i].outlier_m > 0 && jump >= 0.3) {
+        if (seq >= dec.size() || dec[seq].dim == 0) {
+          ++undecided;
+        } else {
+          ++big;
+          rejected += !dec[seq].accepted;
+        }
       }
       ++seq;
     }
   }
-  std::printf("multipath jumps >= 0.3 m: %d, rejected %d (%.2f %%)\n", big, rejected, 100.0 * rejected / big);
+  std::printf("multipath jumps >= 0.3 m decided by the filter: %d, rejected %d (%.2f %%); %d before it started\n",
+              big, rejected, 100.0 * rejected / big, undecided);
   ASSERT_GT(big, 300);
   EXPECT_GE(static_cast<double>(rejected) / big, 0.99);
 }
@@ -115,7 +124,7 @@ TEST(Accuracy, ReconvergesAfterIpsOutage) {
     std::printf("outage seed %d: max error during %.1f mm; rms 2-10 s after %.1f mm (no outage: %.1f mm)\n", seed,
                 during * 1e3, after * 1e3, baseline * 1e3);
     EXPECT_TRUE(flagged) << "the IPS timeout must be flagged during the outage";
-    EXPECT_LT(during, 0.5) << "dead reckoning on wheels + IMU must carry on";
+    EXPECT_LT(during, 0.022) << "dead reckoning on wheels + IMU must carry on (measured 4-15 mm)";
     EXPECT_LT(after, 1.5 * baseline + 0.001) << "not re-converged 2 s after the IPS returned";
   }
 }
@@ -138,6 +147,8 @@ TEST(Accuracy, GyroBiasStateHelps) {
   }
   std::printf("gyro bias 0.01 rad/s: yaw rmse %.2f deg with bias state, %.2f deg without; ATE %.2f vs %.2f mm\n",
               yaw_with, yaw_without, ate_with * 1e3, ate_without * 1e3);
+  EXPECT_LT(yaw_with, 1.4) << "degrees; measured 0.93";
+  EXPECT_LT(ate_with, 0.0047) << "measured 3.1 mm";
   EXPECT_LT(yaw_with, 0.5 * yaw_without);
   EXPECT_LT(ate_with, ate_without);
 }
@@ -160,6 +171,7 @@ TEST(Accuracy, WheelSlipStateHelps) {
               "(simulated %.4f)\n",
               ate_with * 1e3, ate_without * 1e3, slip, builtin("paper_v030_w078").wheels.slip_per_radps);
   EXPECT_LT(ate_with, 0.9 * ate_without);
+  EXPECT_LT(ate_with, 0.0045) << "measured 3.0 mm";
   EXPECT_GT(slip, 0.0);
 }
 
@@ -170,7 +182,7 @@ TEST(Accuracy, OutputNeverNan) {
     ASSERT_TRUE(s.P.allFinite()) << s.t;
   }
   std::printf("coverage (720 s): ATE %.2f mm over %zu poses\n", r.ate.translation_m.mean * 1e3, r.ate.matched);
-  EXPECT_LT(r.ate.translation_m.mean, 0.02);
+  EXPECT_LT(r.ate.translation_m.mean, 0.0043) << "measured 2.9 mm";
 }
 
 }  // namespace fusionmap::fusion
@@ -191,7 +203,9 @@ TEST(Accuracy, RecoversFromGateLockOut) {
   double late = 0;
   for (std::size_t i = 0; i < r.ate.t.size(); ++i)
     if (r.ate.t[i] > 10) late = std::max(late, r.ate.translation_errors_m[i]);
-  EXPECT_LT(late, 0.03) << "not recovered 10 s after the start";
+  std::printf("lock-out: %ld forced IPS fixes; largest error after 10 s %.1f mm\n", r.run.stats[kSensorIps].forced,
+              late * 1e3);
+  EXPECT_LT(late, 0.0155) << "not recovered 10 s after the start (measured 10.3 mm)";
   cfg.ips.max_consecutive_rejections = 0;  // Without the rule the IPS stays locked out.
   const FusedResult locked = simulate_and_fuse(builtin("paper_v030_w078"), 2, cfg);
   EXPECT_GT(locked.ate.translation_m.mean, 5 * r.ate.translation_m.mean);
@@ -219,7 +233,7 @@ TEST(Accuracy, TightCouplingWorksWithFewerThanThreeBeacons) {
   }
   std::printf("half the pulses missed: ATE %.2f mm from fixes, %.2f mm from ranges\n", ate_pos * 1e3, ate_rng * 1e3);
   EXPECT_LT(ate_rng, ate_pos);
-  EXPECT_LT(ate_rng, 0.01);
+  EXPECT_LT(ate_rng, 0.0062) << "measured 4.1 mm";
 }
 
 }  // namespace fusionmap::fusion
@@ -270,6 +284,7 @@ TEST(Accuracy, DifferentialVisualOdometryReducesDrift) {
               without.translation_m.mean * 1e3, with.translation_m.mean * 1e3, run.stats[kSensorVo].accepted);
   EXPECT_GT(run.stats[kSensorVo].accepted, 500);
   EXPECT_LT(with.translation_m.mean, 0.5 * without.translation_m.mean);
+  EXPECT_LT(with.translation_m.mean, 0.033) << "measured 21.9 mm";
 }
 
 // VO already in the map frame, fused as absolute poses, replaces the IPS.
@@ -286,7 +301,8 @@ TEST(Accuracy, AbsoluteVisualOdometry) {
   SimulationResult sim = simulate(sc, 4);
   sim.dataset.visual_odometry = fake_vo(sim.dataset.groundtruth, 0.0, Eigen::Isometry3d::Identity(), 4);
   const AteResult a = ate_of(sim.dataset.groundtruth, to_trajectory(run_fusion(sim.dataset, cfg).filtered));
-  EXPECT_LT(a.translation_m.mean, 0.005);
+  std::printf("absolute VO in the map frame (5 mm noise): ATE %.2f mm\n", a.translation_m.mean * 1e3);
+  EXPECT_LT(a.translation_m.mean, 0.0005) << "measured 0.32 mm (the fake VO is exact)";
 }
 
 }  // namespace fusionmap::fusion

@@ -147,6 +147,9 @@ Bound riccati_bound(const SimulationResult& sim, const Scenario& sc, const Bound
 // filter within 1.5x of a smoother that uses the same information is out of reach. Our filter and
 // smoother (RMSE ATE over 5 seeds) must not beat the bound; if one did, the bound or its noise
 // levels would be wrong.
+// The optimal filter is more than twice the optimal smoother's RMSE here, so the old 1.5x
+// filter/smoother target is out of reach for any filter; ours must stay within 1.6x of the
+// optimal filter instead.
 TEST(SmoothingBound, OptimalFilterIsMoreThanTwiceTheOptimalSmootherOnThePaperScenarios) {
   constexpr int kSeeds = 5;
   BoundOptions o;
@@ -176,6 +179,10 @@ TEST(SmoothingBound, OptimalFilterIsMoreThanTwiceTheOptimalSmootherOnThePaperSce
                 bound.filter_rmse_m / bound.smoother_rmse_m, bound.filter_rmse_after_9s_m * 1e3,
                 bound.smoother_rmse_after_9s_m * 1e3, bound.filter_rmse_after_9s_m / bound.smoother_rmse_after_9s_m,
                 ours_filter * 1e3, ours_smoother * 1e3, ours_filter / ours_smoother);
+    std::printf("%-16s ours / best filter: %.2f (target <= 1.6)\n", name, ours_filter / bound.filter_rmse_m);
+    // The target that replaces the retired filter/smoother one: our filter's RMSE within 1.6x of
+    // the best any causal filter can do with (more than) these sensors. Measured 1.50-1.58.
+    EXPECT_LE(ours_filter / bound.filter_rmse_m, 1.6) << name;
     EXPECT_GE(ours_filter, bound.filter_rmse_m) << name;
     EXPECT_GE(ours_smoother, bound.smoother_rmse_m) << name;
     EXPECT_GT(bound.filter_rmse_m / bound.smoother_rmse_m, 2.0) << name;
