@@ -4,6 +4,7 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 
 #include "fusion/preprocess.hpp"
@@ -42,6 +43,31 @@ static void BM_RunFusion(benchmark::State& state) {
   state.counters["measurements_per_s"] = benchmark::Counter(static_cast<double>(n), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_RunFusion)->ArgName("smooth")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+
+/// Plain and smoothing runs back to back in every iteration, so that the ratio is measured in the
+/// same moments of this VM's drifting speed (rates from separate runs cannot be divided).
+static void BM_SmoothingCostRatio(benchmark::State& state) {
+  const Dataset& d = paper_dataset();
+  const FusionConfig cfg = paper_config();
+  RunOptions plain, smooth;
+  smooth.smooth = true;
+  double t_plain = 0, t_smooth = 0;
+  for (auto _ : state) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const FusionRun a = run_fusion(d, cfg, plain);
+    const auto t1 = std::chrono::steady_clock::now();
+    const FusionRun b = run_fusion(d, cfg, smooth);
+    const auto t2 = std::chrono::steady_clock::now();
+    benchmark::DoNotOptimize(a.filtered.back().x);
+    benchmark::DoNotOptimize(b.smoothed.back().x);
+    t_plain += std::chrono::duration<double>(t1 - t0).count();
+    t_smooth += std::chrono::duration<double>(t2 - t1).count();
+  }
+  state.counters["plain_ms"] = 1e3 * t_plain / static_cast<double>(state.iterations());
+  state.counters["smooth_ms"] = 1e3 * t_smooth / static_cast<double>(state.iterations());
+  state.counters["ratio"] = t_smooth / t_plain;
+}
+BENCHMARK(BM_SmoothingCostRatio)->Unit(benchmark::kMillisecond);
 
 /// The backward pass alone, over the predict records of the same run fed in time order, with the
 /// smoothed state kept at the 10 Hz output times.

@@ -3,6 +3,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
 #include <cmath>
+#include <tuple>
 #include <utility>
 
 #include "core/angles.hpp"
@@ -49,6 +50,20 @@ bool state_usable(const Vec<N>& x, const Mat<N>& P) {
   return Model::in_domain(x);
 }
 
+/// Every entry finite and of magnitude <= 1e100 (NaN fails the comparison).
+constexpr double kBound = 1e100;
+template <class M>
+bool bounded(const M& A) {
+  return A.cwiseAbs().template maxCoeff<Eigen::PropagateNaN>() <= kBound;  // NaN: false.
+}
+
+/// P's diagonal <= 1e100: for a positive semi-definite P, |P(i, j)| <= sqrt(P(i, i) P(j, j)), so
+/// every entry is bounded too.
+template <int N>
+bool variances_bounded(const Mat<N>& P) {
+  return P.diagonal().template maxCoeff<Eigen::PropagateNaN>() <= kBound;
+}
+
 /// R (finite already) is symmetric to rounding and positive definite. A diagonal R needs only
 /// positive variances; otherwise its Cholesky factor must exist.
 bool measurement_covariance_ok(const MeasMat& R) {
@@ -57,9 +72,8 @@ bool measurement_covariance_ok(const MeasMat& R) {
   for (Eigen::Index i = 0; i < m; ++i) {
     if (!(R(i, i) > 0.0)) return false;
     for (Eigen::Index j = 0; j < i; ++j) {
-      const double tol = 1e-9 * std::sqrt(R(i, i) * R(j, j));
-      if (std::abs(R(i, j) - R(j, i)) > tol) return false;
-      diagonal = diagonal && R(i, j) == 0.0 && R(j, i) == 0.0;
+      if (R(i, j) != R(j, i) && std::abs(R(i, j) - R(j, i)) > 1e-9 * std::sqrt(R(i, i) * R(j, j))) return false;
+      diagonal = diagonal && R(i, j) == 0.0;
     }
   }
   if (diagonal) return true;
@@ -135,29 +149,47 @@ bool Ekf<Model>::predict_to(double t) {
   const double dt = t - t_;
   if (!(dt > 0.0)) return true;
   const Vec<N> x_before = x_;
-  const Mat<N> P_before = P_;
   JacobianValues J;
   Model::predict_sparse(x_, dt, &J);
+  if (!x_.allFinite()) {  // A huge dt.
+    x_ = x_before;
+    return false;
+  }
+  Model::clamp_to_domain(x_);
+  PredictRecord<N>* rec = nullptr;
+  if (record_) {
+    rec = &record_->emplace_back();
+    rec->t0 = t_;
+    rec->t1 = t;
+    rec->x0 = x_before;
+    rec->set_P0(P_);
+  }
+  Eigen::Map<const Eigen::Matrix<double, static_cast<int>(std::tuple_size_v<JacobianValues>), 1>> j(J.data());
+  if (j.cwiseAbs().template maxCoeff<Eigen::PropagateNaN>() <= 1e50 && variances_bounded(P_) && q_max_ * dt <= kBound) {
+    // F's entries below 1e50 and P's below 1e100: F P F^T + Q dt cannot overflow, so no copy.
+    propagate(J, dt);
+  } else {
+    const Mat<N> P_before = P_;
+    propagate(J, dt);
+    if (!state_usable<Model>(x_, P_)) {
+      x_ = x_before;
+      P_ = P_before;
+      if (rec) record_->pop_back();
+      return false;
+    }
+  }
+  t_ = t;
+  return true;
+}
+
+template <class Model>
+void Ekf<Model>::propagate(const JacobianValues& J, double dt) {
   propagate_covariance(J);
   if (q_diagonal_) {
     P_.diagonal() += Q_.diagonal() * dt;
   } else {
     P_ += Q_ * dt;
   }
-  if (!state_usable<Model>(x_, P_)) {  // A huge dt, or a step into a model singularity.
-    x_ = x_before;
-    P_ = P_before;
-    return false;
-  }
-  if (record_) {
-    PredictRecord<N>& rec = record_->emplace_back();
-    rec.t0 = t_;
-    rec.t1 = t;
-    rec.x0 = x_before;
-    rec.set_P0(P_before);
-  }
-  t_ = t;
-  return true;
 }
 
 template <class Model>
@@ -211,7 +243,8 @@ CorrectResult Ekf<Model>::update(const Measurement& m, const MeasVec& y_in, cons
   using MatNM = Eigen::Matrix<double, N, M, 0, N, kMax>;
   const int dim = static_cast<int>(y_in.size());
   const VecM y = y_in;
-  const MatM R = 0.5 * (m.R + m.R.transpose());  // Symmetric to rounding already (checked).
+  MatM R = m.R;
+  if (R != R.transpose()) R = 0.5 * (m.R + m.R.transpose());  // Symmetric to rounding already (checked).
   // G = P H^T (columns of P for direct measurements), S = H G + R, K = G S^-1.
   MatNM G(N, dim);
   MatM S = MatM::Zero(dim, dim);
@@ -241,21 +274,38 @@ CorrectResult Ekf<Model>::update(const Measurement& m, const MeasVec& y_in, cons
     res.reason = Rejection::kGate;
     return res;
   }
-  const Vec<N> x_before = x_;
-  const Mat<N> P_before = P_;
-  MatNM K(N, dim);
+  // The gain, the new state and the Joseph factors first, into temporaries; P changes last.
+  const bool two_steps = !one_step_is_exact_enough(S0, R);
+  const MatM& Sx = two_steps ? S0 : S;  // fusion/joseph.hpp: E = G - K Sx / 2.
+  MatM L;
+  if (two_steps) L = cholesky_factor(R);
+  Vec<N> x_new = x_;
+  MatNM K(N, dim), E(N, dim), U(N, dim);
   if (!(kUseSimd && simd::simd_enabled() &&
-        simd::gain_update_avx2(G.data(), S_inv.data(), y.data(), N, dim, K.data(), x_.data()))) {
+        simd::gain_update_avx2(G.data(), Sx.data(), two_steps ? L.data() : nullptr, S_inv.data(), y.data(), N, dim,
+                               K.data(), E.data(), U.data(), x_new.data()))) {
     K.noalias() = G.lazyProduct(S_inv);
-    x_.noalias() += K.lazyProduct(y);
+    x_new.noalias() += K.lazyProduct(y);
+    E = G - 0.5 * K.lazyProduct(Sx);
+    if (two_steps) U = K.lazyProduct(L);
   }
-  joseph_update<N, M, kMax>(P_, K, G, S0, R);
-  if (!state_usable<Model>(x_, P_)) {  // Overflow (finite inputs near 1e154 and up), or a jump into a singularity.
-    x_ = x_before;
-    P_ = P_before;
+  if (!x_new.allFinite() || !Model::in_domain(x_new)) {
     res.reason = Rejection::kNumerical;
     return res;
   }
+  if (bounded(K) && bounded(E) && (!two_steps || bounded(U)) && variances_bounded(P_)) {
+    // Every term is below 1e100 (P's entries by its diagonal), so P cannot overflow: no copy.
+    joseph_apply<N, M, kMax>(P_, K, E, U, two_steps);
+  } else {  // Values this large are a failure on their way: keep P to restore.
+    const Mat<N> P_before = P_;
+    joseph_apply<N, M, kMax>(P_, K, E, U, two_steps);
+    if (!state_usable<Model>(x_new, P_)) {
+      P_ = P_before;
+      res.reason = Rejection::kNumerical;
+      return res;
+    }
+  }
+  x_ = x_new;
   for (int a : State::kAngles) x_[a] = wrap_angle(x_[a]);
   res.accepted = true;
   return res;

@@ -19,7 +19,8 @@ enum class Rejection {
   kModel,          ///< The measurement model does not apply (wrong size or kind for this state).
   kSingular,       ///< Innovation covariance S not positive definite.
   kNumerical,      ///< The prediction or update would have made x or P non-finite, P's diagonal negative,
-                   ///< or taken x out of the model's domain (3D: pitch within 0.57 degrees of +-90).
+                   ///< or the update taken x out of the model's domain (3D: pitch within 0.57 degrees of
+                   ///< +-90; a prediction stops at the domain's edge instead).
   kTooOld,         ///< Older than the engine's history keeps (at or before its oldest kept time).
   kDuplicate,      ///< Same sensor, channel and stamp as a measurement already processed.
   kTimeJump,       ///< Stamp too far ahead of the filter's time (engine's max_time_jump_s).
@@ -70,6 +71,7 @@ class Ekf {
   void set_process_noise(const Mat<N>& Q) {
     Q_ = Q;
     q_diagonal_ = Q.isDiagonal(0.0);
+    q_max_ = Q.cwiseAbs().template maxCoeff<Eigen::PropagateNaN>();
   }
 
   /// Predicts to time t (no-op when t <= time()). Returns false, and leaves the filter as it was,
@@ -93,6 +95,8 @@ class Ekf {
   using JacobianValues = typename Model::JacobianValues;
   /// P <- F P F^T, visiting only F's non-identity entries, whose values (F - I) J holds.
   void propagate_covariance(const JacobianValues& J);
+  /// P <- F P F^T + Q dt.
+  void propagate(const JacobianValues& J, double dt);
   /// The gain, state and Joseph update for an m-dimensional measurement, with fixed sizes where M
   /// is known. `selector`: H only picks state entries (direct measurements), so H P is a gather.
   /// R has been checked symmetric positive definite.
@@ -108,6 +112,7 @@ class Ekf {
   Mat<N> P_ = Mat<N>::Identity();
   Mat<N> Q_ = Mat<N>::Zero();
   bool q_diagonal_ = true;
+  double q_max_ = 0.0;  ///< Largest |Q| entry (the predict's overflow bound).
   double t_ = 0.0;
   std::vector<PredictRecord<N>>* record_ = nullptr;
 };

@@ -46,6 +46,8 @@ struct MotionModelBase {
   }
   /// Whether the model is defined at x (every state, unless the model says otherwise).
   static bool in_domain(const Vec<N>&) { return true; }
+  /// Moves a predicted x that left the domain to its nearest edge (nothing to do by default).
+  static void clamp_to_domain(Vec<N>&) {}
   /// Propagates x by dt in place and writes F (may be nullptr).
   static void predict(Vec<N>& x, double dt, Mat<N>* F) {
     if (!F) return Model::predict_sparse(x, dt, nullptr);
@@ -65,7 +67,20 @@ struct Full3DMotionModel : MotionModelBase<Full3DMotionModel, Full3DState, patte
   /// keeps |cos(pitch)| >= this: within about 0.57 degrees of the singularity one prediction step
   /// multiplies P by up to (w dt / cos^2 pitch)^2, and a few steps overflow it.
   static constexpr double kMinCosPitch = 0.01;
-  static bool in_domain(const Vec<N>& x) { return std::abs(std::cos(x[State::kPitch])) >= kMinCosPitch; }
+  static bool in_domain(const Vec<N>& x) {
+    // |cos(pitch)| >= kMinCosPitch, without the cosine: |pitch| outside (acos(k), pi - acos(k)).
+    const double a = std::abs(x[State::kPitch]);
+    return a <= kMaxAbsPitchNearZero || a >= 3.141592653589793 - kMaxAbsPitchNearZero;
+  }
+  static constexpr double kMaxAbsPitchNearZero = 1.5607961601207294;  ///< acos(kMinCosPitch).
+  /// A prediction that would carry pitch into the excluded band stops at the band's edge: the
+  /// filter keeps going (a refusal would stop its clock for as long as the pitch rate points into
+  /// the band). Only a vehicle that really pitches through 90 degrees meets this; it needs a
+  /// quaternion model, not robot_localization's Euler angles.
+  static void clamp_to_domain(Vec<N>& x) {
+    if (in_domain(x)) return;
+    x[State::kPitch] = std::copysign(kMaxAbsPitchNearZero, x[State::kPitch]);
+  }
   static void predict_sparse(Vec<N>& x, double dt, JacobianValues* J);
 };
 

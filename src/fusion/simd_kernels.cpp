@@ -88,32 +88,69 @@ void pattern_columns(const double* in, const double* coef, double* out) {
   pattern_rows<Pat, kGroups, kRem>(in, coef, out, std::make_integer_sequence<int, Pat::kMovingRows>{});
 }
 
-/// Whole columns: A(r, c) -= sum_k U(r, k) V(c, k) + V(r, k) U(c, k), with the U and V products
-/// in separate accumulators, started at zero and added to A last. Entry (c, r) then sums the very
-/// products that (r, c) sums, in the same order, only swapped between the two accumulators, so a
-/// symmetric A stays exactly symmetric without a mirror pass.
+/// a += -(U V^T + V U^T)'s column c, with the U and V products in separate accumulators started at
+/// zero. Entry (c, r) then sums the very products that (r, c) sums, in the same order, only
+/// swapped between the two accumulators, so a symmetric A stays exactly symmetric.
+/// Always inlined: a Column returned from a call goes through memory (measured: this function
+/// out of line took half the 3D filter's time).
+template <int kGroups, int kRem>
+[[gnu::always_inline]] inline void add_rank2k_column(Column<kGroups, kRem>& a, const double* U, const double* V,
+                                                     int k, int c, __m256i mask) {
+  constexpr int n = 4 * kGroups + kRem;
+  Column<kGroups, kRem> acc, acc2;
+  acc.zero();
+  acc2.zero();
+  for (int kk = 0; kk < k; ++kk) {
+    acc.fmadd(-V[kk * n + c], U + kk * n, mask);
+    acc2.fmadd(-U[kk * n + c], V + kk * n, mask);
+  }
+  acc.add(acc2);
+  a.add(acc);
+}
+
+/// Whole columns: A(r, c) -= sum_k U(r, k) V(c, k) + V(r, k) U(c, k), added to A last.
 template <int kGroups, int kRem>
 void rank2k_full(double* A, const double* U, const double* V, int k) {
   constexpr int n = 4 * kGroups + kRem;
   const __m256i mask = tail_mask(kRem);
   for (int c = 0; c < n; ++c) {
-    Column<kGroups, kRem> acc, acc2, a;
-    acc.zero();
-    acc2.zero();
-    for (int kk = 0; kk < k; ++kk) {
-      acc.fmadd(-V[kk * n + c], U + kk * n, mask);
-      acc2.fmadd(-U[kk * n + c], V + kk * n, mask);
-    }
-    acc.add(acc2);
+    Column<kGroups, kRem> a;
     a.load(A + c * n, mask);
-    a.add(acc);
+    add_rank2k_column<kGroups, kRem>(a, U, V, k, c, mask);
     a.store(A + c * n, mask);
   }
 }
 
-/// K = G S^-1 and x += K y for 15-row columns, each output column a few multiply-adds of whole
-/// columns.
-void gain_15(const double* G, const double* S_inv, const double* y, int m, double* K, double* x) {
+/// a += (U U^T)'s column c. Entry (r, c) sums U(r, k) U(c, k) over k, and (c, r) the same
+/// products in the same order, so the sum keeps A exactly symmetric.
+template <int kGroups, int kRem>
+[[gnu::always_inline]] inline void add_rankk_column(Column<kGroups, kRem>& a, const double* U, int k, int c,
+                                                    __m256i mask) {
+  constexpr int n = 4 * kGroups + kRem;
+  Column<kGroups, kRem> acc;
+  acc.zero();
+  for (int kk = 0; kk < k; ++kk) acc.fmadd(U[kk * n + c], U + kk * n, mask);
+  a.add(acc);
+}
+
+/// Both Joseph steps per column: A's column plus the K-E terms first, then U U^T (the R term).
+template <int kGroups, int kRem>
+void joseph_full(double* A, const double* K, const double* E, const double* U, int m) {
+  constexpr int n = 4 * kGroups + kRem;
+  const __m256i mask = tail_mask(kRem);
+  for (int c = 0; c < n; ++c) {
+    Column<kGroups, kRem> a;
+    a.load(A + c * n, mask);
+    add_rank2k_column<kGroups, kRem>(a, K, E, m, c, mask);
+    add_rankk_column<kGroups, kRem>(a, U, m, c, mask);
+    a.store(A + c * n, mask);
+  }
+}
+
+/// K = G S^-1, x += K y, E = G - K Sx / 2 and (with L) U = K L for 15-row columns, each output
+/// column a few multiply-adds of whole columns.
+void gain_15(const double* G, const double* Sx, const double* L, const double* S_inv, const double* y, int m,
+             double* K, double* E, double* U, double* x) {
   constexpr int n = 15;
   const __m256i mask = tail_mask(3);
   Column<3, 3> xs;
@@ -126,6 +163,17 @@ void gain_15(const double* G, const double* S_inv, const double* y, int m, doubl
     xs.fmadd(y[j], K + j * n, mask);
   }
   xs.store(x, mask);
+  for (int j = 0; j < m; ++j) {
+    Column<3, 3> ej;
+    ej.load(G + j * n, mask);
+    for (int l = 0; l < m; ++l) ej.fmadd(-0.5 * Sx[j * m + l], K + l * n, mask);  // -Sx(l, j) / 2.
+    ej.store(E + j * n, mask);
+    if (!L) continue;
+    Column<3, 3> uj;
+    uj.zero();
+    for (int l = j; l < m; ++l) uj.fmadd(L[j * m + l], K + l * n, mask);  // L(l, j), lower triangular.
+    uj.store(U + j * n, mask);
+  }
 }
 
 /// Any other size: plain loops (still compiled for AVX2), then the mirror.
@@ -155,10 +203,23 @@ bool pattern_columns_avx2(patterns::PatternId pattern, const double* in, int row
   return false;
 }
 
-bool gain_update_avx2(const double* G, const double* S_inv, const double* y, int n, int m, double* K, double* x) {
+bool gain_update_avx2(const double* G, const double* Sx, const double* L, const double* S_inv, const double* y, int n,
+                      int m, double* K, double* E, double* U, double* x) {
   if (n != 15) return false;
-  gain_15(G, S_inv, y, m, K, x);
+  gain_15(G, Sx, L, S_inv, y, m, K, E, U, x);
   return true;
+}
+
+void joseph_update_avx2(double* A, const double* K, const double* E, const double* U, int n, int m) {
+  if (n == 15) return joseph_full<3, 3>(A, K, E, U, m);
+  symmetric_rank2k_update_avx2(A, K, E, n, m);
+  for (int c = 0; c < n; ++c)  // Any other size: plain loops, lower triangle, then the mirror.
+    for (int r = c; r < n; ++r) {
+      double sum = 0.0;
+      for (int kk = 0; kk < m; ++kk) sum += U[kk * n + r] * U[kk * n + c];
+      A[c * n + r] += sum;
+    }
+  mirror(A, n);
 }
 
 void symmetric_rank2k_update_avx2(double* A, const double* U, const double* V, int n, int k) {
@@ -176,7 +237,11 @@ void symmetric_rank2k_update_avx2(double* A, const double* U, const double* V, i
 
 namespace fusionmap::fusion::simd {
 bool pattern_columns_avx2(patterns::PatternId, const double*, int, const double*, double*) { return false; }
-bool gain_update_avx2(const double*, const double*, const double*, int, int, double*, double*) { return false; }
+bool gain_update_avx2(const double*, const double*, const double*, const double*, const double*, int, int, double*,
+                      double*, double*, double*) {
+  return false;
+}
+void joseph_update_avx2(double*, const double*, const double*, const double*, int, int) {}
 void symmetric_rank2k_update_avx2(double*, const double*, const double*, int, int) {}
 }  // namespace fusionmap::fusion::simd
 

@@ -28,10 +28,18 @@ void set_simd_enabled(bool on);
 /// returns false otherwise.
 bool pattern_columns_avx2(patterns::PatternId pattern, const double* in, int rows, const double* coef, double* out);
 
-/// The correction's gain step for an n-state filter and an m-dimensional measurement:
-/// K = G S^-1 and x += K y, with G n x m (ld n), S^-1 m x m (ld m), y an m-vector. Handles n = 15;
-/// returns false otherwise.
-bool gain_update_avx2(const double* G, const double* S_inv, const double* y, int n, int m, double* K, double* x);
+/// The correction's gain step for an n-state filter and an m-dimensional measurement, with the
+/// Joseph update's factors (fusion/joseph.hpp): K = G S^-1, x += K y, E = G - K Sx / 2 and, when
+/// L is not null, U = K L; G n x m (ld n), Sx (S0 = H P H^T, or S for the one-step form), L (R's
+/// lower Cholesky factor) and S^-1 m x m (ld m), y an m-vector. Handles n = 15; returns false
+/// otherwise.
+bool gain_update_avx2(const double* G, const double* Sx, const double* L, const double* S_inv, const double* y, int n,
+                      int m, double* K, double* E, double* U, double* x);
+
+/// The Joseph update's two steps in one sweep over A, in their order:
+/// A <- (A - (K E^T + E K^T)) + U U^T, for a symmetric n x n A (ld n), K, E, U n x m (ld n).
+/// A stays exactly symmetric. n <= 16.
+void joseph_update_avx2(double* A, const double* K, const double* E, const double* U, int n, int m);
 
 /// A <- A - (U V^T + V U^T) for a symmetric n x n A (ld n), U and V n x k (ld n). A stays exactly
 /// symmetric. n <= 16.

@@ -243,8 +243,8 @@ TEST(EkfJoseph, KeepsTheMeasurementVarianceUnderExtremeConditioning) {
 }
 
 // The update equals the Joseph form for ANY gain, not only the optimal one: deliberately scaled
-// and perturbed gains, random P, H and R, both kernel paths, compared with the product form in
-// long double. P stays symmetric positive definite every time.
+// and perturbed gains, random P, H and R, both kernel paths and both forms (one step, two steps),
+// compared with the product form in long double. P stays symmetric positive definite every time.
 TEST(EkfJoseph, EqualsTheProductFormForSuboptimalGains) {
   on_both_kernel_paths([](const char* path) {
     Rng rng(17);
@@ -264,12 +264,14 @@ TEST(EkfJoseph, EqualsTheProductFormForSuboptimalGains) {
       const Eigen::MatrixXd K_opt = G * (S0 + R).inverse();
       const double scale = trial % 3 == 0 ? 0.5 : (trial % 3 == 1 ? 1.7 : 1.0);
       for (int i = 0; i < K.size(); ++i) K.data()[i] = scale * K_opt.data()[i] + rng.normal(0, 0.05);
-      Mat<N> P_out = P;
-      joseph_update<N, Eigen::Dynamic, kMaxMeasDim>(P_out, K, G, S0, R);
       const Mat<N> ref = joseph_reference<N>(P, K, H, R);
-      worst = std::max(worst, (P_out - ref).cwiseAbs().maxCoeff() / ref.cwiseAbs().maxCoeff());
-      ASSERT_EQ((P_out - P_out.transpose()).cwiseAbs().maxCoeff(), 0.0) << path << " trial " << trial;
-      ASSERT_GT(min_eigenvalue<N>(P_out), 0.0) << path << " trial " << trial;
+      for (bool two_steps : {false, true}) {  // The one-step form (chosen here: S0 / R is small) and the two-step one.
+        Mat<N> P_out = P;
+        joseph_update<N, Eigen::Dynamic, kMaxMeasDim>(P_out, K, G, S0, R, two_steps);
+        worst = std::max(worst, (P_out - ref).cwiseAbs().maxCoeff() / ref.cwiseAbs().maxCoeff());
+        ASSERT_EQ((P_out - P_out.transpose()).cwiseAbs().maxCoeff(), 0.0) << path << " trial " << trial;
+        ASSERT_GT(min_eigenvalue<N>(P_out), 0.0) << path << " trial " << trial;
+      }
     }
     std::printf("%s kernels: largest difference from the long-double Joseph product form %.2e (relative)\n", path,
                 worst);
