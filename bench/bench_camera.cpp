@@ -29,12 +29,15 @@ static void BM_CameraRenderClean(benchmark::State& state) {
 }
 BENCHMARK(BM_CameraRenderClean)->Unit(benchmark::kMillisecond);
 
+/// The camera at 0.3 m/s forward (optical z) turning at 0.78 rad/s (about optical -y).
+const CameraTwist kTurning{Eigen::Vector3d(0, 0, 0.3), Eigen::Vector3d(0, -0.78, 0)};
+
 static void BM_CameraSensorFrame(benchmark::State& state) {
   FrameSetup s;
   const CleanRender r = render_clean(s.scene, s.sc.robot.camera, s.T_map_camera, s.sc.camera);
   int k = 0;
   for (auto _ : state) {
-    CameraFrame f = make_sensor_frame(r, s.sc.robot.camera, s.sc.camera, {0, 0.78, 0}, 1, k++);
+    CameraFrame f = make_sensor_frame(r, s.sc.robot.camera, s.sc.camera, kTurning, 1, k++);
     benchmark::DoNotOptimize(f.depth.data);
   }
 }
@@ -43,7 +46,7 @@ BENCHMARK(BM_CameraSensorFrame)->Unit(benchmark::kMillisecond);
 static void BM_CameraEncodePng(benchmark::State& state) {
   FrameSetup s;
   const CleanRender r = render_clean(s.scene, s.sc.robot.camera, s.T_map_camera, s.sc.camera);
-  const CameraFrame f = make_sensor_frame(r, s.sc.robot.camera, s.sc.camera, {0, 0.78, 0}, 1, 0);
+  const CameraFrame f = make_sensor_frame(r, s.sc.robot.camera, s.sc.camera, kTurning, 1, 0);
   const auto dir = std::filesystem::temp_directory_path();
   for (auto _ : state) {
     if (state.range(0) == 0) {

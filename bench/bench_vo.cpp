@@ -70,11 +70,12 @@ std::vector<Eigen::Matrix3d> gyro_rotations(const Dataset& d, const std::vector<
   return R;
 }
 
-/// One sensor frame (colour, depth in metres, motion blur from the turn rate) at a pose.
+/// One sensor frame (colour, depth in metres, motion blur from the camera's twist) at a pose,
+/// rendered with the exact camera.
 RgbdFrame render_frame(const Scenario& sc, const Scene& scene, const Eigen::Isometry3d& T_map_camera,
-                       const Eigen::Vector3d& omega_camera, double t, int index) {
+                       const CameraTwist& twist, double t, int index) {
   const CleanRender clean = render_clean(scene, sc.robot.camera, T_map_camera, sc.camera);
-  const CameraFrame f = make_sensor_frame(clean, sc.robot.camera, sc.camera, omega_camera, kSeed, index);
+  const CameraFrame f = make_sensor_frame(clean, sc.robot.camera, sc.camera, twist, kSeed, index);
   RgbdFrame rf;
   rf.t = t;
   rf.rgb = f.bgr;
@@ -87,13 +88,15 @@ RgbdFrame render_frame(const Scenario& sc, const Scene& scene, const Eigen::Isom
 /// truth, so the frames, the gyro and the truth are one run of the robot.
 struct RenderedClip {
   Scenario sc = clip_scenario();
+  Calibration calib;                            ///< The dataset's (factory) calibration: what both methods get.
   std::vector<RgbdFrame> frames;
   std::vector<Eigen::Matrix3d> R_gyro;          ///< [k]: camera k in camera k-1 from the gyro ([0] unused).
   std::vector<Eigen::Isometry3d> T_map_camera;  ///< Ground truth.
   RenderedClip() {
     const Dataset d = simulate(sc, kSeed).dataset;
+    calib = d.calibration;
     const Scene scene(sc.world);
-    const Eigen::Isometry3d& T_bc = d.calibration.T_base_camera;
+    const Eigen::Isometry3d& T_bc = sc.robot.T_base_camera;  // The true extrinsic renders.
     const std::size_t first = std::max(first_arc_frame(d), kLeadFrames) - kLeadFrames;
     std::vector<double> stamps;
     for (std::size_t k = 0; k < kClipFrames; ++k) {
@@ -101,8 +104,10 @@ struct RenderedClip {
       T_map_camera.push_back(d.groundtruth.at(i).T() * T_bc);
       stamps.push_back(d.groundtruth[i].t);
       const Eigen::Vector3d w_base(0, 0, d.groundtruth_twist.at(i).wz);
-      const Eigen::Vector3d w_camera = T_bc.linear().transpose() * w_base;
-      frames.push_back(render_frame(sc, scene, T_map_camera.back(), w_camera, stamps.back(), static_cast<int>(k)));
+      const Eigen::Vector3d v_base = Eigen::Vector3d(d.groundtruth_twist[i].vx, 0, 0) + w_base.cross(T_bc.translation());
+      const Eigen::Matrix3d R_camera_base = T_bc.linear().transpose();
+      const CameraTwist twist{R_camera_base * v_base, R_camera_base * w_base};
+      frames.push_back(render_frame(sc, scene, T_map_camera.back(), twist, stamps.back(), static_cast<int>(k)));
     }
     R_gyro = gyro_rotations(d, stamps);
   }
@@ -168,8 +173,8 @@ class CvThreads {
 
 /// Ours over the whole clip, from a fresh tracker, with the gyro rotation as `fusionmap vo` gives it.
 void run_ours(const RenderedClip& c, const VoOptions& opt, Tally& tally) {
-  const Eigen::Isometry3d& T_bc = c.sc.robot.T_base_camera;
-  RgbdOdometry odo(c.sc.robot.camera, T_bc, opt);
+  const Eigen::Isometry3d& T_bc = c.calib.T_base_camera;
+  RgbdOdometry odo(c.calib.camera, T_bc, opt);
   Eigen::Isometry3d T_odom_base_prev = Eigen::Isometry3d::Identity();
   for (std::size_t k = 0; k < c.frames.size(); ++k) {
     VoStep s;
@@ -216,7 +221,7 @@ cv::Ptr<cv::rgbd::RgbdOdometry> make_opencv_odometry(const CameraIntrinsics& K, 
 /// previous OdometryFrame is kept, so each call builds only the new frame's pyramids (as a tracker
 /// would run); the grey conversion is timed, as it is inside our track().
 void run_opencv(const RenderedClip& c, const VoOptions& opt, Tally& tally) {
-  const cv::Ptr<cv::rgbd::RgbdOdometry> odo = make_opencv_odometry(c.sc.robot.camera, opt);
+  const cv::Ptr<cv::rgbd::RgbdOdometry> odo = make_opencv_odometry(c.calib.camera, opt);
   cv::Ptr<cv::rgbd::OdometryFrame> prev;
   for (std::size_t k = 0; k < c.frames.size(); ++k) {
     bool ok = false;

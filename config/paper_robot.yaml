@@ -21,6 +21,8 @@ history_length: 1.0       # Late measurements up to this old (s) roll the filter
 max_time_jump: 10.0       # A stamp more than this (s) ahead of the filter is taken as corrupt and refused, unless
                           # 3 in a row confirm the jump (a real gap in the data). .inf disables the check.
 initialize_from_ips: true # Take the initial x, y from the first valid IPS fix (lever arm removed).
+heading_hypotheses: 4     # The start heading is unknown (no magnetometer): start 4 filters 90 degrees apart
+                          # from initial_state's yaw and keep the one the IPS fixes agree with; 1 = off.
 initial_state: [0, 0, 0, 0, 0, 0, 0, 0, 0, 0]   # State order above; x, y replaced when initialize_from_ips.
 
 # Diagonal of the process noise Q, applied as Q * dt (robot_localization's convention), state order.
@@ -41,6 +43,7 @@ ips:                      # Ultrasonic IPS (robot_localization: pose0).
   range_noise_m: 0.015    # Std of each raw distance, m (mode: ranges).
   delay_from_data: true   # Latency from the fix's time-since-emission field.
   delay_s: 0.0            # Fixed latency (s) when delay_from_data is false.
+  host_delay_s: 0.0       # Added to either: the host-side delay the device cannot report (s); see docs/fusion.md.
   rejection_threshold: 4.0   # Mahalanobis gate, sigmas (.inf = off).
   max_consecutive_rejections: 12  # After 12 gated fixes in a row (about 1 s), apply the next without the gate,
                                   # so a filter that drifted away cannot lock out the IPS for good (0 = never).
@@ -52,6 +55,8 @@ wheels:                   # Wheel encoders, ticks converted to body twist (robot
   vx_noise_mps: 0.01      # Std of the forward speed, m/s.
   vy_noise_mps: 0.005     # Std of the non-holonomic zero lateral speed, m/s.
   vyaw_noise_radps: 0.05  # Std of the encoder yaw rate, rad/s (fused only when vyaw is set in config).
+  dejitter_stamps: true   # Recover the encoders' sampling instants from the host's arrival stamps before
+                          # differencing ticks (arrival jitter of a few ms is 10 % speed noise at 50 Hz).
   rejection_threshold: 6.0
   max_consecutive_rejections: 0
   timeout_s: 0.2

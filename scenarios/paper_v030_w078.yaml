@@ -3,6 +3,9 @@
 description: "paper speed setting v=0.30 m/s, omega=0.78 rad/s, closed path with four turns"
 duration_s: 60
 start: [1.5, 1.2, 0.0]   # x_m, y_m, yaw_deg of base_link in map
+# The heading at start is unknown to the filter: each seed starts the robot up to 180 degrees off
+# the path's heading; after a 1 s rest it turns in place onto it.
+start_yaw_spread_deg: 180
 limits:
   v_max_mps: 0.30
   omega_max_radps: 0.78

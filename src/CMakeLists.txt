@@ -19,7 +19,8 @@ add_library(fusionmap_io
   io/rgbd.cpp
   io/rosbag.cpp
   io/ros_msgs.cpp
-  io/trajectory_io.cpp)
+  io/trajectory_io.cpp
+  io/vo_file.cpp)
 find_package(PNG REQUIRED)
 target_link_libraries(fusionmap_io PUBLIC fusionmap_core ${OpenCV_LIBS} PRIVATE BZip2::BZip2 PNG::PNG)
 target_include_directories(fusionmap_io SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
@@ -55,12 +56,14 @@ add_library(fusionmap_fusion
   fusion/config_checks.cpp
   fusion/ekf.cpp
   fusion/engine.cpp
+  fusion/heading_hypotheses.cpp
   fusion/motion_model.cpp
   fusion/preprocess.cpp
   fusion/runner.cpp
   fusion/simd_dispatch.cpp
   fusion/simd_kernels.cpp
   fusion/smoother.cpp
+  fusion/stamp_dejitter.cpp
   fusion/wheel_odometry.cpp)
 target_link_libraries(fusionmap_fusion PUBLIC fusionmap_io)
 # The filter's inner kernels also get an AVX2 + FMA build, chosen at run time when the CPU has

@@ -8,6 +8,7 @@
 #include "fusion/runner.hpp"
 #include "io/csv.hpp"
 #include "io/trajectory_io.hpp"
+#include "io/vo_file.hpp"
 
 namespace fusionmap::app {
 
@@ -41,6 +42,7 @@ Runner add_fuse(CLI::App& app) {
     Dataset d = read_dataset(o->dataset, {.groundtruth = false, .ranges = cfg.ips.mode == "ranges"});
     if (!o->vo.empty()) {
       d.visual_odometry = read_trajectory(o->vo);
+      d.visual_odometry_chain_starts = read_vo_chain_starts(o->vo);
       cfg.visual_odometry.enabled = true;
     }
     if (cfg.visual_odometry.enabled && d.visual_odometry.empty()) {
@@ -65,6 +67,10 @@ Runner add_fuse(CLI::App& app) {
                  run.measurements / std::max(run.wall_time_s, 1e-9), cfg_path);
     spdlog::info("  IMU bias calibration: {}", run.preprocess.imu_calibration_note);
     if (run.preprocess.ips_invalid) spdlog::info("  skipped {} IPS fixes flagged invalid", run.preprocess.ips_invalid);
+    if (run.preprocess.vo_chain_breaks) {
+      spdlog::info("  VO: {} steps across a tracking loss not fused (the chain restarts after each loss)",
+                   run.preprocess.vo_chain_breaks);
+    }
     if (run.before_init) spdlog::info("  skipped {} measurements older than the initialisation", run.before_init);
     for (const auto& s : run.stats) {
       if (s.accepted + s.rejected_gate + s.rejected_other + s.too_old + s.duplicate + s.time_jump + s.bad_stamp == 0) {

@@ -62,6 +62,9 @@ void FusionConfig::finalize() {
   if (!(sensor_timeout > 0)) throw ConfigError(source, "sensor_timeout", "must be > 0");
   if (!(history_length >= 0 && history_length <= 60)) throw ConfigError(source, "history_length", "must be in [0, 60] s");
   if (!(max_time_jump > 0)) throw ConfigError(source, "max_time_jump", "must be > 0 s (.inf disables the check)");
+  if (heading_hypotheses < 1 || heading_hypotheses > 12) {
+    throw ConfigError(source, "heading_hypotheses", "must be in [1, 12]");
+  }
   if (process_noise_covariance.empty()) {
     process_noise_covariance = two_d_mode
         ? std::vector<double>{1e-5, 1e-5, 1e-7, 0.05, 1e-4, 0.5, 1.0, 1.0, 1e-9, 1e-6}
@@ -83,6 +86,7 @@ void FusionConfig::finalize() {
   if (!(ips.noise_m > 0)) throw ConfigError(source, "ips.noise_m", "must be > 0");
   if (!(ips.range_noise_m > 0)) throw ConfigError(source, "ips.range_noise_m", "must be > 0");
   if (!(ips.delay_s >= 0)) throw ConfigError(source, "ips.delay_s", "must be >= 0");
+  if (!(ips.host_delay_s >= 0 && ips.host_delay_s < 1)) throw ConfigError(source, "ips.host_delay_s", "must be in [0, 1) s");
   if (!(wheels.vx_noise_mps > 0)) throw ConfigError(source, "wheels.vx_noise_mps", "must be > 0");
   if (!(wheels.vy_noise_mps > 0)) throw ConfigError(source, "wheels.vy_noise_mps", "must be > 0");
   if (!(wheels.vyaw_noise_radps > 0)) throw ConfigError(source, "wheels.vyaw_noise_radps", "must be > 0");
@@ -121,6 +125,7 @@ FusionConfig load_fusion_config(const std::string& path) {
   r.read("history_length", c.history_length);
   r.read("max_time_jump", c.max_time_jump);
   r.read("initialize_from_ips", c.initialize_from_ips);
+  r.read("heading_hypotheses", c.heading_hypotheses);
   r.read("initial_state", c.initial_state);
   r.read("process_noise_covariance", c.process_noise_covariance);
   r.read("initial_estimate_covariance", c.initial_estimate_covariance);
@@ -136,6 +141,7 @@ FusionConfig load_fusion_config(const std::string& path) {
     s.read("range_noise_m", c.ips.range_noise_m);
     s.read("delay_from_data", c.ips.delay_from_data);
     s.read("delay_s", c.ips.delay_s);
+    s.read("host_delay_s", c.ips.host_delay_s);
     s.finish();
   }
   {
@@ -144,6 +150,7 @@ FusionConfig load_fusion_config(const std::string& path) {
     s.read("vx_noise_mps", c.wheels.vx_noise_mps);
     s.read("vy_noise_mps", c.wheels.vy_noise_mps);
     s.read("vyaw_noise_radps", c.wheels.vyaw_noise_radps);
+    s.read("dejitter_stamps", c.wheels.dejitter_stamps);
     s.finish();
   }
   {

@@ -27,12 +27,18 @@ struct IpsConfig : SensorCommon {
   double range_noise_m = 0.015;    ///< Std of each raw distance, m (mode "ranges").
   bool delay_from_data = true;     ///< Use the time-since-emission field as the latency.
   double delay_s = 0.0;            ///< Fixed latency when delay_from_data is false, s.
+  /// Added to the latency in both cases: the host-side delay the device cannot report (USB or
+  /// serial buffering, scheduling), s. Measure it once on the robot (docs/fusion.md).
+  double host_delay_s = 0.0;
 };
 
 struct WheelConfig : SensorCommon {
   double vx_noise_mps = 0.01;      ///< Std of the forward speed from the encoders, m/s.
   double vy_noise_mps = 0.005;     ///< Std of the zero lateral speed (non-holonomic constraint), m/s.
   double vyaw_noise_radps = 0.05;  ///< Std of the yaw rate from the encoders, rad/s.
+  /// Recover the sampling instants from the arrival stamps (fusion/stamp_dejitter.hpp) before
+  /// differencing the ticks; false = difference the stamps as they are.
+  bool dejitter_stamps = true;
 };
 
 struct ImuConfig : SensorCommon {
@@ -62,6 +68,10 @@ struct FusionConfig {
   double history_length = 1.0;             ///< How far back late measurements may arrive and be replayed, s.
   double max_time_jump = 10.0;             ///< A stamp this far ahead of the filter is refused as corrupt, unless confirmed (fusion/engine.hpp), s.
   bool initialize_from_ips = true;         ///< Take the initial x, y from the first IPS fix.
+  /// Start this many filters at headings spread evenly round the circle from initial_state's yaw,
+  /// and keep the one the IPS fixes agree with (fusion/heading_hypotheses.hpp); 1 = the one
+  /// configured heading only.
+  int heading_hypotheses = 4;
   std::vector<double> initial_state;       ///< Initial state (state order); empty = zeros.
   std::vector<double> process_noise_covariance;     ///< Diagonal of Q (per second), state order.
   std::vector<double> initial_estimate_covariance;  ///< Diagonal of P0, state order.

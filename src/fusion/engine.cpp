@@ -55,6 +55,9 @@ void FusionEngine<Model>::count(const Measurement& m, const CorrectResult& r, in
 
 template <class Model>
 CorrectResult FusionEngine<Model>::process(const Measurement& m) {
+  // Pointed here at every step rather than once, so that a copied or moved engine records into
+  // its own records_ (the filter holds a plain pointer).
+  ekf_.record_to(opt_.record_for_smoother ? &records_ : nullptr);
   if (!ekf_.predict_to(m.t)) {
     // The prediction to m.t would make the state non-finite (a huge step, or a model singularity):
     // m is refused and the filter stays where it was.

@@ -7,6 +7,7 @@
 #include <map>
 
 #include "core/angles.hpp"
+#include "fusion/stamp_dejitter.hpp"
 
 namespace fusionmap::fusion {
 
@@ -32,7 +33,7 @@ void add_ips(const Dataset& d, const FusionConfig& cfg, PreprocessReport& rep, s
       ++rep.ips_invalid;
       continue;
     }
-    const double delay = cfg.ips.delay_from_data ? f.time_since_emission_s : cfg.ips.delay_s;
+    const double delay = (cfg.ips.delay_from_data ? f.time_since_emission_s : cfg.ips.delay_s) + cfg.ips.host_delay_s;
     Measurement m = make(f.t - delay, f.t, kSensorIps, seq++, MeasKind::kIpsPosition, 2);
     m.z << f.p_hedge_in_map.x(), f.p_hedge_in_map.y();
     m.R.diagonal().setConstant(var);
@@ -56,7 +57,7 @@ void add_ranges(const Dataset& d, const FusionConfig& cfg, PreprocessReport& rep
       ++rep.ips_unknown_beacon;
       continue;
     }
-    const double delay = cfg.ips.delay_from_data ? r.time_since_emission_s : cfg.ips.delay_s;
+    const double delay = (cfg.ips.delay_from_data ? r.time_since_emission_s : cfg.ips.delay_s) + cfg.ips.host_delay_s;
     Measurement m = make(r.t - delay, r.t, kSensorIps, seq++, MeasKind::kRange, 1);
     m.channel = r.beacon_address;
     m.z << r.distance_m;
@@ -75,11 +76,19 @@ void add_wheels(const Dataset& d, const FusionConfig& cfg, PreprocessReport& rep
   int dim = 0;
   for (int v : vars) dim += cfg.wheels.config[v] ? 1 : 0;
   if (dim == 0) return;
+  // The sampling instants, recovered from the arrival stamps (fusion/stamp_dejitter.hpp).
+  std::vector<double> t_sample(d.wheels.size());
+  for (std::size_t k = 0; k < d.wheels.size(); ++k) t_sample[k] = d.wheels[k].t;
+  if (cfg.wheels.dejitter_stamps) {
+    const DejitteredStamps dj = dejitter_stamps(t_sample);
+    t_sample = dj.t;
+    rep.wheel_period_s = dj.period_s;
+  }
   uint64_t seq = 0;
   for (std::size_t k = 1; k < d.wheels.size(); ++k) {
     const WheelTicks& a = d.wheels[k - 1];
     const WheelTicks& b = d.wheels[k];
-    const double dt = b.t - a.t;
+    const double dt = t_sample[k] - t_sample[k - 1];
     if (!(dt > 0)) {
       ++rep.wheel_nonpositive_dt;
       continue;
@@ -88,7 +97,7 @@ void add_wheels(const Dataset& d, const FusionConfig& cfg, PreprocessReport& rep
     const double dr = static_cast<double>(b.right - a.right) * m_per_tick;
     const double values[3] = {0.5 * (dl + dr) / dt, 0.0, (dr - dl) / (c.wheelbase_m * dt)};
     // The mean velocity over the interval is the velocity at its midpoint (to second order).
-    Measurement m = make(0.5 * (a.t + b.t), b.t, kSensorWheels, seq++, MeasKind::kWheelTwist, dim);
+    Measurement m = make(0.5 * (t_sample[k - 1] + t_sample[k]), b.t, kSensorWheels, seq++, MeasKind::kWheelTwist, dim);
     int i = 0;
     for (int j = 0; j < 3; ++j) {
       if (!cfg.wheels.config[vars[j]]) continue;
@@ -174,7 +183,14 @@ void add_imu(const Dataset& d, const FusionConfig& cfg, PreprocessReport& rep, s
   }
 }
 
-void add_visual_odometry(const Dataset& d, const FusionConfig& cfg, std::vector<Measurement>& out) {
+/// True when `t` is one of the sorted chain-start stamps (vo.csv writes stamps to 1 us).
+bool starts_chain(const std::vector<double>& starts, double t) {
+  const auto it = std::lower_bound(starts.begin(), starts.end(), t - 5e-7);
+  return it != starts.end() && *it <= t + 5e-7;
+}
+
+void add_visual_odometry(const Dataset& d, const FusionConfig& cfg, PreprocessReport& report,
+                         std::vector<Measurement>& out) {
   const PoseSourceConfig& vo = cfg.visual_odometry;
   const Trajectory& tr = d.visual_odometry;
   uint64_t seq = 0;
@@ -190,6 +206,11 @@ void add_visual_odometry(const Dataset& d, const FusionConfig& cfg, std::vector<
     double values[3];
     double t = tr[k].t;
     if (vo.differential) {
+      // A tracking loss between the two poses: the later one hangs off a dead-reckoned keyframe.
+      if (starts_chain(d.visual_odometry_chain_starts, tr[k].t)) {
+        ++report.vo_chain_breaks;
+        continue;
+      }
       // The relative motion between consecutive poses, in the earlier pose's frame, as a velocity.
       const double dt = tr[k].t - tr[k - 1].t;
       const Eigen::Isometry3d delta = tr[k - 1].T().inverse() * tr[k].T();
@@ -226,7 +247,7 @@ std::vector<Measurement> make_measurements(const Dataset& d, const FusionConfig&
   }
   if (cfg.wheels.enabled) add_wheels(d, cfg, report, out);
   if (cfg.imu.enabled) add_imu(d, cfg, report, out);
-  if (cfg.visual_odometry.enabled) add_visual_odometry(d, cfg, out);
+  if (cfg.visual_odometry.enabled) add_visual_odometry(d, cfg, report, out);
   std::stable_sort(out.begin(), out.end(), [](const Measurement& a, const Measurement& b) {
     if (a.t_arrival != b.t_arrival) return a.t_arrival < b.t_arrival;
     return process_before(a, b);

@@ -2,7 +2,8 @@
 // Turns a dataset's raw sensor files into filter measurements:
 //  - IPS fixes: valid fixes only, stamped at receipt minus latency, with the lever arm;
 //  - raw ranges (mode "ranges"): one measurement per heard beacon;
-//  - wheel ticks: (vx, vy = 0, vyaw) over each interval, stamped at the interval's midpoint;
+//  - wheel ticks: (vx, vy = 0, vyaw) over each interval, stamped at the interval's midpoint, with
+//    the sampling instants recovered from the arrival stamps (fusion/stamp_dejitter.hpp);
 //  - IMU: gyro z and accel x, y rotated from the optical frame into base_link, biases removed
 //    from an initial rest period when configured;
 //  - visual odometry (optional): base_link poses, fused as absolute x, y, yaw or, differentially,
@@ -26,6 +27,8 @@ struct PreprocessReport {
   long ips_unknown_beacon = 0;    ///< Ranges to beacons missing from calibration.yaml: skipped.
   long ranges_not_heard = 0;      ///< Ranges flagged not available: skipped.
   long wheel_nonpositive_dt = 0;  ///< Wheel intervals with dt <= 0: skipped.
+  double wheel_period_s = 0.0;    ///< The wheels' sample period found by the stamp de-jitter (0 = not used).
+  long vo_chain_breaks = 0;       ///< Differential VO steps across a tracking loss: not fused.
   bool imu_calibrated = false;    ///< Biases were removed from the initial rest period.
   std::string imu_calibration_note;  ///< Why calibration was or was not done.
   Eigen::Vector3d gyro_bias_base = Eigen::Vector3d::Zero();   ///< Removed gyro bias, base_link, rad/s.

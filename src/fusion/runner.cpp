@@ -10,6 +10,7 @@
 #include "core/angles.hpp"
 #include "core/error.hpp"
 #include "core/multilateration.hpp"
+#include "fusion/heading_hypotheses.hpp"
 #include "fusion/smoother.hpp"
 
 namespace fusionmap::fusion {
@@ -84,9 +85,10 @@ bool first_fix_from_ranges(const std::vector<Measurement>& ms, Eigen::Vector2d& 
 
 /// The initial state: configured values, with x, y from the first valid IPS fix when asked.
 /// `lever_xy` gets the mobile beacon's lever arm in base_link that x, y were computed with.
-void initial_state(const std::vector<Measurement>& ms, const FusionConfig& cfg, PlanarVec& x0, double& t0,
-                   Eigen::Vector2d& lever_xy) {
+void initial_state(const std::vector<Measurement>& ms, const FusionConfig& cfg, double yaw0, PlanarVec& x0,
+                   double& t0, Eigen::Vector2d& lever_xy) {
   for (int i = 0; i < S::kDim; ++i) x0[i] = cfg.initial_state[i];
+  x0[S::kYaw] = yaw0;
   t0 = 1e300;
   for (const Measurement& m : ms) t0 = std::min(t0, m.t);
   if (!cfg.initialize_from_ips) return;
@@ -122,19 +124,21 @@ void initial_state(const std::vector<Measurement>& ms, const FusionConfig& cfg, 
   x0[S::kY] = p_hedge.y() - lever.y();
 }
 
-}  // namespace
 
-FusionRun run_fusion(const Dataset& d, const FusionConfig& cfg, const RunOptions& opt) {
-  FusionRun run;
-  std::vector<Measurement> ms = make_measurements(d, cfg, run.preprocess);
-  if (ms.empty()) throw Error("fusion: the dataset gives no measurement to fuse (every sensor empty or disabled)");
-  if (!opt.arrival_order) std::stable_sort(ms.begin(), ms.end(), process_before);
-
+struct FilterStart {
   PlanarVec x0;
+  PlanarMat P0 = PlanarMat::Zero();
+  PlanarMat Q = PlanarMat::Zero();
   double t0 = 0.0;
+};
+
+/// The filter's initial state and covariance for a start heading yaw0, and its process noise.
+FilterStart filter_start(const std::vector<Measurement>& ms, const FusionConfig& cfg, double yaw0) {
+  FilterStart st;
   Eigen::Vector2d lever_xy = Eigen::Vector2d::Zero();
-  initial_state(ms, cfg, x0, t0, lever_xy);
-  PlanarMat P0 = PlanarMat::Zero(), Q = PlanarMat::Zero();
+  initial_state(ms, cfg, yaw0, st.x0, st.t0, lever_xy);
+  PlanarMat& P0 = st.P0;
+  PlanarMat& Q = st.Q;
   for (int i = 0; i < S::kDim; ++i) {
     P0(i, i) = cfg.initial_estimate_covariance[i];
     Q(i, i) = cfg.process_noise_covariance[i];
@@ -149,7 +153,7 @@ FusionRun run_fusion(const Dataset& d, const FusionConfig& cfg, const RunOptions
     // x, y = p_hedge - R(yaw0) lever, so they carry the yaw uncertainty through the lever arm:
     // the fixes pin the mobile beacon, not base_link. Without this correlation, fixes at rest
     // would "observe" yaw against an x, y prior that was itself derived from them.
-    const Eigen::Vector2d J = rotate2(x0[S::kYaw] + kPi / 2, lever_xy);  // d(R(yaw) lever)/dyaw.
+    const Eigen::Vector2d J = rotate2(yaw0 + kPi / 2, lever_xy);  // d(R(yaw) lever)/dyaw.
     const double var_yaw = P0(S::kYaw, S::kYaw);
     P0.block<2, 2>(S::kX, S::kX) += J * J.transpose() * var_yaw;
     P0.block<2, 1>(S::kX, S::kYaw) = -J * var_yaw;
@@ -163,6 +167,10 @@ FusionRun run_fusion(const Dataset& d, const FusionConfig& cfg, const RunOptions
     P0(S::kWheelSlip, S::kWheelSlip) = 1e-12;
     Q(S::kWheelSlip, S::kWheelSlip) = 0.0;
   }
+  return st;
+}
+
+EngineOptions engine_options(const FusionConfig& cfg, const RunOptions& opt) {
   EngineOptions eo;
   eo.history_length_s = cfg.history_length;
   eo.max_time_jump_s = cfg.max_time_jump;
@@ -176,9 +184,37 @@ FusionRun run_fusion(const Dataset& d, const FusionConfig& cfg, const RunOptions
   eo.reset_on_force = {{{S::kX, 1.0}, {S::kY, 1.0}}, {}, {}, {}, {}};
   eo.record_for_smoother = opt.smooth;
   eo.record_decisions = opt.keep_decisions;
-  Engine engine(eo);
-  engine.initialize(x0, P0, Q, t0);
-  if (opt.smooth) engine.reserve_records(ms.size());  // At most one predict step per measurement.
+  return eo;
+}
+
+/// One engine per heading hypothesis: the configured start heading and the others spread evenly
+/// round the circle from it (fusion/heading_hypotheses.hpp).
+HeadingHypotheses start_engines(const std::vector<Measurement>& ms, const FusionConfig& cfg, const RunOptions& opt,
+                                double& t0) {
+  const int n = cfg.heading_hypotheses;
+  std::vector<Engine> engines;
+  engines.reserve(n);
+  for (int k = 0; k < n; ++k) {
+    const double yaw0 = wrap_angle(cfg.initial_state[S::kYaw] + 2.0 * kPi * k / n);
+    const FilterStart st = filter_start(ms, cfg, yaw0);
+    engines.emplace_back(engine_options(cfg, opt));
+    engines.back().initialize(st.x0, st.P0, st.Q, st.t0);
+    if (opt.smooth) engines.back().reserve_records(ms.size());  // At most one predict step per measurement.
+    t0 = st.t0;
+  }
+  return HeadingHypotheses(std::move(engines), kSensorIps);
+}
+
+}  // namespace
+
+FusionRun run_fusion(const Dataset& d, const FusionConfig& cfg, const RunOptions& opt) {
+  FusionRun run;
+  std::vector<Measurement> ms = make_measurements(d, cfg, run.preprocess);
+  if (ms.empty()) throw Error("fusion: the dataset gives no measurement to fuse (every sensor empty or disabled)");
+  if (!opt.arrival_order) std::stable_sort(ms.begin(), ms.end(), process_before);
+
+  double t0 = 0.0;
+  HeadingHypotheses hyp = start_engines(ms, cfg, opt, t0);
   run.t_init = t0;
 
   const auto wall0 = std::chrono::steady_clock::now();
@@ -194,18 +230,22 @@ FusionRun run_fusion(const Dataset& d, const FusionConfig& cfg, const RunOptions
     }
     const double clock = opt.arrival_order ? m.t_arrival : m.t;
     while (period > 0 && next_out() < clock) {
-      run.filtered.push_back(sample(engine, cfg, next_out()));
+      run.filtered.push_back(sample(hyp.best(), cfg, next_out()));
       ++k_out;
     }
-    engine.push(m);
+    hyp.push(m);
     ++run.measurements;
     t_last = std::max(t_last, clock);
-    if (period == 0) run.filtered.push_back(sample(engine, cfg, engine.time()));
+    if (period == 0) run.filtered.push_back(sample(hyp.best(), cfg, hyp.best().time()));
   }
   while (period > 0 && next_out() <= t_last) {
-    run.filtered.push_back(sample(engine, cfg, next_out()));
+    run.filtered.push_back(sample(hyp.best(), cfg, next_out()));
     ++k_out;
   }
+  const Engine& engine = hyp.best();
+  run.heading_hypotheses_left = hyp.alive();
+  run.heading_decided_at = hyp.decided_at();
+  run.heading_hypothesis = hyp.best_index();
   run.stats = engine.stats();
   run.decisions = engine.decisions();
   if (opt.smooth) {

@@ -40,6 +40,11 @@ struct FusionRun {
   long measurements = 0;       ///< Measurements fed to the engine.
   long before_init = 0;        ///< Measurements older than the initialisation, skipped.
   double t_init = 0.0;
+  /// Heading acquisition (fusion/heading_hypotheses.hpp): the hypotheses still running at the
+  /// end, when one was left (-1: never), and which start heading won (0 = the configured one).
+  int heading_hypotheses_left = 1;
+  double heading_decided_at = 0.0;
+  int heading_hypothesis = 0;
   double wall_time_s = 0.0;    ///< Time the engine took (preprocess excluded), s.
 };
 

@@ -33,18 +33,22 @@ Eigen::Isometry3d read_pose(YamlReader r) {
   return T;
 }
 
+
+}  // namespace
+
 std::string format_pose(const Eigen::Isometry3d& T) {
   const Eigen::Quaterniond q(T.linear());
   return fmt::format("{{translation: [{:.6f}, {:.6f}, {:.6f}], quaternion_xyzw: [{:.9f}, {:.9f}, {:.9f}, {:.9f}]}}",
                      T.translation().x(), T.translation().y(), T.translation().z(), q.x(), q.y(), q.z(), q.w());
 }
 
-}  // namespace
-
 void Calibration::validate(const std::string& source) const {
   if (!(wheel_radius_m > 0)) throw ConfigError(source, "wheels.radius_m", "must be > 0");
   if (!(wheelbase_m > 0)) throw ConfigError(source, "wheels.wheelbase_m", "must be > 0");
   if (!(ticks_per_rev > 0)) throw ConfigError(source, "wheels.ticks_per_rev", "must be > 0");
+  if (encoder_counter_bits != 0 && (encoder_counter_bits < 8 || encoder_counter_bits > 62)) {
+    throw ConfigError(source, "wheels.counter_bits", "must be 0 (no wrap) or 8..62");
+  }
   if (camera.width <= 0 || camera.height <= 0) throw ConfigError(source, "camera.width", "image size must be > 0");
   if (!(camera.fx > 0 && camera.fy > 0)) throw ConfigError(source, "camera.fx", "focal lengths must be > 0");
   for (std::size_t i = 0; i < beacons.size(); ++i) {
@@ -77,6 +81,7 @@ Calibration read_calibration(const std::string& path) {
     w.read("radius_m", c.wheel_radius_m);
     w.read("wheelbase_m", c.wheelbase_m);
     w.read("ticks_per_rev", c.ticks_per_rev);
+    w.read("counter_bits", c.encoder_counter_bits);
     w.finish();
   }
   {
@@ -117,6 +122,10 @@ std::string format_calibration(const Calibration& c) {
   s += "wheels:\n";
   s += fmt::format("  radius_m: {:.6f}\n  wheelbase_m: {:.6f}\n  ticks_per_rev: {:.6f}\n", c.wheel_radius_m,
                    c.wheelbase_m, c.ticks_per_rev);
+  if (c.encoder_counter_bits > 0) {
+    s += fmt::format("  counter_bits: {}   # wheels.csv holds the raw counters, which wrap at 2^{}\n",
+                     c.encoder_counter_bits, c.encoder_counter_bits);
+  }
   s += "imu:\n";
   s += fmt::format("  T_base_imu: {}\n", format_pose(c.T_base_imu));
   s += "camera:\n";

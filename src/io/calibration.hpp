@@ -32,6 +32,9 @@ struct Calibration {
   double wheel_radius_m = 0.035;   ///< Nominal wheel radius, m.
   double wheelbase_m = 0.23;       ///< Nominal distance between the wheels' contact points, m.
   double ticks_per_rev = 2578.33;  ///< Encoder ticks per wheel revolution.
+  /// Width of the encoder counters in wheels.csv, bits: they wrap at 2^bits and the reader
+  /// unwraps them. 0 = cumulative counts that never wrap.
+  int encoder_counter_bits = 0;
 
   /// Throws ConfigError (naming `source` and the key) when a value is impossible.
   void validate(const std::string& source) const;
@@ -42,6 +45,8 @@ Eigen::Matrix3d R_body_optical();
 
 Calibration read_calibration(const std::string& path);
 std::string format_calibration(const Calibration& c);
+/// A pose as calibration.yaml writes it: {translation: [...], quaternion_xyzw: [...]}.
+std::string format_pose(const Eigen::Isometry3d& T);
 void write_calibration(const std::string& path, const Calibration& c);
 
 }  // namespace fusionmap

@@ -6,6 +6,7 @@
 
 #include "core/error.hpp"
 #include "io/csv.hpp"
+#include "io/vo_file.hpp"
 #include "io/trajectory_io.hpp"
 
 namespace fusionmap {
@@ -67,17 +68,46 @@ std::vector<IpsRange> read_ips_ranges(const std::string& path) {
   return out;
 }
 
-std::vector<WheelTicks> read_wheels(const std::string& path) {
+namespace {
+/// The raw counter value at column `col` checked to fit a `bits`-wide counter.
+int64_t raw_counter(const CsvReader& r, int col, int bits) {
+  const int64_t v = r.integer(col);
+  if (v < 0 || v >= (int64_t{1} << bits)) {
+    throw r.error(col, fmt::format("a {}-bit encoder counter must lie in [0, {}]", bits, (int64_t{1} << bits) - 1));
+  }
+  return v;
+}
+
+/// prev_cum advanced by the step from prev_raw to raw on a counter that wraps at 2^bits.
+int64_t unwrap(int64_t prev_cum, int64_t prev_raw, int64_t raw, int bits) {
+  const int64_t m = int64_t{1} << bits;
+  int64_t d = (raw - prev_raw) % m;
+  if (d < 0) d += m;
+  if (d >= m / 2) d -= m;  // The shorter way round.
+  return prev_cum + d;
+}
+}  // namespace
+
+std::vector<WheelTicks> read_wheels(const std::string& path, int counter_bits) {
   CsvReader r(path, kWheelColumns);
   std::vector<WheelTicks> out;
   double prev = -1e300;
+  int64_t raw_left = 0, raw_right = 0;
   while (r.next()) {
     WheelTicks w;
     w.t = r.number(0);
     check_time_order(w.t, prev, true, r, 0);
     prev = w.t;
-    w.left = r.integer(1);
-    w.right = r.integer(2);
+    if (counter_bits == 0) {
+      w.left = r.integer(1);
+      w.right = r.integer(2);
+    } else {
+      const int64_t left = raw_counter(r, 1, counter_bits), right = raw_counter(r, 2, counter_bits);
+      w.left = out.empty() ? left : unwrap(out.back().left, raw_left, left, counter_bits);
+      w.right = out.empty() ? right : unwrap(out.back().right, raw_right, right, counter_bits);
+      raw_left = left;
+      raw_right = right;
+    }
     out.push_back(w);
   }
   return out;
@@ -147,10 +177,15 @@ std::string format_ips_ranges(const std::vector<IpsRange>& v) {
   return fmt::to_string(b);
 }
 
-std::string format_wheels(const std::vector<WheelTicks>& v) {
+std::string format_wheels(const std::vector<WheelTicks>& v, int counter_bits) {
   fmt::memory_buffer b;
   fmt::format_to(std::back_inserter(b), "{}", header(kWheelColumns));
-  for (const auto& w : v) fmt::format_to(std::back_inserter(b), "{:.6f},{},{}\n", w.t, w.left, w.right);
+  auto raw = [counter_bits](int64_t cum) {
+    if (counter_bits == 0) return cum;
+    const int64_t m = int64_t{1} << counter_bits;
+    return ((cum % m) + m) % m;
+  };
+  for (const auto& w : v) fmt::format_to(std::back_inserter(b), "{:.6f},{},{}\n", w.t, raw(w.left), raw(w.right));
   return fmt::to_string(b);
 }
 
@@ -183,9 +218,12 @@ Dataset read_dataset(const std::string& dir, const DatasetReadOptions& opt) {
   Dataset ds;
   ds.calibration = read_calibration((d / "calibration.yaml").string());
   ds.ips = read_ips((d / "ips.csv").string());
-  ds.wheels = read_wheels((d / "wheels.csv").string());
+  ds.wheels = read_wheels((d / "wheels.csv").string(), ds.calibration.encoder_counter_bits);
   ds.imu = read_imu((d / "imu.csv").string());
-  if (fs::exists(d / "vo.tum")) ds.visual_odometry = read_tum((d / "vo.tum").string());
+  if (fs::exists(d / "vo.tum")) {
+    ds.visual_odometry = read_tum((d / "vo.tum").string());
+    ds.visual_odometry_chain_starts = read_vo_chain_starts((d / "vo.tum").string());
+  }
   if (opt.ranges && fs::exists(d / "ips_ranges.csv")) ds.ips_ranges = read_ips_ranges((d / "ips_ranges.csv").string());
   if (opt.groundtruth && fs::exists(d / "groundtruth.txt")) ds.groundtruth = read_tum((d / "groundtruth.txt").string());
   if (opt.groundtruth && fs::exists(d / "groundtruth_twist.csv")) {
@@ -202,7 +240,7 @@ void write_dataset(const std::string& dir, const Dataset& d) {
   write_calibration((p / "calibration.yaml").string(), d.calibration);
   write_text_file((p / "ips.csv").string(), format_ips(d.ips));
   write_text_file((p / "ips_ranges.csv").string(), format_ips_ranges(d.ips_ranges));
-  write_text_file((p / "wheels.csv").string(), format_wheels(d.wheels));
+  write_text_file((p / "wheels.csv").string(), format_wheels(d.wheels, d.calibration.encoder_counter_bits));
   write_text_file((p / "imu.csv").string(), format_imu(d.imu));
   if (!d.groundtruth.empty()) write_tum((p / "groundtruth.txt").string(), d.groundtruth);
   if (!d.groundtruth_twist.empty()) write_text_file((p / "groundtruth_twist.csv").string(), format_twist(d.groundtruth_twist));

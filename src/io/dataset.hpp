@@ -76,6 +76,9 @@ struct Dataset {
   std::vector<WheelTicks> wheels;
   std::vector<ImuSample> imu;
   Trajectory visual_odometry;           ///< Optional relative pose source (vo.tum), base_link poses.
+  /// Stamps of visual_odometry poses that follow a tracking loss (from vo.csv): a relative-pose
+  /// chain restarts at each, so fusion takes no motion across the loss.
+  std::vector<double> visual_odometry_chain_starts;
 };
 
 /// Which files to read. Sensor files that are asked for but missing are an error naming them.
@@ -90,12 +93,18 @@ void write_dataset(const std::string& dir, const Dataset& d);
 // Per-file readers and writers (used by the dataset functions and by tests).
 std::vector<IpsFix> read_ips(const std::string& path);
 std::vector<IpsRange> read_ips_ranges(const std::string& path);
-std::vector<WheelTicks> read_wheels(const std::string& path);
+/// Reads wheels.csv. With counter_bits > 0 the file holds raw counters that wrap at 2^bits: each
+/// must lie in [0, 2^bits), and they are unwrapped into cumulative counts (from the first
+/// value) by taking each step as the signed difference modulo 2^bits, so a step must stay within
+/// +-2^(bits-1) ticks (16 bits: 32,767 ticks, 12.7 wheel turns per sample here).
+std::vector<WheelTicks> read_wheels(const std::string& path, int counter_bits = 0);
 std::vector<ImuSample> read_imu(const std::string& path);
 std::vector<BodyTwist> read_twist(const std::string& path);
 std::string format_ips(const std::vector<IpsFix>& v);
 std::string format_ips_ranges(const std::vector<IpsRange>& v);
-std::string format_wheels(const std::vector<WheelTicks>& v);
+/// wheels.csv text; with counter_bits > 0 the cumulative counts are written as the raw counters a
+/// counter of that width holds (the counts modulo 2^bits).
+std::string format_wheels(const std::vector<WheelTicks>& v, int counter_bits = 0);
 std::string format_imu(const std::vector<ImuSample>& v);
 std::string format_twist(const std::vector<BodyTwist>& v);
 

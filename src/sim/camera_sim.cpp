@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 
@@ -33,6 +34,13 @@ void CameraSimOptions::validate(const std::string& where) const {
   if (!(ambient >= 0 && diffuse >= 0)) throw ConfigError(where, "sensors.camera.ambient", "lighting shares must be >= 0");
   if (rgb_format != "png" && rgb_format != "jpg") throw ConfigError(where, "sensors.camera.rgb_format", "must be png or jpg");
   if (jpeg_quality < 1 || jpeg_quality > 100) throw ConfigError(where, "sensors.camera.jpeg_quality", "must be in [1, 100]");
+  auto small = [&](double v, double max, const char* key) {
+    if (!(v >= 0 && v <= max)) throw ConfigError(where, fmt::format("sensors.camera.{}", key), fmt::format("must be in [0, {}]", max));
+  };
+  small(calib_focal_error, 0.1, "calib_focal_error");
+  small(calib_principal_error, 0.1, "calib_principal_error");
+  small(calib_rotation_error_deg, 10.0, "calib_rotation_error_deg");
+  small(calib_translation_error_m, 0.1, "calib_translation_error_m");
 }
 
 CleanRender render_clean(const Scene& scene, const CameraIntrinsics& K, const Eigen::Isometry3d& T_map_camera,
@@ -75,21 +83,42 @@ CleanRender render_clean(const Scene& scene, const CameraIntrinsics& K, const Ei
 
 namespace {
 
-/// Box blur along one image axis over a fractional length, in place.
-void motion_blur(cv::Mat& img, double length_px, bool horizontal) {
-  if (length_px < 0.5) return;
-  const int half = static_cast<int>(std::ceil((length_px - 1.0) / 2.0));
-  const int n = 2 * half + 1;
-  cv::Mat k(1, n, CV_32F, cv::Scalar(1.0f));
-  const double edge = (length_px - (n - 2)) / 2.0;  // Weight of each end tap, so the taps sum to the length.
-  if (n > 1) {
-    k.at<float>(0, 0) = static_cast<float>(edge);
-    k.at<float>(0, n - 1) = static_cast<float>(edge);
+/// Bilinear sample of a CV_32FC3 image, coordinates clamped to the image.
+cv::Vec3f bilinear(const cv::Mat& img, double x, double y) {
+  x = std::clamp(x, 0.0, img.cols - 1.0);
+  y = std::clamp(y, 0.0, img.rows - 1.0);
+  const int x0 = std::min(static_cast<int>(x), img.cols - 2), y0 = std::min(static_cast<int>(y), img.rows - 2);
+  const auto fx = static_cast<float>(x - x0), fy = static_cast<float>(y - y0);
+  const auto* r0 = img.ptr<cv::Vec3f>(y0);
+  const auto* r1 = img.ptr<cv::Vec3f>(y0 + 1);
+  return (r0[x0] * (1 - fx) + r0[x0 + 1] * fx) * (1 - fy) + (r1[x0] * (1 - fx) + r1[x0 + 1] * fx) * fy;
+}
+
+/// Motion blur: each pixel averages the clean radiance along the segment its scene point sweeps
+/// during the exposure (centred on the pixel), sampled at least once per pixel of length.
+cv::Mat motion_blur(const CleanRender& clean, const CameraIntrinsics& K, const CameraTwist& twist, double exposure_s) {
+  cv::Mat out(clean.radiance.size(), CV_32FC3);
+  for (int v = 0; v < out.rows; ++v) {
+    const auto* z = clean.depth_m.ptr<float>(v);
+    const auto* src = clean.radiance.ptr<cv::Vec3f>(v);
+    auto* dst = out.ptr<cv::Vec3f>(v);
+    for (int u = 0; u < out.cols; ++u) {
+      const Eigen::Vector2d d = image_velocity(K, twist, u, v, z[u]) * exposure_s;
+      const double len = d.norm();
+      if (!(len >= 0.5)) {
+        dst[u] = src[u];
+        continue;
+      }
+      const int n = static_cast<int>(std::ceil(len)) + 1;
+      cv::Vec3f sum(0, 0, 0);
+      for (int i = 0; i < n; ++i) {
+        const double s = static_cast<double>(i) / (n - 1) - 0.5;
+        sum += bilinear(clean.radiance, u + s * d.x(), v + s * d.y());
+      }
+      dst[u] = sum / static_cast<float>(n);
+    }
   }
-  k /= cv::sum(k)[0];
-  cv::Mat out;
-  cv::filter2D(img, out, -1, horizontal ? k : k.t(), cv::Point(-1, -1), 0, cv::BORDER_REFLECT);
-  img = out;
+  return out;
 }
 
 /// True when a 4-neighbour is nearer by more than `ratio` of its depth: this pixel is then on the
@@ -115,12 +144,34 @@ double approx_normal(uint64_t bits) {
 
 }  // namespace
 
+Eigen::Vector2d image_velocity(const CameraIntrinsics& K, const CameraTwist& twist, double u, double v, double z_m) {
+  // The point, static in the world, moves in the camera frame at -v - omega x P; project that.
+  const double x = (u - K.cx) / K.fx, y = (v - K.cy) / K.fy;
+  const Eigen::Vector3d P(x * z_m, y * z_m, z_m);
+  const Eigen::Vector3d dP = -twist.v_mps - twist.omega_radps.cross(P);
+  return {K.fx * (dP.x() - x * dP.z()) / z_m, K.fy * (dP.y() - y * dP.z()) / z_m};
+}
+
+void apply_factory_calibration_errors(const CameraSimOptions& opt, Rng& rng, CameraIntrinsics& K,
+                                      Eigen::Isometry3d& T_base_camera) {
+  auto sign = [&]() { return rng.uniform() < 0.5 ? -1.0 : 1.0; };
+  auto direction = [&]() {
+    Eigen::Vector3d d(rng.normal(), rng.normal(), rng.normal());
+    return Eigen::Vector3d(d / std::max(d.norm(), 1e-12));
+  };
+  const double fx = K.fx, fy = K.fy;
+  K.fx *= 1.0 + sign() * opt.calib_focal_error;
+  K.fy *= 1.0 + sign() * opt.calib_focal_error;
+  K.cx += sign() * opt.calib_principal_error * fx;
+  K.cy += sign() * opt.calib_principal_error * fy;
+  const Eigen::AngleAxisd dR(opt.calib_rotation_error_deg * M_PI / 180.0, direction());
+  T_base_camera.linear() = T_base_camera.linear() * dR.toRotationMatrix();
+  T_base_camera.translation() += opt.calib_translation_error_m * direction();
+}
+
 CameraFrame make_sensor_frame(const CleanRender& clean, const CameraIntrinsics& K, const CameraSimOptions& opt,
-                              const Eigen::Vector3d& omega_cam, uint64_t seed, int frame_index) {
-  // Rotation about the optical y axis moves the image sideways at fx * omega, about x vertically.
-  cv::Mat radiance = clean.radiance.clone();
-  motion_blur(radiance, std::abs(omega_cam.y()) * K.fx * opt.exposure_s, true);
-  motion_blur(radiance, std::abs(omega_cam.x()) * K.fy * opt.exposure_s, false);
+                              const CameraTwist& twist, uint64_t seed, int frame_index) {
+  const cv::Mat radiance = motion_blur(clean, K, twist, opt.exposure_s);
 
   CameraFrame f;
   f.bgr.create(K.height, K.width, CV_8UC3);

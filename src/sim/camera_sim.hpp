@@ -4,13 +4,16 @@
 // gives it, and carries the D435 stereo error model (SENSORS.md): sigma_Z = Z^2 s / (f b), with
 // s the subpixel disparity error, f the depth focal length and b the baseline; 0 (no depth)
 // outside [depth_min_m, depth_max_m], on the far side of depth edges (the stereo occlusion band)
-// and at random dropouts. Colour is Lambertian-shaded albedo, blurred along the image motion of
-// the camera's rotation during the exposure, plus per-pixel sensor noise.
+// and at random dropouts. Colour is Lambertian-shaded albedo, blurred per pixel along the image
+// motion that the camera's full twist (rotation and translation, at that pixel's depth) causes
+// during the exposure, plus per-pixel sensor noise. The renderer uses the exact camera; the
+// dataset's calibration.yaml gets a factory calibration with small errors (factory_camera()).
 #include <Eigen/Geometry>
 #include <cstdint>
 #include <opencv2/core.hpp>
 #include <string>
 
+#include "core/rng.hpp"
 #include "io/calibration.hpp"
 #include "sim/scene.hpp"
 
@@ -33,6 +36,12 @@ struct CameraSimOptions {
   double diffuse = 0.65;             ///< Share of the ceiling light, times the cosine of incidence.
   std::string rgb_format = "png";    ///< Colour file format: png (lossless, as TUM) or jpg (smaller).
   int jpeg_quality = 95;             ///< Quality when rgb_format is jpg.
+  /// Factory-calibration errors written to calibration.yaml (the renderer stays exact). Each is a
+  /// fixed magnitude with a seeded random sign or direction.
+  double calib_focal_error = 0.005;           ///< fx and fy each off by this fraction (0.5 %).
+  double calib_principal_error = 0.005;       ///< cx and cy each off by this fraction of fx, fy (about 3 px).
+  double calib_rotation_error_deg = 0.5;      ///< T_base_camera rotated by this angle about a random axis, deg.
+  double calib_translation_error_m = 0.005;   ///< T_base_camera moved by this distance in a random direction, m.
 
   void validate(const std::string& where) const;
   /// RMS depth error at depth z, m.
@@ -56,10 +65,24 @@ struct CameraFrame {
   cv::Mat depth;
 };
 
-/// Applies blur, noise, quantisation and invalid depth to a clean render. `omega_cam` is the
-/// camera's angular velocity in its own optical frame, rad/s. Random numbers come from streams
-/// keyed by (seed, frame_index, row), so a frame does not depend on which thread rendered it.
+/// The camera's velocity in its own optical frame during the exposure.
+struct CameraTwist {
+  Eigen::Vector3d v_mps = Eigen::Vector3d::Zero();       ///< Linear velocity of the camera centre, m/s.
+  Eigen::Vector3d omega_radps = Eigen::Vector3d::Zero(); ///< Angular velocity, rad/s.
+};
+
+/// Image velocity (du/dt, dv/dt) in px/s of a static point seen at pixel (u, v) with depth z_m,
+/// while the camera moves with `twist`.
+Eigen::Vector2d image_velocity(const CameraIntrinsics& K, const CameraTwist& twist, double u, double v, double z_m);
+
+/// Applies blur, noise, quantisation and invalid depth to a clean render. Random numbers come from
+/// streams keyed by (seed, frame_index, row), so a frame does not depend on which thread rendered it.
 CameraFrame make_sensor_frame(const CleanRender& clean, const CameraIntrinsics& K, const CameraSimOptions& opt,
-                              const Eigen::Vector3d& omega_cam, uint64_t seed, int frame_index);
+                              const CameraTwist& twist, uint64_t seed, int frame_index);
+
+/// The calibration a D435i's factory gives: the exact intrinsics and extrinsic with the errors of
+/// `opt` (seeded by `rng`).
+void apply_factory_calibration_errors(const CameraSimOptions& opt, Rng& rng, CameraIntrinsics& K,
+                                      Eigen::Isometry3d& T_base_camera);
 
 }  // namespace fusionmap

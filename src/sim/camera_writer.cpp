@@ -47,7 +47,7 @@ CameraWriteStats write_camera_stream(const Scenario& sc, uint64_t seed, const st
   const fs::path root(dir);
   fs::create_directories(root / "rgb");
   fs::create_directories(root / "depth");
-  const GroundTruth gt(sc.start, sc.path, sc.limits, sc.duration_s);
+  const GroundTruth gt = scenario_ground_truth(sc, seed);
   const Scene scene(sc.world);
   const CameraIntrinsics& K = sc.robot.camera;
   const CameraSimOptions& opt = sc.camera;
@@ -74,8 +74,11 @@ CameraWriteStats write_camera_stream(const Scenario& sc, uint64_t seed, const st
         const KinematicState s = gt.at(stamps[k]);
         const Eigen::Isometry3d T_map_camera = T_map_base(s) * sc.robot.T_base_camera;
         const CleanRender clean = render_clean(scene, K, T_map_camera, opt);
-        const Eigen::Vector3d omega_cam = R_camera_base * Eigen::Vector3d(0, 0, s.w);
-        const CameraFrame f = make_sensor_frame(clean, K, opt, omega_cam, seed, k);
+        // The camera centre's velocity: base_link's forward speed plus the yaw rate times the lever arm.
+        const Eigen::Vector3d omega_base(0, 0, s.w);
+        const Eigen::Vector3d v_base = Eigen::Vector3d(s.v, 0, 0) + omega_base.cross(sc.robot.T_base_camera.translation());
+        const CameraTwist twist{R_camera_base * v_base, R_camera_base * omega_base};
+        const CameraFrame f = make_sensor_frame(clean, K, opt, twist, seed, k);
         write_image(root / rgb_names[k], f.bgr, rgb_params);
         write_image(root / depth_names[k], f.depth, depth_params);
         valid[k] = static_cast<double>(cv::countNonZero(f.depth)) / (f.depth.rows * f.depth.cols);

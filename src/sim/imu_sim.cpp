@@ -1,6 +1,7 @@
 #include "sim/imu_sim.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "core/angles.hpp"
@@ -21,6 +22,23 @@ void ImuSimOptions::validate(const std::string& where) const {
   need(gyro_bias_rw >= 0, "gyro_bias_rw", "must be >= 0");
   need(accel_noise_density >= 0, "accel_noise_density", "must be >= 0");
   need(accel_bias_rw >= 0, "accel_bias_rw", "must be >= 0");
+  need(gyro_scale_error_std >= 0 && gyro_scale_error_std < 0.1, "gyro_scale_error_std", "must be in [0, 0.1)");
+  need(accel_scale_error_std >= 0 && accel_scale_error_std < 0.1, "accel_scale_error_std", "must be in [0, 0.1)");
+  need(gyro_misalignment_std_deg >= 0 && gyro_misalignment_std_deg < 5, "gyro_misalignment_std_deg",
+       "must be in [0, 5) degrees");
+  need(accel_misalignment_std_deg >= 0 && accel_misalignment_std_deg < 5, "accel_misalignment_std_deg",
+       "must be in [0, 5) degrees");
+  need(stamp_delay_min_s >= 0 && stamp_delay_min_s <= stamp_delay_max_s && stamp_delay_max_s < 0.1,
+       "stamp_delay_min_s", "must satisfy 0 <= min <= max < 0.1 s");
+}
+
+Eigen::Matrix3d imu_error_matrix(double scale_std, double misalignment_std_deg, Rng& rng) {
+  Eigen::Matrix3d M = Eigen::Matrix3d::Identity();
+  const double mis = misalignment_std_deg * kPi / 180.0;
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) M(i, j) += rng.normal(0.0, i == j ? scale_std : mis);
+  }
+  return M;
 }
 
 namespace {
@@ -48,6 +66,15 @@ std::vector<ImuSample> simulate_imu(const ImuSimOptions& opt, const Calibration&
                                     Rng& rng) {
   std::vector<ImuSample> gyro, accel;
   Rng rng_accel(rng.next_u64(), "accel");
+  Rng rng_errors(rng.next_u64(), "imu_errors");
+  const Eigen::Matrix3d M_gyro = imu_error_matrix(opt.gyro_scale_error_std, opt.gyro_misalignment_std_deg, rng_errors);
+  const Eigen::Matrix3d M_accel = imu_error_matrix(opt.accel_scale_error_std, opt.accel_misalignment_std_deg, rng_errors);
+  // Host arrival stamps: the sampling instant plus a delay nobody reports, in order per stream.
+  auto stamp = [&, prev = std::array<double, 2>{-1e300, -1e300}](double t, int stream) mutable {
+    const double s = std::max(t + rng_errors.uniform(opt.stamp_delay_min_s, opt.stamp_delay_max_s), prev[stream]);
+    prev[stream] = s;
+    return s;
+  };
   {
     Eigen::Vector3d bias = opt.gyro_bias;
     const double dt = 1.0 / opt.gyro_rate_hz;
@@ -57,7 +84,7 @@ std::vector<ImuSample> simulate_imu(const ImuSimOptions& opt, const Calibration&
       Eigen::Vector3d w, f;
       ideal_imu(gt.at(k * dt), calib.T_base_imu, w, f);
       const Eigen::Vector3d noise(rng.normal(), rng.normal(), rng.normal());
-      gyro.push_back({k * dt, ImuKind::kGyro, w + bias + sigma * noise});
+      gyro.push_back({stamp(k * dt, 0), ImuKind::kGyro, M_gyro * w + bias + sigma * noise});
       bias += sigma_bias * Eigen::Vector3d(rng.normal(), rng.normal(), rng.normal());
     }
   }
@@ -71,7 +98,7 @@ std::vector<ImuSample> simulate_imu(const ImuSimOptions& opt, const Calibration&
       Eigen::Vector3d w, f;
       ideal_imu(gt.at(t), calib.T_base_imu, w, f);
       const Eigen::Vector3d noise(rng_accel.normal(), rng_accel.normal(), rng_accel.normal());
-      accel.push_back({t, ImuKind::kAccel, f + bias + sigma * noise});
+      accel.push_back({stamp(t, 1), ImuKind::kAccel, M_accel * f + bias + sigma * noise});
       bias += sigma_bias * Eigen::Vector3d(rng_accel.normal(), rng_accel.normal(), rng_accel.normal());
     }
   }

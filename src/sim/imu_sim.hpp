@@ -20,9 +20,23 @@ struct ImuSimOptions {
   double accel_noise_density = 2.0e-3;  ///< m/s^2/sqrt(Hz).
   double accel_bias_rw = 1.0e-4;        ///< Accel bias random walk, m/s^3/sqrt(Hz).
   Eigen::Vector3d accel_bias{0.03, -0.08, 0.10};  ///< Initial accelerometer bias, m/s^2.
+  /// Scale and axis errors of an uncalibrated MEMS part (each sensor reads M v, M = I + diag(scale)
+  /// + off-diagonal misalignment), drawn once per run: std of each scale factor and of each
+  /// off-diagonal entry (as an angle).
+  double gyro_scale_error_std = 0.005;
+  double gyro_misalignment_std_deg = 0.2;
+  double accel_scale_error_std = 0.005;
+  double accel_misalignment_std_deg = 0.2;
+  /// Each sample is stamped on arrival at the host, this much after its sampling instant (uniform
+  /// in [min, max], per sample, unreported), s.
+  double stamp_delay_min_s = 0.0005;
+  double stamp_delay_max_s = 0.0025;
 
   void validate(const std::string& where) const;
 };
+
+/// I + diag(scale errors) + off-diagonal misalignment, drawn from `rng` with the given stds.
+Eigen::Matrix3d imu_error_matrix(double scale_std, double misalignment_std_deg, Rng& rng);
 
 std::vector<ImuSample> simulate_imu(const ImuSimOptions& opt, const Calibration& calib, const GroundTruth& gt,
                                     Rng& rng);

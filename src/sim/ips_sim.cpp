@@ -19,7 +19,15 @@ void IpsSimOptions::validate(const std::string& where) const {
   need(latency_mean_s >= latency_min_s && latency_mean_s <= latency_max_s, "latency_mean_s",
        "must lie within [latency_min_s, latency_max_s]");
   need(latency_std_s >= 0, "latency_std_s", "must be >= 0");
+  need(host_delay_min_s >= 0 && host_delay_min_s <= host_delay_max_s, "host_delay_min_s",
+       "must be >= 0 and <= host_delay_max_s");
+  need(host_delay_mean_s >= host_delay_min_s && host_delay_mean_s <= host_delay_max_s, "host_delay_mean_s",
+       "must lie within [host_delay_min_s, host_delay_max_s]");
+  need(host_delay_std_s >= 0, "host_delay_std_s", "must be >= 0");
   need(range_noise_m >= 0, "range_noise_m", "must be >= 0");
+  need(beacon_scale_error_min >= 0 && beacon_scale_error_min <= beacon_scale_error_max && beacon_scale_error_max < 0.5,
+       "beacon_scale_error_min", "must satisfy 0 <= min <= max < 0.5");
+  need(beacon_survey_std_m >= 0 && beacon_survey_std_m < 1, "beacon_survey_std_m", "must be in [0, 1) m");
   need(beacon_miss_prob >= 0 && beacon_miss_prob <= 1, "beacon_miss_prob", "must be a probability");
   need(dropout_prob >= 0 && dropout_prob <= 1, "dropout_prob", "must be a probability");
   need(dropout_mean_length >= 1, "dropout_mean_length", "must be >= 1");
@@ -35,15 +43,32 @@ bool in_outage(const IpsSimOptions& opt, double t) {
 }
 }  // namespace
 
-IpsSimOutput simulate_ips(const IpsSimOptions& opt, const Calibration& calib, const GroundTruth& gt, Rng& rng) {
+std::vector<Beacon> surveyed_beacons(const IpsSimOptions& opt, const std::vector<Beacon>& truth, Rng& rng) {
+  std::vector<Beacon> out = truth;
+  for (Beacon& b : out) {
+    const Eigen::Vector3d e(rng.normal(), rng.normal(), rng.normal());
+    b.p_in_map += e * opt.beacon_survey_std_m;
+  }
+  return out;
+}
+
+IpsSimOutput simulate_ips(const IpsSimOptions& opt, const Calibration& calib, const std::vector<Beacon>& true_beacons,
+                          const GroundTruth& gt, Rng& rng) {
   IpsSimOutput out;
   const std::size_t nb = calib.beacons.size();
+  if (true_beacons.size() != nb) throw Error("IPS simulation: the true and surveyed beacon lists differ in length");
   std::vector<Eigen::Vector3d> used_pos;
   std::vector<double> used_range;
   Eigen::Vector3d last_fix = Eigen::Vector3d::Zero();
   for (const auto& b : calib.beacons) last_fix += b.p_in_map / static_cast<double>(std::max<std::size_t>(nb, 1));
   last_fix.z() = 0.0;  // Start the solver below the beacons.
-  const double scale = 1.0 + opt.temperature_coeff_per_c * opt.temperature_offset_c;
+  // Each beacon's distance scale: the common temperature error, times its own systematic error.
+  std::vector<double> scale(nb);
+  for (std::size_t i = 0; i < nb; ++i) {
+    const double frac = rng.uniform(opt.beacon_scale_error_min, opt.beacon_scale_error_max);
+    const double sign = rng.bernoulli(0.5) ? 1.0 : -1.0;
+    scale[i] = (1.0 + opt.temperature_coeff_per_c * opt.temperature_offset_c) * (1.0 + sign * frac);
+  }
   int burst_left = 0;
   double prev_rx = -1e300;
 
@@ -58,6 +83,8 @@ IpsSimOutput simulate_ips(const IpsSimOptions& opt, const Calibration& calib, co
     const double outlier_m = rng.uniform(opt.outlier_min_m, opt.outlier_max_m);
     const std::size_t outlier_beacon = static_cast<std::size_t>(rng.uniform() * static_cast<double>(nb));
     double latency = std::clamp(rng.normal(opt.latency_mean_s, opt.latency_std_s), opt.latency_min_s, opt.latency_max_s);
+    const double host_delay =
+        std::clamp(rng.normal(opt.host_delay_mean_s, opt.host_delay_std_s), opt.host_delay_min_s, opt.host_delay_max_s);
     std::vector<double> noise(nb), miss(nb);
     for (std::size_t i = 0; i < nb; ++i) {
       noise[i] = rng.normal(0.0, opt.range_noise_m);
@@ -75,7 +102,10 @@ IpsSimOutput simulate_ips(const IpsSimOptions& opt, const Calibration& calib, co
       continue;
     }
     const Eigen::Vector3d p_hedge = T_map_base(gt.at(t_emit)) * calib.p_hedge_in_base;
-    double t_rx = t_emit + latency;
+    // The device receives at t_emit + latency and reports that latency (time since emission);
+    // the host stamps the fix on arrival, host_delay later, and nothing reports that part.
+    const double t_device = t_emit + latency;
+    double t_rx = t_device + host_delay;
     if (t_rx < prev_rx) t_rx = prev_rx;  // The serial stream delivers fixes in order.
     prev_rx = t_rx;
     used_pos.clear();
@@ -83,10 +113,10 @@ IpsSimOutput simulate_ips(const IpsSimOptions& opt, const Calibration& calib, co
     for (std::size_t i = 0; i < nb; ++i) {
       IpsRange r;
       r.t = t_rx;
-      r.time_since_emission_s = std::round((t_rx - t_emit) * 1000.0) / 1000.0;
+      r.time_since_emission_s = std::round(latency * 1000.0) / 1000.0;
       r.beacon_address = calib.beacons[i].address;
       r.valid = miss[i] >= opt.beacon_miss_prob;
-      double d = (p_hedge - calib.beacons[i].p_in_map).norm() * scale + noise[i];
+      double d = (p_hedge - true_beacons[i].p_in_map).norm() * scale[i] + noise[i];
       if (outlier && i == outlier_beacon) d += outlier_m;
       r.distance_m = r.valid ? std::max(d, 0.0) : 0.0;
       out.ranges.push_back(r);
@@ -99,7 +129,7 @@ IpsSimOutput simulate_ips(const IpsSimOptions& opt, const Calibration& calib, co
     IpsFix fix;
     fix.t = t_rx;
     fix.address = calib.hedge_address;
-    fix.time_since_emission_s = std::round((t_rx - t_emit) * 1000.0) / 1000.0;  // The device reports whole ms.
+    fix.time_since_emission_s = std::round(latency * 1000.0) / 1000.0;  // The device reports whole ms.
     fix.flags = kIpsFlagTimestampMs;
     fix.p_hedge_in_map = last_fix;
     if (used_pos.size() >= 3) {
@@ -116,7 +146,8 @@ IpsSimOutput simulate_ips(const IpsSimOptions& opt, const Calibration& calib, co
     if (!fix.valid()) ++out.invalid;
     if (outlier_used && fix.valid()) ++out.outliers;
     out.fixes.push_back(fix);
-    out.truth.push_back({t_rx, t_emit, p_hedge, outlier_used ? outlier_m : 0.0, static_cast<int>(used_pos.size())});
+    out.truth.push_back(
+        {t_rx, t_emit, t_rx - t_device, p_hedge, outlier_used ? outlier_m : 0.0, static_cast<int>(used_pos.size())});
   }
   return out;
 }

@@ -18,9 +18,27 @@ struct IpsSimOptions {
   double latency_std_s = 0.015;      ///< Std of the latency; it is clamped to [latency_min_s, latency_max_s].
   double latency_min_s = 0.06;       ///< Lowest latency, s.
   double latency_max_s = 0.15;       ///< Highest latency, s.
+  /// Host-side delay the device does not report (USB/serial buffering, scheduling): each fix
+  /// reaches the host this much after the device's own receive time, drawn per fix from
+  /// N(mean, std) clamped to [min, max]. Fusion sees it only as an unexplained extra latency.
+  double host_delay_mean_s = 0.015;
+  double host_delay_std_s = 0.006;
+  double host_delay_min_s = 0.005;
+  double host_delay_max_s = 0.030;
   double range_noise_m = 0.012;      ///< Std of the white noise on each beacon distance, m.
-  double temperature_offset_c = 0.0;  ///< Air temperature minus the one the device assumes, deg C.
+  /// Air temperature minus the one the installation was calibrated at, deg C: every distance is
+  /// scaled by 1 + temperature_coeff_per_c * offset (2 deg C: 0.34 %).
+  double temperature_offset_c = 2.0;
   double temperature_coeff_per_c = 0.0017;  ///< Relative distance error per deg C (0.17 %/deg C).
+  /// Systematic distance error per wall beacon, as a fraction of the distance: each beacon's
+  /// fraction is drawn once per run, uniform in [min, max] with a random sign (the vendor's 1-3 %
+  /// absolute error of an uncalibrated installation; 0 = calibrated).
+  double beacon_scale_error_min = 0.0;
+  double beacon_scale_error_max = 0.0;
+  /// Std of the surveyed wall-beacon positions against the truth, per axis, m: the map the device
+  /// multilaterates with and calibration.yaml carry the surveyed positions, the distances come
+  /// from the true ones.
+  double beacon_survey_std_m = 0.01;
   double beacon_miss_prob = 0.02;    ///< Chance that one wall beacon misses a pulse (occlusion).
   double dropout_prob = 0.01;        ///< Chance that a dropout burst (no fix at all) starts at a given emission.
   double dropout_mean_length = 3.0;  ///< Mean burst length in emissions (geometric).
@@ -35,8 +53,9 @@ struct IpsSimOptions {
 
 /// What really happened at each emission that produced a fix row (for tests and evaluation).
 struct IpsTruth {
-  double t = 0.0;        ///< Receive time, equal to the matching IpsFix::t.
+  double t = 0.0;        ///< Host receive time, equal to the matching IpsFix::t.
   double t_emit = 0.0;   ///< Emission time, s.
+  double host_delay_s = 0.0;  ///< The unreported host delay in t, s.
   Eigen::Vector3d p_hedge_in_map = Eigen::Vector3d::Zero();  ///< True mobile beacon position, m.
   double outlier_m = 0.0;  ///< Multipath excess added to one range (0 = none), m.
   int beacons_used = 0;    ///< Ranges that went into the fix.
@@ -52,6 +71,12 @@ struct IpsSimOutput {
   int outliers = 0;      ///< Fixes with multipath.
 };
 
-IpsSimOutput simulate_ips(const IpsSimOptions& opt, const Calibration& calib, const GroundTruth& gt, Rng& rng);
+/// The beacons as measured when the system was set up: the truth plus survey noise
+/// (beacon_survey_std_m per axis), drawn from `rng`.
+std::vector<Beacon> surveyed_beacons(const IpsSimOptions& opt, const std::vector<Beacon>& truth, Rng& rng);
+
+/// Distances come from `true_beacons`; the device multilaterates with calib.beacons (its map).
+IpsSimOutput simulate_ips(const IpsSimOptions& opt, const Calibration& calib, const std::vector<Beacon>& true_beacons,
+                          const GroundTruth& gt, Rng& rng);
 
 }  // namespace fusionmap

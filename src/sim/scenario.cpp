@@ -7,6 +7,7 @@
 #include <filesystem>
 
 #include "core/angles.hpp"
+#include "core/rng.hpp"
 #include "core/yaml_reader.hpp"
 
 namespace fusionmap {
@@ -70,8 +71,15 @@ void read_ips(YamlReader r, IpsSimOptions& o) {
   r.read("latency_std_s", o.latency_std_s);
   r.read("latency_min_s", o.latency_min_s);
   r.read("latency_max_s", o.latency_max_s);
+  r.read("host_delay_mean_s", o.host_delay_mean_s);
+  r.read("host_delay_std_s", o.host_delay_std_s);
+  r.read("host_delay_min_s", o.host_delay_min_s);
+  r.read("host_delay_max_s", o.host_delay_max_s);
   r.read("range_noise_m", o.range_noise_m);
   r.read("temperature_offset_c", o.temperature_offset_c);
+  r.read("beacon_scale_error_min", o.beacon_scale_error_min);
+  r.read("beacon_scale_error_max", o.beacon_scale_error_max);
+  r.read("beacon_survey_std_m", o.beacon_survey_std_m);
   r.read("temperature_coeff_per_c", o.temperature_coeff_per_c);
   r.read("beacon_miss_prob", o.beacon_miss_prob);
   r.read("dropout_prob", o.dropout_prob);
@@ -96,6 +104,9 @@ void read_wheels(YamlReader r, WheelSimOptions& o) {
   r.read("slip_per_radps", o.slip_per_radps);
   r.read("slip_per_mps2", o.slip_per_mps2);
   r.read("slip_noise", o.slip_noise);
+  r.read("stamp_delay_min_s", o.stamp_delay_min_s);
+  r.read("stamp_delay_max_s", o.stamp_delay_max_s);
+  r.read("counter_bits", o.counter_bits);
   r.finish();
 }
 
@@ -109,6 +120,12 @@ void read_imu(YamlReader r, ImuSimOptions& o) {
   r.read("accel_noise_density", o.accel_noise_density);
   r.read("accel_bias_rw", o.accel_bias_rw);
   r.read("accel_bias", o.accel_bias);
+  r.read("gyro_scale_error_std", o.gyro_scale_error_std);
+  r.read("gyro_misalignment_std_deg", o.gyro_misalignment_std_deg);
+  r.read("accel_scale_error_std", o.accel_scale_error_std);
+  r.read("accel_misalignment_std_deg", o.accel_misalignment_std_deg);
+  r.read("stamp_delay_min_s", o.stamp_delay_min_s);
+  r.read("stamp_delay_max_s", o.stamp_delay_max_s);
   r.finish();
 }
 
@@ -129,6 +146,10 @@ void read_camera(YamlReader r, CameraSimOptions& o) {
   r.read("diffuse", o.diffuse);
   r.read("rgb_format", o.rgb_format);
   r.read("jpeg_quality", o.jpeg_quality);
+  r.read("calib_focal_error", o.calib_focal_error);
+  r.read("calib_principal_error", o.calib_principal_error);
+  r.read("calib_rotation_error_deg", o.calib_rotation_error_deg);
+  r.read("calib_translation_error_m", o.calib_translation_error_m);
   r.finish();
 }
 
@@ -233,6 +254,10 @@ Scenario load_scenario(const std::string& path) {
   r.read("description", s.description);
   r.read("duration_s", s.duration_s);
   r.read("groundtruth_rate_hz", s.groundtruth_rate_hz);
+  r.read("start_yaw_spread_deg", s.start_yaw_spread_deg);
+  if (!(s.start_yaw_spread_deg >= 0 && s.start_yaw_spread_deg <= 180)) {
+    throw r.error("start_yaw_spread_deg", "must be in [0, 180] degrees");
+  }
   std::vector<double> start;
   r.read("start", start);
   if (!start.empty()) {
@@ -262,6 +287,24 @@ Scenario load_scenario(const std::string& path) {
   s.robot.beacons = s.world.beacons;
   s.validate(path);
   return s;
+}
+
+double start_yaw_offset(const Scenario& sc, uint64_t seed) {
+  if (sc.start_yaw_spread_deg <= 0) return 0.0;
+  Rng rng(seed, "start_yaw");
+  const double spread = sc.start_yaw_spread_deg * kPi / 180.0;
+  return rng.uniform(-spread, spread);
+}
+
+GroundTruth scenario_ground_truth(const Scenario& sc, uint64_t seed) {
+  const double d = start_yaw_offset(sc, seed);
+  if (d == 0.0) return GroundTruth(sc.start, sc.path, sc.limits, sc.duration_s);
+  PathSegment rest, turn;
+  rest.type = PathSegment::Type::kWait;
+  rest.duration_s = 1.0;
+  turn.type = PathSegment::Type::kTurn;
+  turn.angle_rad = -d;
+  return GroundTruth(sc.start + Eigen::Vector3d(0.0, 0.0, d), sc.path, sc.limits, sc.duration_s, {rest, turn});
 }
 
 std::string builtin_scenario_dir() {

@@ -19,6 +19,10 @@ struct Scenario {
   std::string description;          ///< One line on what the scenario is for.
   double duration_s = 60.0;         ///< Length of the run, s.
   Eigen::Vector3d start{3.0, 1.5, 0.0};  ///< Start pose (x m, y m, yaw rad) of base_link in map.
+  /// The robot's heading at start is unknown to the filter: each seed starts it at start yaw + d,
+  /// d uniform in [-spread, spread], and it first turns in place by -d (after a 1 s rest) onto the
+  /// path's heading, so the path stays in the room. 0 = start exactly at the start yaw. Degrees.
+  double start_yaw_spread_deg = 0.0;
   double groundtruth_rate_hz = 100.0;    ///< Rate of groundtruth.txt and groundtruth_twist.csv, Hz.
   MotionLimits limits;
   std::vector<PathSegment> path;    ///< Repeated until duration_s is covered.
@@ -36,6 +40,12 @@ struct Scenario {
 Calibration default_robot();
 
 Scenario load_scenario(const std::string& path);
+
+/// The start-heading offset d of this seed (0 without start_yaw_spread_deg), rad.
+double start_yaw_offset(const Scenario& sc, uint64_t seed);
+/// The seed's ground truth: the start heading offset by start_yaw_offset, a 1 s rest and the turn
+/// back onto the path's heading run once, then the path repeated (see start_yaw_spread_deg).
+GroundTruth scenario_ground_truth(const Scenario& sc, uint64_t seed);
 /// The folder holding the built-in scenarios.
 std::string builtin_scenario_dir();
 /// Resolves a scenario name ("stationary") or a path to a .yaml file.

@@ -17,6 +17,10 @@ struct SimulationResult {
   int ips_dropped = 0;     ///< Emissions with no fix (dropouts, outages).
   int ips_invalid = 0;     ///< Fix rows flagged invalid.
   int ips_outliers = 0;    ///< Valid fixes with multipath on one range.
+  std::vector<Beacon> true_beacons;  ///< Where the wall beacons really are (the dataset has the surveyed ones).
+  double start_yaw_offset_rad = 0.0;  ///< The seed's start-heading offset (start_yaw_spread_deg).
+  CameraIntrinsics true_camera;       ///< The intrinsics images are rendered with (the dataset has the factory's).
+  Eigen::Isometry3d true_T_base_camera = Eigen::Isometry3d::Identity();  ///< The true camera extrinsic.
 };
 
 SimulationResult simulate(const Scenario& scenario, uint64_t seed);

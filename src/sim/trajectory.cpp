@@ -8,41 +8,14 @@
 namespace fusionmap {
 
 GroundTruth::GroundTruth(const Eigen::Vector3d& start, const std::vector<PathSegment>& path,
-                         const MotionLimits& limits, double duration_s)
+                         const MotionLimits& limits, double duration_s, const std::vector<PathSegment>& prefix)
     : duration_s_(duration_s) {
   if (!(duration_s > 0)) throw Error("ground truth: duration must be > 0");
   double t = 0.0, yaw = start.z();
+  add_pieces(prefix, limits, t, yaw);
   while (t < duration_s) {
     const double pass_start = t;
-    for (const auto& s : path) {
-      Piece p{s.type, t, yaw, 0.0, 0.0, SmoothMove()};
-      switch (s.type) {
-        case PathSegment::Type::kStraight:
-          p.move = SmoothMove(s.length_m, limits.v_max_mps, limits.a_max_mps2);
-          p.length = p.move.duration();
-          break;
-        case PathSegment::Type::kTurn:
-          p.move = SmoothMove(s.angle_rad, limits.omega_max_radps, limits.alpha_max_radps2);
-          p.length = p.move.duration();
-          break;
-        case PathSegment::Type::kArc: {
-          p.radius = s.radius_m > 0 ? s.radius_m : limits.v_max_mps / limits.omega_max_radps;
-          const double w_max = std::min(limits.omega_max_radps, limits.v_max_mps / p.radius);
-          const double alpha_max = std::min(limits.alpha_max_radps2, limits.a_max_mps2 / p.radius);
-          p.move = SmoothMove(s.angle_rad, w_max, alpha_max);
-          p.length = p.move.duration();
-          break;
-        }
-        case PathSegment::Type::kWait:
-          p.length = s.duration_s;
-          break;
-      }
-      if (p.length <= 0) continue;
-      pieces_.push_back(p);
-      t += p.length;
-      if (s.type == PathSegment::Type::kTurn || s.type == PathSegment::Type::kArc) yaw += s.angle_rad;
-      if (t >= duration_s) break;
-    }
+    add_pieces(path, limits, t, yaw);
     if (t == pass_start) {  // An empty path, or one whose segments take no time: stand still.
       pieces_.push_back({PathSegment::Type::kWait, t, yaw, 0.0, duration_s - t, SmoothMove()});
       break;
@@ -54,6 +27,39 @@ GroundTruth::GroundTruth(const Eigen::Vector3d& start, const std::vector<PathSeg
   xy_table_[0] = start.head<2>();
   for (std::size_t k = 1; k < n; ++k) {
     xy_table_[k] = xy_table_[k - 1] + integrate((k - 1) * kTableDt, k * kTableDt);
+  }
+}
+
+void GroundTruth::add_pieces(const std::vector<PathSegment>& segments, const MotionLimits& limits, double& t,
+                             double& yaw) {
+  for (const auto& s : segments) {
+    if (t >= duration_s_) return;
+    Piece p{s.type, t, yaw, 0.0, 0.0, SmoothMove()};
+    switch (s.type) {
+      case PathSegment::Type::kStraight:
+        p.move = SmoothMove(s.length_m, limits.v_max_mps, limits.a_max_mps2);
+        p.length = p.move.duration();
+        break;
+      case PathSegment::Type::kTurn:
+        p.move = SmoothMove(s.angle_rad, limits.omega_max_radps, limits.alpha_max_radps2);
+        p.length = p.move.duration();
+        break;
+      case PathSegment::Type::kArc: {
+        p.radius = s.radius_m > 0 ? s.radius_m : limits.v_max_mps / limits.omega_max_radps;
+        const double w_max = std::min(limits.omega_max_radps, limits.v_max_mps / p.radius);
+        const double alpha_max = std::min(limits.alpha_max_radps2, limits.a_max_mps2 / p.radius);
+        p.move = SmoothMove(s.angle_rad, w_max, alpha_max);
+        p.length = p.move.duration();
+        break;
+      }
+      case PathSegment::Type::kWait:
+        p.length = s.duration_s;
+        break;
+    }
+    if (p.length <= 0) continue;
+    pieces_.push_back(p);
+    t += p.length;
+    if (s.type == PathSegment::Type::kTurn || s.type == PathSegment::Type::kArc) yaw += s.angle_rad;
   }
 }
 

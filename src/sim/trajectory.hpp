@@ -40,9 +40,9 @@ struct KinematicState {
 
 class GroundTruth {
  public:
-  /// The path is repeated until `duration_s` is covered. start = (x, y, yaw).
+  /// `prefix` runs once, then `path` is repeated until `duration_s` is covered. start = (x, y, yaw).
   GroundTruth(const Eigen::Vector3d& start, const std::vector<PathSegment>& path, const MotionLimits& limits,
-              double duration_s);
+              double duration_s, const std::vector<PathSegment>& prefix = {});
 
   double duration() const { return duration_s_; }
   KinematicState at(double t) const;
@@ -56,6 +56,8 @@ class GroundTruth {
     double length = 0.0;
     SmoothMove move;
   };
+  /// Appends the pieces of `segments` from time t and heading yaw, up to duration_s_.
+  void add_pieces(const std::vector<PathSegment>& segments, const MotionLimits& limits, double& t, double& yaw);
   const Piece& piece_at(double t) const;
   void rates(double t, double& v, double& yaw) const;
   Eigen::Vector2d integrate(double t0, double t1) const;

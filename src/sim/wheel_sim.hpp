@@ -18,6 +18,13 @@ struct WheelSimOptions {
   double slip_per_radps = 0.02;        ///< Extra wheel rotation per rad/s of yaw rate (slip in turns), fraction.
   double slip_per_mps2 = 0.05;         ///< Extra wheel rotation per m/s^2 of acceleration, fraction.
   double slip_noise = 0.002;           ///< Std of random slip per sample, fraction.
+  /// Each sample reaches the host (and is stamped) this much after its sampling instant,
+  /// uniform in [min, max] per sample and not reported: the robot's controller over serial, s.
+  double stamp_delay_min_s = 0.001;
+  double stamp_delay_max_s = 0.006;
+  /// Width of the encoder counters, bits: wheels.csv then holds the raw counters, which wrap
+  /// (calibration.yaml's wheels.counter_bits tells the reader). They start at a random value.
+  int counter_bits = 16;
 
   void validate(const std::string& where) const;
 };

@@ -16,7 +16,9 @@ namespace {
 constexpr int kSeeds = 5;
 }
 
-// Paper Sec. III-A: error std at rest over 60 s <= 5 mm on each axis. Measured 1.4-2.5 mm.
+// Paper Sec. III-A: error std at rest over 60 s <= 5 mm on each axis. Measured 1.3-4.3 mm on the
+// default simulation (1.4-2.5 mm before its systematic errors and host delays): the paper's
+// target is the tighter guard here.
 TEST(Accuracy, ErrorStdAtRestBelow5mm) {
   for (int seed = 1; seed <= kSeeds; ++seed) {
     const FusedResult r = simulate_and_fuse(builtin("stationary"), seed);
@@ -29,33 +31,75 @@ TEST(Accuracy, ErrorStdAtRestBelow5mm) {
     const Eigen::Vector2d std = (s2 / n - (s / n).cwiseProduct(s / n)).cwiseSqrt();
     std::printf("stationary seed %d: error std x %.2f mm, y %.2f mm, ATE %.2f mm\n", seed, std.x() * 1e3,
                 std.y() * 1e3, r.ate.translation_m.mean * 1e3);
-    EXPECT_LE(std.x(), 0.0038);
-    EXPECT_LE(std.y(), 0.0038);
+    EXPECT_LE(std.x(), 0.005);
+    EXPECT_LE(std.y(), 0.005);
   }
 }
 
-// All four paper speed settings: fused ATE (mean Euclidean, no alignment), raw IPS ATE, smoother ATE.
+namespace {
+struct PaperFigures {
+  double fused = 0, raw = 0, smooth = 0;  ///< Mean Euclidean ATE, m, averaged over the seeds.
+  double yaw_rmse_deg = 0, yaw_max_deg = 0, t_heading_s = 0;  ///< Averaged; t_heading: yaw std < 2 deg.
+  int never_acquired = 0;
+};
+
+/// The paper table's figures for one scenario over kSeeds seeds, printed.
+PaperFigures paper_figures(const char* label, const Scenario& sc) {
+  PaperFigures f;
+  for (int seed = 1; seed <= kSeeds; ++seed) {
+    RunOptions ro;
+    ro.smooth = true;
+    const FusedResult r = simulate_and_fuse(sc, seed, default_fusion_config(), ro);
+    const Trajectory& gt = r.sim.dataset.groundtruth;
+    f.fused += r.ate.translation_m.mean / kSeeds;
+    f.raw += ate_of(gt, raw_ips_trajectory(r.sim)).translation_m.mean / kSeeds;
+    f.smooth += ate_of(gt, to_trajectory(r.run.smoothed)).translation_m.mean / kSeeds;
+    const HeadingFigures h = heading_figures(r);
+    f.yaw_rmse_deg += h.yaw_rmse_deg / kSeeds;
+    f.yaw_max_deg = std::max(f.yaw_max_deg, h.yaw_max_deg);
+    f.t_heading_s += h.t_std_below_2deg / kSeeds;
+    f.never_acquired += h.t_std_below_2deg < 0;
+  }
+  std::printf("%-28s fused ATE %.2f mm | raw IPS %.2f mm (%.1fx) | smoother %.2f mm (%.2f) | yaw rmse %.2f deg, "
+              "max %.1f deg, std < 2 deg after %.1f s\n",
+              label, f.fused * 1e3, f.raw * 1e3, f.raw / f.fused, f.smooth * 1e3, f.fused / f.smooth, f.yaw_rmse_deg,
+              f.yaw_max_deg, f.t_heading_s);
+  return f;
+}
+}  // namespace
+
+// All four paper speed settings on the default simulation: fused ATE (mean Euclidean, no
+// alignment), raw IPS ATE, smoother ATE, and the heading's acquisition from an unknown start.
+// The goals (<= 1 cm, >= 3x better than raw IPS) do not hold here: the IPS's systematic errors
+// (a 2 deg C temperature offset, 1 cm beacon survey error) bias every fix alike, and nothing in
+// these sensors can see an absolute bias. PaperSpeedSettingsWithoutSystematicErrors shows the
+// goals hold once those are gone. These guards sit at 1.5x of what is measured.
 TEST(Accuracy, PaperSpeedSettings) {
   for (const char* name : {"paper_v015_w039", "paper_v015_w078", "paper_v030_w039", "paper_v030_w078"}) {
-    double fused = 0, raw = 0, smooth = 0;
-    for (int seed = 1; seed <= kSeeds; ++seed) {
-      RunOptions ro;
-      ro.smooth = true;
-      const FusedResult r = simulate_and_fuse(builtin(name), seed, default_fusion_config(), ro);
-      const Trajectory& gt = r.sim.dataset.groundtruth;
-      fused += r.ate.translation_m.mean / kSeeds;
-      raw += ate_of(gt, raw_ips_trajectory(r.sim)).translation_m.mean / kSeeds;
-      smooth += ate_of(gt, to_trajectory(r.run.smoothed)).translation_m.mean / kSeeds;
-    }
-    std::printf("%-16s fused ATE %.2f mm | raw IPS %.2f mm (%.1fx) | smoother %.2f mm (filter/smoother %.2f)\n", name,
-                fused * 1e3, raw * 1e3, raw / fused, smooth * 1e3, fused / smooth);
-    // Goals: <= 1 cm and >= 3x better than raw IPS. Measured 2.8-3.0 mm and 6.7-7.4x.
-    EXPECT_LE(fused, 0.0045) << name;
-    EXPECT_GE(raw / fused, 4.5) << name;
-    // The old filter/smoother target of 1.5x is retired: the Riccati bound (SmoothingBound.*,
-    // test_smoothing_bound.cpp) gives the optimal filter 2.28-2.40x the optimal smoother's RMSE on
-    // these scenarios, so no causal estimator reaches it. Measured 1.83-1.90x; this guards it.
-    EXPECT_LE(fused / smooth, 2.1) << name;
+    const PaperFigures f = paper_figures(name, builtin(name));
+    // Measured: fused 15.5-19.0 mm, raw / fused 1.5-1.6, filter / smoother 1.09-1.11, yaw rmse
+    // 9.7-10.1 deg (most of it the first seconds, from start headings up to 180 degrees off),
+    // yaw std below 2 degrees after 6.1-7.4 s.
+    EXPECT_LE(f.fused, 0.0285) << name;
+    EXPECT_GE(f.raw / f.fused, 1.03) << name;
+    EXPECT_LE(f.fused / f.smooth, 1.67) << name;
+    EXPECT_LE(f.yaw_rmse_deg, 15.2) << name;
+    EXPECT_LE(f.t_heading_s, 11.1) << name;
+    EXPECT_EQ(f.never_acquired, 0) << name;
+  }
+}
+
+// The same without the imperfections no filter of these sensors can remove (IPS systematic
+// errors, unreported host delays, IMU scale errors, the unknown start heading): the goals hold.
+TEST(Accuracy, PaperSpeedSettingsWithoutSystematicErrors) {
+  for (const char* name : {"paper_v015_w039", "paper_v015_w078", "paper_v030_w039", "paper_v030_w078"}) {
+    const PaperFigures f = paper_figures((std::string(name) + " (no systematic)").c_str(),
+                                         without_systematic_errors(builtin(name)));
+    EXPECT_LE(f.fused, 0.01) << name << ": the goal";
+    EXPECT_GE(f.raw / f.fused, 3.0) << name << ": the goal";
+    // Measured: fused 2.85-3.24 mm, raw / fused 5.9-6.7.
+    EXPECT_LE(f.fused, 0.0049) << name;
+    EXPECT_GE(f.raw / f.fused, 3.9) << name;
   }
 }
 
@@ -124,7 +168,7 @@ TEST(Accuracy, ReconvergesAfterIpsOutage) {
     std::printf("outage seed %d: max error during %.1f mm; rms 2-10 s after %.1f mm (no outage: %.1f mm)\n", seed,
                 during * 1e3, after * 1e3, baseline * 1e3);
     EXPECT_TRUE(flagged) << "the IPS timeout must be flagged during the outage";
-    EXPECT_LT(during, 0.022) << "dead reckoning on wheels + IMU must carry on (measured 4-15 mm)";
+    EXPECT_LT(during, 0.054) << "dead reckoning on wheels + IMU must carry on (measured 7-36 mm)";
     EXPECT_LT(after, 1.5 * baseline + 0.001) << "not re-converged 2 s after the IPS returned";
   }
 }
@@ -133,7 +177,8 @@ TEST(Accuracy, ReconvergesAfterIpsOutage) {
 TEST(Accuracy, GyroBiasStateHelps) {
   double yaw_with = 0, yaw_without = 0, ate_with = 0, ate_without = 0;
   for (int seed = 1; seed <= kSeeds; ++seed) {
-    Scenario sc = builtin("paper_v015_w039");
+    // Without the systematic errors and the unknown start heading, which would hide the bias' effect.
+    Scenario sc = without_systematic_errors(builtin("paper_v015_w039"));
     sc.imu.gyro_bias = Eigen::Vector3d(0.0, -0.01, 0.0);  // +0.01 rad/s about base z (0.57 deg/s).
     FusionConfig cfg = default_fusion_config();
     cfg.imu.calibrate_at_rest_s = 0.0;
@@ -158,7 +203,7 @@ TEST(Accuracy, GyroBiasStateHelps) {
 TEST(Accuracy, WheelSlipStateHelps) {
   double ate_with = 0, ate_without = 0, slip = 0;
   for (int seed = 1; seed <= kSeeds; ++seed) {
-    const Scenario sc = builtin("paper_v030_w078");
+    const Scenario sc = without_systematic_errors(builtin("paper_v030_w078"));
     FusionConfig cfg = default_fusion_config();
     const FusedResult with = simulate_and_fuse(sc, seed, cfg);
     cfg.estimate_wheel_slip = false;
@@ -182,7 +227,7 @@ TEST(Accuracy, OutputNeverNan) {
     ASSERT_TRUE(s.P.allFinite()) << s.t;
   }
   std::printf("coverage (720 s): ATE %.2f mm over %zu poses\n", r.ate.translation_m.mean * 1e3, r.ate.matched);
-  EXPECT_LT(r.ate.translation_m.mean, 0.0043) << "measured 2.9 mm";
+  EXPECT_LT(r.ate.translation_m.mean, 0.0235) << "measured 15.7 mm";
 }
 
 }  // namespace fusionmap::fusion
@@ -198,7 +243,8 @@ TEST(Accuracy, RecoversFromGateLockOut) {
   cfg.initialize_from_ips = false;
   cfg.initial_state = {1.5 + 0.5, 1.2 - 0.3, 0, 0, 0, 0, 0, 0, 0, 0};
   cfg.initial_estimate_covariance = {1e-4, 1e-4, 1e-3, 0.01, 0.01, 0.01, 0.1, 0.1, 1e-5, 1e-3};
-  const FusedResult r = simulate_and_fuse(builtin("paper_v030_w078"), 2, cfg);
+  const Scenario sc = without_systematic_errors(builtin("paper_v030_w078"));
+  const FusedResult r = simulate_and_fuse(sc, 2, cfg);
   EXPECT_GE(r.run.stats[kSensorIps].forced, 1);
   double late = 0;
   for (std::size_t i = 0; i < r.ate.t.size(); ++i)
@@ -207,7 +253,7 @@ TEST(Accuracy, RecoversFromGateLockOut) {
               late * 1e3);
   EXPECT_LT(late, 0.0155) << "not recovered 10 s after the start (measured 10.3 mm)";
   cfg.ips.max_consecutive_rejections = 0;  // Without the rule the IPS stays locked out.
-  const FusedResult locked = simulate_and_fuse(builtin("paper_v030_w078"), 2, cfg);
+  const FusedResult locked = simulate_and_fuse(sc, 2, cfg);
   EXPECT_GT(locked.ate.translation_m.mean, 5 * r.ate.translation_m.mean);
 }
 
@@ -221,7 +267,8 @@ TEST(Accuracy, TightCouplingWorksWithFewerThanThreeBeacons) {
   using namespace fusionmap::test;
   double ate_pos = 0, ate_rng = 0;
   for (int seed = 1; seed <= 3; ++seed) {
-    Scenario sc = builtin("paper_v030_w078");
+    // Without the systematic errors, which would bias both alike and hide the difference.
+    Scenario sc = without_systematic_errors(builtin("paper_v030_w078"));
     sc.ips.beacon_miss_prob = 0.5;
     FusionConfig cfg = default_fusion_config();
     const FusedResult pos = simulate_and_fuse(sc, seed, cfg);
@@ -261,6 +308,7 @@ FusionConfig no_ips_config(const Scenario& sc) {
   cfg.ips.enabled = false;
   cfg.initialize_from_ips = false;
   cfg.initial_state = {sc.start.x(), sc.start.y(), sc.start.z(), 0, 0, 0, 0, 0, 0, 0};
+  cfg.heading_hypotheses = 1;  // Started at the true heading: nothing to acquire.
   return cfg;
 }
 }  // namespace
@@ -269,7 +317,7 @@ FusionConfig no_ips_config(const Scenario& sc) {
 // which differential fusion does not need to know) holds the drift down.
 TEST(Accuracy, DifferentialVisualOdometryReducesDrift) {
   using namespace fusionmap::test;
-  const Scenario sc = builtin("paper_v030_w078");
+  const Scenario sc = without_systematic_errors(builtin("paper_v030_w078"));
   FusionConfig cfg = no_ips_config(sc);
   cfg.initial_estimate_covariance = {1e-6, 1e-6, 1e-6, 0.01, 0.01, 0.01, 0.1, 0.1, 1e-5, 1e-3};
   SimulationResult sim = simulate(sc, 3);
@@ -290,7 +338,7 @@ TEST(Accuracy, DifferentialVisualOdometryReducesDrift) {
 // VO already in the map frame, fused as absolute poses, replaces the IPS.
 TEST(Accuracy, AbsoluteVisualOdometry) {
   using namespace fusionmap::test;
-  const Scenario sc = builtin("paper_v030_w078");
+  const Scenario sc = without_systematic_errors(builtin("paper_v030_w078"));
   FusionConfig cfg = no_ips_config(sc);
   cfg.visual_odometry.enabled = true;
   cfg.visual_odometry.differential = false;

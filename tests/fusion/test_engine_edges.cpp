@@ -207,3 +207,43 @@ TEST(EngineEdges, InitializeStartsTheCountersAndDecisionsAfresh) {
 }
 
 }  // namespace fusionmap::fusion
+
+namespace fusionmap::fusion {
+namespace {
+
+// Differential VO across a loss that moved the keyframe: the later pose carries the dead-reckoned
+// error of the restart (here 0.2 m), so the step across it must not become a twist. With the
+// chain start known the step is skipped and counted; without it, a 2.3 m/s twist comes out.
+TEST(Preprocess, DifferentialVoSkipsTheStepAcrossAMovedKeyframe) {
+  Dataset d;
+  for (int k = 0; k <= 10; ++k) {
+    StampedPose p;
+    p.t = 0.1 * k;
+    p.p = {0.03 * k + (k >= 6 ? 0.2 : 0.0), 0.0, 0.0};
+    d.visual_odometry.push_back(p);
+  }
+  FusionConfig cfg = default_fusion_config();
+  cfg.ips.enabled = cfg.wheels.enabled = cfg.imu.enabled = false;
+  cfg.visual_odometry.enabled = true;
+  cfg.finalize();
+  auto fastest = [](const std::vector<Measurement>& ms) {
+    double v = 0.0;
+    for (const Measurement& m : ms) v = std::max(v, m.z[0]);
+    return v;
+  };
+  PreprocessReport plain;
+  const std::vector<Measurement> unbroken = make_measurements(d, cfg, plain);
+  EXPECT_EQ(unbroken.size(), 10u);
+  EXPECT_NEAR(fastest(unbroken), 2.3, 1e-9);
+  EXPECT_EQ(plain.vo_chain_breaks, 0);
+
+  d.visual_odometry_chain_starts = {0.6};
+  PreprocessReport rep;
+  const std::vector<Measurement> broken = make_measurements(d, cfg, rep);
+  EXPECT_EQ(broken.size(), 9u);
+  EXPECT_NEAR(fastest(broken), 0.3, 1e-9);
+  EXPECT_EQ(rep.vo_chain_breaks, 1);
+}
+
+}  // namespace
+}  // namespace fusionmap::fusion

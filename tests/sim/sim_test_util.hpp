@@ -16,10 +16,17 @@ inline Scenario quiet_scenario(double duration_s, std::vector<PathSegment> path)
   s.ips.dropout_prob = 0;
   s.ips.outlier_prob = 0;
   s.ips.beacon_miss_prob = 0;
+  s.ips.temperature_offset_c = 0;
+  s.ips.beacon_survey_std_m = 0;
   s.wheels.slip_noise = 0;
   s.wheels.slip_per_mps2 = 0;
   s.wheels.slip_per_radps = 0;
   s.wheels.time_jitter_s = 0;
+  s.wheels.stamp_delay_min_s = s.wheels.stamp_delay_max_s = 0;
+  s.wheels.counter_bits = 0;
+  s.imu.gyro_scale_error_std = s.imu.accel_scale_error_std = 0;
+  s.imu.gyro_misalignment_std_deg = s.imu.accel_misalignment_std_deg = 0;
+  s.imu.stamp_delay_min_s = s.imu.stamp_delay_max_s = 0;
   return s;
 }
 

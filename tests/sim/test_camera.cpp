@@ -1,15 +1,18 @@
 // The rendered D435i stream: geometry of the ray caster, the depth noise model (statistically),
-// invalid depth, motion blur that grows with angular speed, sensor noise, determinism and the
+// invalid depth, motion blur from the camera's full twist (turns and forward driving), the
+// factory calibration's errors, sensor noise, determinism and the
 // TUM RGB-D layout.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <opencv2/imgproc.hpp>
 
 #include "io/rgbd.hpp"
 #include "sim/camera_sim.hpp"
 #include "sim/camera_writer.hpp"
 #include "sim/pose_helpers.hpp"
+#include "sim/simulator.hpp"
 #include "test_util.hpp"
 
 namespace fusionmap {
@@ -115,7 +118,7 @@ TEST(Camera, DepthErrorFollowsTheD435ModelStatistically) {
   for (std::size_t i = 0; i < poses.size(); ++i) {
     SCOPED_TRACE(i);
     const CleanRender clean = render_clean(scene, sc.robot.camera, camera_pose(sc, poses[i].x(), poses[i].y(), poses[i].z()), opt);
-    const CameraFrame f = make_sensor_frame(clean, sc.robot.camera, opt, Eigen::Vector3d::Zero(), 7, static_cast<int>(i));
+    const CameraFrame f = make_sensor_frame(clean, sc.robot.camera, opt, CameraTwist{}, 7, static_cast<int>(i));
     const DepthStats s = depth_stats(clean, f, opt, sc.robot.camera.depth_scale);
     ASSERT_GT(s.valid, 100000);
     // ~2e5 samples: the mean of unit normals is within 0.01 and the std within 1 % (> 4 sigma).
@@ -136,7 +139,7 @@ TEST(Camera, NoDepthOnTheFarSideOfDepthEdges) {
   CameraSimOptions opt = sc.camera;
   opt.depth_dropout_prob = 0.0;
   const CleanRender clean = render_clean(scene, sc.robot.camera, camera_pose(sc, 3.0, 2.5, 1.5708), opt);
-  const CameraFrame f = make_sensor_frame(clean, sc.robot.camera, opt, Eigen::Vector3d::Zero(), 3, 0);
+  const CameraFrame f = make_sensor_frame(clean, sc.robot.camera, opt, CameraTwist{}, 3, 0);
   int far_side = 0, far_side_invalid = 0, near_side_invalid = 0;
   for (int v = 1; v + 1 < clean.depth_m.rows; ++v) {
     for (int u = 1; u + 1 < clean.depth_m.cols; ++u) {
@@ -176,17 +179,91 @@ TEST(Camera, MotionBlurGrowsWithTheTurnRate) {
   const Eigen::Matrix3d R_cam_base = sc.robot.T_base_camera.linear().transpose();
   std::vector<double> s;
   for (double w : {0.0, 0.39, 0.78}) {
-    s.push_back(sharpness(make_sensor_frame(clean, sc.robot.camera, opt, R_cam_base * Eigen::Vector3d(0, 0, w), 1, 0).bgr));
+    s.push_back(sharpness(make_sensor_frame(clean, sc.robot.camera, opt, CameraTwist{Eigen::Vector3d::Zero(), R_cam_base * Eigen::Vector3d(0, 0, w)}, 1, 0).bgr));
   }
   EXPECT_LT(s[1], 0.7 * s[0]);
   EXPECT_LT(s[2], 0.8 * s[1]);
+}
+
+/// Vertical sharpness (variance of the second y derivative) of the bottom `rows` rows.
+double bottom_sharpness(const cv::Mat& bgr, int rows) {
+  cv::Mat grey, d2;
+  cv::cvtColor(bgr(cv::Rect(0, bgr.rows - rows, bgr.cols, rows)), grey, cv::COLOR_BGR2GRAY);
+  cv::Sobel(grey, d2, CV_32F, 0, 2);
+  cv::Scalar mean, std;
+  cv::meanStdDev(d2, mean, std);
+  return std[0] * std[0];
+}
+
+TEST(Camera, ImageVelocityIsTheDerivativeOfTheProjection) {
+  // A static point seen by a camera moving with a twist: project it at -h and +h and difference.
+  const CameraIntrinsics K;
+  const CameraTwist tw{Eigen::Vector3d(0.1, -0.05, 0.3), Eigen::Vector3d(0.2, -0.78, 0.1)};
+  for (const Eigen::Vector3d& P : {Eigen::Vector3d(0.3, 0.4, 0.8), Eigen::Vector3d(-1.0, 0.2, 3.0)}) {
+    auto project_at = [&](double t) {
+      // Camera pose at t: T(t) = exp(t [omega, v]) to first order, good for tiny t.
+      Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+      T.linear() = Eigen::AngleAxisd(tw.omega_radps.norm() * t, tw.omega_radps.normalized()).toRotationMatrix();
+      T.translation() = tw.v_mps * t;
+      const Eigen::Vector3d Pc = T.inverse() * P;
+      return Eigen::Vector2d(K.fx * Pc.x() / Pc.z() + K.cx, K.fy * Pc.y() / Pc.z() + K.cy);
+    };
+    const double h = 1e-6;
+    const Eigen::Vector2d numeric = (project_at(h) - project_at(-h)) / (2 * h);
+    const Eigen::Vector2d uv = project_at(0);
+    const Eigen::Vector2d analytic = image_velocity(K, tw, uv.x(), uv.y(), P.z());
+    EXPECT_NEAR((analytic - numeric).norm(), 0.0, 1e-4 * numeric.norm()) << analytic.transpose() << " vs " << numeric.transpose();
+  }
+}
+
+TEST(Camera, DrivingForwardBlursTheNearFloorByAboutTwoPixels) {
+  const Scenario sc = paper_scenario();
+  const Scene scene(sc.world);
+  CameraSimOptions opt = sc.camera;
+  opt.rgb_noise_sigma = 0.0;
+  const CleanRender clean = render_clean(scene, sc.robot.camera, camera_pose(sc, 1.5, 1.2, 0.0), opt);
+  const Eigen::Matrix3d R_cam_base = sc.robot.T_base_camera.linear().transpose();
+  auto twist = [&](double v) { return CameraTwist{R_cam_base * Eigen::Vector3d(v, 0, 0), Eigen::Vector3d::Zero()}; };
+  // The smear of the bottom-centre pixel (the floor) during the exposure at 0.3 m/s.
+  const int v_px = sc.robot.camera.height - 1, u_px = sc.robot.camera.width / 2;
+  const double z = clean.depth_m.at<float>(v_px, u_px);
+  const double smear = image_velocity(sc.robot.camera, twist(0.3), u_px, v_px, z).norm() * opt.exposure_s;
+  std::printf("floor at the bottom of the image: depth %.2f m, smear %.2f px at 0.3 m/s\n", z, smear);
+  EXPECT_GT(smear, 1.0);
+  EXPECT_LT(smear, 3.0);
+  // Without any turn, forward motion alone blurs the bottom rows, more at 0.3 than at 0.15 m/s.
+  std::vector<double> s;
+  for (double v : {0.0, 0.15, 0.3}) s.push_back(bottom_sharpness(make_sensor_frame(clean, sc.robot.camera, opt, twist(v), 1, 0).bgr, 30));
+  std::printf("bottom-row sharpness at 0, 0.15, 0.3 m/s: %.1f %.1f %.1f\n", s[0], s[1], s[2]);
+  EXPECT_LT(s[1], 0.95 * s[0]);
+  EXPECT_LT(s[2], 0.95 * s[1]);
+}
+
+TEST(Camera, TheDatasetGetsAFactoryCalibrationWithTheConfiguredErrors) {
+  const Scenario sc = paper_scenario();
+  const SimulationResult r = simulate(sc, 4);
+  const Calibration& c = r.dataset.calibration;
+  const CameraIntrinsics& K = r.true_camera;
+  EXPECT_NEAR(std::abs(c.camera.fx / K.fx - 1.0), sc.camera.calib_focal_error, 1e-12);
+  EXPECT_NEAR(std::abs(c.camera.fy / K.fy - 1.0), sc.camera.calib_focal_error, 1e-12);
+  EXPECT_NEAR(std::abs(c.camera.cx - K.cx), sc.camera.calib_principal_error * K.fx, 1e-9);
+  EXPECT_NEAR(std::abs(c.camera.cy - K.cy), sc.camera.calib_principal_error * K.fy, 1e-9);
+  const Eigen::AngleAxisd dR(r.true_T_base_camera.linear().transpose() * c.T_base_camera.linear());
+  EXPECT_NEAR(dR.angle() * 180.0 / M_PI, sc.camera.calib_rotation_error_deg, 1e-6);
+  EXPECT_NEAR((c.T_base_camera.translation() - r.true_T_base_camera.translation()).norm(), sc.camera.calib_translation_error_m, 1e-12);
+  // The truth is the scenario's camera, and the errors are seeded: another seed, another error.
+  EXPECT_EQ(K.fx, sc.robot.camera.fx);
+  EXPECT_TRUE(r.true_T_base_camera.isApprox(sc.robot.T_base_camera));
+  const SimulationResult again = simulate(sc, 4), other = simulate(sc, 5);
+  EXPECT_EQ(again.dataset.calibration.camera.cx, c.camera.cx);
+  EXPECT_FALSE(other.dataset.calibration.T_base_camera.isApprox(c.T_base_camera, 1e-9));
 }
 
 TEST(Camera, ColourNoiseHasTheConfiguredSpread) {
   const Scenario sc = paper_scenario();
   const Scene scene(sc.world);
   const CleanRender clean = render_clean(scene, sc.robot.camera, camera_pose(sc, 1.5, 1.2, 0.3), sc.camera);
-  const CameraFrame f = make_sensor_frame(clean, sc.robot.camera, sc.camera, Eigen::Vector3d::Zero(), 1, 0);
+  const CameraFrame f = make_sensor_frame(clean, sc.robot.camera, sc.camera, CameraTwist{}, 1, 0);
   double sum = 0, sum2 = 0;
   int n = 0;
   for (int v = 0; v < f.bgr.rows; ++v) {

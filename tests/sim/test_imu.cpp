@@ -152,3 +152,72 @@ TEST(ImuSim, AllanDeviationOfKnownWhiteNoise) {
 }
 
 }  // namespace fusionmap
+
+namespace fusionmap {
+
+using namespace fusionmap::test;
+
+// Samples are stamped on arrival at the host: 0.5-2.5 ms after their sampling instant (on the
+// 200 / 250 Hz grids), never out of order within a stream.
+TEST(ImuSim, StampsArriveLateByTheHostDelay) {
+  Scenario sc = quiet_scenario(10.0, {wait(10)});
+  sc.imu.stamp_delay_min_s = 0.0005;
+  sc.imu.stamp_delay_max_s = 0.0025;
+  const GroundTruth gt(sc.start, sc.path, sc.limits, sc.duration_s);
+  Rng rng(2, "imu");
+  const auto imu = simulate_imu(sc.imu, sc.robot, gt, rng);
+  double last[2] = {-1, -1}, sum = 0;
+  int n = 0;
+  for (const auto& s : imu) {
+    const int k = s.kind == ImuKind::kGyro ? 0 : 1;
+    const double period = k == 0 ? 1.0 / sc.imu.gyro_rate_hz : 1.0 / sc.imu.accel_rate_hz;
+    const double offset = k == 0 ? 0.0 : sc.imu.accel_time_offset_s;
+    const double delay = std::fmod(s.t - offset + 10 * period, period);  // Delays are below one period.
+    EXPECT_GE(delay, 0.0005 - 1e-9);
+    EXPECT_LE(delay, 0.0025 + 1e-9);
+    EXPECT_GE(s.t, last[k]);
+    last[k] = s.t;
+    sum += delay;
+    ++n;
+  }
+  EXPECT_NEAR(sum / n, 0.0015, 0.0001);
+}
+
+// Scale errors of an uncalibrated part: at rest (no noise, no bias) the accelerometer reads
+// M g, so |reading| / g - 1 spreads with the configured std across seeds.
+TEST(ImuSim, ScaleErrorsSpreadAsConfigured) {
+  Scenario sc = quiet_scenario(1.0, {wait(10)});
+  sc.imu.accel_noise_density = sc.imu.accel_bias_rw = 0;
+  sc.imu.accel_bias = Eigen::Vector3d::Zero();
+  sc.imu.accel_scale_error_std = 0.005;
+  const GroundTruth gt(sc.start, sc.path, sc.limits, sc.duration_s);
+  double sum2 = 0;
+  constexpr int kSeeds = 400;
+  for (int seed = 1; seed <= kSeeds; ++seed) {
+    Rng rng(seed, "imu");
+    const auto imu = simulate_imu(sc.imu, sc.robot, gt, rng);
+    for (const auto& s : imu) {
+      if (s.kind != ImuKind::kAccel) continue;
+      sum2 += std::pow(s.v.norm() / kGravity - 1.0, 2);
+      break;
+    }
+  }
+  // Gravity lies along one optical axis, so the relative error is that axis' scale error.
+  EXPECT_NEAR(std::sqrt(sum2 / kSeeds), 0.005, 0.0006);
+}
+
+// The error matrix: scale errors on the diagonal, misalignment off it, each with its std.
+TEST(ImuSim, ErrorMatrixHasTheConfiguredStds) {
+  Rng rng(9, "m");
+  double diag2 = 0, off2 = 0;
+  constexpr int kDraws = 4000;
+  for (int k = 0; k < kDraws; ++k) {
+    const Eigen::Matrix3d M = imu_error_matrix(0.005, 0.2, rng) - Eigen::Matrix3d::Identity();
+    diag2 += M.diagonal().squaredNorm();
+    off2 += M.squaredNorm() - M.diagonal().squaredNorm();
+  }
+  EXPECT_NEAR(std::sqrt(diag2 / (3 * kDraws)), 0.005, 0.0002);
+  EXPECT_NEAR(std::sqrt(off2 / (6 * kDraws)), 0.2 * kPi / 180, 0.0001);
+}
+
+}  // namespace fusionmap

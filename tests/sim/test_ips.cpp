@@ -61,7 +61,7 @@ TEST(IpsSim, FixErrorMatchesGeometryPrediction) {
     sc.start = start;
     const GroundTruth gt(sc.start, sc.path, sc.limits, sc.duration_s);
     Rng rng(11, "ips");
-    const IpsSimOutput out = simulate_ips(sc.ips, sc.robot, gt, rng);
+    const IpsSimOutput out = simulate_ips(sc.ips, sc.robot, sc.robot.beacons, gt, rng);
     ASSERT_GE(out.fixes.size(), 10000u);
     const FixStats s = fix_error_stats(out);
     const Eigen::Vector3d p = T_map_base(gt.at(0)) * sc.robot.p_hedge_in_base;
@@ -80,7 +80,7 @@ TEST(IpsSim, OutlierRateAsConfigured) {
   sc.ips.outlier_prob = 0.05;
   const GroundTruth gt(sc.start, sc.path, sc.limits, sc.duration_s);
   Rng rng(3, "ips");
-  const IpsSimOutput out = simulate_ips(sc.ips, sc.robot, gt, rng);
+  const IpsSimOutput out = simulate_ips(sc.ips, sc.robot, sc.robot.beacons, gt, rng);
   const double n = static_cast<double>(out.fixes.size());
   const double rate = out.outliers / n;
   EXPECT_NEAR(rate, 0.05, 4 * std::sqrt(0.05 * 0.95 / n));
@@ -103,7 +103,7 @@ TEST(IpsSim, DropoutRateAsConfigured) {
   sc.ips.dropout_mean_length = 3.0;
   const GroundTruth gt(sc.start, sc.path, sc.limits, sc.duration_s);
   Rng rng(5, "ips");
-  const IpsSimOutput out = simulate_ips(sc.ips, sc.robot, gt, rng);
+  const IpsSimOutput out = simulate_ips(sc.ips, sc.robot, sc.robot.beacons, gt, rng);
   // A burst starts at a non-dropped emission with probability p and lasts L emissions on average:
   // dropped fraction = pL / (1 - p + pL).
   const double p = 0.02, L = 3.0, expected = p * L / (1 - p + p * L);
@@ -121,24 +121,90 @@ TEST(IpsSim, DropoutRateAsConfigured) {
   EXPECT_NEAR(gaps / bursts, L, 0.15 * L);
 }
 
+// The device reports its own latency (time since emission, whole ms); the host adds an unreported
+// delay on top, 5-30 ms around 15 ms: the fix's host stamp minus the reported latency is the
+// emission time plus that delay.
 TEST(IpsSim, LatencyAndRate) {
   Scenario sc = quiet_scenario(300.0, {wait(1e4)});
   const GroundTruth gt(sc.start, sc.path, sc.limits, sc.duration_s);
   Rng rng(8, "ips");
-  const IpsSimOutput out = simulate_ips(sc.ips, sc.robot, gt, rng);
-  double sum = 0;
+  const IpsSimOutput out = simulate_ips(sc.ips, sc.robot, sc.robot.beacons, gt, rng);
+  double sum = 0, sum_host = 0;
   for (std::size_t i = 0; i < out.fixes.size(); ++i) {
     const double lat = out.fixes[i].time_since_emission_s;
     EXPECT_GE(lat, sc.ips.latency_min_s - 1e-3);
     EXPECT_LE(lat, sc.ips.latency_max_s + 1e-3);
-    EXPECT_NEAR(out.fixes[i].t - lat, out.truth[i].t_emit, 0.6e-3);  // Whole-ms field.
+    const double host = out.truth[i].host_delay_s;
+    EXPECT_NEAR(out.fixes[i].t - lat, out.truth[i].t_emit + host, 0.6e-3);  // Whole-ms field.
+    EXPECT_GE(host, sc.ips.host_delay_min_s - 1e-12);
     if (i > 0) {
       EXPECT_GE(out.fixes[i].t, out.fixes[i - 1].t);
+    } else {
+      EXPECT_LE(host, sc.ips.host_delay_max_s + 1e-12);
     }
     sum += lat;
+    sum_host += host;
   }
+  std::printf("mean reported latency %.1f ms, mean unreported host delay %.1f ms\n", 1e3 * sum / out.fixes.size(),
+              1e3 * sum_host / out.fixes.size());
   EXPECT_NEAR(sum / out.fixes.size(), sc.ips.latency_mean_s, 0.005);
+  EXPECT_NEAR(sum_host / out.fixes.size(), sc.ips.host_delay_mean_s, 0.001);
   EXPECT_NEAR(out.fixes.size() / sc.duration_s, sc.ips.rate_hz, 0.1);
+}
+
+// An uncalibrated installation (the harsh variant): each beacon's distances carry their own
+// systematic error of 1-3 %, on top of the common temperature scale.
+TEST(IpsSim, BeaconScaleErrorsArePerBeacon) {
+  Scenario sc = quiet_scenario(20.0, {wait(1e4)});
+  sc.ips.beacon_scale_error_min = 0.01;
+  sc.ips.beacon_scale_error_max = 0.03;
+  sc.ips.temperature_offset_c = 2.0;  // x 1.0034.
+  sc.ips.range_noise_m = 0.0;
+  const GroundTruth gt(sc.start, sc.path, sc.limits, sc.duration_s);
+  Rng rng(3, "ips");
+  const IpsSimOutput out = simulate_ips(sc.ips, sc.robot, sc.robot.beacons, gt, rng);
+  const Eigen::Vector3d p = out.truth[0].p_hedge_in_map;
+  std::vector<double> err;
+  for (std::size_t i = 0; i < 4; ++i) {
+    const double ratio = out.ranges[i].distance_m / (p - sc.robot.beacons[i].p_in_map).norm() / 1.0034;
+    err.push_back(ratio - 1.0);
+    EXPECT_GE(std::abs(ratio - 1.0), 0.01 - 1e-9) << i;
+    EXPECT_LE(std::abs(ratio - 1.0), 0.03 + 1e-9) << i;
+    for (std::size_t k = 1; k < 20; ++k) {  // The same error at every emission: systematic.
+      EXPECT_NEAR(out.ranges[4 * k + i].distance_m / out.ranges[i].distance_m, 1.0, 1e-12);
+    }
+  }
+  EXPECT_NE(err[0], err[1]);
+}
+
+// The map the device and the fusion use is surveyed: 1 cm std per axis from the truth, and the
+// fixes are computed with it while the distances come from the true beacons.
+TEST(IpsSim, SurveyedBeaconsCarryTheSurveyError) {
+  Scenario sc = quiet_scenario(20.0, {wait(1e4)});
+  sc.ips.beacon_survey_std_m = 0.01;
+  Rng rng(5, "survey");
+  double sum2 = 0;
+  int n = 0;
+  for (int k = 0; k < 2000; ++k) {
+    const std::vector<Beacon> s = surveyed_beacons(sc.ips, sc.robot.beacons, rng);
+    for (std::size_t i = 0; i < s.size(); ++i, ++n) sum2 += (s[i].p_in_map - sc.robot.beacons[i].p_in_map).squaredNorm();
+  }
+  EXPECT_NEAR(std::sqrt(sum2 / (3 * n)), 0.01, 0.0003);
+  // With exact ranges, fixes from the surveyed map miss the truth by about the survey error.
+  sc.ips.range_noise_m = 0.0;
+  Calibration surveyed = sc.robot;
+  surveyed.beacons = surveyed_beacons(sc.ips, sc.robot.beacons, rng);
+  const GroundTruth gt(sc.start, sc.path, sc.limits, sc.duration_s);
+  Rng rng_ips(5, "ips");
+  const IpsSimOutput exact = simulate_ips(sc.ips, sc.robot, sc.robot.beacons, gt, rng_ips);
+  Rng rng_ips2(5, "ips");
+  const IpsSimOutput off = simulate_ips(sc.ips, surveyed, sc.robot.beacons, gt, rng_ips2);
+  const double e_exact = (exact.fixes[0].p_hedge_in_map - exact.truth[0].p_hedge_in_map).norm();
+  const double e_off = (off.fixes[0].p_hedge_in_map - off.truth[0].p_hedge_in_map).norm();
+  std::printf("fix error with the true map %.2e m, with the surveyed map %.4f m\n", e_exact, e_off);
+  EXPECT_LT(e_exact, 1e-6);
+  EXPECT_GT(e_off, 1e-3);
+  EXPECT_LT(e_off, 0.1);
 }
 
 TEST(IpsSim, OutageWindowHasNoFixes) {
@@ -146,7 +212,7 @@ TEST(IpsSim, OutageWindowHasNoFixes) {
   sc.ips.outages = {{20.0, 30.0}};
   const GroundTruth gt(sc.start, sc.path, sc.limits, sc.duration_s);
   Rng rng(1, "ips");
-  const IpsSimOutput out = simulate_ips(sc.ips, sc.robot, gt, rng);
+  const IpsSimOutput out = simulate_ips(sc.ips, sc.robot, sc.robot.beacons, gt, rng);
   for (const auto& t : out.truth) EXPECT_FALSE(t.t_emit >= 20.0 && t.t_emit <= 30.0);
   EXPECT_NEAR(out.dropped, 10.0 * sc.ips.rate_hz, 2.0);
 }
@@ -157,7 +223,7 @@ TEST(IpsSim, TemperatureScalesRanges) {
   sc.ips.range_noise_m = 0.0;
   const GroundTruth gt(sc.start, sc.path, sc.limits, sc.duration_s);
   Rng rng(1, "ips");
-  const IpsSimOutput out = simulate_ips(sc.ips, sc.robot, gt, rng);
+  const IpsSimOutput out = simulate_ips(sc.ips, sc.robot, sc.robot.beacons, gt, rng);
   const Eigen::Vector3d p = out.truth[0].p_hedge_in_map;
   for (std::size_t i = 0; i < 4; ++i) {
     const double true_d = (p - sc.robot.beacons[i].p_in_map).norm();
@@ -170,7 +236,7 @@ TEST(IpsSim, MissedBeaconsStillGiveFixesOrInvalidFlag) {
   sc.ips.beacon_miss_prob = 0.3;
   const GroundTruth gt(sc.start, sc.path, sc.limits, sc.duration_s);
   Rng rng(2, "ips");
-  const IpsSimOutput out = simulate_ips(sc.ips, sc.robot, gt, rng);
+  const IpsSimOutput out = simulate_ips(sc.ips, sc.robot, sc.robot.beacons, gt, rng);
   int three = 0;
   for (std::size_t i = 0; i < out.fixes.size(); ++i) {
     EXPECT_EQ(out.fixes[i].valid(), out.truth[i].beacons_used >= 3);

@@ -5,6 +5,7 @@
 #include "core/error.hpp"
 #include "core/angles.hpp"
 #include "io/dataset.hpp"
+#include "io/trajectory_io.hpp"
 #include "sim/simulator.hpp"
 #include "test_util.hpp"
 
@@ -33,7 +34,46 @@ TEST(Simulator, SameSeedGivesByteIdenticalFiles) {
   }
   EXPECT_NE(test::read_file(a.file("ips.csv")), test::read_file(c.file("ips.csv")));
   EXPECT_NE(test::read_file(a.file("imu.csv")), test::read_file(c.file("imu.csv")));
-  EXPECT_EQ(test::read_file(a.file("groundtruth.txt")), test::read_file(c.file("groundtruth.txt")));
+  // The paper scenarios draw the start heading per seed (start_yaw_spread_deg), so their ground
+  // truth differs between seeds; without the spread it does not.
+  EXPECT_NE(test::read_file(a.file("groundtruth.txt")), test::read_file(c.file("groundtruth.txt")));
+  Scenario fixed = sc;
+  fixed.start_yaw_spread_deg = 0.0;
+  EXPECT_EQ(format_tum(simulate(fixed, 7).dataset.groundtruth), format_tum(simulate(fixed, 8).dataset.groundtruth));
+}
+
+// The start heading: offset per seed within the spread, the robot turning back onto the path's
+// heading after a 1 s rest, and the offset recorded in simulation.yaml.
+TEST(Simulator, StartHeadingIsDrawnPerSeedAndTurnedBack) {
+  const std::string path = resolve_scenario("paper_v030_w078");
+  const Scenario sc = load_scenario(path);
+  ASSERT_EQ(sc.start_yaw_spread_deg, 180.0);
+  double lo = 1e9, hi = -1e9;
+  for (uint64_t seed = 1; seed <= 40; ++seed) {
+    const double d = start_yaw_offset(sc, seed);
+    lo = std::min(lo, d);
+    hi = std::max(hi, d);
+    const GroundTruth gt = scenario_ground_truth(sc, seed);
+    EXPECT_NEAR(gt.at(0.0).yaw, sc.start.z() + d, 1e-12);
+    EXPECT_NEAR(gt.at(0.9).yaw, sc.start.z() + d, 1e-12);  // Resting.
+    // The turn's duration under the cosine ramps (sim/motion_profile.hpp): cruise at omega_max
+    // when the turn is long enough, else a peak below it with no cruise.
+    const double w = sc.limits.omega_max_radps, alpha = sc.limits.alpha_max_radps2;
+    const double ramp = M_PI * w / (2 * alpha);
+    const double turn = std::abs(d) >= w * ramp ? std::abs(d) / w + ramp : std::sqrt(2 * M_PI * std::abs(d) / alpha);
+    // Halfway through the path's own 1 s rest after the turn, the heading is the path's again and
+    // the robot has not moved; 1 s later it drives.
+    const double t_rest = 1.0 + turn + 0.5;
+    EXPECT_NEAR(wrap_angle(gt.at(t_rest).yaw - sc.start.z()), 0.0, 1e-9) << seed;
+    EXPECT_NEAR(gt.at(t_rest).x, sc.start.x(), 1e-9) << seed;
+    EXPECT_GT(gt.at(t_rest + 1.0).v, 0.01) << seed;
+  }
+  EXPECT_LT(lo, -2.0);  // Spread over most of [-pi, pi].
+  EXPECT_GT(hi, 2.0);
+  TempDir d;
+  write_simulation(d.str(), simulate(sc, 5), path, 5);
+  EXPECT_NE(test::read_file(d.file("simulation.yaml")).find("start_yaw_offset_deg:"), std::string::npos);
+  EXPECT_NE(test::read_file(d.file("simulation.yaml")).find("true_beacons:"), std::string::npos);
 }
 
 TEST(Simulator, SensorStreamsAreIndependent) {
