@@ -58,8 +58,9 @@ Runner add_vo(CLI::App& app) {
       }
     }
     const int processed = static_cast<int>(run.steps.size());
-    spdlog::info("vo: {} frames, {} processed ({} skipped for --max-rate, {} unreadable), {} tracked, {} tracking losses, {} keyframes",
-                 run.frames, processed, run.skipped_for_rate, run.bad_frames, tracked, run.losses, run.keyframes);
+    spdlog::info("vo: {} frames, {} processed ({} skipped for --max-rate, {} unreadable), {} tracked, {} tracking losses, {} lost before the first pose, {} keyframes",
+                 run.frames, processed, run.skipped_for_rate, run.bad_frames, tracked, run.losses, run.lost_before_init,
+                 run.keyframes);
     spdlog::info("vo: mean inliers {:.0f}; gyro prior {}; {:.1f} ms per frame tracking ({:.0f} fps), {:.1f} ms decoding",
                  tracked ? inliers / tracked : 0.0, run.gyro_prior ? "on" : "off",
                  processed ? 1e3 * run.track_seconds / processed : 0.0,

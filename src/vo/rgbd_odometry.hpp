@@ -2,9 +2,11 @@
 // Frame-to-keyframe RGB-D visual odometry: ORB features of each frame are matched to the
 // keyframe's 3D points (guided by a predicted pose: gyro rotation, constant-velocity translation)
 // and the pose comes from PnP RANSAC. A frame with fewer than `min_inliers` inliers is a
-// tracking loss: it is counted, gets no pose, and tracking restarts from it at the predicted
-// pose (gyro rotation and the last velocity, for up to three losses in a row). Poses are of base_link in the odom frame (base_link at the first frame), through the
-// camera extrinsic T_base_camera.
+// tracking loss: it is counted and gets no measured pose. If it has enough features, tracking
+// restarts from it at the predicted pose (gyro rotation and the last velocity, for up to three
+// losses in a row), which breaks the chain of measured poses (vo.csv marks it: a lost row that
+// is a new keyframe); a blank frame leaves the keyframe as it was. Poses are of base_link in the
+// odom frame (base_link at the first frame), through the camera extrinsic T_base_camera.
 #include <Eigen/Geometry>
 
 #include "io/rgbd.hpp"

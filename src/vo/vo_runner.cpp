@@ -1,6 +1,7 @@
 #include "vo/vo_runner.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <chrono>
 #include <filesystem>
@@ -8,6 +9,7 @@
 #include "core/error.hpp"
 #include "io/csv.hpp"
 #include "io/trajectory_io.hpp"
+#include "io/vo_file.hpp"
 #include "vo/gyro_prior.hpp"
 
 namespace fusionmap {
@@ -65,7 +67,7 @@ VoRun run_vo(const RgbdSequence& seq, const Calibration& calib, const std::vecto
     t0 = std::chrono::steady_clock::now();
     VoStep step = odo.track(f, prior ? &R_prev_cur : nullptr);
     run.track_seconds += seconds_since(t0);
-    if (step.status == VoStatus::kLost && have_prev) ++run.losses;
+    if (step.status == VoStatus::kLost) ++(have_prev ? run.losses : run.lost_before_init);
     if (step.new_keyframe) ++run.keyframes;
     if (step.status != VoStatus::kLost || have_prev) {
       have_prev = true;
@@ -92,11 +94,7 @@ Trajectory vo_trajectory(const VoRun& run) {
 
 void write_vo(const std::string& tum_path, const VoRun& run) {
   fmt::memory_buffer b;
-  fmt::format_to(std::back_inserter(b), "t_s,status,features,matches,inliers,rmse_px,keyframe,new_keyframe");
-  for (int i = 0; i < 6; ++i) {
-    for (int j = i; j < 6; ++j) fmt::format_to(std::back_inserter(b), ",cov_{}{}", i, j);
-  }
-  fmt::format_to(std::back_inserter(b), "\n");
+  fmt::format_to(std::back_inserter(b), "{}\n", fmt::join(vo_csv_columns(), ","));
   for (const VoStep& s : run.steps) {
     fmt::format_to(std::back_inserter(b), "{:.6f},{},{},{},{},{:.3f},{},{}", s.t, vo_status_name(s.status), s.features,
                    s.matches, s.inliers, s.rmse_px, s.keyframe_id, s.new_keyframe ? 1 : 0);
@@ -106,8 +104,7 @@ void write_vo(const std::string& tum_path, const VoRun& run) {
     fmt::format_to(std::back_inserter(b), "\n");
   }
   write_tum(tum_path, vo_trajectory(run));
-  const fs::path csv = fs::path(tum_path).replace_extension(".csv");
-  write_text_file(csv.string(), fmt::to_string(b));
+  write_text_file(vo_csv_path(tum_path), fmt::to_string(b));
 }
 
 }  // namespace fusionmap

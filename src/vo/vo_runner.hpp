@@ -18,7 +18,8 @@ struct VoRun {
   int skipped_for_rate = 0;          ///< Not processed because of max_rate_hz.
   int bad_frames = 0;                ///< Unreadable frames (missing, corrupt, size mismatch, no depth).
   std::vector<std::string> bad_frame_reasons;  ///< The first reasons, for the report.
-  int losses = 0;                    ///< Tracking losses.
+  int losses = 0;                    ///< Tracking losses (frames lost after the first pose).
+  int lost_before_init = 0;          ///< Frames processed before the first pose (too few features with depth).
   int keyframes = 0;
   bool gyro_prior = false;           ///< Whether the gyro rotation prior was used.
   double track_seconds = 0.0;        ///< Wall time inside the odometry (features, matching, PnP).

@@ -1,5 +1,6 @@
 // Visual odometry on rendered paper scenarios: it tracks, its losses are counted, its ATE is
-// measured against ground truth at the camera rate and at the paper computer's ~1 Hz, the gyro
+// measured against ground truth at the camera rate and at the paper computer's ~1 Hz, forced
+// losses are counted and break the fused chain only where the keyframe moved, the gyro
 // prior is what keeps the low-rate VO accurate through turns, and the fusion engine takes the VO.
 #include <gtest/gtest.h>
 
@@ -12,6 +13,10 @@
 #include "sim/simulator.hpp"
 #include "test_util.hpp"
 #include "vo/vo_runner.hpp"
+#include "io/vo_file.hpp"
+#include "io/dataset.hpp"
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 namespace fusionmap {
 namespace {
@@ -94,6 +99,66 @@ TEST(VoSim, GyroPriorMakesTheLowRateVoAccurateThroughTurns) {
               1e3 * with.ate_m, with.losses, 1e3 * without.ate_m, without.losses);
   EXPECT_LE(with.losses, without.losses);
   EXPECT_LT(with.ate_m, 0.5 * without.ate_m);
+}
+
+// Forced losses: the first three frames and a run of five are blacked out (no features, as in
+// the dark or facing a bare wall), and one frame is mirrored (plenty of features, none of which
+// fits the scene). Each is counted where it belongs; the blackout leaves the keyframe alone, so
+// tracking resumes from it; the mirrored frame becomes a keyframe at a dead-reckoned pose, which
+// vo.csv records, and fusion then takes no motion across that loss.
+TEST(VoSim, ForcedLossesAreCountedAndBreakTheChainOnlyWhereTheKeyframeMoved) {
+  const std::string name = "paper_v015_w039";
+  Scenario sc = load_scenario(resolve_scenario(name));
+  sc.duration_s = 8.0;
+  sc.camera.rate_hz = 10.0;
+  test::TempDir dir;
+  const SimulationResult sim = simulate(sc, 3);
+  write_simulation(dir.str(), sim, name, 3);
+  write_camera_stream(sc, 3, dir.str(), 0);
+  RgbdSequence seq = read_rgbd_sequence(dir.str());
+  ASSERT_EQ(seq.frames.size(), 81u);
+  const cv::Mat black = cv::Mat::zeros(sc.robot.camera.height, sc.robot.camera.width, CV_8UC3);
+  for (int k : {0, 1, 2, 30, 31, 32, 33, 34}) ASSERT_TRUE(cv::imwrite(seq.frames[k].rgb_path, black));
+  for (const std::string& path : {seq.frames[50].rgb_path, seq.frames[50].depth_path}) {
+    cv::Mat img = cv::imread(path, cv::IMREAD_UNCHANGED), flipped;
+    cv::flip(img, flipped, 1);
+    ASSERT_TRUE(cv::imwrite(path, flipped));
+  }
+  VoOptions opt;
+  const VoRun run = run_vo(seq, sim.dataset.calibration, sim.dataset.imu, opt);
+  int tracked_after_blackout = 0, tracked_after_mirror = 0;
+  for (const VoStep& st : run.steps) {
+    if (st.status != VoStatus::kTracked) continue;
+    if (st.t > seq.frames[34].t && st.t < seq.frames[50].t) ++tracked_after_blackout;
+    if (st.t > seq.frames[50].t) ++tracked_after_mirror;
+  }
+  std::printf("forced losses: %d before the first pose, %d after it; %d of 15 tracked after the blackout, "
+              "%d of 30 after the mirrored frame\n",
+              run.lost_before_init, run.losses, tracked_after_blackout, tracked_after_mirror);
+  EXPECT_EQ(run.lost_before_init, 3);
+  EXPECT_EQ(run.steps.front().status, VoStatus::kLost);
+  EXPECT_EQ(run.steps[3].status, VoStatus::kInitialised);
+  // Five blacked-out frames, the mirrored one, and the frame after it (the mirrored keyframe fits nothing).
+  EXPECT_EQ(run.losses, 7);
+  EXPECT_EQ(tracked_after_blackout, 15);  // Frame 35 is measured from the keyframe before the blackout.
+  EXPECT_EQ(tracked_after_mirror, 29);    // Frame 51 is lost; 52 onward track from 51.
+
+  const std::string tum = dir.file("vo.tum");
+  write_vo(tum, run);
+  const std::vector<double> starts = read_vo_chain_starts(tum);
+  ASSERT_EQ(starts.size(), 1u);
+  EXPECT_NEAR(starts[0], seq.frames[52].t, 1e-6);
+
+  // Fusion reads vo.csv with vo.tum and skips the one step across the moved keyframe.
+  const Dataset d = read_dataset(dir.str());
+  ASSERT_EQ(d.visual_odometry_chain_starts.size(), 1u);
+  fusion::FusionConfig cfg = fusion::default_fusion_config();
+  cfg.visual_odometry.enabled = true;
+  cfg.finalize();
+  EXPECT_EQ(fusion::run_fusion(d, cfg).preprocess.vo_chain_breaks, 1);
+  Dataset unbroken = d;
+  unbroken.visual_odometry_chain_starts.clear();
+  EXPECT_EQ(fusion::run_fusion(unbroken, cfg).preprocess.vo_chain_breaks, 0);
 }
 
 // The fusion engine takes the VO as one more input: without the IPS, wheels + IMU dead-reckon and
