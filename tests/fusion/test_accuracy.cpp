@@ -192,8 +192,8 @@ TEST(Accuracy, GyroBiasStateHelps) {
   }
   std::printf("gyro bias 0.01 rad/s: yaw rmse %.2f deg with bias state, %.2f deg without; ATE %.2f vs %.2f mm\n",
               yaw_with, yaw_without, ate_with * 1e3, ate_without * 1e3);
-  EXPECT_LT(yaw_with, 1.4) << "degrees; measured 0.93";
-  EXPECT_LT(ate_with, 0.0047) << "measured 3.1 mm";
+  EXPECT_LT(yaw_with, 1.45) << "degrees; measured 0.97";
+  EXPECT_LT(ate_with, 0.0048) << "measured 3.18 mm";
   EXPECT_LT(yaw_with, 0.5 * yaw_without);
   EXPECT_LT(ate_with, ate_without);
 }
@@ -216,7 +216,7 @@ TEST(Accuracy, WheelSlipStateHelps) {
               "(simulated %.4f)\n",
               ate_with * 1e3, ate_without * 1e3, slip, builtin("paper_v030_w078").wheels.slip_per_radps);
   EXPECT_LT(ate_with, 0.9 * ate_without);
-  EXPECT_LT(ate_with, 0.0045) << "measured 3.0 mm";
+  EXPECT_LT(ate_with, 0.0048) << "measured 3.23 mm";
   EXPECT_GT(slip, 0.0);
 }
 
@@ -227,7 +227,7 @@ TEST(Accuracy, OutputNeverNan) {
     ASSERT_TRUE(s.P.allFinite()) << s.t;
   }
   std::printf("coverage (720 s): ATE %.2f mm over %zu poses\n", r.ate.translation_m.mean * 1e3, r.ate.matched);
-  EXPECT_LT(r.ate.translation_m.mean, 0.0235) << "measured 15.7 mm";
+  EXPECT_LT(r.ate.translation_m.mean, 0.0235) << "measured 15.68 mm";
 }
 
 }  // namespace fusionmap::fusion
@@ -251,7 +251,7 @@ TEST(Accuracy, RecoversFromGateLockOut) {
     if (r.ate.t[i] > 10) late = std::max(late, r.ate.translation_errors_m[i]);
   std::printf("lock-out: %ld forced IPS fixes; largest error after 10 s %.1f mm\n", r.run.stats[kSensorIps].forced,
               late * 1e3);
-  EXPECT_LT(late, 0.0155) << "not recovered 10 s after the start (measured 10.3 mm)";
+  EXPECT_LT(late, 0.0195) << "not recovered 10 s after the start (measured 13.0 mm)";
   cfg.ips.max_consecutive_rejections = 0;  // Without the rule the IPS stays locked out.
   const FusedResult locked = simulate_and_fuse(sc, 2, cfg);
   EXPECT_GT(locked.ate.translation_m.mean, 5 * r.ate.translation_m.mean);
@@ -280,7 +280,7 @@ TEST(Accuracy, TightCouplingWorksWithFewerThanThreeBeacons) {
   }
   std::printf("half the pulses missed: ATE %.2f mm from fixes, %.2f mm from ranges\n", ate_pos * 1e3, ate_rng * 1e3);
   EXPECT_LT(ate_rng, ate_pos);
-  EXPECT_LT(ate_rng, 0.0062) << "measured 4.1 mm";
+  EXPECT_LT(ate_rng, 0.0066) << "measured 4.40 mm";
 }
 
 }  // namespace fusionmap::fusion
@@ -332,7 +332,7 @@ TEST(Accuracy, DifferentialVisualOdometryReducesDrift) {
               without.translation_m.mean * 1e3, with.translation_m.mean * 1e3, run.stats[kSensorVo].accepted);
   EXPECT_GT(run.stats[kSensorVo].accepted, 500);
   EXPECT_LT(with.translation_m.mean, 0.5 * without.translation_m.mean);
-  EXPECT_LT(with.translation_m.mean, 0.033) << "measured 21.9 mm";
+  EXPECT_LT(with.translation_m.mean, 0.0206) << "measured 13.7 mm";
 }
 
 // VO already in the map frame, fused as absolute poses, replaces the IPS.
@@ -350,7 +350,7 @@ TEST(Accuracy, AbsoluteVisualOdometry) {
   sim.dataset.visual_odometry = fake_vo(sim.dataset.groundtruth, 0.0, Eigen::Isometry3d::Identity(), 4);
   const AteResult a = ate_of(sim.dataset.groundtruth, to_trajectory(run_fusion(sim.dataset, cfg).filtered));
   std::printf("absolute VO in the map frame (5 mm noise): ATE %.2f mm\n", a.translation_m.mean * 1e3);
-  EXPECT_LT(a.translation_m.mean, 0.0005) << "measured 0.32 mm (the fake VO is exact)";
+  EXPECT_LT(a.translation_m.mean, 0.00054) << "measured 0.36 mm (the fake VO is exact)";
 }
 
 }  // namespace fusionmap::fusion

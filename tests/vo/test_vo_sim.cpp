@@ -63,10 +63,24 @@ class RenderedScenario {
   RgbdSequence seq_;
 };
 
+/// What CI measures on each setting (30 s at 10 Hz, seed 3; printed by the test) and the bounds,
+/// at about 1.5x of it: a 50 % regression fails.
+struct VoBounds {
+  std::string name;
+  double ate_10hz_m, ate_1hz_m;  ///< Mean ATE bounds.
+  int losses_10hz, losses_1hz;   ///< Loss-count bounds.
+};
+
 TEST(VoSim, PaperScenariosAteAtTheCameraRateAndAt1Hz) {
-  const std::vector<std::string> names{"paper_v015_w039", "paper_v015_w078", "paper_v030_w039", "paper_v030_w078"};
+  // Measured: 10 Hz 17.2, 15.6, 29.6, 18.7 mm (0, 0, 1, 0 losses); 1 Hz 8.7, 49.0, 91.4, 121.4 mm
+  // (1, 1, 4, 2 losses).
+  const std::vector<VoBounds> settings{{"paper_v015_w039", 0.026, 0.013, 1, 2},
+                                       {"paper_v015_w078", 0.0235, 0.0735, 1, 2},
+                                       {"paper_v030_w039", 0.0445, 0.137, 2, 6},
+                                       {"paper_v030_w078", 0.028, 0.182, 1, 3}};
   std::map<std::string, Outcome> full, slow;
-  for (const std::string& name : names) {
+  for (const VoBounds& b : settings) {
+    const std::string& name = b.name;
     SCOPED_TRACE(name);
     const RenderedScenario data(name);
     full[name] = data.run(0.0, true);
@@ -74,12 +88,14 @@ TEST(VoSim, PaperScenariosAteAtTheCameraRateAndAt1Hz) {
     std::printf("%s: 10 Hz ATE %.1f mm (%d losses, %d tracked); 1 Hz ATE %.1f mm (%d losses, %d tracked)\n", name.c_str(),
                 1e3 * full[name].ate_m, full[name].losses, full[name].tracked, 1e3 * slow[name].ate_m, slow[name].losses,
                 slow[name].tracked);
-    // At the camera rate the VO tracks nearly every frame, within a few centimetres.
-    EXPECT_GT(full[name].tracked, 290);
-    EXPECT_LT(full[name].ate_m, 0.06);
-    // At 1 Hz it still tracks (the gyro bridges the turns), but less accurately.
+    // At the camera rate the VO tracks nearly every one of the 301 frames.
+    EXPECT_GT(full[name].tracked, 295);
+    EXPECT_LE(full[name].losses, b.losses_10hz);
+    EXPECT_LT(full[name].ate_m, b.ate_10hz_m);
+    // At 1 Hz (31 frames) it still tracks: the gyro bridges the turns.
     EXPECT_GE(slow[name].tracked, 25);
-    EXPECT_LT(slow[name].ate_m, 0.5);
+    EXPECT_LE(slow[name].losses, b.losses_1hz);
+    EXPECT_LT(slow[name].ate_m, b.ate_1hz_m);
   }
   // The paper's finding: the low-rate base method's error grows with speed.
   EXPECT_GT(slow["paper_v030_w078"].ate_m, slow["paper_v015_w039"].ate_m);
@@ -172,7 +188,10 @@ TEST(VoSim, FusingTheVoWithWheelsAndImuReducesDriftWithoutTheIps) {
   cfg.ips.enabled = false;
   cfg.initialize_from_ips = false;
   const Scenario sc = load_scenario(resolve_scenario("paper_v030_w078"));
-  cfg.initial_state = {sc.start.x(), sc.start.y(), sc.start.z(), 0, 0, 0, 0, 0, 0, 0};
+  // Started at the true pose (nothing else fixes the map frame), heading included: the paper
+  // scenarios start each seed off the path's heading.
+  cfg.initial_state = {sc.start.x(), sc.start.y(), sc.start.z() + start_yaw_offset(sc, 3), 0, 0, 0, 0, 0, 0, 0};
+  cfg.heading_hypotheses = 1;
   cfg.initial_estimate_covariance = {1e-6, 1e-6, 1e-6, 0.01, 0.01, 0.01, 0.1, 0.1, 1e-5, 1e-3};
   cfg.finalize();
   auto ate = [&](const FusionRun& r) {
@@ -188,6 +207,7 @@ TEST(VoSim, FusingTheVoWithWheelsAndImuReducesDriftWithoutTheIps) {
               1e3 * with, run.stats[kSensorVo].accepted);
   EXPECT_GT(run.stats[kSensorVo].accepted, 250);
   EXPECT_LT(with, without);
+  EXPECT_LT(with, 0.0145) << "measured 9.6 mm (18.0 mm without the VO)";
 }
 
 }  // namespace
