@@ -103,6 +103,49 @@ TEST(Accuracy, PaperSpeedSettingsWithoutSystematicErrors) {
   }
 }
 
+namespace {
+/// Only the IPS's static systematic errors: no range noise, multipath, misses, dropouts or host delay.
+Scenario systematic_only(Scenario sc) {
+  sc.ips.range_noise_m = 0.0;
+  sc.ips.outlier_prob = sc.ips.beacon_miss_prob = sc.ips.dropout_prob = 0.0;
+  sc.ips.host_delay_mean_s = sc.ips.host_delay_std_s = sc.ips.host_delay_min_s = sc.ips.host_delay_max_s = 0.0;
+  return sc;
+}
+
+/// Mean raw-IPS ATE over the seeds.
+double raw_ips_ate(const Scenario& sc) {
+  double ate = 0.0;
+  for (int seed = 1; seed <= kSeeds; ++seed) {
+    const SimulationResult sim = simulate(sc, seed);
+    ate += ate_of(sim.dataset.groundtruth, raw_ips_trajectory(sim)).translation_m.mean / kSeeds;
+  }
+  return ate;
+}
+}  // namespace
+
+// Why the goals miss on the calibrated default, proved rather than asserted: a noise-free IPS that
+// has only the default's static errors (ranges 0.34 % long from a 2 deg C temperature offset, the
+// beacon map surveyed with 1 cm std) is already off by more than 1 cm on average. Those errors are
+// the same for every fix, so averaging cannot remove them, and the wheels and IMU measure only
+// motion, never an absolute offset: a filter that takes the beacon map and the speed of sound as
+// given cannot get below this floor. The fused estimate sits just above it.
+TEST(Accuracy, IpsSystematicErrorsSetAFloorAboveTheGoal) {
+  const Scenario sc = builtin("paper_v030_w078");
+  Scenario temperature = systematic_only(sc), survey = systematic_only(sc);
+  temperature.ips.beacon_survey_std_m = 0.0;
+  survey.ips.temperature_offset_c = 0.0;
+  const double floor = raw_ips_ate(systematic_only(sc)), floor_t = raw_ips_ate(temperature), floor_s = raw_ips_ate(survey);
+  double fused = 0.0;
+  for (int seed = 1; seed <= kSeeds; ++seed) fused += simulate_and_fuse(sc, seed).ate.translation_m.mean / kSeeds;
+  const double raw = raw_ips_ate(sc);
+  std::printf("noise-free IPS with the default's static errors: ATE %.2f mm (temperature alone %.2f, survey alone %.2f); "
+              "fused %.2f mm, raw IPS %.2f mm\n",
+              floor * 1e3, floor_t * 1e3, floor_s * 1e3, fused * 1e3, raw * 1e3);
+  EXPECT_GT(floor, 0.01) << "the <= 1 cm goal is below the floor";
+  EXPECT_GT(fused, 0.9 * floor);
+  EXPECT_LT(raw / floor, 3.0) << "the 3x goal is out of reach too";
+}
+
 // Injected multipath jumps of 0.3 m or more are rejected at least 99 % of the time. Only fixes
 // the filter decided on count: those before the initialisation never reach it (their decision
 // slot stays empty, dim 0), and taking them for rejections would flatter the rate.
