@@ -83,21 +83,22 @@ CleanRender render_clean(const Scene& scene, const CameraIntrinsics& K, const Ei
 
 namespace {
 
-/// Bilinear sample of a CV_32FC3 image, coordinates clamped to the image.
-cv::Vec3f bilinear(const cv::Mat& img, double x, double y) {
-  x = std::clamp(x, 0.0, img.cols - 1.0);
-  y = std::clamp(y, 0.0, img.rows - 1.0);
+/// Adds the bilinear sample of a CV_32FC3 image at (x, y) to sum[3]; (x, y) must lie in
+/// [0, cols - 1] x [0, rows - 1].
+inline void add_bilinear(const cv::Mat& img, float x, float y, float* sum) {
   const int x0 = std::min(static_cast<int>(x), img.cols - 2), y0 = std::min(static_cast<int>(y), img.rows - 2);
-  const auto fx = static_cast<float>(x - x0), fy = static_cast<float>(y - y0);
-  const auto* r0 = img.ptr<cv::Vec3f>(y0);
-  const auto* r1 = img.ptr<cv::Vec3f>(y0 + 1);
-  return (r0[x0] * (1 - fx) + r0[x0 + 1] * fx) * (1 - fy) + (r1[x0] * (1 - fx) + r1[x0 + 1] * fx) * fy;
+  const float fx = x - static_cast<float>(x0), fy = y - static_cast<float>(y0);
+  const float* r0 = img.ptr<float>(y0) + 3 * x0;
+  const float* r1 = img.ptr<float>(y0 + 1) + 3 * x0;
+  const float w00 = (1 - fx) * (1 - fy), w01 = fx * (1 - fy), w10 = (1 - fx) * fy, w11 = fx * fy;
+  for (int c = 0; c < 3; ++c) sum[c] += w00 * r0[c] + w01 * r0[3 + c] + w10 * r1[c] + w11 * r1[3 + c];
 }
 
 /// Motion blur: each pixel averages the clean radiance along the segment its scene point sweeps
 /// during the exposure (centred on the pixel), sampled at least once per pixel of length.
 cv::Mat motion_blur(const CleanRender& clean, const CameraIntrinsics& K, const CameraTwist& twist, double exposure_s) {
   cv::Mat out(clean.radiance.size(), CV_32FC3);
+  const float x_max = static_cast<float>(out.cols - 1), y_max = static_cast<float>(out.rows - 1);
   for (int v = 0; v < out.rows; ++v) {
     const auto* z = clean.depth_m.ptr<float>(v);
     const auto* src = clean.radiance.ptr<cv::Vec3f>(v);
@@ -110,12 +111,15 @@ cv::Mat motion_blur(const CleanRender& clean, const CameraIntrinsics& K, const C
         continue;
       }
       const int n = static_cast<int>(std::ceil(len)) + 1;
-      cv::Vec3f sum(0, 0, 0);
+      const auto dx = static_cast<float>(d.x() / (n - 1)), dy = static_cast<float>(d.y() / (n - 1));
+      const float x0 = u - 0.5f * static_cast<float>(d.x()), y0 = v - 0.5f * static_cast<float>(d.y());
+      float sum[3] = {0, 0, 0};
       for (int i = 0; i < n; ++i) {
-        const double s = static_cast<double>(i) / (n - 1) - 0.5;
-        sum += bilinear(clean.radiance, u + s * d.x(), v + s * d.y());
+        const float x = std::clamp(x0 + i * dx, 0.0f, x_max), y = std::clamp(y0 + i * dy, 0.0f, y_max);
+        add_bilinear(clean.radiance, x, y, sum);
       }
-      dst[u] = sum / static_cast<float>(n);
+      const float inv = 1.0f / static_cast<float>(n);
+      dst[u] = cv::Vec3f(sum[0] * inv, sum[1] * inv, sum[2] * inv);
     }
   }
   return out;
