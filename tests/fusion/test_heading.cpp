@@ -44,7 +44,9 @@ TEST(HeadingHypotheses, AcquireAHeadingFarFromThePrior) {
   EXPECT_EQ(r4.run.heading_hypotheses_left, 1);
   EXPECT_EQ(r4.run.heading_hypothesis, 2) << "the one started 180 degrees from the prior";
   EXPECT_GT(r4.run.heading_decided_at, 0.0);
-  EXPECT_LT(r4.run.heading_decided_at, 15.0);
+  // Measured: decided at 4.4 s; ATE 7.8 mm with four, 35.3 mm with one. Bounds at 1.5x.
+  EXPECT_LT(r4.run.heading_decided_at, 6.6);
+  EXPECT_LT(r4.ate.translation_m.mean, 0.0117);
   EXPECT_LT(r4.ate.translation_m.mean, 0.5 * r1.ate.translation_m.mean);
   const double final_yaw_error = std::abs(wrap_angle(r4.run.filtered.back().x[PlanarState::kYaw] -
                                                      yaw_from_quat(r4.sim.dataset.groundtruth.back().q)));
@@ -63,6 +65,7 @@ TEST(HeadingHypotheses, KeepTheConfiguredHeadingWhenItIsRight) {
               r4.run.heading_decided_at);
   EXPECT_EQ(r4.run.heading_hypothesis, 0);
   EXPECT_LT(r4.ate.translation_m.mean, 1.05 * r1.ate.translation_m.mean);
+  EXPECT_LT(r4.ate.translation_m.mean, 0.0067) << "measured 4.45 mm";
 }
 
 }  // namespace fusionmap::fusion

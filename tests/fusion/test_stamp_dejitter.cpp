@@ -70,6 +70,7 @@ TEST(StampDejitter, LowersTheFusedErrorWithArrivalStamps) {
   std::printf("wheel stamps 1-6 ms late: ATE %.2f mm de-jittered, %.2f mm from the arrival stamps\n", with * 1e3,
               without * 1e3);
   EXPECT_LT(with, 0.8 * without);
+  EXPECT_LT(with, 0.0068) << "measured 4.50 mm";
 }
 
 }  // namespace fusionmap::fusion

@@ -23,7 +23,8 @@ const std::string kOpen3d = std::string(FUSIONMAP_TEST_DATA_DIR) + "/open3d-rgbd
 
 double angle_deg(const Eigen::Matrix3d& R) { return Eigen::AngleAxisd(R).angle() * 180.0 / M_PI; }
 
-TEST(VoReal, Open3dRelativeMotionsAgreeWithTheReferenceWithin1cmAnd05deg) {
+// Measured per pair: 0.66-2.60 mm and 0.015-0.074 deg; the bounds are 1.5x the worst pair.
+TEST(VoReal, Open3dRelativeMotionsAgreeWithTheReferenceWithin39mmAnd011deg) {
   const RgbdSequence seq = read_rgbd_sequence(kOpen3d);
   ASSERT_EQ(seq.frames.size(), 5u);
   const std::vector<Eigen::Isometry3d> ref = read_open3d_log(kOpen3d + "/trajectory.log");
@@ -41,8 +42,8 @@ TEST(VoReal, Open3dRelativeMotionsAgreeWithTheReferenceWithin1cmAnd05deg) {
     std::printf("pair %zu-%zu: reference motion %.1f mm %.2f deg, error %.2f mm %.3f deg\n", i, i + 1, 1e3 * motion,
                 angle_deg(d_ref.linear()), 1e3 * e.translation().norm(), angle_deg(e.linear()));
     EXPECT_GT(motion, 0.01);  // The pairs do move: the check is not trivially passed.
-    EXPECT_LT(e.translation().norm(), 0.01) << "reference motion " << motion << " m";
-    EXPECT_LT(angle_deg(e.linear()), 0.5);
+    EXPECT_LT(e.translation().norm(), 0.0039) << "reference motion " << motion << " m";
+    EXPECT_LT(angle_deg(e.linear()), 0.11);
     // The reported covariance is positive definite, with a position std in the mm range.
     const Eigen::SelfAdjointEigenSolver<Matrix6d> es(run.steps[i + 1].covariance);
     EXPECT_GT(es.eigenvalues().minCoeff(), 0.0);
