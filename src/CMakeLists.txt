@@ -82,12 +82,23 @@ add_library(fusionmap_vo
   vo/vo_runner.cpp)
 target_link_libraries(fusionmap_vo PUBLIC fusionmap_io)
 
+add_library(fusionmap_mapping
+  mapping/mapper.cpp
+  mapping/mapper_options.cpp
+  mapping/node_selector.cpp
+  mapping/occupancy_grid.cpp
+  mapping/odometry_source.cpp
+  mapping/ply.cpp
+  mapping/point_cloud.cpp)
+target_link_libraries(fusionmap_mapping PUBLIC fusionmap_io)
+
 add_executable(fusionmap
   app/main.cpp
+  app/cmd_map.cpp
   app/cmd_simulate.cpp
   app/cmd_eval.cpp
   app/cmd_fuse.cpp
   app/cmd_fuse_bag.cpp
   app/cmd_rgbd_preview.cpp
   app/cmd_vo.cpp)
-target_link_libraries(fusionmap PRIVATE fusionmap_sim fusionmap_eval fusionmap_fusion fusionmap_vo CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json)
+target_link_libraries(fusionmap PRIVATE fusionmap_sim fusionmap_eval fusionmap_fusion fusionmap_vo fusionmap_mapping CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json)

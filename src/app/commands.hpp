@@ -14,5 +14,6 @@ Runner add_eval(CLI::App& app);
 Runner add_fuse_bag(CLI::App& app);
 Runner add_rgbd_preview(CLI::App& app);
 Runner add_vo(CLI::App& app);
+Runner add_map(CLI::App& app);
 
 }  // namespace fusionmap::app

@@ -31,6 +31,8 @@ int main(int argc, char** argv) {
       fusionmap::app::add_eval);
   add("vo", "RGB-D visual odometry (ORB + PnP RANSAC, gyro rotation prior): the paper's base method",
       fusionmap::app::add_vo);
+  add("map", "RGB-D mapping over a dataset's images and an odometry trajectory: nodes at the detection rate, "
+      "cloud (PLY) and occupancy grid", fusionmap::app::add_map);
   add("rgbd-preview", "Write a contact sheet of an RGB-D sequence: colour beside colour-mapped depth",
       fusionmap::app::add_rgbd_preview);
 

@@ -1,5 +1,6 @@
 #include "sim/scene.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -28,6 +29,17 @@ Scene::Scene(const WorldOptions& w) {
     furniture_.push_back(b);
   }
   light_in_map_ = Eigen::Vector3d(L.x() / 2.0, L.y() / 2.0, L.z() - 0.1);
+}
+
+double Scene::distance_to_surface(const Eigen::Vector3d& p) const {
+  // The room, seen from inside: the distance to its nearest face (outside it, to its box).
+  const Eigen::Vector3d q = (p - room_.center).cwiseAbs() - room_.half;
+  double best = q.maxCoeff() <= 0 ? -q.maxCoeff() : q.cwiseMax(0.0).norm();
+  for (const Box& b : furniture_) {
+    const Eigen::Vector3d d = to_box(b, p - b.center).cwiseAbs() - b.half;
+    best = std::min(best, d.maxCoeff() <= 0 ? -d.maxCoeff() : d.cwiseMax(0.0).norm());
+  }
+  return best;
 }
 
 Scene::Eye Scene::eye(const Eigen::Vector3d& o) const {

@@ -38,6 +38,10 @@ class Scene {
     return intersect(eye(origin_in_map), dir_in_map, hit);
   }
 
+  /// Distance from a point to the nearest surface of the scene (walls, floor, ceiling, furniture
+  /// faces), m: how far a map point is from the truth.
+  double distance_to_surface(const Eigen::Vector3d& p_in_map) const;
+
   const std::vector<TextureSampler>& textures() const { return textures_; }
   /// A point light near the ceiling's centre, for Lambertian shading.
   const Eigen::Vector3d& light_in_map() const { return light_in_map_; }

@@ -1,0 +1,26 @@
+# fusionmap map: the reference configuration. Every key is optional (these are the defaults) and
+# an unknown key is an error naming it. RTAB-Map's names are given where the idea is the same.
+mapper:
+  nodes:
+    detection_rate_hz: 0      # Nodes per second at most (Rtabmap/DetectionRate). 0 = auto: the odometry's
+                              # own measured rate (10 Hz for fused odometry, 1 Hz for the paper's VO).
+                              # `--detection-rate` overrides it.
+    linear_update_m: 0.1      # A frame makes a node only after the robot moved this far since the last
+                              # node (RGBD/LinearUpdate), m; 0 = not checked.
+    angular_update_rad: 0.1   # ... or turned this much (RGBD/AngularUpdate), rad; 0 = not checked. Both 0:
+                              # every frame at the detection rate makes a node.
+    max_pose_gap_s: 0.2       # A frame with no odometry pose within this (s) makes no node (counted).
+  cloud:
+    decimation: 4             # Use every 4th pixel in each image direction (RTAB-Map's cloud export default).
+    min_depth_m: 0.2          # Nearer depth is dropped, m.
+    max_depth_m: 4.0          # Farther depth is dropped (RTAB-Map's export default 4 m), m.
+    voxel_size_m: 0.01        # Voxel filter of the assembled cloud.ply, m; 0 = none.
+  grid:
+    cell_size_m: 0.05         # Occupancy grid resolution (Grid/CellSize), m.
+    max_range_m: 3.0          # Only points nearer the camera than this make the grid (Grid/RangeMax), m:
+                              # far floor points, whose depth noise is centimetres, would read as obstacles.
+    ground_max_height_m: 0.05 # Points lower than this above the floor are ground: free space, m.
+    obstacle_max_height_m: 1.5  # Points between that and this height are obstacles, m; higher ones are ignored.
+    hit_log_odds: 0.85        # Log-odds added to the cell an obstacle point falls in.
+    miss_log_odds: -0.4       # Log-odds added to each cell a ray crosses, and to a ground point's cell.
+    clamp_log_odds: 3.5       # Log-odds are kept within +-this, so the map can change its mind.

@@ -1,0 +1,126 @@
+// fusionmap map: the RGB-D mapper's front end over a dataset's images and an odometry
+// trajectory: nodes at the detection rate, the assembled cloud (PLY) and occupancy grid (PGM +
+// YAML), and stats.json.
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "app/commands.hpp"
+#include "core/error.hpp"
+#include "io/csv.hpp"
+#include "io/trajectory_io.hpp"
+#include "mapping/mapper.hpp"
+#include "mapping/ply.hpp"
+#include "vo/vo_runner.hpp"
+
+namespace fusionmap::app {
+
+namespace fs = std::filesystem;
+
+namespace {
+/// Peak resident memory of this process, MB (VmHWM), or -1 where /proc does not say.
+double peak_rss_mb() {
+  std::ifstream in("/proc/self/status");
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;
+  }
+  return -1.0;
+}
+
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return v[static_cast<std::size_t>(std::min<double>(v.size() - 1, std::floor(q * (v.size() - 1) + 0.5)))];
+}
+
+nlohmann::json stats_json(const mapping::MapRun& run, long points, const mapping::GlobalGrid& grid,
+                          const mapping::MapperOptions& opt, const std::string& odom) {
+  nlohmann::json j;
+  j["odometry"] = odom;
+  j["detection_rate_hz"] = run.detection_rate_hz;
+  j["detection_rate_auto"] = run.rate_is_auto;
+  j["linear_update_m"] = opt.nodes.linear_update_m;
+  j["angular_update_rad"] = opt.nodes.angular_update_rad;
+  j["frames"] = run.frames;
+  j["nodes"] = run.nodes.size();
+  j["frames_dropped"] = {{"detection_rate", run.too_soon}, {"not_moved", run.not_moved},
+                         {"no_odometry_pose", run.no_pose}, {"unreadable", run.bad_frames}};
+  j["points"] = {{"raw", run.raw_points()}, {"after_voxel_filter", points}, {"decimation", opt.cloud.decimation},
+                 {"max_depth_m", opt.cloud.max_depth_m}, {"voxel_size_m", opt.cloud.voxel_size_m}};
+  j["grid"] = {{"cell_size_m", grid.cell_size_m}, {"width", grid.width}, {"height", grid.height},
+               {"occupied_cells", grid.occupied()}, {"free_cells", grid.free()}};
+  j["update_ms"] = {{"median", percentile(run.update_ms, 0.5)}, {"p95", percentile(run.update_ms, 0.95)},
+                    {"max", run.update_ms.empty() ? 0.0 : *std::max_element(run.update_ms.begin(), run.update_ms.end())}};
+  j["peak_rss_mb"] = peak_rss_mb();
+  j["not_yet"] = "map.db, loop closure, graph optimisation (optimized.tum) and memory management: issue 14";
+  return j;
+}
+}  // namespace
+
+Runner add_map(CLI::App& app) {
+  struct Opts {
+    std::string dataset, odom, config, out, rate = "auto";
+  };
+  auto o = std::make_shared<Opts>();
+  app.add_option("DATASET", o->dataset, "Directory with an RGB-D sequence (TUM layout or Open3D's rgbd.match)")->required();
+  app.add_option("--odom", o->odom, "Odometry (TUM, base_link poses): `fusionmap fuse` output or vo.tum")->required();
+  app.add_option("--detection-rate", o->rate, "Nodes per second: auto (the odometry's own rate) or a number, Hz")
+      ->capture_default_str();
+  app.add_option("--config", o->config, "Mapper options (config/mapper.yaml documents every key)");
+  app.add_option("--out", o->out, "Output directory: cloud.ply, grid.pgm + grid.yaml, stats.json")->required();
+  return [o]() {
+    mapping::MapperOptions opt = o->config.empty() ? mapping::MapperOptions{} : mapping::load_mapper_options(o->config);
+    if (o->rate != "auto") {
+      double hz = 0;
+      if (!parse_double(o->rate, hz) || !(hz > 0)) throw Error(fmt::format("--detection-rate: '{}' is neither auto nor a rate > 0", o->rate));
+      opt.nodes.detection_rate_hz = hz;
+    }
+    opt.validate("command line");
+    const fs::path dir(o->dataset);
+    const RgbdSequence seq = read_rgbd_sequence(o->dataset);
+    Calibration calib;
+    if (fs::exists(dir / "calibration.yaml")) calib = read_calibration((dir / "calibration.yaml").string());
+    else spdlog::warn("{}: no calibration.yaml; the odometry is taken as the camera's pose", o->dataset);
+    const mapping::OdometrySource odom(read_trajectory(o->odom), o->odom);
+    const mapping::MapRun run = mapping::run_mapper(seq, calib, odom, opt, [](int done, int total) {
+      if (done % 300 == 0 || done == total) spdlog::info("  map: {}/{} frames", done, total);
+    });
+    fs::create_directories(o->out);
+    const fs::path out(o->out);
+    const std::vector<Eigen::Isometry3d> poses = mapping::node_poses(run.nodes);
+    const mapping::Cloud cloud = mapping::assemble_cloud(run.nodes, poses, opt.cloud);
+    mapping::write_ply((out / "cloud.ply").string(), cloud);
+    const mapping::GlobalGrid grid = mapping::assemble_grid(
+        [&] {
+          std::vector<mapping::LocalGrid> g;
+          for (const auto& n : run.nodes) g.push_back(n.grid);
+          return g;
+        }(),
+        poses, opt.grid);
+    mapping::write_grid((out / "grid").string(), grid);
+    write_text_file((out / "stats.json").string(), stats_json(run, static_cast<long>(cloud.size()), grid, opt, o->odom).dump(2) + "\n");
+    spdlog::info("map: {} frames, {} nodes at {:.2f} Hz{} ({} dropped by the rate, {} not moved {} m / {} rad, {} without an "
+                 "odometry pose, {} unreadable)",
+                 run.frames, run.nodes.size(), run.detection_rate_hz, run.rate_is_auto ? " (auto: the odometry's rate)" : "",
+                 run.too_soon, run.not_moved, opt.nodes.linear_update_m, opt.nodes.angular_update_rad, run.no_pose,
+                 run.bad_frames);
+    if (run.no_pose) {
+      spdlog::warn("  {} frames had no odometry pose within {} s (the first at t = {:.3f}); they made no node", run.no_pose,
+                   opt.nodes.max_pose_gap_s, run.first_no_pose_t);
+    }
+    for (const std::string& r : run.bad_frame_reasons) spdlog::warn("  skipped: {}", r);
+    spdlog::info("map: {} points ({} before the {} m voxel filter); grid {}x{} cells of {} m, {} occupied, {} free",
+                 cloud.size(), run.raw_points(), opt.cloud.voxel_size_m, grid.width, grid.height, grid.cell_size_m,
+                 grid.occupied(), grid.free());
+    spdlog::info("wrote {}/cloud.ply, grid.pgm, grid.yaml and stats.json", o->out);
+    return 0;
+  };
+}
+
+}  // namespace fusionmap::app

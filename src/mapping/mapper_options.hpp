@@ -1,0 +1,44 @@
+#pragma once
+// Options of the RGB-D mapper (`fusionmap map`), one struct per part, with RTAB-Map's names
+// beside ours where the idea is the same. config/mapper.yaml explains every key.
+#include <string>
+
+namespace fusionmap::mapping {
+
+struct NodeOptions {
+  /// Nodes per second at most (RTAB-Map's Rtabmap/DetectionRate); 0 = auto: the odometry's own
+  /// measured rate (10 Hz for the fused odometry, 1 Hz for the paper's visual odometry).
+  double detection_rate_hz = 0.0;
+  double linear_update_m = 0.1;     ///< A frame makes a node only after this much motion (RGBD/LinearUpdate), m.
+  double angular_update_rad = 0.1;  ///< ... or this much rotation (RGBD/AngularUpdate), rad.
+  double max_pose_gap_s = 0.2;      ///< A frame farther than this from every odometry pose gets none, s.
+};
+
+struct CloudOptions {
+  int decimation = 4;          ///< Every n-th pixel in each image direction (RTAB-Map's export default 4).
+  double min_depth_m = 0.2;    ///< Nearer depth is dropped, m.
+  double max_depth_m = 4.0;    ///< Farther depth is dropped (RTAB-Map's export default 4 m), m.
+  double voxel_size_m = 0.01;  ///< Voxel filter of the assembled cloud, m (0 = none).
+};
+
+struct GridOptions {
+  double cell_size_m = 0.05;           ///< Occupancy grid resolution (Grid/CellSize), m.
+  double max_range_m = 3.0;            ///< Only points nearer the camera than this make the grid (Grid/RangeMax), m.
+  double ground_max_height_m = 0.05;   ///< Points below this height above the floor are ground (free), m.
+  double obstacle_max_height_m = 1.5;  ///< Points between ground and this height are obstacles, m.
+  double hit_log_odds = 0.85;          ///< Log-odds added to a cell an obstacle point falls in.
+  double miss_log_odds = -0.4;         ///< Log-odds added to a cell a ray passes through, or with ground.
+  double clamp_log_odds = 3.5;         ///< Log-odds are clamped to +-this.
+};
+
+struct MapperOptions {
+  NodeOptions nodes;
+  CloudOptions cloud;
+  GridOptions grid;
+  void validate(const std::string& where) const;
+};
+
+/// Reads a mapper YAML (top-level `mapper:` map); unknown keys are errors naming them.
+MapperOptions load_mapper_options(const std::string& path);
+
+}  // namespace fusionmap::mapping

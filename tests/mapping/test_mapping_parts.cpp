@@ -1,0 +1,162 @@
+// The mapper's parts, each on its own: node selection by rate and motion, odometry interpolation
+// and its refusals, the voxel filter, the neighbour index, PLY round trips and the config.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "core/error.hpp"
+#include "core/rng.hpp"
+#include "mapping/mapper_options.hpp"
+#include "mapping/node_selector.hpp"
+#include "mapping/odometry_source.hpp"
+#include "mapping/ply.hpp"
+#include "mapping/point_cloud.hpp"
+#include "test_util.hpp"
+
+namespace fusionmap::mapping {
+namespace {
+
+Eigen::Isometry3d pose(double x, double yaw) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.translation().x() = x;
+  T.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  return T;
+}
+
+/// Frames at 30 Hz over 10 s with the given motion; returns the stamps of the nodes made.
+template <typename Motion>
+std::vector<double> nodes_made(double rate_hz, const NodeOptions& opt, Motion motion) {
+  NodeSelector s(rate_hz, opt);
+  std::vector<double> made;
+  for (int k = 0; k <= 300; ++k) {
+    const double t = k / 30.0;
+    const Eigen::Isometry3d T = motion(t);
+    const FrameDecision d = s.decide(t, T);
+    if (d == FrameDecision::kTooSoon) continue;
+    s.looked_at(t);
+    if (d == FrameDecision::kNode) {
+      s.made_node(t, T);
+      made.push_back(t);
+    }
+  }
+  return made;
+}
+
+// What the update thresholds do at 10 Hz (docs/mapping.md): turning in place at 0.2 rad/s, the
+// robot turns exactly the 0.1 rad threshold in 0.5 s, so rounding decides between that frame
+// and the next: a node every 0.5 or 0.6 s (about 1.8 Hz), whatever the detection rate above
+// that. At 0.21 rad/s it is every 0.5 s. Driving at 0.3 m/s, the 0.1 m threshold lets a node through every 0.4 s
+// (the first 10 Hz frame past 0.33 s).
+TEST(NodeSelector, TheUpdateThresholdsNotTheRateDecideHowOftenAMovingRobotMakesNodes) {
+  const NodeOptions defaults;
+  const auto turning = [](double t) { return pose(0.0, 0.2 * t); };
+  const auto turning_faster = [](double t) { return pose(0.0, 0.21 * t); };
+  const auto driving = [](double t) { return pose(0.3 * t, 0.0); };
+  const std::vector<double> turn10 = nodes_made(10.0, defaults, turning), turn1 = nodes_made(1.0, defaults, turning);
+  for (std::size_t i = 1; i < turn10.size(); ++i) {
+    const double gap = turn10[i] - turn10[i - 1];
+    EXPECT_TRUE(std::abs(gap - 0.5) < 1e-9 || std::abs(gap - 0.6) < 1e-9) << gap;
+  }
+  EXPECT_EQ(turn10.size(), 18u);
+  const std::vector<double> faster = nodes_made(10.0, defaults, turning_faster);
+  EXPECT_EQ(faster.size(), 21u);  // 0, 0.5, ..., 10 s.
+  EXPECT_NEAR(faster[1] - faster[0], 0.5, 1e-9);
+  EXPECT_EQ(turn1.size(), 11u);  // At 1 Hz every frame looked at has turned 0.2 rad.
+  const std::vector<double> drive10 = nodes_made(10.0, defaults, driving);
+  EXPECT_NEAR(drive10[1] - drive10[0], 0.4, 1e-9);
+  EXPECT_EQ(drive10.size(), 26u);
+  NodeOptions every;
+  every.linear_update_m = every.angular_update_rad = 0.0;
+  EXPECT_EQ(nodes_made(10.0, every, turning).size(), 101u);
+  // Standing still, only the first frame makes a node.
+  EXPECT_EQ(nodes_made(10.0, defaults, [](double) { return pose(1.0, 0.3); }).size(), 1u);
+}
+
+TEST(OdometrySource, InterpolatesAndRefusesWhatIsNotThere) {
+  Trajectory tr;
+  for (int k = 0; k <= 10; ++k) {
+    StampedPose p;
+    p.t = 0.1 * k;
+    p.p = {0.3 * p.t, 0.0, 0.0};
+    p.q = Eigen::Quaterniond(Eigen::AngleAxisd(0.2 * p.t, Eigen::Vector3d::UnitZ()));
+    tr.push_back(p);
+  }
+  const OdometrySource odom(tr, "odom.tum");
+  EXPECT_NEAR(odom.measured_rate_hz(), 10.0, 1e-9);
+  const auto T = odom.pose_at(0.45, 0.2);
+  ASSERT_TRUE(T.has_value());
+  EXPECT_NEAR(T->translation().x(), 0.135, 1e-12);
+  EXPECT_NEAR(Eigen::AngleAxisd(T->linear()).angle(), 0.09, 1e-12);
+  EXPECT_FALSE(odom.pose_at(1.5, 0.2).has_value());   // After the end.
+  EXPECT_TRUE(odom.pose_at(1.1, 0.2).has_value());    // Within the gap of the last pose.
+  Trajectory gappy = tr;
+  gappy.erase(gappy.begin() + 3, gappy.begin() + 8);  // 0.2 .. 0.8 s.
+  EXPECT_FALSE(OdometrySource(gappy, "gappy.tum").pose_at(0.5, 0.2).has_value());
+  // Backwards odometry is an error naming the file and the pose.
+  Trajectory back = tr;
+  std::swap(back[4], back[5]);
+  try {
+    OdometrySource bad(back, "back.tum");
+    FAIL() << "accepted odometry that goes backwards";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("back.tum: odometry pose 6"), std::string::npos) << e.what();
+  }
+}
+
+TEST(PointCloud, VoxelFilterKeepsOneCentroidPerVoxelAndNeighboursMatchBruteForce) {
+  Rng rng(5, "cloud");
+  Cloud c;
+  for (int i = 0; i < 4000; ++i) {
+    c.push_back({Eigen::Vector3f(rng.uniform(0, 0.5), rng.uniform(0, 0.5), rng.uniform(0, 0.2)), 10, 20, 30});
+  }
+  const Cloud v = voxel_filter(c, 0.1);
+  EXPECT_EQ(v.size(), 5u * 5u * 2u);
+  EXPECT_EQ(v[0].g, 20);
+  EXPECT_EQ(voxel_filter(c, 0.0).size(), c.size());
+  const NeighbourIndex index(c, 0.05);
+  for (int k = 0; k < 200; ++k) {
+    const Eigen::Vector3f q(rng.uniform(-0.1, 0.6), rng.uniform(-0.1, 0.6), rng.uniform(-0.1, 0.3));
+    double best = 1e9;
+    for (const auto& p : c) best = std::min(best, static_cast<double>((p.p - q).norm()));
+    const double got = index.nearest(q);
+    if (best <= 0.05) EXPECT_NEAR(got, best, 1e-6);
+    else EXPECT_LT(got, 0.0);
+  }
+}
+
+TEST(Ply, RoundTripsAndRefusesATruncatedFile) {
+  test::TempDir dir;
+  Cloud c{{Eigen::Vector3f(1, 2, 3), 255, 0, 7}, {Eigen::Vector3f(-1.5f, 0.25f, 9), 1, 2, 3}};
+  write_ply(dir.file("c.ply"), c);
+  const Cloud back = read_ply(dir.file("c.ply"));
+  ASSERT_EQ(back.size(), 2u);
+  EXPECT_EQ(back[1].p, c[1].p);
+  EXPECT_EQ(back[0].r, 255);
+  EXPECT_EQ(back[0].b, 7);
+  std::string bytes = test::read_file(dir.file("c.ply"));
+  test::write_file(dir.file("cut.ply"), bytes.substr(0, bytes.size() - 5));
+  EXPECT_THROW(read_ply(dir.file("cut.ply")), Error);
+}
+
+TEST(MapperOptions, ReferenceConfigHoldsTheDefaultsAndUnknownKeysAreErrors) {
+  const MapperOptions ref = load_mapper_options(std::string(FUSIONMAP_SOURCE_DIR) + "/config/mapper.yaml");
+  const MapperOptions def;
+  EXPECT_EQ(ref.nodes.linear_update_m, def.nodes.linear_update_m);
+  EXPECT_EQ(ref.nodes.angular_update_rad, def.nodes.angular_update_rad);
+  EXPECT_EQ(ref.cloud.decimation, def.cloud.decimation);
+  EXPECT_EQ(ref.cloud.voxel_size_m, def.cloud.voxel_size_m);
+  EXPECT_EQ(ref.grid.cell_size_m, def.grid.cell_size_m);
+  test::TempDir dir;
+  test::write_file(dir.file("m.yaml"), "mapper:\n  nodes: {linear_update: 0.2}\n");
+  try {
+    load_mapper_options(dir.file("m.yaml"));
+    FAIL() << "accepted an unknown key";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("linear_update"), std::string::npos) << e.what();
+  }
+  test::write_file(dir.file("n.yaml"), "mapper:\n  cloud: {decimation: 0}\n");
+  EXPECT_THROW(load_mapper_options(dir.file("n.yaml")), ConfigError);
+}
+
+}  // namespace
+}  // namespace fusionmap::mapping
