@@ -24,3 +24,18 @@ mapper:
     hit_log_odds: 0.85        # Log-odds added to the cell an obstacle point falls in.
     miss_log_odds: -0.4       # Log-odds added to each cell a ray crosses, and to a ground point's cell.
     clamp_log_odds: 3.5       # Log-odds are kept within +-this, so the map can change its mind.
+  graph:
+    stm_seconds: 5.0          # Short-term memory: nodes newer than this (s) are not loop candidates
+                              # (RTAB-Map's STM is 10 nodes: 1 s at 10 Hz, 10 s at 1 Hz; seconds mean the same at both).
+    proximity_radius_m: 1.0   # Nodes within this of the new one (by odometry) are loop candidates, m; 0 = off.
+    proximity_max_angle_rad: 1.0  # ... if they face within this of it, rad.
+    max_candidates: 2         # The nearest candidates verified per node.
+    min_inliers: 20           # PnP RANSAC inliers a link needs (Vis/MinInliers).
+    loop_sigma_m: 0.02        # Std of a verified link's x and y, m.
+    loop_sigma_rad: 0.02      # Std of its yaw, rad.
+    odometry_sigma_floor_m: 0.002   # Odometry link std = floor + per_m x distance (and the same in rad):
+    odometry_sigma_per_m: 0.02      # a stand-in for the filter's relative covariance, not read yet.
+    odometry_sigma_floor_rad: 0.005
+    odometry_sigma_per_rad: 0.1
+    max_error_sigmas: 3.0     # A loop link farther than this (in its own stds) after optimising is
+                              # rejected and the graph optimised again (RGBD/OptimizeMaxError).

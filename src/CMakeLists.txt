@@ -83,14 +83,16 @@ add_library(fusionmap_vo
 target_link_libraries(fusionmap_vo PUBLIC fusionmap_io)
 
 add_library(fusionmap_mapping
+  mapping/loop_closure.cpp
   mapping/mapper.cpp
   mapping/mapper_options.cpp
   mapping/node_selector.cpp
   mapping/occupancy_grid.cpp
   mapping/odometry_source.cpp
   mapping/ply.cpp
-  mapping/point_cloud.cpp)
-target_link_libraries(fusionmap_mapping PUBLIC fusionmap_io)
+  mapping/point_cloud.cpp
+  mapping/pose_graph.cpp)
+target_link_libraries(fusionmap_mapping PUBLIC fusionmap_vo PRIVATE Ceres::ceres)
 
 add_executable(fusionmap
   app/main.cpp

@@ -57,8 +57,15 @@ nlohmann::json stats_json(const mapping::MapRun& run, long points, const mapping
                {"occupied_cells", grid.occupied()}, {"free_cells", grid.free()}};
   j["update_ms"] = {{"median", percentile(run.update_ms, 0.5)}, {"p95", percentile(run.update_ms, 0.95)},
                     {"max", run.update_ms.empty() ? 0.0 : *std::max_element(run.update_ms.begin(), run.update_ms.end())}};
+  j["links"] = {{"odometry", run.links_of(mapping::LinkType::kOdometry)},
+                {"proximity", run.links_of(mapping::LinkType::kProximity)},
+                {"loop", run.links_of(mapping::LinkType::kLoop)}};
+  j["loop_closures"] = {{"candidates_verified", run.proximity_tried},
+                        {"accepted", run.links_of(mapping::LinkType::kProximity) + run.links_of(mapping::LinkType::kLoop)},
+                        {"rejected_after_optimisation", run.graph.rejected_links}};
+  j["optimisation"] = {{"iterations", run.graph.iterations}, {"converged", run.graph.converged}, {"ms", run.optimize_ms}};
   j["peak_rss_mb"] = peak_rss_mb();
-  j["not_yet"] = "map.db, loop closure, graph optimisation (optimized.tum) and memory management: issue 14";
+  j["not_yet"] = "map.db, appearance-based loop detection, memory management (WM/LTM): issue 14";
   return j;
 }
 }  // namespace
@@ -73,7 +80,7 @@ Runner add_map(CLI::App& app) {
   app.add_option("--detection-rate", o->rate, "Nodes per second: auto (the odometry's own rate) or a number, Hz")
       ->capture_default_str();
   app.add_option("--config", o->config, "Mapper options (config/mapper.yaml documents every key)");
-  app.add_option("--out", o->out, "Output directory: cloud.ply, grid.pgm + grid.yaml, stats.json")->required();
+  app.add_option("--out", o->out, "Output directory: optimized.tum, cloud.ply, grid.pgm + grid.yaml, stats.json")->required();
   return [o]() {
     mapping::MapperOptions opt = o->config.empty() ? mapping::MapperOptions{} : mapping::load_mapper_options(o->config);
     if (o->rate != "auto") {
@@ -93,7 +100,16 @@ Runner add_map(CLI::App& app) {
     });
     fs::create_directories(o->out);
     const fs::path out(o->out);
-    const std::vector<Eigen::Isometry3d> poses = mapping::node_poses(run.nodes);
+    const std::vector<Eigen::Isometry3d> poses = mapping::optimized_poses(run);
+    Trajectory optimized;
+    for (std::size_t i = 0; i < run.nodes.size(); ++i) {
+      StampedPose p;
+      p.t = run.nodes[i].t;
+      p.p = poses[i].translation();
+      p.q = Eigen::Quaterniond(poses[i].linear()).normalized();
+      optimized.push_back(p);
+    }
+    write_tum((out / "optimized.tum").string(), optimized);
     const mapping::Cloud cloud = mapping::assemble_cloud(run.nodes, poses, opt.cloud);
     mapping::write_ply((out / "cloud.ply").string(), cloud);
     const mapping::GlobalGrid grid = mapping::assemble_grid(
@@ -118,7 +134,11 @@ Runner add_map(CLI::App& app) {
     spdlog::info("map: {} points ({} before the {} m voxel filter); grid {}x{} cells of {} m, {} occupied, {} free",
                  cloud.size(), run.raw_points(), opt.cloud.voxel_size_m, grid.width, grid.height, grid.cell_size_m,
                  grid.occupied(), grid.free());
-    spdlog::info("wrote {}/cloud.ply, grid.pgm, grid.yaml and stats.json", o->out);
+    spdlog::info("map: {} odometry and {} proximity links ({} candidates verified, {} rejected after optimising); "
+                 "optimised in {:.0f} ms, {} iterations",
+                 run.links_of(mapping::LinkType::kOdometry), run.links_of(mapping::LinkType::kProximity),
+                 run.proximity_tried, run.graph.rejected_links, run.optimize_ms, run.graph.iterations);
+    spdlog::info("wrote {}/optimized.tum, cloud.ply, grid.pgm, grid.yaml and stats.json", o->out);
     return 0;
   };
 }

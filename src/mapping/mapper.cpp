@@ -2,9 +2,64 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+
+#include "mapping/loop_closure.hpp"
 
 namespace fusionmap::mapping {
+
+int MapRun::links_of(LinkType t) const {
+  int n = 0;
+  for (std::size_t k = 0; k < links.size(); ++k) {
+    const bool rejected = std::find(graph.rejected.begin(), graph.rejected.end(), static_cast<int>(k)) != graph.rejected.end();
+    n += links[k].type == t && !rejected;
+  }
+  return n;
+}
+
+Eigen::Isometry3d MapRun::optimized_pose(std::size_t i) const {
+  const Eigen::Isometry3d& T = nodes[i].T_map_base;
+  if (i >= graph.poses.size()) return T;
+  const Pose2 o = planar(T), g = graph.poses[i];
+  Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
+  out.linear() = Eigen::AngleAxisd(g.yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix() *
+                 Eigen::AngleAxisd(-o.yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix() * T.linear();
+  out.translation() = Eigen::Vector3d(g.x, g.y, T.translation().z());
+  return out;
+}
+
+namespace {
+Link odometry_link(const MapNode& a, const MapNode& b, int ia, const GraphLinkOptions& g) {
+  const Pose2 d = between(planar(a.T_map_base), planar(b.T_map_base));
+  const double st = g.odometry_sigma_floor_m + g.odometry_sigma_per_m * std::hypot(d.x, d.y);
+  const double sr = g.odometry_sigma_floor_rad + g.odometry_sigma_per_rad * std::abs(d.yaw);
+  return {ia, ia + 1, LinkType::kOdometry, d, Eigen::Vector3d(1 / (st * st), 1 / (st * st), 1 / (sr * sr)).asDiagonal()};
+}
+
+/// Verifies the newest node against its proximity candidates; adds the links that pass.
+void link_by_proximity(MapRun& run, const CameraIntrinsics& K, const Eigen::Isometry3d& T_base_camera,
+                       const VoOptions& vo, const GraphLinkOptions& g) {
+  if (g.proximity_radius_m <= 0) return;
+  std::vector<Pose2> poses;
+  std::vector<double> t;
+  for (const MapNode& n : run.nodes) {
+    poses.push_back(planar(n.T_map_base));
+    t.push_back(n.t);
+  }
+  const int i = static_cast<int>(run.nodes.size()) - 1;
+  const Eigen::Matrix3d info =
+      Eigen::Vector3d(1 / (g.loop_sigma_m * g.loop_sigma_m), 1 / (g.loop_sigma_m * g.loop_sigma_m),
+                      1 / (g.loop_sigma_rad * g.loop_sigma_rad)).asDiagonal();
+  for (int j : proximity_candidates(poses, t, i, g)) {
+    ++run.proximity_tried;
+    const Verification v = verify_link(run.nodes[j].features, run.nodes[i].features, K, T_base_camera, vo, g.min_inliers);
+    if (v.ok) run.links.push_back({j, i, LinkType::kProximity, v.measured, info});
+  }
+}
+}  // namespace
 
 long MapRun::raw_points() const {
   long n = 0;
@@ -19,6 +74,8 @@ MapRun run_mapper(const RgbdSequence& seq, const Calibration& calib, const Odome
   run.rate_is_auto = opt.nodes.detection_rate_hz <= 0;
   run.detection_rate_hz = run.rate_is_auto ? odom.measured_rate_hz() : opt.nodes.detection_rate_hz;
   NodeSelector selector(run.detection_rate_hz, opt.nodes);
+  const VoOptions vo;  // The VO's feature and PnP settings.
+  const FeatureExtractor extractor(seq.intrinsics, vo);
   const Eigen::Vector3d p_camera_in_base = calib.T_base_camera.translation();
   for (int k = 0; k < run.frames; ++k) {
     const RgbdEntry& e = seq.frames[k];
@@ -61,10 +118,23 @@ MapRun run_mapper(const RgbdSequence& seq, const Calibration& calib, const Odome
     node.T_map_base = *T;
     node.cloud_in_base = node_cloud(f.rgb, f.depth, seq.intrinsics, calib.T_base_camera, opt.cloud);
     node.grid = make_local_grid(node.cloud_in_base, p_camera_in_base, opt.grid);
+    cv::Mat grey;
+    cv::cvtColor(f.rgb, grey, cv::COLOR_BGR2GRAY);
+    node.features = extractor.extract(grey, f.depth);
     selector.made_node(e.t, *T);
     run.nodes.push_back(std::move(node));
+    const int n = static_cast<int>(run.nodes.size());
+    if (n > 1) run.links.push_back(odometry_link(run.nodes[n - 2], run.nodes[n - 1], n - 2, opt.graph));
+    link_by_proximity(run, seq.intrinsics, calib.T_base_camera, vo, opt.graph);
     run.update_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
   }
+  const auto t0 = std::chrono::steady_clock::now();
+  std::vector<Pose2> initial;
+  for (const MapNode& node : run.nodes) initial.push_back(planar(node.T_map_base));
+  GraphOptions go;
+  go.max_error_sigmas = opt.graph.max_error_sigmas;
+  run.graph = initial.empty() ? GraphResult{} : optimize_graph(initial, run.links, go);
+  run.optimize_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return run;
 }
 
@@ -73,6 +143,12 @@ Cloud assemble_cloud(const std::vector<MapNode>& nodes, const std::vector<Eigen:
   Cloud all;
   for (std::size_t i = 0; i < nodes.size() && i < poses.size(); ++i) append_transformed(nodes[i].cloud_in_base, poses[i], all);
   return voxel_filter(all, opt.voxel_size_m);
+}
+
+std::vector<Eigen::Isometry3d> optimized_poses(const MapRun& run) {
+  std::vector<Eigen::Isometry3d> out;
+  for (std::size_t i = 0; i < run.nodes.size(); ++i) out.push_back(run.optimized_pose(i));
+  return out;
 }
 
 std::vector<Eigen::Isometry3d> node_poses(const std::vector<MapNode>& nodes) {

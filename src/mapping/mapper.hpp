@@ -2,8 +2,11 @@
 // The RGB-D mapper's front end: frames become nodes at the detection rate (mapping/
 // node_selector.hpp) at the odometry's pose for their stamp; each node keeps its decimated
 // cloud and local occupancy grid in base_link, so the map can be re-assembled at other poses.
-// Not here yet (issue 14): the map database, loop closure and proximity detection, graph
-// optimisation, and the memory management (STM / WM / LTM).
+// Each node is linked to the previous one by odometry and, by proximity detection verified with
+// PnP, to older nodes it sees again (mapping/loop_closure.hpp); the graph is optimised once,
+// after the last node (mapping/pose_graph.hpp). Not here yet (issue 14): the map database,
+// appearance-based loop detection, optimising at every loop closure, and the memory management
+// (STM is a time window; there is no WM / LTM transfer).
 #include <functional>
 #include <string>
 #include <vector>
@@ -15,6 +18,8 @@
 #include "mapping/occupancy_grid.hpp"
 #include "mapping/odometry_source.hpp"
 #include "mapping/point_cloud.hpp"
+#include "mapping/pose_graph.hpp"
+#include "vo/features.hpp"
 
 namespace fusionmap::mapping {
 
@@ -24,6 +29,7 @@ struct MapNode {
   Eigen::Isometry3d T_map_base = Eigen::Isometry3d::Identity();  ///< Odometry pose at t.
   Cloud cloud_in_base;                                       ///< Decimated, depth-limited, in base_link.
   LocalGrid grid;
+  FrameFeatures features;                                    ///< ORB keypoints with 3D points, for links.
 };
 
 struct MapRun {
@@ -37,8 +43,15 @@ struct MapRun {
   double first_no_pose_t = 0.0;    ///< Stamp of the first such frame, for the report.
   int bad_frames = 0;              ///< Unreadable frames (counted with reasons, skipped).
   std::vector<std::string> bad_frame_reasons;
-  std::vector<double> update_ms;   ///< Per node: load, cloud and local grid, ms.
+  std::vector<double> update_ms;   ///< Per node: load, cloud, local grid, features and link search, ms.
+  std::vector<Link> links;         ///< Odometry links, then verified proximity links as found.
+  int proximity_tried = 0;         ///< Candidates verified by PnP.
+  GraphResult graph;               ///< The optimised poses (one per node) and rejected links.
+  double optimize_ms = 0.0;
   long raw_points() const;         ///< Points of all node clouds before the voxel filter.
+  int links_of(LinkType t) const;
+  /// The optimised pose of node i: the graph's x, y, yaw with the odometry's z, roll and pitch.
+  Eigen::Isometry3d optimized_pose(std::size_t i) const;
 };
 
 /// Runs the front end over a sequence. `progress(done, total)` is called now and then.
@@ -51,5 +64,7 @@ Cloud assemble_cloud(const std::vector<MapNode>& nodes, const std::vector<Eigen:
 
 /// The nodes' odometry poses.
 std::vector<Eigen::Isometry3d> node_poses(const std::vector<MapNode>& nodes);
+/// The nodes' optimised poses.
+std::vector<Eigen::Isometry3d> optimized_poses(const MapRun& run);
 
 }  // namespace fusionmap::mapping

@@ -26,6 +26,17 @@ void MapperOptions::validate(const std::string& where) const {
   check(grid.hit_log_odds > 0, "grid.hit_log_odds", "must be > 0");
   check(grid.miss_log_odds < 0, "grid.miss_log_odds", "must be < 0");
   check(grid.clamp_log_odds > 0, "grid.clamp_log_odds", "must be > 0");
+  check(graph.stm_seconds >= 0, "graph.stm_seconds", "must be >= 0");
+  check(graph.proximity_radius_m >= 0, "graph.proximity_radius_m", "must be >= 0 (0 = no proximity detection)");
+  check(graph.proximity_max_angle_rad > 0, "graph.proximity_max_angle_rad", "must be > 0");
+  check(graph.max_candidates >= 0, "graph.max_candidates", "must be >= 0");
+  check(graph.min_inliers >= 6, "graph.min_inliers", "must be >= 6");
+  check(graph.loop_sigma_m > 0 && graph.loop_sigma_rad > 0, "graph.loop_sigma_m", "link stds must be > 0");
+  check(graph.odometry_sigma_floor_m > 0 && graph.odometry_sigma_floor_rad > 0, "graph.odometry_sigma_floor_m",
+        "odometry std floors must be > 0");
+  check(graph.odometry_sigma_per_m >= 0 && graph.odometry_sigma_per_rad >= 0, "graph.odometry_sigma_per_m",
+        "must be >= 0");
+  check(graph.max_error_sigmas > 0, "graph.max_error_sigmas", "must be > 0");
 }
 
 MapperOptions load_mapper_options(const std::string& path) {
@@ -57,6 +68,23 @@ MapperOptions load_mapper_options(const std::string& path) {
     g.read("hit_log_odds", o.grid.hit_log_odds);
     g.read("miss_log_odds", o.grid.miss_log_odds);
     g.read("clamp_log_odds", o.grid.clamp_log_odds);
+    g.finish();
+  }
+  if (r.has("graph")) {
+    YamlReader g = r.child("graph");
+    GraphLinkOptions& x = o.graph;
+    g.read("stm_seconds", x.stm_seconds);
+    g.read("proximity_radius_m", x.proximity_radius_m);
+    g.read("proximity_max_angle_rad", x.proximity_max_angle_rad);
+    g.read("max_candidates", x.max_candidates);
+    g.read("min_inliers", x.min_inliers);
+    g.read("loop_sigma_m", x.loop_sigma_m);
+    g.read("loop_sigma_rad", x.loop_sigma_rad);
+    g.read("odometry_sigma_floor_m", x.odometry_sigma_floor_m);
+    g.read("odometry_sigma_per_m", x.odometry_sigma_per_m);
+    g.read("odometry_sigma_floor_rad", x.odometry_sigma_floor_rad);
+    g.read("odometry_sigma_per_rad", x.odometry_sigma_per_rad);
+    g.read("max_error_sigmas", x.max_error_sigmas);
     g.finish();
   }
   r.finish();

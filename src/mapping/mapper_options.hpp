@@ -31,10 +31,30 @@ struct GridOptions {
   double clamp_log_odds = 3.5;         ///< Log-odds are clamped to +-this.
 };
 
+struct GraphLinkOptions {
+  /// Short-term memory: nodes newer than this (s) are left out of proximity search (RTAB-Map's
+  /// STM, 10 nodes there; sized in seconds here so it means the same at 1 Hz and 10 Hz).
+  double stm_seconds = 5.0;
+  double proximity_radius_m = 1.0;      ///< Nodes this near the new one (odometry) are loop candidates, m.
+  double proximity_max_angle_rad = 1.0; ///< ... and facing within this of it, rad.
+  int max_candidates = 2;               ///< Nearest candidates verified per node.
+  int min_inliers = 20;                 ///< PnP RANSAC inliers a link needs (Vis/MinInliers).
+  double loop_sigma_m = 0.02;           ///< Std of a verified link's x and y, m.
+  double loop_sigma_rad = 0.02;         ///< Std of its yaw, rad.
+  /// Odometry link std: sigma = floor + fraction x the motion (a stand-in for the filter's own
+  /// relative covariance, which the mapper does not read yet).
+  double odometry_sigma_floor_m = 0.002;
+  double odometry_sigma_per_m = 0.02;
+  double odometry_sigma_floor_rad = 0.005;
+  double odometry_sigma_per_rad = 0.1;
+  double max_error_sigmas = 3.0;        ///< A loop link worse than this after optimising is rejected (RGBD/OptimizeMaxError).
+};
+
 struct MapperOptions {
   NodeOptions nodes;
   CloudOptions cloud;
   GridOptions grid;
+  GraphLinkOptions graph;
   void validate(const std::string& where) const;
 };
 

@@ -1,0 +1,83 @@
+// Loop closure on a rendered run with drifting odometry: wheels and IMU without the IPS, on the
+// v 0.3, w 0.78 path, which comes back to its start after one lap. Proximity detection finds the
+// places seen again, PnP verifies them, and the optimised trajectory is better than the
+// odometry it was given; a wrong link planted by hand is rejected.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+
+#include "eval/metrics.hpp"
+#include "fusion/runner.hpp"
+#include "mapping/loop_closure.hpp"
+#include "mapping/mapper.hpp"
+#include "sim/camera_writer.hpp"
+#include "sim/simulator.hpp"
+#include "test_util.hpp"
+#include "vo/vo_runner.hpp"
+
+namespace fusionmap::mapping {
+namespace {
+
+Trajectory as_trajectory(const std::vector<MapNode>& nodes, const std::vector<Eigen::Isometry3d>& poses) {
+  Trajectory t;
+  for (std::size_t i = 0; i < nodes.size(); ++i) {
+    StampedPose p;
+    p.t = nodes[i].t;
+    p.p = poses[i].translation();
+    p.q = Eigen::Quaterniond(poses[i].linear()).normalized();
+    t.push_back(p);
+  }
+  return t;
+}
+
+double ate(const Trajectory& gt, const Trajectory& est) {
+  AteOptions o;
+  o.align = AlignMode::kNone;
+  return compute_ate(gt, est, o).translation_m.mean;
+}
+
+TEST(MapperLoop, ProximityLinksTakeOutTheDeadReckoningDrift) {
+  Scenario sc = load_scenario(resolve_scenario("paper_v030_w078"));
+  sc.duration_s = 50.0;
+  sc.camera.rate_hz = 10.0;
+  test::TempDir dir;
+  const SimulationResult sim = simulate(sc, 2);
+  write_simulation(dir.str(), sim, "paper_v030_w078", 2);
+  write_camera_stream(sc, 2, dir.str(), 0);
+  // Dead reckoning: wheels and IMU only, started at the true pose.
+  fusion::FusionConfig cfg = fusion::default_fusion_config();
+  cfg.ips.enabled = false;
+  cfg.initialize_from_ips = false;
+  cfg.heading_hypotheses = 1;
+  cfg.initial_state = {sc.start.x(), sc.start.y(), sc.start.z() + start_yaw_offset(sc, 2), 0, 0, 0, 0, 0, 0, 0};
+  cfg.initial_estimate_covariance = {1e-6, 1e-6, 1e-6, 0.01, 0.01, 0.01, 0.1, 0.1, 1e-5, 1e-3};
+  cfg.finalize();
+  const Trajectory odom = fusion::to_trajectory(fusion::run_fusion(sim.dataset, cfg).filtered);
+  const RgbdSequence seq = read_rgbd_sequence(dir.str());
+  const MapperOptions opt;
+  const MapRun run = run_mapper(seq, sim.dataset.calibration, OdometrySource(odom, "dead reckoning"), opt);
+  const Trajectory& gt = sim.dataset.groundtruth;
+  const double before = ate(gt, as_trajectory(run.nodes, node_poses(run.nodes)));
+  const double after = ate(gt, as_trajectory(run.nodes, optimized_poses(run)));
+  std::printf("loop: %zu nodes, %d proximity links (%d verified, %d rejected); odometry ATE %.1f mm, optimised %.1f mm\n",
+              run.nodes.size(), run.links_of(LinkType::kProximity), run.proximity_tried, run.graph.rejected_links,
+              1e3 * before, 1e3 * after);
+  EXPECT_GT(run.links_of(LinkType::kProximity), 0) << "the loop was not found";
+  // Measured: 5 links, each within 7 mm and 0.003 rad of the true relative pose; ATE 112.8 ->
+  // 59.4 mm.
+  EXPECT_LT(after, 0.7 * before);
+  EXPECT_LT(after, 0.0891);
+
+  // A wrong link planted by hand: node 5 claimed to be 1 m ahead of the last node, facing back.
+  std::vector<Link> links = run.links;
+  const int last = static_cast<int>(run.nodes.size()) - 1;
+  links.push_back({last, 5, LinkType::kLoop, {1.0, 0.0, 3.0}, Eigen::Matrix3d(Eigen::Vector3d(2500, 2500, 2500).asDiagonal())});
+  std::vector<Pose2> initial;
+  for (const MapNode& n : run.nodes) initial.push_back(planar(n.T_map_base));
+  const GraphResult planted = optimize_graph(initial, links, GraphOptions{});
+  ASSERT_GE(planted.rejected_links, 1);
+  EXPECT_EQ(planted.rejected.front(), static_cast<int>(links.size()) - 1);
+}
+
+}  // namespace
+}  // namespace fusionmap::mapping
