@@ -22,6 +22,7 @@ find_package(nlohmann_json REQUIRED)
 find_package(BZip2 REQUIRED)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs features2d calib3d)
 find_package(Ceres 2 REQUIRED)
+find_package(SQLite3 REQUIRED)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 

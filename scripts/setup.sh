@@ -8,7 +8,7 @@ PACKAGES=(
   libeigen3-dev libyaml-cpp-dev libcli11-dev libspdlog-dev libfmt-dev
   nlohmann-json3-dev libgtest-dev libgmock-dev libbenchmark-dev
   libbz2-dev libpng-dev
-  libopencv-dev libceres-dev
+  libopencv-dev libceres-dev libsqlite3-dev
   gnuplot-nox chromium fonts-dejavu-core
 )
 

@@ -84,6 +84,7 @@ target_link_libraries(fusionmap_vo PUBLIC fusionmap_io)
 
 add_library(fusionmap_mapping
   mapping/loop_closure.cpp
+  mapping/map_database.cpp
   mapping/mapper.cpp
   mapping/mapper_options.cpp
   mapping/node_selector.cpp
@@ -92,7 +93,7 @@ add_library(fusionmap_mapping
   mapping/ply.cpp
   mapping/point_cloud.cpp
   mapping/pose_graph.cpp)
-target_link_libraries(fusionmap_mapping PUBLIC fusionmap_vo PRIVATE Ceres::ceres)
+target_link_libraries(fusionmap_mapping PUBLIC fusionmap_vo PRIVATE Ceres::ceres SQLite::SQLite3)
 
 add_executable(fusionmap
   app/main.cpp

@@ -65,14 +65,15 @@ nlohmann::json stats_json(const mapping::MapRun& run, long points, const mapping
                         {"rejected_after_optimisation", run.graph.rejected_links}};
   j["optimisation"] = {{"iterations", run.graph.iterations}, {"converged", run.graph.converged}, {"ms", run.optimize_ms}};
   j["peak_rss_mb"] = peak_rss_mb();
-  j["not_yet"] = "map.db, appearance-based loop detection, memory management (WM/LTM): issue 14";
+  j["resumed_nodes"] = run.resumed_nodes;
+  j["not_yet"] = "appearance-based loop detection, memory management (WM/LTM): issue 14";
   return j;
 }
 }  // namespace
 
 Runner add_map(CLI::App& app) {
   struct Opts {
-    std::string dataset, odom, config, out, rate = "auto";
+    std::string dataset, odom, config, out, db, rate = "auto";
   };
   auto o = std::make_shared<Opts>();
   app.add_option("DATASET", o->dataset, "Directory with an RGB-D sequence (TUM layout or Open3D's rgbd.match)")->required();
@@ -80,7 +81,9 @@ Runner add_map(CLI::App& app) {
   app.add_option("--detection-rate", o->rate, "Nodes per second: auto (the odometry's own rate) or a number, Hz")
       ->capture_default_str();
   app.add_option("--config", o->config, "Mapper options (config/mapper.yaml documents every key)");
-  app.add_option("--out", o->out, "Output directory: optimized.tum, cloud.ply, grid.pgm + grid.yaml, stats.json")->required();
+  app.add_option("--out", o->out, "Output directory: map.db, optimized.tum, cloud.ply, grid.pgm + grid.yaml, stats.json")
+      ->required();
+  app.add_option("--db", o->db, "Map database to write, or to continue when it holds a map (default: OUT/map.db)");
   return [o]() {
     mapping::MapperOptions opt = o->config.empty() ? mapping::MapperOptions{} : mapping::load_mapper_options(o->config);
     if (o->rate != "auto") {
@@ -95,11 +98,16 @@ Runner add_map(CLI::App& app) {
     if (fs::exists(dir / "calibration.yaml")) calib = read_calibration((dir / "calibration.yaml").string());
     else spdlog::warn("{}: no calibration.yaml; the odometry is taken as the camera's pose", o->dataset);
     const mapping::OdometrySource odom(read_trajectory(o->odom), o->odom);
-    const mapping::MapRun run = mapping::run_mapper(seq, calib, odom, opt, [](int done, int total) {
-      if (done % 300 == 0 || done == total) spdlog::info("  map: {}/{} frames", done, total);
-    });
     fs::create_directories(o->out);
     const fs::path out(o->out);
+    mapping::MapDatabase db(o->db.empty() ? (out / "map.db").string() : o->db);
+    const mapping::MapRun run = mapping::run_mapper(
+        seq, calib, odom, opt,
+        [](int done, int total) {
+          if (done % 300 == 0 || done == total) spdlog::info("  map: {}/{} frames", done, total);
+        },
+        &db);
+    if (run.resumed_nodes) spdlog::info("map: continued {} with its {} nodes", db.path(), run.resumed_nodes);
     const std::vector<Eigen::Isometry3d> poses = mapping::optimized_poses(run);
     Trajectory optimized;
     for (std::size_t i = 0; i < run.nodes.size(); ++i) {
@@ -138,7 +146,22 @@ Runner add_map(CLI::App& app) {
                  "optimised in {:.0f} ms, {} iterations",
                  run.links_of(mapping::LinkType::kOdometry), run.links_of(mapping::LinkType::kProximity),
                  run.proximity_tried, run.graph.rejected_links, run.optimize_ms, run.graph.iterations);
-    spdlog::info("wrote {}/optimized.tum, cloud.ply, grid.pgm, grid.yaml and stats.json", o->out);
+    spdlog::info("wrote {}, {}/optimized.tum, cloud.ply, grid.pgm, grid.yaml and stats.json", db.path(), o->out);
+    return 0;
+  };
+}
+
+Runner add_map_info(CLI::App& app) {
+  auto db_path = std::make_shared<std::string>();
+  app.add_option("DB", *db_path, "A map database written by `fusionmap map`")->required();
+  return [db_path]() {
+    if (!fs::exists(*db_path)) throw Error(fmt::format("{}: no such file", *db_path));
+    const mapping::MapDatabase db(*db_path);
+    const mapping::MapCounts c = db.counts();
+    fmt::print("{}: {} nodes from t = {:.3f} to {:.3f} s; links: {} odometry, {} proximity, {} loop; extent x {:.2f} .. "
+               "{:.2f} m, y {:.2f} .. {:.2f} m; integrity {}\n",
+               *db_path, c.nodes, c.t_first, c.t_last, c.links_odometry, c.links_proximity, c.links_loop, c.min_xy.x(),
+               c.max_xy.x(), c.min_xy.y(), c.max_xy.y(), db.integrity());
     return 0;
   };
 }

@@ -15,5 +15,6 @@ Runner add_fuse_bag(CLI::App& app);
 Runner add_rgbd_preview(CLI::App& app);
 Runner add_vo(CLI::App& app);
 Runner add_map(CLI::App& app);
+Runner add_map_info(CLI::App& app);
 
 }  // namespace fusionmap::app

@@ -67,8 +67,34 @@ long MapRun::raw_points() const {
   return n;
 }
 
+namespace {
+/// A node from a decoded frame: its cloud, local grid and features.
+MapNode make_node(int id, double t, const Eigen::Isometry3d& T, const RgbdFrame& f, const CameraIntrinsics& K,
+                  const Calibration& calib, const MapperOptions& opt, const FeatureExtractor& extractor) {
+  MapNode node;
+  node.id = id;
+  node.t = t;
+  node.T_map_base = T;
+  node.cloud_in_base = node_cloud(f.rgb, f.depth, K, calib.T_base_camera, opt.cloud);
+  node.grid = make_local_grid(node.cloud_in_base, calib.T_base_camera.translation(), opt.grid);
+  cv::Mat grey;
+  cv::cvtColor(f.rgb, grey, cv::COLOR_BGR2GRAY);
+  node.features = extractor.extract(grey, f.depth);
+  return node;
+}
+
+/// Why a loaded frame cannot make a node (empty: it can).
+std::string frame_problem(const RgbdEntry& e, const RgbdFrame& f, const FrameLoad& load, const CameraIntrinsics& K) {
+  if (!load.ok) return load.reason;
+  if (f.rgb.size() != f.depth.size() || f.rgb.cols != K.width || f.rgb.rows != K.height) {
+    return fmt::format("{}: {}x{} but the intrinsics are for {}x{}", e.rgb_path, f.rgb.cols, f.rgb.rows, K.width, K.height);
+  }
+  return {};
+}
+}  // namespace
+
 MapRun run_mapper(const RgbdSequence& seq, const Calibration& calib, const OdometrySource& odom,
-                  const MapperOptions& opt, const std::function<void(int, int)>& progress) {
+                  const MapperOptions& opt, const std::function<void(int, int)>& progress, MapDatabase* db) {
   MapRun run;
   run.frames = static_cast<int>(seq.frames.size());
   run.rate_is_auto = opt.nodes.detection_rate_hz <= 0;
@@ -76,10 +102,19 @@ MapRun run_mapper(const RgbdSequence& seq, const Calibration& calib, const Odome
   NodeSelector selector(run.detection_rate_hz, opt.nodes);
   const VoOptions vo;  // The VO's feature and PnP settings.
   const FeatureExtractor extractor(seq.intrinsics, vo);
-  const Eigen::Vector3d p_camera_in_base = calib.T_base_camera.translation();
+  if (db) {
+    for (const StoredNode& n : db->nodes(true)) {
+      run.nodes.push_back(make_node(n.id, n.t, n.T_map_base, n.frame, seq.intrinsics, calib, opt, extractor));
+      selector.made_node(n.t, n.T_map_base);
+    }
+    run.links = db->links();
+    run.resumed_nodes = static_cast<int>(run.nodes.size());
+  }
+  const double t_resume = run.nodes.empty() ? -1e300 : run.nodes.back().t;
   for (int k = 0; k < run.frames; ++k) {
     const RgbdEntry& e = seq.frames[k];
     if (progress && (k % 100 == 0 || k + 1 == run.frames)) progress(k + 1, run.frames);
+    if (e.t <= t_resume) continue;
     const std::optional<Eigen::Isometry3d> T = odom.pose_at(e.t, opt.nodes.max_pose_gap_s);
     if (!T) {
       if (run.no_pose++ == 0) run.first_no_pose_t = e.t;
@@ -98,34 +133,22 @@ MapRun run_mapper(const RgbdSequence& seq, const Calibration& calib, const Odome
     const auto t0 = std::chrono::steady_clock::now();
     RgbdFrame f;
     const FrameLoad load = load_frame(e, seq.depth_scale, f);
-    if (load.ok && (f.rgb.size() != f.depth.size() || f.rgb.cols != seq.intrinsics.width ||
-                    f.rgb.rows != seq.intrinsics.height)) {
+    const std::string problem = frame_problem(e, f, load, seq.intrinsics);
+    if (!problem.empty()) {
       ++run.bad_frames;
-      if (run.bad_frame_reasons.size() < 20) {
-        run.bad_frame_reasons.push_back(fmt::format("{}: {}x{} but the intrinsics are for {}x{}", e.rgb_path, f.rgb.cols,
-                                                    f.rgb.rows, seq.intrinsics.width, seq.intrinsics.height));
-      }
+      if (run.bad_frame_reasons.size() < 20) run.bad_frame_reasons.push_back(problem);
       continue;
     }
-    if (!load.ok) {
-      ++run.bad_frames;
-      if (run.bad_frame_reasons.size() < 20) run.bad_frame_reasons.push_back(load.reason);
-      continue;
-    }
-    MapNode node;
-    node.id = static_cast<int>(run.nodes.size()) + 1;
-    node.t = e.t;
-    node.T_map_base = *T;
-    node.cloud_in_base = node_cloud(f.rgb, f.depth, seq.intrinsics, calib.T_base_camera, opt.cloud);
-    node.grid = make_local_grid(node.cloud_in_base, p_camera_in_base, opt.grid);
-    cv::Mat grey;
-    cv::cvtColor(f.rgb, grey, cv::COLOR_BGR2GRAY);
-    node.features = extractor.extract(grey, f.depth);
+    const int id = static_cast<int>(run.nodes.size()) + 1;
+    run.nodes.push_back(make_node(id, e.t, *T, f, seq.intrinsics, calib, opt, extractor));
     selector.made_node(e.t, *T);
-    run.nodes.push_back(std::move(node));
-    const int n = static_cast<int>(run.nodes.size());
-    if (n > 1) run.links.push_back(odometry_link(run.nodes[n - 2], run.nodes[n - 1], n - 2, opt.graph));
+    const std::size_t first_new_link = run.links.size();
+    if (id > 1) run.links.push_back(odometry_link(run.nodes[id - 2], run.nodes[id - 1], id - 2, opt.graph));
     link_by_proximity(run, seq.intrinsics, calib.T_base_camera, vo, opt.graph);
+    if (db) {
+      db->add_node(id, e.t, *T, f, 1000.0,
+                   std::vector<Link>(run.links.begin() + static_cast<std::ptrdiff_t>(first_new_link), run.links.end()));
+    }
     run.update_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
   }
   const auto t0 = std::chrono::steady_clock::now();
@@ -135,6 +158,7 @@ MapRun run_mapper(const RgbdSequence& seq, const Calibration& calib, const Odome
   go.max_error_sigmas = opt.graph.max_error_sigmas;
   run.graph = initial.empty() ? GraphResult{} : optimize_graph(initial, run.links, go);
   run.optimize_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  if (db && !run.graph.poses.empty()) db->set_optimized(run.graph.poses);
   return run;
 }
 

@@ -13,6 +13,7 @@
 
 #include "io/calibration.hpp"
 #include "io/rgbd.hpp"
+#include "mapping/map_database.hpp"
 #include "mapping/mapper_options.hpp"
 #include "mapping/node_selector.hpp"
 #include "mapping/occupancy_grid.hpp"
@@ -46,6 +47,7 @@ struct MapRun {
   std::vector<double> update_ms;   ///< Per node: load, cloud, local grid, features and link search, ms.
   std::vector<Link> links;         ///< Odometry links, then verified proximity links as found.
   int proximity_tried = 0;         ///< Candidates verified by PnP.
+  int resumed_nodes = 0;           ///< Nodes loaded from the database before this run's frames.
   GraphResult graph;               ///< The optimised poses (one per node) and rejected links.
   double optimize_ms = 0.0;
   long raw_points() const;         ///< Points of all node clouds before the voxel filter.
@@ -54,9 +56,13 @@ struct MapRun {
   Eigen::Isometry3d optimized_pose(std::size_t i) const;
 };
 
-/// Runs the front end over a sequence. `progress(done, total)` is called now and then.
+/// Runs the mapper over a sequence. `progress(done, total)` is called now and then. With a
+/// database, each node is committed as it is made, and a database that already holds nodes is
+/// continued: its nodes and links are loaded (clouds, grids and features rebuilt from the stored
+/// images) and only frames after its last node are taken.
 MapRun run_mapper(const RgbdSequence& seq, const Calibration& calib, const OdometrySource& odom,
-                  const MapperOptions& opt, const std::function<void(int, int)>& progress = {});
+                  const MapperOptions& opt, const std::function<void(int, int)>& progress = {},
+                  MapDatabase* db = nullptr);
 
 /// The nodes' clouds at the given poses (one per node), voxel-filtered as configured.
 Cloud assemble_cloud(const std::vector<MapNode>& nodes, const std::vector<Eigen::Isometry3d>& poses,

@@ -1,0 +1,267 @@
+#include "mapping/map_database.hpp"
+
+#include <fmt/format.h>
+#include <sqlite3.h>
+
+#include <filesystem>
+#include <opencv2/imgcodecs.hpp>
+
+#include "core/error.hpp"
+
+namespace fusionmap::mapping {
+
+namespace {
+constexpr int kApplicationId = 0x464D4150;  // 'FMAP'
+
+/// A prepared statement, finalised on scope exit.
+class Statement {
+ public:
+  Statement(sqlite3* db, const std::string& sql, const std::string& path) : path_(path) {
+    if (sqlite3_prepare_v2(db, sql.c_str(), -1, &st_, nullptr) != SQLITE_OK) {
+      throw Error(fmt::format("{}: {} ({})", path, sqlite3_errmsg(db), sql));
+    }
+  }
+  ~Statement() { sqlite3_finalize(st_); }
+  Statement(const Statement&) = delete;
+  Statement& operator=(const Statement&) = delete;
+  void bind(int i, double v) { sqlite3_bind_double(st_, i, v); }
+  void bind(int i, int v) { sqlite3_bind_int(st_, i, v); }
+  void bind_blob(int i, const std::vector<uchar>& b) {
+    sqlite3_bind_blob(st_, i, b.data(), static_cast<int>(b.size()), SQLITE_TRANSIENT);
+  }
+  bool step() {
+    const int rc = sqlite3_step(st_);
+    if (rc == SQLITE_ROW) return true;
+    if (rc == SQLITE_DONE) return false;
+    throw Error(fmt::format("{}: {}", path_, sqlite3_errmsg(sqlite3_db_handle(st_))));
+  }
+  double real(int c) const { return sqlite3_column_double(st_, c); }
+  int integer(int c) const { return sqlite3_column_int(st_, c); }
+  std::string text(int c) const {
+    const auto* p = sqlite3_column_text(st_, c);
+    return p ? reinterpret_cast<const char*>(p) : "";
+  }
+  std::vector<uchar> blob(int c) const {
+    const auto* p = static_cast<const uchar*>(sqlite3_column_blob(st_, c));
+    return std::vector<uchar>(p, p + sqlite3_column_bytes(st_, c));
+  }
+
+ private:
+  sqlite3_stmt* st_ = nullptr;
+  std::string path_;
+};
+
+const char* kSchema = R"(
+CREATE TABLE IF NOT EXISTS node (
+  id INTEGER PRIMARY KEY, stamp REAL NOT NULL,
+  x REAL, y REAL, z REAL, qx REAL, qy REAL, qz REAL, qw REAL,
+  opt_x REAL, opt_y REAL, opt_yaw REAL);
+CREATE TABLE IF NOT EXISTS image (
+  node_id INTEGER PRIMARY KEY REFERENCES node(id), rgb_jpeg BLOB NOT NULL, depth_png BLOB NOT NULL,
+  depth_scale REAL NOT NULL);
+CREATE TABLE IF NOT EXISTS link (
+  from_id INTEGER NOT NULL, to_id INTEGER NOT NULL, type INTEGER NOT NULL,
+  x REAL, y REAL, yaw REAL, i00 REAL, i01 REAL, i02 REAL, i11 REAL, i12 REAL, i22 REAL,
+  PRIMARY KEY (from_id, to_id, type));
+)";
+}  // namespace
+
+MapDatabase::MapDatabase(const std::string& path) : path_(path) {
+  const bool existed = std::filesystem::exists(path);
+  if (existed && std::filesystem::is_directory(path)) throw Error(fmt::format("{}: is a directory, not a map database", path));
+  if (sqlite3_open_v2(path.c_str(), &db_, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, nullptr) != SQLITE_OK) {
+    const std::string why = db_ ? sqlite3_errmsg(db_) : "out of memory";
+    sqlite3_close(db_);
+    db_ = nullptr;
+    throw Error(fmt::format("{}: cannot open: {}", path, why));
+  }
+  try {
+    check_or_create();
+  } catch (...) {
+    sqlite3_close(db_);
+    db_ = nullptr;
+    throw;
+  }
+}
+
+MapDatabase::~MapDatabase() { sqlite3_close(db_); }
+
+void MapDatabase::exec(const std::string& sql) const {
+  char* msg = nullptr;
+  if (sqlite3_exec(db_, sql.c_str(), nullptr, nullptr, &msg) != SQLITE_OK) {
+    const std::string why = msg ? msg : "unknown error";
+    sqlite3_free(msg);
+    throw Error(fmt::format("{}: {}", path_, why));
+  }
+}
+
+void MapDatabase::check_or_create() {
+  // Reading the header is the first real access: a file that is not SQLite fails here.
+  int app = 0, version = 0, tables = 0;
+  {
+    Statement a(db_, "PRAGMA application_id", path_);
+    if (a.step()) app = a.integer(0);
+    Statement v(db_, "PRAGMA user_version", path_);
+    if (v.step()) version = v.integer(0);
+    Statement t(db_, "SELECT count(*) FROM sqlite_master", path_);
+    if (t.step()) tables = t.integer(0);
+  }
+  if (tables > 0 && app != kApplicationId) {
+    throw Error(fmt::format("{}: an SQLite database, but not a fusionmap map (application_id {:#x})", path_, app));
+  }
+  if (app == kApplicationId && version > kMapSchemaVersion) {
+    throw Error(fmt::format("{}: map schema {} is newer than this build's {}; use a newer fusionmap", path_, version,
+                            kMapSchemaVersion));
+  }
+  if (tables > 0) {
+    const std::string ok = integrity();
+    if (ok != "ok") throw Error(fmt::format("{}: corrupt map database: {}", path_, ok));
+  }
+  exec("PRAGMA journal_mode=WAL");
+  exec("PRAGMA synchronous=NORMAL");
+  exec(kSchema);
+  exec(fmt::format("PRAGMA application_id={}", kApplicationId));
+  exec(fmt::format("PRAGMA user_version={}", kMapSchemaVersion));
+}
+
+std::string MapDatabase::integrity() const {
+  Statement s(db_, "PRAGMA integrity_check", path_);
+  std::string out;
+  while (s.step()) out += (out.empty() ? "" : "; ") + s.text(0);
+  return out;
+}
+
+void MapDatabase::add_node(int id, double t, const Eigen::Isometry3d& T, const RgbdFrame& frame, double depth_scale,
+                           const std::vector<Link>& links_to_it) {
+  std::vector<uchar> rgb, depth;
+  cv::Mat depth16;
+  frame.depth.convertTo(depth16, CV_16U, depth_scale);
+  if (!cv::imencode(".jpg", frame.rgb, rgb, {cv::IMWRITE_JPEG_QUALITY, 90}) || !cv::imencode(".png", depth16, depth)) {
+    throw Error(fmt::format("{}: could not encode the images of node {}", path_, id));
+  }
+  exec("BEGIN IMMEDIATE");
+  try {
+    const Eigen::Quaterniond q(T.linear());
+    Statement n(db_, "INSERT INTO node (id, stamp, x, y, z, qx, qy, qz, qw) VALUES (?,?,?,?,?,?,?,?,?)", path_);
+    n.bind(1, id);
+    n.bind(2, t);
+    for (int k = 0; k < 3; ++k) n.bind(3 + k, T.translation()[k]);
+    n.bind(6, q.x());
+    n.bind(7, q.y());
+    n.bind(8, q.z());
+    n.bind(9, q.w());
+    n.step();
+    Statement im(db_, "INSERT INTO image (node_id, rgb_jpeg, depth_png, depth_scale) VALUES (?,?,?,?)", path_);
+    im.bind(1, id);
+    im.bind_blob(2, rgb);
+    im.bind_blob(3, depth);
+    im.bind(4, depth_scale);
+    im.step();
+    for (const Link& l : links_to_it) {
+      Statement s(db_, "INSERT OR REPLACE INTO link VALUES (?,?,?,?,?,?,?,?,?,?,?,?)", path_);
+      s.bind(1, l.from + 1);
+      s.bind(2, l.to + 1);
+      s.bind(3, static_cast<int>(l.type));
+      s.bind(4, l.measured.x);
+      s.bind(5, l.measured.y);
+      s.bind(6, l.measured.yaw);
+      const Eigen::Matrix3d& I = l.information;
+      const double v[6] = {I(0, 0), I(0, 1), I(0, 2), I(1, 1), I(1, 2), I(2, 2)};
+      for (int k = 0; k < 6; ++k) s.bind(7 + k, v[k]);
+      s.step();
+    }
+    exec("COMMIT");
+  } catch (...) {
+    sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
+    throw;
+  }
+}
+
+void MapDatabase::set_optimized(const std::vector<Pose2>& poses) {
+  exec("BEGIN IMMEDIATE");
+  try {
+    for (std::size_t i = 0; i < poses.size(); ++i) {
+      Statement s(db_, "UPDATE node SET opt_x = ?, opt_y = ?, opt_yaw = ? WHERE id = ?", path_);
+      s.bind(1, poses[i].x);
+      s.bind(2, poses[i].y);
+      s.bind(3, poses[i].yaw);
+      s.bind(4, static_cast<int>(i) + 1);
+      s.step();
+    }
+    exec("COMMIT");
+  } catch (...) {
+    sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
+    throw;
+  }
+}
+
+std::vector<StoredNode> MapDatabase::nodes(bool images) const {
+  std::vector<StoredNode> out;
+  Statement s(db_,
+              images ? "SELECT n.id, n.stamp, n.x, n.y, n.z, n.qx, n.qy, n.qz, n.qw, i.rgb_jpeg, i.depth_png, i.depth_scale "
+                       "FROM node n JOIN image i ON i.node_id = n.id ORDER BY n.id"
+                     : "SELECT id, stamp, x, y, z, qx, qy, qz, qw FROM node ORDER BY id",
+              path_);
+  while (s.step()) {
+    StoredNode n;
+    n.id = s.integer(0);
+    n.t = s.real(1);
+    n.T_map_base.translation() = Eigen::Vector3d(s.real(2), s.real(3), s.real(4));
+    n.T_map_base.linear() = Eigen::Quaterniond(s.real(8), s.real(5), s.real(6), s.real(7)).normalized().toRotationMatrix();
+    if (images) {
+      n.frame.t = n.t;
+      n.frame.rgb = cv::imdecode(s.blob(9), cv::IMREAD_COLOR);
+      const cv::Mat d16 = cv::imdecode(s.blob(10), cv::IMREAD_UNCHANGED);
+      if (n.frame.rgb.empty() || d16.empty() || d16.type() != CV_16UC1) {
+        throw Error(fmt::format("{}: node {}: its stored images do not decode", path_, n.id));
+      }
+      d16.convertTo(n.frame.depth, CV_32F, 1.0 / s.real(11));
+    }
+    out.push_back(std::move(n));
+  }
+  return out;
+}
+
+std::vector<Link> MapDatabase::links() const {
+  std::vector<Link> out;
+  Statement s(db_, "SELECT * FROM link ORDER BY to_id, from_id, type", path_);
+  while (s.step()) {
+    Link l;
+    l.from = s.integer(0) - 1;
+    l.to = s.integer(1) - 1;
+    const int type = s.integer(2);
+    if (type < 0 || type > 2) throw Error(fmt::format("{}: link {}-{} has unknown type {}", path_, l.from + 1, l.to + 1, type));
+    l.type = static_cast<LinkType>(type);
+    l.measured = {s.real(3), s.real(4), s.real(5)};
+    l.information << s.real(6), s.real(7), s.real(8), s.real(7), s.real(9), s.real(10), s.real(8), s.real(10), s.real(11);
+    out.push_back(l);
+  }
+  return out;
+}
+
+MapCounts MapDatabase::counts() const {
+  MapCounts c;
+  {
+    Statement s(db_, "SELECT count(*), min(x), min(y), max(x), max(y), min(stamp), max(stamp) FROM node", path_);
+    if (s.step()) {
+      c.nodes = s.integer(0);
+      c.min_xy = {s.real(1), s.real(2)};
+      c.max_xy = {s.real(3), s.real(4)};
+      c.t_first = s.real(5);
+      c.t_last = s.real(6);
+    }
+  }
+  Statement s(db_, "SELECT type, count(*) FROM link GROUP BY type", path_);
+  while (s.step()) {
+    const int n = s.integer(1);
+    switch (s.integer(0)) {
+      case 0: c.links_odometry = n; break;
+      case 1: c.links_loop = n; break;
+      case 2: c.links_proximity = n; break;
+      default: break;
+    }
+  }
+  return c;
+}
+
+}  // namespace fusionmap::mapping
