@@ -10,6 +10,9 @@ mapper:
     angular_update_rad: 0.1   # ... or turned this much (RGBD/AngularUpdate), rad; 0 = not checked. Both 0:
                               # every frame at the detection rate makes a node.
     max_pose_gap_s: 0.2       # A frame with no odometry pose within this (s) makes no node (counted).
+    max_heading_std_rad: 0.0  # With the odometry's covariance (--odom-csv): no node while the heading std is
+                              # above this, rad; 0 = off. 0.0349 (2 deg) keeps a driven map from its unsettled
+                              # start; a scan turning in place learns its heading too slowly and would get no node.
   cloud:
     decimation: 4             # Use every 4th pixel in each image direction (RTAB-Map's cloud export default).
     min_depth_m: 0.2          # Nearer depth is dropped, m.
@@ -39,3 +42,5 @@ mapper:
     odometry_sigma_per_rad: 0.1
     max_error_sigmas: 3.0     # A loop link farther than this (in its own stds) after optimising is
                               # rejected and the graph optimised again (RGBD/OptimizeMaxError).
+    absolute_priors: true     # With the odometry's covariance: each node's fused pose is an absolute prior
+                              # weighted by the filter's covariance (the IPS anchors the map frame).

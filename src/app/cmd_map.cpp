@@ -50,7 +50,9 @@ nlohmann::json stats_json(const mapping::MapRun& run, long points, const mapping
   j["frames"] = run.frames;
   j["nodes"] = run.nodes.size();
   j["frames_dropped"] = {{"detection_rate", run.too_soon}, {"not_moved", run.not_moved},
-                         {"no_odometry_pose", run.no_pose}, {"unreadable", run.bad_frames}};
+                         {"no_odometry_pose", run.no_pose}, {"heading_unknown", run.heading_unknown},
+                         {"unreadable", run.bad_frames}};
+  j["absolute_priors"] = run.priors;
   j["points"] = {{"raw", run.raw_points()}, {"after_voxel_filter", points}, {"decimation", opt.cloud.decimation},
                  {"max_depth_m", opt.cloud.max_depth_m}, {"voxel_size_m", opt.cloud.voxel_size_m}};
   j["grid"] = {{"cell_size_m", grid.cell_size_m}, {"width", grid.width}, {"height", grid.height},
@@ -73,11 +75,13 @@ nlohmann::json stats_json(const mapping::MapRun& run, long points, const mapping
 
 Runner add_map(CLI::App& app) {
   struct Opts {
-    std::string dataset, odom, config, out, db, rate = "auto";
+    std::string dataset, odom, odom_csv, config, out, db, rate = "auto";
   };
   auto o = std::make_shared<Opts>();
   app.add_option("DATASET", o->dataset, "Directory with an RGB-D sequence (TUM layout or Open3D's rgbd.match)")->required();
   app.add_option("--odom", o->odom, "Odometry (TUM, base_link poses): `fusionmap fuse` output or vo.tum")->required();
+  app.add_option("--odom-csv", o->odom_csv,
+                 "The odometry's covariance: the diagnostics CSV of `fusionmap fuse` (default: the CSV beside --odom, if it is one)");
   app.add_option("--detection-rate", o->rate, "Nodes per second: auto (the odometry's own rate) or a number, Hz")
       ->capture_default_str();
   app.add_option("--config", o->config, "Mapper options (config/mapper.yaml documents every key)");
@@ -97,7 +101,15 @@ Runner add_map(CLI::App& app) {
     Calibration calib;
     if (fs::exists(dir / "calibration.yaml")) calib = read_calibration((dir / "calibration.yaml").string());
     else spdlog::warn("{}: no calibration.yaml; the odometry is taken as the camera's pose", o->dataset);
-    const mapping::OdometrySource odom(read_trajectory(o->odom), o->odom);
+    mapping::OdometrySource odom(read_trajectory(o->odom), o->odom);
+    const std::string beside = fs::path(o->odom).replace_extension(".csv").string();
+    if (!o->odom_csv.empty()) {
+      odom.set_covariances(mapping::read_odometry_covariance(o->odom_csv, true));
+    } else if (fs::exists(beside)) {
+      odom.set_covariances(mapping::read_odometry_covariance(beside, false));
+    }
+    spdlog::info("map: odometry {} ({:.2f} Hz), {}", o->odom, odom.measured_rate_hz(),
+                 odom.has_covariance() ? "with the filter's covariance" : "without a covariance");
     fs::create_directories(o->out);
     const fs::path out(o->out);
     mapping::MapDatabase db(o->db.empty() ? (out / "map.db").string() : o->db);
@@ -130,13 +142,17 @@ Runner add_map(CLI::App& app) {
     mapping::write_grid((out / "grid").string(), grid);
     write_text_file((out / "stats.json").string(), stats_json(run, static_cast<long>(cloud.size()), grid, opt, o->odom).dump(2) + "\n");
     spdlog::info("map: {} frames, {} nodes at {:.2f} Hz{} ({} dropped by the rate, {} not moved {} m / {} rad, {} without an "
-                 "odometry pose, {} unreadable)",
+                 "odometry pose, {} while the heading was unknown, {} unreadable)",
                  run.frames, run.nodes.size(), run.detection_rate_hz, run.rate_is_auto ? " (auto: the odometry's rate)" : "",
                  run.too_soon, run.not_moved, opt.nodes.linear_update_m, opt.nodes.angular_update_rad, run.no_pose,
-                 run.bad_frames);
+                 run.heading_unknown, run.bad_frames);
     if (run.no_pose) {
       spdlog::warn("  {} frames had no odometry pose within {} s (the first at t = {:.3f}); they made no node", run.no_pose,
                    opt.nodes.max_pose_gap_s, run.first_no_pose_t);
+    }
+    if (run.nodes.empty() && run.heading_unknown > 0) {
+      spdlog::warn("  no node: the odometry's heading std never fell below nodes.max_heading_std_rad ({} rad)",
+                   opt.nodes.max_heading_std_rad);
     }
     for (const std::string& r : run.bad_frame_reasons) spdlog::warn("  skipped: {}", r);
     spdlog::info("map: {} points ({} before the {} m voxel filter); grid {}x{} cells of {} m, {} occupied, {} free",

@@ -207,7 +207,11 @@ HeadingHypotheses start_engines(const std::vector<Measurement>& ms, const Fusion
 
 }  // namespace
 
-FusionRun run_fusion(const Dataset& d, const FusionConfig& cfg, const RunOptions& opt) {
+FusionRun run_fusion(const Dataset& d, const FusionConfig& given, const RunOptions& opt) {
+  // finalize() fills what was left empty and checks every value; on a finalised config it changes
+  // nothing. Taking a config straight from default_fusion_config() used to index an empty state.
+  FusionConfig cfg = given;
+  cfg.finalize();
   FusionRun run;
   std::vector<Measurement> ms = make_measurements(d, cfg, run.preprocess);
   if (ms.empty()) throw Error("fusion: the dataset gives no measurement to fuse (every sensor empty or disabled)");

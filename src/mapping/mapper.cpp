@@ -120,6 +120,11 @@ MapRun run_mapper(const RgbdSequence& seq, const Calibration& calib, const Odome
       if (run.no_pose++ == 0) run.first_no_pose_t = e.t;
       continue;
     }
+    if (odom.has_covariance() && opt.nodes.max_heading_std_rad > 0 &&
+        std::sqrt(odom.covariance_at(e.t)(2, 2)) > opt.nodes.max_heading_std_rad) {
+      ++run.heading_unknown;
+      continue;
+    }
     const FrameDecision d = selector.decide(e.t, *T);
     if (d == FrameDecision::kTooSoon) {
       ++run.too_soon;
@@ -156,7 +161,15 @@ MapRun run_mapper(const RgbdSequence& seq, const Calibration& calib, const Odome
   for (const MapNode& node : run.nodes) initial.push_back(planar(node.T_map_base));
   GraphOptions go;
   go.max_error_sigmas = opt.graph.max_error_sigmas;
-  run.graph = initial.empty() ? GraphResult{} : optimize_graph(initial, run.links, go);
+  std::vector<Prior> priors;
+  if (odom.has_covariance() && opt.graph.absolute_priors) {
+    for (std::size_t i = 0; i < run.nodes.size(); ++i) {
+      const Eigen::Matrix3d cov = odom.covariance_at(run.nodes[i].t) + 1e-10 * Eigen::Matrix3d::Identity();
+      priors.push_back({static_cast<int>(i), initial[i], cov.inverse()});
+    }
+  }
+  run.priors = static_cast<int>(priors.size());
+  run.graph = initial.empty() ? GraphResult{} : optimize_graph(initial, run.links, go, priors);
   run.optimize_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   if (db && !run.graph.poses.empty()) db->set_optimized(run.graph.poses);
   return run;

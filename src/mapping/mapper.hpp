@@ -41,6 +41,8 @@ struct MapRun {
   int too_soon = 0;                ///< Dropped by the detection rate.
   int not_moved = 0;               ///< Dropped by the linear / angular update thresholds.
   int no_pose = 0;                 ///< No odometry pose within max_pose_gap_s of the frame.
+  int heading_unknown = 0;         ///< Odometry heading std above max_heading_std_rad.
+  int priors = 0;                  ///< Absolute priors in the graph (nodes, with the odometry's covariance).
   double first_no_pose_t = 0.0;    ///< Stamp of the first such frame, for the report.
   int bad_frames = 0;              ///< Unreadable frames (counted with reasons, skipped).
   std::vector<std::string> bad_frame_reasons;

@@ -15,6 +15,7 @@ void MapperOptions::validate(const std::string& where) const {
   check(nodes.linear_update_m >= 0, "nodes.linear_update_m", "must be >= 0");
   check(nodes.angular_update_rad >= 0, "nodes.angular_update_rad", "must be >= 0");
   check(nodes.max_pose_gap_s > 0, "nodes.max_pose_gap_s", "must be > 0");
+  check(nodes.max_heading_std_rad >= 0, "nodes.max_heading_std_rad", "must be >= 0 (0 = off)");
   check(cloud.decimation >= 1 && cloud.decimation <= 64, "cloud.decimation", "must be in [1, 64]");
   check(cloud.min_depth_m > 0, "cloud.min_depth_m", "must be > 0");
   check(cloud.max_depth_m > cloud.min_depth_m, "cloud.max_depth_m", "must exceed min_depth_m");
@@ -49,6 +50,7 @@ MapperOptions load_mapper_options(const std::string& path) {
     n.read("linear_update_m", o.nodes.linear_update_m);
     n.read("angular_update_rad", o.nodes.angular_update_rad);
     n.read("max_pose_gap_s", o.nodes.max_pose_gap_s);
+    n.read("max_heading_std_rad", o.nodes.max_heading_std_rad);
     n.finish();
   }
   if (r.has("cloud")) {
@@ -85,6 +87,7 @@ MapperOptions load_mapper_options(const std::string& path) {
     g.read("odometry_sigma_floor_rad", x.odometry_sigma_floor_rad);
     g.read("odometry_sigma_per_rad", x.odometry_sigma_per_rad);
     g.read("max_error_sigmas", x.max_error_sigmas);
+    g.read("absolute_priors", x.absolute_priors);
     g.finish();
   }
   r.finish();

@@ -12,6 +12,11 @@ struct NodeOptions {
   double linear_update_m = 0.1;     ///< A frame makes a node only after this much motion (RGBD/LinearUpdate), m.
   double angular_update_rad = 0.1;  ///< ... or this much rotation (RGBD/AngularUpdate), rad.
   double max_pose_gap_s = 0.2;      ///< A frame farther than this from every odometry pose gets none, s.
+  /// With the odometry's covariance: no node while its heading std exceeds this, rad (0 = off).
+  /// The fused heading is unknown at the start (no magnetometer) and learnt from driving; 0.0349
+  /// (2 deg) keeps a driven map from its unsettled start, but a scan turning in place learns its
+  /// heading too slowly for that (std 0.2 rad after 7 s) and would make no node, so it is off.
+  double max_heading_std_rad = 0.0;
 };
 
 struct CloudOptions {
@@ -48,6 +53,9 @@ struct GraphLinkOptions {
   double odometry_sigma_floor_rad = 0.005;
   double odometry_sigma_per_rad = 0.1;
   double max_error_sigmas = 3.0;        ///< A loop link worse than this after optimising is rejected (RGBD/OptimizeMaxError).
+  /// With the odometry's covariance: each node's odometry pose is an absolute prior, weighted by
+  /// the filter's covariance (the fused odometry is in the map frame, anchored by the IPS).
+  bool absolute_priors = true;
 };
 
 struct MapperOptions {

@@ -54,13 +54,29 @@ struct LinkResidual {
   Eigen::Matrix3d sqrt_info_;
 };
 
+struct PriorResidual {
+  PriorResidual(const Pose2& m, const Eigen::Matrix3d& sqrt_info) : m_(m), sqrt_info_(sqrt_info) {}
+
+  template <typename T>
+  bool operator()(const T* a, T* r) const {
+    Eigen::Matrix<T, 3, 1> e;
+    e << a[0] - T(m_.x), a[1] - T(m_.y), wrap(a[2] - T(m_.yaw));
+    Eigen::Map<Eigen::Matrix<T, 3, 1>> out(r);
+    out = sqrt_info_.cast<T>() * e;
+    return true;
+  }
+
+  Pose2 m_;
+  Eigen::Matrix3d sqrt_info_;
+};
+
 Eigen::Matrix3d sqrt_information(const Eigen::Matrix3d& info) {
   // info = L L^T; the residual weight is L^T, so |L^T e|^2 = e^T info e.
   return Eigen::LLT<Eigen::Matrix3d>(info).matrixL().transpose();
 }
 
 GraphResult solve(std::vector<Pose2> poses, const std::vector<Link>& links, const std::vector<bool>& active,
-                  const GraphOptions& opt) {
+                  const GraphOptions& opt, const std::vector<Prior>& priors) {
   GraphResult out;
   std::vector<std::array<double, 3>> x(poses.size());
   for (std::size_t i = 0; i < poses.size(); ++i) x[i] = {poses[i].x, poses[i].y, poses[i].yaw};
@@ -72,7 +88,11 @@ GraphResult solve(std::vector<Pose2> poses, const std::vector<Link>& links, cons
     ceres::LossFunction* loss = l.type == LinkType::kOdometry ? nullptr : new ceres::CauchyLoss(opt.loop_loss_scale);
     problem.AddResidualBlock(cost, loss, x[l.from].data(), x[l.to].data());
   }
-  if (!x.empty() && problem.HasParameterBlock(x[0].data())) problem.SetParameterBlockConstant(x[0].data());
+  for (const Prior& p : priors) {
+    auto* cost = new ceres::AutoDiffCostFunction<PriorResidual, 3, 3>(new PriorResidual(p.pose, sqrt_information(p.information)));
+    problem.AddResidualBlock(cost, nullptr, x[p.node].data());
+  }
+  if (priors.empty() && !x.empty() && problem.HasParameterBlock(x[0].data())) problem.SetParameterBlockConstant(x[0].data());
   ceres::Solver::Options so;
   so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
   so.max_num_iterations = opt.max_iterations;
@@ -94,11 +114,12 @@ double link_error_sigmas(const std::vector<Pose2>& poses, const Link& l) {
   return std::sqrt(e.dot(l.information * e));
 }
 
-GraphResult optimize_graph(std::vector<Pose2> initial, const std::vector<Link>& links, const GraphOptions& opt) {
+GraphResult optimize_graph(std::vector<Pose2> initial, const std::vector<Link>& links, const GraphOptions& opt,
+                           const std::vector<Prior>& priors) {
   std::vector<bool> active(links.size(), true);
   std::vector<int> rejected;
   for (;;) {
-    GraphResult r = solve(initial, links, active, opt);
+    GraphResult r = solve(initial, links, active, opt, priors);
     // The worst loop link beyond the bound goes; then the rest are judged again without it.
     int worst = -1;
     double worst_err = opt.max_error_sigmas;

@@ -24,6 +24,13 @@ struct Link {
   Eigen::Matrix3d information = Eigen::Matrix3d::Identity();  ///< Inverse covariance of (x, y, yaw).
 };
 
+/// An absolute prior on a node: the fused odometry's own pose and covariance (x, y, yaw).
+struct Prior {
+  int node = 0;
+  Pose2 pose;
+  Eigen::Matrix3d information = Eigen::Matrix3d::Identity();
+};
+
 struct GraphOptions {
   double loop_loss_scale = 3.0;   ///< Cauchy loss scale of loop links, in sigmas of the link.
   double max_error_sigmas = 3.0;  ///< A loop link worse than this after optimising is rejected.
@@ -42,8 +49,9 @@ struct GraphResult {
 Pose2 between(const Pose2& a, const Pose2& b);
 Pose2 compose(const Pose2& a, const Pose2& a_to_b);
 
-/// Optimises with the first pose held fixed.
-GraphResult optimize_graph(std::vector<Pose2> initial, const std::vector<Link>& links, const GraphOptions& opt);
+/// Optimises; without priors the first pose is held fixed, with them they anchor the map.
+GraphResult optimize_graph(std::vector<Pose2> initial, const std::vector<Link>& links, const GraphOptions& opt,
+                           const std::vector<Prior>& priors = {});
 
 /// A link's error in sigmas, sqrt(r^T I r), at the given poses.
 double link_error_sigmas(const std::vector<Pose2>& poses, const Link& link);

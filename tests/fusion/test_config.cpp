@@ -5,6 +5,8 @@
 #include "core/error.hpp"
 #include "fusion/bag_fusion.hpp"
 #include "fusion/config.hpp"
+#include "fusion/runner.hpp"
+#include "sim/simulator.hpp"
 #include "test_util.hpp"
 
 namespace fusionmap::fusion {
@@ -120,4 +122,23 @@ TEST(FusionConfig, InfiniteThresholdDisablesGate) {
   EXPECT_EQ(load_fusion_config(d.file("c.yaml")).ips.rejection_threshold, kNoGate);
 }
 
+}  // namespace fusionmap::fusion
+
+namespace fusionmap::fusion {
+namespace {
+
+// default_fusion_config() leaves the state vectors empty until finalize(); run_fusion finalises
+// its own copy, so a config used straight away runs (it used to index an empty initial state).
+TEST(Config, RunFusionTakesAConfigThatWasNotFinalised) {
+  Scenario sc = load_scenario(resolve_scenario("stationary"));
+  sc.duration_s = 5.0;
+  const SimulationResult sim = simulate(sc, 1);
+  const FusionConfig raw = default_fusion_config();
+  ASSERT_TRUE(raw.initial_state.empty());
+  const FusionRun run = run_fusion(sim.dataset, raw);
+  EXPECT_GT(run.filtered.size(), 30u);
+  EXPECT_TRUE(run.filtered.back().x.allFinite());
+}
+
+}  // namespace
 }  // namespace fusionmap::fusion

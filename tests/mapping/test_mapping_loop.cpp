@@ -4,10 +4,12 @@
 // odometry it was given; a wrong link planted by hand is rejected.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 
 #include "eval/metrics.hpp"
 #include "fusion/runner.hpp"
+#include "io/csv.hpp"
 #include "mapping/loop_closure.hpp"
 #include "mapping/mapper.hpp"
 #include "sim/camera_writer.hpp"
@@ -36,14 +38,31 @@ double ate(const Trajectory& gt, const Trajectory& est) {
   return compute_ate(gt, est, o).translation_m.mean;
 }
 
-TEST(MapperLoop, ProximityLinksTakeOutTheDeadReckoningDrift) {
-  Scenario sc = load_scenario(resolve_scenario("paper_v030_w078"));
-  sc.duration_s = 50.0;
-  sc.camera.rate_hz = 10.0;
+/// 50 s of the v 0.3, w 0.78 path (one lap and a bit) rendered at 10 Hz, once per process.
+struct Lap {
+  Scenario sc;
   test::TempDir dir;
-  const SimulationResult sim = simulate(sc, 2);
-  write_simulation(dir.str(), sim, "paper_v030_w078", 2);
-  write_camera_stream(sc, 2, dir.str(), 0);
+  SimulationResult sim;
+  Lap() {
+    sc = load_scenario(resolve_scenario("paper_v030_w078"));
+    sc.duration_s = 50.0;
+    sc.camera.rate_hz = 10.0;
+    sim = simulate(sc, 2);
+    write_simulation(dir.str(), sim, "paper_v030_w078", 2);
+    write_camera_stream(sc, 2, dir.str(), 0);
+  }
+};
+
+const Lap& lap() {
+  static const Lap l;
+  return l;
+}
+
+TEST(MapperLoop, ProximityLinksTakeOutTheDeadReckoningDrift) {
+  const Lap& l = lap();
+  const Scenario& sc = l.sc;
+  const SimulationResult& sim = l.sim;
+  const test::TempDir& dir = l.dir;
   // Dead reckoning: wheels and IMU only, started at the true pose.
   fusion::FusionConfig cfg = fusion::default_fusion_config();
   cfg.ips.enabled = false;
@@ -77,6 +96,45 @@ TEST(MapperLoop, ProximityLinksTakeOutTheDeadReckoningDrift) {
   const GraphResult planted = optimize_graph(initial, links, GraphOptions{});
   ASSERT_GE(planted.rejected_links, 1);
   EXPECT_EQ(planted.rejected.front(), static_cast<int>(links.size()) - 1);
+}
+
+// The fused odometry (IPS, wheels, IMU) with the filter's covariance as absolute priors: the
+// optimised map is never worse than the odometry it was given (at most 1.1x its ATE), and with
+// the heading gate on, no node is made before the fused heading is known to 2 degrees.
+TEST(MapperLoop, WithFusedOdometryTheOptimisedMapIsNoWorseThanItsOdometry) {
+  const Lap& l = lap();
+  const fusion::FusionRun fused = fusion::run_fusion(l.sim.dataset, fusion::default_fusion_config());
+  OdometrySource odom(fusion::to_trajectory(fused.filtered), "fused");
+  test::TempDir out;
+  write_text_file(out.file("fused.csv"), fusion::format_diagnostics(fused.filtered));
+  odom.set_covariances(read_odometry_covariance(out.file("fused.csv"), true));
+  const RgbdSequence seq = read_rgbd_sequence(l.dir.str());
+  const MapRun run = run_mapper(seq, l.sim.dataset.calibration, odom, MapperOptions{});
+  const Trajectory& gt = l.sim.dataset.groundtruth;
+  const double before = ate(gt, as_trajectory(run.nodes, node_poses(run.nodes)));
+  const double after = ate(gt, as_trajectory(run.nodes, optimized_poses(run)));
+  std::printf("fused: %zu nodes, %d priors, %d proximity links (%d rejected); odometry ATE %.1f mm, optimised %.1f mm\n",
+              run.nodes.size(), run.priors, run.links_of(LinkType::kProximity), run.graph.rejected_links, 1e3 * before,
+              1e3 * after);
+  EXPECT_EQ(run.priors, static_cast<int>(run.nodes.size()));
+  EXPECT_LE(after, 1.1 * before);
+
+  MapperOptions gated;
+  gated.nodes.max_heading_std_rad = 2.0 * M_PI / 180.0;
+  const MapRun g = run_mapper(seq, l.sim.dataset.calibration, odom, gated);
+  ASSERT_FALSE(g.nodes.empty());
+  const double first = g.nodes.front().t;
+  double t_known = -1;
+  for (const auto& s : fused.filtered) {
+    if (std::sqrt(s.P(2, 2)) <= gated.nodes.max_heading_std_rad) {
+      t_known = s.t;
+      break;
+    }
+  }
+  std::printf("heading gate: %d frames held back, first node at %.1f s (heading std <= 2 deg from %.1f s)\n",
+              g.heading_unknown, first, t_known);
+  EXPECT_GT(g.heading_unknown, 0);
+  EXPECT_GE(first, t_known - 0.1);
 }
 
 }  // namespace
