@@ -93,24 +93,81 @@ std::string frame_problem(const RgbdEntry& e, const RgbdFrame& f, const FrameLoa
 }
 }  // namespace
 
+Mapper::Mapper(const CameraIntrinsics& K, const Calibration& calib, double rate_hz, const MapperOptions& opt,
+               MapDatabase* db)
+    : K_(K), calib_(calib), opt_(opt), db_(db), selector_(rate_hz, opt.nodes), extractor_(K, vo_) {
+  run_.detection_rate_hz = rate_hz;
+  if (!db_) return;
+  for (const StoredNode& n : db_->nodes(true)) {
+    run_.nodes.push_back(make_node(n.id, n.t, n.T_map_base, n.frame, K_, calib_, opt_, extractor_));
+    selector_.made_node(n.t, n.T_map_base);
+  }
+  run_.links = db_->links();
+  run_.resumed_nodes = static_cast<int>(run_.nodes.size());
+}
+
+FrameDecision Mapper::consider(double t, const Eigen::Isometry3d& T, double heading_std) {
+  if (heading_std >= 0 && opt_.nodes.max_heading_std_rad > 0 && heading_std > opt_.nodes.max_heading_std_rad) {
+    ++run_.heading_unknown;
+    return FrameDecision::kTooSoon;
+  }
+  const FrameDecision d = selector_.decide(t, T);
+  if (d == FrameDecision::kTooSoon) {
+    ++run_.too_soon;
+    return d;
+  }
+  selector_.looked_at(t);
+  if (d == FrameDecision::kNotMoved) ++run_.not_moved;
+  return d;
+}
+
+void Mapper::add_node(double t, const Eigen::Isometry3d& T, const RgbdFrame& f, const Eigen::Matrix3d* cov) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const int id = static_cast<int>(run_.nodes.size()) + 1;
+  run_.nodes.push_back(make_node(id, t, T, f, K_, calib_, opt_, extractor_));
+  if (cov) {
+    run_.nodes.back().has_covariance = true;
+    run_.nodes.back().covariance = *cov;
+  }
+  selector_.made_node(t, T);
+  const std::size_t first_new_link = run_.links.size();
+  if (id > 1) run_.links.push_back(odometry_link(run_.nodes[id - 2], run_.nodes[id - 1], id - 2, opt_.graph));
+  link_by_proximity(run_, K_, calib_.T_base_camera, vo_, opt_.graph);
+  if (db_) {
+    db_->add_node(id, t, T, f, 1000.0,
+                  std::vector<Link>(run_.links.begin() + static_cast<std::ptrdiff_t>(first_new_link), run_.links.end()));
+  }
+  run_.update_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+}
+
+void Mapper::finish() {
+  const auto t0 = std::chrono::steady_clock::now();
+  std::vector<Pose2> initial;
+  std::vector<Prior> priors;
+  for (std::size_t i = 0; i < run_.nodes.size(); ++i) {
+    const MapNode& node = run_.nodes[i];
+    initial.push_back(planar(node.T_map_base));
+    if (node.has_covariance && opt_.graph.absolute_priors) {
+      const Eigen::Matrix3d cov = node.covariance + 1e-10 * Eigen::Matrix3d::Identity();
+      priors.push_back({static_cast<int>(i), initial.back(), cov.inverse()});
+    }
+  }
+  GraphOptions go;
+  go.max_error_sigmas = opt_.graph.max_error_sigmas;
+  run_.priors = static_cast<int>(priors.size());
+  run_.graph = initial.empty() ? GraphResult{} : optimize_graph(initial, run_.links, go, priors);
+  run_.optimize_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  if (db_ && !run_.graph.poses.empty()) db_->set_optimized(run_.graph.poses);
+}
+
 MapRun run_mapper(const RgbdSequence& seq, const Calibration& calib, const OdometrySource& odom,
                   const MapperOptions& opt, const std::function<void(int, int)>& progress, MapDatabase* db) {
-  MapRun run;
+  const bool is_auto = opt.nodes.detection_rate_hz <= 0;
+  Mapper mapper(seq.intrinsics, calib, is_auto ? odom.measured_rate_hz() : opt.nodes.detection_rate_hz, opt, db);
+  MapRun& run = mapper.run();
   run.frames = static_cast<int>(seq.frames.size());
-  run.rate_is_auto = opt.nodes.detection_rate_hz <= 0;
-  run.detection_rate_hz = run.rate_is_auto ? odom.measured_rate_hz() : opt.nodes.detection_rate_hz;
-  NodeSelector selector(run.detection_rate_hz, opt.nodes);
-  const VoOptions vo;  // The VO's feature and PnP settings.
-  const FeatureExtractor extractor(seq.intrinsics, vo);
-  if (db) {
-    for (const StoredNode& n : db->nodes(true)) {
-      run.nodes.push_back(make_node(n.id, n.t, n.T_map_base, n.frame, seq.intrinsics, calib, opt, extractor));
-      selector.made_node(n.t, n.T_map_base);
-    }
-    run.links = db->links();
-    run.resumed_nodes = static_cast<int>(run.nodes.size());
-  }
-  const double t_resume = run.nodes.empty() ? -1e300 : run.nodes.back().t;
+  run.rate_is_auto = is_auto;
+  const double t_resume = mapper.last_node_t();
   for (int k = 0; k < run.frames; ++k) {
     const RgbdEntry& e = seq.frames[k];
     if (progress && (k % 100 == 0 || k + 1 == run.frames)) progress(k + 1, run.frames);
@@ -120,22 +177,8 @@ MapRun run_mapper(const RgbdSequence& seq, const Calibration& calib, const Odome
       if (run.no_pose++ == 0) run.first_no_pose_t = e.t;
       continue;
     }
-    if (odom.has_covariance() && opt.nodes.max_heading_std_rad > 0 &&
-        std::sqrt(odom.covariance_at(e.t)(2, 2)) > opt.nodes.max_heading_std_rad) {
-      ++run.heading_unknown;
-      continue;
-    }
-    const FrameDecision d = selector.decide(e.t, *T);
-    if (d == FrameDecision::kTooSoon) {
-      ++run.too_soon;
-      continue;
-    }
-    selector.looked_at(e.t);
-    if (d == FrameDecision::kNotMoved) {
-      ++run.not_moved;
-      continue;
-    }
-    const auto t0 = std::chrono::steady_clock::now();
+    const Eigen::Matrix3d cov = odom.has_covariance() ? odom.covariance_at(e.t) : Eigen::Matrix3d::Zero();
+    if (mapper.consider(e.t, *T, odom.has_covariance() ? std::sqrt(cov(2, 2)) : -1.0) != FrameDecision::kNode) continue;
     RgbdFrame f;
     const FrameLoad load = load_frame(e, seq.depth_scale, f);
     const std::string problem = frame_problem(e, f, load, seq.intrinsics);
@@ -144,35 +187,18 @@ MapRun run_mapper(const RgbdSequence& seq, const Calibration& calib, const Odome
       if (run.bad_frame_reasons.size() < 20) run.bad_frame_reasons.push_back(problem);
       continue;
     }
-    const int id = static_cast<int>(run.nodes.size()) + 1;
-    run.nodes.push_back(make_node(id, e.t, *T, f, seq.intrinsics, calib, opt, extractor));
-    selector.made_node(e.t, *T);
-    const std::size_t first_new_link = run.links.size();
-    if (id > 1) run.links.push_back(odometry_link(run.nodes[id - 2], run.nodes[id - 1], id - 2, opt.graph));
-    link_by_proximity(run, seq.intrinsics, calib.T_base_camera, vo, opt.graph);
-    if (db) {
-      db->add_node(id, e.t, *T, f, 1000.0,
-                   std::vector<Link>(run.links.begin() + static_cast<std::ptrdiff_t>(first_new_link), run.links.end()));
-    }
-    run.update_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    mapper.add_node(e.t, *T, f, odom.has_covariance() ? &cov : nullptr);
   }
-  const auto t0 = std::chrono::steady_clock::now();
-  std::vector<Pose2> initial;
-  for (const MapNode& node : run.nodes) initial.push_back(planar(node.T_map_base));
-  GraphOptions go;
-  go.max_error_sigmas = opt.graph.max_error_sigmas;
-  std::vector<Prior> priors;
-  if (odom.has_covariance() && opt.graph.absolute_priors) {
-    for (std::size_t i = 0; i < run.nodes.size(); ++i) {
-      const Eigen::Matrix3d cov = odom.covariance_at(run.nodes[i].t) + 1e-10 * Eigen::Matrix3d::Identity();
-      priors.push_back({static_cast<int>(i), initial[i], cov.inverse()});
+  // Nodes continued from a database get their prior from this run's odometry.
+  if (odom.has_covariance()) {
+    for (MapNode& n : run.nodes) {
+      if (n.has_covariance) continue;
+      n.has_covariance = true;
+      n.covariance = odom.covariance_at(n.t);
     }
   }
-  run.priors = static_cast<int>(priors.size());
-  run.graph = initial.empty() ? GraphResult{} : optimize_graph(initial, run.links, go, priors);
-  run.optimize_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-  if (db && !run.graph.poses.empty()) db->set_optimized(run.graph.poses);
-  return run;
+  mapper.finish();
+  return std::move(run);
 }
 
 Cloud assemble_cloud(const std::vector<MapNode>& nodes, const std::vector<Eigen::Isometry3d>& poses,

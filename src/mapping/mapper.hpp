@@ -31,6 +31,8 @@ struct MapNode {
   Cloud cloud_in_base;                                       ///< Decimated, depth-limited, in base_link.
   LocalGrid grid;
   FrameFeatures features;                                    ///< ORB keypoints with 3D points, for links.
+  bool has_covariance = false;                               ///< The odometry's covariance is known here:
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();      ///< x, y, yaw, for the node's absolute prior.
 };
 
 struct MapRun {
@@ -56,6 +58,36 @@ struct MapRun {
   int links_of(LinkType t) const;
   /// The optimised pose of node i: the graph's x, y, yaw with the odometry's z, roll and pitch.
   Eigen::Isometry3d optimized_pose(std::size_t i) const;
+};
+
+/// The mapper, one frame at a time (what run_mapper and a live robot drive): consider() says
+/// whether the frame at t would make a node, add_node() makes it from the decoded frame, and
+/// finish() optimises the graph. With a database, each node is committed as it is made, and a
+/// database that already holds nodes is continued (its nodes rebuilt from the stored images).
+class Mapper {
+ public:
+  Mapper(const CameraIntrinsics& K, const Calibration& calib, double rate_hz, const MapperOptions& opt,
+         MapDatabase* db = nullptr);
+  /// Decides on the frame at t (heading_std < 0: unknown). Counts the frames it drops.
+  FrameDecision consider(double t, const Eigen::Isometry3d& T_map_base, double heading_std);
+  /// Makes the node that consider() accepted. `covariance`: the odometry's (x, y, yaw), or nullptr.
+  void add_node(double t, const Eigen::Isometry3d& T_map_base, const RgbdFrame& frame, const Eigen::Matrix3d* covariance);
+  /// Optimises the graph (absolute priors where nodes have a covariance) and stores the result.
+  void finish();
+  MapRun& run() { return run_; }
+  const MapRun& run() const { return run_; }
+  /// Stamp of the last node (-inf when none): frames up to it were seen before a continuation.
+  double last_node_t() const { return run_.nodes.empty() ? -1e300 : run_.nodes.back().t; }
+
+ private:
+  CameraIntrinsics K_;
+  Calibration calib_;
+  MapperOptions opt_;
+  MapDatabase* db_;
+  NodeSelector selector_;
+  VoOptions vo_;
+  FeatureExtractor extractor_;
+  MapRun run_;
 };
 
 /// Runs the mapper over a sequence. `progress(done, total)` is called now and then. With a
