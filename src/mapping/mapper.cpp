@@ -201,7 +201,7 @@ MapRun run_mapper(const RgbdSequence& seq, const Calibration& calib, const Odome
   return std::move(run);
 }
 
-Cloud assemble_cloud(const std::vector<MapNode>& nodes, const std::vector<Eigen::Isometry3d>& poses,
+Cloud assemble_cloud(const NodeList& nodes, const std::vector<Eigen::Isometry3d>& poses,
                      const CloudOptions& opt) {
   Cloud all;
   for (std::size_t i = 0; i < nodes.size() && i < poses.size(); ++i) append_transformed(nodes[i].cloud_in_base, poses[i], all);
@@ -214,7 +214,7 @@ std::vector<Eigen::Isometry3d> optimized_poses(const MapRun& run) {
   return out;
 }
 
-std::vector<Eigen::Isometry3d> node_poses(const std::vector<MapNode>& nodes) {
+std::vector<Eigen::Isometry3d> node_poses(const NodeList& nodes) {
   std::vector<Eigen::Isometry3d> out;
   out.reserve(nodes.size());
   for (const MapNode& n : nodes) out.push_back(n.T_map_base);

@@ -7,6 +7,7 @@
 // after the last node (mapping/pose_graph.hpp). Not here yet (issue 14): the map database,
 // appearance-based loop detection, optimising at every loop closure, and the memory management
 // (STM is a time window; there is no WM / LTM transfer).
+#include <deque>
 #include <functional>
 #include <string>
 #include <vector>
@@ -35,8 +36,12 @@ struct MapNode {
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();      ///< x, y, yaw, for the node's absolute prior.
 };
 
+/// A deque, not a vector: growing it never moves the nodes (cv::Mat's move is not noexcept, so a
+/// vector copied every node's cloud and features when it grew: 1.2 s at 4,500 nodes).
+using NodeList = std::deque<MapNode>;
+
 struct MapRun {
-  std::vector<MapNode> nodes;
+  NodeList nodes;
   double detection_rate_hz = 0.0;  ///< The rate used (auto: the odometry's measured rate).
   bool rate_is_auto = false;
   int frames = 0;                  ///< Frames in the sequence.
@@ -99,11 +104,11 @@ MapRun run_mapper(const RgbdSequence& seq, const Calibration& calib, const Odome
                   MapDatabase* db = nullptr);
 
 /// The nodes' clouds at the given poses (one per node), voxel-filtered as configured.
-Cloud assemble_cloud(const std::vector<MapNode>& nodes, const std::vector<Eigen::Isometry3d>& poses,
+Cloud assemble_cloud(const NodeList& nodes, const std::vector<Eigen::Isometry3d>& poses,
                      const CloudOptions& opt);
 
 /// The nodes' odometry poses.
-std::vector<Eigen::Isometry3d> node_poses(const std::vector<MapNode>& nodes);
+std::vector<Eigen::Isometry3d> node_poses(const NodeList& nodes);
 /// The nodes' optimised poses.
 std::vector<Eigen::Isometry3d> optimized_poses(const MapRun& run);
 

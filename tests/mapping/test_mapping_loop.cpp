@@ -20,7 +20,7 @@
 namespace fusionmap::mapping {
 namespace {
 
-Trajectory as_trajectory(const std::vector<MapNode>& nodes, const std::vector<Eigen::Isometry3d>& poses) {
+Trajectory as_trajectory(const NodeList& nodes, const std::vector<Eigen::Isometry3d>& poses) {
   Trajectory t;
   for (std::size_t i = 0; i < nodes.size(); ++i) {
     StampedPose p;

@@ -1,0 +1,86 @@
+// The mapper's update time and memory as the map grows (issue 14's bounded-time goal: p95 <= 50 ms
+// at 10 Hz on one core, flat to 5,000 nodes). Frames are rendered in memory at half resolution
+// (320x240, the intrinsics halved) along the 12-minute coverage scenario, one node per 10 Hz
+// frame (update thresholds 0), the ground truth as odometry. Prints one row per 500 nodes:
+// update time median / p95 / max (add_node: cloud, grid, features, proximity search and PnP
+// verification) and the resident memory. Rendering is not timed.
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <fstream>
+#include <string>
+
+#include "mapping/mapper.hpp"
+#include "sim/camera_sim.hpp"
+#include "sim/pose_helpers.hpp"
+#include "sim/scenario.hpp"
+#include "sim/scene.hpp"
+
+namespace fusionmap {
+namespace {
+
+double rss_mb() {
+  std::ifstream in("/proc/self/status");
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind("VmRSS:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;
+  }
+  return -1.0;
+}
+
+double quantile(std::vector<double> v, double q) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0.0 : v[static_cast<std::size_t>(q * (v.size() - 1))];
+}
+
+}  // namespace
+
+static void BM_MapperGrowth(benchmark::State& state) {
+  const int target = static_cast<int>(state.range(0));
+  Scenario sc = load_scenario(resolve_scenario("coverage"));
+  const GroundTruth gt = scenario_ground_truth(sc, 1);
+  const Scene scene(sc.world);
+  CameraIntrinsics K = sc.robot.camera;
+  K.width /= 2;
+  K.height /= 2;
+  K.fx /= 2;
+  K.fy /= 2;
+  K.cx /= 2;
+  K.cy /= 2;
+  mapping::MapperOptions opt;
+  opt.nodes.linear_update_m = opt.nodes.angular_update_rad = 0.0;
+  for (auto _ : state) {
+    mapping::Mapper mapper(K, sc.robot, 10.0, opt);
+    std::printf("%8s %10s %8s %8s %8s %8s\n", "nodes", "t (s)", "median", "p95", "max", "RSS MB");
+    for (int k = 0; static_cast<int>(mapper.run().nodes.size()) < target && k / 10.0 <= sc.duration_s; ++k) {
+      const double t = k / 10.0;
+      const KinematicState s = gt.at(t);
+      const Eigen::Isometry3d T = T_map_base(s);
+      if (mapper.consider(t, T, -1.0) != mapping::FrameDecision::kNode) continue;
+      const CleanRender clean = render_clean(scene, K, T * sc.robot.T_base_camera, sc.camera);
+      const CameraFrame f = make_sensor_frame(clean, K, sc.camera, CameraTwist{}, 1, k);
+      RgbdFrame frame;
+      frame.t = t;
+      frame.rgb = f.bgr;
+      f.depth.convertTo(frame.depth, CV_32F, 1.0 / K.depth_scale);
+      mapper.add_node(t, T, frame, nullptr);
+      const std::vector<double>& ms = mapper.run().update_ms;
+      if (ms.size() % 500 == 0) {
+        const std::vector<double> block(ms.end() - 500, ms.end());
+        std::printf("%8zu %10.1f %8.1f %8.1f %8.1f %8.0f\n", ms.size(), t, quantile(block, 0.5), quantile(block, 0.95),
+                    *std::max_element(block.begin(), block.end()), rss_mb());
+        std::fflush(stdout);
+      }
+    }
+    const mapping::MapRun& run = mapper.run();
+    state.counters["nodes"] = static_cast<double>(run.nodes.size());
+    state.counters["p95_ms"] = quantile(run.update_ms, 0.95);
+    state.counters["median_ms"] = quantile(run.update_ms, 0.5);
+    state.counters["proximity_links"] = run.links_of(mapping::LinkType::kProximity);
+    state.counters["rss_mb"] = rss_mb();
+  }
+}
+BENCHMARK(BM_MapperGrowth)->Arg(5000)->Iterations(1)->Unit(benchmark::kSecond);
+
+}  // namespace fusionmap
