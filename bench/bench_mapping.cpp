@@ -2,8 +2,8 @@
 // at 10 Hz on one core, flat to 5,000 nodes). Frames are rendered in memory at half resolution
 // (320x240, the intrinsics halved) along the 12-minute coverage scenario, one node per 10 Hz
 // frame (update thresholds 0), the ground truth as odometry. Prints one row per 500 nodes:
-// update time median / p95 / max (add_node: cloud, grid, features, proximity search and PnP
-// verification) and the resident memory. Rendering is not timed.
+// update time median / p95 / max (add_node: cloud, grid, features, proximity search, visual
+// words and PnP verification) and the resident memory. Rendering is not timed.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -52,7 +52,9 @@ static void BM_MapperGrowth(benchmark::State& state) {
   opt.nodes.linear_update_m = opt.nodes.angular_update_rad = 0.0;
   for (auto _ : state) {
     mapping::Mapper mapper(K, sc.robot, 10.0, opt);
-    std::printf("%8s %10s %8s %8s %8s %8s\n", "nodes", "t (s)", "median", "p95", "max", "RSS MB");
+    std::printf("%8s %10s %8s %8s %8s %8s %8s %8s %8s\n", "nodes", "t (s)", "median", "p95", "max", "RSS MB", "words",
+                "words ms", "pnp ms");
+    double words_ms = 0, verify_ms = 0;
     for (int k = 0; static_cast<int>(mapper.run().nodes.size()) < target && k / 10.0 <= sc.duration_s; ++k) {
       const double t = k / 10.0;
       const KinematicState s = gt.at(t);
@@ -68,8 +70,12 @@ static void BM_MapperGrowth(benchmark::State& state) {
       const std::vector<double>& ms = mapper.run().update_ms;
       if (ms.size() % 500 == 0) {
         const std::vector<double> block(ms.end() - 500, ms.end());
-        std::printf("%8zu %10.1f %8.1f %8.1f %8.1f %8.0f\n", ms.size(), t, quantile(block, 0.5), quantile(block, 0.95),
-                    *std::max_element(block.begin(), block.end()), rss_mb());
+        const mapping::MapRun& r = mapper.run();
+        std::printf("%8zu %10.1f %8.1f %8.1f %8.1f %8.0f %8d %8.1f %8.1f\n", ms.size(), t, quantile(block, 0.5),
+                    quantile(block, 0.95), *std::max_element(block.begin(), block.end()), rss_mb(), r.vocabulary_words,
+                    (r.words_ms - words_ms) / 500, (r.verify_ms - verify_ms) / 500);
+        words_ms = r.words_ms;
+        verify_ms = r.verify_ms;
         std::fflush(stdout);
       }
     }
@@ -78,6 +84,8 @@ static void BM_MapperGrowth(benchmark::State& state) {
     state.counters["p95_ms"] = quantile(run.update_ms, 0.95);
     state.counters["median_ms"] = quantile(run.update_ms, 0.5);
     state.counters["proximity_links"] = run.links_of(mapping::LinkType::kProximity);
+    state.counters["loop_links"] = run.links_of(mapping::LinkType::kLoop);
+    state.counters["words"] = run.vocabulary_words;
     state.counters["rss_mb"] = rss_mb();
   }
 }

@@ -33,6 +33,9 @@ mapper:
     proximity_radius_m: 1.0   # Nodes within this of the new one (by odometry) are loop candidates, m; 0 = off.
     proximity_max_angle_rad: 1.0  # ... if they face within this of it, rad.
     max_candidates: 2         # The nearest candidates verified per node.
+    loop_min_score: 0.15      # Appearance loop detection: the best visual-word hypothesis outside STM (TF-IDF
+                              # score over shared words, normalised by the node's own, 0..1) is verified by
+                              # PnP when its score reaches this; 0 = off.
     min_inliers: 20           # PnP RANSAC inliers a link needs (Vis/MinInliers).
     loop_sigma_m: 0.02        # Std of a verified link's x and y, m.
     loop_sigma_rad: 0.02      # Std of its yaw, rad.

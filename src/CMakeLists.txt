@@ -92,7 +92,8 @@ add_library(fusionmap_mapping
   mapping/odometry_source.cpp
   mapping/ply.cpp
   mapping/point_cloud.cpp
-  mapping/pose_graph.cpp)
+  mapping/pose_graph.cpp
+  mapping/vocabulary.cpp)
 target_link_libraries(fusionmap_mapping PUBLIC fusionmap_vo PRIVATE Ceres::ceres SQLite::SQLite3)
 
 add_executable(fusionmap

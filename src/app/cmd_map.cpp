@@ -62,13 +62,15 @@ nlohmann::json stats_json(const mapping::MapRun& run, long points, const mapping
   j["links"] = {{"odometry", run.links_of(mapping::LinkType::kOdometry)},
                 {"proximity", run.links_of(mapping::LinkType::kProximity)},
                 {"loop", run.links_of(mapping::LinkType::kLoop)}};
-  j["loop_closures"] = {{"candidates_verified", run.proximity_tried},
+  j["vocabulary_words"] = run.vocabulary_words;
+  j["loop_closures"] = {{"proximity_candidates_verified", run.proximity_tried},
+                        {"appearance_hypotheses_verified", run.loop_tried},
                         {"accepted", run.links_of(mapping::LinkType::kProximity) + run.links_of(mapping::LinkType::kLoop)},
                         {"rejected_after_optimisation", run.graph.rejected_links}};
   j["optimisation"] = {{"iterations", run.graph.iterations}, {"converged", run.graph.converged}, {"ms", run.optimize_ms}};
   j["peak_rss_mb"] = peak_rss_mb();
   j["resumed_nodes"] = run.resumed_nodes;
-  j["not_yet"] = "appearance-based loop detection, memory management (WM/LTM): issue 14";
+  j["not_yet"] = "memory management (WM/LTM), odometry links from the filter's relative covariance: issue 14";
   return j;
 }
 }  // namespace
@@ -158,10 +160,12 @@ Runner add_map(CLI::App& app) {
     spdlog::info("map: {} points ({} before the {} m voxel filter); grid {}x{} cells of {} m, {} occupied, {} free",
                  cloud.size(), run.raw_points(), opt.cloud.voxel_size_m, grid.width, grid.height, grid.cell_size_m,
                  grid.occupied(), grid.free());
-    spdlog::info("map: {} odometry and {} proximity links ({} candidates verified, {} rejected after optimising); "
-                 "optimised in {:.0f} ms, {} iterations",
+    spdlog::info("map: {} odometry, {} proximity and {} loop links ({} proximity candidates and {} appearance "
+                 "hypotheses verified, {} links rejected after optimising; {} visual words); optimised in {:.0f} ms, {} "
+                 "iterations",
                  run.links_of(mapping::LinkType::kOdometry), run.links_of(mapping::LinkType::kProximity),
-                 run.proximity_tried, run.graph.rejected_links, run.optimize_ms, run.graph.iterations);
+                 run.links_of(mapping::LinkType::kLoop), run.proximity_tried, run.loop_tried, run.graph.rejected_links,
+                 run.vocabulary_words, run.optimize_ms, run.graph.iterations);
     spdlog::info("wrote {}, {}/optimized.tum, cloud.ply, grid.pgm, grid.yaml and stats.json", db.path(), o->out);
     return 0;
   };

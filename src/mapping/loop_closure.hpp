@@ -2,7 +2,7 @@
 // Links between nodes that are not neighbours in time: proximity detection (nodes near the new
 // one in space, by the odometry, and not in short-term memory) and geometric verification of a
 // candidate by PnP RANSAC on the two nodes' ORB features, reusing the VO's matching and PnP.
-// Not here yet: appearance-based loop detection with visual words (issue 14).
+// Appearance-based candidates come from mapping/vocabulary.hpp and are verified the same way.
 #include <Eigen/Geometry>
 #include <vector>
 

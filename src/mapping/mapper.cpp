@@ -100,6 +100,7 @@ Mapper::Mapper(const CameraIntrinsics& K, const Calibration& calib, double rate_
   if (!db_) return;
   for (const StoredNode& n : db_->nodes(true)) {
     run_.nodes.push_back(make_node(n.id, n.t, n.T_map_base, n.frame, K_, calib_, opt_, extractor_));
+    vocabulary_.add_node(vocabulary_.quantise(run_.nodes.back().features.descriptors));
     selector_.made_node(n.t, n.T_map_base);
   }
   run_.links = db_->links();
@@ -133,11 +134,48 @@ void Mapper::add_node(double t, const Eigen::Isometry3d& T, const RgbdFrame& f, 
   const std::size_t first_new_link = run_.links.size();
   if (id > 1) run_.links.push_back(odometry_link(run_.nodes[id - 2], run_.nodes[id - 1], id - 2, opt_.graph));
   link_by_proximity(run_, K_, calib_.T_base_camera, vo_, opt_.graph);
+  link_by_appearance(id - 1);
   if (db_) {
     db_->add_node(id, t, T, f, 1000.0,
                   std::vector<Link>(run_.links.begin() + static_cast<std::ptrdiff_t>(first_new_link), run_.links.end()));
   }
   run_.update_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+}
+
+void Mapper::link_by_appearance(int i) {
+  auto t0 = std::chrono::steady_clock::now();
+  const auto elapsed_ms = [&]() {
+    const auto now = std::chrono::steady_clock::now();
+    const double ms = std::chrono::duration<double, std::milli>(now - t0).count();
+    t0 = now;
+    return ms;
+  };
+  const std::vector<int> words = vocabulary_.quantise(run_.nodes[i].features.descriptors);
+  if (opt_.graph.loop_min_score > 0) {
+    // Searchable: the nodes older than short-term memory (nodes are in time order).
+    int searchable = 0;
+    while (searchable < i && run_.nodes[i].t - run_.nodes[searchable].t >= opt_.graph.stm_seconds) ++searchable;
+    const LoopHypothesis h = vocabulary_.best_match(words, searchable);
+    run_.words_ms += elapsed_ms();
+    const bool linked = std::any_of(run_.links.begin(), run_.links.end(),
+                                    [&](const Link& l) { return l.to == i && l.from == h.node; });
+    if (h.node >= 0 && h.score >= opt_.graph.loop_min_score && !linked) {
+      ++run_.loop_tried;
+      const Verification v = verify_link(run_.nodes[h.node].features, run_.nodes[i].features, K_, calib_.T_base_camera,
+                                         vo_, opt_.graph.min_inliers);
+      if (v.ok) {
+        const GraphLinkOptions& g = opt_.graph;
+        const Eigen::Matrix3d info =
+            Eigen::Vector3d(1 / (g.loop_sigma_m * g.loop_sigma_m), 1 / (g.loop_sigma_m * g.loop_sigma_m),
+                            1 / (g.loop_sigma_rad * g.loop_sigma_rad)).asDiagonal();
+        run_.links.push_back({h.node, i, LinkType::kLoop, v.measured, info});
+      }
+      run_.verify_ms += elapsed_ms();
+    }
+  }
+  vocabulary_.add_node(words);
+  run_.words_ms += elapsed_ms();
+  run_.vocabulary_words = vocabulary_.words();
 }
 
 void Mapper::finish() {

@@ -2,11 +2,11 @@
 // The RGB-D mapper's front end: frames become nodes at the detection rate (mapping/
 // node_selector.hpp) at the odometry's pose for their stamp; each node keeps its decimated
 // cloud and local occupancy grid in base_link, so the map can be re-assembled at other poses.
-// Each node is linked to the previous one by odometry and, by proximity detection verified with
-// PnP, to older nodes it sees again (mapping/loop_closure.hpp); the graph is optimised once,
-// after the last node (mapping/pose_graph.hpp). Not here yet (issue 14): the map database,
-// appearance-based loop detection, optimising at every loop closure, and the memory management
-// (STM is a time window; there is no WM / LTM transfer).
+// Each node is linked to the previous one by odometry and, by proximity detection and by visual
+// words (mapping/vocabulary.hpp), both verified with PnP, to older nodes it sees again
+// (mapping/loop_closure.hpp); the graph is optimised once, after the last node
+// (mapping/pose_graph.hpp). Not here yet (issue 14): optimising at every loop closure, and the
+// memory management (STM is a time window; there is no WM / LTM transfer).
 #include <deque>
 #include <functional>
 #include <string>
@@ -21,6 +21,7 @@
 #include "mapping/odometry_source.hpp"
 #include "mapping/point_cloud.hpp"
 #include "mapping/pose_graph.hpp"
+#include "mapping/vocabulary.hpp"
 #include "vo/features.hpp"
 
 namespace fusionmap::mapping {
@@ -56,6 +57,10 @@ struct MapRun {
   std::vector<double> update_ms;   ///< Per node: load, cloud, local grid, features and link search, ms.
   std::vector<Link> links;         ///< Odometry links, then verified proximity links as found.
   int proximity_tried = 0;         ///< Candidates verified by PnP.
+  int loop_tried = 0;              ///< Appearance hypotheses verified by PnP.
+  int vocabulary_words = 0;        ///< Words in the vocabulary at the end.
+  double words_ms = 0.0;           ///< Total time quantising and scoring visual words, ms.
+  double verify_ms = 0.0;          ///< Total time verifying appearance hypotheses by PnP, ms.
   int resumed_nodes = 0;           ///< Nodes loaded from the database before this run's frames.
   GraphResult graph;               ///< The optimised poses (one per node) and rejected links.
   double optimize_ms = 0.0;
@@ -92,7 +97,10 @@ class Mapper {
   NodeSelector selector_;
   VoOptions vo_;
   FeatureExtractor extractor_;
+  Vocabulary vocabulary_;
   MapRun run_;
+
+  void link_by_appearance(int newest);
 };
 
 /// Runs the mapper over a sequence. `progress(done, total)` is called now and then. With a

@@ -31,6 +31,7 @@ void MapperOptions::validate(const std::string& where) const {
   check(graph.proximity_radius_m >= 0, "graph.proximity_radius_m", "must be >= 0 (0 = no proximity detection)");
   check(graph.proximity_max_angle_rad > 0, "graph.proximity_max_angle_rad", "must be > 0");
   check(graph.max_candidates >= 0, "graph.max_candidates", "must be >= 0");
+  check(graph.loop_min_score >= 0 && graph.loop_min_score <= 1, "graph.loop_min_score", "must be in [0, 1] (0 = off)");
   check(graph.min_inliers >= 6, "graph.min_inliers", "must be >= 6");
   check(graph.loop_sigma_m > 0 && graph.loop_sigma_rad > 0, "graph.loop_sigma_m", "link stds must be > 0");
   check(graph.odometry_sigma_floor_m > 0 && graph.odometry_sigma_floor_rad > 0, "graph.odometry_sigma_floor_m",
@@ -79,6 +80,7 @@ MapperOptions load_mapper_options(const std::string& path) {
     g.read("proximity_radius_m", x.proximity_radius_m);
     g.read("proximity_max_angle_rad", x.proximity_max_angle_rad);
     g.read("max_candidates", x.max_candidates);
+    g.read("loop_min_score", x.loop_min_score);
     g.read("min_inliers", x.min_inliers);
     g.read("loop_sigma_m", x.loop_sigma_m);
     g.read("loop_sigma_rad", x.loop_sigma_rad);

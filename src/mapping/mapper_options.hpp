@@ -43,6 +43,9 @@ struct GraphLinkOptions {
   double proximity_radius_m = 1.0;      ///< Nodes this near the new one (odometry) are loop candidates, m.
   double proximity_max_angle_rad = 1.0; ///< ... and facing within this of it, rad.
   int max_candidates = 2;               ///< Nearest candidates verified per node.
+  /// Appearance-based loop detection (mapping/vocabulary.hpp): the best visual-word hypothesis
+  /// outside short-term memory is verified when its normalised score reaches this; 0 = off.
+  double loop_min_score = 0.15;
   int min_inliers = 20;                 ///< PnP RANSAC inliers a link needs (Vis/MinInliers).
   double loop_sigma_m = 0.02;           ///< Std of a verified link's x and y, m.
   double loop_sigma_rad = 0.02;         ///< Std of its yaw, rad.

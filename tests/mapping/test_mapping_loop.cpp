@@ -98,6 +98,41 @@ TEST(MapperLoop, ProximityLinksTakeOutTheDeadReckoningDrift) {
   EXPECT_EQ(planted.rejected.front(), static_cast<int>(links.size()) - 1);
 }
 
+// Appearance: the same lap with the dead-reckoned odometry pulled 3 cm/s off along x (1.5 m by
+// the end), and proximity detection off: the visual words alone find places seen before, without
+// the odometry's position; PnP verifies them, and the optimised trajectory is far better than the
+// odometry.
+TEST(MapperLoop, VisualWordsFindALoopTheOdometryHasDriftedFarFrom) {
+  const Lap& l = lap();
+  fusion::FusionConfig cfg = fusion::default_fusion_config();
+  cfg.ips.enabled = false;
+  cfg.initialize_from_ips = false;
+  cfg.heading_hypotheses = 1;
+  cfg.initial_state = {l.sc.start.x(), l.sc.start.y(), l.sc.start.z() + start_yaw_offset(l.sc, 2), 0, 0, 0, 0, 0, 0, 0};
+  cfg.initial_estimate_covariance = {1e-6, 1e-6, 1e-6, 0.01, 0.01, 0.01, 0.1, 0.1, 1e-5, 1e-3};
+  Trajectory odom = fusion::to_trajectory(fusion::run_fusion(l.sim.dataset, cfg).filtered);
+  for (StampedPose& p : odom) p.p.x() += 0.03 * p.t;
+  const RgbdSequence seq = read_rgbd_sequence(l.dir.str());
+  MapperOptions words_only;
+  words_only.graph.proximity_radius_m = 0.0;
+  const MapRun run = run_mapper(seq, l.sim.dataset.calibration, OdometrySource(odom, "drifting"), words_only);
+  MapperOptions proximity_only;
+  proximity_only.graph.loop_min_score = 0.0;
+  const MapRun prox = run_mapper(seq, l.sim.dataset.calibration, OdometrySource(odom, "drifting"), proximity_only);
+  const Trajectory& gt = l.sim.dataset.groundtruth;
+  const double before = ate(gt, as_trajectory(run.nodes, node_poses(run.nodes)));
+  const double after = ate(gt, as_trajectory(run.nodes, optimized_poses(run)));
+  std::printf("words: %d hypotheses verified, %d loop links (%d rejected), %d words; odometry ATE %.1f mm, optimised "
+              "%.1f mm; proximity alone: %d links\n",
+              run.loop_tried, run.links_of(LinkType::kLoop), run.graph.rejected_links, run.vocabulary_words,
+              1e3 * before, 1e3 * after, prox.links_of(LinkType::kProximity));
+  // Measured: 4 loop links (1 rejected), 745.6 -> 290.6 mm; proximity alone (radius 1 m, on
+  // the drifted positions): 4 links.
+  EXPECT_GT(run.links_of(LinkType::kLoop), 0) << "the visual words did not find the loop";
+  EXPECT_LT(after, 0.7 * before);
+  EXPECT_LT(after, 0.436);
+}
+
 // The fused odometry (IPS, wheels, IMU) with the filter's covariance as absolute priors: the
 // optimised map is never worse than the odometry it was given (at most 1.1x its ATE), and with
 // the heading gate on, no node is made before the fused heading is known to 2 degrees.
