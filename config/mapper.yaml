@@ -32,7 +32,7 @@ mapper:
                               # (RTAB-Map's STM is 10 nodes: 1 s at 10 Hz, 10 s at 1 Hz; seconds mean the same at both).
     proximity_radius_m: 1.0   # Nodes within this of the new one (by odometry) are loop candidates, m; 0 = off.
     proximity_max_angle_rad: 1.0  # ... if they face within this of it, rad.
-    max_candidates: 2         # The nearest candidates verified per node.
+    max_candidates: 1         # The nearest candidates verified per node (each PnP costs about 11 ms).
     loop_min_score: 0.15      # Appearance loop detection: the best visual-word hypothesis outside STM (TF-IDF
                               # score over shared words, normalised by the node's own, 0..1) is verified by
                               # PnP when its score reaches this; 0 = off.

@@ -42,7 +42,7 @@ struct GraphLinkOptions {
   double stm_seconds = 5.0;
   double proximity_radius_m = 1.0;      ///< Nodes this near the new one (odometry) are loop candidates, m.
   double proximity_max_angle_rad = 1.0; ///< ... and facing within this of it, rad.
-  int max_candidates = 2;               ///< Nearest candidates verified per node.
+  int max_candidates = 1;               ///< Nearest candidates verified per node.
   /// Appearance-based loop detection (mapping/vocabulary.hpp): the best visual-word hypothesis
   /// outside short-term memory is verified when its normalised score reaches this; 0 = off.
   double loop_min_score = 0.15;

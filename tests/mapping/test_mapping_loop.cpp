@@ -82,8 +82,9 @@ TEST(MapperLoop, ProximityLinksTakeOutTheDeadReckoningDrift) {
               run.nodes.size(), run.links_of(LinkType::kProximity), run.proximity_tried, run.graph.rejected_links,
               1e3 * before, 1e3 * after);
   EXPECT_GT(run.links_of(LinkType::kProximity), 0) << "the loop was not found";
-  // Measured: 5 links, each within 7 mm and 0.003 rad of the true relative pose; ATE 112.8 ->
-  // 59.4 mm.
+  // Measured: 3 proximity links (1 rejected) beside the visual words' loop links; ATE 112.8 ->
+  // 60.7 mm. (With two candidates per node and no words: 5 links, each within 7 mm and 0.003 rad
+  // of the true relative pose, 59.4 mm.)
   EXPECT_LT(after, 0.7 * before);
   EXPECT_LT(after, 0.0891);
 
@@ -127,7 +128,7 @@ TEST(MapperLoop, VisualWordsFindALoopTheOdometryHasDriftedFarFrom) {
               run.loop_tried, run.links_of(LinkType::kLoop), run.graph.rejected_links, run.vocabulary_words,
               1e3 * before, 1e3 * after, prox.links_of(LinkType::kProximity));
   // Measured: 4 loop links (1 rejected), 745.6 -> 290.6 mm; proximity alone (radius 1 m, on
-  // the drifted positions): 4 links.
+  // the drifted positions): 2 links.
   EXPECT_GT(run.links_of(LinkType::kLoop), 0) << "the visual words did not find the loop";
   EXPECT_LT(after, 0.7 * before);
   EXPECT_LT(after, 0.436);
