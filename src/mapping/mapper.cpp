@@ -32,6 +32,12 @@ Eigen::Isometry3d MapRun::optimized_pose(std::size_t i) const {
 }
 
 namespace {
+/// The information of a verified loop or proximity link (its configured stds).
+Eigen::Matrix3d loop_information(const GraphLinkOptions& g) {
+  const double it = 1 / (g.loop_sigma_m * g.loop_sigma_m), ir = 1 / (g.loop_sigma_rad * g.loop_sigma_rad);
+  return Eigen::Vector3d(it, it, ir).asDiagonal();
+}
+
 Link odometry_link(const MapNode& a, const MapNode& b, int ia, const GraphLinkOptions& g) {
   const Pose2 d = between(planar(a.T_map_base), planar(b.T_map_base));
   const double st = g.odometry_sigma_floor_m + g.odometry_sigma_per_m * std::hypot(d.x, d.y);
@@ -50,9 +56,7 @@ void link_by_proximity(MapRun& run, const CameraIntrinsics& K, const Eigen::Isom
     t.push_back(n.t);
   }
   const int i = static_cast<int>(run.nodes.size()) - 1;
-  const Eigen::Matrix3d info =
-      Eigen::Vector3d(1 / (g.loop_sigma_m * g.loop_sigma_m), 1 / (g.loop_sigma_m * g.loop_sigma_m),
-                      1 / (g.loop_sigma_rad * g.loop_sigma_rad)).asDiagonal();
+  const Eigen::Matrix3d info = loop_information(g);
   for (int j : proximity_candidates(poses, t, i, g)) {
     ++run.proximity_tried;
     const Verification v = verify_link(run.nodes[j].features, run.nodes[i].features, K, T_base_camera, vo, g.min_inliers);
@@ -163,13 +167,7 @@ void Mapper::link_by_appearance(int i) {
       ++run_.loop_tried;
       const Verification v = verify_link(run_.nodes[h.node].features, run_.nodes[i].features, K_, calib_.T_base_camera,
                                          vo_, opt_.graph.min_inliers);
-      if (v.ok) {
-        const GraphLinkOptions& g = opt_.graph;
-        const Eigen::Matrix3d info =
-            Eigen::Vector3d(1 / (g.loop_sigma_m * g.loop_sigma_m), 1 / (g.loop_sigma_m * g.loop_sigma_m),
-                            1 / (g.loop_sigma_rad * g.loop_sigma_rad)).asDiagonal();
-        run_.links.push_back({h.node, i, LinkType::kLoop, v.measured, info});
-      }
+      if (v.ok) run_.links.push_back({h.node, i, LinkType::kLoop, v.measured, loop_information(opt_.graph)});
       run_.verify_ms += elapsed_ms();
     }
   }

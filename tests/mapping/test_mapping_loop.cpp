@@ -58,20 +58,22 @@ const Lap& lap() {
   return l;
 }
 
-TEST(MapperLoop, ProximityLinksTakeOutTheDeadReckoningDrift) {
-  const Lap& l = lap();
-  const Scenario& sc = l.sc;
-  const SimulationResult& sim = l.sim;
-  const test::TempDir& dir = l.dir;
-  // Dead reckoning: wheels and IMU only, started at the true pose.
+/// The lap dead-reckoned: wheels and IMU only, started at the true pose and heading.
+Trajectory dead_reckoning(const Lap& l) {
   fusion::FusionConfig cfg = fusion::default_fusion_config();
   cfg.ips.enabled = false;
   cfg.initialize_from_ips = false;
   cfg.heading_hypotheses = 1;
-  cfg.initial_state = {sc.start.x(), sc.start.y(), sc.start.z() + start_yaw_offset(sc, 2), 0, 0, 0, 0, 0, 0, 0};
+  cfg.initial_state = {l.sc.start.x(), l.sc.start.y(), l.sc.start.z() + start_yaw_offset(l.sc, 2), 0, 0, 0, 0, 0, 0, 0};
   cfg.initial_estimate_covariance = {1e-6, 1e-6, 1e-6, 0.01, 0.01, 0.01, 0.1, 0.1, 1e-5, 1e-3};
-  cfg.finalize();
-  const Trajectory odom = fusion::to_trajectory(fusion::run_fusion(sim.dataset, cfg).filtered);
+  return fusion::to_trajectory(fusion::run_fusion(l.sim.dataset, cfg).filtered);
+}
+
+TEST(MapperLoop, ProximityLinksTakeOutTheDeadReckoningDrift) {
+  const Lap& l = lap();
+  const SimulationResult& sim = l.sim;
+  const test::TempDir& dir = l.dir;
+  const Trajectory odom = dead_reckoning(l);
   const RgbdSequence seq = read_rgbd_sequence(dir.str());
   const MapperOptions opt;
   const MapRun run = run_mapper(seq, sim.dataset.calibration, OdometrySource(odom, "dead reckoning"), opt);
@@ -105,13 +107,7 @@ TEST(MapperLoop, ProximityLinksTakeOutTheDeadReckoningDrift) {
 // odometry.
 TEST(MapperLoop, VisualWordsFindALoopTheOdometryHasDriftedFarFrom) {
   const Lap& l = lap();
-  fusion::FusionConfig cfg = fusion::default_fusion_config();
-  cfg.ips.enabled = false;
-  cfg.initialize_from_ips = false;
-  cfg.heading_hypotheses = 1;
-  cfg.initial_state = {l.sc.start.x(), l.sc.start.y(), l.sc.start.z() + start_yaw_offset(l.sc, 2), 0, 0, 0, 0, 0, 0, 0};
-  cfg.initial_estimate_covariance = {1e-6, 1e-6, 1e-6, 0.01, 0.01, 0.01, 0.1, 0.1, 1e-5, 1e-3};
-  Trajectory odom = fusion::to_trajectory(fusion::run_fusion(l.sim.dataset, cfg).filtered);
+  Trajectory odom = dead_reckoning(l);
   for (StampedPose& p : odom) p.p.x() += 0.03 * p.t;
   const RgbdSequence seq = read_rgbd_sequence(l.dir.str());
   MapperOptions words_only;
