@@ -46,18 +46,14 @@ Link odometry_link(const MapNode& a, const MapNode& b, int ia, const GraphLinkOp
 }
 
 /// Verifies the newest node against its proximity candidates; adds the links that pass.
-void link_by_proximity(MapRun& run, const CameraIntrinsics& K, const Eigen::Isometry3d& T_base_camera,
-                       const VoOptions& vo, const GraphLinkOptions& g) {
+/// `poses` and `stamps`: every node's planar odometry pose and stamp, kept by the Mapper.
+void link_by_proximity(MapRun& run, const std::vector<Pose2>& poses, const std::vector<double>& stamps,
+                       const CameraIntrinsics& K, const Eigen::Isometry3d& T_base_camera, const VoOptions& vo,
+                       const GraphLinkOptions& g) {
   if (g.proximity_radius_m <= 0) return;
-  std::vector<Pose2> poses;
-  std::vector<double> t;
-  for (const MapNode& n : run.nodes) {
-    poses.push_back(planar(n.T_map_base));
-    t.push_back(n.t);
-  }
   const int i = static_cast<int>(run.nodes.size()) - 1;
   const Eigen::Matrix3d info = loop_information(g);
-  for (int j : proximity_candidates(poses, t, i, g)) {
+  for (int j : proximity_candidates(poses, stamps, i, g)) {
     ++run.proximity_tried;
     const Verification v = verify_link(run.nodes[j].features, run.nodes[i].features, K, T_base_camera, vo, g.min_inliers);
     if (v.ok) run.links.push_back({j, i, LinkType::kProximity, v.measured, info});
@@ -105,6 +101,8 @@ Mapper::Mapper(const CameraIntrinsics& K, const Calibration& calib, double rate_
   for (const StoredNode& n : db_->nodes(true)) {
     run_.nodes.push_back(make_node(n.id, n.t, n.T_map_base, n.frame, K_, calib_, opt_, extractor_));
     vocabulary_.add_node(vocabulary_.quantise(run_.nodes.back().features.descriptors));
+    planar_.push_back(planar(n.T_map_base));
+    stamps_.push_back(n.t);
     selector_.made_node(n.t, n.T_map_base);
   }
   run_.links = db_->links();
@@ -134,11 +132,13 @@ void Mapper::add_node(double t, const Eigen::Isometry3d& T, const RgbdFrame& f, 
     run_.nodes.back().has_covariance = true;
     run_.nodes.back().covariance = *cov;
   }
+  planar_.push_back(planar(T));
+  stamps_.push_back(t);
   selector_.made_node(t, T);
   const std::size_t first_new_link = run_.links.size();
   if (id > 1) run_.links.push_back(odometry_link(run_.nodes[id - 2], run_.nodes[id - 1], id - 2, opt_.graph));
-  link_by_proximity(run_, K_, calib_.T_base_camera, vo_, opt_.graph);
-  link_by_appearance(id - 1);
+  link_by_proximity(run_, planar_, stamps_, K_, calib_.T_base_camera, vo_, opt_.graph);
+  link_by_appearance(id - 1, first_new_link);
   if (db_) {
     db_->add_node(id, t, T, f, 1000.0,
                   std::vector<Link>(run_.links.begin() + static_cast<std::ptrdiff_t>(first_new_link), run_.links.end()));
@@ -146,7 +146,7 @@ void Mapper::add_node(double t, const Eigen::Isometry3d& T, const RgbdFrame& f, 
   run_.update_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
 }
 
-void Mapper::link_by_appearance(int i) {
+void Mapper::link_by_appearance(int i, std::size_t first_new_link) {
   auto t0 = std::chrono::steady_clock::now();
   const auto elapsed_ms = [&]() {
     const auto now = std::chrono::steady_clock::now();
@@ -156,12 +156,13 @@ void Mapper::link_by_appearance(int i) {
   };
   const std::vector<int> words = vocabulary_.quantise(run_.nodes[i].features.descriptors);
   if (opt_.graph.loop_min_score > 0) {
-    // Searchable: the nodes older than short-term memory (nodes are in time order).
-    int searchable = 0;
-    while (searchable < i && run_.nodes[i].t - run_.nodes[searchable].t >= opt_.graph.stm_seconds) ++searchable;
+    // Searchable: the nodes older than short-term memory (stamps are in time order).
+    const auto stm_start = std::upper_bound(stamps_.begin(), stamps_.begin() + i, stamps_[i] - opt_.graph.stm_seconds);
+    const int searchable = static_cast<int>(stm_start - stamps_.begin());
     const LoopHypothesis h = vocabulary_.best_match(words, searchable);
     run_.words_ms += elapsed_ms();
-    const bool linked = std::any_of(run_.links.begin(), run_.links.end(),
+    // Only this node's links can already join it to the hypothesis (proximity may have found it).
+    const bool linked = std::any_of(run_.links.begin() + static_cast<std::ptrdiff_t>(first_new_link), run_.links.end(),
                                     [&](const Link& l) { return l.to == i && l.from == h.node; });
     if (h.node >= 0 && h.score >= opt_.graph.loop_min_score && !linked) {
       ++run_.loop_tried;

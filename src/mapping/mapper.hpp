@@ -98,9 +98,11 @@ class Mapper {
   VoOptions vo_;
   FeatureExtractor extractor_;
   Vocabulary vocabulary_;
+  std::vector<Pose2> planar_;   ///< Every node's planar odometry pose, for proximity search.
+  std::vector<double> stamps_;  ///< Every node's stamp, in time order.
   MapRun run_;
 
-  void link_by_appearance(int newest);
+  void link_by_appearance(int newest, std::size_t first_new_link);
 };
 
 /// Runs the mapper over a sequence. `progress(done, total)` is called now and then. With a
