@@ -63,6 +63,7 @@ add_library(fusionmap_fusion
   fusion/simd_dispatch.cpp
   fusion/simd_kernels.cpp
   fusion/smoother.cpp
+  fusion/relative_motion.cpp
   fusion/stamp_dejitter.cpp
   fusion/wheel_odometry.cpp)
 target_link_libraries(fusionmap_fusion PUBLIC fusionmap_io)

@@ -52,6 +52,7 @@ Runner add_fuse(CLI::App& app) {
     fusion::RunOptions ro;
     ro.smooth = o->smooth;
     ro.arrival_order = !o->sorted;
+    ro.relative_motion = true;  // The CSV carries each step's relative-motion covariance, for the mapper.
     const fusion::FusionRun run = fusion::run_fusion(d, cfg, ro);
     if (!std::filesystem::path(o->out).parent_path().empty()) {
       std::filesystem::create_directories(std::filesystem::path(o->out).parent_path());

@@ -1,5 +1,7 @@
 #include "fusion/runner.hpp"
 
+#include "fusion/relative_motion.hpp"
+
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -11,6 +13,7 @@
 #include "core/error.hpp"
 #include "core/multilateration.hpp"
 #include "fusion/heading_hypotheses.hpp"
+#include "fusion/relative_motion.hpp"
 #include "fusion/smoother.hpp"
 
 namespace fusionmap::fusion {
@@ -182,7 +185,7 @@ EngineOptions engine_options(const FusionConfig& cfg, const RunOptions& opt) {
                                    cfg.visual_odometry.max_consecutive_rejections};
   // A forced IPS fix re-localises: x and y get a room-scale variance of 1 m^2 first.
   eo.reset_on_force = {{{S::kX, 1.0}, {S::kY, 1.0}}, {}, {}, {}, {}};
-  eo.record_for_smoother = opt.smooth;
+  eo.record_for_smoother = opt.smooth || opt.relative_motion;
   eo.record_decisions = opt.keep_decisions;
   return eo;
 }
@@ -199,10 +202,22 @@ HeadingHypotheses start_engines(const std::vector<Measurement>& ms, const Fusion
     const FilterStart st = filter_start(ms, cfg, yaw0);
     engines.emplace_back(engine_options(cfg, opt));
     engines.back().initialize(st.x0, st.P0, st.Q, st.t0);
-    if (opt.smooth) engines.back().reserve_records(ms.size());  // At most one predict step per measurement.
+    if (opt.smooth || opt.relative_motion) engines.back().reserve_records(ms.size());  // At most one predict step per measurement.
     t0 = st.t0;
   }
   return HeadingHypotheses(std::move(engines), kSensorIps);
+}
+
+/// Sets each sample's relative-motion covariance from `cross` (entry k: Cov(e_k-1, e_k)).
+void attach_relative(std::vector<FusedSample>& samples, const std::vector<PlanarMat>& cross) {
+  for (std::size_t k = 1; k < samples.size() && k < cross.size(); ++k) {
+    const FusedSample& a = samples[k - 1];
+    FusedSample& b = samples[k];
+    b.rel_cov = relative_pose_covariance(a.x.head<3>(), b.x.head<3>(), a.P.topLeftCorner<3, 3>(),
+                                         b.P.topLeftCorner<3, 3>(), cross[k].topLeftCorner<3, 3>());
+    b.has_relative = true;
+  }
+  if (!samples.empty()) samples.front().has_relative = samples.size() > 1 && cross.size() == samples.size();
 }
 
 }  // namespace
@@ -252,17 +267,24 @@ FusionRun run_fusion(const Dataset& d, const FusionConfig& given, const RunOptio
   run.heading_hypothesis = hyp.best_index();
   run.stats = engine.stats();
   run.decisions = engine.decisions();
+  std::vector<double> times;
+  times.reserve(run.filtered.size());
+  for (const FusedSample& f : run.filtered) times.push_back(f.t);
+  if (opt.relative_motion) {
+    attach_relative(run.filtered, filtered_cross_covariances<PlanarMotionModel>(engine.records(), engine.ekf().Q(),
+                                                                                engine.ekf().P(), engine.time(), times));
+  }
   if (opt.smooth) {
-    std::vector<double> times;
-    times.reserve(run.filtered.size());
-    for (const FusedSample& f : run.filtered) times.push_back(f.t);
+    std::vector<PlanarMat> lag_one;
     const auto sm = rts_smooth_at<PlanarMotionModel>(engine.records(), engine.ekf().Q(), engine.ekf().x(),
-                                                     engine.ekf().P(), engine.time(), times);
+                                                     engine.ekf().P(), engine.time(), times,
+                                                     opt.relative_motion ? &lag_one : nullptr);
     run.smoothed = run.filtered;
     for (std::size_t i = 0; i < sm.size(); ++i) {
       run.smoothed[i].x = sm[i].x;
       run.smoothed[i].P = sm[i].P;
     }
+    if (opt.relative_motion) attach_relative(run.smoothed, lag_one);
   }
   run.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return run;
@@ -291,6 +313,11 @@ std::string format_diagnostics(const std::vector<FusedSample>& samples) {
   for (int i = 0; i < S::kDim; ++i) fmt::format_to(out, ",std_{}_{}", S::kNames[i], units[i]);
   fmt::format_to(out, ",cov_x_y_m2,timed_out");
   for (const auto& n : kPlanarSensorNames) fmt::format_to(out, ",{}_accepted,{}_rejected", n, n);
+  // The relative-motion covariance, when every sample has it (the first row's is zero).
+  const bool relative = !samples.empty() && std::all_of(samples.begin(), samples.end(), [](const FusedSample& s) {
+    return s.has_relative;
+  });
+  if (relative) fmt::format_to(out, ",rel_cov_x_x_m2,rel_cov_x_y_m2,rel_cov_x_yaw_mrad,rel_cov_y_y_m2,rel_cov_y_yaw_mrad,rel_cov_yaw_yaw_rad2");
   fmt::format_to(out, "\n");
   for (const FusedSample& s : samples) {
     fmt::format_to(out, "{:.6f}", s.t);
@@ -298,6 +325,10 @@ std::string format_diagnostics(const std::vector<FusedSample>& samples) {
     for (int i = 0; i < S::kDim; ++i) fmt::format_to(out, ",{:.6g}", std::sqrt(std::max(s.P(i, i), 0.0)));
     fmt::format_to(out, ",{:.6g},{}", s.P(S::kX, S::kY), s.timed_out);
     for (std::size_t k = 0; k < s.accepted.size(); ++k) fmt::format_to(out, ",{},{}", s.accepted[k], s.rejected[k]);
+    if (relative) {
+      const Eigen::Matrix3d& R = s.rel_cov;
+      fmt::format_to(out, ",{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g}", R(0, 0), R(0, 1), R(0, 2), R(1, 1), R(1, 2), R(2, 2));
+    }
     fmt::format_to(out, "\n");
   }
   return fmt::to_string(b);

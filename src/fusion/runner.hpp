@@ -16,6 +16,10 @@ struct RunOptions {
   bool smooth = false;          ///< Also compute the RTS-smoothed trajectory.
   bool arrival_order = true;    ///< Feed measurements as they arrive (late IPS fixes roll back); false = sorted by time.
   bool keep_decisions = false;  ///< Keep the final accept/reject decision of every measurement.
+  /// Also give each output the covariance of its motion since the previous output (FusedSample::
+  /// rel_cov), from the filter's cross-covariance (and the smoother's lag-one covariance when
+  /// smoothing). Keeps the predict records, as smoothing does.
+  bool relative_motion = false;
 };
 
 using PlanarVec = Vec<PlanarState::kDim>;
@@ -28,6 +32,10 @@ struct FusedSample {
   unsigned timed_out = 0;  ///< Bit s set: sensor s had no data for its timeout_s; bit kSensorCount: none at all.
   std::vector<long> accepted;  ///< Per-sensor cumulative accepted counts at this time.
   std::vector<long> rejected;  ///< Per-sensor cumulative rejected counts (gate + other).
+  /// With RunOptions::relative_motion: the covariance of this pose in the previous output's
+  /// frame (x, y, yaw of between(previous, this)); zero on the first output.
+  bool has_relative = false;
+  Eigen::Matrix3d rel_cov = Eigen::Matrix3d::Zero();
 };
 
 struct FusionRun {
@@ -52,7 +60,8 @@ struct FusionRun {
 FusionRun run_fusion(const Dataset& d, const FusionConfig& cfg, const RunOptions& opt = {});
 
 Trajectory to_trajectory(const std::vector<FusedSample>& s);
-/// The diagnostics CSV: state, standard deviations, x-y covariance, timeout flags, counts.
+/// The diagnostics CSV: state, standard deviations, x-y covariance, timeout flags, counts, and
+/// (when the samples have it) the relative-motion covariance's six entries.
 std::string format_diagnostics(const std::vector<FusedSample>& s);
 
 }  // namespace fusionmap::fusion

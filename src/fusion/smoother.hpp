@@ -29,11 +29,23 @@ template <class Model>
 SmoothedState<Model::N> smoothed_at(const std::vector<SmoothedState<Model::N>>& s, double t);
 
 /// smoothed_at(rts_smooth(...), t) for every t of `times` (ascending), in one backward pass that
-/// keeps only the states asked for: memory O(times), not O(records).
+/// keeps only the states asked for: memory O(times), not O(records). `lag_one`, when given,
+/// receives the smoothed cross-covariances of neighbouring times: entry k (k >= 1) is
+/// Cov(e_k-1|N, e_k|N), earlier state's error first; entry 0 is zero.
 template <class Model>
 std::vector<SmoothedState<Model::N>> rts_smooth_at(const std::vector<PredictRecord<Model::N>>& records,
                                                    const Mat<Model::N>& Q, const Vec<Model::N>& x_final,
                                                    const Mat<Model::N>& P_final, double t_final,
-                                                   const std::vector<double>& times);
+                                                   const std::vector<double>& times,
+                                                   std::vector<Mat<Model::N>>* lag_one = nullptr);
+
+/// The filter's own (causal) cross-covariances of neighbouring output times, from its predict
+/// records in processing order: entry k (k >= 1) is Cov(e_k-1|k-1, e_k|k), the filtered errors at
+/// times[k-1] and times[k], earlier first; entry 0 is zero. Each time takes the filtered state
+/// of the last record starting at or before it (the few ms of prediction after it are left out).
+template <class Model>
+std::vector<Mat<Model::N>> filtered_cross_covariances(const std::vector<PredictRecord<Model::N>>& records,
+                                                      const Mat<Model::N>& Q, const Mat<Model::N>& P_final,
+                                                      double t_final, const std::vector<double>& times);
 
 }  // namespace fusionmap::fusion

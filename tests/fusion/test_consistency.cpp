@@ -91,6 +91,9 @@ struct Consistency {
   // With smoothing: the smoothed pose NEES per epoch, and over all runs and epochs the mean
   // position error and mean model position std, sqrt(P_xx + P_yy), of the filter and smoother.
   std::vector<double> nees_smoothed;
+  // With smoothing: the NEES of each output's motion since the previous output (x, y, yaw of
+  // between(previous, this)) under its relative-motion covariance, filtered and smoothed.
+  std::vector<double> nees_relative, nees_relative_smoothed;
   double error_filter = 0, error_smoother = 0, std_filter = 0, std_smoother = 0;
 };
 
@@ -102,6 +105,22 @@ Eigen::Vector3d pose_error(const FusedSample& s, const Trajectory& gt) {
 double pose_nees(const FusedSample& s, const Eigen::Vector3d& e) {
   const Eigen::Matrix3d P = s.P.topLeftCorner<3, 3>();
   return e.dot(P.ldlt().solve(e));
+}
+
+/// NEES of sample b's motion since sample a, against the ground truth's, under b.rel_cov.
+double relative_nees(const FusedSample& a, const FusedSample& b, const Trajectory& gt) {
+  const auto pose_of = [&](double t) {
+    const StampedPose& g = gt[std::min<std::size_t>(std::lround(t * 100.0), gt.size() - 1)];
+    return Eigen::Vector3d(g.p.x(), g.p.y(), yaw_from_quat(g.q));
+  };
+  const auto between = [](const Eigen::Vector3d& p, const Eigen::Vector3d& q) {
+    const double c = std::cos(p.z()), s = std::sin(p.z());
+    const Eigen::Vector2d d = q.head<2>() - p.head<2>();
+    return Eigen::Vector3d(c * d.x() + s * d.y(), -s * d.x() + c * d.y(), wrap_angle(q.z() - p.z()));
+  };
+  Eigen::Vector3d e = between(a.x.head<3>(), b.x.head<3>()) - between(pose_of(a.t), pose_of(b.t));
+  e.z() = wrap_angle(e.z());
+  return e.dot(b.rel_cov.ldlt().solve(e));
 }
 
 Consistency monte_carlo(const std::string& scenario, bool matched_models, bool smooth = false) {
@@ -118,6 +137,7 @@ Consistency monte_carlo(const std::string& scenario, bool matched_models, bool s
     RunOptions ro;
     ro.keep_decisions = true;
     ro.smooth = smooth;
+    ro.relative_motion = smooth;
     const FusedResult r = simulate_and_fuse(sc, 1000 + run, cfg, ro);
     // On the default simulation the start heading is unknown (up to 180 degrees off), and the
     // first seconds' errors reach about 0.12 m while it is acquired.
@@ -125,7 +145,11 @@ Consistency monte_carlo(const std::string& scenario, bool matched_models, bool s
     const Trajectory& gt = r.sim.dataset.groundtruth;
     const std::size_t epochs = r.run.filtered.size();
     if (c.nees.empty()) c.nees.assign(epochs, 0.0);
-    if (smooth && c.nees_smoothed.empty()) c.nees_smoothed.assign(epochs, 0.0);
+    if (smooth && c.nees_smoothed.empty()) {
+      c.nees_smoothed.assign(epochs, 0.0);
+      c.nees_relative.assign(epochs, 0.0);
+      c.nees_relative_smoothed.assign(epochs, 0.0);
+    }
     for (std::size_t k = 0; k < epochs && k < c.nees.size(); ++k) {
       const FusedSample& f = r.run.filtered[k];
       const Eigen::Vector3d e = pose_error(f, gt);
@@ -134,6 +158,10 @@ Consistency monte_carlo(const std::string& scenario, bool matched_models, bool s
       const FusedSample& sm = r.run.smoothed[k];
       const Eigen::Vector3d es = pose_error(sm, gt);
       c.nees_smoothed[k] += pose_nees(sm, es) / kRuns;
+      if (k > 0) {
+        c.nees_relative[k] += relative_nees(r.run.filtered[k - 1], f, gt) / kRuns;
+        c.nees_relative_smoothed[k] += relative_nees(r.run.smoothed[k - 1], sm, gt) / kRuns;
+      }
       const double n = static_cast<double>(kRuns * c.nees.size());
       c.error_filter += e.head<2>().norm() / n;
       c.error_smoother += es.head<2>().norm() / n;
@@ -231,6 +259,22 @@ TEST(Consistency, SmootherConsistentOnMatchedModels) {
   EXPECT_GT(mean, lo);
   EXPECT_LT(mean, hi);
   EXPECT_LT(c.error_smoother, c.error_filter / 1.5);
+  // The motion between neighbouring outputs (0.1 s), what the mapper's odometry links carry:
+  // its NEES under the covariance from the filter's cross-covariance and the smoother's lag-one.
+  // On linear models these covariances are exact (test_smoother.cpp, to 0.2 %). Here they are
+  // conservative, and must not be overconfident: measured mean 1.16 filtered and 1.07 smoothed
+  // against 3 (per axis 0.15 x, 0.33 y, 0.54 yaw), because over 0.1 s the model's own process
+  // noise dominates the step, and the truth has none of its position and yaw random walk
+  // (1e-6 m^2/s: 0.32 mm per step, the reported x std) and less angular acceleration than the
+  // yaw-rate noise allows for turns. With that random walk at 1e-10 the means are 1.75 and 2.17.
+  for (const auto& [what, v] : {std::pair{"filtered", &c.nees_relative}, std::pair{"smoothed", &c.nees_relative_smoothed}}) {
+    const double rmean = mean_of(*v, skip);
+    const double rin = fraction_inside(*v, lo, hi, skip);
+    std::printf("%s relative-motion NEES mean %.2f (band [%.2f, %.2f]), %.0f %% of epochs inside\n", what, rmean, lo, hi,
+                100 * rin);
+    EXPECT_GT(rmean, 0.75) << what << ": more than 4x conservative";
+    EXPECT_LT(rmean, hi) << what << ": overconfident";
+  }
 }
 
 // On the default simulation the filter is overconfident, and says how much: its IPS noise is the

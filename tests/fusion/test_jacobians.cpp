@@ -7,6 +7,7 @@
 #include "core/rng.hpp"
 #include "fusion/measurement_models.hpp"
 #include "fusion/motion_model.hpp"
+#include "fusion/relative_motion.hpp"
 #include "random_models.hpp"
 
 namespace fusionmap::fusion {
@@ -217,6 +218,53 @@ TEST(MotionModel, PlanarWithoutCentripetalAccelerationGoesStraight) {
   for (int i = 0; i < 10000; ++i) PlanarMotionModel::predict(x, 1e-4, nullptr);
   EXPECT_NEAR(x[PlanarState::kX], 0.3, 1e-4);
   EXPECT_NEAR(x[PlanarState::kY], 0.0, 1e-4);
+}
+
+}  // namespace fusionmap::fusion
+
+namespace fusionmap::fusion {
+
+// The relative pose's Jacobians (the mapper's odometry-link covariance) against central
+// differences, at random pose pairs.
+TEST(Jacobians, RelativePoseBetweenTwoPlanarPoses) {
+  Rng rng(11, "relative_pose");
+  const auto between = [](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+    const double c = std::cos(a.z()), s = std::sin(a.z());
+    const Eigen::Vector2d d = b.head<2>() - a.head<2>();
+    return Eigen::Vector3d(c * d.x() + s * d.y(), -s * d.x() + c * d.y(), wrap_angle(b.z() - a.z()));
+  };
+  for (int trial = 0; trial < 50; ++trial) {
+    const Eigen::Vector3d a(rng.uniform(-3, 3), rng.uniform(-3, 3), rng.uniform(-kPi, kPi));
+    const Eigen::Vector3d b(rng.uniform(-3, 3), rng.uniform(-3, 3), rng.uniform(-kPi, kPi));
+    Eigen::Matrix3d J_a, J_b, N_a, N_b;
+    relative_pose_jacobians(a, b, J_a, J_b);
+    const double h = 1e-6;
+    for (int i = 0; i < 3; ++i) {
+      const Eigen::Vector3d d = Eigen::Vector3d::Unit(i) * h;
+      Eigen::Vector3d da = between(a + d, b) - between(a - d, b), db = between(a, b + d) - between(a, b - d);
+      da.z() = wrap_angle(da.z());
+      db.z() = wrap_angle(db.z());
+      N_a.col(i) = da / (2 * h);
+      N_b.col(i) = db / (2 * h);
+    }
+    EXPECT_LT((J_a - N_a).cwiseAbs().maxCoeff(), 1e-7) << "trial " << trial;
+    EXPECT_LT((J_b - N_b).cwiseAbs().maxCoeff(), 1e-7) << "trial " << trial;
+  }
+}
+
+// Two poses that share their uncertainty entirely (the same error in both) have a certain
+// relative pose; independent ones add their covariances.
+TEST(RelativeMotion, SharedErrorCancelsAndIndependentErrorAdds) {
+  const Eigen::Vector3d a(1, 2, 0.3), b(1.5, 2.2, 0.5);
+  const Eigen::Matrix3d P = Eigen::Vector3d(1e-4, 2e-4, 0.25).asDiagonal();
+  Eigen::Matrix3d J_a, J_b;
+  relative_pose_jacobians(a, b, J_a, J_b);
+  // The same translation error in both moves both poses alike: x and y cancel exactly.
+  const Eigen::Matrix3d Pt = Eigen::Vector3d(1e-4, 2e-4, 0).asDiagonal();
+  EXPECT_LT(relative_pose_covariance(a, b, Pt, Pt, Pt).cwiseAbs().maxCoeff(), 1e-18);
+  const Eigen::Matrix3d independent = relative_pose_covariance(a, b, P, P, Eigen::Matrix3d::Zero());
+  EXPECT_TRUE(independent.isApprox(J_a * P * J_a.transpose() + J_b * P * J_b.transpose()));
+  EXPECT_NEAR(independent(2, 2), 0.5, 1e-12);
 }
 
 }  // namespace fusionmap::fusion

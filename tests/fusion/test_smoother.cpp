@@ -27,6 +27,9 @@ constexpr int kFrom = 150, kTo = 250;  // Steady state, far from both ends.
 struct MonteCarlo {
   double mse_filter = 0, mse_smoother = 0;  ///< Of x over the steady-state steps and all runs.
   double P_filter = 0, P_smoother = 0;      ///< Mean reported variance of x there.
+  /// The step's motion x_k - x_k-1: its mean squared error and mean reported variance, from the
+  /// filter's cross-covariance (filtered_cross_covariances) and the smoother's lag-one.
+  double mse_step_filter = 0, mse_step_smoother = 0, P_step_filter = 0, P_step_smoother = 0;
 };
 
 /// Truth: x_k+1 = x_k + v_k dt + w_x, v_k+1 = v_k + w_v with w ~ N(0, q dt), measured x + N(0, R).
@@ -70,7 +73,9 @@ MonteCarlo run(double q_x, double q_v) {
     const auto sm = rts_smooth<PlanarMotionModel>(records, f.Q(), f.x(), f.P(), f.time());
     std::vector<double> times;
     for (int k = kFrom; k < kTo; ++k) times.push_back(k * kDt);
-    const auto at = rts_smooth_at<PlanarMotionModel>(records, f.Q(), f.x(), f.P(), f.time(), times);
+    std::vector<Mat<N>> lag_one;
+    const auto at = rts_smooth_at<PlanarMotionModel>(records, f.Q(), f.x(), f.P(), f.time(), times, &lag_one);
+    const auto cross = filtered_cross_covariances<PlanarMotionModel>(records, f.Q(), f.P(), f.time(), times);
     for (int k = kFrom; k < kTo; ++k) {
       const SmoothedState<N> s = smoothed_at<PlanarMotionModel>(sm, k * kDt);
       // The one-pass version keeps only these times; it must give the same states.
@@ -81,14 +86,29 @@ MonteCarlo run(double q_x, double q_v) {
       mc.mse_smoother += std::pow(s.x[S::kX] - truth[k], 2) / n;
       mc.P_filter += filtered_var[k] / n;
       mc.P_smoother += s.P(S::kX, S::kX) / n;
+      if (k == kFrom) continue;
+      const std::size_t j = k - kFrom;
+      const double m = static_cast<double>(kRuns * (kTo - kFrom - 1));
+      const double step_f = (filtered[k] - filtered[k - 1]) - (truth[k] - truth[k - 1]);
+      const double step_s = (at[j].x[S::kX] - at[j - 1].x[S::kX]) - (truth[k] - truth[k - 1]);
+      mc.mse_step_filter += step_f * step_f / m;
+      mc.mse_step_smoother += step_s * step_s / m;
+      mc.P_step_filter += (filtered_var[k - 1] + filtered_var[k] - 2 * cross[j](S::kX, S::kX)) / m;
+      mc.P_step_smoother += (at[j - 1].P(S::kX, S::kX) + at[j].P(S::kX, S::kX) - 2 * lag_one[j](S::kX, S::kX)) / m;
     }
   }
   return mc;
 }
 
+struct Theory {
+  double P_filter, P_smoother;            ///< Steady-state variance of x.
+  double P_step_filter, P_step_smoother;  ///< Of the step x_k - x_k-1.
+};
+
 /// Steady-state filtered and smoothed variance of x for the same model, from the Riccati
-/// recursions (two states: x, v).
-std::pair<double, double> theory(double q_x, double q_v) {
+/// recursions (two states: x, v), and of one step's motion: the filtered errors' cross-covariance
+/// is Cov(e_k, e_k-1) = (I - K H) F P, the smoothed ones' (lag one) Cov(e_k-1, e_k) = C Ps.
+Theory theory(double q_x, double q_v) {
   Eigen::Matrix2d F, Q;
   F << 1, kDt, 0, 1;
   Q << q_x * kDt, 0, 0, q_v * kDt;
@@ -103,12 +123,15 @@ std::pair<double, double> theory(double q_x, double q_v) {
   const Eigen::Matrix2d C = P * F.transpose() * Pp.inverse();
   Eigen::Matrix2d Ps = P;
   for (int i = 0; i < 20000; ++i) Ps = P + C * (Ps - Pp) * C.transpose();
-  return {P(0, 0), Ps(0, 0)};
+  const Eigen::Vector2d K = Pp * H.transpose() / (H * Pp * H.transpose() + kR);
+  const Eigen::Matrix2d cross_f = (Eigen::Matrix2d::Identity() - K * H) * F * P, cross_s = C * Ps;
+  return {P(0, 0), Ps(0, 0), 2 * P(0, 0) - 2 * cross_f(0, 0), 2 * Ps(0, 0) - 2 * cross_s(0, 0)};
 }
 
 void check(const char* name, double q_x, double q_v, double ratio_lo, double ratio_hi) {
   const MonteCarlo mc = run(q_x, q_v);
-  const auto [Pf, Ps] = theory(q_x, q_v);
+  const Theory th = theory(q_x, q_v);
+  const double Pf = th.P_filter, Ps = th.P_smoother;
   const double ratio = std::sqrt(mc.mse_filter / mc.mse_smoother);
   std::printf("%s: filter rms %.3f mm (theory %.3f), smoother rms %.3f mm (theory %.3f); ratio %.3f (theory %.3f)\n",
               name, std::sqrt(mc.mse_filter) * 1e3, std::sqrt(Pf) * 1e3, std::sqrt(mc.mse_smoother) * 1e3,
@@ -121,6 +144,17 @@ void check(const char* name, double q_x, double q_v, double ratio_lo, double rat
   EXPECT_NEAR(ratio, std::sqrt(Pf / Ps), 0.05 * std::sqrt(Pf / Ps)) << name;
   EXPECT_GT(std::sqrt(Pf / Ps), ratio_lo) << name;
   EXPECT_LT(std::sqrt(Pf / Ps), ratio_hi) << name;
+  // One step's motion (what the mapper's odometry links carry), from the cross-covariances.
+  std::printf("%s: step rms filter %.4f mm (reported %.4f, theory %.4f), smoother %.4f mm (reported %.4f, theory %.4f)\n",
+              name, 1e3 * std::sqrt(mc.mse_step_filter), 1e3 * std::sqrt(mc.P_step_filter),
+              1e3 * std::sqrt(th.P_step_filter), 1e3 * std::sqrt(mc.mse_step_smoother),
+              1e3 * std::sqrt(mc.P_step_smoother), 1e3 * std::sqrt(th.P_step_smoother));
+  EXPECT_NEAR(mc.P_step_filter / th.P_step_filter, 1.0, 0.01) << name;
+  EXPECT_NEAR(mc.P_step_smoother / th.P_step_smoother, 1.0, 0.01) << name;
+  EXPECT_NEAR(mc.mse_step_filter / th.P_step_filter, 1.0, 0.1) << name;
+  EXPECT_NEAR(mc.mse_step_smoother / th.P_step_smoother, 1.0, 0.1) << name;
+  // Without the cross-covariance, P_k-1 + P_k, the step would be far less certain than it is.
+  EXPECT_LT(th.P_step_filter, 0.9 * 2 * Pf) << name;
 }
 
 }  // namespace
