@@ -53,6 +53,8 @@ nlohmann::json stats_json(const mapping::MapRun& run, long points, const mapping
                          {"no_odometry_pose", run.no_pose}, {"heading_unknown", run.heading_unknown},
                          {"unreadable", run.bad_frames}};
   j["absolute_priors"] = run.priors;
+  j["odometry_links_with_relative_covariance"] = run.relative_links - run.unknown_motion_links;
+  j["odometry_links_of_unknown_motion"] = run.unknown_motion_links;
   j["points"] = {{"raw", run.raw_points()}, {"after_voxel_filter", points}, {"decimation", opt.cloud.decimation},
                  {"max_depth_m", opt.cloud.max_depth_m}, {"voxel_size_m", opt.cloud.voxel_size_m}};
   j["grid"] = {{"cell_size_m", grid.cell_size_m}, {"width", grid.width}, {"height", grid.height},
@@ -70,7 +72,7 @@ nlohmann::json stats_json(const mapping::MapRun& run, long points, const mapping
   j["optimisation"] = {{"iterations", run.graph.iterations}, {"converged", run.graph.converged}, {"ms", run.optimize_ms}};
   j["peak_rss_mb"] = peak_rss_mb();
   j["resumed_nodes"] = run.resumed_nodes;
-  j["not_yet"] = "memory management (WM/LTM), odometry links from the filter's relative covariance: issue 14";
+  j["not_yet"] = "memory management (WM/LTM): issue 14";
   return j;
 }
 }  // namespace
@@ -111,7 +113,9 @@ Runner add_map(CLI::App& app) {
       odom.set_covariances(mapping::read_odometry_covariance(beside, false));
     }
     spdlog::info("map: odometry {} ({:.2f} Hz), {}", o->odom, odom.measured_rate_hz(),
-                 odom.has_covariance() ? "with the filter's covariance" : "without a covariance");
+                 !odom.has_covariance()            ? "without a covariance"
+                 : odom.has_relative_covariance() ? "with the filter's covariance and relative-motion covariance"
+                                                  : "with the filter's covariance (no relative-motion columns)");
     fs::create_directories(o->out);
     const fs::path out(o->out);
     mapping::MapDatabase db(o->db.empty() ? (out / "map.db").string() : o->db);

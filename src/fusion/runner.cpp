@@ -208,16 +208,22 @@ HeadingHypotheses start_engines(const std::vector<Measurement>& ms, const Fusion
   return HeadingHypotheses(std::move(engines), kSensorIps);
 }
 
-/// Sets each sample's relative-motion covariance from `cross` (entry k: Cov(e_k-1, e_k)).
-void attach_relative(std::vector<FusedSample>& samples, const std::vector<PlanarMat>& cross) {
+/// Sets each sample's relative-motion covariance from `cross` (entry k: Cov(e_k-1, e_k)) and the
+/// covariances it goes with: `P_at` (the filter's at the states the cross-covariances were
+/// carried between), or the samples' own. Only samples that `winner`, the final filter, gave
+/// with the one before them get one: the others' states are another hypothesis's.
+void attach_relative(std::vector<FusedSample>& samples, const std::vector<PlanarMat>& cross,
+                     const std::vector<PlanarMat>* P_at, int winner) {
   for (std::size_t k = 1; k < samples.size() && k < cross.size(); ++k) {
     const FusedSample& a = samples[k - 1];
     FusedSample& b = samples[k];
-    b.rel_cov = relative_pose_covariance(a.x.head<3>(), b.x.head<3>(), a.P.topLeftCorner<3, 3>(),
-                                         b.P.topLeftCorner<3, 3>(), cross[k].topLeftCorner<3, 3>());
-    b.has_relative = true;
+    b.has_relative = a.hypothesis == winner && b.hypothesis == winner;
+    if (!b.has_relative) continue;
+    const PlanarMat& Pa = P_at ? (*P_at)[k - 1] : a.P;
+    const PlanarMat& Pb = P_at ? (*P_at)[k] : b.P;
+    b.rel_cov = relative_pose_covariance(a.x.head<3>(), b.x.head<3>(), Pa.topLeftCorner<3, 3>(),
+                                         Pb.topLeftCorner<3, 3>(), cross[k].topLeftCorner<3, 3>());
   }
-  if (!samples.empty()) samples.front().has_relative = samples.size() > 1 && cross.size() == samples.size();
 }
 
 }  // namespace
@@ -250,15 +256,20 @@ FusionRun run_fusion(const Dataset& d, const FusionConfig& given, const RunOptio
     const double clock = opt.arrival_order ? m.t_arrival : m.t;
     while (period > 0 && next_out() < clock) {
       run.filtered.push_back(sample(hyp.best(), cfg, next_out()));
+      run.filtered.back().hypothesis = hyp.best_index();
       ++k_out;
     }
     hyp.push(m);
     ++run.measurements;
     t_last = std::max(t_last, clock);
-    if (period == 0) run.filtered.push_back(sample(hyp.best(), cfg, hyp.best().time()));
+    if (period == 0) {
+      run.filtered.push_back(sample(hyp.best(), cfg, hyp.best().time()));
+      run.filtered.back().hypothesis = hyp.best_index();
+    }
   }
   while (period > 0 && next_out() <= t_last) {
     run.filtered.push_back(sample(hyp.best(), cfg, next_out()));
+    run.filtered.back().hypothesis = hyp.best_index();
     ++k_out;
   }
   const Engine& engine = hyp.best();
@@ -271,8 +282,10 @@ FusionRun run_fusion(const Dataset& d, const FusionConfig& given, const RunOptio
   times.reserve(run.filtered.size());
   for (const FusedSample& f : run.filtered) times.push_back(f.t);
   if (opt.relative_motion) {
-    attach_relative(run.filtered, filtered_cross_covariances<PlanarMotionModel>(engine.records(), engine.ekf().Q(),
-                                                                                engine.ekf().P(), engine.time(), times));
+    std::vector<PlanarMat> P_at;
+    const auto cross = filtered_cross_covariances<PlanarMotionModel>(engine.records(), engine.ekf().Q(), engine.ekf().P(),
+                                                                     engine.time(), times, &P_at);
+    attach_relative(run.filtered, cross, &P_at, run.heading_hypothesis);
   }
   if (opt.smooth) {
     std::vector<PlanarMat> lag_one;
@@ -284,7 +297,7 @@ FusionRun run_fusion(const Dataset& d, const FusionConfig& given, const RunOptio
       run.smoothed[i].x = sm[i].x;
       run.smoothed[i].P = sm[i].P;
     }
-    if (opt.relative_motion) attach_relative(run.smoothed, lag_one);
+    if (opt.relative_motion) attach_relative(run.smoothed, lag_one, nullptr, run.heading_hypothesis);
   }
   run.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return run;
@@ -313,11 +326,9 @@ std::string format_diagnostics(const std::vector<FusedSample>& samples) {
   for (int i = 0; i < S::kDim; ++i) fmt::format_to(out, ",std_{}_{}", S::kNames[i], units[i]);
   fmt::format_to(out, ",cov_x_y_m2,timed_out");
   for (const auto& n : kPlanarSensorNames) fmt::format_to(out, ",{}_accepted,{}_rejected", n, n);
-  // The relative-motion covariance, when every sample has it (the first row's is zero).
-  const bool relative = !samples.empty() && std::all_of(samples.begin(), samples.end(), [](const FusedSample& s) {
-    return s.has_relative;
-  });
-  if (relative) fmt::format_to(out, ",rel_cov_x_x_m2,rel_cov_x_y_m2,rel_cov_x_yaw_mrad,rel_cov_y_y_m2,rel_cov_y_yaw_mrad,rel_cov_yaw_yaw_rad2");
+  // The relative-motion covariance, when any sample has it (rel_ok 0: this one has not).
+  const bool relative = std::any_of(samples.begin(), samples.end(), [](const FusedSample& s) { return s.has_relative; });
+  if (relative) fmt::format_to(out, ",rel_ok,rel_cov_x_x_m2,rel_cov_x_y_m2,rel_cov_x_yaw_mrad,rel_cov_y_y_m2,rel_cov_y_yaw_mrad,rel_cov_yaw_yaw_rad2");
   fmt::format_to(out, "\n");
   for (const FusedSample& s : samples) {
     fmt::format_to(out, "{:.6f}", s.t);
@@ -327,7 +338,7 @@ std::string format_diagnostics(const std::vector<FusedSample>& samples) {
     for (std::size_t k = 0; k < s.accepted.size(); ++k) fmt::format_to(out, ",{},{}", s.accepted[k], s.rejected[k]);
     if (relative) {
       const Eigen::Matrix3d& R = s.rel_cov;
-      fmt::format_to(out, ",{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g}", R(0, 0), R(0, 1), R(0, 2), R(1, 1), R(1, 2), R(2, 2));
+      fmt::format_to(out, ",{:d},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g}", s.has_relative ? 1 : 0, R(0, 0), R(0, 1), R(0, 2), R(1, 1), R(1, 2), R(2, 2));
     }
     fmt::format_to(out, "\n");
   }

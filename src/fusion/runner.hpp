@@ -32,8 +32,10 @@ struct FusedSample {
   unsigned timed_out = 0;  ///< Bit s set: sensor s had no data for its timeout_s; bit kSensorCount: none at all.
   std::vector<long> accepted;  ///< Per-sensor cumulative accepted counts at this time.
   std::vector<long> rejected;  ///< Per-sensor cumulative rejected counts (gate + other).
+  int hypothesis = 0;  ///< The heading hypothesis that gave this sample (fusion/heading_hypotheses.hpp).
   /// With RunOptions::relative_motion: the covariance of this pose in the previous output's
-  /// frame (x, y, yaw of between(previous, this)); zero on the first output.
+  /// frame (x, y, yaw of between(previous, this)). Not on the first output, nor where either
+  /// sample came from a heading hypothesis that lost (its motion is not the final filter's).
   bool has_relative = false;
   Eigen::Matrix3d rel_cov = Eigen::Matrix3d::Zero();
 };
@@ -61,7 +63,8 @@ FusionRun run_fusion(const Dataset& d, const FusionConfig& cfg, const RunOptions
 
 Trajectory to_trajectory(const std::vector<FusedSample>& s);
 /// The diagnostics CSV: state, standard deviations, x-y covariance, timeout flags, counts, and
-/// (when the samples have it) the relative-motion covariance's six entries.
+/// (when any sample has it) rel_ok and the relative-motion covariance's six entries (zero when
+/// rel_ok is 0).
 std::string format_diagnostics(const std::vector<FusedSample>& s);
 
 }  // namespace fusionmap::fusion

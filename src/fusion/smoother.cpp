@@ -195,8 +195,10 @@ std::vector<SmoothedState<Model::N>> rts_smooth_at(const std::vector<PredictReco
 template <class Model>
 std::vector<Mat<Model::N>> filtered_cross_covariances(const std::vector<PredictRecord<Model::N>>& records,
                                                       const Mat<Model::N>& Q, const Mat<Model::N>& P_final,
-                                                      double t_final, const std::vector<double>& times) {
+                                                      double t_final, const std::vector<double>& times,
+                                                      std::vector<Mat<Model::N>>* P_at) {
   constexpr int N = Model::N;
+  if (P_at) P_at->assign(times.size(), Mat<N>::Zero());
   // The filtered states in processing order: each record's start, then the final state.
   const std::size_t M = records.size();
   auto t_of = [&](std::size_t i) { return i < M ? records[i].t0 : t_final; };
@@ -212,6 +214,7 @@ std::vector<Mat<Model::N>> filtered_cross_covariances(const std::vector<PredictR
     }
     if (have) out[k] = X.transpose();
     X = P_of(i);
+    if (P_at) (*P_at)[k] = X;
     have = true;
   }
   return out;
@@ -227,7 +230,7 @@ std::vector<Mat<Model::N>> filtered_cross_covariances(const std::vector<PredictR
       const Mat<Model::N>&, double, const std::vector<double>&, std::vector<Mat<Model::N>>*);               \
   template std::vector<Mat<Model::N>> filtered_cross_covariances<Model>(                                        \
       const std::vector<PredictRecord<Model::N>>&, const Mat<Model::N>&, const Mat<Model::N>&, double,          \
-      const std::vector<double>&);
+      const std::vector<double>&, std::vector<Mat<Model::N>>*);
 
 FUSIONMAP_SMOOTHER_INSTANCES(PlanarMotionModel)
 FUSIONMAP_SMOOTHER_INSTANCES(Full3DMotionModel)

@@ -42,10 +42,13 @@ std::vector<SmoothedState<Model::N>> rts_smooth_at(const std::vector<PredictReco
 /// The filter's own (causal) cross-covariances of neighbouring output times, from its predict
 /// records in processing order: entry k (k >= 1) is Cov(e_k-1|k-1, e_k|k), the filtered errors at
 /// times[k-1] and times[k], earlier first; entry 0 is zero. Each time takes the filtered state
-/// of the last record starting at or before it (the few ms of prediction after it are left out).
+/// of the last record starting at or before it (the few ms of prediction after it are left out);
+/// `P_at`, when given, receives that state's covariance for each time, the one the
+/// cross-covariances go with.
 template <class Model>
 std::vector<Mat<Model::N>> filtered_cross_covariances(const std::vector<PredictRecord<Model::N>>& records,
                                                       const Mat<Model::N>& Q, const Mat<Model::N>& P_final,
-                                                      double t_final, const std::vector<double>& times);
+                                                      double t_final, const std::vector<double>& times,
+                                                      std::vector<Mat<Model::N>>* P_at = nullptr);
 
 }  // namespace fusionmap::fusion

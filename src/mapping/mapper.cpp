@@ -38,8 +38,16 @@ Eigen::Matrix3d loop_information(const GraphLinkOptions& g) {
   return Eigen::Vector3d(it, it, ir).asDiagonal();
 }
 
-Link odometry_link(const MapNode& a, const MapNode& b, int ia, const GraphLinkOptions& g) {
+/// The odometry link from node a to the next one, b: the odometry's relative motion, weighted by
+/// its relative-motion covariance when the odometry gives one, else by the configured stand-in.
+Link odometry_link(const MapNode& a, const MapNode& b, int ia, const GraphLinkOptions& g,
+                   const Eigen::Matrix3d* relative_covariance) {
   const Pose2 d = between(planar(a.T_map_base), planar(b.T_map_base));
+  if (relative_covariance) {
+    // 10 um and 10 urad added for the solver's sake: far below any motion the links carry.
+    const Eigen::Matrix3d cov = *relative_covariance + 1e-10 * Eigen::Matrix3d::Identity();
+    return {ia, ia + 1, LinkType::kOdometry, d, cov.inverse()};
+  }
   const double st = g.odometry_sigma_floor_m + g.odometry_sigma_per_m * std::hypot(d.x, d.y);
   const double sr = g.odometry_sigma_floor_rad + g.odometry_sigma_per_rad * std::abs(d.yaw);
   return {ia, ia + 1, LinkType::kOdometry, d, Eigen::Vector3d(1 / (st * st), 1 / (st * st), 1 / (sr * sr)).asDiagonal()};
@@ -124,7 +132,8 @@ FrameDecision Mapper::consider(double t, const Eigen::Isometry3d& T, double head
   return d;
 }
 
-void Mapper::add_node(double t, const Eigen::Isometry3d& T, const RgbdFrame& f, const Eigen::Matrix3d* cov) {
+void Mapper::add_node(double t, const Eigen::Isometry3d& T, const RgbdFrame& f, const Eigen::Matrix3d* cov,
+                      const Eigen::Matrix3d* link_cov) {
   const auto t0 = std::chrono::steady_clock::now();
   const int id = static_cast<int>(run_.nodes.size()) + 1;
   run_.nodes.push_back(make_node(id, t, T, f, K_, calib_, opt_, extractor_));
@@ -136,7 +145,10 @@ void Mapper::add_node(double t, const Eigen::Isometry3d& T, const RgbdFrame& f, 
   stamps_.push_back(t);
   selector_.made_node(t, T);
   const std::size_t first_new_link = run_.links.size();
-  if (id > 1) run_.links.push_back(odometry_link(run_.nodes[id - 2], run_.nodes[id - 1], id - 2, opt_.graph));
+  if (id > 1) {
+    run_.links.push_back(odometry_link(run_.nodes[id - 2], run_.nodes[id - 1], id - 2, opt_.graph, link_cov));
+    run_.relative_links += link_cov != nullptr;  // (unknown-motion links counted here too, and apart)
+  }
   link_by_proximity(run_, planar_, stamps_, K_, calib_.T_base_camera, vo_, opt_.graph);
   link_by_appearance(id - 1, first_new_link);
   if (db_) {
@@ -197,6 +209,11 @@ void Mapper::finish() {
   if (db_ && !run_.graph.poses.empty()) db_->set_optimized(run_.graph.poses);
 }
 
+namespace {
+/// A link's covariance for motion the odometry does not know: 1 m and pi rad std.
+const Eigen::Matrix3d kUnknownMotion = Eigen::Vector3d(1.0, 1.0, M_PI * M_PI).asDiagonal();
+}  // namespace
+
 MapRun run_mapper(const RgbdSequence& seq, const Calibration& calib, const OdometrySource& odom,
                   const MapperOptions& opt, const std::function<void(int, int)>& progress, MapDatabase* db) {
   const bool is_auto = opt.nodes.detection_rate_hz <= 0;
@@ -224,7 +241,18 @@ MapRun run_mapper(const RgbdSequence& seq, const Calibration& calib, const Odome
       if (run.bad_frame_reasons.size() < 20) run.bad_frame_reasons.push_back(problem);
       continue;
     }
-    mapper.add_node(e.t, *T, f, odom.has_covariance() ? &cov : nullptr);
+    // The odometry link's weight: the filter's relative-motion covariance since the last node.
+    // Where the odometry has those but not over this span (its first heading hypotheses, which
+    // lost), the link says the motion is unknown, rather than trusting a jump between two of them.
+    std::optional<Eigen::Matrix3d> link_cov;
+    if (mapper.last_node_t() > -1e299 && odom.has_relative_covariance()) {
+      link_cov = odom.relative_covariance(mapper.last_node_t(), e.t);
+      if (!link_cov) {
+        link_cov = kUnknownMotion;
+        ++run.unknown_motion_links;
+      }
+    }
+    mapper.add_node(e.t, *T, f, odom.has_covariance() ? &cov : nullptr, link_cov ? &*link_cov : nullptr);
   }
   // Nodes continued from a database get their prior from this run's odometry.
   if (odom.has_covariance()) {

@@ -51,6 +51,8 @@ struct MapRun {
   int no_pose = 0;                 ///< No odometry pose within max_pose_gap_s of the frame.
   int heading_unknown = 0;         ///< Odometry heading std above max_heading_std_rad.
   int priors = 0;                  ///< Absolute priors in the graph (nodes, with the odometry's covariance).
+  int relative_links = 0;          ///< Odometry links weighted by the odometry's relative-motion covariance,
+  int unknown_motion_links = 0;    ///< of which these span rows without one (weighted as unknown motion).
   double first_no_pose_t = 0.0;    ///< Stamp of the first such frame, for the report.
   int bad_frames = 0;              ///< Unreadable frames (counted with reasons, skipped).
   std::vector<std::string> bad_frame_reasons;
@@ -81,7 +83,10 @@ class Mapper {
   /// Decides on the frame at t (heading_std < 0: unknown). Counts the frames it drops.
   FrameDecision consider(double t, const Eigen::Isometry3d& T_map_base, double heading_std);
   /// Makes the node that consider() accepted. `covariance`: the odometry's (x, y, yaw), or nullptr.
-  void add_node(double t, const Eigen::Isometry3d& T_map_base, const RgbdFrame& frame, const Eigen::Matrix3d* covariance);
+  /// `link_covariance`: the covariance of the odometry's motion since the previous node (the
+  /// filter's cross-covariance gives it), or nullptr for the configured stand-in.
+  void add_node(double t, const Eigen::Isometry3d& T_map_base, const RgbdFrame& frame, const Eigen::Matrix3d* covariance,
+                const Eigen::Matrix3d* link_covariance = nullptr);
   /// Optimises the graph (absolute priors where nodes have a covariance) and stores the result.
   void finish();
   MapRun& run() { return run_; }

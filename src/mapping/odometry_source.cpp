@@ -54,12 +54,17 @@ Eigen::Matrix3d OdometrySource::covariance_at(double t) const {
 std::vector<StampedCovariance> read_odometry_covariance(const std::string& path, bool required) {
   std::ifstream in(path);
   if (!in) throw Error(fmt::format("{}: cannot open", path));
-  const std::vector<std::string> wanted{"t_s", "std_x_m", "std_y_m", "std_yaw_rad", "cov_x_y_m2"};
+  // The first five are required; rel_ok and the relative-motion six (fusionmap fuse writes them)
+  // are read when the header has all of them.
+  const std::vector<std::string> wanted{"t_s",           "std_x_m",        "std_y_m",           "std_yaw_rad",
+                                        "cov_x_y_m2",    "rel_ok",         "rel_cov_x_x_m2", "rel_cov_x_y_m2",    "rel_cov_x_yaw_mrad",
+                                        "rel_cov_y_y_m2", "rel_cov_y_yaw_mrad", "rel_cov_yaw_yaw_rad2"};
+  constexpr std::size_t kRequired = 5;
   std::vector<int> col(wanted.size(), -1);
   std::vector<std::string_view> f;
   std::string line;
   int line_no = 0;
-  bool header = false;
+  bool header = false, relative = false;
   std::vector<StampedCovariance> out;
   while (std::getline(in, line)) {
     ++line_no;
@@ -70,16 +75,18 @@ std::vector<StampedCovariance> read_odometry_covariance(const std::string& path,
       for (std::size_t k = 0; k < f.size(); ++k) {
         for (std::size_t w = 0; w < wanted.size(); ++w) if (f[k] == wanted[w]) col[w] = static_cast<int>(k);
       }
-      for (std::size_t w = 0; w < wanted.size(); ++w) {
+      for (std::size_t w = 0; w < kRequired; ++w) {
         if (col[w] >= 0) continue;
         if (!required) return {};
         throw Error(fmt::format("{}: line {}: no column '{}' (expected the diagnostics CSV of fusionmap fuse)", path,
                                 line_no, wanted[w]));
       }
+      relative = std::all_of(col.begin() + kRequired, col.end(), [](int c) { return c >= 0; });
       continue;
     }
-    double v[5];
-    for (std::size_t w = 0; w < wanted.size(); ++w) {
+    double v[12];
+    const std::size_t n = relative ? wanted.size() : kRequired;
+    for (std::size_t w = 0; w < n; ++w) {
       if (col[w] >= static_cast<int>(f.size()) || !parse_double(f[col[w]], v[w])) {
         throw Error(fmt::format("{}: line {}: column '{}' is not a finite number", path, line_no, wanted[w]));
       }
@@ -90,10 +97,50 @@ std::vector<StampedCovariance> read_odometry_covariance(const std::string& path,
     StampedCovariance c;
     c.t = v[0];
     c.cov << v[1] * v[1], v[4], 0, v[4], v[2] * v[2], 0, 0, 0, v[3] * v[3];
+    if (relative) {
+      c.has_relative = v[5] == 1.0;
+      c.rel_cov << v[6], v[7], v[8], v[7], v[9], v[10], v[8], v[10], v[11];
+      if (c.has_relative && (c.rel_cov(0, 0) < 0 || c.rel_cov(1, 1) < 0 || c.rel_cov(2, 2) < 0)) {
+        throw Error(fmt::format("{}: line {}: a relative-motion variance is negative", path, line_no));
+      }
+    }
     out.push_back(c);
   }
   if (required && out.empty()) throw Error(fmt::format("{}: no covariance rows", path));
   return out;
+}
+
+bool OdometrySource::has_relative_covariance() const {
+  return std::any_of(cov_.begin(), cov_.end(), [](const StampedCovariance& c) { return c.has_relative; });
+}
+
+std::optional<Eigen::Matrix3d> OdometrySource::relative_covariance(double ta, double tb) const {
+  if (!has_relative_covariance() || !(tb > ta) || ta < cov_.front().t || tb > cov_.back().t) return std::nullopt;
+  // Row k covers the motion over (t_k-1, t_k]. Each covered part, a fraction of its row's, is
+  // carried into a's frame as compose() carries it, and the parts are taken as independent.
+  auto it = std::upper_bound(cov_.begin() + 1, cov_.end(), ta, [](double v, const StampedCovariance& c) { return v < c.t; });
+  Eigen::Matrix3d S = Eigen::Matrix3d::Zero();
+  Eigen::Isometry3d T_a_s = Eigen::Isometry3d::Identity();  // The part's start, in a's frame.
+  for (double s = ta; it != cov_.end() && s < tb; ++it) {
+    if (!it->has_relative) return std::nullopt;
+    const double e = std::min(tb, it->t), t_prev = (it - 1)->t;
+    const double fraction = (e - s) / (it->t - t_prev);
+    const std::optional<Eigen::Isometry3d> Ts = pose_at(s, 1e9), Te = pose_at(e, 1e9);
+    if (!Ts || !Te) return std::nullopt;
+    const Eigen::Isometry3d T_s_e = Ts->inverse() * *Te;
+    // c = compose(D, d): dc/dD = [1 0 -(R d)_y; 0 1 (R d)_x; 0 0 1], dc/dd = [R 0; 0 1].
+    const double yaw_D = std::atan2(T_a_s.linear()(1, 0), T_a_s.linear()(0, 0));
+    const Eigen::Matrix2d R = Eigen::Rotation2Dd(yaw_D).toRotationMatrix();
+    const Eigen::Vector2d Rd = R * T_s_e.translation().head<2>();
+    Eigen::Matrix3d J1 = Eigen::Matrix3d::Identity(), J2 = Eigen::Matrix3d::Identity();
+    J1(0, 2) = -Rd.y();
+    J1(1, 2) = Rd.x();
+    J2.topLeftCorner<2, 2>() = R;
+    S = J1 * S * J1.transpose() + J2 * (fraction * it->rel_cov) * J2.transpose();
+    T_a_s = T_a_s * T_s_e;
+    s = e;
+  }
+  return 0.5 * (S + S.transpose());
 }
 
 }  // namespace fusionmap::mapping

@@ -261,20 +261,19 @@ TEST(Consistency, SmootherConsistentOnMatchedModels) {
   EXPECT_LT(c.error_smoother, c.error_filter / 1.5);
   // The motion between neighbouring outputs (0.1 s), what the mapper's odometry links carry:
   // its NEES under the covariance from the filter's cross-covariance and the smoother's lag-one.
-  // On linear models these covariances are exact (test_smoother.cpp, to 0.2 %). Here they are
-  // conservative, and must not be overconfident: measured mean 1.16 filtered and 1.07 smoothed
-  // against 3 (per axis 0.15 x, 0.33 y, 0.54 yaw), because over 0.1 s the model's own process
-  // noise dominates the step, and the truth has none of its position and yaw random walk
-  // (1e-6 m^2/s: 0.32 mm per step, the reported x std) and less angular acceleration than the
-  // yaw-rate noise allows for turns. With that random walk at 1e-10 the means are 1.75 and 2.17.
-  for (const auto& [what, v] : {std::pair{"filtered", &c.nees_relative}, std::pair{"smoothed", &c.nees_relative_smoothed}}) {
-    const double rmean = mean_of(*v, skip);
-    const double rin = fraction_inside(*v, lo, hi, skip);
-    std::printf("%s relative-motion NEES mean %.2f (band [%.2f, %.2f]), %.0f %% of epochs inside\n", what, rmean, lo, hi,
-                100 * rin);
-    EXPECT_GT(rmean, 0.75) << what << ": more than 4x conservative";
-    EXPECT_LT(rmean, hi) << what << ": overconfident";
-  }
+  // On linear models both are exact (test_smoother.cpp, to 0.2 %). Measured here: filtered 3.11,
+  // inside the band (its step is mostly the corrections the fixes make, which the model has
+  // right); smoothed 1.07, conservative, because over a step the smoother's error is mostly the
+  // model's position and yaw random walk (1e-6 m^2/s: 0.32 mm per step), which the simulated truth
+  // does not have (with that random walk at 1e-10 it is 2.17). Neither may be overconfident.
+  const double rel_f = mean_of(c.nees_relative, skip), rel_s = mean_of(c.nees_relative_smoothed, skip);
+  std::printf("relative-motion NEES mean: filtered %.2f (%.0f %% of epochs inside), smoothed %.2f (%.0f %%); band [%.2f, %.2f]\n",
+              rel_f, 100 * fraction_inside(c.nees_relative, lo, hi, skip), rel_s,
+              100 * fraction_inside(c.nees_relative_smoothed, lo, hi, skip), lo, hi);
+  EXPECT_GT(rel_f, lo);
+  EXPECT_LT(rel_f, hi);
+  EXPECT_GT(rel_s, 0.75) << "smoothed: more than 4x conservative";
+  EXPECT_LT(rel_s, hi) << "smoothed: overconfident";
 }
 
 // On the default simulation the filter is overconfident, and says how much: its IPS noise is the

@@ -130,25 +130,39 @@ TEST(MapperLoop, VisualWordsFindALoopTheOdometryHasDriftedFarFrom) {
   EXPECT_LT(after, 0.436);
 }
 
-// The fused odometry (IPS, wheels, IMU) with the filter's covariance as absolute priors: the
-// optimised map is never worse than the odometry it was given (at most 1.1x its ATE), and with
-// the heading gate on, no node is made before the fused heading is known to 2 degrees.
+// The fused odometry (IPS, wheels, IMU) with the filter's covariance as absolute priors and its
+// relative-motion covariance on the odometry links: the optimised map is never worse than the
+// odometry it was given (at most 1.1x its ATE), and with the heading gate on, no node is made
+// before the fused heading is known to 2 degrees.
 TEST(MapperLoop, WithFusedOdometryTheOptimisedMapIsNoWorseThanItsOdometry) {
   const Lap& l = lap();
-  const fusion::FusionRun fused = fusion::run_fusion(l.sim.dataset, fusion::default_fusion_config());
+  fusion::RunOptions ro;
+  ro.relative_motion = true;
+  const fusion::FusionRun fused = fusion::run_fusion(l.sim.dataset, fusion::default_fusion_config(), ro);
   OdometrySource odom(fusion::to_trajectory(fused.filtered), "fused");
   test::TempDir out;
   write_text_file(out.file("fused.csv"), fusion::format_diagnostics(fused.filtered));
   odom.set_covariances(read_odometry_covariance(out.file("fused.csv"), true));
+  ASSERT_TRUE(odom.has_relative_covariance());
   const RgbdSequence seq = read_rgbd_sequence(l.dir.str());
   const MapRun run = run_mapper(seq, l.sim.dataset.calibration, odom, MapperOptions{});
   const Trajectory& gt = l.sim.dataset.groundtruth;
   const double before = ate(gt, as_trajectory(run.nodes, node_poses(run.nodes)));
   const double after = ate(gt, as_trajectory(run.nodes, optimized_poses(run)));
-  std::printf("fused: %zu nodes, %d priors, %d proximity links (%d rejected); odometry ATE %.1f mm, optimised %.1f mm\n",
-              run.nodes.size(), run.priors, run.links_of(LinkType::kProximity), run.graph.rejected_links, 1e3 * before,
-              1e3 * after);
+  // The same without the relative-motion columns: the links get the configured stand-in.
+  OdometrySource plain(fusion::to_trajectory(fused.filtered), "fused");
+  std::vector<StampedCovariance> absolute = odom.covariances();
+  for (StampedCovariance& c : absolute) c.has_relative = false;
+  plain.set_covariances(absolute);
+  const MapRun stand_in = run_mapper(seq, l.sim.dataset.calibration, plain, MapperOptions{});
+  const double after_stand_in = ate(gt, as_trajectory(stand_in.nodes, optimized_poses(stand_in)));
+  std::printf("fused: %zu nodes, %d priors, %d links with the relative covariance (%d of unknown motion), %d proximity links (%d rejected); "
+              "odometry ATE %.1f mm, optimised %.1f mm (%.1f mm with the stand-in link weights)\n",
+              run.nodes.size(), run.priors, run.relative_links, run.unknown_motion_links, run.links_of(LinkType::kProximity),
+              run.graph.rejected_links, 1e3 * before, 1e3 * after, 1e3 * after_stand_in);
   EXPECT_EQ(run.priors, static_cast<int>(run.nodes.size()));
+  EXPECT_EQ(run.relative_links, static_cast<int>(run.nodes.size()) - 1);
+  EXPECT_LT(run.unknown_motion_links, run.relative_links / 4);
   EXPECT_LE(after, 1.1 * before);
 
   MapperOptions gated;

@@ -1,11 +1,13 @@
 // The mapper's parts, each on its own: node selection by rate and motion, odometry interpolation
 // and its refusals, the voxel filter, the neighbour index, PLY round trips and the config.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
 
 #include "core/error.hpp"
 #include "core/rng.hpp"
+#include "io/csv.hpp"
 #include "mapping/mapper_options.hpp"
 #include "mapping/node_selector.hpp"
 #include "mapping/odometry_source.hpp"
@@ -100,6 +102,50 @@ TEST(OdometrySource, InterpolatesAndRefusesWhatIsNotThere) {
     FAIL() << "accepted odometry that goes backwards";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("back.tum: odometry pose 6"), std::string::npos) << e.what();
+  }
+}
+
+// The relative-motion covariance rows of fuse's CSV, chained over a span: a robot driving
+// straight along x at 1 m/s, each 0.1 s row with its own motion covariance. Over whole rows the
+// covariances add, the lateral one growing with the heading's (the lever of the distance still
+// to go); a part of a row takes that fraction of it; a row without one (rel_ok 0) ends the chain.
+TEST(OdometrySource, ChainsTheRelativeMotionCovarianceOverASpan) {
+  Trajectory tr;
+  for (int k = 0; k <= 4; ++k) {
+    StampedPose p;
+    p.t = 0.1 * k;
+    p.p = {0.1 * k, 0.0, 0.0};
+    tr.push_back(p);
+  }
+  test::TempDir dir;
+  std::string csv = "t_s,std_x_m,std_y_m,std_yaw_rad,cov_x_y_m2,rel_ok,rel_cov_x_x_m2,rel_cov_x_y_m2,rel_cov_x_yaw_mrad,"
+                    "rel_cov_y_y_m2,rel_cov_y_yaw_mrad,rel_cov_yaw_yaw_rad2\n";
+  csv += "0.0,0.01,0.01,0.1,0,0,0,0,0,0,0,0\n";
+  for (int k = 1; k <= 3; ++k) csv += fmt::format("{:.1f},0.01,0.01,0.1,0,1,1e-6,0,0,1e-6,0,1e-4\n", 0.1 * k);
+  csv += "0.4,0.01,0.01,0.1,0,0,0,0,0,0,0,0\n";
+  write_text_file(dir.file("odom.csv"), csv);
+  OdometrySource odom(tr, "odom.tum");
+  odom.set_covariances(read_odometry_covariance(dir.file("odom.csv"), true));
+  ASSERT_TRUE(odom.has_relative_covariance());
+  const auto two = odom.relative_covariance(0.0, 0.2);
+  ASSERT_TRUE(two.has_value());
+  // Row 1 then row 2 (0.1 m on): x 1e-6 + 1e-6; yaw 2e-4; y 1e-6 + (1e-6 + 0.1^2 x 1e-4); y-yaw 0.1 x 1e-4.
+  EXPECT_NEAR((*two)(0, 0), 2e-6, 1e-15);
+  EXPECT_NEAR((*two)(2, 2), 2e-4, 1e-15);
+  EXPECT_NEAR((*two)(1, 1), 3e-6, 1e-15);
+  EXPECT_NEAR((*two)(1, 2), 1e-5, 1e-15);
+  const auto half = odom.relative_covariance(0.1, 0.15);
+  ASSERT_TRUE(half.has_value());
+  EXPECT_NEAR((*half)(0, 0), 0.5e-6, 1e-15);
+  EXPECT_FALSE(odom.relative_covariance(0.25, 0.4).has_value());  // Row 4 has none.
+  // A negative variance is an error naming the file and line.
+  write_text_file(dir.file("bad.csv"), csv.substr(0, csv.find("0.2,")) + "0.2,0.01,0.01,0.1,0,1,-1e-6,0,0,1e-6,0,1e-4\n");
+  try {
+    read_odometry_covariance(dir.file("bad.csv"), true);
+    FAIL() << "accepted a negative variance";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("bad.csv: line 4: a relative-motion variance is negative"), std::string::npos)
+        << e.what();
   }
 }
 
