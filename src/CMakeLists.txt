@@ -31,6 +31,7 @@ add_library(fusionmap_sim
   sim/imu_sim.cpp
   sim/ips_sim.cpp
   sim/motion_profile.cpp
+  sim/map_truth.cpp
   sim/scene.cpp
   sim/scenario.cpp
   sim/simulator.cpp

@@ -31,13 +31,36 @@ Scene::Scene(const WorldOptions& w) {
   light_in_map_ = Eigen::Vector3d(L.x() / 2.0, L.y() / 2.0, L.z() - 0.1);
 }
 
-double Scene::distance_to_surface(const Eigen::Vector3d& p) const {
-  // The room, seen from inside: the distance to its nearest face (outside it, to its box).
-  const Eigen::Vector3d q = (p - room_.center).cwiseAbs() - room_.half;
-  double best = q.maxCoeff() <= 0 ? -q.maxCoeff() : q.cwiseMax(0.0).norm();
-  for (const Box& b : furniture_) {
-    const Eigen::Vector3d d = to_box(b, p - b.center).cwiseAbs() - b.half;
-    best = std::min(best, d.maxCoeff() <= 0 ? -d.maxCoeff() : d.cwiseMax(0.0).norm());
+namespace {
+/// The nearest face of a box to q (q in the box's frame, from its centre), seen from inside
+/// (`inside`: the room) or from outside (furniture).
+NearestSurface nearest_face(const Eigen::Vector3d& q, const Eigen::Vector3d& half, bool inside) {
+  const Eigen::Vector3d d = q.cwiseAbs() - half;  // Per axis: < 0 inside the slab.
+  int axis = 0;
+  NearestSurface n;
+  if (inside && d.maxCoeff() <= 0) {
+    (-d).minCoeff(&axis);  // The nearest wall from inside.
+    n.distance_m = -d[axis];
+  } else {
+    d.maxCoeff(&axis);  // From outside (or from inside furniture): the face it is beyond the most.
+    n.distance_m = d.maxCoeff() <= 0 ? -d.maxCoeff() : d.cwiseMax(0.0).norm();
+  }
+  n.face = 2 * axis + (q[axis] > 0 ? 1 : 0);
+  const Eigen::Vector3d on = q.cwiseMax(-half).cwiseMin(half) + half;  // Clamped onto the box, from its corner.
+  const int u = axis == 0 ? 1 : 0, v = axis == 2 ? 1 : 2;
+  n.uv_m = Eigen::Vector2d(on[u], on[v]);
+  return n;
+}
+}  // namespace
+
+NearestSurface Scene::nearest_surface(const Eigen::Vector3d& p) const {
+  NearestSurface best = nearest_face(p - room_.center, room_.half, true);
+  for (std::size_t i = 0; i < furniture_.size(); ++i) {
+    const Box& b = furniture_[i];
+    NearestSurface n = nearest_face(to_box(b, p - b.center), b.half, false);
+    if (n.distance_m >= best.distance_m) continue;
+    n.face += 6 * static_cast<int>(i + 1);
+    best = n;
   }
   return best;
 }

@@ -12,6 +12,15 @@
 
 namespace fusionmap {
 
+/// The nearest point of the scene's surfaces to a given point.
+struct NearestSurface {
+  double distance_m = 0.0;
+  /// Which face: 0-5 the room's -x, +x, -y, +y, -z (floor), +z (ceiling); then 6 per piece of
+  /// furniture in the world's order, the same -x .. +z in the piece's own frame.
+  int face = -1;
+  Eigen::Vector2d uv_m{0.0, 0.0};  ///< The nearest point's coordinates on that face, m (>= 0).
+};
+
 /// Where a ray meets the scene.
 struct SurfaceHit {
   double t = 0.0;                 ///< Ray parameter: the hit is at origin + t * direction.
@@ -40,7 +49,9 @@ class Scene {
 
   /// Distance from a point to the nearest surface of the scene (walls, floor, ceiling, furniture
   /// faces), m: how far a map point is from the truth.
-  double distance_to_surface(const Eigen::Vector3d& p_in_map) const;
+  double distance_to_surface(const Eigen::Vector3d& p_in_map) const { return nearest_surface(p_in_map).distance_m; }
+  /// The nearest face, the distance to it and where on it (for counting the surface a map covers).
+  NearestSurface nearest_surface(const Eigen::Vector3d& p_in_map) const;
 
   const std::vector<TextureSampler>& textures() const { return textures_; }
   /// A point light near the ceiling's centre, for Lambertian shading.
