@@ -176,5 +176,87 @@ TEST(MapperScan, SetDownThirtyDegreesOffTheFilterPrior) {
   EXPECT_LT(sm.accuracy.mean_m, f.accuracy.mean_m);
 }
 
+/// The frames of seq from t0 to t1.
+RgbdSequence window(RgbdSequence seq, double t0, double t1) {
+  std::erase_if(seq.frames, [&](const RgbdEntry& e) { return e.t < t0 - 1e-6 || e.t > t1 + 1e-6; });
+  return seq;
+}
+
+/// Trajectory `est` (in its own odom frame) moved so that its first pose is the truth's there:
+/// the base method's map starts where the robot truly is, a favour to it, so that both maps can
+/// be held against the true room.
+Trajectory started_at_truth(const Trajectory& est, const Trajectory& gt) {
+  const StampedPose& g = gt[std::min<std::size_t>(std::lround(est.front().t * 100.0), gt.size() - 1)];
+  const Eigen::Isometry3d T_map_odom = g.T() * est.front().T().inverse();
+  Trajectory out = est;
+  for (StampedPose& p : out) {
+    const Eigen::Isometry3d T = T_map_odom * p.T();
+    p.p = T.translation();
+    p.q = Eigen::Quaterniond(T.linear());
+  }
+  return out;
+}
+
+// The paper's map-density experiment (Section III-C, Fig. 4): 2 s of the scan at 0.2 rad/s,
+// from 2 s to 4 s. Base: visual odometry with the gyro prior at 1 Hz, the mapper at its auto
+// rate (1 Hz); proposed: the fused odometry, auto rate (10 Hz). Both at the mapper's defaults
+// (RGBD/LinearUpdate 0.1 m, AngularUpdate 0.1 rad, decimation 4, 4 m, 1 cm voxel), then both
+// with the update thresholds off, as the RTAB-Map table has it. Counted: the points as
+// RTAB-Map's assembled cloud counts them (after decimation and the voxel filter), the distinct
+// 1 cm cells of the true surfaces within 1 cm of a point, and the points' distance to the truth.
+// Measured (seed 7331):
+//   base 1 Hz, defaults:         3 nodes,  47,034 points, 18,938 cells, mean 21.0 mm, p95 61.7 mm
+//   proposed 10 Hz, defaults:    5 nodes,  74,915 points, 22,604 cells, mean 53.5 mm, p95 187.2 mm
+//   base 1 Hz, thresholds 0:     the same 3 nodes (at 1 Hz every node has turned 0.1 rad)
+//   proposed 10 Hz, thresholds 0: 21 nodes, 251,183 points, 53,430 cells, mean 53.4 mm
+// So: 1.59x the points at the defaults (the paper: 2.24x), but only 1.19x the covered surface:
+// most of the gain is surface seen again. The thresholds, not the rate, decide the density
+// (5.4x the points with them off). And the proposed map is the less accurate one here: in these
+// first 2 s of the turn the fused heading is still being acquired (6-8 degrees off), while the
+// visual odometry, started at the true pose, turns accurately for 2 s.
+TEST(MapperScan, DensityBaseAt1HzAgainstProposedAt10Hz) {
+  const Scan scan(5.0, 0.0, 7331);
+  const Scene scene(scan.scenario().world);
+  const Calibration& calib = scan.sim().dataset.calibration;
+  const Trajectory& gt = scan.sim().dataset.groundtruth;
+  const WorldOptions& world = scan.scenario().world;
+  VoOptions vo;
+  vo.max_rate_hz = 1.0;
+  vo.use_gyro_prior = true;
+  const VoRun vr = run_vo(scan.seq(), calib, scan.sim().dataset.imu, vo);
+  const OdometrySource base_odom(started_at_truth(vo_trajectory(vr), gt), "vo.tum");
+  const OdometrySource fused = scan.fused(false);
+  const RgbdSequence seq = window(scan.seq(), 2.0, 4.0);
+  MapperOptions defaults, every;
+  every.nodes.linear_update_m = every.nodes.angular_update_rad = 0.0;
+  const MapRun base = run_mapper(seq, calib, base_odom, defaults);
+  const MapRun proposed = run_mapper(seq, calib, fused, defaults);
+  const MapRun base_every = run_mapper(seq, calib, base_odom, every);
+  const MapRun proposed_every = run_mapper(seq, calib, fused, every);
+  std::printf("rates: base %.2f Hz (VO %zu poses), proposed %.2f Hz\n", base.detection_rate_hz, vr.steps.size(),
+              proposed.detection_rate_hz);
+  const MapFigures b = figures(base, defaults, scene, world, Poses::kOptimised, gt);
+  const MapFigures p = figures(proposed, defaults, scene, world, Poses::kOptimised, gt);
+  const MapFigures be = figures(base_every, every, scene, world, Poses::kOptimised, gt);
+  const MapFigures pe = figures(proposed_every, every, scene, world, Poses::kOptimised, gt);
+  print("base 1 Hz, defaults", b);
+  print("proposed 10 Hz, defaults", p);
+  print("base 1 Hz, thresholds 0", be);
+  print("proposed 10 Hz, thresholds 0", pe);
+  EXPECT_NEAR(base.detection_rate_hz, 1.0, 0.05);
+  EXPECT_NEAR(proposed.detection_rate_hz, 10.0, 0.05);
+  EXPECT_GT(p.nodes, b.nodes);
+  EXPECT_GT(p.voxel, 1.3 * b.voxel);
+  EXPECT_GT(p.covered_cells, b.covered_cells);
+  // Much of the gain is re-observed surface: the covered surface grows less than the points.
+  EXPECT_LT(static_cast<double>(p.covered_cells) / b.covered_cells, static_cast<double>(p.voxel) / b.voxel);
+  EXPECT_EQ(be.nodes, b.nodes);
+  EXPECT_GE(pe.nodes, 19u);
+  EXPECT_GT(pe.voxel, 3 * p.voxel);
+  // Accuracy bounds at 1.5x of the measured means.
+  EXPECT_LT(b.accuracy.mean_m, 0.0315);
+  EXPECT_LT(p.accuracy.mean_m, 0.080);
+}
+
 }  // namespace
 }  // namespace fusionmap::mapping
