@@ -1,15 +1,21 @@
 // The mapper's update time and memory as the map grows (issue 14's bounded-time goal: p95 <= 50 ms
 // at 10 Hz on one core, flat to 5,000 nodes). Frames are rendered in memory at half resolution
 // (320x240, the intrinsics halved) along the 12-minute coverage scenario, one node per 10 Hz
-// frame (update thresholds 0), the ground truth as odometry. Prints one row per 500 nodes:
-// update time median / p95 / max (add_node: cloud, grid, features, proximity search, visual
-// words and PnP verification) and the resident memory. Rendering is not timed.
+// frame (update thresholds 0), the ground truth as odometry, with the map database (a temporary
+// file: every node committed, as `fusionmap map` does) and the default memory management
+// (time_threshold_ms 50). Prints one row per 500 nodes: update time median / p95 / max (add_node:
+// cloud, grid, features, proximity search, visual words, PnP verification, the database write and
+// the memory management), the resident memory, and working / long-term memory. Rendering is not
+// timed. BM_MapperGrowth/5000/0 runs without the database (so without long-term memory).
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
+#include <memory>
 #include <string>
+#include <unistd.h>
 
 #include "mapping/mapper.hpp"
 #include "sim/camera_sim.hpp"
@@ -50,10 +56,16 @@ static void BM_MapperGrowth(benchmark::State& state) {
   K.cy /= 2;
   mapping::MapperOptions opt;
   opt.nodes.linear_update_m = opt.nodes.angular_update_rad = 0.0;
+  const bool with_db = state.range(1) != 0;
+  const std::string db_path =
+      (std::filesystem::temp_directory_path() / ("fusionmap_bench_" + std::to_string(::getpid()) + ".db")).string();
   for (auto _ : state) {
-    mapping::Mapper mapper(K, sc.robot, 10.0, opt);
-    std::printf("%8s %10s %8s %8s %8s %8s %8s %8s %8s\n", "nodes", "t (s)", "median", "p95", "max", "RSS MB", "words",
-                "words ms", "pnp ms");
+    std::filesystem::remove(db_path);
+    std::unique_ptr<mapping::MapDatabase> db;
+    if (with_db) db = std::make_unique<mapping::MapDatabase>(db_path);
+    mapping::Mapper mapper(K, sc.robot, 10.0, opt, db.get());
+    std::printf("%8s %10s %8s %8s %8s %8s %8s %8s %8s %6s %6s %6s %6s\n", "nodes", "t (s)", "median", "p95", "max",
+                "RSS MB", "words", "words ms", "pnp ms", "WM", "LTM", "moved", "back");
     double words_ms = 0, verify_ms = 0;
     for (int k = 0; static_cast<int>(mapper.run().nodes.size()) < target && k / 10.0 <= sc.duration_s; ++k) {
       const double t = k / 10.0;
@@ -71,9 +83,11 @@ static void BM_MapperGrowth(benchmark::State& state) {
       if (ms.size() % 500 == 0) {
         const std::vector<double> block(ms.end() - 500, ms.end());
         const mapping::MapRun& r = mapper.run();
-        std::printf("%8zu %10.1f %8.1f %8.1f %8.1f %8.0f %8d %8.1f %8.1f\n", ms.size(), t, quantile(block, 0.5),
-                    quantile(block, 0.95), *std::max_element(block.begin(), block.end()), rss_mb(), r.vocabulary_words,
-                    (r.words_ms - words_ms) / 500, (r.verify_ms - verify_ms) / 500);
+        const int wm = mapper.working_memory_size();
+        std::printf("%8zu %10.1f %8.1f %8.1f %8.1f %8.0f %8d %8.1f %8.1f %6d %6d %6d %6d\n", ms.size(), t,
+                    quantile(block, 0.5), quantile(block, 0.95), *std::max_element(block.begin(), block.end()), rss_mb(),
+                    r.vocabulary_words, (r.words_ms - words_ms) / 500, (r.verify_ms - verify_ms) / 500, wm,
+                    static_cast<int>(r.nodes.size()) - wm, r.transferred, r.retrieved);
         words_ms = r.words_ms;
         verify_ms = r.verify_ms;
         std::fflush(stdout);
@@ -87,8 +101,13 @@ static void BM_MapperGrowth(benchmark::State& state) {
     state.counters["loop_links"] = run.links_of(mapping::LinkType::kLoop);
     state.counters["words"] = run.vocabulary_words;
     state.counters["rss_mb"] = rss_mb();
+    state.counters["transferred"] = run.transferred;
+    state.counters["retrieved"] = run.retrieved;
   }
+  std::filesystem::remove(db_path);
+  std::filesystem::remove(db_path + "-wal");
+  std::filesystem::remove(db_path + "-shm");
 }
-BENCHMARK(BM_MapperGrowth)->Arg(5000)->Iterations(1)->Unit(benchmark::kSecond);
+BENCHMARK(BM_MapperGrowth)->Args({5000, 1})->Args({5000, 0})->Iterations(1)->Unit(benchmark::kSecond);
 
 }  // namespace fusionmap

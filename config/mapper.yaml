@@ -39,11 +39,20 @@ mapper:
     min_inliers: 20           # PnP RANSAC inliers a link needs (Vis/MinInliers).
     loop_sigma_m: 0.02        # Std of a verified link's x and y, m.
     loop_sigma_rad: 0.02      # Std of its yaw, rad.
-    odometry_sigma_floor_m: 0.002   # Odometry link std = floor + per_m x distance (and the same in rad):
-    odometry_sigma_per_m: 0.02      # a stand-in for the filter's relative covariance, not read yet.
+    odometry_sigma_floor_m: 0.002   # Odometry link std = floor + per_m x distance (and the same in rad),
+    odometry_sigma_per_m: 0.02      # when the odometry has no relative-motion covariance (VO, a TUM file
+                                    # alone); with fuse's CSV the links take the filter's own.
     odometry_sigma_floor_rad: 0.005
     odometry_sigma_per_rad: 0.1
     max_error_sigmas: 3.0     # A loop link farther than this (in its own stds) after optimising is
                               # rejected and the graph optimised again (RGBD/OptimizeMaxError).
     absolute_priors: true     # With the odometry's covariance: each node's fused pose is an absolute prior
                               # weighted by the filter's covariance (the IPS anchors the map frame).
+  memory:                     # RTAB-Map's STM / WM / LTM (needs the database, which is LTM).
+    time_threshold_ms: 50.0   # An update slower than this moves nodes from working memory to long-term
+                              # memory (Rtabmap/TimeThr), ms; 0 = never for time.
+    max_working_memory: 0     # Working memory keeps at most this many nodes beyond STM (Rtabmap/MemoryThr);
+                              # 0 = no limit.
+    transfer_batch: 20        # Nodes moved per slow update: those with the fewest loop links, oldest first.
+    max_retrieved: 2          # Nodes brought back from LTM per update at most (Rtabmap/MaxRetrieved): the
+                              # nearest proximity candidate, and the time neighbours of a loop closure's node.

@@ -88,6 +88,7 @@ add_library(fusionmap_mapping
   mapping/loop_closure.cpp
   mapping/map_database.cpp
   mapping/mapper.cpp
+  mapping/mapper_memory.cpp
   mapping/mapper_options.cpp
   mapping/node_selector.cpp
   mapping/occupancy_grid.cpp

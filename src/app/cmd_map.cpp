@@ -72,7 +72,15 @@ nlohmann::json stats_json(const mapping::MapRun& run, long points, const mapping
   j["optimisation"] = {{"iterations", run.graph.iterations}, {"converged", run.graph.converged}, {"ms", run.optimize_ms}};
   j["peak_rss_mb"] = peak_rss_mb();
   j["resumed_nodes"] = run.resumed_nodes;
-  j["not_yet"] = "memory management (WM/LTM): issue 14";
+  const int wm_max = run.working_memory.empty() ? 0 : *std::max_element(run.working_memory.begin(), run.working_memory.end());
+  j["memory"] = {{"time_threshold_ms", opt.memory.time_threshold_ms},
+                 {"max_working_memory", opt.memory.max_working_memory},
+                 {"working_memory_final", run.working_memory.empty() ? 0 : run.working_memory.back()},
+                 {"working_memory_max", wm_max},
+                 {"long_term_memory_final", static_cast<int>(run.nodes.size()) -
+                                                (run.working_memory.empty() ? 0 : run.working_memory.back())},
+                 {"transferred", run.transferred},
+                 {"retrieved", run.retrieved}};
   return j;
 }
 }  // namespace
@@ -136,7 +144,7 @@ Runner add_map(CLI::App& app) {
       optimized.push_back(p);
     }
     write_tum((out / "optimized.tum").string(), optimized);
-    const mapping::Cloud cloud = mapping::assemble_cloud(run.nodes, poses, opt.cloud);
+    const mapping::Cloud cloud = mapping::assemble_cloud(run.nodes, poses, opt.cloud, db, seq.intrinsics, calib.T_base_camera);
     mapping::write_ply((out / "cloud.ply").string(), cloud);
     const mapping::GlobalGrid grid = mapping::assemble_grid(
         [&] {

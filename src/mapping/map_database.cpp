@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <sqlite3.h>
 
+#include <cstring>
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
 
@@ -27,7 +28,11 @@ class Statement {
   void bind(int i, double v) { sqlite3_bind_double(st_, i, v); }
   void bind(int i, int v) { sqlite3_bind_int(st_, i, v); }
   void bind_blob(int i, const std::vector<uchar>& b) {
-    sqlite3_bind_blob(st_, i, b.data(), static_cast<int>(b.size()), SQLITE_TRANSIENT);
+    if (b.empty()) {
+      sqlite3_bind_zeroblob(st_, i, 0);  // An empty vector's data() may be null, which binds NULL.
+    } else {
+      sqlite3_bind_blob(st_, i, b.data(), static_cast<int>(b.size()), SQLITE_TRANSIENT);
+    }
   }
   bool step() {
     const int rc = sqlite3_step(st_);
@@ -43,7 +48,8 @@ class Statement {
   }
   std::vector<uchar> blob(int c) const {
     const auto* p = static_cast<const uchar*>(sqlite3_column_blob(st_, c));
-    return std::vector<uchar>(p, p + sqlite3_column_bytes(st_, c));
+    const int n = sqlite3_column_bytes(st_, c);
+    return p && n > 0 ? std::vector<uchar>(p, p + n) : std::vector<uchar>{};
   }
 
  private:
@@ -63,7 +69,64 @@ CREATE TABLE IF NOT EXISTS link (
   from_id INTEGER NOT NULL, to_id INTEGER NOT NULL, type INTEGER NOT NULL,
   x REAL, y REAL, yaw REAL, i00 REAL, i01 REAL, i02 REAL, i11 REAL, i12 REAL, i22 REAL,
   PRIMARY KEY (from_id, to_id, type));
+CREATE TABLE IF NOT EXISTS word (id INTEGER PRIMARY KEY, descriptor BLOB NOT NULL);
+CREATE TABLE IF NOT EXISTS node_words (node_id INTEGER PRIMARY KEY REFERENCES node(id), words BLOB NOT NULL);
+CREATE TABLE IF NOT EXISTS local_grid (
+  node_id INTEGER PRIMARY KEY REFERENCES node(id), sensor_x REAL, sensor_y REAL,
+  obstacles BLOB NOT NULL, ground BLOB NOT NULL);
+CREATE TABLE IF NOT EXISTS node_stats (
+  node_id INTEGER PRIMARY KEY REFERENCES node(id), update_ms REAL, working_memory INTEGER, long_term_memory INTEGER);
 )";
+
+template <class T>
+std::vector<uchar> to_blob(const std::vector<T>& v) {
+  std::vector<uchar> b(v.size() * sizeof(T));
+  if (!v.empty()) std::memcpy(b.data(), v.data(), b.size());
+  return b;
+}
+template <class T>
+std::vector<T> from_blob(const std::vector<uchar>& b) {
+  std::vector<T> v(b.size() / sizeof(T));
+  if (!v.empty()) std::memcpy(v.data(), b.data(), v.size() * sizeof(T));
+  return v;
+}
+
+/// A node's row (id, stamp, pose, and with images the image columns 9-11).
+StoredNode read_node_row(const Statement& s, bool images, const std::string& path) {
+  StoredNode n;
+  n.id = s.integer(0);
+  n.t = s.real(1);
+  n.T_map_base.translation() = Eigen::Vector3d(s.real(2), s.real(3), s.real(4));
+  n.T_map_base.linear() = Eigen::Quaterniond(s.real(8), s.real(5), s.real(6), s.real(7)).normalized().toRotationMatrix();
+  if (images) {
+    n.frame.t = n.t;
+    n.frame.rgb = cv::imdecode(s.blob(9), cv::IMREAD_COLOR);
+    const cv::Mat d16 = cv::imdecode(s.blob(10), cv::IMREAD_UNCHANGED);
+    if (n.frame.rgb.empty() || d16.empty() || d16.type() != CV_16UC1) {
+      throw Error(fmt::format("{}: node {}: its stored images do not decode", path, n.id));
+    }
+    d16.convertTo(n.frame.depth, CV_32F, 1.0 / s.real(11));
+  }
+  return n;
+}
+
+/// Fills a node's words and grid from their tables, when stored.
+void read_extras(sqlite3* db, const std::string& path, StoredNode& n) {
+  Statement w(db, "SELECT words FROM node_words WHERE node_id = ?", path);
+  w.bind(1, n.id);
+  if (w.step()) {
+    n.has_words = true;
+    n.words = from_blob<int>(w.blob(0));
+  }
+  Statement g(db, "SELECT sensor_x, sensor_y, obstacles, ground FROM local_grid WHERE node_id = ?", path);
+  g.bind(1, n.id);
+  if (g.step()) {
+    n.has_grid = true;
+    n.grid.sensor = Eigen::Vector2f(static_cast<float>(g.real(0)), static_cast<float>(g.real(1)));
+    n.grid.obstacles = from_blob<Eigen::Vector2f>(g.blob(2));
+    n.grid.ground = from_blob<Eigen::Vector2f>(g.blob(3));
+  }
+}
 }  // namespace
 
 MapDatabase::MapDatabase(const std::string& path) : path_(path) {
@@ -132,7 +195,7 @@ std::string MapDatabase::integrity() const {
 }
 
 void MapDatabase::add_node(int id, double t, const Eigen::Isometry3d& T, const RgbdFrame& frame, double depth_scale,
-                           const std::vector<Link>& links_to_it) {
+                           const std::vector<Link>& links_to_it, const NodeExtras& extras) {
   std::vector<uchar> rgb, depth;
   cv::Mat depth16;
   frame.depth.convertTo(depth16, CV_16U, depth_scale);
@@ -170,6 +233,28 @@ void MapDatabase::add_node(int id, double t, const Eigen::Isometry3d& T, const R
       for (int k = 0; k < 6; ++k) s.bind(7 + k, v[k]);
       s.step();
     }
+    if (extras.words) {
+      Statement w(db_, "INSERT INTO node_words (node_id, words) VALUES (?,?)", path_);
+      w.bind(1, id);
+      w.bind_blob(2, to_blob(*extras.words));
+      w.step();
+    }
+    for (int r = 0; r < extras.new_word_descriptors.rows; ++r) {
+      Statement w(db_, "INSERT INTO word (id, descriptor) VALUES (?,?)", path_);
+      w.bind(1, extras.first_new_word + r);
+      const uchar* d = extras.new_word_descriptors.ptr<uchar>(r);
+      w.bind_blob(2, std::vector<uchar>(d, d + extras.new_word_descriptors.cols));
+      w.step();
+    }
+    if (extras.grid) {
+      Statement g(db_, "INSERT INTO local_grid (node_id, sensor_x, sensor_y, obstacles, ground) VALUES (?,?,?,?,?)", path_);
+      g.bind(1, id);
+      g.bind(2, static_cast<double>(extras.grid->sensor.x()));
+      g.bind(3, static_cast<double>(extras.grid->sensor.y()));
+      g.bind_blob(4, to_blob(extras.grid->obstacles));
+      g.bind_blob(5, to_blob(extras.grid->ground));
+      g.step();
+    }
     exec("COMMIT");
   } catch (...) {
     sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
@@ -203,22 +288,51 @@ std::vector<StoredNode> MapDatabase::nodes(bool images) const {
                      : "SELECT id, stamp, x, y, z, qx, qy, qz, qw FROM node ORDER BY id",
               path_);
   while (s.step()) {
-    StoredNode n;
-    n.id = s.integer(0);
-    n.t = s.real(1);
-    n.T_map_base.translation() = Eigen::Vector3d(s.real(2), s.real(3), s.real(4));
-    n.T_map_base.linear() = Eigen::Quaterniond(s.real(8), s.real(5), s.real(6), s.real(7)).normalized().toRotationMatrix();
-    if (images) {
-      n.frame.t = n.t;
-      n.frame.rgb = cv::imdecode(s.blob(9), cv::IMREAD_COLOR);
-      const cv::Mat d16 = cv::imdecode(s.blob(10), cv::IMREAD_UNCHANGED);
-      if (n.frame.rgb.empty() || d16.empty() || d16.type() != CV_16UC1) {
-        throw Error(fmt::format("{}: node {}: its stored images do not decode", path_, n.id));
-      }
-      d16.convertTo(n.frame.depth, CV_32F, 1.0 / s.real(11));
-    }
+    StoredNode n = read_node_row(s, images, path_);
+    read_extras(db_, path_, n);
     out.push_back(std::move(n));
   }
+  return out;
+}
+
+StoredNode MapDatabase::load_node(int id) const {
+  Statement s(db_,
+              "SELECT n.id, n.stamp, n.x, n.y, n.z, n.qx, n.qy, n.qz, n.qw, i.rgb_jpeg, i.depth_png, i.depth_scale "
+              "FROM node n JOIN image i ON i.node_id = n.id WHERE n.id = ?",
+              path_);
+  s.bind(1, id);
+  if (!s.step()) throw Error(fmt::format("{}: no node {} (with images) in the map", path_, id));
+  StoredNode n = read_node_row(s, true, path_);
+  read_extras(db_, path_, n);
+  return n;
+}
+
+cv::Mat MapDatabase::word_descriptors() const {
+  cv::Mat out(0, 32, CV_8U);
+  Statement s(db_, "SELECT id, descriptor FROM word ORDER BY id", path_);
+  while (s.step()) {
+    const std::vector<uchar> d = s.blob(1);
+    if (s.integer(0) != out.rows || d.size() != 32) {
+      throw Error(fmt::format("{}: word {} is out of order or not a 32-byte descriptor", path_, s.integer(0)));
+    }
+    out.push_back(cv::Mat(1, 32, CV_8U, const_cast<uchar*>(d.data())).clone());
+  }
+  return out;
+}
+
+void MapDatabase::add_statistics(int id, const NodeStatistics& st) {
+  Statement s(db_, "INSERT OR REPLACE INTO node_stats VALUES (?,?,?,?)", path_);
+  s.bind(1, id);
+  s.bind(2, st.update_ms);
+  s.bind(3, st.working_memory);
+  s.bind(4, st.long_term_memory);
+  s.step();
+}
+
+std::vector<NodeStatistics> MapDatabase::statistics() const {
+  std::vector<NodeStatistics> out;
+  Statement s(db_, "SELECT update_ms, working_memory, long_term_memory FROM node_stats ORDER BY node_id", path_);
+  while (s.step()) out.push_back({s.real(0), s.integer(1), s.integer(2)});
   return out;
 }
 

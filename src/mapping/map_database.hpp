@@ -1,6 +1,8 @@
 #pragma once
 // The map database (SQLite, WAL mode): every node with its odometry and optimised pose, its
-// colour (JPEG) and depth (16-bit PNG) images, and every link. Each node is committed in its own
+// colour (JPEG) and depth (16-bit PNG) images, its visual words and local occupancy grid, its
+// update statistics, every link, and the vocabulary's words. It is the long-term memory: nodes
+// moved out of working memory are brought back from it. Each node is committed in its own
 // transaction, so a crash (kill -9) loses at most the node being written, and the file always
 // opens. A fusionmap map carries PRAGMA application_id 'FMAP' and its schema version in
 // PRAGMA user_version; any other file is refused with a reason. docs/mapping.md has the schema.
@@ -10,19 +12,41 @@
 #include <vector>
 
 #include "io/rgbd.hpp"
+#include "mapping/occupancy_grid.hpp"
 #include "mapping/pose_graph.hpp"
 
 struct sqlite3;
 
 namespace fusionmap::mapping {
 
-inline constexpr int kMapSchemaVersion = 1;
+/// 1: nodes, images, links. 2: also words, local grids, node statistics (a version-1 map is
+/// upgraded in place when opened: the tables are added, and its nodes have none of them).
+inline constexpr int kMapSchemaVersion = 2;
 
 struct StoredNode {
   int id = 0;  ///< 1-based, in creation order.
   double t = 0.0;
   Eigen::Isometry3d T_map_base = Eigen::Isometry3d::Identity();  ///< Odometry pose.
   RgbdFrame frame;                                               ///< Decoded images (when asked for).
+  bool has_words = false;
+  std::vector<int> words;  ///< Its descriptors' word ids in the stored vocabulary.
+  bool has_grid = false;
+  LocalGrid grid;
+};
+
+/// What a node adds besides its images and links.
+struct NodeExtras {
+  const std::vector<int>* words = nullptr;  ///< Its word ids.
+  int first_new_word = 0;                   ///< Words [first_new_word, ...) are new with this node:
+  cv::Mat new_word_descriptors;             ///< their descriptors, one row each.
+  const LocalGrid* grid = nullptr;
+};
+
+/// Per-node statistics, written after the node's update.
+struct NodeStatistics {
+  double update_ms = 0.0;
+  int working_memory = 0;   ///< Nodes in working memory (STM included) after the update.
+  int long_term_memory = 0; ///< Nodes in long-term memory after it.
 };
 
 struct MapCounts {
@@ -44,11 +68,18 @@ class MapDatabase {
   /// Stores a node and the links that end at it, in one transaction. `depth_scale`: units per
   /// metre of the stored 16-bit depth.
   void add_node(int id, double t, const Eigen::Isometry3d& T_map_base, const RgbdFrame& frame, double depth_scale,
-                const std::vector<Link>& links_to_it);
+                const std::vector<Link>& links_to_it, const NodeExtras& extras = {});
+  void add_statistics(int id, const NodeStatistics& s);
+  /// One node with its images, words and grid (an Error when there is no such node).
+  StoredNode load_node(int id) const;
+  /// The vocabulary's word descriptors in id order (CV_8U, 32 bytes a row).
+  cv::Mat word_descriptors() const;
+  std::vector<NodeStatistics> statistics() const;  ///< In node order.
   /// Replaces the optimised poses (one per node, in id order), in one transaction.
   void set_optimized(const std::vector<Pose2>& poses);
 
-  /// Nodes in id order; with `images`, their frames decoded (depth in metres).
+  /// Nodes in id order, with their words and grids when stored; with `images`, their frames
+  /// decoded (depth in metres).
   std::vector<StoredNode> nodes(bool images) const;
   std::vector<Link> links() const;  ///< Node indices are 0-based (id - 1).
   MapCounts counts() const;

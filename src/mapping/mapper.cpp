@@ -7,6 +7,7 @@
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 
+#include "core/error.hpp"
 #include "mapping/loop_closure.hpp"
 
 namespace fusionmap::mapping {
@@ -53,25 +54,11 @@ Link odometry_link(const MapNode& a, const MapNode& b, int ia, const GraphLinkOp
   return {ia, ia + 1, LinkType::kOdometry, d, Eigen::Vector3d(1 / (st * st), 1 / (st * st), 1 / (sr * sr)).asDiagonal()};
 }
 
-/// Verifies the newest node against its proximity candidates; adds the links that pass.
-/// `poses` and `stamps`: every node's planar odometry pose and stamp, kept by the Mapper.
-void link_by_proximity(MapRun& run, const std::vector<Pose2>& poses, const std::vector<double>& stamps,
-                       const CameraIntrinsics& K, const Eigen::Isometry3d& T_base_camera, const VoOptions& vo,
-                       const GraphLinkOptions& g) {
-  if (g.proximity_radius_m <= 0) return;
-  const int i = static_cast<int>(run.nodes.size()) - 1;
-  const Eigen::Matrix3d info = loop_information(g);
-  for (int j : proximity_candidates(poses, stamps, i, g)) {
-    ++run.proximity_tried;
-    const Verification v = verify_link(run.nodes[j].features, run.nodes[i].features, K, T_base_camera, vo, g.min_inliers);
-    if (v.ok) run.links.push_back({j, i, LinkType::kProximity, v.measured, info});
-  }
-}
 }  // namespace
 
 long MapRun::raw_points() const {
   long n = 0;
-  for (const MapNode& node : nodes) n += static_cast<long>(node.cloud_in_base.size());
+  for (const MapNode& node : nodes) n += node.cloud_points;
   return n;
 }
 
@@ -84,6 +71,7 @@ MapNode make_node(int id, double t, const Eigen::Isometry3d& T, const RgbdFrame&
   node.t = t;
   node.T_map_base = T;
   node.cloud_in_base = node_cloud(f.rgb, f.depth, K, calib.T_base_camera, opt.cloud);
+  node.cloud_points = static_cast<long>(node.cloud_in_base.size());
   node.grid = make_local_grid(node.cloud_in_base, calib.T_base_camera.translation(), opt.grid);
   cv::Mat grey;
   cv::cvtColor(f.rgb, grey, cv::COLOR_BGR2GRAY);
@@ -106,15 +94,70 @@ Mapper::Mapper(const CameraIntrinsics& K, const Calibration& calib, double rate_
     : K_(K), calib_(calib), opt_(opt), db_(db), selector_(rate_hz, opt.nodes), extractor_(K, vo_) {
   run_.detection_rate_hz = rate_hz;
   if (!db_) return;
-  for (const StoredNode& n : db_->nodes(true)) {
-    run_.nodes.push_back(make_node(n.id, n.t, n.T_map_base, n.frame, K_, calib_, opt_, extractor_));
-    vocabulary_.add_node(vocabulary_.quantise(run_.nodes.back().features.descriptors));
+  std::vector<StoredNode> stored = db_->nodes(false);
+  // A map with its vocabulary and every node's words and grid continues from long-term memory:
+  // its nodes stay there until retrieved. An older map (schema 1) is rebuilt from its images.
+  const bool from_ltm = !stored.empty() && std::all_of(stored.begin(), stored.end(), [](const StoredNode& n) {
+    return n.has_words && n.has_grid;
+  });
+  if (from_ltm) vocabulary_.restore_words(db_->word_descriptors());
+  for (StoredNode& n : stored) {
+    if (from_ltm) {
+      MapNode node;
+      node.id = n.id;
+      node.t = n.t;
+      node.T_map_base = n.T_map_base;
+      node.grid = std::move(n.grid);
+      node.in_working_memory = false;
+      run_.nodes.push_back(std::move(node));
+    } else {
+      const StoredNode full = db_->load_node(n.id);
+      run_.nodes.push_back(make_node(n.id, n.t, n.T_map_base, full.frame, K_, calib_, opt_, extractor_));
+      run_.nodes.back().words = vocabulary_.quantise(run_.nodes.back().features.descriptors);
+      vocabulary_.add_node(static_cast<int>(run_.nodes.size()) - 1, run_.nodes.back().words);
+      ++in_working_memory_;
+    }
     planar_.push_back(planar(n.T_map_base));
     stamps_.push_back(n.t);
     selector_.made_node(n.t, n.T_map_base);
   }
   run_.links = db_->links();
+  for (const Link& l : run_.links) {
+    if (l.type != LinkType::kOdometry && l.from >= 0 && l.from < static_cast<int>(run_.nodes.size())) {
+      ++run_.nodes[l.from].loop_links;
+    }
+  }
   run_.resumed_nodes = static_cast<int>(run_.nodes.size());
+}
+
+bool Mapper::retrieve(int i) {
+  MapNode& node = run_.nodes[i];
+  if (node.in_working_memory) return true;
+  if (!db_ || retrievals_left_ <= 0) return false;
+  --retrievals_left_;
+  StoredNode stored = db_->load_node(node.id);
+  MapNode back = make_node(node.id, node.t, node.T_map_base, stored.frame, K_, calib_, opt_, extractor_);
+  node.cloud_in_base = std::move(back.cloud_in_base);
+  node.features = std::move(back.features);
+  node.words = stored.has_words ? std::move(stored.words) : vocabulary_.quantise(node.features.descriptors);
+  vocabulary_.add_node(i, node.words);
+  node.in_working_memory = true;
+  node.last_used_t = stamps_.back();
+  ++in_working_memory_;
+  ++run_.retrieved;
+  return true;
+}
+
+void Mapper::transfer(int i) {
+  MapNode& node = run_.nodes[i];
+  if (!node.in_working_memory) return;
+  vocabulary_.remove_node(i, node.words);
+  Cloud().swap(node.cloud_in_base);
+  node.features = FrameFeatures{};
+  std::vector<int>().swap(node.words);
+  node.in_working_memory = false;
+  --in_working_memory_;
+  ++run_.transferred;
 }
 
 FrameDecision Mapper::consider(double t, const Eigen::Isometry3d& T, double heading_std) {
@@ -135,8 +178,10 @@ FrameDecision Mapper::consider(double t, const Eigen::Isometry3d& T, double head
 void Mapper::add_node(double t, const Eigen::Isometry3d& T, const RgbdFrame& f, const Eigen::Matrix3d* cov,
                       const Eigen::Matrix3d* link_cov) {
   const auto t0 = std::chrono::steady_clock::now();
+  retrievals_left_ = opt_.memory.max_retrieved;
   const int id = static_cast<int>(run_.nodes.size()) + 1;
   run_.nodes.push_back(make_node(id, t, T, f, K_, calib_, opt_, extractor_));
+  ++in_working_memory_;
   if (cov) {
     run_.nodes.back().has_covariance = true;
     run_.nodes.back().covariance = *cov;
@@ -149,13 +194,42 @@ void Mapper::add_node(double t, const Eigen::Isometry3d& T, const RgbdFrame& f, 
     run_.links.push_back(odometry_link(run_.nodes[id - 2], run_.nodes[id - 1], id - 2, opt_.graph, link_cov));
     run_.relative_links += link_cov != nullptr;  // (unknown-motion links counted here too, and apart)
   }
-  link_by_proximity(run_, planar_, stamps_, K_, calib_.T_base_camera, vo_, opt_.graph);
+  const int words_before = vocabulary_.words();
+  link_by_proximity(id - 1);
   link_by_appearance(id - 1, first_new_link);
   if (db_) {
+    NodeExtras extras;
+    extras.words = &run_.nodes.back().words;
+    extras.first_new_word = words_before;
+    extras.new_word_descriptors = vocabulary_.descriptors_from(words_before);
+    extras.grid = &run_.nodes.back().grid;
     db_->add_node(id, t, T, f, 1000.0,
-                  std::vector<Link>(run_.links.begin() + static_cast<std::ptrdiff_t>(first_new_link), run_.links.end()));
+                  std::vector<Link>(run_.links.begin() + static_cast<std::ptrdiff_t>(first_new_link), run_.links.end()),
+                  extras);
   }
+  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  manage_memory(ms, t);
   run_.update_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+  run_.working_memory.push_back(in_working_memory_);
+  if (db_) {
+    db_->add_statistics(id, {run_.update_ms.back(), in_working_memory_,
+                             static_cast<int>(run_.nodes.size()) - in_working_memory_});
+  }
+}
+
+void Mapper::link_by_proximity(int i) {
+  const GraphLinkOptions& g = opt_.graph;
+  if (g.proximity_radius_m <= 0) return;
+  const Eigen::Matrix3d info = loop_information(g);
+  for (int j : proximity_candidates(planar_, stamps_, i, g)) {
+    if (!retrieve(j)) continue;  // In long-term memory, and no retrieval left in this update.
+    ++run_.proximity_tried;
+    const Verification v = verify_link(run_.nodes[j].features, run_.nodes[i].features, K_, calib_.T_base_camera, vo_,
+                                       g.min_inliers);
+    if (!v.ok) continue;
+    run_.links.push_back({j, i, LinkType::kProximity, v.measured, info});
+    linked_to(j);
+  }
 }
 
 void Mapper::link_by_appearance(int i, std::size_t first_new_link) {
@@ -180,11 +254,15 @@ void Mapper::link_by_appearance(int i, std::size_t first_new_link) {
       ++run_.loop_tried;
       const Verification v = verify_link(run_.nodes[h.node].features, run_.nodes[i].features, K_, calib_.T_base_camera,
                                          vo_, opt_.graph.min_inliers);
-      if (v.ok) run_.links.push_back({h.node, i, LinkType::kLoop, v.measured, loop_information(opt_.graph)});
+      if (v.ok) {
+        run_.links.push_back({h.node, i, LinkType::kLoop, v.measured, loop_information(opt_.graph)});
+        linked_to(h.node);
+      }
       run_.verify_ms += elapsed_ms();
     }
   }
-  vocabulary_.add_node(words);
+  vocabulary_.add_node(i, words);
+  run_.nodes[i].words = words;
   run_.words_ms += elapsed_ms();
   run_.vocabulary_words = vocabulary_.words();
 }
@@ -269,7 +347,26 @@ MapRun run_mapper(const RgbdSequence& seq, const Calibration& calib, const Odome
 Cloud assemble_cloud(const NodeList& nodes, const std::vector<Eigen::Isometry3d>& poses,
                      const CloudOptions& opt) {
   Cloud all;
-  for (std::size_t i = 0; i < nodes.size() && i < poses.size(); ++i) append_transformed(nodes[i].cloud_in_base, poses[i], all);
+  for (std::size_t i = 0; i < nodes.size() && i < poses.size(); ++i) {
+    if (!nodes[i].in_working_memory) {
+      throw Error(fmt::format("node {} is in long-term memory: its cloud is in the database", nodes[i].id));
+    }
+    append_transformed(nodes[i].cloud_in_base, poses[i], all);
+  }
+  return voxel_filter(all, opt.voxel_size_m);
+}
+
+Cloud assemble_cloud(const NodeList& nodes, const std::vector<Eigen::Isometry3d>& poses, const CloudOptions& opt,
+                     const MapDatabase& db, const CameraIntrinsics& K, const Eigen::Isometry3d& T_base_camera) {
+  Cloud all;
+  for (std::size_t i = 0; i < nodes.size() && i < poses.size(); ++i) {
+    if (nodes[i].in_working_memory) {
+      append_transformed(nodes[i].cloud_in_base, poses[i], all);
+      continue;
+    }
+    const StoredNode n = db.load_node(nodes[i].id);
+    append_transformed(node_cloud(n.frame.rgb, n.frame.depth, K, T_base_camera, opt), poses[i], all);
+  }
   return voxel_filter(all, opt.voxel_size_m);
 }
 

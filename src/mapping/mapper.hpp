@@ -4,9 +4,12 @@
 // cloud and local occupancy grid in base_link, so the map can be re-assembled at other poses.
 // Each node is linked to the previous one by odometry and, by proximity detection and by visual
 // words (mapping/vocabulary.hpp), both verified with PnP, to older nodes it sees again
-// (mapping/loop_closure.hpp); the graph is optimised once, after the last node
-// (mapping/pose_graph.hpp). Not here yet (issue 14): optimising at every loop closure, and the
-// memory management (STM is a time window; there is no WM / LTM transfer).
+// (mapping/loop_closure.hpp); the graph is optimised after the last node (mapping/pose_graph.hpp).
+// Memory as RTAB-Map has it: short-term memory (the newest stm_seconds, not searched), working
+// memory (searched) and long-term memory, the database: when an update is slower than
+// memory.time_threshold_ms, the nodes with the fewest loop links, oldest first, leave working
+// memory, keeping only their pose, links and local grid in RAM; a proximity candidate or a loop
+// closure's neighbour in long-term memory is brought back (memory.max_retrieved per update).
 #include <deque>
 #include <functional>
 #include <string>
@@ -35,6 +38,12 @@ struct MapNode {
   FrameFeatures features;                                    ///< ORB keypoints with 3D points, for links.
   bool has_covariance = false;                               ///< The odometry's covariance is known here:
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();      ///< x, y, yaw, for the node's absolute prior.
+  /// False: in long-term memory (the database); cloud, features and words are not in RAM.
+  bool in_working_memory = true;
+  std::vector<int> words;                                    ///< Its visual words (in working memory).
+  int loop_links = 0;                                        ///< Loop and proximity links at it: its weight.
+  long cloud_points = 0;                                     ///< Points of its cloud (also when in LTM).
+  double last_used_t = -1e300;  ///< When it was last retrieved or linked to: as recent as STM for that long.
 };
 
 /// A deque, not a vector: growing it never moves the nodes (cv::Mat's move is not noexcept, so a
@@ -64,9 +73,12 @@ struct MapRun {
   double words_ms = 0.0;           ///< Total time quantising and scoring visual words, ms.
   double verify_ms = 0.0;          ///< Total time verifying appearance hypotheses by PnP, ms.
   int resumed_nodes = 0;           ///< Nodes loaded from the database before this run's frames.
+  int transferred = 0;             ///< Moves from working to long-term memory.
+  int retrieved = 0;               ///< Moves back.
+  std::vector<int> working_memory; ///< Per update: nodes in working memory (STM included) after it.
   GraphResult graph;               ///< The optimised poses (one per node) and rejected links.
   double optimize_ms = 0.0;
-  long raw_points() const;         ///< Points of all node clouds before the voxel filter.
+  long raw_points() const;         ///< Points of all node clouds before the voxel filter (LTM included).
   int links_of(LinkType t) const;
   /// The optimised pose of node i: the graph's x, y, yaw with the odometry's z, roll and pitch.
   Eigen::Isometry3d optimized_pose(std::size_t i) const;
@@ -93,6 +105,7 @@ class Mapper {
   const MapRun& run() const { return run_; }
   /// Stamp of the last node (-inf when none): frames up to it were seen before a continuation.
   double last_node_t() const { return run_.nodes.empty() ? -1e300 : run_.nodes.back().t; }
+  int working_memory_size() const { return in_working_memory_; }
 
  private:
   CameraIntrinsics K_;
@@ -106,8 +119,18 @@ class Mapper {
   std::vector<Pose2> planar_;   ///< Every node's planar odometry pose, for proximity search.
   std::vector<double> stamps_;  ///< Every node's stamp, in time order.
   MapRun run_;
+  int in_working_memory_ = 0;
+  int retrievals_left_ = 0;  ///< In this update.
 
+  void link_by_proximity(int newest);
   void link_by_appearance(int newest, std::size_t first_new_link);
+  /// Brings node i back from long-term memory (false: no budget left this update, or no database).
+  bool retrieve(int i);
+  void transfer(int i);
+  /// After an update that took `update_ms`: moves nodes to long-term memory as configured.
+  void manage_memory(double update_ms, double t_now);
+  /// A verified link to node j: counts its weight and retrieves its time neighbours from LTM.
+  void linked_to(int j);
 };
 
 /// Runs the mapper over a sequence. `progress(done, total)` is called now and then. With a
@@ -118,9 +141,13 @@ MapRun run_mapper(const RgbdSequence& seq, const Calibration& calib, const Odome
                   const MapperOptions& opt, const std::function<void(int, int)>& progress = {},
                   MapDatabase* db = nullptr);
 
-/// The nodes' clouds at the given poses (one per node), voxel-filtered as configured.
+/// The nodes' clouds at the given poses (one per node), voxel-filtered as configured. Every node
+/// must be in working memory (an Error names the first that is not).
 Cloud assemble_cloud(const NodeList& nodes, const std::vector<Eigen::Isometry3d>& poses,
                      const CloudOptions& opt);
+/// The same, with the clouds of nodes in long-term memory rebuilt from the database one at a time.
+Cloud assemble_cloud(const NodeList& nodes, const std::vector<Eigen::Isometry3d>& poses, const CloudOptions& opt,
+                     const MapDatabase& db, const CameraIntrinsics& K, const Eigen::Isometry3d& T_base_camera);
 
 /// The nodes' odometry poses.
 std::vector<Eigen::Isometry3d> node_poses(const NodeList& nodes);

@@ -39,6 +39,10 @@ void MapperOptions::validate(const std::string& where) const {
   check(graph.odometry_sigma_per_m >= 0 && graph.odometry_sigma_per_rad >= 0, "graph.odometry_sigma_per_m",
         "must be >= 0");
   check(graph.max_error_sigmas > 0, "graph.max_error_sigmas", "must be > 0");
+  check(memory.time_threshold_ms >= 0, "memory.time_threshold_ms", "must be >= 0 (0 = off)");
+  check(memory.max_working_memory >= 0, "memory.max_working_memory", "must be >= 0 (0 = no limit)");
+  check(memory.transfer_batch >= 1, "memory.transfer_batch", "must be >= 1");
+  check(memory.max_retrieved >= 0, "memory.max_retrieved", "must be >= 0");
 }
 
 MapperOptions load_mapper_options(const std::string& path) {
@@ -91,6 +95,14 @@ MapperOptions load_mapper_options(const std::string& path) {
     g.read("max_error_sigmas", x.max_error_sigmas);
     g.read("absolute_priors", x.absolute_priors);
     g.finish();
+  }
+  if (r.has("memory")) {
+    YamlReader m = r.child("memory");
+    m.read("time_threshold_ms", o.memory.time_threshold_ms);
+    m.read("max_working_memory", o.memory.max_working_memory);
+    m.read("transfer_batch", o.memory.transfer_batch);
+    m.read("max_retrieved", o.memory.max_retrieved);
+    m.finish();
   }
   r.finish();
   root.finish();

@@ -49,8 +49,9 @@ struct GraphLinkOptions {
   int min_inliers = 20;                 ///< PnP RANSAC inliers a link needs (Vis/MinInliers).
   double loop_sigma_m = 0.02;           ///< Std of a verified link's x and y, m.
   double loop_sigma_rad = 0.02;         ///< Std of its yaw, rad.
-  /// Odometry link std: sigma = floor + fraction x the motion (a stand-in for the filter's own
-  /// relative covariance, which the mapper does not read yet).
+  /// Odometry link std when the odometry gives no relative-motion covariance (visual odometry,
+  /// a TUM file alone): sigma = floor + fraction x the motion. With fuse's CSV (rel_cov_*
+  /// columns) the links take the filter's own relative-motion covariance instead.
   double odometry_sigma_floor_m = 0.002;
   double odometry_sigma_per_m = 0.02;
   double odometry_sigma_floor_rad = 0.005;
@@ -61,11 +62,29 @@ struct GraphLinkOptions {
   bool absolute_priors = true;
 };
 
+/// RTAB-Map's memory management: short-term memory (graph.stm_seconds), working memory (the
+/// nodes searched for loop closures) and long-term memory (the database: nodes moved out of
+/// working memory keep only their pose, links and local grid in RAM). Needs a database.
+struct MemoryOptions {
+  /// An update slower than this moves nodes from working to long-term memory (Rtabmap/TimeThr),
+  /// ms; 0 = never for time.
+  double time_threshold_ms = 50.0;
+  /// Working memory holds at most this many nodes beyond short-term memory (Rtabmap/MemoryThr);
+  /// 0 = no limit.
+  int max_working_memory = 0;
+  int transfer_batch = 20;   ///< Nodes moved per update over the time threshold (oldest of the fewest links first).
+  /// Nodes brought back from long-term memory per update at most (Rtabmap/MaxRetrieved): the
+  /// nearest proximity candidate when it is in LTM, and the time neighbours of a node a loop
+  /// closure links to.
+  int max_retrieved = 2;
+};
+
 struct MapperOptions {
   NodeOptions nodes;
   CloudOptions cloud;
   GridOptions grid;
   GraphLinkOptions graph;
+  MemoryOptions memory;
   void validate(const std::string& where) const;
 };
 

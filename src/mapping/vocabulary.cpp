@@ -43,24 +43,46 @@ std::vector<int> Vocabulary::quantise(const cv::Mat& descriptors) {
         }
       }
     }
-    if (best < 0) {
-      best = word_desc_.rows;
-      word_desc_.push_back(descriptors.row(i));
-      postings_.emplace_back();
-      for (int t = 0; t < opt_.tables; ++t) {
-        std::vector<int>& bucket = buckets_[t][key(d, t)];
-        if (static_cast<int>(bucket.size()) < opt_.max_bucket) bucket.push_back(best);
-      }
-    }
+    if (best < 0) best = add_word(d);
     out.push_back(best);
   }
   return out;
 }
 
-void Vocabulary::add_node(const std::vector<int>& words) {
+int Vocabulary::add_word(const uchar* d) {
+  const int id = word_desc_.rows;
+  word_desc_.push_back(cv::Mat(1, 32, CV_8U, const_cast<uchar*>(d)));
+  postings_.emplace_back();
+  for (int t = 0; t < opt_.tables; ++t) {
+    std::vector<int>& bucket = buckets_[t][key(d, t)];
+    if (static_cast<int>(bucket.size()) < opt_.max_bucket) bucket.push_back(id);
+  }
+  return id;
+}
+
+void Vocabulary::restore_words(const cv::Mat& descriptors) {
+  for (int i = 0; i < descriptors.rows; ++i) add_word(descriptors.ptr<uchar>(i));
+}
+
+void Vocabulary::add_node(int node, const std::vector<int>& words) {
   const std::set<int> unique(words.begin(), words.end());
-  for (int w : unique) postings_[w].push_back(nodes_);
+  for (int w : unique) {
+    if (w < 0 || w >= static_cast<int>(postings_.size())) continue;
+    std::vector<int>& p = postings_[w];
+    p.insert(std::lower_bound(p.begin(), p.end(), node), node);  // Usually at the end (the newest node).
+  }
   ++nodes_;
+}
+
+void Vocabulary::remove_node(int node, const std::vector<int>& words) {
+  const std::set<int> unique(words.begin(), words.end());
+  for (int w : unique) {
+    if (w < 0 || w >= static_cast<int>(postings_.size())) continue;
+    std::vector<int>& p = postings_[w];
+    const auto it = std::lower_bound(p.begin(), p.end(), node);
+    if (it != p.end() && *it == node) p.erase(it);
+  }
+  --nodes_;
 }
 
 LoopHypothesis Vocabulary::best_match(const std::vector<int>& words, int searchable) const {

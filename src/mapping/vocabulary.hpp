@@ -37,16 +37,24 @@ class Vocabulary {
 
   /// Quantises a node's descriptors (CV_8U rows of 32 bytes) into word ids, adding new words.
   std::vector<int> quantise(const cv::Mat& descriptors);
-  /// Adds the node's words to the inverted index (nodes are numbered in the order added).
-  void add_node(const std::vector<int>& words);
-  /// The best-scoring node among nodes [0, searchable) for these words.
+  /// Adds node `node`'s words to the inverted index (working memory). Nodes are map indices, and
+  /// a node may leave (remove_node, to long-term memory) and come back.
+  void add_node(int node, const std::vector<int>& words);
+  void remove_node(int node, const std::vector<int>& words);
+  /// The best-scoring node among nodes [0, searchable) in the index for these words.
   LoopHypothesis best_match(const std::vector<int>& words, int searchable) const;
+  /// Adds words with these descriptors (rows), in order, as quantise() would have created them:
+  /// a stored vocabulary restored.
+  void restore_words(const cv::Mat& descriptors);
+  /// Descriptors of words [first, words()), for storing the ones a node created.
+  cv::Mat descriptors_from(int first) const { return word_desc_.rowRange(first, word_desc_.rows).clone(); }
 
   int words() const { return static_cast<int>(word_desc_.rows); }
-  int nodes() const { return nodes_; }
+  int nodes() const { return nodes_; }  ///< Nodes in the index.
 
  private:
   uint32_t key(const uchar* d, int table) const;
+  int add_word(const uchar* d);
 
   VocabularyOptions opt_;
   std::vector<std::vector<int>> bit_index_;  ///< [table][bit]: which descriptor bits make its key.

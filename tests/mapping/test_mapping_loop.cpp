@@ -4,6 +4,7 @@
 // odometry it was given; a wrong link planted by hand is rejected.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -128,6 +129,59 @@ TEST(MapperLoop, VisualWordsFindALoopTheOdometryHasDriftedFarFrom) {
   EXPECT_GT(run.links_of(LinkType::kLoop), 0) << "the visual words did not find the loop";
   EXPECT_LT(after, 0.7 * before);
   EXPECT_LT(after, 0.436);
+}
+
+// Long-term memory on the drifting lap: with every update over the time budget, the nodes outside
+// short-term memory leave working memory for the database, 20 per update, so working memory
+// stays bounded; at the loop, the proximity candidate is brought back from the database,
+// verified, and the loop still closes. The cloud rebuilt from the database for the nodes in
+// long-term memory matches the one kept in RAM (to the stored images' JPEG and 1 mm depth).
+TEST(MapperLoop, LongTermMemoryBoundsWorkingMemoryAndRetrievesAtTheLoop) {
+  const Lap& l = lap();
+  const Trajectory odom = dead_reckoning(l);
+  const RgbdSequence seq = read_rgbd_sequence(l.dir.str());
+  const Calibration& calib = l.sim.dataset.calibration;
+  MapperOptions opt;
+  opt.memory.time_threshold_ms = 1e-6;
+  test::TempDir dir;
+  MapDatabase db(dir.file("map.db"));
+  const MapRun run = run_mapper(seq, calib, OdometrySource(odom, "dead reckoning"), opt, {}, &db);
+  const MapRun all = run_mapper(seq, calib, OdometrySource(odom, "dead reckoning"), opt);  // No database: no LTM.
+  const Trajectory& gt = l.sim.dataset.groundtruth;
+  const double before = ate(gt, as_trajectory(run.nodes, node_poses(run.nodes)));
+  const double after = ate(gt, as_trajectory(run.nodes, optimized_poses(run)));
+  const int wm_max = *std::max_element(run.working_memory.begin(), run.working_memory.end());
+  int in_ltm = 0;
+  long ram_points = 0;
+  for (const MapNode& n : run.nodes) {
+    in_ltm += !n.in_working_memory;
+    ram_points += static_cast<long>(n.cloud_in_base.size());
+  }
+  const Cloud from_db = assemble_cloud(run.nodes, node_poses(run.nodes), opt.cloud, db, seq.intrinsics, calib.T_base_camera);
+  const Cloud in_ram = assemble_cloud(all.nodes, node_poses(all.nodes), opt.cloud);
+  std::printf("LTM: %zu nodes, working memory at most %d (%d at the end), %d in LTM; %d moved out, %d brought back; "
+              "%d proximity and %d loop links (all in RAM: %d and %d); ATE %.1f -> %.1f mm; cloud %zu points from "
+              "the database, %zu kept in RAM; points in RAM %ld of %ld\n",
+              run.nodes.size(), wm_max, run.working_memory.back(), in_ltm, run.transferred, run.retrieved,
+              run.links_of(LinkType::kProximity), run.links_of(LinkType::kLoop), all.links_of(LinkType::kProximity),
+              all.links_of(LinkType::kLoop), 1e3 * before, 1e3 * after, from_db.size(), in_ram.size(), ram_points,
+              run.raw_points());
+  EXPECT_EQ(run.nodes.size(), all.nodes.size());
+  EXPECT_EQ(run.raw_points(), all.raw_points());
+  EXPECT_GT(run.transferred, 0);
+  EXPECT_GT(in_ltm, static_cast<int>(run.nodes.size()) / 2);
+  // Short-term memory (5 s, a node every 0.1 m or 0.1 rad) and what was brought back.
+  EXPECT_LT(wm_max, 60);
+  EXPECT_GT(run.retrieved, 0);
+  EXPECT_GT(run.links_of(LinkType::kProximity) + run.links_of(LinkType::kLoop), 0) << "the loop was not closed";
+  EXPECT_LT(after, 0.8 * before);
+  EXPECT_LT(ram_points, run.raw_points() / 2);
+  EXPECT_NEAR(static_cast<double>(from_db.size()), static_cast<double>(in_ram.size()), 0.01 * in_ram.size());
+  // The database holds every node's words and grid, and per-update statistics.
+  EXPECT_EQ(db.statistics().size(), run.nodes.size());
+  const StoredNode first = db.load_node(1);
+  EXPECT_TRUE(first.has_words && first.has_grid);
+  EXPECT_EQ(first.grid.obstacles.size(), run.nodes[0].grid.obstacles.size());
 }
 
 // The fused odometry (IPS, wheels, IMU) with the filter's covariance as absolute priors and its
