@@ -6,7 +6,8 @@
 // (time_threshold_ms 50). Prints one row per 500 nodes: update time median / p95 / max (add_node:
 // cloud, grid, features, proximity search, visual words, PnP verification, the database write and
 // the memory management), the resident memory, and working / long-term memory. Rendering is not
-// timed. BM_MapperGrowth/5000/0 runs without the database (so without long-term memory).
+// timed. BM_MapperGrowth/5000/1/1000 also caps working memory at 1,000 nodes beyond STM, and
+// BM_MapperGrowth/5000/0/0 runs without the database (so without long-term memory).
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -57,6 +58,7 @@ static void BM_MapperGrowth(benchmark::State& state) {
   mapping::MapperOptions opt;
   opt.nodes.linear_update_m = opt.nodes.angular_update_rad = 0.0;
   const bool with_db = state.range(1) != 0;
+  opt.memory.max_working_memory = static_cast<int>(state.range(2));
   const std::string db_path =
       (std::filesystem::temp_directory_path() / ("fusionmap_bench_" + std::to_string(::getpid()) + ".db")).string();
   for (auto _ : state) {
@@ -108,6 +110,12 @@ static void BM_MapperGrowth(benchmark::State& state) {
   std::filesystem::remove(db_path + "-wal");
   std::filesystem::remove(db_path + "-shm");
 }
-BENCHMARK(BM_MapperGrowth)->Args({5000, 1})->Args({5000, 0})->Iterations(1)->Unit(benchmark::kSecond);
+// Args: nodes, with the database (and so long-term memory), memory.max_working_memory.
+BENCHMARK(BM_MapperGrowth)
+    ->Args({5000, 1, 0})
+    ->Args({5000, 1, 1000})
+    ->Args({5000, 0, 0})
+    ->Iterations(1)
+    ->Unit(benchmark::kSecond);
 
 }  // namespace fusionmap

@@ -59,10 +59,13 @@ TEST(MapDatabase, StoresNodesAndLinksAndContinuesAMap) {
   const std::string path = out.file("map.db");
   RgbdSequence first = seq;
   first.frames.resize(40);
+  int words = 0;
   {
     MapDatabase db(path);
     const MapRun a = run_mapper(first, s.sim.dataset.calibration, odom, every_frame(), {}, &db);
     EXPECT_EQ(a.nodes.size(), 40u);
+    words = a.vocabulary_words;
+    EXPECT_EQ(db.word_descriptors().rows, words);  // The vocabulary is stored as it grows.
   }
   MapDatabase db(path);
   EXPECT_EQ(db.counts().nodes, 40);
@@ -70,6 +73,13 @@ TEST(MapDatabase, StoresNodesAndLinksAndContinuesAMap) {
   const MapRun b = run_mapper(seq, s.sim.dataset.calibration, odom, every_frame(), {}, &db);
   EXPECT_EQ(b.resumed_nodes, 40);
   EXPECT_EQ(b.nodes.size(), seq.frames.size());
+  // Continued from long-term memory: the stored vocabulary grew on, and the resumed nodes came
+  // back only as proximity candidates needed them.
+  EXPECT_GT(b.vocabulary_words, words);
+  EXPECT_EQ(db.word_descriptors().rows, b.vocabulary_words);
+  int resumed_in_ltm = 0;
+  for (int i = 0; i < 40; ++i) resumed_in_ltm += !b.nodes[i].in_working_memory;
+  EXPECT_GT(resumed_in_ltm, 0);
   const MapCounts c = db.counts();
   EXPECT_EQ(c.nodes, static_cast<int>(seq.frames.size()));
   EXPECT_EQ(c.links_odometry, c.nodes - 1);
@@ -136,6 +146,38 @@ TEST(MapDatabase, AKillDuringMappingLosesAtMostTheNodeBeingWritten) {
                                  OdometrySource(s.sim.dataset.groundtruth, "gt"), every_frame(), {}, &reopened);
   EXPECT_EQ(more.resumed_nodes, c.nodes);
   EXPECT_EQ(reopened.counts().nodes, 81);
+}
+
+// A map written by the schema-1 build (nodes, images, links only) opens, is upgraded to schema 2
+// in place, and continues: its nodes are rebuilt from their images into working memory.
+TEST(MapDatabase, ASchemaOneMapIsUpgradedAndContinued) {
+  const Scan& s = scan();
+  RgbdSequence seq = read_rgbd_sequence(s.dir.str());
+  const OdometrySource odom(s.sim.dataset.groundtruth, "gt");
+  test::TempDir out;
+  const std::string path = out.file("v1.db");
+  RgbdSequence first = seq;
+  first.frames.resize(20);
+  {
+    MapDatabase db(path);
+    run_mapper(first, s.sim.dataset.calibration, odom, every_frame(), {}, &db);
+  }
+  sqlite3* raw = nullptr;
+  ASSERT_EQ(sqlite3_open(path.c_str(), &raw), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(raw,
+                         "DROP TABLE word; DROP TABLE node_words; DROP TABLE local_grid; DROP TABLE node_stats; "
+                         "PRAGMA user_version = 1;",
+                         nullptr, nullptr, nullptr),
+            SQLITE_OK);
+  sqlite3_close(raw);
+  MapDatabase db(path);
+  EXPECT_EQ(db.statistics().size(), 0u);  // The tables are back, empty.
+  const MapRun b = run_mapper(seq, s.sim.dataset.calibration, odom, every_frame(), {}, &db);
+  EXPECT_EQ(b.resumed_nodes, 20);
+  EXPECT_EQ(b.nodes.size(), seq.frames.size());
+  EXPECT_TRUE(b.nodes[0].in_working_memory);
+  EXPECT_EQ(db.statistics().size(), seq.frames.size() - 20);
+  EXPECT_EQ(db.integrity(), "ok");
 }
 
 std::string error_of(const std::string& path) {

@@ -237,5 +237,32 @@ TEST(MapperLoop, WithFusedOdometryTheOptimisedMapIsNoWorseThanItsOdometry) {
   EXPECT_GE(first, t_known - 0.1);
 }
 
+// The other three paper scenarios, 30 s each rendered at 10 Hz, with the fused odometry and its
+// covariances: the optimised map is never worse than the odometry (at most 1.1x its ATE).
+TEST(MapperLoop, OnTheOtherPaperScenariosTheOptimisedMapIsNoWorseThanTheFused) {
+  for (const char* name : {"paper_v015_w039", "paper_v015_w078", "paper_v030_w039"}) {
+    Scenario sc = load_scenario(resolve_scenario(name));
+    sc.duration_s = 30.0;
+    sc.camera.rate_hz = 10.0;
+    test::TempDir dir;
+    const SimulationResult sim = simulate(sc, 5);
+    write_simulation(dir.str(), sim, name, 5);
+    write_camera_stream(sc, 5, dir.str(), 0);
+    fusion::RunOptions ro;
+    ro.relative_motion = true;
+    const fusion::FusionRun fused = fusion::run_fusion(sim.dataset, fusion::default_fusion_config(), ro);
+    OdometrySource odom(fusion::to_trajectory(fused.filtered), "fused");
+    write_text_file(dir.file("fused.csv"), fusion::format_diagnostics(fused.filtered));
+    odom.set_covariances(read_odometry_covariance(dir.file("fused.csv"), true));
+    const MapRun run = run_mapper(read_rgbd_sequence(dir.str()), sim.dataset.calibration, odom, MapperOptions{});
+    const double before = ate(sim.dataset.groundtruth, as_trajectory(run.nodes, node_poses(run.nodes)));
+    const double after = ate(sim.dataset.groundtruth, as_trajectory(run.nodes, optimized_poses(run)));
+    std::printf("%s: %zu nodes, %d proximity and %d loop links (%d rejected); fused ATE %.1f mm, optimised %.1f mm\n",
+                name, run.nodes.size(), run.links_of(LinkType::kProximity), run.links_of(LinkType::kLoop),
+                run.graph.rejected_links, 1e3 * before, 1e3 * after);
+    EXPECT_LE(after, 1.1 * before) << name;
+  }
+}
+
 }  // namespace
 }  // namespace fusionmap::mapping

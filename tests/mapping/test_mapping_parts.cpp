@@ -13,6 +13,7 @@
 #include "mapping/odometry_source.hpp"
 #include "mapping/ply.hpp"
 #include "mapping/point_cloud.hpp"
+#include "mapping/vocabulary.hpp"
 #include "test_util.hpp"
 
 namespace fusionmap::mapping {
@@ -202,6 +203,48 @@ TEST(MapperOptions, ReferenceConfigHoldsTheDefaultsAndUnknownKeysAreErrors) {
   }
   test::write_file(dir.file("n.yaml"), "mapper:\n  cloud: {decimation: 0}\n");
   EXPECT_THROW(load_mapper_options(dir.file("n.yaml")), ConfigError);
+}
+
+}  // namespace
+}  // namespace fusionmap::mapping
+
+namespace fusionmap::mapping {
+namespace {
+
+cv::Mat random_descriptors(int rows, uint64_t seed) {
+  Rng rng(seed, "descriptors");
+  cv::Mat d(rows, 32, CV_8U);
+  for (int r = 0; r < rows; ++r) {
+    for (int c = 0; c < 32; ++c) d.at<uchar>(r, c) = static_cast<uchar>(rng.uniform() * 256) & 0xFF;
+  }
+  return d;
+}
+
+// The vocabulary's working-memory index: a node removed (to long-term memory) is no longer a
+// hypothesis and comes back as it was; a vocabulary restored from its stored words quantises
+// as the original does.
+TEST(Vocabulary, NodesLeaveAndComeBackAndAStoredVocabularyQuantisesTheSame) {
+  Vocabulary v;
+  const cv::Mat a = random_descriptors(300, 1), b = random_descriptors(300, 2);
+  const std::vector<int> wa = v.quantise(a);
+  v.add_node(0, wa);
+  const std::vector<int> wb = v.quantise(b);
+  v.add_node(1, wb);
+  EXPECT_EQ(v.nodes(), 2);
+  const LoopHypothesis h = v.best_match(v.quantise(a), 2);
+  EXPECT_EQ(h.node, 0);
+  EXPECT_NEAR(h.score, 1.0, 1e-9);
+  v.remove_node(0, wa);
+  EXPECT_EQ(v.nodes(), 1);
+  EXPECT_NE(v.best_match(v.quantise(a), 2).node, 0);
+  v.add_node(0, wa);
+  EXPECT_EQ(v.best_match(v.quantise(a), 2).node, 0);
+  // Restored from the descriptors of its words, in order: the same words for new descriptors.
+  Vocabulary restored;
+  restored.restore_words(v.descriptors_from(0));
+  EXPECT_EQ(restored.words(), v.words());
+  const cv::Mat c = random_descriptors(200, 3);
+  EXPECT_EQ(restored.quantise(c), v.quantise(c));
 }
 
 }  // namespace
