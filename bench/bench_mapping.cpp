@@ -6,8 +6,9 @@
 // (time_threshold_ms 50). Prints one row per 500 nodes: update time median / p95 / max (add_node:
 // cloud, grid, features, proximity search, visual words, PnP verification, the database write and
 // the memory management), the resident memory, and working / long-term memory. Rendering is not
-// timed. BM_MapperGrowth/5000/1/1000 also caps working memory at 1,000 nodes beyond STM, and
-// BM_MapperGrowth/5000/0/0 runs without the database (so without long-term memory).
+// timed. Args: nodes, database on/off, memory.max_working_memory: /5000/1/1000 is the default,
+// /5000/1/0 the time threshold alone, /5000/0/0 without the database (so without long-term
+// memory). Run one at a time for its RSS: the allocator keeps a process's peak.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -112,8 +113,8 @@ static void BM_MapperGrowth(benchmark::State& state) {
 }
 // Args: nodes, with the database (and so long-term memory), memory.max_working_memory.
 BENCHMARK(BM_MapperGrowth)
-    ->Args({5000, 1, 0})
     ->Args({5000, 1, 1000})
+    ->Args({5000, 1, 0})
     ->Args({5000, 0, 0})
     ->Iterations(1)
     ->Unit(benchmark::kSecond);

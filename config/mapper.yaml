@@ -51,8 +51,9 @@ mapper:
   memory:                     # RTAB-Map's STM / WM / LTM (needs the database, which is LTM).
     time_threshold_ms: 50.0   # An update slower than this moves nodes from working memory to long-term
                               # memory (Rtabmap/TimeThr), ms; 0 = never for time.
-    max_working_memory: 0     # Working memory keeps at most this many nodes beyond STM (Rtabmap/MemoryThr);
-                              # 0 = no limit.
+    max_working_memory: 1000  # Working memory keeps at most this many nodes beyond STM (Rtabmap/MemoryThr);
+                              # 0 = no limit (RTAB-Map's default; a path revisiting everything then keeps
+                              # bringing nodes back, and memory and update time grow).
     transfer_batch: 20        # Nodes moved per slow update: those with the fewest loop links, oldest first.
     max_retrieved: 2          # Nodes brought back from LTM per update at most (Rtabmap/MaxRetrieved): the
                               # nearest proximity candidate, and the time neighbours of a loop closure's node.

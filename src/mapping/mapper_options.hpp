@@ -70,8 +70,9 @@ struct MemoryOptions {
   /// ms; 0 = never for time.
   double time_threshold_ms = 50.0;
   /// Working memory holds at most this many nodes beyond short-term memory (Rtabmap/MemoryThr);
-  /// 0 = no limit.
-  int max_working_memory = 0;
+  /// 0 = no limit. RTAB-Map's default is no limit; with the time threshold alone a path that
+  /// revisits everything keeps bringing nodes back, and memory and update time keep growing.
+  int max_working_memory = 1000;
   int transfer_batch = 20;   ///< Nodes moved per update over the time threshold (oldest of the fewest links first).
   /// Nodes brought back from long-term memory per update at most (Rtabmap/MaxRetrieved): the
   /// nearest proximity candidate when it is in LTM, and the time neighbours of a node a loop
