@@ -99,8 +99,16 @@ add_library(fusionmap_mapping
   mapping/vocabulary.cpp)
 target_link_libraries(fusionmap_mapping PUBLIC fusionmap_vo PRIVATE Ceres::ceres SQLite::SQLite3)
 
+add_library(fusionmap_experiment
+  experiment/experiment_runs.cpp
+  experiment/paper_report.cpp)
+target_link_libraries(fusionmap_experiment PUBLIC fusionmap_sim fusionmap_eval fusionmap_fusion fusionmap_mapping
+                      PRIVATE nlohmann_json::nlohmann_json)
+target_compile_definitions(fusionmap_experiment PRIVATE FUSIONMAP_VERSION="${PROJECT_VERSION}")
+
 add_executable(fusionmap
   app/main.cpp
+  app/cmd_experiment.cpp
   app/cmd_map.cpp
   app/cmd_simulate.cpp
   app/cmd_eval.cpp
@@ -108,4 +116,4 @@ add_executable(fusionmap
   app/cmd_fuse_bag.cpp
   app/cmd_rgbd_preview.cpp
   app/cmd_vo.cpp)
-target_link_libraries(fusionmap PRIVATE fusionmap_sim fusionmap_eval fusionmap_fusion fusionmap_vo fusionmap_mapping CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json)
+target_link_libraries(fusionmap PRIVATE fusionmap_sim fusionmap_eval fusionmap_fusion fusionmap_vo fusionmap_mapping fusionmap_experiment CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json)

@@ -16,5 +16,6 @@ Runner add_rgbd_preview(CLI::App& app);
 Runner add_vo(CLI::App& app);
 Runner add_map(CLI::App& app);
 Runner add_map_info(CLI::App& app);
+Runner add_experiment(CLI::App& app);
 
 }  // namespace fusionmap::app

@@ -33,6 +33,8 @@ int main(int argc, char** argv) {
       fusionmap::app::add_vo);
   add("map", "RGB-D mapping over a dataset's images and an odometry trajectory: nodes at the detection rate, "
       "cloud (PLY) and occupancy grid", fusionmap::app::add_map);
+  add("experiment", "Run the paper's experiments on the simulated robot and room (report.html, results.json)",
+      fusionmap::app::add_experiment);
   add("map-info", "Print a map database's node, link and loop counts, extent and integrity", fusionmap::app::add_map_info);
   add("rgbd-preview", "Write a contact sheet of an RGB-D sequence: colour beside colour-mapped depth",
       fusionmap::app::add_rgbd_preview);

@@ -116,8 +116,17 @@ std::vector<std::pair<std::string, std::string>> plot_scripts(const std::vector<
   return p;
 }
 
-void run_gnuplot(const fs::path& dir, const std::string& name, const std::string& body, const std::string& terminal,
+std::string stats_row(const std::string& name, std::size_t matched, const ErrorStats& s) {
+  return fmt::format("<tr><td>{}</td><td>{}</td><td>{:.4f}</td><td>{:.4f}</td><td>{:.4f}</td><td>{:.4f}</td><td>{:.4f}"
+                     "</td><td>{:.4f}</td><td>{:.6f}</td></tr>\n",
+                     name, matched, s.mean, s.rmse, s.median, s.std, s.min, s.max, s.sse);
+}
+
+}  // namespace
+
+void run_gnuplot(const std::string& dir_path, const std::string& name, const std::string& body, const std::string& terminal,
                  const std::string& ext) {
+  const fs::path dir(dir_path);
   const std::string script = fmt::format("set terminal {}\nset output '{}.{}'\nset key top left opaque box\n{}\n", terminal,
                                          name, ext, body);
   const fs::path sp = dir / (name + "." + ext + ".gp");
@@ -131,14 +140,6 @@ void run_gnuplot(const fs::path& dir, const std::string& name, const std::string
   }
 }
 
-std::string stats_row(const std::string& name, std::size_t matched, const ErrorStats& s) {
-  return fmt::format("<tr><td>{}</td><td>{}</td><td>{:.4f}</td><td>{:.4f}</td><td>{:.4f}</td><td>{:.4f}</td><td>{:.4f}"
-                     "</td><td>{:.4f}</td><td>{:.6f}</td></tr>\n",
-                     name, matched, s.mean, s.rmse, s.median, s.std, s.min, s.max, s.sse);
-}
-
-}  // namespace
-
 ReportFiles write_report(const std::string& out_dir, const std::string& title, const std::vector<EstimateReport>& est) {
   if (est.empty()) throw Error("report: nothing to report");
   const fs::path dir = fs::path(out_dir) / "plots";
@@ -147,8 +148,8 @@ ReportFiles write_report(const std::string& out_dir, const std::string& title, c
   ReportFiles files;
   const auto scripts = plot_scripts(est);
   for (const auto& [name, body] : scripts) {
-    run_gnuplot(dir, name, body, "pngcairo size 1000,700 font 'sans,11'", "png");
-    run_gnuplot(dir, name, body, "svg size 1000,700 dynamic", "svg");
+    run_gnuplot(dir.string(), name, body, "pngcairo size 1000,700 font 'sans,11'", "png");
+    run_gnuplot(dir.string(), name, body, "svg size 1000,700 dynamic", "svg");
     files.png.push_back((dir / (name + ".png")).string());
     files.svg.push_back((dir / (name + ".svg")).string());
   }

@@ -28,6 +28,11 @@ struct ReportFiles {
 /// Writes plots/ and report.html under `out_dir`. Throws Error when gnuplot is missing or fails.
 ReportFiles write_report(const std::string& out_dir, const std::string& title, const std::vector<EstimateReport>& est);
 
+/// Runs gnuplot on `body` in `dir`, writing `<name>.<ext>` with the given terminal (the script is
+/// kept beside it as `<name>.<ext>.gp`). Throws Error when gnuplot is missing or fails.
+void run_gnuplot(const std::string& dir, const std::string& name, const std::string& body, const std::string& terminal,
+                 const std::string& ext);
+
 /// Base64 of a byte string (for data URIs).
 std::string base64(const std::string& bytes);
 

@@ -1,0 +1,50 @@
+// fusionmap experiment paper: the paper's experiments on the simulated robot and room.
+#include <spdlog/spdlog.h>
+
+#include <filesystem>
+
+#include "app/commands.hpp"
+#include "core/error.hpp"
+#include "experiment/paper_experiment.hpp"
+
+namespace fusionmap::app {
+
+namespace fs = std::filesystem;
+
+Runner add_experiment(CLI::App& app) {
+  struct Opts {
+    std::string which, out;
+    int seeds = 5, threads = 0;
+    uint64_t first_seed = 1;
+    bool quick = false;
+  };
+  auto o = std::make_shared<Opts>();
+  app.add_option("EXPERIMENT", o->which, "Which: paper (the paper's experiments 1-3)")->required();
+  app.add_option("--seeds", o->seeds, "Seeds per experiment and setting")->capture_default_str();
+  app.add_option("--first-seed", o->first_seed, "The first seed")->capture_default_str();
+  app.add_flag("--quick", o->quick, "1 seed and short runs (CI)");
+  app.add_option("--threads", o->threads, "Rendering threads (0: every core); results do not depend on it")
+      ->capture_default_str();
+  app.add_option("--out", o->out, "Output directory: report.html, results.json, results.md, plots/")->required();
+  return [o]() {
+    if (o->which != "paper") throw Error(fmt::format("experiment: unknown experiment '{}' (there is: paper)", o->which));
+    if (o->seeds < 1) throw Error(fmt::format("--seeds: {} is not a number of seeds >= 1", o->seeds));
+    fs::create_directories(o->out);
+    experiment::PaperOptions opt;
+    opt.seeds = o->seeds;
+    opt.first_seed = o->first_seed;
+    opt.quick = o->quick;
+    opt.threads = o->threads;
+    opt.work_dir = (fs::path(o->out) / "work").string();
+    const experiment::PaperResults r =
+        experiment::run_paper_experiments(opt, [](const std::string& m) { spdlog::info("{}", m); });
+    fs::remove_all(opt.work_dir);
+    std::string command = fmt::format("fusionmap experiment paper --seeds {} --first-seed {}{} --out {}", o->seeds,
+                                      o->first_seed, o->quick ? " --quick" : "", o->out);
+    experiment::write_paper_report(r, o->out, command);
+    spdlog::info("wrote {0}/report.html, {0}/results.json and {0}/results.md in {1:.0f} s", o->out, r.wall_s);
+    return 0;
+  };
+}
+
+}  // namespace fusionmap::app

@@ -1,0 +1,234 @@
+// The runs of experiments 1-3: render a scenario, run both methods, score them against the truth.
+#include <fmt/format.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+
+#include "eval/metrics.hpp"
+#include "experiment/paper_experiment.hpp"
+#include "fusion/runner.hpp"
+#include "io/csv.hpp"
+#include "mapping/mapper.hpp"
+#include "sim/camera_writer.hpp"
+#include "sim/map_truth.hpp"
+#include "sim/simulator.hpp"
+#include "vo/vo_runner.hpp"
+
+namespace fusionmap::experiment {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+/// A scenario simulated and its camera rendered into a directory that is removed afterwards.
+struct Rendered {
+  std::string dir;
+  Scenario sc;
+  SimulationResult sim;
+  RgbdSequence seq;
+  Rendered(const std::string& d, Scenario s, uint64_t seed, double camera_hz, int threads) : dir(d), sc(std::move(s)) {
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    sc.camera.rate_hz = camera_hz;
+    sim = simulate(sc, seed);
+    write_simulation(dir, sim, "experiment", seed);
+    write_camera_stream(sc, seed, dir, threads);
+    seq = read_rgbd_sequence(dir);
+  }
+  ~Rendered() { fs::remove_all(dir); }
+  Rendered(const Rendered&) = delete;
+  Rendered& operator=(const Rendered&) = delete;
+};
+
+Scenario scenario(const std::string& name, double duration_s) {
+  Scenario sc = load_scenario(resolve_scenario(name));
+  sc.duration_s = duration_s;
+  return sc;
+}
+
+/// The base method's odometry: VO with the gyro prior at 1 Hz.
+VoRun base_vo(const Rendered& r) {
+  VoOptions vo;
+  vo.max_rate_hz = 1.0;
+  vo.use_gyro_prior = true;
+  return run_vo(r.seq, r.sim.dataset.calibration, r.sim.dataset.imu, vo);
+}
+
+/// `est` moved so that its first pose is the truth's there (the base's odometry frame starts
+/// where the robot is; the map is then in the room's frame).
+Trajectory started_at_truth(const Trajectory& est, const Trajectory& gt) {
+  const StampedPose& g = gt[std::min<std::size_t>(std::lround(est.front().t * 100.0), gt.size() - 1)];
+  const Eigen::Isometry3d T_map_odom = g.T() * est.front().T().inverse();
+  Trajectory out = est;
+  for (StampedPose& p : out) {
+    const Eigen::Isometry3d T = T_map_odom * p.T();
+    p.p = T.translation();
+    p.q = Eigen::Quaterniond(T.linear());
+  }
+  return out;
+}
+
+/// The proposed method's odometry with its covariance, as `fusionmap fuse` writes it.
+mapping::OdometrySource fused_odometry(const fusion::FusionRun& f, const std::string& csv_path) {
+  mapping::OdometrySource odom(fusion::to_trajectory(f.filtered), "fused.tum");
+  write_text_file(csv_path, fusion::format_diagnostics(f.filtered));
+  odom.set_covariances(mapping::read_odometry_covariance(csv_path, true));
+  return odom;
+}
+
+fusion::FusionRun fuse(const Dataset& d) {
+  fusion::RunOptions ro;
+  ro.relative_motion = true;
+  return fusion::run_fusion(d, fusion::default_fusion_config(), ro);
+}
+
+AteResult ate(const Trajectory& gt, const Trajectory& est, AlignMode mode) {
+  AteOptions o;
+  o.align = mode;
+  return compute_ate(gt, est, o);
+}
+
+Trajectory node_trajectory(const mapping::MapRun& run) {
+  Trajectory t;
+  for (std::size_t i = 0; i < run.nodes.size(); ++i) {
+    const Eigen::Isometry3d T = run.optimized_pose(i);
+    StampedPose p;
+    p.t = run.nodes[i].t;
+    p.p = T.translation();
+    p.q = Eigen::Quaterniond(T.linear()).normalized();
+    t.push_back(p);
+  }
+  return t;
+}
+
+}  // namespace
+
+RestRun rest_run(const std::string& method, uint64_t seed, double duration_s, const std::string& work, int threads) {
+  Rendered r(work, scenario("stationary", duration_s), seed, 1.0, threads);
+  const Trajectory& gt = r.sim.dataset.groundtruth;
+  Trajectory est;
+  if (method == "base") {
+    est = started_at_truth(vo_trajectory(base_vo(r)), gt);
+  } else {
+    est = fusion::to_trajectory(fuse(r.sim.dataset).filtered);
+  }
+  const AteResult a = ate(gt, est, AlignMode::kNone);
+  std::vector<Eigen::Vector3d> p;
+  for (const StampedPose& s : a.est_aligned) p.push_back(s.p);
+  RestRun out;
+  out.method = method;
+  out.seed = seed;
+  out.stats = analyse_stationary(a.t, a.error_vectors_m, p);
+  out.t = a.t;
+  out.error_m = a.error_vectors_m;
+  return out;
+}
+
+TrajectoryRun trajectory_run(const std::string& setting, uint64_t seed, double duration_s, bool with_mapper,
+                             const std::string& work, int threads) {
+  // The mapper of the proposed method needs the 10 Hz frames; otherwise 1 Hz is all the base uses.
+  Rendered r(work, scenario(setting, duration_s), seed, with_mapper ? 10.0 : 1.0, threads);
+  const Trajectory& gt = r.sim.dataset.groundtruth;
+  TrajectoryRun out;
+  out.setting = setting;
+  out.seed = seed;
+  out.v_mps = r.sc.limits.v_max_mps;
+  out.w_radps = r.sc.limits.omega_max_radps;
+  const VoRun vo = base_vo(r);
+  out.base_losses = vo.losses;
+  const Trajectory base = started_at_truth(vo_trajectory(vo), gt);
+  const fusion::FusionRun fused = fuse(r.sim.dataset);
+  const Trajectory proposed = fusion::to_trajectory(fused.filtered);
+  const AteResult ab = ate(gt, base, AlignMode::kNone), ap = ate(gt, proposed, AlignMode::kNone);
+  out.base_ate_m = ab.translation_m.mean;
+  out.proposed_ate_m = ap.translation_m.mean;
+  out.gt = ab.gt_matched;
+  out.base = ab.est_aligned;
+  out.proposed = ap.est_aligned;
+  if (with_mapper) {
+    const mapping::MapperOptions opt;
+    const mapping::MapRun mb = mapping::run_mapper(r.seq, r.sim.dataset.calibration, mapping::OdometrySource(base, "vo"), opt);
+    const mapping::MapRun mp = mapping::run_mapper(r.seq, r.sim.dataset.calibration,
+                                                   fused_odometry(fused, (fs::path(work) / "fused.csv").string()), opt);
+    out.base_map_ate_m = ate(gt, node_trajectory(mb), AlignMode::kNone).translation_m.mean;
+    out.proposed_map_ate_m = ate(gt, node_trajectory(mp), AlignMode::kNone).translation_m.mean;
+  }
+  return out;
+}
+
+namespace {
+DensityMethod density_of(const mapping::MapRun& run, const mapping::MapperOptions& opt, const Scene& scene) {
+  DensityMethod d;
+  d.nodes = run.nodes.size();
+  d.raw_points = run.raw_points();
+  const mapping::Cloud cloud = mapping::assemble_cloud(run.nodes, mapping::optimized_poses(run), opt.cloud);
+  std::vector<Eigen::Vector3d> pts;
+  pts.reserve(cloud.size());
+  for (const mapping::ColouredPoint& p : cloud) pts.push_back(p.p.cast<double>());
+  d.points = static_cast<long>(pts.size());
+  d.covered_cells = covered_surface_cells(scene, pts);
+  const CloudAccuracy a = cloud_accuracy(scene, pts);
+  d.mean_m = a.mean_m;
+  d.p95_m = a.p95_m;
+  return d;
+}
+}  // namespace
+
+DensityRun density_run(uint64_t seed, double t0, double t1, const std::string& work, int threads) {
+  Rendered r(work, scenario("scan", t1 + 1.0), seed, 10.0, threads);
+  const Scene scene(r.sc.world);
+  const Calibration& calib = r.sim.dataset.calibration;
+  const mapping::OdometrySource base(started_at_truth(vo_trajectory(base_vo(r)), r.sim.dataset.groundtruth), "vo");
+  const mapping::OdometrySource proposed = fused_odometry(fuse(r.sim.dataset), (fs::path(work) / "fused.csv").string());
+  RgbdSequence seq = r.seq;
+  std::erase_if(seq.frames, [&](const RgbdEntry& e) { return e.t < t0 - 1e-6 || e.t > t1 + 1e-6; });
+  mapping::MapperOptions defaults, every;
+  every.nodes.linear_update_m = every.nodes.angular_update_rad = 0.0;
+  DensityRun out;
+  out.seed = seed;
+  out.base = density_of(mapping::run_mapper(seq, calib, base, defaults), defaults, scene);
+  out.proposed = density_of(mapping::run_mapper(seq, calib, proposed, defaults), defaults, scene);
+  out.proposed_no_thresholds = density_of(mapping::run_mapper(seq, calib, proposed, every), every, scene);
+  return out;
+}
+
+PaperResults run_paper_experiments(const PaperOptions& opt, const std::function<void(const std::string&)>& progress) {
+  const auto wall0 = std::chrono::steady_clock::now();
+  PaperResults res;
+  res.options = opt;
+  const int seeds = opt.quick ? 1 : opt.seeds;
+  res.rest_duration_s = opt.quick ? 20.0 : 60.0;
+  res.trajectory_duration_s = opt.quick ? 20.0 : 60.0;
+  res.scan_start_s = 2.0;
+  res.scan_end_s = 4.0;
+  const std::string work = (fs::path(opt.work_dir) / "dataset").string();
+  const auto say = [&](const std::string& m) {
+    if (progress) progress(m);
+  };
+  for (int k = 0; k < seeds; ++k) {
+    const uint64_t seed = opt.first_seed + static_cast<uint64_t>(k);
+    for (const char* method : {"base", "proposed"}) {
+      say(fmt::format("experiment 1 (at rest, {:.0f} s): {} seed {}", res.rest_duration_s, method, seed));
+      res.rest.push_back(rest_run(method, seed, res.rest_duration_s, work, opt.threads));
+    }
+  }
+  for (const char* setting : {"paper_v015_w039", "paper_v015_w078", "paper_v030_w039", "paper_v030_w078"}) {
+    for (int k = 0; k < seeds; ++k) {
+      const uint64_t seed = opt.first_seed + static_cast<uint64_t>(k);
+      say(fmt::format("experiment 2 (trajectory, {:.0f} s): {} seed {}{}", res.trajectory_duration_s, setting, seed,
+                      k == 0 ? ", with the mapper" : ""));
+      res.trajectory.push_back(trajectory_run(setting, seed, res.trajectory_duration_s, k == 0, work, opt.threads));
+    }
+  }
+  for (int k = 0; k < seeds; ++k) {
+    const uint64_t seed = opt.first_seed + static_cast<uint64_t>(k);
+    say(fmt::format("experiment 3 (map density, the scan from {:.0f} to {:.0f} s): seed {}", res.scan_start_s,
+                    res.scan_end_s, seed));
+    res.density.push_back(density_run(seed, res.scan_start_s, res.scan_end_s, work, opt.threads));
+  }
+  res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  return res;
+}
+
+}  // namespace fusionmap::experiment

@@ -1,0 +1,292 @@
+// The paper experiment's outputs: results.json (every figure, seeds, options, version, command),
+// results.md (the table for a README) and report.html (self-contained, PNG plots embedded), each
+// figure beside the paper's.
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+
+#include "eval/report.hpp"
+#include "experiment/paper_experiment.hpp"
+#include "io/csv.hpp"
+
+namespace fusionmap::experiment {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// The paper's figures (Section III).
+constexpr double kPaperRatioMin = 9.0, kPaperRatioMax = 36.0;
+constexpr double kPaperFastestBaseM = 0.1, kPaperFastestProposedM = 0.01;
+constexpr long kPaperBasePoints = 83902, kPaperProposedPoints = 188190;
+
+struct Spread {
+  double mean = 0, min = 0, max = 0;
+  int n = 0;
+};
+Spread spread(const std::vector<double>& v) {
+  Spread s;
+  s.n = static_cast<int>(v.size());
+  if (v.empty()) return s;
+  s.min = *std::min_element(v.begin(), v.end());
+  s.max = *std::max_element(v.begin(), v.end());
+  for (double x : v) s.mean += x / v.size();
+  return s;
+}
+std::string mm(const Spread& s) {
+  return s.n > 1 ? fmt::format("{:.1f} mm ({:.1f}-{:.1f})", 1e3 * s.mean, 1e3 * s.min, 1e3 * s.max)
+                 : fmt::format("{:.1f} mm", 1e3 * s.mean);
+}
+std::string count(const Spread& s) {
+  return s.n > 1 ? fmt::format("{:.0f} ({:.0f}-{:.0f})", s.mean, s.min, s.max) : fmt::format("{:.0f}", s.mean);
+}
+
+std::vector<std::string> settings(const PaperResults& r) {
+  std::vector<std::string> out;
+  for (const TrajectoryRun& t : r.trajectory) {
+    if (std::find(out.begin(), out.end(), t.setting) == out.end()) out.push_back(t.setting);
+  }
+  return out;
+}
+
+template <class F>
+Spread over(const PaperResults& r, const std::string& setting, F f) {
+  std::vector<double> v;
+  for (const TrajectoryRun& t : r.trajectory) {
+    if (t.setting == setting) v.push_back(f(t));
+  }
+  return spread(v);
+}
+
+template <class F>
+Spread over_density(const PaperResults& r, F f) {
+  std::vector<double> v;
+  for (const DensityRun& d : r.density) v.push_back(f(d));
+  return spread(v);
+}
+
+nlohmann::json to_json(const PaperResults& r, const std::string& command) {
+  nlohmann::json j;
+  j["software"] = {{"name", "fusionmap"}, {"version", FUSIONMAP_VERSION}};
+  j["command"] = command;
+  j["options"] = {{"seeds", r.options.quick ? 1 : r.options.seeds}, {"first_seed", r.options.first_seed},
+                  {"quick", r.options.quick}};
+  j["methods"] = {{"base", "visual odometry with the gyro prior at 1 Hz; the mapper at its auto rate (1 Hz)"},
+                  {"proposed", "EKF of IPS + wheels + IMU at 10 Hz; the mapper at its auto rate (10 Hz)"}};
+  j["config"] = {{"fusion", "default_fusion_config() (config/fusion_reference.yaml)"},
+                 {"mapper", "MapperOptions defaults (config/mapper.yaml)"},
+                 {"ate_alignment", "none for both methods (the base's odometry starts at the true pose; the proposed is in the map frame)"}};
+  nlohmann::json& rest = j["experiment_1_at_rest"];
+  rest["duration_s"] = r.rest_duration_s;
+  for (const RestRun& x : r.rest) {
+    rest["runs"].push_back({{"method", x.method}, {"seed", x.seed},
+                            {"std_x_m", x.stats.std_m.x()}, {"std_y_m", x.stats.std_m.y()},
+                            {"peak_to_peak_x_m", x.stats.peak_to_peak_m.x()}, {"peak_to_peak_y_m", x.stats.peak_to_peak_m.y()},
+                            {"largest_jump_m", x.stats.max_jump_m}, {"largest_jump_t_s", x.stats.max_jump_t}});
+  }
+  nlohmann::json& tr = j["experiment_2_trajectory"];
+  tr["duration_s"] = r.trajectory_duration_s;
+  tr["paper"] = {{"ate_ratio_min", kPaperRatioMin}, {"ate_ratio_max", kPaperRatioMax},
+                 {"fastest_base_m", kPaperFastestBaseM}, {"fastest_proposed_m", kPaperFastestProposedM}};
+  for (const TrajectoryRun& t : r.trajectory) {
+    nlohmann::json e = {{"setting", t.setting}, {"v_mps", t.v_mps}, {"w_radps", t.w_radps}, {"seed", t.seed},
+                        {"base_ate_m", t.base_ate_m}, {"proposed_ate_m", t.proposed_ate_m},
+                        {"ratio", t.base_ate_m / t.proposed_ate_m}, {"base_vo_losses", t.base_losses}};
+    if (t.base_map_ate_m >= 0) {
+      e["base_mapper_ate_m"] = t.base_map_ate_m;
+      e["proposed_mapper_ate_m"] = t.proposed_map_ate_m;
+    }
+    tr["runs"].push_back(e);
+  }
+  nlohmann::json& de = j["experiment_3_density"];
+  de["scan_s"] = {r.scan_start_s, r.scan_end_s};
+  de["paper_points"] = {{"base", kPaperBasePoints}, {"proposed", kPaperProposedPoints}};
+  const auto method_json = [](const DensityMethod& m) {
+    return nlohmann::json{{"nodes", m.nodes}, {"raw_points", m.raw_points}, {"points", m.points},
+                          {"covered_1cm_cells", m.covered_cells}, {"distance_mean_m", m.mean_m},
+                          {"distance_p95_m", m.p95_m}};
+  };
+  for (const DensityRun& d : r.density) {
+    de["runs"].push_back({{"seed", d.seed}, {"base", method_json(d.base)}, {"proposed", method_json(d.proposed)},
+                          {"proposed_thresholds_off", method_json(d.proposed_no_thresholds)}});
+  }
+  j["experiment_4_mapping_time"] = "not run yet (issue 15)";
+  j["wall_s"] = r.wall_s;
+  return j;
+}
+
+std::string markdown(const PaperResults& r) {
+  std::string m = fmt::format("| experiment | base (VO 1 Hz) | proposed (EKF 10 Hz) | ratio | paper |\n|---|---|---|---|---|\n");
+  for (const std::string& s : settings(r)) {
+    const Spread b = over(r, s, [](const TrajectoryRun& t) { return t.base_ate_m; });
+    const Spread p = over(r, s, [](const TrajectoryRun& t) { return t.proposed_ate_m; });
+    const Spread q = over(r, s, [](const TrajectoryRun& t) { return t.base_ate_m / t.proposed_ate_m; });
+    m += fmt::format("| ATE, {} | {} | {} | {:.1f}x ({:.1f}-{:.1f}) | ratio {:.0f}-{:.0f}x |\n", s, mm(b), mm(p), q.mean, q.min,
+                     q.max, kPaperRatioMin, kPaperRatioMax);
+  }
+  const Spread bp = over_density(r, [](const DensityRun& d) { return static_cast<double>(d.base.points); });
+  const Spread pp = over_density(r, [](const DensityRun& d) { return static_cast<double>(d.proposed.points); });
+  const Spread bc = over_density(r, [](const DensityRun& d) { return static_cast<double>(d.base.covered_cells); });
+  const Spread pc = over_density(r, [](const DensityRun& d) { return static_cast<double>(d.proposed.covered_cells); });
+  m += fmt::format("| map points, 2 s scan | {} | {} | {:.2f}x | {} vs {} ({:.2f}x) |\n", count(bp), count(pp),
+                   pp.mean / bp.mean, kPaperBasePoints, kPaperProposedPoints,
+                   static_cast<double>(kPaperProposedPoints) / kPaperBasePoints);
+  m += fmt::format("| covered 1 cm surface cells | {} | {} | {:.2f}x | - |\n", count(bc), count(pc), pc.mean / bc.mean);
+  m += "| mapping time (Fig. 5) | not run yet | not run yet | | 158 s vs 110.4 s |\n";
+  return m;
+}
+
+/// Writes a gnuplot data file.
+void data_file(const fs::path& p, const std::string& body) { write_text_file(p.string(), body); }
+
+std::vector<std::string> plots(const PaperResults& r, const fs::path& dir) {
+  std::vector<std::pair<std::string, std::string>> scripts;
+  // Experiment 1: error over time, first seed.
+  std::map<std::string, const RestRun*> first;
+  for (const RestRun& x : r.rest) first.emplace(x.method, &x);
+  for (const auto& [method, run] : first) {
+    std::string d;
+    for (std::size_t i = 0; i < run->t.size(); ++i) {
+      d += fmt::format("{:.3f} {:.6f} {:.6f}\n", run->t[i], 1e3 * run->error_m[i].x(), 1e3 * run->error_m[i].y());
+    }
+    data_file(dir / fmt::format("rest_{}.dat", method), d);
+  }
+  for (int axis : {0, 1}) {
+    const char* name = axis == 0 ? "X" : "Y";
+    scripts.push_back({fmt::format("rest_{}", axis == 0 ? "x" : "y"),
+                       fmt::format("set title 'At rest: position error in {0} (seed {1})'\nset xlabel 'time [s]'\n"
+                                   "set ylabel 'error [mm]'\nset grid\nplot 'rest_base.dat' u 1:{2} w l lw 2 lc rgb '#3366cc' "
+                                   "t 'base: visual odometry 1 Hz', 'rest_proposed.dat' u 1:{2} w l lw 2 lc rgb '#cc3333' t "
+                                   "'proposed: EKF 10 Hz'",
+                                   name, r.options.first_seed, axis + 2)});
+  }
+  // Experiment 2: trajectories of the fastest setting, first seed; ATE bars.
+  for (const TrajectoryRun& t : r.trajectory) {
+    if (t.setting != "paper_v030_w078" || t.seed != r.options.first_seed) continue;
+    for (const auto& [name, tr] : {std::pair{"gt", &t.gt}, std::pair{"base", &t.base}, std::pair{"proposed", &t.proposed}}) {
+      std::string d;
+      for (const StampedPose& p : *tr) d += fmt::format("{:.4f} {:.4f}\n", p.p.x(), p.p.y());
+      data_file(dir / fmt::format("traj_{}.dat", name), d);
+    }
+    scripts.push_back({"trajectory_fastest",
+                       "set title 'Trajectories, v 0.3 m/s, w 0.78 rad/s'\nset xlabel 'x [m]'\nset ylabel 'y [m]'\n"
+                       "set size ratio -1\nset grid\nplot 'traj_gt.dat' w l lw 3 lc rgb '#999999' t 'ground truth', "
+                       "'traj_base.dat' w l lw 2 lc rgb '#3366cc' t 'base', 'traj_proposed.dat' w l lw 2 lc rgb '#cc3333' t 'proposed'"});
+  }
+  std::string bars;
+  int k = 0;
+  for (const std::string& s : settings(r)) {
+    const Spread b = over(r, s, [](const TrajectoryRun& t) { return t.base_ate_m; });
+    const Spread p = over(r, s, [](const TrajectoryRun& t) { return t.proposed_ate_m; });
+    const TrajectoryRun& any = *std::find_if(r.trajectory.begin(), r.trajectory.end(),
+                                             [&](const TrajectoryRun& t) { return t.setting == s; });
+    const std::string name = fmt::format("v {:.2f} m/s, w {:.2f} rad/s", any.v_mps, any.w_radps);
+    bars += fmt::format("{} \"{}\" {:.6f} {:.6f} {:.6f} {:.6f} {:.6f} {:.6f}\n", k++, name, 1e3 * b.mean, 1e3 * b.min,
+                        1e3 * b.max, 1e3 * p.mean, 1e3 * p.min, 1e3 * p.max);
+  }
+  data_file(dir / "ate.dat", bars);
+  scripts.push_back({"ate_bars",
+                     "set title 'Mean ATE over seeds (bars: mean, whiskers: min-max)'\nset ylabel 'ATE [mm]'\nset logscale y\n"
+                     "set grid y\nset boxwidth 0.35\nset style fill solid 0.6\nset xrange [-0.5:3.5]\n"
+                     "plot 'ate.dat' u ($1-0.18):3:xtic(2) w boxes lc rgb '#3366cc' t 'base', '' u ($1-0.18):3:4:5 w yerr lc "
+                     "rgb '#000000' notitle, '' u ($1+0.18):6 w boxes lc rgb '#cc3333' t 'proposed', '' u ($1+0.18):6:7:8 w "
+                     "yerr lc rgb '#000000' notitle"});
+  // Experiment 3: points and covered surface.
+  const Spread bp = over_density(r, [](const DensityRun& d) { return static_cast<double>(d.base.points); });
+  const Spread pp = over_density(r, [](const DensityRun& d) { return static_cast<double>(d.proposed.points); });
+  const Spread bc = over_density(r, [](const DensityRun& d) { return static_cast<double>(d.base.covered_cells); });
+  const Spread pc = over_density(r, [](const DensityRun& d) { return static_cast<double>(d.proposed.covered_cells); });
+  data_file(dir / "density.dat", fmt::format("0 \"map points\" {:.0f} {:.0f} {} {}\n1 \"covered 1 cm cells\" {:.0f} {:.0f} 0 0\n",
+                                             bp.mean, pp.mean, kPaperBasePoints, kPaperProposedPoints, bc.mean, pc.mean));
+  scripts.push_back({"density",
+                     "set title 'The 2 s scan at 0.2 rad/s: map points and covered surface (means over seeds)'\nset grid y\n"
+                     "set boxwidth 0.2\nset style fill solid 0.6\nset xrange [-0.5:1.5]\nset yrange [0:*]\n"
+                     "plot 'density.dat' u ($1-0.3):3:xtic(2) w boxes lc rgb '#3366cc' t 'base', '' u ($1-0.1):4 w boxes lc "
+                     "rgb '#cc3333' t 'proposed', '' u ($1+0.1):($5>0?$5:1/0) w boxes lc rgb '#99bbee' t 'paper base', '' u "
+                     "($1+0.3):($6>0?$6:1/0) w boxes lc rgb '#ee9999' t 'paper proposed'"});
+  std::vector<std::string> png;
+  for (const auto& [name, body] : scripts) {
+    run_gnuplot(dir.string(), name, body, "pngcairo size 1000,650 font 'sans,11'", "png");
+    png.push_back((dir / (name + ".png")).string());
+  }
+  return png;
+}
+
+std::string read_bytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+}  // namespace
+
+void write_paper_report(const PaperResults& r, const std::string& out_dir, const std::string& command) {
+  const fs::path out(out_dir), dir = out / "plots";
+  fs::create_directories(dir);
+  write_text_file((out / "results.json").string(), to_json(r, command).dump(2) + "\n");
+  const std::string md = markdown(r);
+  write_text_file((out / "results.md").string(), md);
+  const std::vector<std::string> png = plots(r, dir);
+  std::string h =
+      "<!DOCTYPE html>\n<html><head><meta charset='utf-8'><title>fusionmap: the paper's experiments</title>\n<style>"
+      "body{font-family:sans-serif;margin:2em;color:#222;max-width:1100px}table{border-collapse:collapse;margin:1em 0}"
+      "td,th{border:1px solid #bbb;padding:4px 8px}th{background:#eee}img{max-width:100%;border:1px solid #ddd}"
+      "</style></head><body>\n<h1>The paper's experiments, simulated</h1>\n";
+  h += fmt::format("<p>Base: visual odometry with the gyro prior at 1 Hz, the mapper at 1 Hz. Proposed: the EKF of IPS, "
+                   "wheels and IMU at 10 Hz, the mapper at 10 Hz. {} seed(s) from {}; ATE: mean translation error without "
+                   "alignment (the base's odometry starts at the true pose); the trajectory runs {:.0f} s, at rest {:.0f} s. Reproduce: <code>{}</code>. Took "
+                   "{:.0f} s.</p>\n",
+                   r.options.quick ? 1 : r.options.seeds, r.options.first_seed, r.trajectory_duration_s,
+                   r.rest_duration_s, command, r.wall_s);
+  h += "<h2>Summary</h2>\n<table><tr><th>experiment</th><th>base</th><th>proposed</th><th>ratio</th><th>paper</th></tr>\n";
+  std::size_t pos = md.find('\n', md.find('\n') + 1) + 1;  // Past the header and rule.
+  while (pos < md.size()) {
+    const std::size_t end = md.find('\n', pos);
+    std::string row = md.substr(pos, end - pos);
+    std::string cells;
+    std::size_t a = row.find('|') + 1;
+    for (std::size_t b; (b = row.find('|', a)) != std::string::npos; a = b + 1) cells += "<td>" + row.substr(a, b - a) + "</td>";
+    h += "<tr>" + cells + "</tr>\n";
+    pos = end + 1;
+  }
+  h += "</table>\n<h2>Experiment 1: at rest</h2>\n<table><tr><th>method</th><th>seed</th><th>std x</th><th>std y</th>"
+       "<th>peak-to-peak x</th><th>peak-to-peak y</th><th>largest jump</th></tr>\n";
+  for (const RestRun& x : r.rest) {
+    h += fmt::format("<tr><td>{}</td><td>{}</td><td>{:.2f} mm</td><td>{:.2f} mm</td><td>{:.2f} mm</td><td>{:.2f} mm</td>"
+                     "<td>{:.2f} mm at {:.1f} s</td></tr>\n",
+                     x.method, x.seed, 1e3 * x.stats.std_m.x(), 1e3 * x.stats.std_m.y(), 1e3 * x.stats.peak_to_peak_m.x(),
+                     1e3 * x.stats.peak_to_peak_m.y(), 1e3 * x.stats.max_jump_m, x.stats.max_jump_t);
+  }
+  h += "</table>\n<h2>Experiment 2: trajectory error</h2>\n<table><tr><th>setting</th><th>seed</th><th>base ATE</th>"
+       "<th>proposed ATE</th><th>ratio</th><th>base VO losses</th><th>base, mapper</th><th>proposed, mapper</th></tr>\n";
+  for (const TrajectoryRun& t : r.trajectory) {
+    h += fmt::format("<tr><td>{}</td><td>{}</td><td>{:.1f} mm</td><td>{:.1f} mm</td><td>{:.1f}x</td><td>{}</td><td>{}</td>"
+                     "<td>{}</td></tr>\n",
+                     t.setting, t.seed, 1e3 * t.base_ate_m, 1e3 * t.proposed_ate_m, t.base_ate_m / t.proposed_ate_m,
+                     t.base_losses, t.base_map_ate_m >= 0 ? fmt::format("{:.1f} mm", 1e3 * t.base_map_ate_m) : "-",
+                     t.proposed_map_ate_m >= 0 ? fmt::format("{:.1f} mm", 1e3 * t.proposed_map_ate_m) : "-");
+  }
+  h += "</table><p>The mapper runs on the first seed of each setting (it needs the 10 Hz frames rendered).</p>\n"
+       "<h2>Experiment 3: map density, the 2 s scan at 0.2 rad/s</h2>\n<table><tr><th>seed</th><th>method</th><th>nodes"
+       "</th><th>points (decimated, 1 cm voxel)</th><th>covered 1 cm cells</th><th>distance to the truth, mean / p95"
+       "</th></tr>\n";
+  for (const DensityRun& d : r.density) {
+    for (const auto& [name, m] : {std::pair{"base", &d.base}, std::pair{"proposed", &d.proposed},
+                                  std::pair{"proposed, thresholds 0", &d.proposed_no_thresholds}}) {
+      h += fmt::format("<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{:.1f} / {:.1f} mm</td></tr>\n",
+                       d.seed, name, m->nodes, m->points, m->covered_cells, 1e3 * m->mean_m, 1e3 * m->p95_m);
+    }
+  }
+  h += "</table>\n<h2>Experiment 4: mapping time</h2>\n<p>Not run yet.</p>\n<h2>Plots</h2>\n";
+  for (const std::string& p : png) {
+    h += fmt::format("<img alt='{}' src='data:image/png;base64,{}'>\n", fs::path(p).stem().string(), base64(read_bytes(p)));
+  }
+  h += "</body></html>\n";
+  write_text_file((out / "report.html").string(), h);
+}
+
+}  // namespace fusionmap::experiment
