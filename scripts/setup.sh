@@ -9,7 +9,7 @@ PACKAGES=(
   nlohmann-json3-dev libgtest-dev libgmock-dev libbenchmark-dev
   libbz2-dev libpng-dev
   libopencv-dev libceres-dev libsqlite3-dev
-  gnuplot-nox chromium fonts-dejavu-core
+  gnuplot-nox chromium fonts-dejavu-core libjs-three
 )
 
 missing=()

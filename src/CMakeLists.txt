@@ -99,16 +99,20 @@ add_library(fusionmap_mapping
   mapping/vocabulary.cpp)
 target_link_libraries(fusionmap_mapping PUBLIC fusionmap_vo PRIVATE Ceres::ceres SQLite::SQLite3)
 
+add_library(fusionmap_viewer viewer/map_viewer.cpp)
+target_link_libraries(fusionmap_viewer PUBLIC fusionmap_mapping fusionmap_eval)
+
 add_library(fusionmap_experiment
   experiment/experiment_runs.cpp
   experiment/paper_report.cpp)
-target_link_libraries(fusionmap_experiment PUBLIC fusionmap_sim fusionmap_eval fusionmap_fusion fusionmap_mapping
+target_link_libraries(fusionmap_experiment PUBLIC fusionmap_sim fusionmap_eval fusionmap_fusion fusionmap_mapping fusionmap_viewer
                       PRIVATE nlohmann_json::nlohmann_json)
 target_compile_definitions(fusionmap_experiment PRIVATE FUSIONMAP_VERSION="${PROJECT_VERSION}")
 
 add_executable(fusionmap
   app/main.cpp
   app/cmd_experiment.cpp
+  app/cmd_view.cpp
   app/cmd_map.cpp
   app/cmd_simulate.cpp
   app/cmd_eval.cpp

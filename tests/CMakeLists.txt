@@ -34,3 +34,5 @@ target_link_libraries(test_mapping PRIVATE fusionmap_mapping fusionmap_vo SQLite
 add_dependencies(test_mapping fusionmap)
 fusionmap_test(test_experiment experiment/test_paper_experiment.cpp)
 target_link_libraries(test_experiment PRIVATE fusionmap_experiment nlohmann_json::nlohmann_json)
+fusionmap_test(test_viewer viewer/test_map_viewer.cpp)
+target_link_libraries(test_viewer PRIVATE fusionmap_viewer)

@@ -17,5 +17,6 @@ Runner add_vo(CLI::App& app);
 Runner add_map(CLI::App& app);
 Runner add_map_info(CLI::App& app);
 Runner add_experiment(CLI::App& app);
+Runner add_view(CLI::App& app);
 
 }  // namespace fusionmap::app

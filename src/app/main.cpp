@@ -35,6 +35,7 @@ int main(int argc, char** argv) {
       "cloud (PLY) and occupancy grid", fusionmap::app::add_map);
   add("experiment", "Run the paper's experiments on the simulated robot and room (report.html, results.json)",
       fusionmap::app::add_experiment);
+  add("view", "Write an interactive 3D view of a map (cloud, trajectory, grid) as one HTML file", fusionmap::app::add_view);
   add("map-info", "Print a map database's node, link and loop counts, extent and integrity", fusionmap::app::add_map_info);
   add("rgbd-preview", "Write a contact sheet of an RGB-D sequence: colour beside colour-mapped depth",
       fusionmap::app::add_rgbd_preview);

@@ -125,8 +125,22 @@ RestRun rest_run(const std::string& method, uint64_t seed, double duration_s, co
   return out;
 }
 
+/// The map of a run as a 3D view: its cloud at the optimised poses, the truth and the optimised
+/// trajectory, the grid.
+viewer::MapView map_view(const std::string& name, const mapping::MapRun& run, const mapping::MapperOptions& opt,
+                         const Trajectory& gt, std::size_t points) {
+  const std::vector<Eigen::Isometry3d> poses = mapping::optimized_poses(run);
+  const mapping::Cloud cloud = mapping::assemble_cloud(run.nodes, poses, opt.cloud);
+  std::vector<mapping::LocalGrid> locals;
+  for (const mapping::MapNode& n : run.nodes) locals.push_back(n.grid);
+  const mapping::GlobalGrid grid = mapping::assemble_grid(locals, poses, opt.grid);
+  return viewer::from_map(name, cloud, {{"ground truth", "#777777", gt}, {"optimised", "#cc3333", node_trajectory(run)}},
+                          &grid, points);
+}
+
 TrajectoryRun trajectory_run(const std::string& setting, uint64_t seed, double duration_s, bool with_mapper,
-                             const std::string& work, int threads) {
+                             const std::string& work, int threads, std::vector<viewer::MapView>* views,
+                             std::size_t view_points) {
   // The mapper of the proposed method needs the 10 Hz frames; otherwise 1 Hz is all the base uses.
   Rendered r(work, scenario(setting, duration_s), seed, with_mapper ? 10.0 : 1.0, threads);
   const Trajectory& gt = r.sim.dataset.groundtruth;
@@ -153,6 +167,7 @@ TrajectoryRun trajectory_run(const std::string& setting, uint64_t seed, double d
                                                    fused_odometry(fused, (fs::path(work) / "fused.csv").string()), opt);
     out.base_map_ate_m = ate(gt, node_trajectory(mb), AlignMode::kNone).translation_m.mean;
     out.proposed_map_ate_m = ate(gt, node_trajectory(mp), AlignMode::kNone).translation_m.mean;
+    if (views) views->push_back(map_view(fmt::format("{}, proposed (seed {})", setting, seed), mp, opt, gt, view_points));
   }
   return out;
 }
@@ -175,7 +190,8 @@ DensityMethod density_of(const mapping::MapRun& run, const mapping::MapperOption
 }
 }  // namespace
 
-DensityRun density_run(uint64_t seed, double t0, double t1, const std::string& work, int threads) {
+DensityRun density_run(uint64_t seed, double t0, double t1, const std::string& work, int threads,
+                       std::vector<viewer::MapView>* views, std::size_t view_points) {
   Rendered r(work, scenario("scan", t1 + 1.0), seed, 10.0, threads);
   const Scene scene(r.sc.world);
   const Calibration& calib = r.sim.dataset.calibration;
@@ -187,8 +203,15 @@ DensityRun density_run(uint64_t seed, double t0, double t1, const std::string& w
   every.nodes.linear_update_m = every.nodes.angular_update_rad = 0.0;
   DensityRun out;
   out.seed = seed;
-  out.base = density_of(mapping::run_mapper(seq, calib, base, defaults), defaults, scene);
-  out.proposed = density_of(mapping::run_mapper(seq, calib, proposed, defaults), defaults, scene);
+  const mapping::MapRun mb = mapping::run_mapper(seq, calib, base, defaults);
+  const mapping::MapRun mp = mapping::run_mapper(seq, calib, proposed, defaults);
+  out.base = density_of(mb, defaults, scene);
+  out.proposed = density_of(mp, defaults, scene);
+  if (views) {
+    const Trajectory& gt = r.sim.dataset.groundtruth;
+    views->push_back(map_view(fmt::format("scan, base: VO 1 Hz (seed {})", seed), mb, defaults, gt, view_points));
+    views->push_back(map_view(fmt::format("scan, proposed: EKF 10 Hz (seed {})", seed), mp, defaults, gt, view_points));
+  }
   out.proposed_no_thresholds = density_of(mapping::run_mapper(seq, calib, proposed, every), every, scene);
   return out;
 }
@@ -218,14 +241,17 @@ PaperResults run_paper_experiments(const PaperOptions& opt, const std::function<
       const uint64_t seed = opt.first_seed + static_cast<uint64_t>(k);
       say(fmt::format("experiment 2 (trajectory, {:.0f} s): {} seed {}{}", res.trajectory_duration_s, setting, seed,
                       k == 0 ? ", with the mapper" : ""));
-      res.trajectory.push_back(trajectory_run(setting, seed, res.trajectory_duration_s, k == 0, work, opt.threads));
+      const bool view = k == 0 && std::string(setting) == "paper_v030_w078";
+      res.trajectory.push_back(trajectory_run(setting, seed, res.trajectory_duration_s, k == 0, work, opt.threads,
+                                              view ? &res.views : nullptr, opt.view_points));
     }
   }
   for (int k = 0; k < seeds; ++k) {
     const uint64_t seed = opt.first_seed + static_cast<uint64_t>(k);
     say(fmt::format("experiment 3 (map density, the scan from {:.0f} to {:.0f} s): seed {}", res.scan_start_s,
                     res.scan_end_s, seed));
-    res.density.push_back(density_run(seed, res.scan_start_s, res.scan_end_s, work, opt.threads));
+    res.density.push_back(density_run(seed, res.scan_start_s, res.scan_end_s, work, opt.threads,
+                                      k == 0 ? &res.views : nullptr, opt.view_points));
   }
   res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return res;

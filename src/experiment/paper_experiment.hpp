@@ -5,8 +5,8 @@
 //    and the mapper at that rate;
 //  - proposed: the EKF of IPS + wheels + IMU at 10 Hz, the mapper's rates synchronised to it.
 // Experiments: 1 at rest (the paper's Fig. 2), 2 trajectory error at four speeds (Fig. 3),
-// 3 map density on the 2 s scan (Fig. 4). Experiment 4 (mapping time, Fig. 5) and the 3D map
-// viewer are not here yet (issue 15).
+// 3 map density on the 2 s scan (Fig. 4), with 3D views of the maps in the report. Experiment 4
+// (mapping time, Fig. 5) is not here yet (issue 15).
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -14,6 +14,7 @@
 
 #include "eval/stationary.hpp"
 #include "io/trajectory.hpp"
+#include "viewer/map_viewer.hpp"
 
 namespace fusionmap::experiment {
 
@@ -23,6 +24,7 @@ struct PaperOptions {
   bool quick = false;        ///< 1 seed and short runs, for CI.
   int threads = 0;           ///< Rendering threads (0: every core).
   std::string work_dir;      ///< Where the datasets are rendered (each removed after its run).
+  std::size_t view_points = 200000;  ///< Points per 3D view in the report (16 bytes each, base64).
 };
 
 /// Experiment 1: 60 s at rest.
@@ -62,6 +64,9 @@ struct PaperResults {
   std::vector<RestRun> rest;
   std::vector<TrajectoryRun> trajectory;
   std::vector<DensityRun> density;
+  /// 3D views for the report: the scan's base and proposed maps and the fastest setting's
+  /// proposed map (first seed), each decimated to PaperOptions::view_points.
+  std::vector<viewer::MapView> views;
   double wall_s = 0;
 };
 

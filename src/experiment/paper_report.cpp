@@ -281,7 +281,13 @@ void write_paper_report(const PaperResults& r, const std::string& out_dir, const
                        d.seed, name, m->nodes, m->points, m->covered_cells, 1e3 * m->mean_m, 1e3 * m->p95_m);
     }
   }
-  h += "</table>\n<h2>Experiment 4: mapping time</h2>\n<p>Not run yet.</p>\n<h2>Plots</h2>\n";
+  h += "</table>\n<h2>Experiment 4: mapping time</h2>\n<p>Not run yet.</p>\n";
+  if (!r.views.empty()) {
+    h += "<h2>3D maps</h2>\n<p>The coloured cloud at the optimised poses, the ground truth (grey) and the optimised "
+         "trajectory (red), and the occupancy grid on the floor (black: occupied, light: free).</p>\n";
+    h += viewer::viewer_fragment(r.views);
+  }
+  h += "<h2>Plots</h2>\n";
   for (const std::string& p : png) {
     h += fmt::format("<img alt='{}' src='data:image/png;base64,{}'>\n", fs::path(p).stem().string(), base64(read_bytes(p)));
   }

@@ -127,19 +127,23 @@ GlobalGrid assemble_grid(const std::vector<LocalGrid>& locals, const std::vector
   return g;
 }
 
-void write_grid(const std::string& stem_path, const GlobalGrid& g) {
-  const std::string pgm = stem_path + ".pgm", yaml = stem_path + ".yaml";
-  std::string img = fmt::format("P5\n# fusionmap map occupancy grid\n{} {}\n255\n", g.width, g.height);
-  const std::size_t head = img.size();
-  img.resize(head + static_cast<std::size_t>(g.width) * g.height);
+std::vector<uint8_t> map_server_values(const GlobalGrid& g) {
+  std::vector<uint8_t> out(static_cast<std::size_t>(g.width) * g.height);
   for (int row = 0; row < g.height; ++row) {
     const int iy = g.height - 1 - row;  // The image's first row is the grid's top (largest y).
     for (int ix = 0; ix < g.width; ++ix) {
       const float l = g.at(ix, iy);
-      const char v = static_cast<char>(l > kOccupied ? 0 : (l < kFree ? 254 : 205));
-      img[head + static_cast<std::size_t>(row) * g.width + ix] = v;
+      out[static_cast<std::size_t>(row) * g.width + ix] = l > kOccupied ? 0 : (l < kFree ? 254 : 205);
     }
   }
+  return out;
+}
+
+void write_grid(const std::string& stem_path, const GlobalGrid& g) {
+  const std::string pgm = stem_path + ".pgm", yaml = stem_path + ".yaml";
+  std::string img = fmt::format("P5\n# fusionmap map occupancy grid\n{} {}\n255\n", g.width, g.height);
+  const std::vector<uint8_t> values = map_server_values(g);
+  img.append(values.begin(), values.end());
   write_text_file(pgm, img);
   write_text_file(yaml, fmt::format("image: {}\nresolution: {:.6f}\norigin: [{:.6f}, {:.6f}, 0.0]\nnegate: 0\n"
                                     "occupied_thresh: 0.65\nfree_thresh: 0.196\n",

@@ -6,6 +6,7 @@
 // to a cell marks the cells it crosses free (log-odds miss) and its end occupied (hit) or, for
 // ground, free. Written as ROS map_server's PGM + YAML.
 #include <Eigen/Geometry>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -36,6 +37,10 @@ struct GlobalGrid {
 /// Assembles the local grids at their poses (T_map_base per node).
 GlobalGrid assemble_grid(const std::vector<LocalGrid>& locals, const std::vector<Eigen::Isometry3d>& poses,
                          const GridOptions& opt);
+
+/// The grid as map_server's image values, row-major from the top row (largest y): occupied 0,
+/// free 254, unknown 205.
+std::vector<uint8_t> map_server_values(const GlobalGrid& grid);
 
 /// Writes `<stem>.pgm` and `<stem>.yaml` (map_server: image, resolution, origin, negate,
 /// occupied_thresh, free_thresh); occupied 0, free 254, unknown 205.

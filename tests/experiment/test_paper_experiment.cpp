@@ -54,6 +54,16 @@ TEST(PaperExperiment, QuickRunWritesEveryFigureAndTheReport) {
   int images = 0;
   for (std::size_t p = 0; (p = html.find("data:image/png;base64,", p)) != std::string::npos; ++p) ++images;
   EXPECT_EQ(images, 5);  // At rest x and y, the fastest trajectories, ATE bars, density.
+  // The 3D views: the scan's two maps and the fastest setting's proposed map, three.js inlined.
+  ASSERT_EQ(r.views.size(), 3u);
+  for (const viewer::MapView& v : r.views) {
+    EXPECT_GT(v.points.size(), 10000u) << v.name;
+    EXPECT_LE(v.points.size(), opt.view_points) << v.name;
+    EXPECT_GT(v.grid.width, 0) << v.name;
+  }
+  EXPECT_NE(html.find("OrbitControls"), std::string::npos);
+  std::printf("report.html: %.1f MB\n", html.size() / 1e6);
+  EXPECT_LT(html.size(), 20u * 1000 * 1000);
   EXPECT_FALSE(std::filesystem::exists(out.file("work") + "/dataset")) << "the rendered datasets were left behind";
 }
 
