@@ -35,7 +35,7 @@ Runner add_experiment(CLI::App& app) {
     opt.first_seed = o->first_seed;
     opt.quick = o->quick;
     opt.threads = o->threads;
-    opt.work_dir = (fs::path(o->out) / "work").string();
+    opt.work_dir = (fs::path(o->out) / "scratch").string();
     const experiment::PaperResults r =
         experiment::run_paper_experiments(opt, [](const std::string& m) { spdlog::info("{}", m); });
     fs::remove_all(opt.work_dir);
