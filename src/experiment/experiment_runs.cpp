@@ -47,10 +47,10 @@ Scenario scenario(const std::string& name, double duration_s) {
   return sc;
 }
 
-/// The base method's odometry: VO with the gyro prior at 1 Hz.
-VoRun base_vo(const Rendered& r) {
+/// The base method's odometry: VO with the gyro prior at 1 Hz (or `rate_hz`).
+VoRun base_vo(const Rendered& r, double rate_hz = 1.0) {
   VoOptions vo;
-  vo.max_rate_hz = 1.0;
+  vo.max_rate_hz = rate_hz;
   vo.use_gyro_prior = true;
   return run_vo(r.seq, r.sim.dataset.calibration, r.sim.dataset.imu, vo);
 }
@@ -141,8 +141,9 @@ viewer::MapView map_view(const std::string& name, const mapping::MapRun& run, co
 TrajectoryRun trajectory_run(const std::string& setting, uint64_t seed, double duration_s, bool with_mapper,
                              const std::string& work, int threads, std::vector<viewer::MapView>* views,
                              std::size_t view_points) {
-  // The mapper of the proposed method needs the 10 Hz frames; otherwise 1 Hz is all the base uses.
-  Rendered r(work, scenario(setting, duration_s), seed, with_mapper ? 10.0 : 1.0, threads);
+  // The first seed renders the camera's 30 Hz, for the base at its full rate and the proposed
+  // mapper at 10 Hz; the other seeds 1 Hz, all that the base at 1 Hz uses.
+  Rendered r(work, scenario(setting, duration_s), seed, with_mapper ? 30.0 : 1.0, threads);
   const Trajectory& gt = r.sim.dataset.groundtruth;
   TrajectoryRun out;
   out.setting = setting;
@@ -161,6 +162,9 @@ TrajectoryRun trajectory_run(const std::string& setting, uint64_t seed, double d
   out.base = ab.est_aligned;
   out.proposed = ap.est_aligned;
   if (with_mapper) {
+    const VoRun full = base_vo(r, 30.0);
+    out.base_30hz_losses = full.losses;
+    out.base_30hz_ate_m = ate(gt, started_at_truth(vo_trajectory(full), gt), AlignMode::kNone).translation_m.mean;
     const mapping::MapperOptions opt;
     const mapping::MapRun mb = mapping::run_mapper(r.seq, r.sim.dataset.calibration, mapping::OdometrySource(base, "vo"), opt);
     const mapping::MapRun mp = mapping::run_mapper(r.seq, r.sim.dataset.calibration,

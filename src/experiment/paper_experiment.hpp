@@ -44,6 +44,10 @@ struct TrajectoryRun {
   double base_ate_m = 0, proposed_ate_m = 0;          ///< Raw odometry, mean ATE.
   double base_map_ate_m = -1, proposed_map_ate_m = -1;  ///< The mapper's optimised trajectory (-1: not run).
   int base_losses = 0;       ///< Visual-odometry tracking losses.
+  /// The base's visual odometry at the camera's full 30 Hz, which our VO keeps up with here: no
+  /// handicapped baseline (first seed only; -1: not run).
+  double base_30hz_ate_m = -1;
+  int base_30hz_losses = 0;
   Trajectory gt, base, proposed;  ///< For the plots (first seed only; aligned as scored).
 };
 

@@ -97,6 +97,10 @@ nlohmann::json to_json(const PaperResults& r, const std::string& command) {
     nlohmann::json e = {{"setting", t.setting}, {"v_mps", t.v_mps}, {"w_radps", t.w_radps}, {"seed", t.seed},
                         {"base_ate_m", t.base_ate_m}, {"proposed_ate_m", t.proposed_ate_m},
                         {"ratio", t.base_ate_m / t.proposed_ate_m}, {"base_vo_losses", t.base_losses}};
+    if (t.base_30hz_ate_m >= 0) {
+      e["base_30hz_ate_m"] = t.base_30hz_ate_m;
+      e["base_30hz_vo_losses"] = t.base_30hz_losses;
+    }
     if (t.base_map_ate_m >= 0) {
       e["base_mapper_ate_m"] = t.base_map_ate_m;
       e["proposed_mapper_ate_m"] = t.proposed_map_ate_m;
@@ -128,6 +132,12 @@ std::string markdown(const PaperResults& r) {
     const Spread q = over(r, s, [](const TrajectoryRun& t) { return t.base_ate_m / t.proposed_ate_m; });
     m += fmt::format("| ATE, {} | {} | {} | {:.1f}x ({:.1f}-{:.1f}) | ratio {:.0f}-{:.0f}x |\n", s, mm(b), mm(p), q.mean, q.min,
                      q.max, kPaperRatioMin, kPaperRatioMax);
+  }
+  for (const TrajectoryRun& t : r.trajectory) {
+    if (t.base_30hz_ate_m < 0) continue;
+    m += fmt::format("| ATE, {}, base VO at 30 Hz (seed {}) | {:.1f} mm ({} losses) | {:.1f} mm | {:.1f}x | - |\n", t.setting,
+                     t.seed, 1e3 * t.base_30hz_ate_m, t.base_30hz_losses, 1e3 * t.proposed_ate_m,
+                     t.base_30hz_ate_m / t.proposed_ate_m);
   }
   const Spread bp = over_density(r, [](const DensityRun& d) { return static_cast<double>(d.base.points); });
   const Spread pp = over_density(r, [](const DensityRun& d) { return static_cast<double>(d.proposed.points); });
@@ -262,15 +272,21 @@ void write_paper_report(const PaperResults& r, const std::string& out_dir, const
                      1e3 * x.stats.peak_to_peak_m.y(), 1e3 * x.stats.max_jump_m, x.stats.max_jump_t);
   }
   h += "</table>\n<h2>Experiment 2: trajectory error</h2>\n<table><tr><th>setting</th><th>seed</th><th>base ATE</th>"
-       "<th>proposed ATE</th><th>ratio</th><th>base VO losses</th><th>base, mapper</th><th>proposed, mapper</th></tr>\n";
+       "<th>proposed ATE</th><th>ratio</th><th>base VO losses</th><th>base VO at 30 Hz</th><th>base, mapper</th>"
+       "<th>proposed, mapper</th></tr>\n";
   for (const TrajectoryRun& t : r.trajectory) {
     h += fmt::format("<tr><td>{}</td><td>{}</td><td>{:.1f} mm</td><td>{:.1f} mm</td><td>{:.1f}x</td><td>{}</td><td>{}</td>"
-                     "<td>{}</td></tr>\n",
+                     "<td>{}</td><td>{}</td></tr>\n",
                      t.setting, t.seed, 1e3 * t.base_ate_m, 1e3 * t.proposed_ate_m, t.base_ate_m / t.proposed_ate_m,
-                     t.base_losses, t.base_map_ate_m >= 0 ? fmt::format("{:.1f} mm", 1e3 * t.base_map_ate_m) : "-",
+                     t.base_losses,
+                     t.base_30hz_ate_m >= 0 ? fmt::format("{:.1f} mm ({} losses)", 1e3 * t.base_30hz_ate_m, t.base_30hz_losses)
+                                            : "-",
+                     t.base_map_ate_m >= 0 ? fmt::format("{:.1f} mm", 1e3 * t.base_map_ate_m) : "-",
                      t.proposed_map_ate_m >= 0 ? fmt::format("{:.1f} mm", 1e3 * t.proposed_map_ate_m) : "-");
   }
-  h += "</table><p>The mapper runs on the first seed of each setting (it needs the 10 Hz frames rendered).</p>\n"
+  h += "</table><p>The first seed of each setting also runs the base's visual odometry at the camera's full 30 Hz, "
+       "which our VO keeps up with on this machine, so that the 1 Hz base is not mistaken for the best visual odometry "
+       "can do; and the mapper for both methods. Both need that seed's 30 Hz frames rendered.</p>\n"
        "<h2>Experiment 3: map density, the 2 s scan at 0.2 rad/s</h2>\n<table><tr><th>seed</th><th>method</th><th>nodes"
        "</th><th>points (decimated, 1 cm voxel)</th><th>covered 1 cm cells</th><th>distance to the truth, mean / p95"
        "</th></tr>\n";

@@ -28,12 +28,13 @@ TEST(PaperExperiment, QuickRunWritesEveryFigureAndTheReport) {
     EXPECT_GT(x.t.size(), 10u) << x.method;
   }
   for (const TrajectoryRun& t : r.trajectory) {
-    std::printf("%s: base %.1f mm (mapper %.1f), proposed %.1f mm (mapper %.1f), %d VO losses\n", t.setting.c_str(),
-                1e3 * t.base_ate_m, 1e3 * t.base_map_ate_m, 1e3 * t.proposed_ate_m, 1e3 * t.proposed_map_ate_m,
-                t.base_losses);
+    std::printf("%s: base %.1f mm (mapper %.1f; 30 Hz %.1f), proposed %.1f mm (mapper %.1f), %d VO losses\n",
+                t.setting.c_str(), 1e3 * t.base_ate_m, 1e3 * t.base_map_ate_m, 1e3 * t.base_30hz_ate_m,
+                1e3 * t.proposed_ate_m, 1e3 * t.proposed_map_ate_m, t.base_losses);
     EXPECT_GT(t.base_ate_m, 0);
     EXPECT_GT(t.proposed_ate_m, 0);
-    EXPECT_GT(t.proposed_map_ate_m, 0);  // The mapper ran on the first (only) seed.
+    EXPECT_GT(t.proposed_map_ate_m, 0);  // The mapper ran on the first (only) seed,
+    EXPECT_GT(t.base_30hz_ate_m, 0);     // and the base at 30 Hz.
     EXPECT_FALSE(t.gt.empty());
   }
   // Measured (seed 1, 20 s): 167.4 against 18.3 mm at v 0.3 w 0.78 (9.1x).
