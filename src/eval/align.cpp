@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <Eigen/SVD>
+#include <algorithm>
 #include <cmath>
 
 #include "core/error.hpp"
@@ -134,6 +135,22 @@ Alignment align(AlignMode mode, const std::vector<Eigen::Vector3d>& est, const s
     case AlignMode::kSim3: return umeyama(est, gt, true);
   }
   return {};
+}
+
+Trajectory started_at_truth(const Trajectory& est, const Trajectory& gt) {
+  if (est.empty() || gt.empty()) throw Error("started_at_truth: an empty trajectory");
+  const double t0 = est.front().t;
+  auto it = std::lower_bound(gt.begin(), gt.end(), t0, [](const StampedPose& p, double t) { return p.t < t; });
+  if (it == gt.end()) it = gt.end() - 1;
+  if (it != gt.begin() && t0 - (it - 1)->t < it->t - t0) --it;
+  const Eigen::Isometry3d T_gt_est = it->T() * est.front().T().inverse();
+  Trajectory out = est;
+  for (StampedPose& p : out) {
+    const Eigen::Isometry3d T = T_gt_est * p.T();
+    p.p = T.translation();
+    p.q = Eigen::Quaterniond(T.linear());
+  }
+  return out;
 }
 
 }  // namespace fusionmap

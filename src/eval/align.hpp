@@ -11,6 +11,8 @@
 // the yaw between the first orientations and make the first positions equal (rpg's posyaw with
 // n_aligned = 1), with 2 or more the yaw that best fits the positions; origin uses the first pose.
 #include <Eigen/Geometry>
+
+#include "io/trajectory.hpp"
 #include <string>
 #include <vector>
 
@@ -41,6 +43,11 @@ Alignment align_yaw(const std::vector<Eigen::Vector3d>& est, const std::vector<E
 /// equal (in x-y only when !translate_z).
 Alignment align_yaw_first_pose(const Eigen::Vector3d& est_p0, const Eigen::Vector3d& gt_p0,
                                const Eigen::Quaterniond& est_q0, const Eigen::Quaterniond& gt_q0, bool translate_z);
+
+/// `est` (an odometry in its own frame) moved rigidly so that its first pose is the ground
+/// truth's pose nearest that stamp: the origin alignment applied to the whole trajectory, so that
+/// a map made with it lies in the ground truth's frame. Throws Error when either is empty.
+Trajectory started_at_truth(const Trajectory& est, const Trajectory& gt);
 
 /// Alignment by mode. `est_q0`/`gt_q0` are the first matched orientations (for origin).
 Alignment align(AlignMode mode, const std::vector<Eigen::Vector3d>& est, const std::vector<Eigen::Vector3d>& gt,

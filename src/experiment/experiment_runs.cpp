@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 
+#include "eval/align.hpp"
 #include "eval/metrics.hpp"
 #include "experiment/paper_experiment.hpp"
 #include "fusion/runner.hpp"
@@ -55,19 +56,6 @@ VoRun base_vo(const Rendered& r, double rate_hz = 1.0) {
   return run_vo(r.seq, r.sim.dataset.calibration, r.sim.dataset.imu, vo);
 }
 
-/// `est` moved so that its first pose is the truth's there (the base's odometry frame starts
-/// where the robot is; the map is then in the room's frame).
-Trajectory started_at_truth(const Trajectory& est, const Trajectory& gt) {
-  const StampedPose& g = gt[std::min<std::size_t>(std::lround(est.front().t * 100.0), gt.size() - 1)];
-  const Eigen::Isometry3d T_map_odom = g.T() * est.front().T().inverse();
-  Trajectory out = est;
-  for (StampedPose& p : out) {
-    const Eigen::Isometry3d T = T_map_odom * p.T();
-    p.p = T.translation();
-    p.q = Eigen::Quaterniond(T.linear());
-  }
-  return out;
-}
 
 /// The proposed method's odometry with its covariance, as `fusionmap fuse` writes it.
 mapping::OdometrySource fused_odometry(const fusion::FusionRun& f, const std::string& csv_path) {

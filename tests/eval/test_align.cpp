@@ -130,3 +130,36 @@ TEST(Align, ModeNamesRoundTrip) {
 }
 
 }  // namespace fusionmap
+
+namespace fusionmap {
+namespace {
+
+// An odometry in its own frame, moved onto the ground truth's first pose: the first poses then
+// agree, and the odometry's own motion is kept.
+TEST(Align, StartedAtTruthPutsTheFirstPoseOnTheTruthAndKeepsTheMotion) {
+  Trajectory est, gt;
+  for (int k = 0; k < 5; ++k) {
+    StampedPose e;
+    e.t = 0.1 * k;
+    e.p = {0.2 * k, 0.0, 0.0};
+    est.push_back(e);
+    StampedPose g;
+    g.t = 0.1 * k + 0.001;
+    g.p = {1.0, 2.0, 0.0};
+    g.q = Eigen::Quaterniond(Eigen::AngleAxisd(0.5, Eigen::Vector3d::UnitZ()));
+    gt.push_back(g);
+  }
+  const Trajectory out = started_at_truth(est, gt);
+  ASSERT_EQ(out.size(), est.size());
+  EXPECT_TRUE(out.front().T().isApprox(gt.front().T(), 1e-12));
+  for (std::size_t k = 1; k < out.size(); ++k) {
+    const Eigen::Isometry3d rel_out = out[k - 1].T().inverse() * out[k].T();
+    const Eigen::Isometry3d rel_est = est[k - 1].T().inverse() * est[k].T();
+    EXPECT_TRUE(rel_out.isApprox(rel_est, 1e-12)) << k;
+  }
+  EXPECT_NEAR(out[1].p.x(), 1.0 + 0.2 * std::cos(0.5), 1e-12);
+  EXPECT_NEAR(out[1].p.y(), 2.0 + 0.2 * std::sin(0.5), 1e-12);
+}
+
+}  // namespace
+}  // namespace fusionmap

@@ -6,6 +6,7 @@
 #include <cstdio>
 
 #include "core/angles.hpp"
+#include "eval/align.hpp"
 #include "eval/metrics.hpp"
 #include "fusion/runner.hpp"
 #include "io/csv.hpp"
@@ -182,23 +183,10 @@ RgbdSequence window(RgbdSequence seq, double t0, double t1) {
   return seq;
 }
 
-/// Trajectory `est` (in its own odom frame) moved so that its first pose is the truth's there:
-/// the base method's map starts where the robot truly is, a favour to it, so that both maps can
-/// be held against the true room.
-Trajectory started_at_truth(const Trajectory& est, const Trajectory& gt) {
-  const StampedPose& g = gt[std::min<std::size_t>(std::lround(est.front().t * 100.0), gt.size() - 1)];
-  const Eigen::Isometry3d T_map_odom = g.T() * est.front().T().inverse();
-  Trajectory out = est;
-  for (StampedPose& p : out) {
-    const Eigen::Isometry3d T = T_map_odom * p.T();
-    p.p = T.translation();
-    p.q = Eigen::Quaterniond(T.linear());
-  }
-  return out;
-}
 
 // The paper's map-density experiment (Section III-C, Fig. 4): 2 s of the scan at 0.2 rad/s,
-// from 2 s to 4 s. Base: visual odometry with the gyro prior at 1 Hz, the mapper at its auto
+// from 2 s to 4 s. Base: visual odometry with the gyro prior at 1 Hz (started at the true pose,
+// a favour, so that its map can be held against the room), the mapper at its auto
 // rate (1 Hz); proposed: the fused odometry, auto rate (10 Hz). Both at the mapper's defaults
 // (RGBD/LinearUpdate 0.1 m, AngularUpdate 0.1 rad, decimation 4, 4 m, 1 cm voxel), then both
 // with the update thresholds off, as the RTAB-Map table has it. Counted: the points as
