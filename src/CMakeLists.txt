@@ -103,7 +103,11 @@ add_library(fusionmap_viewer viewer/map_viewer.cpp)
 target_link_libraries(fusionmap_viewer PUBLIC fusionmap_mapping fusionmap_eval)
 
 add_library(fusionmap_experiment
+  experiment/experiment_common.cpp
   experiment/experiment_runs.cpp
+  experiment/mapping_time.cpp
+  experiment/mapping_time_report.cpp
+  experiment/beyond_paper_report.cpp
   experiment/paper_report.cpp)
 target_link_libraries(fusionmap_experiment PUBLIC fusionmap_sim fusionmap_eval fusionmap_fusion fusionmap_mapping fusionmap_viewer
                       PRIVATE nlohmann_json::nlohmann_json)

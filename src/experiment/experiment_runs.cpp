@@ -7,6 +7,7 @@
 
 #include "eval/align.hpp"
 #include "eval/metrics.hpp"
+#include "experiment/experiment_common.hpp"
 #include "experiment/paper_experiment.hpp"
 #include "fusion/runner.hpp"
 #include "io/csv.hpp"
@@ -20,84 +21,12 @@ namespace fusionmap::experiment {
 
 namespace fs = std::filesystem;
 
-namespace {
-
-/// A scenario simulated and its camera rendered into a directory that is removed afterwards.
-struct Rendered {
-  std::string dir;
-  Scenario sc;
-  SimulationResult sim;
-  RgbdSequence seq;
-  Rendered(const std::string& d, Scenario s, uint64_t seed, double camera_hz, int threads) : dir(d), sc(std::move(s)) {
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-    sc.camera.rate_hz = camera_hz;
-    sim = simulate(sc, seed);
-    write_simulation(dir, sim, "experiment", seed);
-    write_camera_stream(sc, seed, dir, threads);
-    seq = read_rgbd_sequence(dir);
-  }
-  ~Rendered() { fs::remove_all(dir); }
-  Rendered(const Rendered&) = delete;
-  Rendered& operator=(const Rendered&) = delete;
-};
-
-Scenario scenario(const std::string& name, double duration_s) {
-  Scenario sc = load_scenario(resolve_scenario(name));
-  sc.duration_s = duration_s;
-  return sc;
-}
-
-/// The base method's odometry: VO with the gyro prior at 1 Hz (or `rate_hz`).
-VoRun base_vo(const Rendered& r, double rate_hz = 1.0) {
-  VoOptions vo;
-  vo.max_rate_hz = rate_hz;
-  vo.use_gyro_prior = true;
-  return run_vo(r.seq, r.sim.dataset.calibration, r.sim.dataset.imu, vo);
-}
-
-
-/// The proposed method's odometry with its covariance, as `fusionmap fuse` writes it.
-mapping::OdometrySource fused_odometry(const fusion::FusionRun& f, const std::string& csv_path) {
-  mapping::OdometrySource odom(fusion::to_trajectory(f.filtered), "fused.tum");
-  write_text_file(csv_path, fusion::format_diagnostics(f.filtered));
-  odom.set_covariances(mapping::read_odometry_covariance(csv_path, true));
-  return odom;
-}
-
-fusion::FusionRun fuse(const Dataset& d) {
-  fusion::RunOptions ro;
-  ro.relative_motion = true;
-  return fusion::run_fusion(d, fusion::default_fusion_config(), ro);
-}
-
-AteResult ate(const Trajectory& gt, const Trajectory& est, AlignMode mode) {
-  AteOptions o;
-  o.align = mode;
-  return compute_ate(gt, est, o);
-}
-
-Trajectory node_trajectory(const mapping::MapRun& run) {
-  Trajectory t;
-  for (std::size_t i = 0; i < run.nodes.size(); ++i) {
-    const Eigen::Isometry3d T = run.optimized_pose(i);
-    StampedPose p;
-    p.t = run.nodes[i].t;
-    p.p = T.translation();
-    p.q = Eigen::Quaterniond(T.linear()).normalized();
-    t.push_back(p);
-  }
-  return t;
-}
-
-}  // namespace
-
 RestRun rest_run(const std::string& method, uint64_t seed, double duration_s, const std::string& work, int threads) {
   Rendered r(work, scenario("stationary", duration_s), seed, 1.0, threads);
   const Trajectory& gt = r.sim.dataset.groundtruth;
   Trajectory est;
   if (method == "base") {
-    est = started_at_truth(vo_trajectory(base_vo(r)), gt);
+    est = started_at_truth(vo_trajectory(base_vo(r.seq, r.sim.dataset)), gt);
   } else {
     est = fusion::to_trajectory(fuse(r.sim.dataset).filtered);
   }
@@ -110,6 +39,8 @@ RestRun rest_run(const std::string& method, uint64_t seed, double duration_s, co
   out.stats = analyse_stationary(a.t, a.error_vectors_m, p);
   out.t = a.t;
   out.error_m = a.error_vectors_m;
+  out.gt = a.gt_matched;
+  out.est = est;
   return out;
 }
 
@@ -127,18 +58,18 @@ viewer::MapView map_view(const std::string& name, const mapping::MapRun& run, co
 }
 
 TrajectoryRun trajectory_run(const std::string& setting, uint64_t seed, double duration_s, bool with_mapper,
-                             const std::string& work, int threads, std::vector<viewer::MapView>* views,
+                             bool full_rate, const std::string& work, int threads, std::vector<viewer::MapView>* views,
                              std::size_t view_points) {
-  // The first seed renders the camera's 30 Hz, for the base at its full rate and the proposed
-  // mapper at 10 Hz; the other seeds 1 Hz, all that the base at 1 Hz uses.
-  Rendered r(work, scenario(setting, duration_s), seed, with_mapper ? 30.0 : 1.0, threads);
+  // With the mapper the camera is rendered at 10 Hz, the proposed mapper's rate, and with the
+  // base at the camera's full rate at 30 Hz; otherwise 1 Hz, all that the base at 1 Hz uses.
+  Rendered r(work, scenario(setting, duration_s), seed, full_rate ? 30.0 : with_mapper ? 10.0 : 1.0, threads);
   const Trajectory& gt = r.sim.dataset.groundtruth;
   TrajectoryRun out;
   out.setting = setting;
   out.seed = seed;
   out.v_mps = r.sc.limits.v_max_mps;
   out.w_radps = r.sc.limits.omega_max_radps;
-  const VoRun vo = base_vo(r);
+  const VoRun vo = base_vo(r.seq, r.sim.dataset);
   out.base_losses = vo.losses;
   const Trajectory base = started_at_truth(vo_trajectory(vo), gt);
   const fusion::FusionRun fused = fuse(r.sim.dataset);
@@ -146,13 +77,17 @@ TrajectoryRun trajectory_run(const std::string& setting, uint64_t seed, double d
   const AteResult ab = ate(gt, base, AlignMode::kNone), ap = ate(gt, proposed, AlignMode::kNone);
   out.base_ate_m = ab.translation_m.mean;
   out.proposed_ate_m = ap.translation_m.mean;
-  out.gt = ab.gt_matched;
-  out.base = ab.est_aligned;
-  out.proposed = ap.est_aligned;
-  if (with_mapper) {
-    const VoRun full = base_vo(r, 30.0);
+  out.proposed_smoothed_ate_m = ate(gt, smoothed(r.sim.dataset), AlignMode::kNone).translation_m.mean;
+  out.proposed_ranges_ate_m = ate(gt, ranges_coupled(r.sim.dataset), AlignMode::kNone).translation_m.mean;
+  out.gt = gt;
+  out.base = base;
+  out.proposed = proposed;
+  if (full_rate) {
+    const VoRun full = base_vo(r.seq, r.sim.dataset, 30.0);
     out.base_30hz_losses = full.losses;
     out.base_30hz_ate_m = ate(gt, started_at_truth(vo_trajectory(full), gt), AlignMode::kNone).translation_m.mean;
+  }
+  if (with_mapper) {
     const mapping::MapperOptions opt;
     const mapping::MapRun mb = mapping::run_mapper(r.seq, r.sim.dataset.calibration, mapping::OdometrySource(base, "vo"), opt);
     const mapping::MapRun mp = mapping::run_mapper(r.seq, r.sim.dataset.calibration,
@@ -165,11 +100,12 @@ TrajectoryRun trajectory_run(const std::string& setting, uint64_t seed, double d
 }
 
 namespace {
-DensityMethod density_of(const mapping::MapRun& run, const mapping::MapperOptions& opt, const Scene& scene) {
+DensityMethod density_of(const mapping::MapRun& run, const mapping::MapperOptions& opt, const Scene& scene,
+                         mapping::Cloud& cloud) {
   DensityMethod d;
   d.nodes = run.nodes.size();
   d.raw_points = run.raw_points();
-  const mapping::Cloud cloud = mapping::assemble_cloud(run.nodes, mapping::optimized_poses(run), opt.cloud);
+  cloud = mapping::assemble_cloud(run.nodes, mapping::optimized_poses(run), opt.cloud);
   std::vector<Eigen::Vector3d> pts;
   pts.reserve(cloud.size());
   for (const mapping::ColouredPoint& p : cloud) pts.push_back(p.p.cast<double>());
@@ -187,7 +123,7 @@ DensityRun density_run(uint64_t seed, double t0, double t1, const std::string& w
   Rendered r(work, scenario("scan", t1 + 1.0), seed, 10.0, threads);
   const Scene scene(r.sc.world);
   const Calibration& calib = r.sim.dataset.calibration;
-  const mapping::OdometrySource base(started_at_truth(vo_trajectory(base_vo(r)), r.sim.dataset.groundtruth), "vo");
+  const mapping::OdometrySource base(started_at_truth(vo_trajectory(base_vo(r.seq, r.sim.dataset)), r.sim.dataset.groundtruth), "vo");
   const mapping::OdometrySource proposed = fused_odometry(fuse(r.sim.dataset), (fs::path(work) / "fused.csv").string());
   RgbdSequence seq = r.seq;
   std::erase_if(seq.frames, [&](const RgbdEntry& e) { return e.t < t0 - 1e-6 || e.t > t1 + 1e-6; });
@@ -197,14 +133,43 @@ DensityRun density_run(uint64_t seed, double t0, double t1, const std::string& w
   out.seed = seed;
   const mapping::MapRun mb = mapping::run_mapper(seq, calib, base, defaults);
   const mapping::MapRun mp = mapping::run_mapper(seq, calib, proposed, defaults);
-  out.base = density_of(mb, defaults, scene);
-  out.proposed = density_of(mp, defaults, scene);
+  out.base = density_of(mb, defaults, scene, out.base_cloud);
+  out.proposed = density_of(mp, defaults, scene, out.proposed_cloud);
   if (views) {
     const Trajectory& gt = r.sim.dataset.groundtruth;
     views->push_back(map_view(fmt::format("scan, base: VO 1 Hz (seed {})", seed), mb, defaults, gt, view_points));
     views->push_back(map_view(fmt::format("scan, proposed: EKF 10 Hz (seed {})", seed), mp, defaults, gt, view_points));
   }
-  out.proposed_no_thresholds = density_of(mapping::run_mapper(seq, calib, proposed, every), every, scene);
+  out.proposed_no_thresholds =
+      density_of(mapping::run_mapper(seq, calib, proposed, every), every, scene, out.proposed_no_thresholds_cloud);
+  return out;
+}
+
+StressRun stress_run(const std::string& name, uint64_t seed, double duration_s, const std::string& work, int threads) {
+  Scenario sc = scenario("ips_outage", duration_s);
+  StressRun out;
+  out.name = name;
+  out.seed = seed;
+  out.description = "v 0.3 m/s, w 0.78 rad/s, no IPS from 20 to 30 s";
+  if (name == "ips_outage_heavy") {
+    // Multipath on one range of 15 % of the fixes, dropout bursts 5 times as often, and a
+    // second outage.
+    sc.ips.outlier_prob = 0.15;
+    sc.ips.dropout_prob = 0.05;
+    sc.ips.outages.emplace_back(std::min(40.0, duration_s - 5.0), std::min(45.0, duration_s));
+    out.description = fmt::format("as ips_outage, and no IPS from {:.0f} to {:.0f} s, multipath on 15 % of the fixes, "
+                                  "dropout bursts at 5 % of the emissions",
+                                  sc.ips.outages.back().first, sc.ips.outages.back().second);
+  }
+  Rendered r(work, sc, seed, 1.0, threads);
+  const Trajectory& gt = r.sim.dataset.groundtruth;
+  out.base_ate_m = ate(gt, started_at_truth(vo_trajectory(base_vo(r.seq, r.sim.dataset)), gt), AlignMode::kNone).translation_m.mean;
+  out.proposed_ate_m = ate(gt, fusion::to_trajectory(fuse(r.sim.dataset).filtered), AlignMode::kNone).translation_m.mean;
+  out.proposed_smoothed_ate_m = ate(gt, smoothed(r.sim.dataset), AlignMode::kNone).translation_m.mean;
+  out.proposed_ranges_ate_m = ate(gt, ranges_coupled(r.sim.dataset), AlignMode::kNone).translation_m.mean;
+  out.ips_dropped = r.sim.ips_dropped;
+  out.ips_outliers = r.sim.ips_outliers;
+  out.ips_emissions = r.sim.ips_emissions;
   return out;
 }
 
@@ -231,11 +196,13 @@ PaperResults run_paper_experiments(const PaperOptions& opt, const std::function<
   for (const char* setting : {"paper_v015_w039", "paper_v015_w078", "paper_v030_w039", "paper_v030_w078"}) {
     for (int k = 0; k < seeds; ++k) {
       const uint64_t seed = opt.first_seed + static_cast<uint64_t>(k);
+      // The fastest setting's first seed also runs the base at the camera's full 30 Hz (rendering
+      // 30 Hz costs three times the 10 Hz the mappers need).
+      const bool fastest = k == 0 && std::string(setting) == "paper_v030_w078";
       say(fmt::format("experiment 2 (trajectory, {:.0f} s): {} seed {}{}", res.trajectory_duration_s, setting, seed,
-                      k == 0 ? ", with the mapper" : ""));
-      const bool view = k == 0 && std::string(setting) == "paper_v030_w078";
-      res.trajectory.push_back(trajectory_run(setting, seed, res.trajectory_duration_s, k == 0, work, opt.threads,
-                                              view ? &res.views : nullptr, opt.view_points));
+                      fastest ? ", with the mapper and the base at 30 Hz" : k == 0 ? ", with the mapper" : ""));
+      res.trajectory.push_back(trajectory_run(setting, seed, res.trajectory_duration_s, k == 0, fastest, work,
+                                              opt.threads, fastest ? &res.views : nullptr, opt.view_points));
     }
   }
   for (int k = 0; k < seeds; ++k) {
@@ -244,6 +211,32 @@ PaperResults run_paper_experiments(const PaperOptions& opt, const std::function<
                     res.scan_end_s, seed));
     res.density.push_back(density_run(seed, res.scan_start_s, res.scan_end_s, work, opt.threads,
                                       k == 0 ? &res.views : nullptr, opt.view_points));
+  }
+  res.stress_duration_s = opt.quick ? 35.0 : 60.0;
+  for (const char* name : {"ips_outage", "ips_outage_heavy"}) {
+    for (int k = 0; k < seeds; ++k) {
+      const uint64_t seed = opt.first_seed + static_cast<uint64_t>(k);
+      say(fmt::format("beyond the paper (IPS trouble, {:.0f} s): {} seed {}", res.stress_duration_s, name, seed));
+      res.stress.push_back(stress_run(name, seed, res.stress_duration_s, work, opt.threads));
+    }
+  }
+  res.mapping_model = opt.mapping_model;
+  {
+    Scenario lap = load_scenario(resolve_scenario(res.mapping_model.scenario));
+    res.lap_s = scenario_path_end(lap, opt.first_seed);
+  }
+  for (int k = 0; k < (opt.quick ? 1 : std::max(seeds, 5)); ++k) {
+    const uint64_t seed = opt.first_seed + static_cast<uint64_t>(k);
+    say(fmt::format("experiment 4 (mapping time, up to {} laps of {:.0f} s): seed {}", res.mapping_model.max_laps,
+                    res.lap_s, seed));
+    for (MappingTimeRun& m : mapping_time_runs(seed, res.mapping_model, work, opt.threads, progress)) {
+      say(fmt::format("  {}: data {} ({:.1f} %), map {} ({:.1f} %), {} interventions", m.method,
+                      m.data_done ? fmt::format("complete at {:.1f} s", m.data_time_s) : "not complete",
+                      100 * m.final_data_coverage,
+                      m.done ? fmt::format("complete at {:.1f} s", m.mapping_time_s) : "not complete",
+                      100 * m.final_coverage, m.interventions.size()));
+      res.mapping_time.push_back(std::move(m));
+    }
   }
   res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return res;

@@ -5,8 +5,8 @@
 //    and the mapper at that rate;
 //  - proposed: the EKF of IPS + wheels + IMU at 10 Hz, the mapper's rates synchronised to it.
 // Experiments: 1 at rest (the paper's Fig. 2), 2 trajectory error at four speeds (Fig. 3),
-// 3 map density on the 2 s scan (Fig. 4), with 3D views of the maps in the report. Experiment 4
-// (mapping time, Fig. 5) is not here yet (issue 15).
+// 3 map density on the 2 s scan (Fig. 4), with 3D views of the maps in the report, 4 mapping time
+// with an operator who intervenes when odometry is lost (Fig. 5).
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -14,9 +14,38 @@
 
 #include "eval/stationary.hpp"
 #include "io/trajectory.hpp"
+#include "mapping/point_cloud.hpp"
 #include "viewer/map_viewer.hpp"
 
 namespace fusionmap::experiment {
+
+/// Experiment 4's operator and "done" (docs/experiments.md). The robot drives the mapping lap,
+/// up to max_laps times. Whenever the method's odometry is lost, the operator stops the robot at
+/// the end of its current move (every segment of the path is a rest-to-rest move), backs it up,
+/// waits until the odometry has re-localised, drives the backed-up distance again and goes on.
+/// Each intervention is simulated: the run is simulated again with it in the path.
+struct InterventionModel {
+  std::string scenario = "mapping";  ///< The mapping lap (scenarios/mapping.yaml).
+  int max_laps = 2;                  ///< The lap is driven at most this many times.
+  double backup_m = 0.3;             ///< How far the operator backs the robot up, m.
+  double min_wait_s = 2.0;           ///< The shortest wait at rest after backing up, s.
+  double wait_step_s = 1.0;          ///< The wait grows by this while the odometry has not re-localised, s ...
+  double max_wait_s = 6.0;           ///< ... up to this; then the robot goes on regardless, s.
+  int relocalised_samples = 2;       ///< Re-localised: the wait's last this-many odometry samples are not lost.
+  int max_interventions = 40;        ///< After this many, losses are ignored (the run is flagged).
+  /// The fused odometry counts as lost when its position std (sqrt of the x and y variances'
+  /// sum) is over this (an IPS gap alone is not a loss: wheels and IMU carry on). The VO is lost
+  /// when a frame fails to register. Before the first good sample nothing counts as lost.
+  double proposed_lost_std_m = 0.10;
+  double coverage = 0.95;            ///< Done: the map covers this share of the reachable surface.
+  /// The surface is counted in cells of this size; a map point covers the cell of the true
+  /// surface nearest to it when it is within this distance of it, m.
+  double cell_m = 0.05;
+  /// Simulated at first; extended by extend_laps while the data is not complete (the operator
+  /// sees every surface in the map; they cannot see the map's error).
+  double horizon_laps = 1.0;
+  double extend_laps = 0.5;
+};
 
 struct PaperOptions {
   int seeds = 5;             ///< Seeds per experiment and setting: first_seed, first_seed + 1, ...
@@ -25,6 +54,7 @@ struct PaperOptions {
   int threads = 0;           ///< Rendering threads (0: every core).
   std::string work_dir;      ///< Where the datasets are rendered (each removed after its run).
   std::size_t view_points = 200000;  ///< Points per 3D view in the report (16 bytes each, base64).
+  InterventionModel mapping_model;   ///< Experiment 4 (5 seeds at least, as the paper's 5 runs; 1 with quick).
 };
 
 /// Experiment 1: 60 s at rest.
@@ -34,6 +64,7 @@ struct RestRun {
   StationaryStats stats;
   std::vector<double> t;                   ///< For the plot (first seed only).
   std::vector<Eigen::Vector3d> error_m;
+  Trajectory gt, est;  ///< As scored (matched ground truth, the estimate), written to DIR/runs/.
 };
 
 /// Experiment 2: one setting and seed.
@@ -45,10 +76,23 @@ struct TrajectoryRun {
   double base_map_ate_m = -1, proposed_map_ate_m = -1;  ///< The mapper's optimised trajectory (-1: not run).
   int base_losses = 0;       ///< Visual-odometry tracking losses.
   /// The base's visual odometry at the camera's full 30 Hz, which our VO keeps up with here: no
-  /// handicapped baseline (first seed only; -1: not run).
+  /// handicapped baseline (the fastest setting's first seed only; -1: not run).
   double base_30hz_ate_m = -1;
   int base_30hz_losses = 0;
-  Trajectory gt, base, proposed;  ///< For the plots (first seed only; aligned as scored).
+  /// Beyond the paper, on the same run: the proposed EKF's offline RTS smoother, and the EKF
+  /// fusing the raw beacon ranges (tightly coupled) instead of the device's position fixes.
+  double proposed_smoothed_ate_m = 0, proposed_ranges_ate_m = 0;
+  Trajectory gt, base, proposed;  ///< As scored (matched ground truth; no alignment), for the plots and DIR/runs/.
+};
+
+/// Beyond the paper: IPS trouble. The fast setting with a scripted 10 s IPS outage, and the same
+/// with heavy multipath and dropouts as well; one seed.
+struct StressRun {
+  std::string name;        ///< "ips_outage" or "ips_outage_heavy".
+  std::string description;
+  uint64_t seed = 0;
+  double base_ate_m = 0, proposed_ate_m = 0, proposed_smoothed_ate_m = 0, proposed_ranges_ate_m = 0;
+  int ips_dropped = 0, ips_outliers = 0, ips_emissions = 0;
 };
 
 /// Experiment 3: the scan, one seed.
@@ -60,6 +104,41 @@ struct DensityMethod {
 struct DensityRun {
   uint64_t seed = 0;
   DensityMethod base, proposed, proposed_no_thresholds;
+  /// The assembled clouds scored, written to DIR/runs/ (cloud.ply as `fusionmap map` writes it).
+  mapping::Cloud base_cloud, proposed_cloud, proposed_no_thresholds_cloud;
+};
+
+struct Intervention {
+  double t_lost_s = 0;    ///< The first lost odometry sample.
+  double t_stop_s = 0;    ///< The end of the move it happened in: the robot is at rest.
+  double wait_s = 0;      ///< How long it waited for the odometry, after backing up.
+  double resume_s = 0;    ///< When it was back where it stopped, driving on.
+  bool relocalised = true;  ///< False: the wait reached max_wait_s without re-localising.
+};
+
+struct MappingTimeRun {
+  std::string method;
+  uint64_t seed = 0;
+  std::vector<Intervention> interventions;
+  /// Map complete: the map's points, at the mapper's optimised poses, reached the coverage
+  /// within the simulated time (a point off the true surface by more than cell_m covers nothing).
+  bool done = false;
+  double mapping_time_s = 0;  ///< When (the node that reached it); the simulated time if never.
+  double final_coverage = 0;  ///< Share of the reachable surface covered at the end.
+  /// Data complete: the same nodes' clouds at their true poses reached the coverage: the operator
+  /// has driven enough and the mapper has taken enough frames, however wrong their poses.
+  bool data_done = false;
+  double data_time_s = 0;
+  double final_data_coverage = 0;
+  long reachable_cells = 0;   ///< Cells seen along the first lap from the true poses.
+  double simulated_s = 0;     ///< The run's length, interventions included.
+  int passes = 0;             ///< Simulations run: one, plus one per intervention or longer wait or extension.
+  std::size_t nodes = 0;
+  std::vector<std::pair<double, double>> coverage_curve;       ///< (t s, share) at each node, optimised poses.
+  std::vector<std::pair<double, double>> data_coverage_curve;  ///< The same at the true poses.
+  /// When the data first covered 50, 80 and 90 % (-1: never): a finite comparison where a run
+  /// never completes.
+  std::vector<std::pair<double, double>> data_time_to;
 };
 
 struct PaperResults {
@@ -68,16 +147,28 @@ struct PaperResults {
   std::vector<RestRun> rest;
   std::vector<TrajectoryRun> trajectory;
   std::vector<DensityRun> density;
+  double stress_duration_s = 0;
+  std::vector<StressRun> stress;
+  InterventionModel mapping_model;
+  double lap_s = 0;                          ///< One mapping lap (seed 1's start turn included), s.
+  std::vector<MappingTimeRun> mapping_time;  ///< Per seed: proposed, then base.
   /// 3D views for the report: the scan's base and proposed maps and the fastest setting's
   /// proposed map (first seed), each decimated to PaperOptions::view_points.
   std::vector<viewer::MapView> views;
   double wall_s = 0;
 };
 
-/// Runs experiments 1-3. `progress(message)` is called as each run starts.
+/// Runs experiments 1-4. `progress(message)` is called as each run starts.
 PaperResults run_paper_experiments(const PaperOptions& opt, const std::function<void(const std::string&)>& progress);
 
-/// Writes results.json, results.md and report.html (plots as PNG, embedded) into out_dir.
+/// Experiment 4 for one seed: the proposed method (whose first pass also gives the reachable
+/// surface), then the base. `work` is a scratch directory, removed afterwards.
+std::vector<MappingTimeRun> mapping_time_runs(uint64_t seed, const InterventionModel& model, const std::string& work,
+                                              int threads, const std::function<void(const std::string&)>& progress);
+
+/// Writes results.json, results.md and report.html (plots as PNG, embedded) into out_dir, and in
+/// out_dir/runs/ what the figures were computed from: every trajectory scored (TUM) and every
+/// density cloud (PLY), so that they can be recomputed (docs/experiments.md).
 /// `command`: the command line that reproduces the run.
 void write_paper_report(const PaperResults& r, const std::string& out_dir, const std::string& command);
 

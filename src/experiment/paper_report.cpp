@@ -11,8 +11,12 @@
 #include <nlohmann/json.hpp>
 
 #include "eval/report.hpp"
+#include "experiment/beyond_paper_report.hpp"
+#include "experiment/mapping_time_report.hpp"
 #include "experiment/paper_experiment.hpp"
 #include "io/csv.hpp"
+#include "io/trajectory_io.hpp"
+#include "mapping/ply.hpp"
 
 namespace fusionmap::experiment {
 
@@ -101,6 +105,8 @@ nlohmann::json to_json(const PaperResults& r, const std::string& command) {
       e["base_30hz_ate_m"] = t.base_30hz_ate_m;
       e["base_30hz_vo_losses"] = t.base_30hz_losses;
     }
+    e["proposed_smoothed_ate_m"] = t.proposed_smoothed_ate_m;
+    e["proposed_ranges_ate_m"] = t.proposed_ranges_ate_m;
     if (t.base_map_ate_m >= 0) {
       e["base_mapper_ate_m"] = t.base_map_ate_m;
       e["proposed_mapper_ate_m"] = t.proposed_map_ate_m;
@@ -119,7 +125,8 @@ nlohmann::json to_json(const PaperResults& r, const std::string& command) {
     de["runs"].push_back({{"seed", d.seed}, {"base", method_json(d.base)}, {"proposed", method_json(d.proposed)},
                           {"proposed_thresholds_off", method_json(d.proposed_no_thresholds)}});
   }
-  j["experiment_4_mapping_time"] = "not run yet (issue 15)";
+  j["experiment_4_mapping_time"] = mapping_time_json(r);
+  j["beyond_the_paper_stress"] = stress_json(r);
   j["wall_s"] = r.wall_s;
   return j;
 }
@@ -147,7 +154,8 @@ std::string markdown(const PaperResults& r) {
                    pp.mean / bp.mean, kPaperBasePoints, kPaperProposedPoints,
                    static_cast<double>(kPaperProposedPoints) / kPaperBasePoints);
   m += fmt::format("| covered 1 cm surface cells | {} | {} | {:.2f}x | - |\n", count(bc), count(pc), pc.mean / bc.mean);
-  m += "| mapping time (Fig. 5) | not run yet | not run yet | | 158 s vs 110.4 s |\n";
+  m += mapping_time_rows(r);
+  m += beyond_paper_rows(r);
   return m;
 }
 
@@ -219,6 +227,7 @@ std::vector<std::string> plots(const PaperResults& r, const fs::path& dir) {
                      "plot 'density.dat' u ($1-0.3):3:xtic(2) w boxes lc rgb '#3366cc' t 'base', '' u ($1-0.1):4 w boxes lc "
                      "rgb '#cc3333' t 'proposed', '' u ($1+0.1):($5>0?$5:1/0) w boxes lc rgb '#99bbee' t 'paper base', '' u "
                      "($1+0.3):($6>0?$6:1/0) w boxes lc rgb '#ee9999' t 'paper proposed'"});
+  if (!r.mapping_time.empty()) scripts.push_back(mapping_time_plot(r, dir));
   std::vector<std::string> png;
   for (const auto& [name, body] : scripts) {
     run_gnuplot(dir.string(), name, body, "pngcairo size 1000,650 font 'sans,11'", "png");
@@ -232,11 +241,33 @@ std::string read_bytes(const std::string& path) {
   return std::string(std::istreambuf_iterator<char>(in), {});
 }
 
+/// What the figures were computed from, under out/runs/ (the names results.json gives).
+void write_runs(const PaperResults& r, const fs::path& out) {
+  const fs::path runs = out / "runs";
+  fs::create_directories(runs);
+  for (const RestRun& x : r.rest) {
+    write_tum((runs / fmt::format("rest_{}_seed{}_gt.tum", x.method, x.seed)).string(), x.gt);
+    write_tum((runs / fmt::format("rest_{}_seed{}.tum", x.method, x.seed)).string(), x.est);
+  }
+  for (const TrajectoryRun& t : r.trajectory) {
+    write_tum((runs / fmt::format("{}_seed{}_gt.tum", t.setting, t.seed)).string(), t.gt);
+    write_tum((runs / fmt::format("{}_seed{}_base.tum", t.setting, t.seed)).string(), t.base);
+    write_tum((runs / fmt::format("{}_seed{}_proposed.tum", t.setting, t.seed)).string(), t.proposed);
+  }
+  for (const DensityRun& d : r.density) {
+    mapping::write_ply((runs / fmt::format("scan_seed{}_base.ply", d.seed)).string(), d.base_cloud);
+    mapping::write_ply((runs / fmt::format("scan_seed{}_proposed.ply", d.seed)).string(), d.proposed_cloud);
+    mapping::write_ply((runs / fmt::format("scan_seed{}_proposed_thresholds_off.ply", d.seed)).string(),
+                       d.proposed_no_thresholds_cloud);
+  }
+}
+
 }  // namespace
 
 void write_paper_report(const PaperResults& r, const std::string& out_dir, const std::string& command) {
   const fs::path out(out_dir), dir = out / "plots";
   fs::create_directories(dir);
+  write_runs(r, out);
   write_text_file((out / "results.json").string(), to_json(r, command).dump(2) + "\n");
   const std::string md = markdown(r);
   write_text_file((out / "results.md").string(), md);
@@ -284,9 +315,9 @@ void write_paper_report(const PaperResults& r, const std::string& out_dir, const
                      t.base_map_ate_m >= 0 ? fmt::format("{:.1f} mm", 1e3 * t.base_map_ate_m) : "-",
                      t.proposed_map_ate_m >= 0 ? fmt::format("{:.1f} mm", 1e3 * t.proposed_map_ate_m) : "-");
   }
-  h += "</table><p>The first seed of each setting also runs the base's visual odometry at the camera's full 30 Hz, "
-       "which our VO keeps up with on this machine, so that the 1 Hz base is not mistaken for the best visual odometry "
-       "can do; and the mapper for both methods. Both need that seed's 30 Hz frames rendered.</p>\n"
+  h += "</table><p>The first seed of each setting also runs the mapper for both methods (its frames rendered at 10 "
+       "Hz), and the fastest setting's first seed also the base's visual odometry at the camera's full 30 Hz, which our "
+       "VO keeps up with on this machine, so that the 1 Hz base is not mistaken for the best visual odometry can do.</p>\n"
        "<h2>Experiment 3: map density, the 2 s scan at 0.2 rad/s</h2>\n<table><tr><th>seed</th><th>method</th><th>nodes"
        "</th><th>points (decimated, 1 cm voxel)</th><th>covered 1 cm cells</th><th>distance to the truth, mean / p95"
        "</th></tr>\n";
@@ -297,7 +328,7 @@ void write_paper_report(const PaperResults& r, const std::string& out_dir, const
                        d.seed, name, m->nodes, m->points, m->covered_cells, 1e3 * m->mean_m, 1e3 * m->p95_m);
     }
   }
-  h += "</table>\n<h2>Experiment 4: mapping time</h2>\n<p>Not run yet.</p>\n";
+  h += "</table>\n" + mapping_time_html(r) + beyond_paper_html(r);
   if (!r.views.empty()) {
     h += "<h2>3D maps</h2>\n<p>The coloured cloud at the optimised poses, the ground truth (grey) and the optimised "
          "trajectory (red), and the occupancy grid on the floor (black: occupied, light: free).</p>\n";

@@ -43,7 +43,7 @@ std::string list_file(const char* what, const std::vector<double>& t, const std:
 }  // namespace
 
 CameraWriteStats write_camera_stream(const Scenario& sc, uint64_t seed, const std::string& dir, int threads,
-                                     const ProgressFn& progress) {
+                                     const ProgressFn& progress, double render_from_s) {
   const fs::path root(dir);
   fs::create_directories(root / "rgb");
   fs::create_directories(root / "depth");
@@ -64,7 +64,15 @@ CameraWriteStats write_camera_stream(const Scenario& sc, uint64_t seed, const st
   const std::vector<int> depth_params{};
   const Eigen::Matrix3d R_camera_base = sc.robot.T_base_camera.linear().transpose();
 
-  std::atomic<int> next{0}, done{0};
+  int first = 0;
+  while (first < n && stamps[first] < render_from_s - 1e-9) ++first;
+  for (int k = 0; k < first; ++k) {
+    if (!fs::exists(root / rgb_names[k]) || !fs::exists(root / depth_names[k])) {
+      throw Error(fmt::format("{}: continuing the camera stream from {:.3f} s, but frame {} ({}) was never rendered",
+                              dir, render_from_s, k, rgb_names[k]));
+    }
+  }
+  std::atomic<int> next{first}, done{0};
   std::vector<double> valid(n, 0.0);
   std::mutex mutex;
   std::exception_ptr failure;
@@ -83,9 +91,9 @@ CameraWriteStats write_camera_stream(const Scenario& sc, uint64_t seed, const st
         write_image(root / depth_names[k], f.depth, depth_params);
         valid[k] = static_cast<double>(cv::countNonZero(f.depth)) / (f.depth.rows * f.depth.cols);
         const int d = ++done;
-        if (progress && (d % 30 == 0 || d == n)) {
+        if (progress && (d % 30 == 0 || d == n - first)) {
           std::lock_guard<std::mutex> lock(mutex);
-          progress(d, n);
+          progress(d, n - first);
         }
       }
     } catch (...) {
@@ -103,8 +111,8 @@ CameraWriteStats write_camera_stream(const Scenario& sc, uint64_t seed, const st
   write_text_file((root / "rgb.txt").string(), list_file("colour", stamps, rgb_names));
   write_text_file((root / "depth.txt").string(), list_file("depth", stamps, depth_names));
   CameraWriteStats st;
-  st.frames = n;
-  for (double v : valid) st.valid_depth_fraction += v / std::max(1, n);
+  st.frames = n - first;
+  for (int k = first; k < n; ++k) st.valid_depth_fraction += valid[k] / std::max(1, n - first);
   return st;
 }
 

@@ -20,8 +20,13 @@ struct CameraWriteStats {
 using ProgressFn = std::function<void(int, int)>;
 
 /// `threads` <= 0 uses every core. Throws Error when a file cannot be written.
+/// `render_from_s` > 0 continues a stream: frames stamped before it must already be in `dir`,
+/// rendered from the same seed and the same trajectory up to that time (a run extended at its
+/// end), and are listed but not rendered again (each frame's noise depends only on the seed and
+/// its index, so the result is the same as rendering everything). CameraWriteStats then counts
+/// the frames rendered.
 CameraWriteStats write_camera_stream(const Scenario& sc, uint64_t seed, const std::string& dir, int threads,
-                                     const ProgressFn& progress = {});
+                                     const ProgressFn& progress = {}, double render_from_s = 0.0);
 
 /// Stamps of the camera frames of a scenario: k / rate_hz up to its duration.
 std::vector<double> camera_stamps(const Scenario& sc);

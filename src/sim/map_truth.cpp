@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <unordered_set>
 
 namespace fusionmap {
 
@@ -30,18 +29,26 @@ CloudAccuracy cloud_accuracy(const Scene& scene, const std::vector<Eigen::Vector
   return a;
 }
 
-long covered_surface_cells(const Scene& scene, const std::vector<Eigen::Vector3d>& points, double cell_m,
-                           double tol_m) {
-  std::unordered_set<std::uint64_t> cells;
+std::vector<std::uint64_t> surface_cell_ids(const Scene& scene, const std::vector<Eigen::Vector3d>& points,
+                                            double cell_m, double tol_m) {
+  std::vector<std::uint64_t> cells;
+  cells.reserve(points.size());
   for (const Eigen::Vector3d& p : points) {
     const NearestSurface n = scene.nearest_surface(p);
     if (n.distance_m > tol_m) continue;
     // Face (16 bits) and the cell's u and v (24 bits each: 167 km at 1 cm).
     const auto u = static_cast<std::uint64_t>(std::floor(n.uv_m.x() / cell_m)) & 0xFFFFFF;
     const auto v = static_cast<std::uint64_t>(std::floor(n.uv_m.y() / cell_m)) & 0xFFFFFF;
-    cells.insert(static_cast<std::uint64_t>(n.face) << 48 | u << 24 | v);
+    cells.push_back(static_cast<std::uint64_t>(n.face) << 48 | u << 24 | v);
   }
-  return static_cast<long>(cells.size());
+  std::sort(cells.begin(), cells.end());
+  cells.erase(std::unique(cells.begin(), cells.end()), cells.end());
+  return cells;
+}
+
+long covered_surface_cells(const Scene& scene, const std::vector<Eigen::Vector3d>& points, double cell_m,
+                           double tol_m) {
+  return static_cast<long>(surface_cell_ids(scene, points, cell_m, tol_m).size());
 }
 
 std::vector<WallFit> fit_room_walls(const Scene& scene, const WorldOptions& world,

@@ -7,6 +7,7 @@
 //  - walls: a line fitted to each wall's points (its offset and tilt), the "walls within 2 cm of
 //    the true planes" check.
 #include <Eigen/Core>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -21,7 +22,11 @@ struct CloudAccuracy {
 };
 CloudAccuracy cloud_accuracy(const Scene& scene, const std::vector<Eigen::Vector3d>& points);
 
-/// Distinct cell_m x cell_m cells of the scene's faces with a point within tol_m of them.
+/// The ids (face and cell indices packed in 64 bits) of the cell_m x cell_m cells of the scene's
+/// faces with a point within tol_m of them: sorted, each once.
+std::vector<std::uint64_t> surface_cell_ids(const Scene& scene, const std::vector<Eigen::Vector3d>& points,
+                                            double cell_m, double tol_m);
+/// How many distinct cells surface_cell_ids finds.
 long covered_surface_cells(const Scene& scene, const std::vector<Eigen::Vector3d>& points, double cell_m = 0.01,
                            double tol_m = 0.01);
 

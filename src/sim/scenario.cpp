@@ -296,15 +296,29 @@ double start_yaw_offset(const Scenario& sc, uint64_t seed) {
   return rng.uniform(-spread, spread);
 }
 
-GroundTruth scenario_ground_truth(const Scenario& sc, uint64_t seed) {
-  const double d = start_yaw_offset(sc, seed);
-  if (d == 0.0) return GroundTruth(sc.start, sc.path, sc.limits, sc.duration_s);
+namespace {
+/// The rest and the turn onto the path's heading that start a seed with a heading offset d.
+std::vector<PathSegment> start_prefix(double d) {
+  if (d == 0.0) return {};
   PathSegment rest, turn;
   rest.type = PathSegment::Type::kWait;
   rest.duration_s = 1.0;
   turn.type = PathSegment::Type::kTurn;
   turn.angle_rad = -d;
-  return GroundTruth(sc.start + Eigen::Vector3d(0.0, 0.0, d), sc.path, sc.limits, sc.duration_s, {rest, turn});
+  return {rest, turn};
+}
+}  // namespace
+
+GroundTruth scenario_ground_truth(const Scenario& sc, uint64_t seed) {
+  const double d = start_yaw_offset(sc, seed);
+  return GroundTruth(sc.start + Eigen::Vector3d(0.0, 0.0, d), sc.path, sc.limits, sc.duration_s, start_prefix(d));
+}
+
+double scenario_path_end(const Scenario& sc, uint64_t seed) {
+  double t = 0.0;
+  for (const PathSegment& s : start_prefix(start_yaw_offset(sc, seed))) t += segment_duration(s, sc.limits);
+  for (const PathSegment& s : sc.path) t += segment_duration(s, sc.limits);
+  return t;
 }
 
 std::string builtin_scenario_dir() {

@@ -46,6 +46,9 @@ double start_yaw_offset(const Scenario& sc, uint64_t seed);
 /// The seed's ground truth: the start heading offset by start_yaw_offset, a 1 s rest and the turn
 /// back onto the path's heading run once, then the path repeated (see start_yaw_spread_deg).
 GroundTruth scenario_ground_truth(const Scenario& sc, uint64_t seed);
+/// When the seed's ground truth ends its path run once: the start prefix of
+/// scenario_ground_truth, then every segment of sc.path, s.
+double scenario_path_end(const Scenario& sc, uint64_t seed);
 /// The folder holding the built-in scenarios.
 std::string builtin_scenario_dir();
 /// Resolves a scenario name ("stationary") or a path to a .yaml file.

@@ -30,32 +30,37 @@ GroundTruth::GroundTruth(const Eigen::Vector3d& start, const std::vector<PathSeg
   }
 }
 
+namespace {
+/// A segment's move and, for an arc, its radius (kWait has no move).
+SmoothMove segment_move(const PathSegment& s, const MotionLimits& limits, double& radius) {
+  radius = 0.0;
+  switch (s.type) {
+    case PathSegment::Type::kStraight: return SmoothMove(s.length_m, limits.v_max_mps, limits.a_max_mps2);
+    case PathSegment::Type::kTurn: return SmoothMove(s.angle_rad, limits.omega_max_radps, limits.alpha_max_radps2);
+    case PathSegment::Type::kArc: {
+      radius = s.radius_m > 0 ? s.radius_m : limits.v_max_mps / limits.omega_max_radps;
+      const double w_max = std::min(limits.omega_max_radps, limits.v_max_mps / radius);
+      const double alpha_max = std::min(limits.alpha_max_radps2, limits.a_max_mps2 / radius);
+      return SmoothMove(s.angle_rad, w_max, alpha_max);
+    }
+    case PathSegment::Type::kWait: break;
+  }
+  return SmoothMove();
+}
+}  // namespace
+
+double segment_duration(const PathSegment& s, const MotionLimits& limits) {
+  double radius = 0.0;
+  return s.type == PathSegment::Type::kWait ? s.duration_s : segment_move(s, limits, radius).duration();
+}
+
 void GroundTruth::add_pieces(const std::vector<PathSegment>& segments, const MotionLimits& limits, double& t,
                              double& yaw) {
   for (const auto& s : segments) {
     if (t >= duration_s_) return;
     Piece p{s.type, t, yaw, 0.0, 0.0, SmoothMove()};
-    switch (s.type) {
-      case PathSegment::Type::kStraight:
-        p.move = SmoothMove(s.length_m, limits.v_max_mps, limits.a_max_mps2);
-        p.length = p.move.duration();
-        break;
-      case PathSegment::Type::kTurn:
-        p.move = SmoothMove(s.angle_rad, limits.omega_max_radps, limits.alpha_max_radps2);
-        p.length = p.move.duration();
-        break;
-      case PathSegment::Type::kArc: {
-        p.radius = s.radius_m > 0 ? s.radius_m : limits.v_max_mps / limits.omega_max_radps;
-        const double w_max = std::min(limits.omega_max_radps, limits.v_max_mps / p.radius);
-        const double alpha_max = std::min(limits.alpha_max_radps2, limits.a_max_mps2 / p.radius);
-        p.move = SmoothMove(s.angle_rad, w_max, alpha_max);
-        p.length = p.move.duration();
-        break;
-      }
-      case PathSegment::Type::kWait:
-        p.length = s.duration_s;
-        break;
-    }
+    p.move = segment_move(s, limits, p.radius);
+    p.length = segment_duration(s, limits);
     if (p.length <= 0) continue;
     pieces_.push_back(p);
     t += p.length;
@@ -99,6 +104,13 @@ Eigen::Vector2d GroundTruth::integrate(double t0, double t1) const {
   };
   const double h = t1 - t0;
   return h / 6.0 * (f(t0) + 4.0 * f(0.5 * (t0 + t1)) + f(t1));
+}
+
+std::vector<double> GroundTruth::piece_end_times() const {
+  std::vector<double> out;
+  out.reserve(pieces_.size());
+  for (const Piece& p : pieces_) out.push_back(p.t0 + p.length);
+  return out;
 }
 
 KinematicState GroundTruth::at(double t) const {

@@ -26,6 +26,9 @@ struct PathSegment {
   double duration_s = 0.0;  ///< kWait: time at rest.
 };
 
+/// How long a segment takes under the limits, s (a rest-to-rest move).
+double segment_duration(const PathSegment& s, const MotionLimits& limits);
+
 /// The robot's motion at one instant. Body frame = base_link (x forward, y left).
 struct KinematicState {
   double t = 0.0;
@@ -46,6 +49,10 @@ class GroundTruth {
 
   double duration() const { return duration_s_; }
   KinematicState at(double t) const;
+  /// The time each piece (prefix segments, then the path's, repeated) ends, in order. Every piece
+  /// is a rest-to-rest move, so the robot is at rest at each of these times. Segments that take
+  /// no time have no piece.
+  std::vector<double> piece_end_times() const;
 
  private:
   struct Piece {

@@ -28,54 +28,63 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 }
 }  // namespace
 
+VoStream::VoStream(const CameraIntrinsics& K, const Calibration& calib, const VoOptions& opt)
+    : K_(K), odo_(K, calib.T_base_camera, opt), min_gap_(opt.max_rate_hz > 0 ? 1.0 / opt.max_rate_hz : 0.0) {}
+
+void VoStream::process(const RgbdEntry& e, double depth_scale, const GyroPrior* gyro) {
+  ++run_.frames;
+  if (have_prev_ && e.t - t_prev_ < min_gap_ - 1e-9) {
+    ++run_.skipped_for_rate;
+    return;
+  }
+  auto t0 = std::chrono::steady_clock::now();
+  RgbdFrame f;
+  const FrameLoad load = load_frame(e, depth_scale, f);
+  run_.load_seconds += seconds_since(t0);
+  if (!load.ok) {
+    ++run_.bad_frames;
+    if (run_.bad_frame_reasons.size() < 20) run_.bad_frame_reasons.push_back(load.reason);
+    return;
+  }
+  if (f.rgb.cols != K_.width || f.rgb.rows != K_.height) {
+    ++run_.bad_frames;
+    if (run_.bad_frame_reasons.size() < 20) {
+      run_.bad_frame_reasons.push_back(
+          fmt::format("{}: {}x{} but the intrinsics are for {}x{}", e.rgb_path, f.rgb.cols, f.rgb.rows, K_.width, K_.height));
+    }
+    return;
+  }
+  Eigen::Matrix3d R_prev_cur;
+  const bool prior = gyro && !gyro->empty() && have_prev_ && gyro->rotation(t_prev_, e.t, R_prev_cur);
+  t0 = std::chrono::steady_clock::now();
+  VoStep step = odo_.track(f, prior ? &R_prev_cur : nullptr);
+  run_.track_seconds += seconds_since(t0);
+  if (step.status == VoStatus::kLost) ++(have_prev_ ? run_.losses : run_.lost_before_init);
+  if (step.new_keyframe) ++run_.keyframes;
+  if (step.status != VoStatus::kLost || have_prev_) {
+    have_prev_ = true;
+    t_prev_ = e.t;
+  }
+  run_.steps.push_back(step);
+}
+
+GyroPrior camera_gyro_prior(const Calibration& calib, const std::vector<ImuSample>& imu, const VoOptions& opt) {
+  const Eigen::Matrix3d R_camera_imu = calib.T_base_camera.linear().transpose() * calib.T_base_imu.linear();
+  return GyroPrior(imu, R_camera_imu, opt.gyro_bias_rest_s);
+}
+
 VoRun run_vo(const RgbdSequence& seq, const Calibration& calib, const std::vector<ImuSample>& imu,
              const VoOptions& opt, const std::function<void(int, int)>& progress) {
-  VoRun run;
-  run.frames = static_cast<int>(seq.frames.size());
-  const Eigen::Matrix3d R_camera_imu = calib.T_base_camera.linear().transpose() * calib.T_base_imu.linear();
-  const GyroPrior gyro(imu, R_camera_imu, opt.gyro_bias_rest_s);
-  run.gyro_prior = opt.use_gyro_prior && !gyro.empty();
-  RgbdOdometry odo(seq.intrinsics, calib.T_base_camera, opt);
-  const double min_gap = opt.max_rate_hz > 0 ? 1.0 / opt.max_rate_hz : 0.0;
-  bool have_prev = false;
-  double t_prev = 0.0;
-  for (int k = 0; k < run.frames; ++k) {
-    const RgbdEntry& e = seq.frames[k];
-    if (have_prev && e.t - t_prev < min_gap - 1e-9) {
-      ++run.skipped_for_rate;
-      continue;
-    }
-    auto t0 = std::chrono::steady_clock::now();
-    RgbdFrame f;
-    const FrameLoad load = load_frame(e, seq.depth_scale, f);
-    run.load_seconds += seconds_since(t0);
-    if (!load.ok) {
-      ++run.bad_frames;
-      if (run.bad_frame_reasons.size() < 20) run.bad_frame_reasons.push_back(load.reason);
-      continue;
-    }
-    if (f.rgb.cols != seq.intrinsics.width || f.rgb.rows != seq.intrinsics.height) {
-      ++run.bad_frames;
-      if (run.bad_frame_reasons.size() < 20) {
-        run.bad_frame_reasons.push_back(fmt::format("{}: {}x{} but the intrinsics are for {}x{}", e.rgb_path, f.rgb.cols,
-                                                    f.rgb.rows, seq.intrinsics.width, seq.intrinsics.height));
-      }
-      continue;
-    }
-    Eigen::Matrix3d R_prev_cur;
-    const bool prior = run.gyro_prior && have_prev && gyro.rotation(t_prev, e.t, R_prev_cur);
-    t0 = std::chrono::steady_clock::now();
-    VoStep step = odo.track(f, prior ? &R_prev_cur : nullptr);
-    run.track_seconds += seconds_since(t0);
-    if (step.status == VoStatus::kLost) ++(have_prev ? run.losses : run.lost_before_init);
-    if (step.new_keyframe) ++run.keyframes;
-    if (step.status != VoStatus::kLost || have_prev) {
-      have_prev = true;
-      t_prev = e.t;
-    }
-    run.steps.push_back(step);
-    if (progress && (k % 100 == 0 || k + 1 == run.frames)) progress(k + 1, run.frames);
+  const GyroPrior gyro = camera_gyro_prior(calib, imu, opt);
+  const bool use_gyro = opt.use_gyro_prior && !gyro.empty();
+  VoStream stream(seq.intrinsics, calib, opt);
+  const int n = static_cast<int>(seq.frames.size());
+  for (int k = 0; k < n; ++k) {
+    stream.process(seq.frames[k], seq.depth_scale, use_gyro ? &gyro : nullptr);
+    if (progress && (k % 100 == 0 || k + 1 == n)) progress(k + 1, n);
   }
+  VoRun run = std::move(stream.run());
+  run.gyro_prior = use_gyro;
   return run;
 }
 

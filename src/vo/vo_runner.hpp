@@ -8,6 +8,7 @@
 
 #include "io/dataset.hpp"
 #include "io/rgbd.hpp"
+#include "vo/gyro_prior.hpp"
 #include "vo/rgbd_odometry.hpp"
 
 namespace fusionmap {
@@ -28,6 +29,29 @@ struct VoRun {
 
 /// The RGB-D sequence of a directory: the TUM layout (rgb.txt, depth.txt) or Open3D's (rgbd.match).
 RgbdSequence read_rgbd_sequence(const std::string& dir);
+
+/// What run_vo does, one frame at a time. A copy taken after any frame resumes from there: the
+/// mapping-time experiment re-runs only the frames after the point where a run was changed.
+class VoStream {
+ public:
+  VoStream(const CameraIntrinsics& K, const Calibration& calib, const VoOptions& opt);
+  /// Tracks frame e (or skips it for the rate, or counts it bad). `gyro`: the rotation prior
+  /// (nullptr or empty: none).
+  void process(const RgbdEntry& e, double depth_scale, const GyroPrior* gyro);
+  const VoRun& run() const { return run_; }
+  VoRun& run() { return run_; }
+
+ private:
+  CameraIntrinsics K_;
+  RgbdOdometry odo_;
+  double min_gap_ = 0.0;
+  bool have_prev_ = false;
+  double t_prev_ = 0.0;
+  VoRun run_;
+};
+
+/// The gyro prior of a dataset's IMU for the camera (calibration's extrinsics).
+GyroPrior camera_gyro_prior(const Calibration& calib, const std::vector<ImuSample>& imu, const VoOptions& opt);
 
 /// `imu` may be empty (no prior). Calls `progress(done, total)` now and then.
 VoRun run_vo(const RgbdSequence& seq, const Calibration& calib, const std::vector<ImuSample>& imu,

@@ -3,15 +3,65 @@
 // 1 Hz visual odometry at the fastest setting and the 10 Hz map has more points.
 #include <gtest/gtest.h>
 
+#include <fmt/format.h>
+
 #include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
+#include "eval/metrics.hpp"
+#include "eval/stationary.hpp"
 #include "experiment/paper_experiment.hpp"
+#include "io/trajectory_io.hpp"
+#include "mapping/ply.hpp"
+#include "sim/map_truth.hpp"
+#include "sim/scenario.hpp"
+#include "sim/scene.hpp"
 #include "test_util.hpp"
 
 namespace fusionmap::experiment {
 namespace {
+
+double mean_ate(const std::string& gt, const std::string& est) {
+  AteOptions o;
+  o.align = AlignMode::kNone;
+  return compute_ate(read_tum(gt), read_tum(est), o).translation_m.mean;
+}
+
+/// Recomputes results.json's figures from what the run wrote in runs/, with the evaluator and the
+/// map measures, as a user checking the report would.
+void expect_figures_recomputed(const std::string& out, const nlohmann::json& j) {
+  const std::string runs = out + "/runs/";
+  for (const nlohmann::json& x : j["experiment_1_at_rest"]["runs"]) {
+    const std::string stem = fmt::format("{}rest_{}_seed{}", runs, x["method"].get<std::string>(), x["seed"].get<int>());
+    AteOptions o;
+    o.align = AlignMode::kNone;
+    const AteResult a = compute_ate(read_tum(stem + "_gt.tum"), read_tum(stem + ".tum"), o);
+    std::vector<Eigen::Vector3d> p;
+    for (const StampedPose& s : a.est_aligned) p.push_back(s.p);
+    const StationaryStats st = analyse_stationary(a.t, a.error_vectors_m, p);
+    EXPECT_NEAR(st.std_m.x(), x["std_x_m"].get<double>(), 1e-7) << stem;
+    EXPECT_NEAR(st.std_m.y(), x["std_y_m"].get<double>(), 1e-7) << stem;
+    EXPECT_NEAR(st.max_jump_m, x["largest_jump_m"].get<double>(), 1e-7) << stem;
+  }
+  for (const nlohmann::json& t : j["experiment_2_trajectory"]["runs"]) {
+    const std::string stem = fmt::format("{}{}_seed{}", runs, t["setting"].get<std::string>(), t["seed"].get<int>());
+    EXPECT_NEAR(mean_ate(stem + "_gt.tum", stem + "_base.tum"), t["base_ate_m"].get<double>(), 1e-7) << stem;
+    EXPECT_NEAR(mean_ate(stem + "_gt.tum", stem + "_proposed.tum"), t["proposed_ate_m"].get<double>(), 1e-7) << stem;
+  }
+  const Scene scene(load_scenario(resolve_scenario("scan")).world);
+  for (const nlohmann::json& d : j["experiment_3_density"]["runs"]) {
+    for (const char* method : {"base", "proposed"}) {
+      const std::string path = fmt::format("{}scan_seed{}_{}.ply", runs, d["seed"].get<int>(), method);
+      std::vector<Eigen::Vector3d> pts;
+      for (const mapping::ColouredPoint& c : mapping::read_ply(path)) pts.push_back(c.p.cast<double>());
+      const nlohmann::json& m = d[method];
+      EXPECT_EQ(static_cast<long>(pts.size()), m["points"].get<long>()) << path;
+      EXPECT_EQ(covered_surface_cells(scene, pts), m["covered_1cm_cells"].get<long>()) << path;
+      EXPECT_NEAR(cloud_accuracy(scene, pts).mean_m, m["distance_mean_m"].get<double>(), 1e-9) << path;
+    }
+  }
+}
 
 TEST(PaperExperiment, QuickRunWritesEveryFigureAndTheReport) {
   test::TempDir out;
@@ -34,7 +84,8 @@ TEST(PaperExperiment, QuickRunWritesEveryFigureAndTheReport) {
     EXPECT_GT(t.base_ate_m, 0);
     EXPECT_GT(t.proposed_ate_m, 0);
     EXPECT_GT(t.proposed_map_ate_m, 0);  // The mapper ran on the first (only) seed,
-    EXPECT_GT(t.base_30hz_ate_m, 0);     // and the base at 30 Hz.
+    // and the base at 30 Hz on the fastest setting only.
+    EXPECT_EQ(t.base_30hz_ate_m > 0, t.setting == "paper_v030_w078") << t.setting;
     EXPECT_FALSE(t.gt.empty());
   }
   // Measured (seed 1, 20 s): 167.4 against 18.3 mm at v 0.3 w 0.78 (9.1x).
@@ -49,12 +100,39 @@ TEST(PaperExperiment, QuickRunWritesEveryFigureAndTheReport) {
   EXPECT_EQ(j["experiment_2_trajectory"]["runs"].size(), 4u);
   EXPECT_EQ(j["command"], "fusionmap experiment paper --quick --out OUT");
   EXPECT_TRUE(j["software"].contains("version"));
+  expect_figures_recomputed(out.str(), j);
+  // Beyond the paper: the smoother and the raw ranges on every run, and the two stress runs.
+  for (const TrajectoryRun& t : r.trajectory) {
+    EXPECT_GT(t.proposed_smoothed_ate_m, 0) << t.setting;
+    EXPECT_GT(t.proposed_ranges_ate_m, 0) << t.setting;
+  }
+  ASSERT_EQ(r.stress.size(), 2u);
+  for (const StressRun& s : r.stress) {
+    std::printf("%s: base %.1f, proposed %.1f, smoothed %.1f, ranges %.1f mm; IPS %d of %d dropped\n", s.name.c_str(),
+                1e3 * s.base_ate_m, 1e3 * s.proposed_ate_m, 1e3 * s.proposed_smoothed_ate_m,
+                1e3 * s.proposed_ranges_ate_m, s.ips_dropped, s.ips_emissions);
+    EXPECT_GT(s.ips_dropped, 0) << s.name;
+  }
+  EXPECT_GT(r.stress[1].ips_outliers, r.stress[0].ips_outliers);
+  EXPECT_GT(r.stress[1].ips_dropped, r.stress[0].ips_dropped);
   const std::string md = test::read_file(out.file("results.md"));
   EXPECT_NE(md.find("83902 vs 188190"), std::string::npos) << md;
   const std::string html = test::read_file(out.file("report.html"));
   int images = 0;
   for (std::size_t p = 0; (p = html.find("data:image/png;base64,", p)) != std::string::npos; ++p) ++images;
-  EXPECT_EQ(images, 5);  // At rest x and y, the fastest trajectories, ATE bars, density.
+  EXPECT_EQ(images, 6);  // At rest x and y, the fastest trajectories, ATE bars, density, mapping time.
+  // Experiment 4: one seed, both methods, in the JSON with the model's parameters.
+  ASSERT_EQ(r.mapping_time.size(), 2u);
+  const nlohmann::json& m4 = j["experiment_4_mapping_time"];
+  EXPECT_EQ(m4["runs"].size(), 2u);
+  EXPECT_EQ(m4["model"]["coverage"], 0.95);
+  EXPECT_EQ(m4["paper_s"]["base"], 158.0);
+  for (const MappingTimeRun& m : r.mapping_time) {
+    EXPECT_GT(m.reachable_cells, 10000) << m.method;
+    EXPECT_GT(m.mapping_time_s, 0) << m.method;
+  }
+  EXPECT_NE(md.find("mapping time, map complete"), std::string::npos) << md;
+  EXPECT_NE(html.find("The intervention model"), std::string::npos);
   // The 3D views: the scan's two maps and the fastest setting's proposed map, three.js inlined.
   ASSERT_EQ(r.views.size(), 3u);
   for (const viewer::MapView& v : r.views) {

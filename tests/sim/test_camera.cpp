@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <opencv2/imgproc.hpp>
 
+#include "core/error.hpp"
 #include "io/rgbd.hpp"
 #include "sim/camera_sim.hpp"
 #include "sim/camera_writer.hpp"
@@ -308,6 +309,34 @@ TEST(Camera, StreamIsDeterministicForAnyThreadCountAndReadsBackAsTumRgbd) {
   test::TempDir c;
   write_camera_stream(sc, 6, c.str(), 2);
   EXPECT_NE(test::read_file(seq_a.frames[0].depth_path), test::read_file(c.str() + seq_a.frames[0].depth_path.substr(a.str().size())));
+}
+
+TEST(Camera, AStreamContinuedFromATimeEqualsOneRenderedWhole) {
+  Scenario sc = paper_scenario();
+  sc.camera.rate_hz = 5.0;
+  sc.duration_s = 1.0;
+  test::TempDir whole, parts;
+  write_camera_stream(sc, 5, whole.str(), 2);
+  Scenario first = sc;
+  first.duration_s = 0.5;
+  EXPECT_EQ(write_camera_stream(first, 5, parts.str(), 2).frames, 3);
+  EXPECT_EQ(write_camera_stream(sc, 5, parts.str(), 2, {}, 0.5).frames, 3);  // 0.6 to 1.0 s.
+  const RgbdSequence a = read_tum_rgbd(whole.str()), b = read_tum_rgbd(parts.str());
+  ASSERT_EQ(a.frames.size(), 6u);
+  ASSERT_EQ(b.frames.size(), 6u);
+  for (std::size_t k = 0; k < a.frames.size(); ++k) {
+    EXPECT_EQ(test::read_file(a.frames[k].rgb_path), test::read_file(b.frames[k].rgb_path)) << k;
+    EXPECT_EQ(test::read_file(a.frames[k].depth_path), test::read_file(b.frames[k].depth_path)) << k;
+  }
+  EXPECT_EQ(test::read_file(whole.file("rgb.txt")), test::read_file(parts.file("rgb.txt")));
+  // Continuing a stream whose earlier frames are not there is an error naming the frame.
+  test::TempDir empty;
+  try {
+    write_camera_stream(sc, 5, empty.str(), 2, {}, 0.5);
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("was never rendered"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

@@ -114,6 +114,32 @@ TEST(GroundTruth, ClosedPathReturnsToStart) {
   EXPECT_EQ(end.v, 0.0);
 }
 
+TEST(GroundTruth, PiecesEndAtRestWhereTheSegmentDurationsSay) {
+  using namespace fusionmap::test;
+  // The mapping lap with a seeded start heading: a rest and a turn, then the lap's ten moves.
+  Scenario sc = load_scenario(resolve_scenario("mapping"));
+  const double end = scenario_path_end(sc, 3);
+  sc.duration_s = end - 1e-6;
+  const GroundTruth gt = scenario_ground_truth(sc, 3);
+  const std::vector<double> ends = gt.piece_end_times();
+  ASSERT_EQ(ends.size(), sc.path.size() + 2);  // The start heading offset of seed 3 is not zero.
+  EXPECT_NEAR(ends.back(), end, 1e-9);
+  double t = ends[1];
+  for (std::size_t i = 0; i < sc.path.size(); ++i) {
+    t += segment_duration(sc.path[i], sc.limits);
+    EXPECT_NEAR(ends[i + 2], t, 1e-9) << i;
+  }
+  for (double te : ends) {
+    const KinematicState s = gt.at(te);
+    EXPECT_NEAR(s.v, 0.0, 1e-9) << te;
+    EXPECT_NEAR(s.w, 0.0, 1e-9) << te;
+  }
+  // Inside a move the robot is moving; a 1.5 m move at 0.3 m/s takes 5 s plus its ramps.
+  EXPECT_GT(std::abs(gt.at(0.5 * (ends[2] + ends[3])).v), 0.2);
+  EXPECT_NEAR(segment_duration(straight(1.5), sc.limits), 1.5 / 0.3 + kPi * 0.3 / (2 * 0.4), 1e-9);
+  EXPECT_EQ(segment_duration(wait(2.5), sc.limits), 2.5);
+}
+
 TEST(GroundTruth, StationaryStaysPut) {
   const Scenario sc = load_scenario(resolve_scenario("stationary"));
   const GroundTruth gt(sc.start, sc.path, sc.limits, sc.duration_s);

@@ -108,6 +108,34 @@ const RenderedScenario& fastest() {
   return data;
 }
 
+TEST(VoSim, AStreamCopiedMidwayResumesExactlyAsOneRun) {
+  Scenario sc = load_scenario(resolve_scenario("paper_v030_w078"));
+  sc.duration_s = 8.0;
+  sc.camera.rate_hz = 5.0;
+  test::TempDir dir;
+  const SimulationResult r = simulate(sc, 4);
+  write_simulation(dir.str(), r, "paper_v030_w078", 4);
+  write_camera_stream(sc, 4, dir.str(), 0);
+  const RgbdSequence seq = read_rgbd_sequence(dir.str());
+  VoOptions opt;
+  opt.use_gyro_prior = true;
+  const VoRun whole = run_vo(seq, r.dataset.calibration, r.dataset.imu, opt);
+  const GyroPrior gyro = camera_gyro_prior(r.dataset.calibration, r.dataset.imu, opt);
+  VoStream first(seq.intrinsics, r.dataset.calibration, opt);
+  for (std::size_t k = 0; k < 20; ++k) first.process(seq.frames[k], seq.depth_scale, &gyro);
+  VoStream resumed = first;  // The copy goes on; the original is left where it was.
+  for (std::size_t k = 20; k < seq.frames.size(); ++k) resumed.process(seq.frames[k], seq.depth_scale, &gyro);
+  ASSERT_EQ(first.run().steps.size(), 20u);
+  ASSERT_EQ(resumed.run().steps.size(), whole.steps.size());
+  for (std::size_t k = 0; k < whole.steps.size(); ++k) {
+    EXPECT_EQ(resumed.run().steps[k].status, whole.steps[k].status) << k;
+    EXPECT_EQ(resumed.run().steps[k].inliers, whole.steps[k].inliers) << k;
+    EXPECT_TRUE(resumed.run().steps[k].T_odom_base.isApprox(whole.steps[k].T_odom_base, 1e-12)) << k;
+  }
+  EXPECT_EQ(resumed.run().losses, whole.losses);
+  EXPECT_EQ(resumed.run().keyframes, whole.keyframes);
+}
+
 TEST(VoSim, GyroPriorMakesTheLowRateVoAccurateThroughTurns) {
   const RenderedScenario& data = fastest();
   const Outcome with = data.run(1.0, true), without = data.run(1.0, false);

@@ -1,0 +1,17 @@
+#pragma once
+// The report's rows beyond the paper (beyond_paper_report.cpp): the offline smoother, the
+// tightly coupled raw ranges and the IPS stress runs. Internal to src/experiment.
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "experiment/paper_experiment.hpp"
+
+namespace fusionmap::experiment {
+
+nlohmann::json stress_json(const PaperResults& r);
+/// The summary table's rows (markdown, five columns).
+std::string beyond_paper_rows(const PaperResults& r);
+/// The report's section.
+std::string beyond_paper_html(const PaperResults& r);
+
+}  // namespace fusionmap::experiment

@@ -1,0 +1,51 @@
+#pragma once
+// What the experiments' runs share: a scenario rendered into a scratch directory, the two
+// methods' odometry, and scoring helpers. Internal to src/experiment.
+#include <string>
+
+#include "eval/metrics.hpp"
+#include "fusion/runner.hpp"
+#include "io/rgbd.hpp"
+#include "mapping/mapper.hpp"
+#include "sim/scenario.hpp"
+#include "sim/simulator.hpp"
+#include "vo/vo_runner.hpp"
+
+namespace fusionmap::experiment {
+
+/// A scenario simulated and its camera rendered into a directory that is removed afterwards.
+struct Rendered {
+  std::string dir;
+  Scenario sc;
+  SimulationResult sim;
+  RgbdSequence seq;
+  Rendered(const std::string& d, Scenario s, uint64_t seed, double camera_hz, int threads);
+  ~Rendered();
+  Rendered(const Rendered&) = delete;
+  Rendered& operator=(const Rendered&) = delete;
+};
+
+/// A built-in scenario with its duration set.
+Scenario scenario(const std::string& name, double duration_s);
+
+/// The base method's odometry: VO with the gyro prior at 1 Hz (or `rate_hz`).
+VoRun base_vo(const RgbdSequence& seq, const Dataset& d, double rate_hz = 1.0);
+
+/// The proposed method: the default fusion config, with each output's relative-motion covariance.
+fusion::FusionRun fuse(const Dataset& d);
+
+/// Beyond the paper: the same EKF's offline RTS-smoothed trajectory, and the EKF fusing the raw
+/// beacon ranges (tightly coupled) instead of the position fixes.
+Trajectory smoothed(const Dataset& d);
+Trajectory ranges_coupled(const Dataset& d);
+
+/// The proposed method's odometry with its covariance, as `fusionmap fuse` writes it (the CSV
+/// goes through csv_path).
+mapping::OdometrySource fused_odometry(const fusion::FusionRun& f, const std::string& csv_path);
+
+AteResult ate(const Trajectory& gt, const Trajectory& est, AlignMode mode);
+
+/// The mapper's optimised node poses as a trajectory.
+Trajectory node_trajectory(const mapping::MapRun& run);
+
+}  // namespace fusionmap::experiment

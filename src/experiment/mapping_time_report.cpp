@@ -1,0 +1,168 @@
+// Experiment 4's part of the report: the time each method took to map the room, per run and on
+// average, beside the paper's 158 s and 110.4 s, with the intervention model's parameters.
+#include "experiment/mapping_time_report.hpp"
+
+#include <fmt/format.h>
+
+#include "io/csv.hpp"
+
+namespace fusionmap::experiment {
+
+namespace {
+
+std::vector<const MappingTimeRun*> runs_of(const PaperResults& r, const std::string& method) {
+  std::vector<const MappingTimeRun*> out;
+  for (const MappingTimeRun& m : r.mapping_time) {
+    if (m.method == method) out.push_back(&m);
+  }
+  return out;
+}
+
+/// "mean (min-max) s, k of n complete" of one of a run's times.
+template <class Time, class Done>
+std::string times(const std::vector<const MappingTimeRun*>& runs, Time time, Done done) {
+  if (runs.empty()) return "-";
+  double mean = 0, lo = 1e300, hi = 0;
+  int complete = 0;
+  for (const MappingTimeRun* m : runs) {
+    const double t = time(*m);
+    mean += t / static_cast<double>(runs.size());
+    lo = std::min(lo, t);
+    hi = std::max(hi, t);
+    complete += done(*m) ? 1 : 0;
+  }
+  std::string s = runs.size() > 1 ? fmt::format("{:.1f} s ({:.1f}-{:.1f})", mean, lo, hi) : fmt::format("{:.1f} s", mean);
+  if (complete < static_cast<int>(runs.size())) {
+    s += runs.size() == 1 ? std::string(", not complete: the time driven")
+                          : fmt::format(", {} of {} complete; the others count the time driven", complete, runs.size());
+  }
+  return s;
+}
+
+double mean_interventions(const std::vector<const MappingTimeRun*>& runs) {
+  double n = 0;
+  for (const MappingTimeRun* m : runs) n += static_cast<double>(m->interventions.size()) / static_cast<double>(runs.size());
+  return n;
+}
+
+}  // namespace
+
+nlohmann::json mapping_time_json(const PaperResults& r) {
+  const InterventionModel& m = r.mapping_model;
+  nlohmann::json j;
+  j["paper_s"] = {{"base", kPaperBaseMappingS}, {"proposed", kPaperProposedMappingS}};
+  j["lap_s"] = r.lap_s;
+  j["model"] = {{"scenario", m.scenario}, {"max_laps", m.max_laps}, {"backup_m", m.backup_m},
+                {"min_wait_s", m.min_wait_s}, {"wait_step_s", m.wait_step_s}, {"max_wait_s", m.max_wait_s},
+                {"relocalised_samples", m.relocalised_samples}, {"max_interventions", m.max_interventions},
+                {"proposed_lost_std_m", m.proposed_lost_std_m}, {"coverage", m.coverage}, {"cell_m", m.cell_m},
+                {"horizon_laps", m.horizon_laps}, {"extend_laps", m.extend_laps}};
+  for (const MappingTimeRun& x : r.mapping_time) {
+    nlohmann::json e = {{"method", x.method}, {"seed", x.seed}, {"map_complete", x.done},
+                        {"map_time_s", x.mapping_time_s}, {"map_coverage_end", x.final_coverage},
+                        {"data_complete", x.data_done}, {"data_time_s", x.data_time_s},
+                        {"data_coverage_end", x.final_data_coverage}, {"reachable_cells", x.reachable_cells},
+                        {"simulated_s", x.simulated_s}, {"passes", x.passes}, {"nodes", x.nodes}};
+    for (const auto& [share, t] : x.data_time_to) e["data_time_to"][fmt::format("{:.0f}%", 100 * share)] = t;
+    e["interventions"] = nlohmann::json::array();
+    for (const Intervention& iv : x.interventions) {
+      e["interventions"].push_back({{"lost_s", iv.t_lost_s}, {"stop_s", iv.t_stop_s}, {"wait_s", iv.wait_s},
+                                    {"resume_s", iv.resume_s}, {"relocalised", iv.relocalised}});
+    }
+    j["runs"].push_back(e);
+  }
+  return j;
+}
+
+std::string mapping_time_rows(const PaperResults& r) {
+  const auto base = runs_of(r, "base"), proposed = runs_of(r, "proposed");
+  if (base.empty()) return "";
+  const auto map_t = [](const MappingTimeRun& m) { return m.mapping_time_s; };
+  const auto map_done = [](const MappingTimeRun& m) { return m.done; };
+  const auto data_t = [](const MappingTimeRun& m) { return m.data_time_s; };
+  const auto data_done = [](const MappingTimeRun& m) { return m.data_done; };
+  std::string s;
+  s += fmt::format("| mapping time, map complete (95 % of the surface within {:.0f} cm) | {} | {} | | {:.0f} s vs {:.1f} s |\n",
+                   100 * r.mapping_model.cell_m, times(base, map_t, map_done), times(proposed, map_t, map_done),
+                   kPaperBaseMappingS, kPaperProposedMappingS);
+  s += fmt::format("| mapping time, data complete (the same at the true poses) | {} | {} | | |\n",
+                   times(base, data_t, data_done), times(proposed, data_t, data_done));
+  for (std::size_t k = 0; k < base.front()->data_time_to.size(); ++k) {
+    const double share = base.front()->data_time_to[k].first;
+    const auto t_k = [k](const MappingTimeRun& m) { return m.data_time_to[k].second >= 0 ? m.data_time_to[k].second : m.simulated_s; };
+    const auto done_k = [k](const MappingTimeRun& m) { return m.data_time_to[k].second >= 0; };
+    s += fmt::format("| mapping time, data {:.0f} % complete | {} | {} | | |\n", 100 * share, times(base, t_k, done_k),
+                     times(proposed, t_k, done_k));
+  }
+  s += fmt::format("| operator interventions per run | {:.1f} | {:.1f} | | |\n", mean_interventions(base),
+                   mean_interventions(proposed));
+  return s;
+}
+
+std::string mapping_time_html(const PaperResults& r) {
+  const InterventionModel& m = r.mapping_model;
+  std::string h = "<h2>Experiment 4: mapping time</h2>\n";
+  h += fmt::format(
+      "<p>The intervention model. The robot drives the mapping lap ({}: {:.1f} s, near the walls, at v 0.3 m/s and "
+      "w 0.78 rad/s), up to {} times. Every move of the lap is a rest-to-rest move. Whenever the method's odometry is "
+      "lost (the VO: a frame that does not register; the EKF: position std over {:.2f} m), the operator stops the robot at "
+      "the end of its current move, backs it up {:.2f} m, waits at rest at least {:.1f} s and then in steps of {:.1f} s "
+      "until the last {} odometry samples are not lost (at most {:.1f} s), drives the {:.2f} m forward again and goes "
+      "on. Each intervention is simulated: the whole run is simulated again with it in the path. Starting up is not a "
+      "loss. <b>Done</b>: the map covers {:.0f} % of the reachable surface, the {:.0f} cm cells of the room's surfaces "
+      "that the first lap sees from the true poses (a map at 10 Hz made with the ground truth as odometry). <b>Map "
+      "complete</b> counts the map's points at the mapper's final optimised poses, each covering the cell of the true "
+      "surface nearest to it when within {:.0f} cm; <b>data complete</b> counts the same nodes at their true poses (enough "
+      "has been driven and taken, however wrong the poses), which is what the operator can see: the robot drives on until the "
+      "data is complete or the laps run out. A run not complete is reported at the time it drove. The paper's operator judged completeness by eye; its runs took {:.0f} s (base) and {:.1f} s (proposed).</p>\n",
+      m.scenario, r.lap_s, m.max_laps, m.proposed_lost_std_m, m.backup_m, m.min_wait_s, m.wait_step_s,
+      m.relocalised_samples, m.max_wait_s, m.backup_m, 100 * m.coverage, 100 * m.cell_m, 100 * m.cell_m,
+      kPaperBaseMappingS, kPaperProposedMappingS);
+  h += "<table><tr><th>seed</th><th>method</th><th>map complete</th><th>data complete</th><th>interventions</th>"
+       "<th>driven</th><th>nodes</th><th>simulation passes</th></tr>\n";
+  for (const MappingTimeRun& x : r.mapping_time) {
+    h += fmt::format("<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{:.1f} s</td><td>{}</td><td>{}</td></tr>\n",
+                     x.seed, x.method,
+                     x.done ? fmt::format("{:.1f} s", x.mapping_time_s) : fmt::format("no ({:.1f} %)", 100 * x.final_coverage),
+                     x.data_done ? fmt::format("{:.1f} s", x.data_time_s)
+                                 : fmt::format("no ({:.1f} %)", 100 * x.final_data_coverage),
+                     x.interventions.size(), x.simulated_s, x.nodes, x.passes);
+  }
+  h += "</table>\n";
+  for (const MappingTimeRun& x : r.mapping_time) {
+    if (x.interventions.empty() || x.seed != r.options.first_seed) continue;
+    h += fmt::format("<p>Interventions, {} seed {} (lost at / stopped at / waited / drove on at, s):", x.method, x.seed);
+    for (const Intervention& iv : x.interventions) {
+      h += fmt::format(" {:.1f} / {:.1f} / {:.1f}{} / {:.1f};", iv.t_lost_s, iv.t_stop_s, iv.wait_s,
+                       iv.relocalised ? "" : " (not re-localised)", iv.resume_s);
+    }
+    h += "</p>\n";
+  }
+  return h;
+}
+
+std::pair<std::string, std::string> mapping_time_plot(const PaperResults& r, const std::filesystem::path& dir) {
+  std::string plot = fmt::format(
+      "set title 'Mapping time: share of the reachable surface covered (seed {})'\nset xlabel 'time [s]'\n"
+      "set ylabel 'covered [%]'\nset grid\nset yrange [0:100]\nset key bottom right\nset arrow from graph 0, first {:.0f} "
+      "to graph 1, first {:.0f} nohead dt 2\nplot ",
+      r.options.first_seed, 100 * r.mapping_model.coverage, 100 * r.mapping_model.coverage);
+  bool first = true;
+  for (const MappingTimeRun& x : r.mapping_time) {
+    if (x.seed != r.options.first_seed) continue;
+    std::string d;
+    for (std::size_t i = 0; i < x.coverage_curve.size(); ++i) {
+      d += fmt::format("{:.3f} {:.3f} {:.3f}\n", x.coverage_curve[i].first, 100 * x.coverage_curve[i].second,
+                       100 * x.data_coverage_curve[i].second);
+    }
+    write_text_file((dir / fmt::format("mapping_{}.dat", x.method)).string(), d);
+    const char* colour = x.method == "base" ? "#3366cc" : "#cc3333";
+    plot += fmt::format("{}'mapping_{}.dat' u 1:2 w l lw 2 lc rgb '{}' t '{}: map', '' u 1:3 w l lw 1 dt 3 lc rgb '{}' t "
+                        "'{}: data (true poses)'",
+                        first ? "" : ", ", x.method, colour, x.method, colour, x.method);
+    first = false;
+  }
+  return {"mapping_time", plot};
+}
+
+}  // namespace fusionmap::experiment

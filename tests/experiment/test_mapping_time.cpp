@@ -1,0 +1,67 @@
+// Experiment 4's operator on one seed: the base's 1 Hz visual odometry loses track on the mapping
+// lap, and each loss becomes a simulated intervention (stop at the end of the move, back up, wait
+// until re-localised, drive on); the fused odometry is never lost. Both maps are scored by when
+// they first cover 95 % of the surface the first lap sees from the true poses.
+#include <gtest/gtest.h>
+
+#include "experiment/paper_experiment.hpp"
+#include "sim/scenario.hpp"
+#include "test_util.hpp"
+
+namespace fusionmap::experiment {
+namespace {
+
+TEST(MappingTime, LossesBecomeInterventionsAndTheMapsAreTimedToCoverage) {
+  test::TempDir work;
+  InterventionModel model;
+  const std::vector<MappingTimeRun> runs = mapping_time_runs(1, model, work.file("scratch"), 0, [](const std::string& m) {
+    std::printf("%s\n", m.c_str());
+  });
+  ASSERT_EQ(runs.size(), 2u);
+  for (const MappingTimeRun& r : runs) {
+    std::printf("%s: map %s at %.1f s (%.1f %%), data %s at %.1f s (%.1f %%), %zu interventions, %d passes, %ld cells, "
+                "%zu nodes, %.1f s simulated\n",
+                r.method.c_str(), r.done ? "complete" : "not complete", r.mapping_time_s, 100 * r.final_coverage,
+                r.data_done ? "complete" : "not complete", r.data_time_s, 100 * r.final_data_coverage,
+                r.interventions.size(), r.passes, r.reachable_cells, r.nodes, r.simulated_s);
+    for (const Intervention& iv : r.interventions) {
+      std::printf("  lost %.1f stop %.1f wait %.1f resume %.1f%s\n", iv.t_lost_s, iv.t_stop_s, iv.wait_s, iv.resume_s,
+                  iv.relocalised ? "" : " (not re-localised)");
+    }
+  }
+  const MappingTimeRun& proposed = runs[0];
+  const MappingTimeRun& base = runs[1];
+  ASSERT_EQ(proposed.method, "proposed");
+  // Both are scored against the same reachable surface: thousands of 5 cm cells.
+  EXPECT_GT(proposed.reachable_cells, 10000);
+  EXPECT_EQ(base.reachable_cells, proposed.reachable_cells);
+  // The fused odometry is never lost; its map is complete within the first lap.
+  EXPECT_TRUE(proposed.interventions.empty());
+  EXPECT_TRUE(proposed.done);
+  EXPECT_LT(proposed.mapping_time_s, proposed.simulated_s);
+  // The 1 Hz VO is lost on the lap's arcs: each loss is an intervention, after its move ended,
+  // with a wait of at least the model's, and the run grows by each intervention's time.
+  ASSERT_FALSE(base.interventions.empty());
+  double previous_resume = 0.0;
+  for (const Intervention& iv : base.interventions) {
+    EXPECT_GE(iv.t_stop_s, iv.t_lost_s - 1e-9);
+    EXPECT_GE(iv.t_lost_s, previous_resume);
+    EXPECT_GE(iv.wait_s, model.min_wait_s);
+    EXPECT_LE(iv.wait_s, model.max_wait_s);
+    EXPECT_GT(iv.resume_s, iv.t_stop_s + iv.wait_s);
+    previous_resume = iv.resume_s;
+  }
+  EXPECT_GT(base.passes, static_cast<int>(base.interventions.size()));
+  // Coverage curves never fall, and the true-pose one is at least the optimised one at the end.
+  for (const MappingTimeRun* r : {&proposed, &base}) {
+    for (std::size_t i = 1; i < r->coverage_curve.size(); ++i) {
+      EXPECT_GE(r->coverage_curve[i].second, r->coverage_curve[i - 1].second);
+    }
+    EXPECT_GE(r->final_data_coverage + 1e-9, r->final_coverage);
+  }
+  // The base's data takes longer to complete than the proposed's map.
+  EXPECT_GT(base.data_time_s, proposed.mapping_time_s);
+}
+
+}  // namespace
+}  // namespace fusionmap::experiment
