@@ -19,13 +19,13 @@ Runner add_experiment(CLI::App& app) {
     bool quick = false;
   };
   auto o = std::make_shared<Opts>();
-  app.add_option("EXPERIMENT", o->which, "Which: paper (the paper's experiments 1-3)")->required();
+  app.add_option("EXPERIMENT", o->which, "Which: paper (the paper's experiments 1-4, and the rows beyond it)")->required();
   app.add_option("--seeds", o->seeds, "Seeds per experiment and setting")->capture_default_str();
   app.add_option("--first-seed", o->first_seed, "The first seed")->capture_default_str();
   app.add_flag("--quick", o->quick, "1 seed and short runs (CI)");
   app.add_option("--threads", o->threads, "Rendering threads (0: every core); results do not depend on it")
       ->capture_default_str();
-  app.add_option("--out", o->out, "Output directory: report.html, results.json, results.md, plots/")->required();
+  app.add_option("--out", o->out, "Output directory: report.html, results.json, results.md, plots/, runs/ (the trajectories and clouds scored)")->required();
   return [o]() {
     if (o->which != "paper") throw Error(fmt::format("experiment: unknown experiment '{}' (there is: paper)", o->which));
     if (o->seeds < 1) throw Error(fmt::format("--seeds: {} is not a number of seeds >= 1", o->seeds));
