@@ -3,7 +3,7 @@
 # built-in simulated robot and room (`fusionmap experiment paper`): base (visual odometry at
 # 1 Hz) beside proposed (EKF of IPS + wheels + IMU at 10 Hz), over 5 seeds, with the paper's
 # figures beside ours. Writes out/paper/report.html, results.json and results.md, and prints the
-# table. SEEDS=N changes the seed count; QUICK=1 runs 1 seed with short runs (about 1 minute).
+# table. SEEDS=N changes the seed count; QUICK=1 runs 1 seed with short runs (about 2 minutes; the full run about 11).
 # scripts/demo_scenarios.sh runs the pipeline step by step instead (simulate, fuse, vo, eval).
 set -euo pipefail
 cd "$(dirname "$0")/.."
