@@ -7,6 +7,8 @@
 #include <algorithm>
 #include <vector>
 
+#include "sim/scenario.hpp"
+
 namespace fusionmap::experiment {
 
 namespace {
@@ -105,6 +107,35 @@ std::string beyond_paper_html(const PaperResults& r) {
                      t.seed, 1e3 * t.proposed_ate_m, 1e3 * t.proposed_smoothed_ate_m, 1e3 * t.proposed_ranges_ate_m);
   }
   return h + "</table>\n";
+}
+
+std::string assumptions_html() {
+  const Scenario sc;  // The defaults every built-in scenario starts from (scenarios/README.md).
+  const WorldOptions& w = sc.world;
+  std::string h = "<h2>Assumptions</h2>\n<ul>\n";
+  h += fmt::format("<li>The room: {:.1f} x {:.1f} x {:.1f} m, {} wall beacons, {} pieces of furniture along the walls, "
+                   "textured walls and floor (one wall bare), lit by ambient light and a point light under the ceiling.</li>\n",
+                   w.room_size_m.x(), w.room_size_m.y(), w.room_size_m.z(), w.beacons.size(), w.furniture.size());
+  h += fmt::format("<li>IPS: {:.0f} Hz mean, latency {:.0f} ms mean (reported) plus an unreported host delay, "
+                   "range noise {:.1f} mm, temperature {:.0f} deg C off calibration, beacons surveyed to {:.0f} mm, "
+                   "multipath on {:.0f} % of the fixes, dropout bursts at {:.0f} % of the emissions.</li>\n",
+                   sc.ips.rate_hz, 1e3 * sc.ips.latency_mean_s, 1e3 * sc.ips.range_noise_m, sc.ips.temperature_offset_c,
+                   1e3 * sc.ips.beacon_survey_std_m, 100 * sc.ips.outlier_prob, 100 * sc.ips.dropout_prob);
+  h += fmt::format("<li>Wheels: {:.0f} Hz encoder counters, wheelbase {:.0f} % off nominal, slip {:.0f} % per rad/s "
+                   "of yaw rate.</li>\n",
+                   sc.wheels.rate_hz, 100 * (sc.wheels.wheelbase_scale - 1), 100 * sc.wheels.slip_per_radps);
+  h += fmt::format("<li>IMU (the D435i's BMI055): gyro {:.0f} Hz, noise {:.1e} rad/s/sqrt(Hz), bias walk {:.1e}; "
+                   "accelerometer {:.0f} Hz, noise {:.1e} m/s^2/sqrt(Hz); scale and axis errors per run.</li>\n",
+                   sc.imu.gyro_rate_hz, sc.imu.gyro_noise_density, sc.imu.gyro_bias_rw, sc.imu.accel_rate_hz,
+                   sc.imu.accel_noise_density);
+  h += fmt::format("<li>Camera: 640 x 480 colour with aligned depth, rendered by ray casting at the rate each run "
+                   "needs (1, 10 or 30 Hz); D435 depth error with subpixel {:.2f} px, exposure blur {:.0f} ms, colour "
+                   "noise {:.1f} %, a factory calibration 0.5 % and 0.5 deg off.</li>\n",
+                   sc.camera.depth_subpixel, 1e3 * sc.camera.exposure_s, 100 * sc.camera.rgb_noise_sigma);
+  h += "<li>Rates: the base's VO at 1 Hz (the paper's computer), the fused output and the proposed mapper at 10 Hz. "
+       "The paper settings start each seed up to 180 deg off the path's heading, unknown to the filter.</li>\n"
+       "<li>Every random draw is seeded: the same seeds give the same figures.</li>\n</ul>\n";
+  return h;
 }
 
 }  // namespace fusionmap::experiment

@@ -283,6 +283,7 @@ void write_paper_report(const PaperResults& r, const std::string& out_dir, const
                    "{:.0f} s.</p>\n",
                    r.options.quick ? 1 : r.options.seeds, r.options.first_seed, r.trajectory_duration_s,
                    r.rest_duration_s, command, r.wall_s);
+  h += assumptions_html();
   h += "<h2>Summary</h2>\n<table><tr><th>experiment</th><th>base</th><th>proposed</th><th>ratio</th><th>paper</th></tr>\n";
   std::size_t pos = md.find('\n', md.find('\n') + 1) + 1;  // Past the header and rule.
   while (pos < md.size()) {

@@ -71,7 +71,8 @@ void put_cm_or_mm(Writer& w, const Eigen::Vector3d& p_m, bool cm, const char* wh
   }
 }
 
-/// Expected payload length of a code, or -1 when it depends on the content (beacon lists).
+/// Expected payload length of a code, or -1 when it depends on the content (beacon lists) or is
+/// only bounded below (min_length).
 int fixed_length(uint16_t code) {
   switch (code) {
     case kPositionCm: return 16;  // SENSORS.md also lists "2 spare", but the fields fill N = 16.
@@ -79,6 +80,19 @@ int fixed_length(uint16_t code) {
     case kPositionMmRealTime: return 26;
     case kRawDistances: return 32;
     case kRawImu: return 32;
+    case kFusedImu: return 42;
+    default: return -1;
+  }
+}
+
+/// The real-time variants of the raw and fused codes replace the u32 stamp by an i64 Unix time
+/// in ms; our sources give the fields' offsets but not a total length, so longer payloads are
+/// taken (the tail ignored) and shorter ones refused.
+int min_length(uint16_t code) {
+  switch (code) {
+    case kRawImuRealTime: return 32;        // Fields to the i64 at offset 24.
+    case kRawDistancesRealTime: return 35;  // i64 at 25, u16 time shift at 33.
+    case kFusedImuRealTime: return 42;      // i64 at 34.
     default: return -1;
   }
 }
@@ -117,31 +131,64 @@ std::optional<BeaconPositions> decode_beacons(uint16_t code, Reader r, std::size
   return b;
 }
 
-RawDistances decode_distances(Reader r) {
+RawDistances decode_distances(uint16_t code, Reader r) {
   RawDistances d;
+  d.code = code;
   d.hedge_address = r.get<uint8_t>();
   for (int i = 0; i < 4; ++i) {
     RawDistances::Entry e;
     e.beacon_address = r.get<uint8_t>();
     e.distance_m = r.get<uint32_t>() * 1e-3;
-    e.available = (r.get<uint8_t>() & 0x01) == 0;
+    e.flags = r.get<uint8_t>();
+    e.available = (e.flags & 0x01) == 0;
     if (e.beacon_address != 0) d.entries.push_back(e);
   }
-  d.device_timestamp = r.get<uint32_t>();
+  if (code == kRawDistancesRealTime) {
+    d.unix_time_ms = r.get<int64_t>();
+  } else {
+    d.device_timestamp = r.get<uint32_t>();
+  }
   d.time_shift_s = r.get<uint16_t>() * 1e-3;
   return d;
 }
 
-RawImu decode_imu(Reader r) {
+RawImu decode_imu(uint16_t code, Reader r) {
   RawImu m;
+  m.code = code;
   m.accel_mps2 = read_xyz<int16_t>(r, 1e-3 * kGravity);
   m.gyro_radps = read_xyz<int16_t>(r, kGyroRadPerLsb);
   for (int i = 0; i < 3; ++i) m.compass_raw[i] = r.get<int16_t>();
   m.address = r.get<uint8_t>();
   r.skip(5);
-  m.device_timestamp = r.get<uint32_t>();
-  m.flags = r.get<uint8_t>();
+  if (code == kRawImuRealTime) {
+    m.unix_time_ms = r.get<int64_t>();
+  } else {
+    m.device_timestamp = r.get<uint32_t>();
+    m.flags = r.get<uint8_t>();
+  }
   return m;
+}
+
+/// x, y, z (i32 mm), q w x y z (i16 / 10000), v (i16 mm/s), a (i16 mm/s^2), u8 address,
+/// 1 reserved, then u32 stamp and u8 flags (0x0005) or the i64 Unix time in ms (0x0085).
+FusedImu decode_fused(uint16_t code, Reader r) {
+  FusedImu f;
+  f.code = code;
+  f.p_m = read_xyz<int32_t>(r, 1e-3);
+  const double w = r.get<int16_t>() * 1e-4, x = r.get<int16_t>() * 1e-4, y = r.get<int16_t>() * 1e-4,
+               z = r.get<int16_t>() * 1e-4;
+  f.q = Eigen::Quaterniond(w, x, y, z);
+  f.v_mps = read_xyz<int16_t>(r, 1e-3);
+  f.a_mps2 = read_xyz<int16_t>(r, 1e-3);
+  f.address = r.get<uint8_t>();
+  r.skip(1);
+  if (code == kFusedImuRealTime) {
+    f.unix_time_ms = r.get<int64_t>();
+  } else {
+    f.device_timestamp = r.get<uint32_t>();
+    f.flags = r.get<uint8_t>();
+  }
+  return f;
 }
 
 }  // namespace
@@ -192,8 +239,9 @@ bool StreamDecoder::take_frame(std::vector<Packet>& out) {
   const uint8_t* f = buf_.data() + start_;
   const std::size_t n = f[4];
   const uint16_t code = static_cast<uint16_t>(f[2] | (f[3] << 8));
-  const int expected = fixed_length(code);
-  if (expected >= 0 && static_cast<std::size_t>(expected) != n) {
+  const int expected = fixed_length(code), at_least = min_length(code);
+  if ((expected >= 0 && static_cast<std::size_t>(expected) != n) ||
+      (at_least >= 0 && n < static_cast<std::size_t>(at_least))) {
     // A code we decode with a length it does not have: a false or corrupt header, or a firmware
     // variant. Rejected at once, not after waiting for n more bytes, so that it delays nothing.
     ++stats_.bad_length;
@@ -213,8 +261,12 @@ bool StreamDecoder::take_frame(std::vector<Packet>& out) {
     case kPositionCm:
     case kPositionMm:
     case kPositionMmRealTime: out.emplace_back(decode_position(code, r)); break;
-    case kRawDistances: out.emplace_back(decode_distances(r)); break;
-    case kRawImu: out.emplace_back(decode_imu(r)); break;
+    case kRawDistances:
+    case kRawDistancesRealTime: out.emplace_back(decode_distances(code, r)); break;
+    case kRawImu:
+    case kRawImuRealTime: out.emplace_back(decode_imu(code, r)); break;
+    case kFusedImu:
+    case kFusedImuRealTime: out.emplace_back(decode_fused(code, r)); break;
     case kBeaconsCm:
     case kBeaconsMm: {
       std::optional<BeaconPositions> b = decode_beacons(code, r, n);
@@ -277,32 +329,68 @@ std::vector<uint8_t> encode(const BeaconPositions& b) {
 }
 
 std::vector<uint8_t> encode(const RawDistances& d) {
+  if (d.code != kRawDistances && d.code != kRawDistancesRealTime) {
+    throw Error("marvelmind encoder: code " + std::to_string(d.code) + " is not a raw-distance code");
+  }
   if (d.entries.size() > 4) throw Error("marvelmind encoder: more than 4 raw distances");
   Writer w;
   w.put<uint8_t>(d.hedge_address);
   for (std::size_t i = 0; i < 4; ++i) {
-    const RawDistances::Entry e = i < d.entries.size() ? d.entries[i] : RawDistances::Entry{0, 0.0, false};
+    const RawDistances::Entry e = i < d.entries.size() ? d.entries[i] : RawDistances::Entry{0, 0.0, false, 0};
     w.put<uint8_t>(e.beacon_address);
     w.put_scaled<uint32_t>(e.distance_m, 1000.0, "distance (mm)");
-    w.put<uint8_t>(e.available ? 0 : 1);
+    w.put<uint8_t>(static_cast<uint8_t>((e.flags & ~0x01) | (e.available ? 0 : 1)));
   }
-  w.put<uint32_t>(d.device_timestamp);
-  w.put_scaled<uint16_t>(d.time_shift_s, 1000.0, "time shift (ms)");
-  w.put<uint8_t>(0);
-  return encode_frame(kRawDistances, w.out);
+  if (d.code == kRawDistancesRealTime) {
+    w.put<int64_t>(d.unix_time_ms.value_or(0));
+    w.put_scaled<uint16_t>(d.time_shift_s, 1000.0, "time shift (ms)");
+  } else {
+    w.put<uint32_t>(d.device_timestamp);
+    w.put_scaled<uint16_t>(d.time_shift_s, 1000.0, "time shift (ms)");
+    w.put<uint8_t>(0);
+  }
+  return encode_frame(d.code, w.out);
 }
 
 std::vector<uint8_t> encode(const RawImu& m) {
+  if (m.code != kRawImu && m.code != kRawImuRealTime) {
+    throw Error("marvelmind encoder: code " + std::to_string(m.code) + " is not a raw-IMU code");
+  }
   Writer w;
   for (int i = 0; i < 3; ++i) w.put_scaled<int16_t>(m.accel_mps2[i], 1.0 / (1e-3 * kGravity), "acceleration (mg)");
   for (int i = 0; i < 3; ++i) w.put_scaled<int16_t>(m.gyro_radps[i], 1.0 / kGyroRadPerLsb, "angular rate");
   for (int i = 0; i < 3; ++i) w.put_scaled<int16_t>(m.compass_raw[i], 1.0, "compass");
   w.put<uint8_t>(m.address);
   for (int i = 0; i < 5; ++i) w.put<uint8_t>(0);
-  w.put<uint32_t>(m.device_timestamp);
-  w.put<uint8_t>(m.flags);
-  for (int i = 0; i < 3; ++i) w.put<uint8_t>(0);
-  return encode_frame(kRawImu, w.out);
+  if (m.code == kRawImuRealTime) {
+    w.put<int64_t>(m.unix_time_ms.value_or(0));
+  } else {
+    w.put<uint32_t>(m.device_timestamp);
+    w.put<uint8_t>(m.flags);
+    for (int i = 0; i < 3; ++i) w.put<uint8_t>(0);
+  }
+  return encode_frame(m.code, w.out);
+}
+
+std::vector<uint8_t> encode(const FusedImu& f) {
+  if (f.code != kFusedImu && f.code != kFusedImuRealTime) {
+    throw Error("marvelmind encoder: code " + std::to_string(f.code) + " is not a fused-IMU code");
+  }
+  Writer w;
+  for (int i = 0; i < 3; ++i) w.put_scaled<int32_t>(f.p_m[i], 1000.0, "fused position (mm)");
+  for (double c : {f.q.w(), f.q.x(), f.q.y(), f.q.z()}) w.put_scaled<int16_t>(c, 1e4, "quaternion");
+  for (int i = 0; i < 3; ++i) w.put_scaled<int16_t>(f.v_mps[i], 1000.0, "velocity (mm/s)");
+  for (int i = 0; i < 3; ++i) w.put_scaled<int16_t>(f.a_mps2[i], 1000.0, "acceleration (mm/s^2)");
+  w.put<uint8_t>(f.address);
+  w.put<uint8_t>(0);
+  if (f.code == kFusedImuRealTime) {
+    w.put<int64_t>(f.unix_time_ms.value_or(0));
+  } else {
+    w.put<uint32_t>(f.device_timestamp);
+    w.put<uint8_t>(f.flags);
+    for (int i = 0; i < 3; ++i) w.put<uint8_t>(0);
+  }
+  return encode_frame(f.code, w.out);
 }
 
 }  // namespace fusionmap::marvelmind

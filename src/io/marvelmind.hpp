@@ -3,10 +3,14 @@
 // USB CDC or UART: frames of
 //   0xFF  0x47  code (u16)  N (u8)  N payload bytes  CRC-16/MODBUS (u16)
 // with every multi-byte field little-endian. StreamDecoder cuts a byte stream into frames and
-// decodes the codes the fusion uses; everything it drops is counted by reason, and it resynchronises
-// on the next frame header after garbage or a corrupt frame. The encoders write the same frames
+// decodes positions (0x0001, 0x0011, 0x0081), beacon lists (0x0002, 0x0012), raw distances
+// (0x0004, 0x0084), raw IMU (0x0003, 0x0083) and the beacon's fused IMU (0x0005, 0x0085); the
+// real-time 0x008x variants carry an i64 Unix time in ms where the others have a u32 stamp (the
+// field offsets follow SENSORS.md and Marvelmind's own C reader). Everything it drops is counted
+// by reason, and it resynchronises on the next frame header after garbage or a corrupt frame. The encoders write the same frames
 // (used by the tests and the benchmark).
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <cstddef>
 #include <cstdint>
 #include <optional>
@@ -23,9 +27,13 @@ enum Code : uint16_t {
   kBeaconsCm = 0x0002,
   kRawImu = 0x0003,
   kRawDistances = 0x0004,
+  kFusedImu = 0x0005,
   kPositionMm = 0x0011,
   kBeaconsMm = 0x0012,
   kPositionMmRealTime = 0x0081,
+  kRawImuRealTime = 0x0083,
+  kRawDistancesRealTime = 0x0084,
+  kFusedImuRealTime = 0x0085,
 };
 
 /// CRC-16/MODBUS: reflected polynomial 0xA001, initial value 0xFFFF, no final xor.
@@ -52,37 +60,58 @@ struct BeaconPositions {
   std::vector<Beacon> beacons;  ///< Address and position, m.
 };
 
-/// Raw distances from one mobile beacon to up to four stationary ones (code 0x0004).
+/// Raw distances from one mobile beacon to up to four stationary ones (codes 0x0004, 0x0084).
 struct RawDistances {
   struct Entry {
     uint8_t beacon_address = 0;
     double distance_m = 0.0;
-    bool available = true;      ///< Flags bit0 clear.
+    bool available = true;      ///< Flags bit0 clear (read the same way in 0x0084).
+    /// The slot's last byte as sent: flags in 0x0004 (bit0 = not available); in 0x0084 the
+    /// distance's quality byte (our sources do not define its scale beyond bit0).
+    uint8_t flags = 0;
   };
+  uint16_t code = kRawDistances;
   uint8_t hedge_address = 0;
   std::vector<Entry> entries;   ///< Only the slots with a beacon address (0 = empty slot).
-  uint32_t device_timestamp = 0;
+  uint32_t device_timestamp = 0;        ///< ms since wake-up (0x0004).
+  std::optional<int64_t> unix_time_ms;  ///< Real time (0x0084).
   double time_shift_s = 0.0;
 };
 
-/// Raw IMU of the mobile beacon (code 0x0003), about 100 Hz.
+/// Raw IMU of the mobile beacon (codes 0x0003, 0x0083), about 100 Hz.
 struct RawImu {
+  uint16_t code = kRawImu;
   Eigen::Vector3d accel_mps2 = Eigen::Vector3d::Zero();  ///< 1 mg per LSB.
   Eigen::Vector3d gyro_radps = Eigen::Vector3d::Zero();  ///< 0.0175 deg/s per LSB.
   Eigen::Vector3i compass_raw = Eigen::Vector3i::Zero();
   uint8_t address = 0;
-  uint32_t device_timestamp = 0;  ///< ms.
-  uint8_t flags = 0;
+  uint32_t device_timestamp = 0;        ///< ms (0x0003).
+  std::optional<int64_t> unix_time_ms;  ///< Real time (0x0083).
+  uint8_t flags = 0;                    ///< 0x0003 only.
 };
 
-using Packet = std::variant<HedgePosition, BeaconPositions, RawDistances, RawImu>;
+/// The beacon's own fusion of its IMU and ultrasound (codes 0x0005, 0x0085), about 100 Hz.
+struct FusedImu {
+  uint16_t code = kFusedImu;
+  Eigen::Vector3d p_m = Eigen::Vector3d::Zero();        ///< mm on the wire.
+  Eigen::Quaterniond q = Eigen::Quaterniond::Identity();  ///< w, x, y, z scaled by 10000; not renormalised.
+  Eigen::Vector3d v_mps = Eigen::Vector3d::Zero();      ///< mm/s on the wire.
+  Eigen::Vector3d a_mps2 = Eigen::Vector3d::Zero();     ///< mm/s^2 on the wire.
+  uint8_t address = 0;
+  uint32_t device_timestamp = 0;        ///< ms (0x0005).
+  std::optional<int64_t> unix_time_ms;  ///< Real time (0x0085).
+  uint8_t flags = 0;                    ///< 0x0005 only; bit0 = not valid.
+  bool valid() const { return (flags & 0x01) == 0; }
+};
+
+using Packet = std::variant<HedgePosition, BeaconPositions, RawDistances, RawImu, FusedImu>;
 
 /// What the decoder dropped, by reason, and what it kept.
 struct DecoderStats {
   long frames = 0;          ///< Frames decoded into packets.
   long crc_errors = 0;      ///< Headers whose frame failed the CRC (corrupt, or a false header in the data).
   long bad_length = 0;      ///< Headers of a decoded code with a length it does not have; beacon lists that do not add up.
-  long unsupported = 0;     ///< Frames with a good CRC and a code not decoded here (telemetry, fused IMU, ...).
+  long unsupported = 0;     ///< Frames with a good CRC and a code not decoded here (telemetry, quality, waypoints, ...).
   long bytes_skipped = 0;   ///< Bytes thrown away while looking for a frame header.
 };
 
@@ -112,10 +141,12 @@ class StreamDecoder {
 
 /// One frame with this code and payload, CRC included.
 std::vector<uint8_t> encode_frame(uint16_t code, const std::vector<uint8_t>& payload);
-/// Frames of a packet, with the code it names (0x0001 / 0x0011 / 0x0081; 0x0002 / 0x0012).
+/// Frames of a packet, with the code it names (0x0001 / 0x0011 / 0x0081; 0x0002 / 0x0012;
+/// 0x0004 / 0x0084; 0x0003 / 0x0083; 0x0005 / 0x0085).
 std::vector<uint8_t> encode(const HedgePosition& p);
 std::vector<uint8_t> encode(const BeaconPositions& b);
 std::vector<uint8_t> encode(const RawDistances& d);
 std::vector<uint8_t> encode(const RawImu& m);
+std::vector<uint8_t> encode(const FusedImu& f);
 
 }  // namespace fusionmap::marvelmind

@@ -142,6 +142,87 @@ TEST(Marvelmind, BeaconsDistancesAndImuRoundTrip) {
   EXPECT_EQ(mi.device_timestamp, 777u);
 }
 
+// The real-time codes and the fused IMU: a hand-built 0x0085 frame at the offsets of the
+// vendor's own reader, then round trips of every new code, in one stream.
+TEST(Marvelmind, RealTimeAndFusedImuCodes) {
+  std::vector<uint8_t> p;
+  auto le = [&p](int64_t v, int bytes) {
+    for (int i = 0; i < bytes; ++i) p.push_back(static_cast<uint8_t>(static_cast<uint64_t>(v) >> (8 * i)));
+  };
+  le(1500, 4), le(-250, 4), le(320, 4);                // x, y, z mm
+  le(7071, 2), le(0, 2), le(0, 2), le(7071, 2);        // q = (0.7071, 0, 0, 0.7071): 90 deg about z
+  le(300, 2), le(-20, 2), le(0, 2);                    // v mm/s
+  le(10, 2), le(-400, 2), le(9810, 2);                 // a mm/s^2
+  p.push_back(5), p.push_back(0);                      // address, reserved
+  le(1765700000123LL, 8);                              // Unix time, ms
+  std::vector<uint8_t> f = encode_frame(kFusedImuRealTime, p);
+  StreamDecoder d;
+  auto out = decode_all(f, d);
+  ASSERT_EQ(out.size(), 1u);
+  const auto& fused = std::get<FusedImu>(out[0]);
+  EXPECT_EQ(fused.code, kFusedImuRealTime);
+  EXPECT_DOUBLE_EQ(fused.p_m.y(), -0.25);
+  EXPECT_NEAR(fused.q.w(), 0.7071, 1e-12);
+  EXPECT_NEAR(fused.q.z(), 0.7071, 1e-12);
+  EXPECT_DOUBLE_EQ(fused.v_mps.x(), 0.3);
+  EXPECT_DOUBLE_EQ(fused.a_mps2.z(), 9.81);
+  EXPECT_EQ(fused.address, 5);
+  EXPECT_EQ(fused.unix_time_ms, 1765700000123LL);
+  // A real-time frame shorter than its fields is refused as a bad length; a longer one is read.
+  p.resize(40);
+  decode_all(encode_frame(kFusedImuRealTime, p), d);
+  EXPECT_EQ(d.stats().bad_length, 1);
+  p.resize(46, 0);
+  EXPECT_EQ(decode_all(encode_frame(kFusedImuRealTime, p), d).size(), 1u);
+
+  FusedImu f5;
+  f5.p_m = {1.2, 3.4, 0.3};
+  f5.q = Eigen::Quaterniond(Eigen::AngleAxisd(0.5, Eigen::Vector3d::UnitZ()));
+  f5.v_mps = {0.25, -0.1, 0};
+  f5.a_mps2 = {0.5, 0.2, 9.8};
+  f5.address = 7;
+  f5.device_timestamp = 999;
+  f5.flags = 0x01;
+  RawImu imu;
+  imu.code = kRawImuRealTime;
+  imu.accel_mps2 = {0.1, -0.2, 9.81};
+  imu.gyro_radps = {0.01, -0.02, 0.5};
+  imu.address = 5;
+  imu.unix_time_ms = 1765700000500LL;
+  RawDistances r;
+  r.code = kRawDistancesRealTime;
+  r.hedge_address = 5;
+  r.entries = {{1, 2.783, true, 0x60}, {3, 4.1, false, 0x61}};
+  r.unix_time_ms = 1765700000600LL;
+  r.time_shift_s = 0.015;
+  std::vector<uint8_t> stream = encode(f5);
+  for (const std::vector<uint8_t>& b : {encode(imu), encode(r)}) stream.insert(stream.end(), b.begin(), b.end());
+  StreamDecoder d2;
+  out = decode_all(stream, d2);
+  ASSERT_EQ(out.size(), 3u);
+  const auto& g = std::get<FusedImu>(out[0]);
+  EXPECT_EQ(g.code, kFusedImu);
+  EXPECT_LE((g.p_m - f5.p_m).cwiseAbs().maxCoeff(), 0.5e-3 + 1e-12);
+  EXPECT_LE(g.q.angularDistance(f5.q), 2e-4);
+  EXPECT_LE((g.v_mps - f5.v_mps).cwiseAbs().maxCoeff(), 0.5e-3 + 1e-12);
+  EXPECT_EQ(g.device_timestamp, 999u);
+  EXPECT_FALSE(g.valid());
+  const auto& m = std::get<RawImu>(out[1]);
+  EXPECT_EQ(m.code, kRawImuRealTime);
+  EXPECT_EQ(m.unix_time_ms, 1765700000500LL);
+  EXPECT_LE((m.gyro_radps - imu.gyro_radps).cwiseAbs().maxCoeff(), 0.5 * 0.0175 * kPi / 180 + 1e-12);
+  const auto& rd = std::get<RawDistances>(out[2]);
+  EXPECT_EQ(rd.code, kRawDistancesRealTime);
+  ASSERT_EQ(rd.entries.size(), 2u);
+  EXPECT_DOUBLE_EQ(rd.entries[1].distance_m, 4.1);
+  EXPECT_FALSE(rd.entries[1].available);
+  EXPECT_EQ(rd.entries[0].flags, 0x60);  // The quality byte comes through as sent.
+  EXPECT_EQ(rd.unix_time_ms, 1765700000600LL);
+  EXPECT_DOUBLE_EQ(rd.time_shift_s, 0.015);
+  EXPECT_EQ(d2.stats().frames, 3);
+  EXPECT_EQ(d2.stats().unsupported, 0);
+}
+
 // Garbage between frames, a flipped bit, a false header, a wrong length for its code, an unknown
 // code and a random split into chunks: every intact position frame comes out, in order, and each
 // dropped piece is counted under its reason.
