@@ -8,12 +8,12 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <limits>
 #include <unordered_set>
 
 #include "eval/align.hpp"
 #include "experiment/experiment_common.hpp"
 #include "experiment/paper_experiment.hpp"
+#include "core/error.hpp"
 #include "sim/camera_writer.hpp"
 #include "sim/map_truth.hpp"
 #include "sim/pose_helpers.hpp"
@@ -227,10 +227,16 @@ MappingTimeRun mapping_run(const std::string& method, uint64_t seed, const Inter
       }
     }
     if (lost < status.t.size() && static_cast<int>(out.interventions.size()) < model.max_interventions) {
-      const std::vector<double> ends = scenario_ground_truth(sc, seed).piece_end_times();
+      // The pieces of the whole plan (the simulated horizon may end before it), which are the
+      // start prefix's, then one per plan segment (none takes zero time).
+      Scenario whole = sc;
+      whole.duration_s = path_end(plan) - 1e-6;
+      const std::vector<double> ends = scenario_ground_truth(whole, seed).piece_end_times();
+      if (ends.size() < plan.size()) {
+        throw Error(fmt::format("mapping time: {} pieces for a plan of {} segments", ends.size(), plan.size()));
+      }
       const std::size_t piece = static_cast<std::size_t>(
           std::lower_bound(ends.begin(), ends.end(), status.t[lost] - 1e-9) - ends.begin());
-      // Pieces: the start prefix, then one per plan segment (none takes zero time).
       const std::ptrdiff_t prefix_pieces = static_cast<std::ptrdiff_t>(ends.size()) - static_cast<std::ptrdiff_t>(plan.size());
       const std::size_t insert_at = static_cast<std::size_t>(std::max<std::ptrdiff_t>(
           0, static_cast<std::ptrdiff_t>(std::min(piece, ends.size() - 1)) - prefix_pieces + 1));
@@ -262,6 +268,7 @@ MappingTimeRun mapping_run(const std::string& method, uint64_t seed, const Inter
     out.coverage_curve = coverage_curve(map, mapping::optimized_poses(map), scene, reachable, model.cell_m);
     out.data_coverage_curve = coverage_curve(map, true_poses, scene, reachable, model.cell_m);
     out.nodes = map.nodes.size();
+    out.plan = plan;
     out.reachable_cells = static_cast<long>(reachable.size());
     out.simulated_s = horizon_s;
     const auto first_at = [&](const std::vector<std::pair<double, double>>& curve, double& t_done) {

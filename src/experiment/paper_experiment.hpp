@@ -15,6 +15,7 @@
 #include "eval/stationary.hpp"
 #include "io/trajectory.hpp"
 #include "mapping/point_cloud.hpp"
+#include "sim/trajectory.hpp"
 #include "viewer/map_viewer.hpp"
 
 namespace fusionmap::experiment {
@@ -134,6 +135,7 @@ struct MappingTimeRun {
   double simulated_s = 0;     ///< The run's length, interventions included.
   int passes = 0;             ///< Simulations run: one, plus one per intervention or longer wait or extension.
   std::size_t nodes = 0;
+  std::vector<PathSegment> plan;  ///< The path driven: the laps with the interventions in them.
   std::vector<std::pair<double, double>> coverage_curve;       ///< (t s, share) at each node, optimised poses.
   std::vector<std::pair<double, double>> data_coverage_curve;  ///< The same at the true poses.
   /// When the data first covered 50, 80 and 90 % (-1: never): a finite comparison where a run

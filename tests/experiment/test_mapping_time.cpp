@@ -5,7 +5,10 @@
 #include <gtest/gtest.h>
 
 #include "experiment/paper_experiment.hpp"
+#include <cmath>
+
 #include "sim/scenario.hpp"
+#include "sim/trajectory.hpp"
 #include "test_util.hpp"
 
 namespace fusionmap::experiment {
@@ -52,6 +55,23 @@ TEST(MappingTime, LossesBecomeInterventionsAndTheMapsAreTimedToCoverage) {
     previous_resume = iv.resume_s;
   }
   EXPECT_GT(base.passes, static_cast<int>(base.interventions.size()));
+  // The path driven has each intervention where the run says: at rest when it stopped, then
+  // backing up, then at rest for the wait, then back where it stopped when it drives on.
+  Scenario sc = load_scenario(resolve_scenario(model.scenario));
+  sc.path = base.plan;
+  sc.duration_s = scenario_path_end(sc, 1) - 1e-6;
+  const GroundTruth gt = scenario_ground_truth(sc, 1);
+  for (const Intervention& iv : base.interventions) {
+    const KinematicState stop = gt.at(iv.t_stop_s), back = gt.at(iv.t_stop_s + 0.8);
+    const KinematicState waiting = gt.at(iv.resume_s - segment_duration(PathSegment{PathSegment::Type::kStraight, 0.3}, sc.limits) - 0.5 * iv.wait_s);
+    const KinematicState resumed = gt.at(iv.resume_s);
+    EXPECT_NEAR(stop.v, 0.0, 1e-9) << iv.t_stop_s;
+    EXPECT_NEAR(stop.w, 0.0, 1e-9) << iv.t_stop_s;
+    EXPECT_LT(back.v, -0.05) << iv.t_stop_s;  // Backing up.
+    EXPECT_NEAR(waiting.v, 0.0, 1e-9) << iv.t_stop_s;
+    EXPECT_NEAR(std::hypot(waiting.x - stop.x, waiting.y - stop.y), model.backup_m, 1e-6) << iv.t_stop_s;
+    EXPECT_NEAR(std::hypot(resumed.x - stop.x, resumed.y - stop.y), 0.0, 1e-6) << iv.t_stop_s;
+  }
   // Coverage curves never fall, and the true-pose one is at least the optimised one at the end.
   for (const MappingTimeRun* r : {&proposed, &base}) {
     for (std::size_t i = 1; i < r->coverage_curve.size(); ++i) {
