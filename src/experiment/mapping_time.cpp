@@ -101,17 +101,22 @@ PathSegment wait(double seconds) {
 
 /// The surface cells each node's cloud covers at its pose (`poses[i]`), and the share of the
 /// reachable cells covered after each node.
+/// The surface cells a node's cloud covers at pose T (sorted, each once).
+std::vector<std::uint64_t> node_cells(const mapping::MapNode& node, const Eigen::Isometry3d& T, const Scene& scene,
+                                      double cell_m) {
+  std::vector<Eigen::Vector3d> pts;
+  pts.reserve(node.cloud_in_base.size());
+  for (const mapping::ColouredPoint& p : node.cloud_in_base) pts.push_back(T * p.p.cast<double>());
+  return surface_cell_ids(scene, pts, cell_m, cell_m);
+}
+
 std::vector<std::pair<double, double>> coverage_curve(const mapping::MapRun& run,
                                                       const std::vector<Eigen::Isometry3d>& poses, const Scene& scene,
                                                       const std::vector<std::uint64_t>& reachable, double cell_m) {
   std::vector<std::pair<double, double>> curve;
   std::unordered_set<std::uint64_t> covered;
   for (std::size_t i = 0; i < run.nodes.size(); ++i) {
-    const Eigen::Isometry3d& T = poses[i];
-    std::vector<Eigen::Vector3d> pts;
-    pts.reserve(run.nodes[i].cloud_in_base.size());
-    for (const mapping::ColouredPoint& p : run.nodes[i].cloud_in_base) pts.push_back(T * p.p.cast<double>());
-    for (std::uint64_t c : surface_cell_ids(scene, pts, cell_m, cell_m)) {
+    for (std::uint64_t c : node_cells(run.nodes[i], poses[i], scene, cell_m)) {
       if (std::binary_search(reachable.begin(), reachable.end(), c)) covered.insert(c);
     }
     curve.emplace_back(run.nodes[i].t, reachable.empty() ? 0.0
@@ -131,10 +136,7 @@ std::vector<std::uint64_t> reachable_cells(const RgbdSequence& seq, const Datase
                                                     mapping::MapperOptions());
   std::vector<std::uint64_t> cells;
   for (std::size_t i = 0; i < truth.nodes.size(); ++i) {
-    const Eigen::Isometry3d T = truth.optimized_pose(i);
-    std::vector<Eigen::Vector3d> pts;
-    for (const mapping::ColouredPoint& p : truth.nodes[i].cloud_in_base) pts.push_back(T * p.p.cast<double>());
-    const std::vector<std::uint64_t> c = surface_cell_ids(scene, pts, cell_m, cell_m);
+    const std::vector<std::uint64_t> c = node_cells(truth.nodes[i], truth.optimized_pose(i), scene, cell_m);
     cells.insert(cells.end(), c.begin(), c.end());
   }
   std::sort(cells.begin(), cells.end());
