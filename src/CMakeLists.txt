@@ -14,11 +14,15 @@ add_library(fusionmap_io
   io/calibration.cpp
   io/csv.cpp
   io/dataset.cpp
+  io/ips_capture.cpp
+  io/ips_recorder.cpp
   io/marvelmind.cpp
+  io/marvelmind_dashboard.cpp
   io/png_writer.cpp
   io/rgbd.cpp
   io/rosbag.cpp
   io/ros_msgs.cpp
+  io/serial_port.cpp
   io/trajectory_io.cpp
   io/vo_file.cpp)
 find_package(PNG REQUIRED)
@@ -122,6 +126,7 @@ add_executable(fusionmap
   app/cmd_eval.cpp
   app/cmd_fuse.cpp
   app/cmd_fuse_bag.cpp
+  app/cmd_ips.cpp
   app/cmd_rgbd_preview.cpp
   app/cmd_vo.cpp)
 target_link_libraries(fusionmap PRIVATE fusionmap_sim fusionmap_eval fusionmap_fusion fusionmap_vo fusionmap_mapping fusionmap_experiment CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json)

@@ -14,7 +14,11 @@ function(fusionmap_test name)
 endfunction()
 
 fusionmap_test(test_core core/test_angles.cpp core/test_rng.cpp core/test_yaml_reader.cpp)
-fusionmap_test(test_io io/test_csv.cpp io/test_trajectory_io.cpp io/test_dataset.cpp io/test_rgbd.cpp io/test_marvelmind.cpp)
+fusionmap_test(test_io io/test_csv.cpp io/test_trajectory_io.cpp io/test_dataset.cpp io/test_rgbd.cpp io/test_marvelmind.cpp
+               io/test_ips_capture.cpp io/test_serial_port.cpp)
+# The serial test drives a pseudo-terminal (openpty, in libutil) and runs the fusionmap binary.
+target_link_libraries(test_io PRIVATE util)
+add_dependencies(test_io fusionmap)
 fusionmap_test(test_sim sim/test_motion.cpp sim/test_ips.cpp sim/test_wheels.cpp sim/test_imu.cpp sim/test_simulator.cpp sim/test_camera.cpp sim/test_map_truth.cpp)
 fusionmap_test(test_eval eval/test_align.cpp eval/test_metrics.cpp eval/test_relative.cpp)
 fusionmap_test(test_report eval/test_report.cpp)

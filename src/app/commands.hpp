@@ -18,5 +18,6 @@ Runner add_map(CLI::App& app);
 Runner add_map_info(CLI::App& app);
 Runner add_experiment(CLI::App& app);
 Runner add_view(CLI::App& app);
+Runner add_ips(CLI::App& app);
 
 }  // namespace fusionmap::app

@@ -36,6 +36,8 @@ int main(int argc, char** argv) {
   add("experiment", "Run the paper's experiments on the simulated robot and room (report.html, results.json)",
       fusionmap::app::add_experiment);
   add("view", "Write an interactive 3D view of a map (cloud, trajectory, grid) as one HTML file", fusionmap::app::add_view);
+  add("ips", "Marvelmind IPS input: record a live serial stream, decode a capture or dashboard log into ips.csv",
+      fusionmap::app::add_ips);
   add("map-info", "Print a map database's node, link and loop counts, extent and integrity", fusionmap::app::add_map_info);
   add("rgbd-preview", "Write a contact sheet of an RGB-D sequence: colour beside colour-mapped depth",
       fusionmap::app::add_rgbd_preview);

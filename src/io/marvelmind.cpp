@@ -208,7 +208,7 @@ void StreamDecoder::feed(const uint8_t* data, std::size_t n, std::vector<Packet>
     // Find the next header: 0xFF 0x47 (a lone 0xFF at the end may be the start of one).
     std::size_t i = start_;
     while (i < buf_.size() && !(buf_[i] == kDestination && (i + 1 == buf_.size() || buf_[i + 1] == kPacketType))) ++i;
-    stats_.bytes_skipped += static_cast<long>(i - start_);
+    count_skipped(i - start_);
     start_ = i;
     if (start_ == buf_.size() || !take_frame(out)) break;
   }
@@ -229,8 +229,15 @@ void StreamDecoder::finish(std::vector<Packet>& out) {
 }
 
 void StreamDecoder::skip_byte() {
-  ++stats_.bytes_skipped;
+  count_skipped(1);
   ++start_;
+}
+
+void StreamDecoder::count_skipped(std::size_t n) {
+  if (n == 0) return;
+  stats_.bytes_skipped += static_cast<long>(n);
+  if (aligned_) ++stats_.resyncs;
+  aligned_ = false;
 }
 
 bool StreamDecoder::take_frame(std::vector<Packet>& out) {
@@ -256,6 +263,7 @@ bool StreamDecoder::take_frame(std::vector<Packet>& out) {
     return true;
   }
   start_ += n + kOverhead;
+  aligned_ = true;
   const Reader r{f + kHeader};
   switch (code) {
     case kPositionCm:

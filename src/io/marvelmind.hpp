@@ -113,6 +113,7 @@ struct DecoderStats {
   long bad_length = 0;      ///< Headers of a decoded code with a length it does not have; beacon lists that do not add up.
   long unsupported = 0;     ///< Frames with a good CRC and a code not decoded here (telemetry, quality, waypoints, ...).
   long bytes_skipped = 0;   ///< Bytes thrown away while looking for a frame header.
+  long resyncs = 0;         ///< Times the stream lost frame alignment (a run of skipped bytes after a good frame or the start).
 };
 
 class StreamDecoder {
@@ -134,7 +135,10 @@ class StreamDecoder {
   bool take_frame(std::vector<Packet>& out);
   /// Drops the byte at start_ (a header that led nowhere) so that the scan resumes after it.
   void skip_byte();
+  /// Counts skipped bytes, and a resynchronisation when they end a run of aligned frames.
+  void count_skipped(std::size_t n);
   std::vector<uint8_t> buf_;
+  bool aligned_ = true;  ///< The last thing decoded was a frame with a good CRC (or nothing yet).
   std::size_t start_ = 0;
   DecoderStats stats_;
 };

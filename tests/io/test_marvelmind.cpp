@@ -267,6 +267,8 @@ TEST(Marvelmind, CorruptStreamIsRepairedByCountedSkips) {
   EXPECT_EQ(s.bad_length, kFrames / 10);
   EXPECT_EQ(s.unsupported, kFrames / 10);
   EXPECT_GT(s.bytes_skipped, 0);
+  // Each flipped frame, garbage run and wrong length breaks the alignment once; telemetry does not.
+  EXPECT_EQ(s.resyncs, 3 * kFrames / 10);
   EXPECT_EQ(d.pending(), 0u);
 }
 
