@@ -49,6 +49,16 @@ ips:                      # Ultrasonic IPS (robot_localization: pose0).
                                   # so a filter that drifted away cannot lock out the IPS for good (0 = never).
   timeout_s: 0.5          # No fix for this long (s) flags the IPS as timed out.
 
+ips_heading:              # Paired mobile beacons' heading (ips_heading.csv), fused as yaw. Used only when the
+                          # dataset has the file (the paper's robot has one hedgehog, so it has none).
+  enabled: true
+  config: [false, false, false, false, false, true, false, false, false, false, false, false, false, false, false]
+  noise_rad: 0.05         # Std of one heading, rad: about sqrt(2) x each hedgehog's own error / baseline.
+  rejection_threshold: 4.0   # Mahalanobis gate, sigmas: a hedgehog with multipath swings the heading.
+  max_consecutive_rejections: 12  # As for the IPS: a filter whose yaw drifted away is re-acquired.
+  timeout_s: 0.5          # Once headings have arrived, none for this long flags them as timed out.
+                          # Latency: the fixes' settings above (delay_from_data, delay_s, host_delay_s).
+
 wheels:                   # Wheel encoders, ticks converted to body twist (robot_localization: twist0).
   enabled: true
   config: [false, false, false, false, false, false, true, true, false, false, false, false, false, false, false]

@@ -68,7 +68,7 @@ int run_record(const RecordOpts& o) {
 }
 
 struct DecodeOpts {
-  std::string input, out, ranges;
+  std::string input, out, ranges, heading;
   int address = -1;
 };
 
@@ -89,6 +89,10 @@ int run_decode(const DecodeOpts& o) {
   if (!o.ranges.empty()) {
     write_text_file(o.ranges, format_ips_ranges(r.ranges));
     spdlog::info("wrote {} ({} distances)", o.ranges, r.ranges.size());
+  }
+  if (!o.heading.empty()) {
+    write_text_file(o.heading, format_ips_heading(r.headings));
+    spdlog::info("wrote {} ({} headings)", o.heading, r.headings.size());
   }
   return 0;
 }
@@ -113,6 +117,7 @@ Runner add_ips(CLI::App& app) {
   d->add_option("CAPTURE", dec->input, "A capture of `fusionmap ips record`, or a dashboard CSV log")->required()->check(CLI::ExistingFile);
   d->add_option("--out", dec->out, "The ips.csv to write (positions in metres, t = arrival time)")->required();
   d->add_option("--ranges", dec->ranges, "Also write the raw distances as this ips_ranges.csv");
+  d->add_option("--heading", dec->heading, "Also write the paired beacons' headings as this ips_heading.csv");
   d->add_option("--address", dec->address, "Keep only this mobile beacon (required when the input holds several)");
   return [r, rec, d, dec]() { return r->parsed() ? run_record(*rec) : run_decode(*dec); };
 }

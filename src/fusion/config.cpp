@@ -43,6 +43,10 @@ FusionConfig default_fusion_config() {
   c.ips.rejection_threshold = 4.0;
   c.ips.timeout_s = 0.5;
   c.ips.max_consecutive_rejections = 12;
+  c.ips_heading.config = mask_of({kRlYaw});
+  c.ips_heading.rejection_threshold = 4.0;
+  c.ips_heading.timeout_s = 0.5;
+  c.ips_heading.max_consecutive_rejections = 12;
   c.wheels.config = mask_of({kRlVx, kRlVy});
   c.wheels.rejection_threshold = 6.0;
   c.wheels.timeout_s = 0.2;
@@ -87,6 +91,9 @@ void FusionConfig::finalize() {
   if (!(ips.range_noise_m > 0)) throw ConfigError(source, "ips.range_noise_m", "must be > 0");
   if (!(ips.delay_s >= 0)) throw ConfigError(source, "ips.delay_s", "must be >= 0");
   if (!(ips.host_delay_s >= 0 && ips.host_delay_s < 1)) throw ConfigError(source, "ips.host_delay_s", "must be in [0, 1) s");
+  if (!(ips_heading.noise_rad > 0) || !std::isfinite(ips_heading.noise_rad)) {
+    throw ConfigError(source, "ips_heading.noise_rad", "must be > 0");
+  }
   if (!(wheels.vx_noise_mps > 0)) throw ConfigError(source, "wheels.vx_noise_mps", "must be > 0");
   if (!(wheels.vy_noise_mps > 0)) throw ConfigError(source, "wheels.vy_noise_mps", "must be > 0");
   if (!(wheels.vyaw_noise_radps > 0)) throw ConfigError(source, "wheels.vyaw_noise_radps", "must be > 0");
@@ -94,6 +101,7 @@ void FusionConfig::finalize() {
   if (!(imu.accel_noise_mps2 > 0)) throw ConfigError(source, "imu.accel_noise_mps2", "must be > 0");
   if (!(imu.calibrate_at_rest_s >= 0)) throw ConfigError(source, "imu.calibrate_at_rest_s", "must be >= 0");
   check_sensor_mask(source, "ips", ips, {kRlX, kRlY});
+  check_sensor_mask(source, "ips_heading", ips_heading, {kRlYaw});
   check_sensor_mask(source, "wheels", wheels, {kRlVx, kRlVy, kRlVyaw});
   check_sensor_mask(source, "imu", imu, {kRlVyaw, kRlAx, kRlAy});
   if (visual_odometry.differential) {
@@ -142,6 +150,12 @@ FusionConfig load_fusion_config(const std::string& path) {
     s.read("delay_from_data", c.ips.delay_from_data);
     s.read("delay_s", c.ips.delay_s);
     s.read("host_delay_s", c.ips.host_delay_s);
+    s.finish();
+  }
+  if (r.has("ips_heading")) {
+    YamlReader s = r.child("ips_heading");
+    read_common(s, c.ips_heading);
+    s.read("noise_rad", c.ips_heading.noise_rad);
     s.finish();
   }
   {

@@ -32,6 +32,14 @@ struct IpsConfig : SensorCommon {
   double host_delay_s = 0.0;
 };
 
+/// The heading of paired mobile beacons (ips_heading.csv): fused as a direct yaw measurement,
+/// latency compensated like the fixes, with calibration.yaml's paired_axis_yaw_in_base_rad taken off.
+struct IpsHeadingConfig : SensorCommon {
+  /// Std of one heading, rad: about sqrt(2) x (each hedgehog's own position error) / baseline
+  /// (1 cm over 0.30 m: 0.047 rad).
+  double noise_rad = 0.05;
+};
+
 struct WheelConfig : SensorCommon {
   double vx_noise_mps = 0.01;      ///< Std of the forward speed from the encoders, m/s.
   double vy_noise_mps = 0.005;     ///< Std of the zero lateral speed (non-holonomic constraint), m/s.
@@ -80,6 +88,7 @@ struct FusionConfig {
   std::string base_link_frame = "base_link";
   std::string world_frame = "map";         ///< The frame the state's pose is in (map for absolute sources).
   IpsConfig ips;
+  IpsHeadingConfig ips_heading;
   WheelConfig wheels;
   ImuConfig imu;
   PoseSourceConfig visual_odometry;

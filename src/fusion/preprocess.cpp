@@ -68,6 +68,19 @@ void add_ranges(const Dataset& d, const FusionConfig& cfg, PreprocessReport& rep
   }
 }
 
+void add_ips_heading(const Dataset& d, const FusionConfig& cfg, std::vector<Measurement>& out) {
+  const double var = cfg.ips_heading.noise_rad * cfg.ips_heading.noise_rad;
+  uint64_t seq = 0;
+  for (const IpsHeading& h : d.ips_heading) {
+    const double delay = (cfg.ips.delay_from_data ? h.time_since_emission_s : cfg.ips.delay_s) + cfg.ips.host_delay_s;
+    Measurement m = make(h.t - delay, h.t, kSensorIpsHeading, seq++, MeasKind::kDirect, 1);
+    m.z << wrap_angle(h.yaw_rad - d.calibration.paired_axis_yaw_in_base_rad);
+    m.R(0, 0) = var;
+    m.index[0] = PlanarState::kYaw;
+    out.push_back(m);
+  }
+}
+
 void add_wheels(const Dataset& d, const FusionConfig& cfg, PreprocessReport& rep, std::vector<Measurement>& out) {
   const Calibration& c = d.calibration;
   const double m_per_tick = 2.0 * kPi * c.wheel_radius_m / c.ticks_per_rev;
@@ -245,6 +258,7 @@ std::vector<Measurement> make_measurements(const Dataset& d, const FusionConfig&
     if (cfg.ips.mode == "ranges") add_ranges(d, cfg, report, out);
     else add_ips(d, cfg, report, out);
   }
+  if (cfg.ips_heading.enabled) add_ips_heading(d, cfg, out);
   if (cfg.wheels.enabled) add_wheels(d, cfg, report, out);
   if (cfg.imu.enabled) add_imu(d, cfg, report, out);
   if (cfg.visual_odometry.enabled) add_visual_odometry(d, cfg, report, out);

@@ -2,6 +2,8 @@
 // Turns a dataset's raw sensor files into filter measurements:
 //  - IPS fixes: valid fixes only, stamped at receipt minus latency, with the lever arm;
 //  - raw ranges (mode "ranges"): one measurement per heard beacon;
+//  - paired-beacon headings (ips_heading.csv): yaw = heading - paired_axis_yaw_in_base_rad,
+//    stamped at receipt minus latency;
 //  - wheel ticks: (vx, vy = 0, vyaw) over each interval, stamped at the interval's midpoint, with
 //    the sampling instants recovered from the arrival stamps (fusion/stamp_dejitter.hpp);
 //  - IMU: gyro z and accel x, y rotated from the optical frame into base_link, biases removed
@@ -19,8 +21,8 @@
 namespace fusionmap::fusion {
 
 /// Sensor indices of the planar pipeline.
-enum PlanarSensor : int { kSensorIps, kSensorWheels, kSensorGyro, kSensorAccel, kSensorVo, kSensorCount };
-inline const std::vector<std::string> kPlanarSensorNames{"ips", "wheels", "imu_gyro", "imu_accel", "vo"};
+enum PlanarSensor : int { kSensorIps, kSensorWheels, kSensorGyro, kSensorAccel, kSensorVo, kSensorIpsHeading, kSensorCount };
+inline const std::vector<std::string> kPlanarSensorNames{"ips", "wheels", "imu_gyro", "imu_accel", "vo", "ips_heading"};
 
 struct PreprocessReport {
   long ips_invalid = 0;           ///< Fixes flagged "coordinates not valid" by the device: skipped.

@@ -28,16 +28,20 @@ double sensor_timeout(const FusionConfig& cfg, int s) {
     case kSensorIps: return cfg.ips.timeout_s;
     case kSensorWheels: return cfg.wheels.timeout_s;
     case kSensorVo: return cfg.visual_odometry.timeout_s;
+    case kSensorIpsHeading: return cfg.ips_heading.timeout_s;
     default: return cfg.imu.timeout_s;
   }
 }
 
-bool sensor_used(const FusionConfig& cfg, int s) {
+/// Whether sensor s counts for the timeout flags. The paired-beacon heading is optional hardware:
+/// it counts once it has delivered anything.
+bool sensor_used(const FusionConfig& cfg, int s, const SensorStats& st) {
   switch (s) {
     case kSensorIps: return cfg.ips.enabled && cfg.ips.config[kRlX];
     case kSensorWheels: return cfg.wheels.enabled;
     case kSensorGyro: return cfg.imu.enabled && cfg.imu.config[kRlVyaw];
     case kSensorVo: return cfg.visual_odometry.enabled;
+    case kSensorIpsHeading: return cfg.ips_heading.enabled && st.accepted + st.rejected_gate + st.rejected_other > 0;
     default: return cfg.imu.enabled && cfg.imu.config[kRlAx];
   }
 }
@@ -51,7 +55,7 @@ FusedSample sample(const Engine& e, const FusionConfig& cfg, double t) {
     const SensorStats& st = e.stats()[k];
     s.accepted.push_back(st.accepted);
     s.rejected.push_back(st.rejected_gate + st.rejected_other);
-    if (!sensor_used(cfg, k)) continue;
+    if (!sensor_used(cfg, k, st)) continue;
     if (t - st.last_time > sensor_timeout(cfg, k)) s.timed_out |= 1u << k;
     if (t - st.last_time <= cfg.sensor_timeout) any_recent = true;
   }
@@ -179,12 +183,13 @@ EngineOptions engine_options(const FusionConfig& cfg, const RunOptions& opt) {
   eo.max_time_jump_s = cfg.max_time_jump;
   eo.sensor_names = kPlanarSensorNames;
   eo.rejection_threshold = {cfg.ips.rejection_threshold, cfg.wheels.rejection_threshold, cfg.imu.rejection_threshold,
-                            cfg.imu.rejection_threshold, cfg.visual_odometry.rejection_threshold};
+                            cfg.imu.rejection_threshold, cfg.visual_odometry.rejection_threshold,
+                            cfg.ips_heading.rejection_threshold};
   eo.max_consecutive_rejections = {cfg.ips.max_consecutive_rejections, cfg.wheels.max_consecutive_rejections,
                                    cfg.imu.max_consecutive_rejections, cfg.imu.max_consecutive_rejections,
-                                   cfg.visual_odometry.max_consecutive_rejections};
+                                   cfg.visual_odometry.max_consecutive_rejections, cfg.ips_heading.max_consecutive_rejections};
   // A forced IPS fix re-localises: x and y get a room-scale variance of 1 m^2 first.
-  eo.reset_on_force = {{{S::kX, 1.0}, {S::kY, 1.0}}, {}, {}, {}, {}};
+  eo.reset_on_force = {{{S::kX, 1.0}, {S::kY, 1.0}}, {}, {}, {}, {}, {}};
   eo.record_for_smoother = opt.smooth || opt.relative_motion;
   eo.record_decisions = opt.keep_decisions;
   return eo;

@@ -67,6 +67,8 @@ Calibration read_calibration(const std::string& path) {
     YamlReader ips = root.child("ips");
     ips.read("hedge_address", c.hedge_address);
     ips.read("p_hedge_in_base", c.p_hedge_in_base);
+    ips.read("paired_axis_yaw_in_base_rad", c.paired_axis_yaw_in_base_rad);
+    if (!std::isfinite(c.paired_axis_yaw_in_base_rad)) throw ips.error("paired_axis_yaw_in_base_rad", "must be finite");
     for (YamlReader b : ips.sequence("beacons")) {
       Beacon beacon;
       b.require("address", beacon.address);
@@ -114,6 +116,9 @@ std::string format_calibration(const Calibration& c) {
   s += fmt::format("  hedge_address: {}\n", c.hedge_address);
   s += fmt::format("  p_hedge_in_base: [{:.6f}, {:.6f}, {:.6f}]\n", c.p_hedge_in_base.x(), c.p_hedge_in_base.y(),
                    c.p_hedge_in_base.z());
+  if (c.paired_axis_yaw_in_base_rad != 0.0) {
+    s += fmt::format("  paired_axis_yaw_in_base_rad: {:.6f}\n", c.paired_axis_yaw_in_base_rad);
+  }
   s += "  beacons:\n";
   for (const auto& b : c.beacons) {
     s += fmt::format("    - {{address: {}, p_in_map: [{:.6f}, {:.6f}, {:.6f}]}}\n", b.address, b.p_in_map.x(),

@@ -26,6 +26,9 @@ struct Calibration {
   std::vector<Beacon> beacons;                      ///< The stationary IPS beacons on the walls.
   int hedge_address = 5;                            ///< Address of the mobile beacon on the robot.
   Eigen::Vector3d p_hedge_in_base = Eigen::Vector3d(0.0, 0.0, 0.30);  ///< Mobile beacon lever arm, m.
+  /// Paired mobile beacons: the direction, in base_link, of the axis whose map heading the IPS
+  /// reports (ips_heading.csv); base_link's yaw is the reported heading minus this, rad.
+  double paired_axis_yaw_in_base_rad = 0.0;
   Eigen::Isometry3d T_base_imu = Eigen::Isometry3d::Identity();     ///< IMU (optical axes) in base_link.
   Eigen::Isometry3d T_base_camera = Eigen::Isometry3d::Identity();  ///< Colour camera optical frame in base_link.
   CameraIntrinsics camera;

@@ -17,6 +17,7 @@ namespace {
 
 const std::vector<std::string> kIpsColumns{"t_s", "x_m", "y_m", "z_m", "flags", "address", "time_since_emission_s"};
 const std::vector<std::string> kRangeColumns{"t_s", "time_since_emission_s", "beacon_address", "distance_m", "valid"};
+const std::vector<std::string> kHeadingColumns{"t_s", "yaw_rad", "time_since_emission_s", "address"};
 const std::vector<std::string> kWheelColumns{"t_s", "left_ticks", "right_ticks"};
 const std::vector<std::string> kImuColumns{"t_s", "sensor", "x", "y", "z"};
 const std::vector<std::string> kTwistColumns{"t_s", "vx_mps", "vy_mps", "wz_radps", "ax_mps2", "ay_mps2"};
@@ -66,6 +67,33 @@ std::vector<IpsRange> read_ips_ranges(const std::string& path) {
     out.push_back(x);
   }
   return out;
+}
+
+std::vector<IpsHeading> read_ips_heading(const std::string& path) {
+  CsvReader r(path, kHeadingColumns);
+  std::vector<IpsHeading> out;
+  double prev = -1e300;
+  while (r.next()) {
+    IpsHeading h;
+    h.t = r.number(0);
+    check_time_order(h.t, prev, false, r, 0);
+    prev = h.t;
+    h.yaw_rad = r.number(1);
+    h.time_since_emission_s = r.number(2);
+    if (h.time_since_emission_s < 0) throw r.error(2, "must be >= 0");
+    h.address = static_cast<int>(r.integer(3));
+    out.push_back(h);
+  }
+  return out;
+}
+
+std::string format_ips_heading(const std::vector<IpsHeading>& v) {
+  fmt::memory_buffer b;
+  fmt::format_to(std::back_inserter(b), "{}", header(kHeadingColumns));
+  for (const auto& h : v) {
+    fmt::format_to(std::back_inserter(b), "{:.6f},{:.6f},{:.3f},{}\n", h.t, h.yaw_rad, h.time_since_emission_s, h.address);
+  }
+  return fmt::to_string(b);
 }
 
 namespace {
@@ -225,6 +253,7 @@ Dataset read_dataset(const std::string& dir, const DatasetReadOptions& opt) {
     ds.visual_odometry_chain_starts = read_vo_chain_starts((d / "vo.tum").string());
   }
   if (opt.ranges && fs::exists(d / "ips_ranges.csv")) ds.ips_ranges = read_ips_ranges((d / "ips_ranges.csv").string());
+  if (fs::exists(d / "ips_heading.csv")) ds.ips_heading = read_ips_heading((d / "ips_heading.csv").string());
   if (opt.groundtruth && fs::exists(d / "groundtruth.txt")) ds.groundtruth = read_tum((d / "groundtruth.txt").string());
   if (opt.groundtruth && fs::exists(d / "groundtruth_twist.csv")) {
     ds.groundtruth_twist = read_twist((d / "groundtruth_twist.csv").string());
@@ -240,6 +269,11 @@ void write_dataset(const std::string& dir, const Dataset& d) {
   write_calibration((p / "calibration.yaml").string(), d.calibration);
   write_text_file((p / "ips.csv").string(), format_ips(d.ips));
   write_text_file((p / "ips_ranges.csv").string(), format_ips_ranges(d.ips_ranges));
+  if (!d.ips_heading.empty()) {
+    write_text_file((p / "ips_heading.csv").string(), format_ips_heading(d.ips_heading));
+  } else {
+    fs::remove(p / "ips_heading.csv", ec);  // A stale one from an earlier run would be read as this run's.
+  }
   write_text_file((p / "wheels.csv").string(), format_wheels(d.wheels, d.calibration.encoder_counter_bits));
   write_text_file((p / "imu.csv").string(), format_imu(d.imu));
   if (!d.groundtruth.empty()) write_tum((p / "groundtruth.txt").string(), d.groundtruth);

@@ -4,6 +4,7 @@
 //   groundtruth_twist.csv  body-frame velocity and acceleration of base_link (simulated data only)
 //   ips.csv                IPS position fixes of the mobile beacon, with flags and latency
 //   ips_ranges.csv         raw beacon distances
+//   ips_heading.csv        optional heading of paired mobile beacons
 //   wheels.csv             cumulative encoder ticks per wheel
 //   imu.csv                gyro and accelerometer rows, unsynchronised, in the IMU's optical frame
 //   calibration.yaml       beacons, lever arm, sensor extrinsics, wheel geometry
@@ -43,6 +44,15 @@ struct IpsRange {
   bool valid = true;                    ///< False when the beacon did not hear the pulse.
 };
 
+/// The heading paired mobile beacons report: the direction in the map of the axis between them
+/// (the angle field of Marvelmind's position packets).
+struct IpsHeading {
+  double t = 0.0;                       ///< Host receive time, s.
+  double yaw_rad = 0.0;                 ///< Heading of the pair's axis in the map, rad (CCW from map x).
+  double time_since_emission_s = 0.0;   ///< The heading is for t - this.
+  int address = 0;                      ///< Mobile beacon address of the position packet that carried it.
+};
+
 /// Cumulative encoder ticks of both wheels at one instant.
 struct WheelTicks {
   double t = 0.0;      ///< Sample time, s.
@@ -73,6 +83,7 @@ struct Dataset {
   std::vector<BodyTwist> groundtruth_twist;
   std::vector<IpsFix> ips;
   std::vector<IpsRange> ips_ranges;
+  std::vector<IpsHeading> ips_heading;  ///< Empty without paired beacons.
   std::vector<WheelTicks> wheels;
   std::vector<ImuSample> imu;
   Trajectory visual_odometry;           ///< Optional relative pose source (vo.tum), base_link poses.
@@ -93,6 +104,8 @@ void write_dataset(const std::string& dir, const Dataset& d);
 // Per-file readers and writers (used by the dataset functions and by tests).
 std::vector<IpsFix> read_ips(const std::string& path);
 std::vector<IpsRange> read_ips_ranges(const std::string& path);
+std::vector<IpsHeading> read_ips_heading(const std::string& path);
+std::string format_ips_heading(const std::vector<IpsHeading>& v);
 /// Reads wheels.csv. With counter_bits > 0 the file holds raw counters that wrap at 2^bits: each
 /// must lie in [0, 2^bits), and they are unwrapped into cumulative counts (from the first
 /// value) by taking each step as the signed difference modulo 2^bits, so a step must stay within

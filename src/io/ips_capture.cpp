@@ -9,6 +9,7 @@
 #include <iterator>
 #include <type_traits>
 
+#include "core/angles.hpp"
 #include "core/error.hpp"
 
 namespace fusionmap {
@@ -156,6 +157,11 @@ struct PacketSink {
     f.address = h.address;
     f.time_since_emission_s = h.time_since_emission_s;
     r.fixes.push_back(f);
+    constexpr uint16_t kAngleNotApplicable = 0x2000, kAngleBits = 0x0FFF;
+    if (h.valid() && (h.angle_raw & kAngleNotApplicable) == 0) {
+      const double deg = 0.1 * (h.angle_raw & kAngleBits);
+      r.headings.push_back({arrival_s, wrap_angle(deg * kPi / 180.0), h.time_since_emission_s, h.address});
+    }
   }
   void operator()(const marvelmind::RawDistances& d) {
     if (!wanted(d.hedge_address)) return;
@@ -216,7 +222,8 @@ std::string format_decode_summary(const IpsDecodeResult& r) {
   std::string per;
   for (const auto& [a, n] : r.fixes_per_address) per += fmt::format("{}{}: {}", per.empty() ? "" : ", ", a, n);
   line(fmt::format("position fixes: {} written (per hedgehog address: {})", r.fixes.size(), per.empty() ? "none" : per));
-  line(fmt::format("raw distances: {} rows written", r.ranges.size()));
+  line(fmt::format("raw distances: {} rows", r.ranges.size()));
+  line(fmt::format("paired-beacon headings: {} rows", r.headings.size()));
   if (r.other_hedge_rows > 0) line(fmt::format("other hedgehogs: {} fixes and distance packets dropped", r.other_hedge_rows));
   line(fmt::format("IMU packets: {} (not part of the dataset); beacon lists: {}", r.imu_packets, r.beacon_lists));
   for (const Beacon& b : r.beacons) {

@@ -61,6 +61,9 @@ Capture read_capture(const std::string& path);
 struct IpsDecodeResult {
   std::vector<IpsFix> fixes;          ///< Position fixes (t = arrival, time since emission from the frame).
   std::vector<IpsRange> ranges;       ///< One row per stationary beacon per raw-distance packet.
+  /// Paired-beacon headings: from each valid position packet whose angle field applies (bit 13
+  /// clear), bits 0-11 in 0.1 deg, read as CCW from the map's x axis.
+  std::vector<IpsHeading> headings;
   marvelmind::DecoderStats stream;    ///< Frames decoded and dropped, by reason (captures only).
   std::map<int, long> fixes_per_address;  ///< Position fixes per mobile-beacon address.
   std::vector<Beacon> beacons;        ///< The last stationary-beacon list seen, if any.

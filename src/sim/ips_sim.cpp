@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/angles.hpp"
 #include "core/error.hpp"
 #include "core/multilateration.hpp"
 #include "sim/pose_helpers.hpp"
@@ -34,6 +35,34 @@ void IpsSimOptions::validate(const std::string& where) const {
   need(outlier_prob >= 0 && outlier_prob <= 1, "outlier_prob", "must be a probability");
   need(outlier_min_m >= 0 && outlier_min_m <= outlier_max_m, "outlier_min_m", "must be >= 0 and <= outlier_max_m");
   for (const auto& o : outages) need(o.first <= o.second, "outages", "each window must be [start, end] with start <= end");
+  need(paired_baseline_m > 0.02 && paired_baseline_m < 5, "paired_baseline_m", "must be in (0.02, 5) m");
+  need(paired_position_noise_m >= 0 && paired_position_noise_m < 1, "paired_position_noise_m", "must be in [0, 1) m");
+}
+
+std::vector<IpsHeading> simulate_paired_heading(const IpsSimOptions& opt, const Calibration& calib, const GroundTruth& gt,
+                                                const std::vector<IpsFix>& fixes, const std::vector<IpsTruth>& truth,
+                                                Rng& rng) {
+  std::vector<IpsHeading> out;
+  const double deci_deg = 0.1 * kPi / 180.0;
+  for (std::size_t i = 0; i < fixes.size() && i < truth.size(); ++i) {
+    if (!fixes[i].valid()) continue;
+    const double axis = gt.at(truth[i].t_emit).yaw + calib.paired_axis_yaw_in_base_rad;
+    // The pair's axis vector plus each hedgehog's own error; one of them may suffer multipath.
+    Eigen::Vector2d e1(rng.normal(0.0, opt.paired_position_noise_m), rng.normal(0.0, opt.paired_position_noise_m));
+    Eigen::Vector2d e2(rng.normal(0.0, opt.paired_position_noise_m), rng.normal(0.0, opt.paired_position_noise_m));
+    if (rng.bernoulli(opt.outlier_prob)) {
+      const double dir = rng.uniform(-kPi, kPi), excess = rng.uniform(opt.outlier_min_m, opt.outlier_max_m);
+      (rng.bernoulli(0.5) ? e1 : e2) += excess * Eigen::Vector2d(std::cos(dir), std::sin(dir));
+    }
+    const Eigen::Vector2d v = opt.paired_baseline_m * Eigen::Vector2d(std::cos(axis), std::sin(axis)) + e2 - e1;
+    // The wire carries 0..359.9 deg in 0.1 deg steps.
+    double a = std::atan2(v.y(), v.x());
+    if (a < 0) a += 2.0 * kPi;
+    a = std::round(a / deci_deg) * deci_deg;
+    if (a >= 2.0 * kPi - 0.5 * deci_deg) a = 0.0;
+    out.push_back({fixes[i].t, a, fixes[i].time_since_emission_s, fixes[i].address});
+  }
+  return out;
 }
 
 namespace {

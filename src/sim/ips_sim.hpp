@@ -47,6 +47,13 @@ struct IpsSimOptions {
   double outlier_max_m = 1.0;        ///< Largest multipath excess distance, m.
   /// Windows [start, end] (s) in which the IPS gives no fix at all (a scripted outage).
   std::vector<std::pair<double, double>> outages;
+  /// Paired mobile beacons: a second hedgehog on the robot, and the heading of the axis between
+  /// the two in every valid fix (ips_heading.csv). Off by default (the paper's robot has one).
+  bool paired_heading = false;
+  double paired_baseline_m = 0.30;   ///< Distance between the two hedgehogs, m.
+  /// Std of each hedgehog's position error that does not cancel between the two (their common
+  /// error, from the beacons' survey and temperature, drops out of the heading), per axis, m.
+  double paired_position_noise_m = 0.01;
 
   void validate(const std::string& where) const;
 };
@@ -74,6 +81,15 @@ struct IpsSimOutput {
 /// The beacons as measured when the system was set up: the truth plus survey noise
 /// (beacon_survey_std_m per axis), drawn from `rng`.
 std::vector<Beacon> surveyed_beacons(const IpsSimOptions& opt, const std::vector<Beacon>& truth, Rng& rng);
+
+/// The paired beacons' heading for each valid fix: the axis's true direction at the emission plus
+/// the bearing error of the two hedgehogs' independent position errors over the baseline (each
+/// N(0, paired_position_noise_m) per axis; with outlier_prob one of them gets a multipath excess of
+/// outlier_min_m..outlier_max_m in a random direction), quantised to 0.1 deg as the wire sends it.
+/// Same stamps and latency field as the fix.
+std::vector<IpsHeading> simulate_paired_heading(const IpsSimOptions& opt, const Calibration& calib, const GroundTruth& gt,
+                                                const std::vector<IpsFix>& fixes, const std::vector<IpsTruth>& truth,
+                                                Rng& rng);
 
 /// Distances come from `true_beacons`; the device multilaterates with calib.beacons (its map).
 IpsSimOutput simulate_ips(const IpsSimOptions& opt, const Calibration& calib, const std::vector<Beacon>& true_beacons,

@@ -87,6 +87,9 @@ void read_ips(YamlReader r, IpsSimOptions& o) {
   r.read("outlier_prob", o.outlier_prob);
   r.read("outlier_min_m", o.outlier_min_m);
   r.read("outlier_max_m", o.outlier_max_m);
+  r.read("paired_heading", o.paired_heading);
+  r.read("paired_baseline_m", o.paired_baseline_m);
+  r.read("paired_position_noise_m", o.paired_position_noise_m);
   std::vector<double> outages;
   r.read("outages", outages);
   if (outages.size() % 2 != 0) throw r.error("outages", "must list [start, end] pairs: an even count of numbers");
@@ -156,6 +159,7 @@ void read_camera(YamlReader r, CameraSimOptions& o) {
 void read_robot(YamlReader r, Calibration& c) {
   r.read("hedge_address", c.hedge_address);
   r.read("p_hedge_in_base", c.p_hedge_in_base);
+  r.read("paired_axis_yaw_in_base_rad", c.paired_axis_yaw_in_base_rad);
   r.read("wheel_radius_m", c.wheel_radius_m);
   r.read("wheelbase_m", c.wheelbase_m);
   r.read("ticks_per_rev", c.ticks_per_rev);

@@ -59,6 +59,11 @@ SimulationResult simulate(const Scenario& sc, uint64_t seed) {
   r.ips_dropped = ips.dropped;
   r.ips_invalid = ips.invalid;
   r.ips_outliers = ips.outliers;
+  if (sc.ips.paired_heading) {
+    // Its own stream, so that turning the second hedgehog on changes no other sensor's noise.
+    Rng rng_heading(seed, "ips_heading");
+    d.ips_heading = simulate_paired_heading(sc.ips, d.calibration, gt, d.ips, r.ips_truth, rng_heading);
+  }
   d.wheels = simulate_wheels(sc.wheels, d.calibration, gt, rng_wheels);
   d.imu = simulate_imu(sc.imu, d.calibration, gt, rng_imu);
   return r;

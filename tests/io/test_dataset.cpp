@@ -69,6 +69,29 @@ TEST(Dataset, RoundTripEveryFile) {
   }
 }
 
+// ips_heading.csv is optional: written and read when the dataset has headings, removed when a
+// dataset without them is written over one that had them. The calibration's axis comes along.
+TEST(Dataset, PairedHeadingFileIsOptional) {
+  TempDir dir;
+  Dataset a = small_dataset();
+  a.calibration.paired_axis_yaw_in_base_rad = 1.570796;
+  for (int i = 0; i < 5; ++i) a.ips_heading.push_back({0.1 * i + 0.08, 0.25 * i - 0.5, 0.08, 5});
+  write_dataset(dir.str(), a);
+  Dataset b = read_dataset(dir.str());
+  ASSERT_EQ(b.ips_heading.size(), 5u);
+  EXPECT_DOUBLE_EQ(b.ips_heading[4].yaw_rad, 0.5);
+  EXPECT_DOUBLE_EQ(b.ips_heading[2].time_since_emission_s, 0.08);
+  EXPECT_EQ(b.ips_heading[1].address, 5);
+  EXPECT_DOUBLE_EQ(b.calibration.paired_axis_yaw_in_base_rad, 1.570796);
+  write_dataset(dir.str(), small_dataset());
+  b = read_dataset(dir.str());
+  EXPECT_TRUE(b.ips_heading.empty());
+  EXPECT_EQ(b.calibration.paired_axis_yaw_in_base_rad, 0.0);
+  write_file(dir.str() + "/ips_heading.csv", "t_s,yaw_rad,time_since_emission_s,address\n1.0,0.1,0.05,5\n0.5,0.1,0.05,5\n");
+  EXPECT_NE(error_of<Error>([&] { read_dataset(dir.str()); }).find("ips_heading.csv:3"), std::string::npos)
+      << error_of<Error>([&] { read_dataset(dir.str()); });
+}
+
 TEST(Dataset, MissingFileIsNamed) {
   TempDir dir;
   write_dataset(dir.str(), small_dataset());

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <string>
 
+#include "core/angles.hpp"
 #include "core/error.hpp"
 #include "io/ips_capture.hpp"
 #include "io/marvelmind_dashboard.hpp"
@@ -126,6 +127,29 @@ TEST(IpsCapture, DecodesSplitFramesAtTheirLastByteAndDropsAFrameCutByAnUnplug) {
   EXPECT_GE(r.stream.bytes_skipped, static_cast<long>(b.size()));
   EXPECT_EQ(r.disconnects, 1);
   EXPECT_EQ(r.connects, 1);
+}
+
+// The angle field of paired beacons: bits 0-11 in 0.1 deg; none when bit 13 says it does not
+// apply or the fix is flagged not valid.
+TEST(IpsCapture, PairedHeadingComesFromTheAngleField) {
+  std::vector<uint8_t> s;
+  const uint16_t angles[4] = {1234, 0x2000 | 1234, 3599, 900};
+  for (int i = 0; i < 4; ++i) {
+    marvelmind::HedgePosition h = fix(i);
+    h.angle_raw = angles[i];
+    if (i == 3) h.flags = 0x01;  // Not valid.
+    const auto f = marvelmind::encode(h);
+    s.insert(s.end(), f.begin(), f.end());
+  }
+  Capture cap;
+  cap.records.push_back(data(7.0, s));
+  const IpsDecodeResult r = decode_capture(cap);
+  ASSERT_EQ(r.headings.size(), 2u);
+  EXPECT_NEAR(r.headings[0].yaw_rad, 123.4 * kPi / 180.0, 1e-12);
+  EXPECT_NEAR(r.headings[1].yaw_rad, -0.1 * kPi / 180.0, 1e-12);  // 359.9 deg, wrapped.
+  EXPECT_EQ(r.headings[0].t, 7.0);
+  EXPECT_NEAR(r.headings[0].time_since_emission_s, 0.061, 1e-12);
+  EXPECT_EQ(r.headings[0].address, 5);
 }
 
 TEST(IpsCapture, KeepsOneHedgehogAndCountsTheOthers) {
