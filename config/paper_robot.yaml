@@ -62,9 +62,12 @@ ips_heading:              # Paired mobile beacons' heading (ips_heading.csv), fu
 wheels:                   # Wheel encoders, ticks converted to body twist (robot_localization: twist0).
   enabled: true
   config: [false, false, false, false, false, false, true, true, false, false, false, false, false, false, false]
-  vx_noise_mps: 0.01      # Std of the forward speed, m/s.
-  vy_noise_mps: 0.005     # Std of the non-holonomic zero lateral speed, m/s.
-  vyaw_noise_radps: 0.05  # Std of the encoder yaw rate, rad/s (fused only when vyaw is set in config).
+  input: ticks            # ticks: wheels.csv with the noise values below; speeds: wheel_speeds.csv (left and
+                          # right speeds, their variances per row); twist: body_twist.csv (vx vy vyaw with
+                          # variances per row). docs/dataset_format.md has the layouts.
+  vx_noise_mps: 0.01      # Std of the forward speed, m/s (ticks).
+  vy_noise_mps: 0.005     # Std of the non-holonomic zero lateral speed, m/s (ticks and speeds).
+  vyaw_noise_radps: 0.05  # Std of the encoder yaw rate, rad/s (ticks; fused only when vyaw is set in config).
   dejitter_stamps: true   # Recover the encoders' sampling instants from the host's arrival stamps before
                           # differencing ticks (arrival jitter of a few ms is 10 % speed noise at 50 Hz).
   rejection_threshold: 6.0

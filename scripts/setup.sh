@@ -7,7 +7,7 @@ PACKAGES=(
   build-essential cmake pkg-config
   libeigen3-dev libyaml-cpp-dev libcli11-dev libspdlog-dev libfmt-dev
   nlohmann-json3-dev libgtest-dev libgmock-dev libbenchmark-dev
-  libbz2-dev libpng-dev
+  libbz2-dev liblz4-dev libpng-dev
   libopencv-dev libceres-dev libsqlite3-dev
   gnuplot-nox chromium fonts-dejavu-core libjs-three
 )

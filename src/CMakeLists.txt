@@ -65,6 +65,7 @@ add_library(fusionmap_fusion
   fusion/motion_model.cpp
   fusion/preprocess.cpp
   fusion/runner.cpp
+  fusion/sensor_set.cpp
   fusion/simd_dispatch.cpp
   fusion/simd_kernels.cpp
   fusion/smoother.cpp

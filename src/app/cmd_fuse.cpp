@@ -39,7 +39,20 @@ Runner add_fuse(CLI::App& app) {
   return [o]() {
     const std::string cfg_path = o->config.empty() ? fusion::builtin_config_path("paper_robot.yaml") : o->config;
     fusion::FusionConfig cfg = fusion::load_fusion_config(cfg_path);
-    Dataset d = read_dataset(o->dataset, {.groundtruth = false, .ranges = cfg.ips.mode == "ranges"});
+    const bool ips_on = cfg.ips.enabled && cfg.ips.config[fusion::kRlX];
+    DatasetReadOptions ro_data;
+    ro_data.groundtruth = false;
+    ro_data.ranges = ro_data.require_ranges = ips_on && cfg.ips.mode == "ranges";
+    ro_data.ips = ips_on && cfg.ips.mode == "position";
+    ro_data.wheels = cfg.wheels.enabled;
+    ro_data.wheel_input = cfg.wheels.input == "speeds" ? WheelInput::kSpeeds
+                          : cfg.wheels.input == "twist" ? WheelInput::kTwist
+                                                        : WheelInput::kTicks;
+    ro_data.imu = cfg.imu.enabled;
+    ro_data.missing_hint = [&cfg_path](const std::string& sensor) {
+      return fmt::format("{} enables this sensor: set {}.enabled: false there to fuse without it", cfg_path, sensor);
+    };
+    Dataset d = read_dataset(o->dataset, ro_data);
     if (!o->vo.empty()) {
       d.visual_odometry = read_trajectory(o->vo);
       d.visual_odometry_chain_starts = read_vo_chain_starts(o->vo);
@@ -66,7 +79,8 @@ Runner add_fuse(CLI::App& app) {
 
     spdlog::info("fused {} measurements in {:.3f} s ({:.0f} per second) with {}", run.measurements, run.wall_time_s,
                  run.measurements / std::max(run.wall_time_s, 1e-9), cfg_path);
-    spdlog::info("  IMU bias calibration: {}", run.preprocess.imu_calibration_note);
+    for (const std::string& line : fusion::describe(run.sensors)) spdlog::info("  {}", line);
+    if (run.sensors.gyro || run.sensors.accel) spdlog::info("  IMU bias calibration: {}", run.preprocess.imu_calibration_note);
     if (run.preprocess.ips_invalid) spdlog::info("  skipped {} IPS fixes flagged invalid", run.preprocess.ips_invalid);
     if (run.preprocess.vo_chain_breaks) {
       spdlog::info("  VO: {} steps across a tracking loss not fused (the chain restarts after each loss)",

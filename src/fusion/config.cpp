@@ -94,6 +94,9 @@ void FusionConfig::finalize() {
   if (!(ips_heading.noise_rad > 0) || !std::isfinite(ips_heading.noise_rad)) {
     throw ConfigError(source, "ips_heading.noise_rad", "must be > 0");
   }
+  if (wheels.input != "ticks" && wheels.input != "speeds" && wheels.input != "twist") {
+    throw ConfigError(source, "wheels.input", "must be 'ticks', 'speeds' or 'twist'");
+  }
   if (!(wheels.vx_noise_mps > 0)) throw ConfigError(source, "wheels.vx_noise_mps", "must be > 0");
   if (!(wheels.vy_noise_mps > 0)) throw ConfigError(source, "wheels.vy_noise_mps", "must be > 0");
   if (!(wheels.vyaw_noise_radps > 0)) throw ConfigError(source, "wheels.vyaw_noise_radps", "must be > 0");
@@ -161,6 +164,7 @@ FusionConfig load_fusion_config(const std::string& path) {
   {
     YamlReader s = r.child("wheels");
     read_common(s, c.wheels);
+    s.read("input", c.wheels.input);
     s.read("vx_noise_mps", c.wheels.vx_noise_mps);
     s.read("vy_noise_mps", c.wheels.vy_noise_mps);
     s.read("vyaw_noise_radps", c.wheels.vyaw_noise_radps);

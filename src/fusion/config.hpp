@@ -41,6 +41,10 @@ struct IpsHeadingConfig : SensorCommon {
 };
 
 struct WheelConfig : SensorCommon {
+  /// How the dataset gives the wheels: "ticks" (wheels.csv, the noise values below), "speeds"
+  /// (wheel_speeds.csv, left and right speeds with their variances per row) or "twist"
+  /// (body_twist.csv, vx vy vyaw with their variances per row).
+  std::string input = "ticks";
   double vx_noise_mps = 0.01;      ///< Std of the forward speed from the encoders, m/s.
   double vy_noise_mps = 0.005;     ///< Std of the zero lateral speed (non-holonomic constraint), m/s.
   double vyaw_noise_radps = 0.05;  ///< Std of the yaw rate from the encoders, rad/s.

@@ -53,7 +53,7 @@ void add_ranges(const Dataset& d, const FusionConfig& cfg, PreprocessReport& rep
       continue;
     }
     const auto it = beacons.find(r.beacon_address);
-    if (it == beacons.end()) {
+    if (!r.anchor_in_map && it == beacons.end()) {
       ++rep.ips_unknown_beacon;
       continue;
     }
@@ -61,9 +61,9 @@ void add_ranges(const Dataset& d, const FusionConfig& cfg, PreprocessReport& rep
     Measurement m = make(r.t - delay, r.t, kSensorIps, seq++, MeasKind::kRange, 1);
     m.channel = r.beacon_address;
     m.z << r.distance_m;
-    m.R(0, 0) = var;
+    m.R(0, 0) = r.variance_m2 > 0 ? r.variance_m2 : var;
     m.lever = d.calibration.p_hedge_in_base;
-    m.anchor = it->second;
+    m.anchor = r.anchor_in_map ? *r.anchor_in_map : it->second;
     out.push_back(m);
   }
 }
@@ -123,6 +123,47 @@ void add_wheels(const Dataset& d, const FusionConfig& cfg, PreprocessReport& rep
   }
 }
 
+/// One wheel measurement of the masked components of (vx, vy, vyaw) with covariance C.
+void push_wheel_twist(const FusionConfig& cfg, double t, uint64_t seq, const Eigen::Vector3d& v, const Eigen::Matrix3d& C,
+                      std::vector<Measurement>& out) {
+  const int vars[3] = {kRlVx, kRlVy, kRlVyaw};
+  int pick[3], dim = 0;
+  for (int j = 0; j < 3; ++j)
+    if (cfg.wheels.config[vars[j]]) pick[dim++] = j;
+  if (dim == 0) return;
+  Measurement m = make(t, t, kSensorWheels, seq, MeasKind::kWheelTwist, dim);
+  for (int i = 0; i < dim; ++i) {
+    m.z[i] = v[pick[i]];
+    m.index[i] = PlanarState::from_rl(vars[pick[i]]);
+    for (int k = 0; k < dim; ++k) m.R(i, k) = C(pick[i], pick[k]);
+  }
+  out.push_back(m);
+}
+
+/// Left and right wheel speeds: vx = (l + r) / 2, vyaw = (r - l) / b, with their variances
+/// propagated (and the correlation when the two differ); vy = 0 with the configured noise.
+void add_wheel_speeds(const Dataset& d, const FusionConfig& cfg, std::vector<Measurement>& out) {
+  const double b = d.calibration.wheelbase_m;
+  uint64_t seq = 0;
+  for (const WheelSpeeds& w : d.wheel_speeds) {
+    const Eigen::Vector3d v(0.5 * (w.left_mps + w.right_mps), 0.0, (w.right_mps - w.left_mps) / b);
+    Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
+    C(0, 0) = 0.25 * (w.left_var + w.right_var);
+    C(2, 2) = (w.left_var + w.right_var) / (b * b);
+    C(0, 2) = C(2, 0) = 0.5 * (w.right_var - w.left_var) / b;
+    C(1, 1) = cfg.wheels.vy_noise_mps * cfg.wheels.vy_noise_mps;
+    push_wheel_twist(cfg, w.t, seq++, v, C, out);
+  }
+}
+
+void add_body_twist(const Dataset& d, const FusionConfig& cfg, std::vector<Measurement>& out) {
+  uint64_t seq = 0;
+  for (const TwistSample& s : d.body_twist) {
+    const Eigen::Matrix3d C = Eigen::Vector3d(s.vx_var, s.vy_var, s.vyaw_var).asDiagonal();
+    push_wheel_twist(cfg, s.t, seq++, Eigen::Vector3d(s.vx, s.vy, s.vyaw), C, out);
+  }
+}
+
 /// Mean gyro and accel (base_link) over the initial rest: from the first IMU sample until the wheels
 /// first turn, at most `calibrate_at_rest_s` and at least kMinRest seconds.
 void calibrate_imu(const Dataset& d, const FusionConfig& cfg, const Eigen::Matrix3d& R_base_imu, PreprocessReport& rep) {
@@ -133,10 +174,26 @@ void calibrate_imu(const Dataset& d, const FusionConfig& cfg, const Eigen::Matri
   }
   const double t0 = d.imu.front().t;
   double window = cfg.imu.calibrate_at_rest_s;
+  // The rest ends when the wheels first move, in whichever form they are given.
+  constexpr double kMovingMps = 1e-3;
   for (const WheelTicks& w : d.wheels) {
     if (w.t > t0 + window) break;
     if (w.left != d.wheels.front().left || w.right != d.wheels.front().right) {
       window = w.t - t0;
+      break;
+    }
+  }
+  for (const WheelSpeeds& w : d.wheel_speeds) {
+    if (w.t > t0 + window) break;
+    if (std::abs(w.left_mps) > kMovingMps || std::abs(w.right_mps) > kMovingMps) {
+      window = w.t - t0;
+      break;
+    }
+  }
+  for (const TwistSample& s : d.body_twist) {
+    if (s.t > t0 + window) break;
+    if (std::abs(s.vx) > kMovingMps || std::abs(s.vyaw) > kMovingMps) {
+      window = s.t - t0;
       break;
     }
   }
@@ -259,7 +316,11 @@ std::vector<Measurement> make_measurements(const Dataset& d, const FusionConfig&
     else add_ips(d, cfg, report, out);
   }
   if (cfg.ips_heading.enabled) add_ips_heading(d, cfg, out);
-  if (cfg.wheels.enabled) add_wheels(d, cfg, report, out);
+  if (cfg.wheels.enabled) {
+    if (cfg.wheels.input == "speeds") add_wheel_speeds(d, cfg, out);
+    else if (cfg.wheels.input == "twist") add_body_twist(d, cfg, out);
+    else add_wheels(d, cfg, report, out);
+  }
   if (cfg.imu.enabled) add_imu(d, cfg, report, out);
   if (cfg.visual_odometry.enabled) add_visual_odometry(d, cfg, report, out);
   std::stable_sort(out.begin(), out.end(), [](const Measurement& a, const Measurement& b) {

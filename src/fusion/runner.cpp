@@ -90,15 +90,24 @@ bool first_fix_from_ranges(const std::vector<Measurement>& ms, Eigen::Vector2d& 
   return false;
 }
 
-/// The initial state: configured values, with x, y from the first valid IPS fix when asked.
-/// `lever_xy` gets the mobile beacon's lever arm in base_link that x, y were computed with.
-void initial_state(const std::vector<Measurement>& ms, const FusionConfig& cfg, double yaw0, PlanarVec& x0,
+/// Whether the measurements hold any IPS fix or range: without one (no IPS in the sensor set),
+/// the filter starts from initial_state and dead-reckons.
+bool has_ips(const std::vector<Measurement>& ms) {
+  for (const Measurement& m : ms)
+    if (m.sensor == kSensorIps) return true;
+  return false;
+}
+
+/// The initial state: configured values, with x, y from the first valid IPS fix when asked (and
+/// the IPS is in use; returns whether it was). `lever_xy` gets the mobile beacon's lever arm in
+/// base_link that x, y were computed with.
+bool initial_state(const std::vector<Measurement>& ms, const FusionConfig& cfg, double yaw0, PlanarVec& x0,
                    double& t0, Eigen::Vector2d& lever_xy) {
   for (int i = 0; i < S::kDim; ++i) x0[i] = cfg.initial_state[i];
   x0[S::kYaw] = yaw0;
   t0 = 1e300;
   for (const Measurement& m : ms) t0 = std::min(t0, m.t);
-  if (!cfg.initialize_from_ips) return;
+  if (!cfg.initialize_from_ips || !has_ips(ms)) return false;
   // The component-wise median of the first few fixes, so that one multipath outlier cannot be
   // taken as the start (the filter would then gate the correct fixes that follow).
   constexpr std::size_t kInitFixes = 5;
@@ -129,6 +138,7 @@ void initial_state(const std::vector<Measurement>& ms, const FusionConfig& cfg, 
   const Eigen::Vector2d lever = rotate2(x0[S::kYaw], lever_xy);
   x0[S::kX] = p_hedge.x() - lever.x();
   x0[S::kY] = p_hedge.y() - lever.y();
+  return true;
 }
 
 
@@ -143,14 +153,14 @@ struct FilterStart {
 FilterStart filter_start(const std::vector<Measurement>& ms, const FusionConfig& cfg, double yaw0) {
   FilterStart st;
   Eigen::Vector2d lever_xy = Eigen::Vector2d::Zero();
-  initial_state(ms, cfg, yaw0, st.x0, st.t0, lever_xy);
+  const bool from_ips = initial_state(ms, cfg, yaw0, st.x0, st.t0, lever_xy);
   PlanarMat& P0 = st.P0;
   PlanarMat& Q = st.Q;
   for (int i = 0; i < S::kDim; ++i) {
     P0(i, i) = cfg.initial_estimate_covariance[i];
     Q(i, i) = cfg.process_noise_covariance[i];
   }
-  if (cfg.initialize_from_ips) {
+  if (from_ips) {
     // x, y come from the median of the first fixes: their variance is the fix noise, not the
     // configured prior (with a 1 m^2 prior, a multipath fix right after the start would be taken).
     const double var = cfg.ips.mode == "ranges" ? 4.0 * cfg.ips.range_noise_m * cfg.ips.range_noise_m
@@ -199,7 +209,8 @@ EngineOptions engine_options(const FusionConfig& cfg, const RunOptions& opt) {
 /// round the circle from it (fusion/heading_hypotheses.hpp).
 HeadingHypotheses start_engines(const std::vector<Measurement>& ms, const FusionConfig& cfg, const RunOptions& opt,
                                 double& t0) {
-  const int n = cfg.heading_hypotheses;
+  // The hypotheses are told apart by the IPS fixes: without an IPS there is nothing to choose by.
+  const int n = has_ips(ms) ? cfg.heading_hypotheses : 1;
   std::vector<Engine> engines;
   engines.reserve(n);
   for (int k = 0; k < n; ++k) {
@@ -242,6 +253,10 @@ FusionRun run_fusion(const Dataset& d, const FusionConfig& given, const RunOptio
   std::vector<Measurement> ms = make_measurements(d, cfg, run.preprocess);
   if (ms.empty()) throw Error("fusion: the dataset gives no measurement to fuse (every sensor empty or disabled)");
   if (!opt.arrival_order) std::stable_sort(ms.begin(), ms.end(), process_before);
+  run.sensors = sensor_set(cfg, d);
+  if (cfg.initialize_from_ips && run.sensors.absolute_position() && !has_ips(ms)) {
+    throw Error("fusion: initialize_from_ips is set but the dataset has no valid IPS fix (nor 3 ranges at once)");
+  }
 
   double t0 = 0.0;
   HeadingHypotheses hyp = start_engines(ms, cfg, opt, t0);

@@ -7,6 +7,7 @@
 #include "fusion/config.hpp"
 #include "fusion/engine.hpp"
 #include "fusion/preprocess.hpp"
+#include "fusion/sensor_set.hpp"
 #include "io/dataset.hpp"
 #include "io/trajectory.hpp"
 
@@ -47,6 +48,7 @@ struct FusionRun {
   /// Final decisions [sensor][seq] when RunOptions::keep_decisions. IPS seq counts valid fixes in file order.
   std::vector<std::vector<CorrectResult>> decisions;
   PreprocessReport preprocess;
+  SensorSet sensors;           ///< What was fused, and what was only predicted.
   long measurements = 0;       ///< Measurements fed to the engine.
   long before_init = 0;        ///< Measurements older than the initialisation, skipped.
   double t_init = 0.0;

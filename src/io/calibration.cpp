@@ -119,7 +119,7 @@ std::string format_calibration(const Calibration& c) {
   if (c.paired_axis_yaw_in_base_rad != 0.0) {
     s += fmt::format("  paired_axis_yaw_in_base_rad: {:.6f}\n", c.paired_axis_yaw_in_base_rad);
   }
-  s += "  beacons:\n";
+  s += c.beacons.empty() ? "  beacons: []  # none: the ranges carry their anchors (ips_ranges.csv)\n" : "  beacons:\n";
   for (const auto& b : c.beacons) {
     s += fmt::format("    - {{address: {}, p_in_map: [{:.6f}, {:.6f}, {:.6f}]}}\n", b.address, b.p_in_map.x(),
                      b.p_in_map.y(), b.p_in_map.z());

@@ -54,6 +54,34 @@ CsvReader::CsvReader(const std::string& path, std::vector<std::string> columns)
   }
 }
 
+CsvReader::CsvReader(const std::string& path, const CsvLayouts& alternatives)
+    : path_(path), in_(path) {
+  const auto& layouts = alternatives.layouts;
+  if (!std::filesystem::exists(path)) throw Error(fmt::format("{}: file not found", path));
+  if (!in_) throw Error(fmt::format("{}: cannot open for reading", path));
+  std::vector<std::string_view> header;
+  while (std::getline(in_, buf_)) {
+    ++line_;
+    if (buf_.empty() || buf_[0] == '#' || buf_ == "\r") continue;
+    split_fields(buf_, ',', header);
+    break;
+  }
+  if (header.empty()) throw ParseError(path, line_, "", "empty file: expected a header line");
+  std::string expected;
+  for (std::size_t k = 0; k < layouts.size(); ++k) {
+    const auto& cols = layouts[k];
+    bool same = cols.size() == header.size();
+    for (std::size_t i = 0; same && i < cols.size(); ++i) same = header[i] == cols[i];
+    if (same) {
+      columns_ = cols;
+      layout_ = k;
+      return;
+    }
+    expected += fmt::format("{}{}", k == 0 ? "" : " or ", fmt::join(cols, ","));
+  }
+  throw ParseError(path, line_, "", fmt::format("the header is none of the layouts this file may have: {}", expected));
+}
+
 bool CsvReader::next() {
   while (std::getline(in_, buf_)) {
     ++line_;

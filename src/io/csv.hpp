@@ -10,11 +10,20 @@
 
 namespace fusionmap {
 
+/// The layouts (column lists) a file may have.
+struct CsvLayouts {
+  std::vector<std::vector<std::string>> layouts;
+};
+
 class CsvReader {
  public:
   /// Opens `path` and checks that its header is exactly `columns`. A missing file, an empty file
   /// or a different header is an error that names the file.
   CsvReader(const std::string& path, std::vector<std::string> columns);
+  /// The same, for a file that may have any of several layouts: the header must be exactly one
+  /// of them (layout() tells which), else the error lists them all.
+  CsvReader(const std::string& path, const CsvLayouts& layouts);
+  std::size_t layout() const { return layout_; }
 
   /// Moves to the next data row; false at the end of the file. A row with the wrong number of
   /// fields is an error naming its line.
@@ -31,6 +40,7 @@ class CsvReader {
  private:
   std::string path_;
   std::vector<std::string> columns_;
+  std::size_t layout_ = 0;
   std::ifstream in_;
   std::string buf_;
   std::vector<std::string_view> fields_;

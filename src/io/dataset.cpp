@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <filesystem>
 
 #include "core/error.hpp"
@@ -17,6 +18,12 @@ namespace {
 
 const std::vector<std::string> kIpsColumns{"t_s", "x_m", "y_m", "z_m", "flags", "address", "time_since_emission_s"};
 const std::vector<std::string> kRangeColumns{"t_s", "time_since_emission_s", "beacon_address", "distance_m", "valid"};
+/// UWB-style ranges: each row with its anchor and the distance's variance.
+const std::vector<std::string> kRangeAnchorColumns{"t_s",   "time_since_emission_s", "beacon_address", "distance_m", "valid",
+                                                   "anchor_x_m", "anchor_y_m", "anchor_z_m", "variance_m2"};
+const std::vector<std::string> kWheelSpeedColumns{"t_s", "left_mps", "right_mps", "left_var_m2ps2", "right_var_m2ps2"};
+const std::vector<std::string> kBodyTwistColumns{"t_s",          "vx_mps",       "vy_mps",         "vyaw_radps",
+                                                 "vx_var_m2ps2", "vy_var_m2ps2", "vyaw_var_rad2ps2"};
 const std::vector<std::string> kHeadingColumns{"t_s", "yaw_rad", "time_since_emission_s", "address"};
 const std::vector<std::string> kWheelColumns{"t_s", "left_ticks", "right_ticks"};
 const std::vector<std::string> kImuColumns{"t_s", "sensor", "x", "y", "z"};
@@ -48,7 +55,8 @@ std::vector<IpsFix> read_ips(const std::string& path) {
 }
 
 std::vector<IpsRange> read_ips_ranges(const std::string& path) {
-  CsvReader r(path, kRangeColumns);
+  CsvReader r(path, CsvLayouts{{kRangeColumns, kRangeAnchorColumns}});
+  const bool anchors = r.layout() == 1;
   std::vector<IpsRange> out;
   double prev = -1e300;
   while (r.next()) {
@@ -64,6 +72,11 @@ std::vector<IpsRange> read_ips_ranges(const std::string& path) {
     const int64_t v = r.integer(4);
     if (v != 0 && v != 1) throw r.error(4, "must be 0 or 1");
     x.valid = v == 1;
+    if (anchors) {
+      x.anchor_in_map = Eigen::Vector3d(r.number(5), r.number(6), r.number(7));
+      x.variance_m2 = r.number(8);
+      if (!(x.variance_m2 > 0)) throw r.error(8, "a variance must be > 0");
+    }
     out.push_back(x);
   }
   return out;
@@ -85,6 +98,78 @@ std::vector<IpsHeading> read_ips_heading(const std::string& path) {
     out.push_back(h);
   }
   return out;
+}
+
+std::vector<WheelSpeeds> read_wheel_speeds(const std::string& path) {
+  CsvReader r(path, kWheelSpeedColumns);
+  std::vector<WheelSpeeds> out;
+  double prev = -1e300;
+  while (r.next()) {
+    WheelSpeeds w;
+    w.t = r.number(0);
+    check_time_order(w.t, prev, true, r, 0);
+    prev = w.t;
+    w.left_mps = r.number(1);
+    w.right_mps = r.number(2);
+    w.left_var = r.number(3);
+    w.right_var = r.number(4);
+    if (!(w.left_var > 0)) throw r.error(3, "a variance must be > 0");
+    if (!(w.right_var > 0)) throw r.error(4, "a variance must be > 0");
+    out.push_back(w);
+  }
+  return out;
+}
+
+std::vector<TwistSample> read_body_twist(const std::string& path) {
+  CsvReader r(path, kBodyTwistColumns);
+  std::vector<TwistSample> out;
+  double prev = -1e300;
+  while (r.next()) {
+    TwistSample s;
+    s.t = r.number(0);
+    check_time_order(s.t, prev, true, r, 0);
+    prev = s.t;
+    s.vx = r.number(1);
+    s.vy = r.number(2);
+    s.vyaw = r.number(3);
+    s.vx_var = r.number(4);
+    s.vy_var = r.number(5);
+    s.vyaw_var = r.number(6);
+    for (int c = 4; c <= 6; ++c) {
+      if (!(r.number(c) > 0)) throw r.error(c, "a variance must be > 0");
+    }
+    out.push_back(s);
+  }
+  return out;
+}
+
+std::string format_wheel_speeds(const std::vector<WheelSpeeds>& v) {
+  fmt::memory_buffer b;
+  fmt::format_to(std::back_inserter(b), "{}", header(kWheelSpeedColumns));
+  for (const auto& w : v) {
+    fmt::format_to(std::back_inserter(b), "{:.6f},{:.6f},{:.6f},{:.9g},{:.9g}\n", w.t, w.left_mps, w.right_mps, w.left_var,
+                   w.right_var);
+  }
+  return fmt::to_string(b);
+}
+
+std::string format_body_twist(const std::vector<TwistSample>& v) {
+  fmt::memory_buffer b;
+  fmt::format_to(std::back_inserter(b), "{}", header(kBodyTwistColumns));
+  for (const auto& s : v) {
+    fmt::format_to(std::back_inserter(b), "{:.6f},{:.6f},{:.6f},{:.6f},{:.9g},{:.9g},{:.9g}\n", s.t, s.vx, s.vy, s.vyaw,
+                   s.vx_var, s.vy_var, s.vyaw_var);
+  }
+  return fmt::to_string(b);
+}
+
+const char* wheel_input_file(WheelInput w) {
+  switch (w) {
+    case WheelInput::kTicks: return "wheels.csv";
+    case WheelInput::kSpeeds: return "wheel_speeds.csv";
+    case WheelInput::kTwist: return "body_twist.csv";
+  }
+  return "wheels.csv";
 }
 
 std::string format_ips_heading(const std::vector<IpsHeading>& v) {
@@ -197,10 +282,19 @@ std::string format_ips(const std::vector<IpsFix>& v) {
 
 std::string format_ips_ranges(const std::vector<IpsRange>& v) {
   fmt::memory_buffer b;
-  fmt::format_to(std::back_inserter(b), "{}", header(kRangeColumns));
+  const bool anchors = std::any_of(v.begin(), v.end(), [](const IpsRange& x) { return x.anchor_in_map.has_value(); });
+  fmt::format_to(std::back_inserter(b), "{}", header(anchors ? kRangeAnchorColumns : kRangeColumns));
   for (const auto& x : v) {
-    fmt::format_to(std::back_inserter(b), "{:.6f},{:.3f},{},{:.4f},{}\n", x.t, x.time_since_emission_s,
-                   x.beacon_address, x.distance_m, x.valid ? 1 : 0);
+    fmt::format_to(std::back_inserter(b), "{:.6f},{:.3f},{},{:.4f},{}", x.t, x.time_since_emission_s, x.beacon_address,
+                   x.distance_m, x.valid ? 1 : 0);
+    if (anchors) {
+      if (!x.anchor_in_map || !(x.variance_m2 > 0)) {
+        throw Error("ips_ranges.csv: when one row carries its anchor and variance, every row must");
+      }
+      fmt::format_to(std::back_inserter(b), ",{:.4f},{:.4f},{:.4f},{:.9g}", x.anchor_in_map->x(), x.anchor_in_map->y(),
+                     x.anchor_in_map->z(), x.variance_m2);
+    }
+    fmt::format_to(std::back_inserter(b), "\n");
   }
   return fmt::to_string(b);
 }
@@ -245,9 +339,25 @@ Dataset read_dataset(const std::string& dir, const DatasetReadOptions& opt) {
   const fs::path d(dir);
   Dataset ds;
   ds.calibration = read_calibration((d / "calibration.yaml").string());
-  ds.ips = read_ips((d / "ips.csv").string());
-  ds.wheels = read_wheels((d / "wheels.csv").string(), ds.calibration.encoder_counter_bits);
-  ds.imu = read_imu((d / "imu.csv").string());
+  auto need = [&](const char* file, const char* sensor) {
+    const fs::path p = d / file;
+    if (!fs::exists(p)) {
+      throw Error(fmt::format("{}: file not found{}", p.string(),
+                              opt.missing_hint ? "; " + opt.missing_hint(sensor) : std::string()));
+    }
+    return p.string();
+  };
+  if (opt.ips) ds.ips = read_ips(need("ips.csv", "ips"));
+  if (opt.wheels) {
+    const std::string p = need(wheel_input_file(opt.wheel_input), "wheels");
+    switch (opt.wheel_input) {
+      case WheelInput::kTicks: ds.wheels = read_wheels(p, ds.calibration.encoder_counter_bits); break;
+      case WheelInput::kSpeeds: ds.wheel_speeds = read_wheel_speeds(p); break;
+      case WheelInput::kTwist: ds.body_twist = read_body_twist(p); break;
+    }
+  }
+  if (opt.imu) ds.imu = read_imu(need("imu.csv", "imu"));
+  if (opt.require_ranges) need("ips_ranges.csv", "ips");
   if (fs::exists(d / "vo.tum")) {
     ds.visual_odometry = read_tum((d / "vo.tum").string());
     ds.visual_odometry_chain_starts = read_vo_chain_starts((d / "vo.tum").string());
@@ -276,6 +386,8 @@ void write_dataset(const std::string& dir, const Dataset& d) {
   }
   write_text_file((p / "wheels.csv").string(), format_wheels(d.wheels, d.calibration.encoder_counter_bits));
   write_text_file((p / "imu.csv").string(), format_imu(d.imu));
+  if (!d.wheel_speeds.empty()) write_text_file((p / "wheel_speeds.csv").string(), format_wheel_speeds(d.wheel_speeds));
+  if (!d.body_twist.empty()) write_text_file((p / "body_twist.csv").string(), format_body_twist(d.body_twist));
   if (!d.groundtruth.empty()) write_tum((p / "groundtruth.txt").string(), d.groundtruth);
   if (!d.groundtruth_twist.empty()) write_text_file((p / "groundtruth_twist.csv").string(), format_twist(d.groundtruth_twist));
 }

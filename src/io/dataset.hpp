@@ -5,12 +5,14 @@
 //   ips.csv                IPS position fixes of the mobile beacon, with flags and latency
 //   ips_ranges.csv         raw beacon distances
 //   ips_heading.csv        optional heading of paired mobile beacons
-//   wheels.csv             cumulative encoder ticks per wheel
+//   wheels.csv             cumulative encoder ticks per wheel (or wheel_speeds.csv, or body_twist.csv)
 //   imu.csv                gyro and accelerometer rows, unsynchronised, in the IMU's optical frame
 //   calibration.yaml       beacons, lever arm, sensor extrinsics, wheel geometry
 //   vo.tum                 optional visual odometry: base_link poses in the VO's own frame
 #include <Eigen/Core>
 #include <cstdint>
+#include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -42,6 +44,10 @@ struct IpsRange {
   int beacon_address = 0;               ///< The stationary beacon.
   double distance_m = 0.0;              ///< Measured distance, m.
   bool valid = true;                    ///< False when the beacon did not hear the pulse.
+  /// UWB-style rows carry their anchor's position (map frame, m) and the distance's variance
+  /// (m^2); without them the anchor comes from calibration.yaml and the variance from the config.
+  std::optional<Eigen::Vector3d> anchor_in_map;
+  double variance_m2 = 0.0;             ///< 0 = not given.
 };
 
 /// The heading paired mobile beacons report: the direction in the map of the axis between them
@@ -58,6 +64,20 @@ struct WheelTicks {
   double t = 0.0;      ///< Sample time, s.
   int64_t left = 0;    ///< Cumulative ticks of the left wheel (forward positive).
   int64_t right = 0;   ///< Cumulative ticks of the right wheel (forward positive).
+};
+
+/// Left and right wheel ground speeds at one instant, from a motor controller (wheel_speeds.csv).
+struct WheelSpeeds {
+  double t = 0.0;
+  double left_mps = 0.0, right_mps = 0.0;     ///< Forward positive, m/s.
+  double left_var = 0.0, right_var = 0.0;     ///< Their variances, (m/s)^2, > 0.
+};
+
+/// A measured body twist of base_link, e.g. a robot base's own odometry (body_twist.csv).
+struct TwistSample {
+  double t = 0.0;
+  double vx = 0.0, vy = 0.0, vyaw = 0.0;         ///< m/s, m/s, rad/s in base_link.
+  double vx_var = 0.0, vy_var = 0.0, vyaw_var = 0.0;  ///< Their variances, > 0.
 };
 
 enum class ImuKind { kGyro, kAccel };
@@ -85,6 +105,8 @@ struct Dataset {
   std::vector<IpsRange> ips_ranges;
   std::vector<IpsHeading> ips_heading;  ///< Empty without paired beacons.
   std::vector<WheelTicks> wheels;
+  std::vector<WheelSpeeds> wheel_speeds;  ///< The wheels as speeds (wheels.input: speeds).
+  std::vector<TwistSample> body_twist;    ///< The wheels as a body twist (wheels.input: twist).
   std::vector<ImuSample> imu;
   Trajectory visual_odometry;           ///< Optional relative pose source (vo.tum), base_link poses.
   /// Stamps of visual_odometry poses that follow a tracking loss (from vo.csv): a relative-pose
@@ -92,10 +114,27 @@ struct Dataset {
   std::vector<double> visual_odometry_chain_starts;
 };
 
+/// How the wheels' motion is given.
+enum class WheelInput {
+  kTicks,   ///< wheels.csv: cumulative encoder ticks.
+  kSpeeds,  ///< wheel_speeds.csv: left and right wheel speeds with variances.
+  kTwist,   ///< body_twist.csv: vx, vy, vyaw with variances.
+};
+/// The file a wheel input is read from.
+const char* wheel_input_file(WheelInput w);
+
 /// Which files to read. Sensor files that are asked for but missing are an error naming them.
 struct DatasetReadOptions {
   bool groundtruth = true;   ///< Read groundtruth.txt and groundtruth_twist.csv when present.
   bool ranges = true;        ///< Read ips_ranges.csv when present.
+  bool require_ranges = false;  ///< ips_ranges.csv must exist (the IPS fused as raw ranges).
+  bool ips = true;           ///< Read ips.csv (required).
+  bool wheels = true;        ///< Read the wheel input (required).
+  WheelInput wheel_input = WheelInput::kTicks;
+  bool imu = true;           ///< Read imu.csv (required).
+  /// Appended to the error for a missing sensor file, given the sensor ("ips", "wheels", "imu"):
+  /// how to go on without it.
+  std::function<std::string(const std::string&)> missing_hint;
 };
 
 Dataset read_dataset(const std::string& dir, const DatasetReadOptions& opt = {});
@@ -112,6 +151,10 @@ std::string format_ips_heading(const std::vector<IpsHeading>& v);
 /// +-2^(bits-1) ticks (16 bits: 32,767 ticks, 12.7 wheel turns per sample here).
 std::vector<WheelTicks> read_wheels(const std::string& path, int counter_bits = 0);
 std::vector<ImuSample> read_imu(const std::string& path);
+std::vector<WheelSpeeds> read_wheel_speeds(const std::string& path);
+std::vector<TwistSample> read_body_twist(const std::string& path);
+std::string format_wheel_speeds(const std::vector<WheelSpeeds>& v);
+std::string format_body_twist(const std::vector<TwistSample>& v);
 std::vector<BodyTwist> read_twist(const std::string& path);
 std::string format_ips(const std::vector<IpsFix>& v);
 std::string format_ips_ranges(const std::vector<IpsRange>& v);
