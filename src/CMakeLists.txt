@@ -21,12 +21,13 @@ add_library(fusionmap_io
   io/png_writer.cpp
   io/rgbd.cpp
   io/rosbag.cpp
+  io/rosbag_writer.cpp
   io/ros_msgs.cpp
   io/serial_port.cpp
   io/trajectory_io.cpp
   io/vo_file.cpp)
 find_package(PNG REQUIRED)
-target_link_libraries(fusionmap_io PUBLIC fusionmap_core ${OpenCV_LIBS} PRIVATE BZip2::BZip2 PNG::PNG)
+target_link_libraries(fusionmap_io PUBLIC fusionmap_core ${OpenCV_LIBS} PRIVATE BZip2::BZip2 PkgConfig::LZ4 PNG::PNG)
 target_include_directories(fusionmap_io SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 
 add_library(fusionmap_sim

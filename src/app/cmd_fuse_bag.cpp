@@ -20,6 +20,10 @@ Runner add_fuse_bag(CLI::App& app) {
   return [o]() {
     const fusion::BagFusionConfig cfg = fusion::load_bag_fusion_config(o->config);
     const Bag bag = read_bag(o->bag);
+    if (bag.truncated_bytes > 0) {
+      spdlog::warn("{}: the bag is cut short: its last {} bytes are not a whole record and were dropped", o->bag,
+                   bag.truncated_bytes);
+    }
     const fusion::BagFusionRun run = fusion::fuse_bag(bag, cfg);
     write_tum(o->out, run.filtered);
     const auto& x = run.final_state;

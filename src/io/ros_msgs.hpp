@@ -1,11 +1,13 @@
 #pragma once
-// Decoders of the ROS 1 messages fusionmap reads from bags (ROS serialisation: little-endian,
-// strings as u32 length + bytes, fixed arrays inline). A message too short or with trailing
-// bytes is an Error.
+// Decoders and encoders of the ROS 1 messages fusionmap reads from bags (ROS serialisation:
+// little-endian, strings as u32 length + bytes, fixed arrays inline, variable arrays as u32 count
+// + elements). A message too short or with trailing bytes is an Error. The encoders write what
+// the decoders read (tests and tools that make bags).
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -40,7 +42,74 @@ struct Odometry {
   Eigen::Matrix<double, 6, 6> twist_covariance = Eigen::Matrix<double, 6, 6>::Zero();
 };
 
+/// geometry_msgs/PoseWithCovarianceStamped
+struct PoseWithCovarianceStamped {
+  Header header;
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();
+  Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Zero();  ///< x y z roll pitch yaw.
+};
+
+/// geometry_msgs/TwistWithCovarianceStamped
+struct TwistWithCovarianceStamped {
+  Header header;
+  Eigen::Vector3d linear = Eigen::Vector3d::Zero();
+  Eigen::Vector3d angular = Eigen::Vector3d::Zero();
+  Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Zero();
+};
+
+/// sensor_msgs/Range (ultrasound or infrared distance).
+struct Range {
+  Header header;
+  uint8_t radiation_type = 0;   ///< 0 ultrasound, 1 infrared.
+  float field_of_view = 0.0f;   ///< rad.
+  float min_range = 0.0f, max_range = 0.0f, range = 0.0f;  ///< m.
+};
+
+/// geometry_msgs/TransformStamped: child_frame_id's pose in header.frame_id.
+struct TransformStamped {
+  Header header;
+  std::string child_frame_id;
+  Eigen::Vector3d translation = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond rotation = Eigen::Quaterniond::Identity();
+};
+
+/// tf2_msgs/TFMessage (the /tf and /tf_static topics).
+struct TfMessage {
+  std::vector<TransformStamped> transforms;
+};
+
+/// marvelmind_nav/hedge_pos_a, and hedge_pos_ang with the paired beacons' angle. Field order as
+/// the vendor's ROS driver fills them: address, timestamp_ms, x_m, y_m, z_m, flags[, angle].
+struct HedgePos {
+  uint8_t address = 0;
+  int64_t timestamp_ms = 0;
+  double x_m = 0.0, y_m = 0.0, z_m = 0.0;
+  uint8_t flags = 0;                ///< Marvelmind flags: bit0 = coordinates not valid.
+  std::optional<double> angle_deg;  ///< hedge_pos_ang only.
+};
+
 Imu decode_imu(const std::vector<uint8_t>& data);
 Odometry decode_odometry(const std::vector<uint8_t>& data);
+PoseWithCovarianceStamped decode_pose_with_covariance(const std::vector<uint8_t>& data);
+TwistWithCovarianceStamped decode_twist_with_covariance(const std::vector<uint8_t>& data);
+Range decode_range(const std::vector<uint8_t>& data);
+TfMessage decode_tf_message(const std::vector<uint8_t>& data);
+HedgePos decode_hedge_pos(const std::vector<uint8_t>& data, bool with_angle);
+
+std::vector<uint8_t> encode(const Imu& m);
+std::vector<uint8_t> encode(const Odometry& m);
+std::vector<uint8_t> encode(const PoseWithCovarianceStamped& m);
+std::vector<uint8_t> encode(const TwistWithCovarianceStamped& m);
+std::vector<uint8_t> encode(const Range& m);
+std::vector<uint8_t> encode(const TfMessage& m);
+std::vector<uint8_t> encode(const HedgePos& m);
+
+/// The message definition the Marvelmind decoders assume, as a bag's connection record stores it.
+std::string hedge_pos_definition(bool with_angle);
+/// Checks a recorded definition of hedge_pos_a / hedge_pos_ang against the layout decoded here
+/// (comments and blank lines aside); throws Error naming `where` and the first field that
+/// differs. An empty definition (a bag writer that stored none) is accepted.
+void check_hedge_pos_definition(const std::string& definition, bool with_angle, const std::string& where);
 
 }  // namespace fusionmap::ros

@@ -2,6 +2,7 @@
 
 #include <bzlib.h>
 #include <fmt/format.h>
+#include <lz4frame.h>
 
 #include <cstring>
 #include <filesystem>
@@ -23,6 +24,17 @@ class Cursor {
   Cursor(const uint8_t* data, std::size_t size, const std::string& file, std::size_t base)
       : p_(data), size_(size), file_(file), base_(base) {}
   bool done() const { return pos_ >= size_; }
+  std::size_t left() const { return size_ - pos_; }
+  /// Whether a whole record (header length, header, data length, data) starts here.
+  bool whole_record_left() const {
+    if (left() < 4) return false;
+    uint32_t h;
+    std::memcpy(&h, p_ + pos_, 4);
+    if (left() - 4 < static_cast<std::size_t>(h) + 4) return false;
+    uint32_t d;
+    std::memcpy(&d, p_ + pos_ + 4 + h, 4);
+    return left() - 8 - h >= d;
+  }
   std::size_t offset() const { return base_ + pos_; }
   uint32_t u32() {
     need(4);
@@ -90,7 +102,33 @@ double field_time(const Fields& f, Cursor& where) {
   return static_cast<double>(sec) + 1e-9 * static_cast<double>(nsec);
 }
 
-void read_records(const uint8_t* data, std::size_t size, std::size_t base, const std::string& file, Bag& bag);
+void read_records(const uint8_t* data, std::size_t size, std::size_t base, const std::string& file, Bag& bag,
+                  bool top_level = false);
+
+/// An LZ4 frame (what rosbag's roslz4 writes) of a chunk whose records take raw_size bytes.
+std::vector<uint8_t> lz4_decompress(const uint8_t* data, std::size_t size, uint32_t raw_size, Cursor& where) {
+  LZ4F_dctx* ctx = nullptr;
+  if (LZ4F_isError(LZ4F_createDecompressionContext(&ctx, LZ4F_VERSION))) where.fail("cannot start the lz4 decoder");
+  std::vector<uint8_t> out(raw_size);
+  std::size_t in_pos = 0, out_pos = 0, hint = 1;
+  while (hint != 0 && in_pos < size) {
+    std::size_t in_n = size - in_pos, out_n = out.size() - out_pos;
+    hint = LZ4F_decompress(ctx, out.data() + out_pos, &out_n, data + in_pos, &in_n, nullptr);
+    if (LZ4F_isError(hint)) {
+      const std::string why = LZ4F_getErrorName(hint);
+      LZ4F_freeDecompressionContext(ctx);
+      where.fail("corrupt lz4 chunk (" + why + ")");
+    }
+    in_pos += in_n;
+    out_pos += out_n;
+    if (in_n == 0 && out_n == 0) break;
+  }
+  LZ4F_freeDecompressionContext(ctx);
+  if (hint != 0 || out_pos != raw_size) {
+    where.fail(fmt::format("corrupt lz4 chunk (gave {} of its {} bytes)", out_pos, raw_size));
+  }
+  return out;
+}
 
 void read_chunk(const Fields& h, const uint8_t* data, std::size_t size, Cursor& where, const std::string& file,
                 Bag& bag) {
@@ -102,7 +140,12 @@ void read_chunk(const Fields& h, const uint8_t* data, std::size_t size, Cursor& 
     read_records(data, size, where.offset() - size, file, bag);
     return;
   }
-  if (comp->second != "bz2") where.fail(fmt::format("chunk compression '{}' is not supported (none, bz2)", comp->second));
+  if (comp->second == "lz4") {
+    std::vector<uint8_t> out = lz4_decompress(data, size, raw_size, where);
+    read_records(out.data(), out.size(), 0, file + " (chunk at byte " + std::to_string(where.offset()) + ")", bag);
+    return;
+  }
+  if (comp->second != "bz2") where.fail(fmt::format("chunk compression '{}' is not supported (none, bz2, lz4)", comp->second));
   std::vector<uint8_t> out(raw_size);
   unsigned int out_len = raw_size;
   const int rc = BZ2_bzBuffToBuffDecompress(reinterpret_cast<char*>(out.data()), &out_len,
@@ -112,9 +155,15 @@ void read_chunk(const Fields& h, const uint8_t* data, std::size_t size, Cursor& 
   read_records(out.data(), out.size(), 0, file + " (chunk at byte " + std::to_string(where.offset()) + ")", bag);
 }
 
-void read_records(const uint8_t* data, std::size_t size, std::size_t base, const std::string& file, Bag& bag) {
+void read_records(const uint8_t* data, std::size_t size, std::size_t base, const std::string& file, Bag& bag,
+                  bool top_level) {
   Cursor c(data, size, file, base);
   while (!c.done()) {
+    // A file cut short ends inside its last record: keep everything before it, count the rest.
+    if (top_level && !c.whole_record_left()) {
+      bag.truncated_bytes = static_cast<long>(c.left());
+      return;
+    }
     const uint32_t header_len = c.u32();
     const uint8_t* header = c.take(header_len);
     const Fields h = parse_fields(header, header_len, c);
@@ -132,6 +181,7 @@ void read_records(const uint8_t* data, std::size_t size, std::size_t base, const
         const Fields d = parse_fields(body, data_len, c);
         if (auto t = d.find("type"); t != d.end()) conn.type = t->second;
         if (auto m = d.find("md5sum"); m != d.end()) conn.md5sum = m->second;
+        if (auto m = d.find("message_definition"); m != d.end()) conn.definition = m->second;
         bag.connections[conn.id] = conn;
         break;
       }
@@ -168,7 +218,7 @@ Bag read_bag(const std::string& path) {
     throw Error(fmt::format("{}: not a ROS bag 2.0 file (missing '#ROSBAG V2.0' line)", path));
   }
   Bag bag;
-  read_records(bytes.data() + kMagic.size(), bytes.size() - kMagic.size(), kMagic.size(), path, bag);
+  read_records(bytes.data() + kMagic.size(), bytes.size() - kMagic.size(), kMagic.size(), path, bag, true);
   for (const BagMessage& m : bag.messages) {
     if (!bag.connections.count(m.connection)) {
       throw Error(fmt::format("{}: a message refers to connection {}, which the bag never defines", path, m.connection));

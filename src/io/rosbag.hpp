@@ -1,8 +1,10 @@
 #pragma once
 // A reader of ROS 1 bag files (format 2.0), without ROS: connection records and message data
-// records, in chunks that are uncompressed or bz2-compressed. Index records are skipped; messages
-// are returned in file order (within a chunk, as written). Corrupt or truncated files are an Error
-// naming the file and the byte offset.
+// records, in chunks that are uncompressed, bz2- or lz4-compressed. Index records are skipped, so
+// a bag whose index was never written (a recorder killed before it closed the bag) reads like any
+// other; messages are returned in file order (within a chunk, as written). A bag cut short is
+// read up to the last whole record, and the cut tail is counted in Bag::truncated_bytes. Anything
+// else corrupt is an Error naming the file and the byte offset.
 #include <cstdint>
 #include <map>
 #include <string>
@@ -15,6 +17,7 @@ struct BagConnection {
   std::string topic;
   std::string type;       ///< e.g. "sensor_msgs/Imu".
   std::string md5sum;
+  std::string definition;  ///< The message definition text the recorder stored.
 };
 
 struct BagMessage {
@@ -27,6 +30,8 @@ struct Bag {
   std::map<uint32_t, BagConnection> connections;
   std::vector<BagMessage> messages;
   long chunks = 0;
+  /// Bytes at the end of the file that do not complete a record (a bag cut short), dropped.
+  long truncated_bytes = 0;
   /// Messages of one topic, in file order.
   std::vector<const BagMessage*> on_topic(const std::string& topic) const;
 };

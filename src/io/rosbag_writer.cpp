@@ -1,0 +1,193 @@
+#include "io/rosbag_writer.hpp"
+
+#include <bzlib.h>
+#include <fmt/format.h>
+#include <lz4frame.h>
+
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <map>
+#include <set>
+
+#include "core/error.hpp"
+
+namespace fusionmap {
+
+namespace {
+
+constexpr uint8_t kOpMessageData = 0x02, kOpBagHeader = 0x03, kOpIndexData = 0x04, kOpChunk = 0x05,
+                  kOpChunkInfo = 0x06, kOpConnection = 0x07;
+constexpr std::size_t kBagHeaderLength = 4096;  // rosbag pads the bag header record to this.
+
+using Bytes = std::vector<uint8_t>;
+
+template <class T>
+void put(Bytes& b, T v) {
+  const std::size_t n = b.size();
+  b.resize(n + sizeof(T));
+  std::memcpy(b.data() + n, &v, sizeof(T));
+}
+
+Bytes time_bytes(double t) {
+  Bytes b;
+  const double sec = std::floor(t);
+  put<uint32_t>(b, static_cast<uint32_t>(sec));
+  put<uint32_t>(b, static_cast<uint32_t>(std::llround((t - sec) * 1e9) % 1000000000LL));
+  return b;
+}
+
+/// "len name=value" fields, the layout of a record header and of a connection record's data.
+struct Fields {
+  Bytes b;
+  Fields& add(const std::string& name, const Bytes& value) {
+    put<uint32_t>(b, static_cast<uint32_t>(name.size() + 1 + value.size()));
+    b.insert(b.end(), name.begin(), name.end());
+    b.push_back('=');
+    b.insert(b.end(), value.begin(), value.end());
+    return *this;
+  }
+  Fields& add(const std::string& name, const std::string& value) { return add(name, Bytes(value.begin(), value.end())); }
+  template <class T>
+  Fields& add_num(const std::string& name, T v) {
+    Bytes raw;
+    put<T>(raw, v);
+    return add(name, raw);
+  }
+};
+
+void record(Bytes& out, const Fields& header, const Bytes& data) {
+  put<uint32_t>(out, static_cast<uint32_t>(header.b.size()));
+  out.insert(out.end(), header.b.begin(), header.b.end());
+  put<uint32_t>(out, static_cast<uint32_t>(data.size()));
+  out.insert(out.end(), data.begin(), data.end());
+}
+
+void connection_record(Bytes& out, const BagConnection& c) {
+  Fields h;
+  h.add("op", std::string(1, static_cast<char>(kOpConnection))).add_num<uint32_t>("conn", c.id).add("topic", c.topic);
+  Fields d;
+  d.add("topic", c.topic).add("type", c.type).add("md5sum", c.md5sum.empty() ? "*" : c.md5sum);
+  d.add("message_definition", c.definition);
+  record(out, h, d.b);
+}
+
+Bytes compress(const Bytes& raw, const std::string& how, const std::string& path) {
+  if (how == "none") return raw;
+  Bytes out;
+  if (how == "bz2") {
+    unsigned int n = static_cast<unsigned int>(raw.size() + raw.size() / 100 + 600);
+    out.resize(n);
+    const int rc = BZ2_bzBuffToBuffCompress(reinterpret_cast<char*>(out.data()), &n,
+                                            const_cast<char*>(reinterpret_cast<const char*>(raw.data())),
+                                            static_cast<unsigned int>(raw.size()), 9, 0, 30);
+    if (rc != BZ_OK) throw Error(fmt::format("{}: bz2 compression failed ({})", path, rc));
+    out.resize(n);
+    return out;
+  }
+  if (how == "lz4") {
+    // With a content checksum, so that a reader can tell a corrupt chunk from a good one.
+    LZ4F_preferences_t prefs{};
+    prefs.frameInfo.contentChecksumFlag = LZ4F_contentChecksumEnabled;
+    out.resize(LZ4F_compressFrameBound(raw.size(), &prefs));
+    const std::size_t n = LZ4F_compressFrame(out.data(), out.size(), raw.data(), raw.size(), &prefs);
+    if (LZ4F_isError(n)) throw Error(fmt::format("{}: lz4 compression failed ({})", path, LZ4F_getErrorName(n)));
+    out.resize(n);
+    return out;
+  }
+  throw Error(fmt::format("{}: bag compression '{}' is not one of none, bz2, lz4", path, how));
+}
+
+struct ChunkInfo {
+  uint64_t pos = 0;
+  double start = 0, end = 0;
+  std::map<uint32_t, uint32_t> counts;
+};
+
+}  // namespace
+
+void write_bag(const std::string& path, const Bag& bag, const BagWriteOptions& opt) {
+  for (const BagMessage& m : bag.messages) {
+    if (!bag.connections.count(m.connection)) {
+      throw Error(fmt::format("{}: a message names connection {}, which the bag does not have", path, m.connection));
+    }
+  }
+  Bytes file;
+  const std::string magic = "#ROSBAG V2.0\n";
+  file.insert(file.end(), magic.begin(), magic.end());
+  const std::size_t header_at = file.size();
+  file.resize(file.size() + kBagHeaderLength);  // Filled in at the end.
+
+  std::vector<ChunkInfo> chunks;
+  std::set<uint32_t> written;
+  std::size_t next = 0;
+  while (next < bag.messages.size()) {
+    Bytes raw;
+    ChunkInfo info;
+    info.pos = file.size();
+    info.start = bag.messages[next].t_record;
+    std::map<uint32_t, std::vector<std::pair<double, uint32_t>>> index;
+    while (next < bag.messages.size() && (raw.empty() || raw.size() < opt.chunk_size)) {
+      const BagMessage& m = bag.messages[next++];
+      if (written.insert(m.connection).second) connection_record(raw, bag.connections.at(m.connection));
+      index[m.connection].emplace_back(m.t_record, static_cast<uint32_t>(raw.size()));
+      Fields h;
+      h.add("op", std::string(1, static_cast<char>(kOpMessageData))).add_num<uint32_t>("conn", m.connection).add("time", time_bytes(m.t_record));
+      record(raw, h, m.data);
+      info.start = std::min(info.start, m.t_record);
+      info.end = std::max(info.end, m.t_record);
+      ++info.counts[m.connection];
+    }
+    Fields h;
+    h.add("op", std::string(1, static_cast<char>(kOpChunk))).add("compression", opt.compression).add_num<uint32_t>("size", static_cast<uint32_t>(raw.size()));
+    record(file, h, compress(raw, opt.compression, path));
+    if (opt.index) {
+      for (const auto& [conn, entries] : index) {
+        Fields ih;
+        ih.add("op", std::string(1, static_cast<char>(kOpIndexData))).add_num<uint32_t>("ver", 1).add_num<uint32_t>("conn", conn);
+        ih.add_num<uint32_t>("count", static_cast<uint32_t>(entries.size()));
+        Bytes d;
+        for (const auto& [t, offset] : entries) {
+          const Bytes tb = time_bytes(t);
+          d.insert(d.end(), tb.begin(), tb.end());
+          put<uint32_t>(d, offset);
+        }
+        record(file, ih, d);
+      }
+    }
+    chunks.push_back(std::move(info));
+  }
+
+  uint64_t index_pos = 0;
+  if (opt.index) {
+    index_pos = file.size();
+    for (const auto& [id, c] : bag.connections) connection_record(file, c);
+    for (const ChunkInfo& ci : chunks) {
+      Fields h;
+      h.add("op", std::string(1, static_cast<char>(kOpChunkInfo))).add_num<uint32_t>("ver", 1).add_num<uint64_t>("chunk_pos", ci.pos);
+      h.add("start_time", time_bytes(ci.start)).add("end_time", time_bytes(ci.end));
+      h.add_num<uint32_t>("count", static_cast<uint32_t>(ci.counts.size()));
+      Bytes d;
+      for (const auto& [conn, n] : ci.counts) {
+        put<uint32_t>(d, conn);
+        put<uint32_t>(d, n);
+      }
+      record(file, h, d);
+    }
+  }
+  // The bag header record, padded with spaces to its fixed length.
+  Fields h;
+  h.add("op", std::string(1, static_cast<char>(kOpBagHeader))).add_num<uint64_t>("index_pos", index_pos);
+  h.add_num<uint32_t>("conn_count", opt.index ? static_cast<uint32_t>(bag.connections.size()) : 0);
+  h.add_num<uint32_t>("chunk_count", opt.index ? static_cast<uint32_t>(chunks.size()) : 0);
+  Bytes head;
+  record(head, h, Bytes(kBagHeaderLength - 8 - h.b.size(), ' '));
+  std::memcpy(file.data() + header_at, head.data(), kBagHeaderLength);
+
+  std::ofstream out(path, std::ios::binary);
+  if (!out) throw Error(fmt::format("{}: cannot create the bag", path));
+  out.write(reinterpret_cast<const char*>(file.data()), static_cast<std::streamsize>(file.size()));
+  if (!out) throw Error(fmt::format("{}: cannot write the bag", path));
+}
+
+}  // namespace fusionmap
