@@ -18,7 +18,8 @@ namespace {
 
 constexpr uint8_t kOpMessageData = 0x02, kOpBagHeader = 0x03, kOpIndexData = 0x04, kOpChunk = 0x05,
                   kOpChunkInfo = 0x06, kOpConnection = 0x07;
-constexpr std::size_t kBagHeaderLength = 4096;  // rosbag pads the bag header record to this.
+/// rosbag pads the bag header record's fields and data to this many bytes (plus their two lengths).
+constexpr std::size_t kBagHeaderLength = 4096;
 
 using Bytes = std::vector<uint8_t>;
 
@@ -116,7 +117,7 @@ void write_bag(const std::string& path, const Bag& bag, const BagWriteOptions& o
   const std::string magic = "#ROSBAG V2.0\n";
   file.insert(file.end(), magic.begin(), magic.end());
   const std::size_t header_at = file.size();
-  file.resize(file.size() + kBagHeaderLength);  // Filled in at the end.
+  file.resize(file.size() + kBagHeaderLength + 8);  // Filled in at the end.
 
   std::vector<ChunkInfo> chunks;
   std::set<uint32_t> written;
@@ -181,8 +182,8 @@ void write_bag(const std::string& path, const Bag& bag, const BagWriteOptions& o
   h.add_num<uint32_t>("conn_count", opt.index ? static_cast<uint32_t>(bag.connections.size()) : 0);
   h.add_num<uint32_t>("chunk_count", opt.index ? static_cast<uint32_t>(chunks.size()) : 0);
   Bytes head;
-  record(head, h, Bytes(kBagHeaderLength - 8 - h.b.size(), ' '));
-  std::memcpy(file.data() + header_at, head.data(), kBagHeaderLength);
+  record(head, h, Bytes(kBagHeaderLength - h.b.size(), ' '));
+  std::memcpy(file.data() + header_at, head.data(), head.size());
 
   std::ofstream out(path, std::ios::binary);
   if (!out) throw Error(fmt::format("{}: cannot create the bag", path));

@@ -99,10 +99,14 @@ TEST(RlBag, BadFilesGiveNamedErrors) {
   EXPECT_NE(test::error_of<Error>([&] { read_bag(d.file("not.bag")); }).find("not a ROS bag 2.0 file"), std::string::npos);
   std::ifstream in(kBag, std::ios::binary);
   std::string bytes((std::istreambuf_iterator<char>(in)), {});
+  // A bag cut short is read to its last whole record; the rest is counted (tests/io/test_rosbag_write.cpp
+  // has the multi-chunk case).
   test::write_file(d.file("cut.bag"), bytes.substr(0, 20000));
-  const std::string msg = test::error_of<Error>([&] { read_bag(d.file("cut.bag")); });
-  EXPECT_NE(msg.find("cut.bag: byte"), std::string::npos) << msg;
-  EXPECT_NE(msg.find("truncated"), std::string::npos) << msg;
+  const Bag cut = read_bag(d.file("cut.bag"));
+  // What follows the version line and the bag header record (4096 bytes of fields and padding, plus
+  // their two lengths) is the first chunk, which the cut leaves incomplete.
+  EXPECT_EQ(cut.truncated_bytes, static_cast<long>(20000 - 13 - 4104));
+  EXPECT_TRUE(cut.messages.empty());
   EXPECT_NE(test::error_of<Error>([&] { read_bag(d.file("none.bag")); }).find("file not found"), std::string::npos);
   std::vector<uint8_t> short_msg(10, 0);
   EXPECT_NE(test::error_of<Error>([&] { ros::decode_imu(short_msg); }).find("truncated"), std::string::npos);
