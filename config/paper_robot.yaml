@@ -48,6 +48,9 @@ ips:                      # Ultrasonic IPS (robot_localization: pose0).
   max_consecutive_rejections: 12  # After 12 gated fixes in a row (about 1 s), apply the next without the gate,
                                   # so a filter that drifted away cannot lock out the IPS for good (0 = never).
   timeout_s: 0.5          # No fix for this long (s) flags the IPS as timed out.
+  # T_base_sensor: {xyz: [x, y, z], rpy: [roll, pitch, yaw]}   # Optional, m and rad, R = Rz Ry Rx (URDF's
+  #                         convention). Any sensor entry takes it and it overrides calibration.yaml: here its
+  #                         xyz is the mobile beacon's lever arm (p_hedge_in_base). `fuse` prints which applied.
 
 ips_heading:              # Paired mobile beacons' heading (ips_heading.csv), fused as yaw. Used only when the
                           # dataset has the file (the paper's robot has one hedgehog, so it has none).
@@ -57,6 +60,7 @@ ips_heading:              # Paired mobile beacons' heading (ips_heading.csv), fu
   rejection_threshold: 4.0   # Mahalanobis gate, sigmas: a hedgehog with multipath swings the heading.
   max_consecutive_rejections: 12  # As for the IPS: a filter whose yaw drifted away is re-acquired.
   timeout_s: 0.5          # Once headings have arrived, none for this long flags them as timed out.
+  # T_base_sensor: {...}  # Optional: its yaw is the pair's axis in base_link (paired_axis_yaw_in_base_rad).
                           # Latency: the fixes' settings above (delay_from_data, delay_s, host_delay_s).
 
 wheels:                   # Wheel encoders, ticks converted to body twist (robot_localization: twist0).
@@ -84,6 +88,8 @@ imu:                      # D435i IMU, rotated from its optical frame into base_
   rejection_threshold: 8.0
   max_consecutive_rejections: 0
   timeout_s: 0.1
+  # T_base_sensor: {...}  # Optional: the IMU's optical frame in base_link (T_base_imu); for the D435i's axes
+  #                         (x right, y down, z forward) the rotation is rpy [-1.5708, 0, -1.5708].
 
 visual_odometry:          # Optional relative pose source, e.g. `fusionmap vo` output (robot_localization: odom1).
   enabled: false          # `fusionmap fuse --vo FILE` enables it; or put vo.tum in the dataset.

@@ -8,6 +8,7 @@ sensor_timeout: 0.1       # s.
 history_length: 0.5       # Late-arrival window, s.
 max_time_jump: 10.0       # A stamp this far (s) ahead of the filter is refused as corrupt unless 3 in a row confirm it.
 gravitational_acceleration: 9.80665
+base_link_frame: base_link   # The robot's body frame, as the bag's frame ids and /tf_static name it.
 # Diagonal of Q, applied as Q * dt.
 process_noise_covariance: [0.03, 0.03, 0.4, 0.03, 0.03, 0.06, 0.025, 0.025, 0.05, 0.002, 0.002, 0.004, 0.01, 0.01, 0.01]
 initial_estimate_covariance: [1e-9, 1e-9, 1e-9, 1e-9, 1e-9, 1e-9, 1e-9, 1e-9, 1e-9, 1e-9, 1e-9, 1e-9, 1e-9, 1e-9, 1e-9]
@@ -21,3 +22,7 @@ imu:                      # robot_localization: imu0
     # Fuse roll, pitch, yaw, their rates and the linear accelerations.
     config: [false, false, false, true, true, true, false, false, false, true, true, true, true, true, true]
     remove_gravitational_acceleration: true
+    # Optional for any source: T_base_sensor: {xyz: [x, y, z], rpy: [roll, pitch, yaw]} (m, rad, R = Rz Ry Rx).
+    # Without it the messages' frame (the IMU's frame_id, the odometry's child_frame_id) is looked up in the
+    # bag's /tf_static (and static /tf), then in `--calibration`'s imu.T_base_imu, else taken as base_link.
+    # test2.bag's IMU is in base_link already. fuse-bag prints which source applied.

@@ -61,6 +61,7 @@ add_library(fusionmap_fusion
   fusion/config.cpp
   fusion/config_checks.cpp
   fusion/ekf.cpp
+  fusion/extrinsics.cpp
   fusion/engine.cpp
   fusion/heading_hypotheses.cpp
   fusion/motion_model.cpp

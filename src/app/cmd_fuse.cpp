@@ -80,6 +80,13 @@ Runner add_fuse(CLI::App& app) {
     spdlog::info("fused {} measurements in {:.3f} s ({:.0f} per second) with {}", run.measurements, run.wall_time_s,
                  run.measurements / std::max(run.wall_time_s, 1e-9), cfg_path);
     for (const std::string& line : fusion::describe(run.sensors)) spdlog::info("  {}", line);
+    // The mounting each fused sensor was taken into base_link with, and where it came from.
+    const auto& mounts = run.preprocess.mounts;
+    if (mounts.size() == 3) {
+      if (run.sensors.absolute_position()) spdlog::info("  {}", mounts[0]);
+      if (run.sensors.gyro || run.sensors.accel) spdlog::info("  {}", mounts[1]);
+      if (run.sensors.ips_heading) spdlog::info("  {}", mounts[2]);
+    }
     if (run.sensors.gyro || run.sensors.accel) spdlog::info("  IMU bias calibration: {}", run.preprocess.imu_calibration_note);
     if (run.preprocess.ips_invalid) spdlog::info("  skipped {} IPS fixes flagged invalid", run.preprocess.ips_invalid);
     if (run.preprocess.vo_chain_breaks) {

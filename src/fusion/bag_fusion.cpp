@@ -23,6 +23,7 @@ void read_source(YamlReader r, BagSource& s, bool imu) {
   read_mask(r, "config", s.config, true);
   read_rejection_threshold(r, s.rejection_threshold);
   if (imu) r.read("remove_gravitational_acceleration", s.remove_gravitational_acceleration);
+  s.T_base_sensor = read_T_base_sensor(r);
   r.finish();
   if (imu) {
     check_mask(r.file(), r.path("config"), s.config,
@@ -110,6 +111,7 @@ BagFusionConfig load_bag_fusion_config(const std::string& path) {
   r.read("history_length", c.history_length);
   r.read("gravitational_acceleration", c.gravitational_acceleration);
   r.read("max_time_jump", c.max_time_jump);
+  r.read("base_link_frame", c.base_link_frame);
   r.require("process_noise_covariance", c.process_noise_covariance);
   r.require("initial_estimate_covariance", c.initial_estimate_covariance);
   c.initial_state.assign(15, 0.0);
@@ -131,12 +133,21 @@ BagFusionRun fuse_bag(const Bag& bag, const BagFusionConfig& cfg) {
   BagFusionRun run;
   std::vector<Measurement> ms;
   std::vector<std::string> names;
+  const StaticTransforms tf(bag);
+  // Whether a source's messages need taking into base_link (not for base_link itself or no transform found).
+  auto needs = [](const Extrinsic& e) { return e.source != "base_link itself" && e.source != "identity (not found)"; };
   int sensor = 0;
   for (const BagSource& src : cfg.odometry) {
     names.push_back(src.topic);
     uint64_t seq = 0;
+    std::optional<Extrinsic> ext;
     for (const BagMessage* msg : bag.on_topic(src.topic)) {
-      const ros::Odometry o = ros::decode_odometry(msg->data);
+      ros::Odometry o = ros::decode_odometry(msg->data);
+      if (!ext) {
+        ext = resolve_extrinsic(src.topic, o.child_frame_id, cfg.base_link_frame, src.T_base_sensor, tf, std::nullopt);
+        run.extrinsics.push_back(*ext);
+      }
+      if (needs(*ext)) o = odometry_in_base(o, ext->T_base_sensor);
       ++run.messages;
       Measurement m;
       Eigen::Matrix<double, 6, 1> pose;
@@ -156,8 +167,15 @@ BagFusionRun fuse_bag(const Bag& bag, const BagFusionConfig& cfg) {
   for (const BagSource& src : cfg.imu) {
     names.push_back(src.topic);
     uint64_t seq = 0;
+    std::optional<Extrinsic> ext;
     for (const BagMessage* msg : bag.on_topic(src.topic)) {
-      const ros::Imu imu = ros::decode_imu(msg->data);
+      ros::Imu imu = ros::decode_imu(msg->data);
+      if (!ext) {
+        ext = resolve_extrinsic(src.topic, imu.header.frame_id, cfg.base_link_frame, src.T_base_sensor, tf,
+                                cfg.calibration_T_base_imu);
+        run.extrinsics.push_back(*ext);
+      }
+      if (needs(*ext)) imu = imu_in_base(imu, ext->T_base_sensor);
       ++run.messages;
       // sensor_msgs/Imu: a first covariance entry of -1 means "this part is not provided".
       const bool has_orientation = !absent(imu.orientation_covariance);

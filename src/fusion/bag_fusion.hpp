@@ -3,11 +3,14 @@
 // robot_localization's ekf node does (15 states; sensor masks; IMU split into orientation,
 // angular velocity and linear acceleration; gravity removed using the IMU's own orientation;
 // covariances from the messages). Configured by YAML, e.g. config/robot_localization_test2.yaml.
+#include <Eigen/Geometry>
 #include <array>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "fusion/engine.hpp"
+#include "fusion/extrinsics.hpp"
 #include "io/rosbag.hpp"
 #include "io/trajectory.hpp"
 
@@ -18,6 +21,9 @@ struct BagSource {
   std::array<bool, kRlCount> config{};      ///< Variables to fuse, robot_localization order.
   double rejection_threshold = kNoGate;     ///< Mahalanobis gate, sigmas.
   bool remove_gravitational_acceleration = false;  ///< IMU only: subtract gravity before fusing accelerations.
+  /// The sensor's mounting (key T_base_sensor); without it, from the bag's static transforms,
+  /// then calibration.yaml, then the identity (fusion/extrinsics.hpp).
+  std::optional<Eigen::Isometry3d> T_base_sensor;
 };
 
 struct BagFusionConfig {
@@ -27,6 +33,10 @@ struct BagFusionConfig {
   double history_length = 0.5;     ///< Late-arrival window, s.
   double max_time_jump = 10.0;     ///< A stamp this far ahead of the filter is taken as corrupt (EngineOptions), s.
   double gravitational_acceleration = 9.80665;  ///< m/s^2.
+  std::string base_link_frame = "base_link";    ///< The robot's body frame, as the bag's transforms name it.
+  /// From `fuse-bag --calibration`: calibration.yaml's T_base_imu, for IMU sources that neither
+  /// the config nor the bag's transforms place.
+  std::optional<Eigen::Isometry3d> calibration_T_base_imu;
   std::vector<double> process_noise_covariance;     ///< 15 diagonal values, applied as Q dt.
   std::vector<double> initial_estimate_covariance;  ///< 15 diagonal values.
   std::vector<double> initial_state;                ///< 15 values.
@@ -45,6 +55,7 @@ struct BagFusionRun {
   long covariance_repairs = 0;         ///< Variances below 1e-9 raised to 1e-9 (robot_localization's repair).
   long absent_imu_parts = 0;           ///< IMU orientation / rate / acceleration parts flagged absent (covariance[0] = -1).
   long messages = 0;
+  std::vector<Extrinsic> extrinsics;   ///< Each source's mounting transform and where it came from.
 };
 
 BagFusionRun fuse_bag(const Bag& bag, const BagFusionConfig& cfg);

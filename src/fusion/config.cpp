@@ -8,6 +8,7 @@
 
 #include "core/yaml_reader.hpp"
 #include "fusion/config_checks.hpp"
+#include "fusion/extrinsics.hpp"
 
 namespace fusionmap::fusion {
 
@@ -27,6 +28,7 @@ void read_common(YamlReader& r, SensorCommon& s) {
   if (!(s.timeout_s > 0)) throw r.error("timeout_s", "must be > 0");
   r.read("max_consecutive_rejections", s.max_consecutive_rejections);
   if (s.max_consecutive_rejections < 0) throw r.error("max_consecutive_rejections", "must be >= 0");
+  s.T_base_sensor = read_T_base_sensor(r);
 }
 
 /// A sensor's mask, checked only when the sensor is in use (a disabled one may select nothing).
@@ -115,6 +117,12 @@ void FusionConfig::finalize() {
   for (double v : {visual_odometry.position_noise_m, visual_odometry.yaw_noise_rad, visual_odometry.linear_noise_mps,
                     visual_odometry.angular_noise_radps}) {
     if (!(v > 0)) throw ConfigError(source, "visual_odometry", "every noise value must be > 0");
+  }
+  if (wheels.T_base_sensor) {
+    throw ConfigError(source, "wheels.T_base_sensor", "the wheels measure base_link's own motion: no mounting transform");
+  }
+  if (visual_odometry.T_base_sensor) {
+    throw ConfigError(source, "visual_odometry.T_base_sensor", "the poses are base_link's already: no mounting transform");
   }
   if (ips.config[kRlX] != ips.config[kRlY]) throw ConfigError(source, "ips.config", "x and y are fused together or not at all");
   if (imu.config[kRlAx] != imu.config[kRlAy]) throw ConfigError(source, "imu.config", "ax and ay are fused together or not at all");

@@ -3,8 +3,10 @@
 // the same (frequency, sensor_timeout, two_d_mode, process_noise_covariance,
 // initial_estimate_covariance, <sensor>.config, rejection thresholds, history_length).
 // config/paper_robot.yaml explains every key.
+#include <Eigen/Geometry>
 #include <array>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -19,6 +21,10 @@ struct SensorCommon {
   double rejection_threshold = kNoGate;         ///< Mahalanobis gate in sigmas; .inf disables it.
   double timeout_s = 0.5;                       ///< No data for this long flags the sensor as timed out.
   int max_consecutive_rejections = 0;           ///< After this many gated in a row, apply the next ungated (0 = never).
+  /// The sensor's mounting in base_link (key T_base_sensor: {xyz, rpy}); when given it overrides
+  /// calibration.yaml. The IPS takes its xyz as the mobile beacon's lever arm, the paired heading
+  /// its yaw as the pair's axis, the IMU the whole transform (to its optical frame).
+  std::optional<Eigen::Isometry3d> T_base_sensor;
 };
 
 struct IpsConfig : SensorCommon {

@@ -25,7 +25,8 @@ Measurement make(double t, double t_arrival, int sensor, uint64_t seq, MeasKind 
   return m;
 }
 
-void add_ips(const Dataset& d, const FusionConfig& cfg, PreprocessReport& rep, std::vector<Measurement>& out) {
+void add_ips(const Dataset& d, const FusionConfig& cfg, const Mounts& mounts, PreprocessReport& rep,
+             std::vector<Measurement>& out) {
   const double var = cfg.ips.noise_m * cfg.ips.noise_m;
   uint64_t seq = 0;
   for (const IpsFix& f : d.ips) {
@@ -37,12 +38,13 @@ void add_ips(const Dataset& d, const FusionConfig& cfg, PreprocessReport& rep, s
     Measurement m = make(f.t - delay, f.t, kSensorIps, seq++, MeasKind::kIpsPosition, 2);
     m.z << f.p_hedge_in_map.x(), f.p_hedge_in_map.y();
     m.R.diagonal().setConstant(var);
-    m.lever = d.calibration.p_hedge_in_base;
+    m.lever = mounts.p_hedge_in_base;
     out.push_back(m);
   }
 }
 
-void add_ranges(const Dataset& d, const FusionConfig& cfg, PreprocessReport& rep, std::vector<Measurement>& out) {
+void add_ranges(const Dataset& d, const FusionConfig& cfg, const Mounts& mounts, PreprocessReport& rep,
+                std::vector<Measurement>& out) {
   std::map<int, Eigen::Vector3d> beacons;
   for (const Beacon& b : d.calibration.beacons) beacons[b.address] = b.p_in_map;
   const double var = cfg.ips.range_noise_m * cfg.ips.range_noise_m;
@@ -62,19 +64,19 @@ void add_ranges(const Dataset& d, const FusionConfig& cfg, PreprocessReport& rep
     m.channel = r.beacon_address;
     m.z << r.distance_m;
     m.R(0, 0) = r.variance_m2 > 0 ? r.variance_m2 : var;
-    m.lever = d.calibration.p_hedge_in_base;
+    m.lever = mounts.p_hedge_in_base;
     m.anchor = r.anchor_in_map ? *r.anchor_in_map : it->second;
     out.push_back(m);
   }
 }
 
-void add_ips_heading(const Dataset& d, const FusionConfig& cfg, std::vector<Measurement>& out) {
+void add_ips_heading(const Dataset& d, const FusionConfig& cfg, const Mounts& mounts, std::vector<Measurement>& out) {
   const double var = cfg.ips_heading.noise_rad * cfg.ips_heading.noise_rad;
   uint64_t seq = 0;
   for (const IpsHeading& h : d.ips_heading) {
     const double delay = (cfg.ips.delay_from_data ? h.time_since_emission_s : cfg.ips.delay_s) + cfg.ips.host_delay_s;
     Measurement m = make(h.t - delay, h.t, kSensorIpsHeading, seq++, MeasKind::kDirect, 1);
-    m.z << wrap_angle(h.yaw_rad - d.calibration.paired_axis_yaw_in_base_rad);
+    m.z << wrap_angle(h.yaw_rad - mounts.paired_axis_yaw_in_base_rad);
     m.R(0, 0) = var;
     m.index[0] = PlanarState::kYaw;
     out.push_back(m);
@@ -224,8 +226,9 @@ void calibrate_imu(const Dataset& d, const FusionConfig& cfg, const Eigen::Matri
   rep.imu_calibration_note = fmt::format("from {} gyro and {} accel samples in the first {:.2f} s at rest", ng, na, window);
 }
 
-void add_imu(const Dataset& d, const FusionConfig& cfg, PreprocessReport& rep, std::vector<Measurement>& out) {
-  const Eigen::Matrix3d R_base_imu = d.calibration.T_base_imu.linear();
+void add_imu(const Dataset& d, const FusionConfig& cfg, const Mounts& mounts, PreprocessReport& rep,
+             std::vector<Measurement>& out) {
+  const Eigen::Matrix3d R_base_imu = mounts.T_base_imu.linear();
   calibrate_imu(d, cfg, R_base_imu, rep);
   const bool gyro = cfg.imu.config[kRlVyaw];
   const bool accel = cfg.imu.config[kRlAx];
@@ -247,7 +250,7 @@ void add_imu(const Dataset& d, const FusionConfig& cfg, PreprocessReport& rep, s
       Measurement m = make(s.t, s.t, kSensorAccel, aseq++, MeasKind::kAccelXY, 2);
       m.z << f.x(), f.y();
       m.R.diagonal().setConstant(avar);
-      m.lever = d.calibration.T_base_imu.translation();
+      m.lever = mounts.T_base_imu.translation();
       out.push_back(m);
     }
   }
@@ -308,20 +311,43 @@ void add_visual_odometry(const Dataset& d, const FusionConfig& cfg, PreprocessRe
 
 }  // namespace
 
+Mounts resolve_mounts(const FusionConfig& cfg, const Calibration& c, std::vector<std::string>* notes) {
+  Mounts m;
+  m.p_hedge_in_base = cfg.ips.T_base_sensor ? Eigen::Vector3d(cfg.ips.T_base_sensor->translation()) : c.p_hedge_in_base;
+  m.T_base_imu = cfg.imu.T_base_sensor ? *cfg.imu.T_base_sensor : c.T_base_imu;
+  m.paired_axis_yaw_in_base_rad = cfg.ips_heading.T_base_sensor
+                                      ? rpy_from_quat(Eigen::Quaterniond(cfg.ips_heading.T_base_sensor->linear())).z()
+                                      : c.paired_axis_yaw_in_base_rad;
+  if (notes) {
+    auto from = [](bool config) { return config ? "the config's T_base_sensor" : "calibration.yaml"; };
+    const Eigen::Vector3d& p = m.p_hedge_in_base;
+    notes->push_back(fmt::format("ips lever arm [{:.3f}, {:.3f}, {:.3f}] m from {}", p.x(), p.y(), p.z(),
+                                 from(cfg.ips.T_base_sensor.has_value())));
+    const Eigen::Vector3d rpy = rpy_from_quat(Eigen::Quaterniond(m.T_base_imu.linear()));
+    const Eigen::Vector3d t = m.T_base_imu.translation();
+    notes->push_back(fmt::format("imu T_base_imu xyz [{:.3f}, {:.3f}, {:.3f}] m rpy [{:.4f}, {:.4f}, {:.4f}] rad from {}", t.x(),
+                                 t.y(), t.z(), rpy.x(), rpy.y(), rpy.z(), from(cfg.imu.T_base_sensor.has_value())));
+    notes->push_back(fmt::format("paired-beacon axis yaw {:.4f} rad from {}", m.paired_axis_yaw_in_base_rad,
+                                 from(cfg.ips_heading.T_base_sensor.has_value())));
+  }
+  return m;
+}
+
 std::vector<Measurement> make_measurements(const Dataset& d, const FusionConfig& cfg, PreprocessReport& report) {
+  const Mounts mounts = resolve_mounts(cfg, d.calibration, &report.mounts);
   std::vector<Measurement> out;
   out.reserve(d.ips.size() + d.ips_ranges.size() + d.wheels.size() + d.imu.size());
   if (cfg.ips.enabled && cfg.ips.config[kRlX]) {
-    if (cfg.ips.mode == "ranges") add_ranges(d, cfg, report, out);
-    else add_ips(d, cfg, report, out);
+    if (cfg.ips.mode == "ranges") add_ranges(d, cfg, mounts, report, out);
+    else add_ips(d, cfg, mounts, report, out);
   }
-  if (cfg.ips_heading.enabled) add_ips_heading(d, cfg, out);
+  if (cfg.ips_heading.enabled) add_ips_heading(d, cfg, mounts, out);
   if (cfg.wheels.enabled) {
     if (cfg.wheels.input == "speeds") add_wheel_speeds(d, cfg, out);
     else if (cfg.wheels.input == "twist") add_body_twist(d, cfg, out);
     else add_wheels(d, cfg, report, out);
   }
-  if (cfg.imu.enabled) add_imu(d, cfg, report, out);
+  if (cfg.imu.enabled) add_imu(d, cfg, mounts, report, out);
   if (cfg.visual_odometry.enabled) add_visual_odometry(d, cfg, report, out);
   std::stable_sort(out.begin(), out.end(), [](const Measurement& a, const Measurement& b) {
     if (a.t_arrival != b.t_arrival) return a.t_arrival < b.t_arrival;

@@ -35,7 +35,18 @@ struct PreprocessReport {
   std::string imu_calibration_note;  ///< Why calibration was or was not done.
   Eigen::Vector3d gyro_bias_base = Eigen::Vector3d::Zero();   ///< Removed gyro bias, base_link, rad/s.
   Eigen::Vector3d accel_bias_base = Eigen::Vector3d::Zero();  ///< Removed accel bias, base_link, m/s^2.
+  /// One line per mounted sensor: the transform used and whether it came from the config or calibration.yaml.
+  std::vector<std::string> mounts;
 };
+
+/// The mounting the measurements are taken into base_link with: the config's T_base_sensor keys
+/// where given, calibration.yaml's values otherwise.
+struct Mounts {
+  Eigen::Vector3d p_hedge_in_base = Eigen::Vector3d::Zero();
+  Eigen::Isometry3d T_base_imu = Eigen::Isometry3d::Identity();
+  double paired_axis_yaw_in_base_rad = 0.0;
+};
+Mounts resolve_mounts(const FusionConfig& cfg, const Calibration& c, std::vector<std::string>* notes = nullptr);
 
 /// All measurements of a dataset, sorted by arrival time (ties by processing order).
 std::vector<Measurement> make_measurements(const Dataset& d, const FusionConfig& cfg, PreprocessReport& report);

@@ -173,6 +173,33 @@ TEST(SensorSubsets, WheelsAsSpeedsOrAsABodyTwist) {
   EXPECT_LT(ate_mm(sim, rt), 1.3 * ate_mm(sim, ticks));
 }
 
+// The config's T_base_sensor keys override calibration.yaml: a dataset whose calibration has the
+// IMU and the hedgehog in the wrong place, fused with the right mounting in the config, gives
+// the original run exactly; without the keys it is worse.
+TEST(SensorSubsets, ConfigMountingOverridesCalibration) {
+  const SimulationResult sim = simulate(scenario(), 6);
+  const FusionRun right = run_fusion(sim.dataset, default_fusion_config());
+  Dataset wrong = sim.dataset;
+  wrong.calibration.T_base_imu.linear() = R_body_optical() * Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  wrong.calibration.p_hedge_in_base = {0.2, 0.1, 0.3};
+  FusionConfig keys = default_fusion_config();
+  keys.imu.T_base_sensor = sim.dataset.calibration.T_base_imu;
+  Eigen::Isometry3d hedge = Eigen::Isometry3d::Identity();
+  hedge.translation() = sim.dataset.calibration.p_hedge_in_base;
+  keys.ips.T_base_sensor = hedge;
+  const FusionRun fixed = run_fusion(wrong, keys), off = run_fusion(wrong, default_fusion_config());
+  std::printf("ATE %.2f mm right calibration, %.2f mm wrong calibration with the config's mounting, %.2f mm without\n",
+              ate_mm(sim, right), ate_mm(sim, fixed), ate_mm(sim, off));
+  ASSERT_EQ(fixed.filtered.size(), right.filtered.size());
+  for (std::size_t k = 0; k < right.filtered.size(); ++k) ASSERT_NEAR(fixed.filtered[k].x[0], right.filtered[k].x[0], 1e-9);
+  EXPECT_NE(fixed.preprocess.mounts[1].find("the config's T_base_sensor"), std::string::npos) << fixed.preprocess.mounts[1];
+  EXPECT_NE(off.preprocess.mounts[1].find("calibration.yaml"), std::string::npos);
+  EXPECT_GT(ate_mm(sim, off), 1.2 * ate_mm(sim, right));
+  FusionConfig bad = default_fusion_config();
+  bad.wheels.T_base_sensor = hedge;
+  EXPECT_THROW(bad.finalize(), ConfigError);
+}
+
 TEST(SensorSubsets, AMissingSensorFileSaysHowToGoOnWithoutIt) {
   const SimulationResult sim = simulate(scenario(), 5);
   TempDir dir;
