@@ -35,6 +35,10 @@ Runner add_fuse_bag(CLI::App& app) {
     const auto& x = run.final_state;
     spdlog::info("fused {} messages from {} ({} chunks); {} variances raised to 1e-9", run.messages, o->bag, bag.chunks,
                  run.covariance_repairs);
+    if (run.ips_invalid > 0) spdlog::info("{} hedge_pos fixes flagged not valid were skipped", run.ips_invalid);
+    if (run.ranges_out_of_limits > 0) {
+      spdlog::info("{} Range readings outside [min_range, max_range] were skipped", run.ranges_out_of_limits);
+    }
     if (run.absent_imu_parts > 0) {
       spdlog::info("{} IMU parts flagged absent (covariance[0] = -1) were not fused", run.absent_imu_parts);
     }

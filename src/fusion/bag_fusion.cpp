@@ -8,6 +8,7 @@
 #include "core/angles.hpp"
 #include "core/error.hpp"
 #include "core/yaml_reader.hpp"
+#include "fusion/bag_measurements.hpp"
 #include "fusion/config_checks.hpp"
 #include "io/ros_msgs.hpp"
 
@@ -17,21 +18,55 @@ namespace {
 
 using S = Full3DState;
 
-void read_source(YamlReader r, BagSource& s, bool imu) {
+enum class SourceKind { kOdometry, kImu, kPose, kTwist, kIps, kRange };
+
+void read_source(YamlReader r, BagSource& s, SourceKind kind) {
   r.require("topic", s.topic);
   if (s.topic.empty()) throw r.error("topic", "must name a topic");
-  read_mask(r, "config", s.config, true);
+  // ips and range sources measure fixed variables; the others say which to fuse.
+  const bool fixed = kind == SourceKind::kIps || kind == SourceKind::kRange;
+  if (fixed) {
+    s.config = {};
+    s.config[kRlX] = s.config[kRlY] = true;
+    if (kind == SourceKind::kIps) s.config[kRlYaw] = true;
+  }
+  read_mask(r, "config", s.config, !fixed);
   read_rejection_threshold(r, s.rejection_threshold);
-  if (imu) r.read("remove_gravitational_acceleration", s.remove_gravitational_acceleration);
+  if (kind == SourceKind::kImu) r.read("remove_gravitational_acceleration", s.remove_gravitational_acceleration);
+  if (fixed) {
+    r.read("noise_m", s.noise_m);
+    if (!(s.noise_m > 0) || !std::isfinite(s.noise_m)) throw r.error("noise_m", "must be > 0 (m)");
+  }
+  if (kind == SourceKind::kIps) {
+    r.read("heading_noise_rad", s.heading_noise_rad);
+    if (!(s.heading_noise_rad > 0) || !std::isfinite(s.heading_noise_rad)) throw r.error("heading_noise_rad", "must be > 0 (rad)");
+  }
+  if (kind == SourceKind::kRange && r.has("anchors")) {
+    for (YamlReader a : r.sequence("anchors")) {
+      std::string frame;
+      Eigen::Vector3d p;
+      a.require("frame", frame);
+      a.require("p_in_world", p);
+      a.finish();
+      s.anchors[frame] = p;
+    }
+  }
   s.T_base_sensor = read_T_base_sensor(r);
   r.finish();
-  if (imu) {
-    check_mask(r.file(), r.path("config"), s.config,
-               {kRlRoll, kRlPitch, kRlYaw, kRlVroll, kRlVpitch, kRlVyaw, kRlAx, kRlAy, kRlAz});
-  } else {
-    check_mask(r.file(), r.path("config"), s.config,
-               {kRlX, kRlY, kRlZ, kRlRoll, kRlPitch, kRlYaw, kRlVx, kRlVy, kRlVz, kRlVroll, kRlVpitch, kRlVyaw, kRlAx,
-                kRlAy, kRlAz});
+  using L = std::initializer_list<int>;
+  const L all = {kRlX, kRlY, kRlZ, kRlRoll, kRlPitch, kRlYaw, kRlVx, kRlVy, kRlVz, kRlVroll, kRlVpitch, kRlVyaw, kRlAx,
+                 kRlAy, kRlAz};
+  switch (kind) {
+    case SourceKind::kOdometry: check_mask(r.file(), r.path("config"), s.config, all); break;
+    case SourceKind::kImu:
+      check_mask(r.file(), r.path("config"), s.config, {kRlRoll, kRlPitch, kRlYaw, kRlVroll, kRlVpitch, kRlVyaw, kRlAx, kRlAy, kRlAz});
+      break;
+    case SourceKind::kPose: check_mask(r.file(), r.path("config"), s.config, {kRlX, kRlY, kRlZ, kRlRoll, kRlPitch, kRlYaw}); break;
+    case SourceKind::kTwist:
+      check_mask(r.file(), r.path("config"), s.config, {kRlVx, kRlVy, kRlVz, kRlVroll, kRlVpitch, kRlVyaw});
+      break;
+    case SourceKind::kIps: check_mask(r.file(), r.path("config"), s.config, {kRlX, kRlY, kRlYaw}); break;
+    case SourceKind::kRange: check_mask(r.file(), r.path("config"), s.config, {kRlX, kRlY}); break;
   }
 }
 
@@ -51,42 +86,10 @@ void validate(const YamlReader& r, const BagFusionConfig& c) {
     throw ConfigError(f, "initial_state", fmt::format("needs 15 values, got {}", c.initial_state.size()));
   }
   check_finite(f, "initial_state", c.initial_state);
-  if (c.odometry.empty() && c.imu.empty()) throw ConfigError(f, "odometry", "no source configured");
-}
-
-/// A direct measurement of the selected variables among `first .. first + count` (robot_localization
-/// order), with the matching block of `cov`. Variances below 1e-9 are raised to 1e-9 and counted.
-template <int C>
-bool direct(const BagSource& src, int first, const Eigen::Matrix<double, C, 1>& z,
-            const Eigen::Matrix<double, C, C>& cov, double t, int sensor, int channel, uint64_t seq,
-            Measurement& m, long& repairs) {
-  int idx[C], n = 0;
-  for (int i = 0; i < C; ++i)
-    if (src.config[first + i]) idx[n++] = i;
-  if (n == 0) return false;
-  m = Measurement();
-  m.t = m.t_arrival = t;
-  m.sensor = sensor;
-  m.channel = channel;
-  m.seq = seq;
-  m.kind = MeasKind::kDirect;
-  m.z.resize(n);
-  m.R.resize(n, n);
-  for (int a = 0; a < n; ++a) {
-    m.z[a] = z[idx[a]];
-    m.index[a] = first + idx[a];
-    for (int b = 0; b < n; ++b) m.R(a, b) = cov(idx[a], idx[b]);
-    if (m.R(a, a) < 0) m.R(a, a) = -m.R(a, a);
-    if (m.R(a, a) < 1e-9) {
-      m.R(a, a) = 1e-9;
-      ++repairs;
-    }
+  if (c.odometry.empty() && c.imu.empty() && c.pose.empty() && c.twist.empty() && c.ips.empty() && c.range.empty()) {
+    throw ConfigError(f, "odometry", "no source configured (odometry, imu, pose, twist, ips or range)");
   }
-  return true;
 }
-
-/// A covariance whose first entry is -1: the message does not provide that quantity.
-bool absent(const Eigen::Matrix3d& cov) { return std::abs(cov(0, 0) + 1.0) < 1e-9; }
 
 /// The first direct measurement with a finite stamp, value and covariance (ms.size() if none).
 std::size_t initial_measurement(const std::vector<Measurement>& ms) {
@@ -116,13 +119,17 @@ BagFusionConfig load_bag_fusion_config(const std::string& path) {
   r.require("initial_estimate_covariance", c.initial_estimate_covariance);
   c.initial_state.assign(15, 0.0);
   r.read("initial_state", c.initial_state);
-  for (YamlReader s : r.sequence("odometry")) {
-    c.odometry.emplace_back();
-    read_source(s, c.odometry.back(), false);
-  }
-  for (YamlReader s : r.sequence("imu")) {
-    c.imu.emplace_back();
-    read_source(s, c.imu.back(), true);
+  r.read("world_frame", c.world_frame);
+  const std::pair<const char*, std::pair<std::vector<BagSource>*, SourceKind>> lists[] = {
+      {"odometry", {&c.odometry, SourceKind::kOdometry}}, {"imu", {&c.imu, SourceKind::kImu}},
+      {"pose", {&c.pose, SourceKind::kPose}},             {"twist", {&c.twist, SourceKind::kTwist}},
+      {"ips", {&c.ips, SourceKind::kIps}},                {"range", {&c.range, SourceKind::kRange}}};
+  for (const auto& [key, target] : lists) {
+    if (!r.has(key)) continue;
+    for (YamlReader s : r.sequence(key)) {
+      target.first->emplace_back();
+      read_source(s, target.first->back(), target.second);
+    }
   }
   r.finish();
   validate(r, c);
@@ -134,83 +141,17 @@ BagFusionRun fuse_bag(const Bag& bag, const BagFusionConfig& cfg) {
   std::vector<Measurement> ms;
   std::vector<std::string> names;
   const StaticTransforms tf(bag);
-  // Whether a source's messages need taking into base_link (not for base_link itself or no transform found).
-  auto needs = [](const Extrinsic& e) { return e.source != "base_link itself" && e.source != "identity (not found)"; };
+  BagInput in{bag, cfg, tf, run, ms};
   int sensor = 0;
-  for (const BagSource& src : cfg.odometry) {
-    names.push_back(src.topic);
-    uint64_t seq = 0;
-    std::optional<Extrinsic> ext;
-    for (const BagMessage* msg : bag.on_topic(src.topic)) {
-      ros::Odometry o = ros::decode_odometry(msg->data);
-      if (!ext) {
-        ext = resolve_extrinsic(src.topic, o.child_frame_id, cfg.base_link_frame, src.T_base_sensor, tf, std::nullopt);
-        run.extrinsics.push_back(*ext);
-      }
-      if (needs(*ext)) o = odometry_in_base(o, ext->T_base_sensor);
-      ++run.messages;
-      Measurement m;
-      Eigen::Matrix<double, 6, 1> pose;
-      pose << o.position, rpy_from_quat(o.orientation);
-      if (direct<6>(src, kRlX, pose, o.pose_covariance, o.header.stamp, sensor, 0, seq, m, run.covariance_repairs)) {
-        ms.push_back(m);
-      }
-      Eigen::Matrix<double, 6, 1> twist;
-      twist << o.linear, o.angular;
-      if (direct<6>(src, kRlVx, twist, o.twist_covariance, o.header.stamp, sensor, 1, seq, m, run.covariance_repairs)) {
-        ms.push_back(m);
-      }
-      ++seq;
+  using Builder = void (*)(BagInput&, const BagSource&, int);
+  const std::pair<const std::vector<BagSource>*, Builder> kinds[] = {
+      {&cfg.odometry, add_odometry}, {&cfg.imu, add_imu},  {&cfg.pose, add_pose},
+      {&cfg.twist, add_twist},       {&cfg.ips, add_hedge}, {&cfg.range, add_range}};
+  for (const auto& [sources, build] : kinds) {
+    for (const BagSource& src : *sources) {
+      names.push_back(src.topic);
+      build(in, src, sensor++);
     }
-    ++sensor;
-  }
-  for (const BagSource& src : cfg.imu) {
-    names.push_back(src.topic);
-    uint64_t seq = 0;
-    std::optional<Extrinsic> ext;
-    for (const BagMessage* msg : bag.on_topic(src.topic)) {
-      ros::Imu imu = ros::decode_imu(msg->data);
-      if (!ext) {
-        ext = resolve_extrinsic(src.topic, imu.header.frame_id, cfg.base_link_frame, src.T_base_sensor, tf,
-                                cfg.calibration_T_base_imu);
-        run.extrinsics.push_back(*ext);
-      }
-      if (needs(*ext)) imu = imu_in_base(imu, ext->T_base_sensor);
-      ++run.messages;
-      // sensor_msgs/Imu: a first covariance entry of -1 means "this part is not provided".
-      const bool has_orientation = !absent(imu.orientation_covariance);
-      const bool has_rates = !absent(imu.angular_velocity_covariance);
-      const bool has_accel = !absent(imu.linear_acceleration_covariance);
-      run.absent_imu_parts += !has_orientation + !has_rates + !has_accel;
-      Measurement m;
-      if (has_orientation &&
-          direct<3>(src, kRlRoll, rpy_from_quat(imu.orientation.normalized()), imu.orientation_covariance,
-                    imu.header.stamp, sensor, 0, seq, m, run.covariance_repairs)) {
-        ms.push_back(m);
-      }
-      if (has_rates && direct<3>(src, kRlVroll, imu.angular_velocity, imu.angular_velocity_covariance,
-                                 imu.header.stamp, sensor, 1, seq, m, run.covariance_repairs)) {
-        ms.push_back(m);
-      }
-      Eigen::Vector3d acc = imu.linear_acceleration;
-      const bool gravity_from_message = src.remove_gravitational_acceleration && has_orientation;
-      if (gravity_from_message) {
-        // Gravity's reaction as the IMU sees it, from the message's own orientation.
-        acc -= imu.orientation.normalized().conjugate() * Eigen::Vector3d(0, 0, cfg.gravitational_acceleration);
-      }
-      if (has_accel && direct<3>(src, kRlAx, acc, imu.linear_acceleration_covariance, imu.header.stamp, sensor, 2,
-                                 seq, m, run.covariance_repairs)) {
-        if (src.remove_gravitational_acceleration && !has_orientation) {
-          // No orientation in the message: gravity comes off through the filter's own roll and
-          // pitch (robot_localization uses its state's orientation the same way).
-          m.kind = MeasKind::kAccelGravity;
-          m.gravity_mps2 = cfg.gravitational_acceleration;
-        }
-        ms.push_back(m);
-      }
-      ++seq;
-    }
-    ++sensor;
   }
   if (ms.empty()) throw Error("bag fusion: no message on the configured topics");
   std::stable_sort(ms.begin(), ms.end(), process_before);
@@ -236,8 +177,9 @@ BagFusionRun fuse_bag(const Bag& bag, const BagFusionConfig& cfg) {
   eo.history_length_s = cfg.history_length;
   eo.max_time_jump_s = cfg.max_time_jump;
   eo.sensor_names = names;
-  for (const auto& s : cfg.odometry) eo.rejection_threshold.push_back(s.rejection_threshold);
-  for (const auto& s : cfg.imu) eo.rejection_threshold.push_back(s.rejection_threshold);
+  for (const auto* list : {&cfg.odometry, &cfg.imu, &cfg.pose, &cfg.twist, &cfg.ips, &cfg.range}) {
+    for (const auto& s : *list) eo.rejection_threshold.push_back(s.rejection_threshold);
+  }
   FusionEngine<Full3DMotionModel> engine(eo);
   engine.initialize(x0, P0, Q, first.t);
 

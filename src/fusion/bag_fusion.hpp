@@ -1,10 +1,15 @@
 #pragma once
-// The 3D filter on ROS 1 bag input: nav_msgs/Odometry and sensor_msgs/Imu topics fused as
-// robot_localization's ekf node does (15 states; sensor masks; IMU split into orientation,
-// angular velocity and linear acceleration; gravity removed using the IMU's own orientation;
-// covariances from the messages). Configured by YAML, e.g. config/robot_localization_test2.yaml.
+// The 3D filter on ROS 1 bag input, fused as robot_localization's ekf node does (15 states;
+// sensor masks; IMU split into orientation, angular velocity and linear acceleration; gravity
+// removed using the IMU's own orientation; covariances from the messages). The config maps topics
+// to sources by message type: nav_msgs/Odometry (odometry), sensor_msgs/Imu (imu),
+// geometry_msgs/PoseWithCovarianceStamped (pose), geometry_msgs/TwistWithCovarianceStamped
+// (twist), marvelmind_nav/hedge_pos_a and hedge_pos_ang (ips: the mobile beacon's position with
+// its lever arm, and the paired beacons' heading), sensor_msgs/Range (range: a distance to the
+// anchor its frame_id names). Configured by YAML, e.g. config/robot_localization_test2.yaml.
 #include <Eigen/Geometry>
 #include <array>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -24,6 +29,14 @@ struct BagSource {
   /// The sensor's mounting (key T_base_sensor); without it, from the bag's static transforms,
   /// then calibration.yaml, then the identity (fusion/extrinsics.hpp).
   std::optional<Eigen::Isometry3d> T_base_sensor;
+  /// ips and range sources, whose messages carry no covariance: the std of each coordinate or
+  /// distance, m.
+  double noise_m = 0.02;
+  /// ips (hedge_pos_ang) sources: the std of the paired beacons' heading, rad.
+  double heading_noise_rad = 0.05;
+  /// range sources: anchor positions in the world frame by frame name; anchors not listed are
+  /// looked up in the bag's /tf_static from world_frame.
+  std::map<std::string, Eigen::Vector3d> anchors;
 };
 
 struct BagFusionConfig {
@@ -34,6 +47,7 @@ struct BagFusionConfig {
   double max_time_jump = 10.0;     ///< A stamp this far ahead of the filter is taken as corrupt (EngineOptions), s.
   double gravitational_acceleration = 9.80665;  ///< m/s^2.
   std::string base_link_frame = "base_link";    ///< The robot's body frame, as the bag's transforms name it.
+  std::string world_frame = "odom";             ///< The frame the state is in (range anchors are looked up from it).
   /// From `fuse-bag --calibration`: calibration.yaml's T_base_imu, for IMU sources that neither
   /// the config nor the bag's transforms place.
   std::optional<Eigen::Isometry3d> calibration_T_base_imu;
@@ -42,6 +56,10 @@ struct BagFusionConfig {
   std::vector<double> initial_state;                ///< 15 values.
   std::vector<BagSource> odometry;  ///< nav_msgs/Odometry sources (odom0, odom1, ...).
   std::vector<BagSource> imu;       ///< sensor_msgs/Imu sources (imu0, ...).
+  std::vector<BagSource> pose;      ///< geometry_msgs/PoseWithCovarianceStamped sources (pose0, ...).
+  std::vector<BagSource> twist;     ///< geometry_msgs/TwistWithCovarianceStamped sources (twist0, ...).
+  std::vector<BagSource> ips;       ///< marvelmind_nav/hedge_pos_a or hedge_pos_ang sources.
+  std::vector<BagSource> range;     ///< sensor_msgs/Range sources (UWB-style anchors).
 };
 
 BagFusionConfig load_bag_fusion_config(const std::string& path);
@@ -54,6 +72,8 @@ struct BagFusionRun {
   std::vector<SensorStats> stats;
   long covariance_repairs = 0;         ///< Variances below 1e-9 raised to 1e-9 (robot_localization's repair).
   long absent_imu_parts = 0;           ///< IMU orientation / rate / acceleration parts flagged absent (covariance[0] = -1).
+  long ips_invalid = 0;                ///< hedge_pos messages flagged "coordinates not valid": skipped.
+  long ranges_out_of_limits = 0;       ///< Range messages outside [min_range, max_range]: skipped.
   long messages = 0;
   std::vector<Extrinsic> extrinsics;   ///< Each source's mounting transform and where it came from.
 };
