@@ -10,6 +10,7 @@ PACKAGES=(
   libbz2-dev liblz4-dev libpng-dev
   libopencv-dev libceres-dev libsqlite3-dev
   gnuplot-nox chromium fonts-dejavu-core libjs-three
+  clang libclang-rt-14-dev
 )
 
 missing=()

@@ -96,8 +96,9 @@ bool is_capture_file(const std::string& path) {
   return in.read(head, sizeof head) && std::memcmp(head, kMagic, sizeof kMagic) == 0;
 }
 
-Capture read_capture(const std::string& path) {
-  const std::vector<uint8_t> b = read_all(path);
+Capture read_capture(const std::string& path) { return parse_capture(read_all(path), path); }
+
+Capture parse_capture(const std::vector<uint8_t>& b, const std::string& path) {
   if (b.size() < sizeof kMagic + 4 || std::memcmp(b.data(), kMagic, sizeof kMagic) != 0) {
     throw Error(path + ": not a fusionmap IPS capture (no FMIPSCAP header)");
   }

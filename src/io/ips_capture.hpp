@@ -56,6 +56,8 @@ bool is_capture_file(const std::string& path);
 /// Reads a whole capture. A wrong magic or version, an unknown record kind, an absurd length,
 /// or arrival times going backwards is an Error naming the file and the byte offset.
 Capture read_capture(const std::string& path);
+/// The same from bytes in memory; `name` stands for the file in error messages.
+Capture parse_capture(const std::vector<uint8_t>& bytes, const std::string& name);
 
 /// What a capture or a dashboard log held, in the dataset's terms.
 struct IpsDecodeResult {

@@ -212,7 +212,11 @@ std::vector<const BagMessage*> Bag::on_topic(const std::string& topic) const {
 Bag read_bag(const std::string& path) {
   if (!std::filesystem::exists(path)) throw Error(fmt::format("{}: file not found", path));
   std::ifstream in(path, std::ios::binary);
-  std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)), {});
+  const std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)), {});
+  return parse_bag(bytes, path);
+}
+
+Bag parse_bag(const std::vector<uint8_t>& bytes, const std::string& path) {
   static const std::string kMagic = "#ROSBAG V2.0\n";
   if (bytes.size() < kMagic.size() || std::memcmp(bytes.data(), kMagic.data(), kMagic.size()) != 0) {
     throw Error(fmt::format("{}: not a ROS bag 2.0 file (missing '#ROSBAG V2.0' line)", path));

@@ -37,5 +37,7 @@ struct Bag {
 };
 
 Bag read_bag(const std::string& path);
+/// The same from bytes in memory; `name` stands for the file in error messages.
+Bag parse_bag(const std::vector<uint8_t>& bytes, const std::string& name);
 
 }  // namespace fusionmap

@@ -1,0 +1,52 @@
+#!/usr/bin/env bash
+# Builds the libFuzzer targets (clang, ASan + UBSan) into build-fuzz/ and runs each for SECONDS
+# (default 600) from seed corpora: fuzz/seeds/ plus files made from tests/data, config/ and
+# scenarios/. Prints each target's executions; exits non-zero on any finding (the reproducer is
+# left in build-fuzz/findings/).
+#   ./scripts/fuzz.sh [SECONDS]        (CI runs it with 60)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+EACH="${1:-600}"
+JOBS="${JOBS:-$(nproc)}"
+TARGETS=(fuzz_marvelmind fuzz_bag fuzz_csv fuzz_yaml)
+
+cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ -DFUSIONMAP_FUZZ=ON \
+  -DFUSIONMAP_BUILD_TESTS=OFF -DFUSIONMAP_BUILD_BENCH=OFF > build-fuzz.log 2>&1 || { cat build-fuzz.log; exit 1; }
+cmake --build build-fuzz -j "$JOBS" --target "${TARGETS[@]}" >> build-fuzz.log 2>&1 || { tail -50 build-fuzz.log; exit 1; }
+
+# Seed corpora. The first byte of a seed picks the reader in the csv and yaml targets.
+C=build-fuzz/corpus
+rm -rf "$C"
+mkdir -p "$C"/{fuzz_marvelmind,fuzz_bag,fuzz_csv,fuzz_yaml} build-fuzz/findings
+cp fuzz/seeds/marvelmind/* "$C/fuzz_marvelmind/"
+cp fuzz/seeds/csv/* "$C/fuzz_csv/"
+head -c 40000 tests/data/robot_localization/test2.bag > "$C/fuzz_bag/test2_head.bag"
+i=0
+for f in config/paper_robot.yaml config/robot_localization_test2.yaml scenarios/*.yaml; do
+  case "$f" in
+    config/paper_robot.yaml) sel='\x00' ;;
+    config/robot_localization_test2.yaml) sel='\x01' ;;
+    *) sel='\x03' ;;
+  esac
+  { printf "$sel"; cat "$f"; } > "$C/fuzz_yaml/seed$i"
+  i=$((i + 1))
+done
+printf '\x02ips:\n  hedge_address: 5\n  p_hedge_in_base: [0, 0, 0.3]\n  beacons:\n    - {address: 1, p_in_map: [0, 0, 2.5]}\nwheels: {radius_m: 0.035, wheelbase_m: 0.23, ticks_per_rev: 2578.33}\n' \
+  > "$C/fuzz_yaml/calibration"
+
+status=0
+export TMPDIR="${TMPDIR:-/tmp}"
+for t in "${TARGETS[@]}"; do
+  log="build-fuzz/$t.log"
+  if ./build-fuzz/bin/"$t" "$C/$t" -max_total_time="$EACH" -max_len=65536 -rss_limit_mb=2048 -timeout=10 \
+      -print_final_stats=1 -artifact_prefix=build-fuzz/findings/"$t"- > "$log" 2>&1; then
+    result="no findings"
+  else
+    result="FINDING (see $log and build-fuzz/findings/)"
+    status=1
+  fi
+  execs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' || echo "?")
+  cov=$(grep -o 'cov: [0-9]*' "$log" | tail -1 | grep -o '[0-9]*' || echo "?")
+  echo "fuzz: $t: $execs executions in ${EACH} s, coverage $cov edges: $result"
+done
+exit $status
