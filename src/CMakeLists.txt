@@ -104,6 +104,7 @@ add_library(fusionmap_mapping
   mapping/ply.cpp
   mapping/point_cloud.cpp
   mapping/pose_graph.cpp
+  mapping/rtabmap_params.cpp
   mapping/vocabulary.cpp)
 target_link_libraries(fusionmap_mapping PUBLIC fusionmap_vo PRIVATE Ceres::ceres SQLite::SQLite3)
 
@@ -131,6 +132,7 @@ add_executable(fusionmap
   app/cmd_fuse.cpp
   app/cmd_fuse_bag.cpp
   app/cmd_ips.cpp
+  app/cmd_rtabmap_params.cpp
   app/cmd_rgbd_preview.cpp
   app/cmd_vo.cpp)
 target_link_libraries(fusionmap PRIVATE fusionmap_sim fusionmap_eval fusionmap_fusion fusionmap_vo fusionmap_mapping fusionmap_experiment CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json)

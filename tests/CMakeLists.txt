@@ -32,7 +32,7 @@ fusionmap_test(test_fusion_consistency fusion/test_consistency.cpp fusion/test_s
 fusionmap_test(test_fusion_bag fusion/test_rl_bag.cpp fusion/test_bag_extrinsics.cpp fusion/test_bag_sources.cpp)
 fusionmap_test(test_vo vo/test_vo_real.cpp vo/test_vo_sim.cpp)
 target_link_libraries(test_vo PRIVATE fusionmap_vo)
-fusionmap_test(test_mapping mapping/test_mapping_parts.cpp mapping/test_mapping_runs.cpp mapping/test_pose_graph.cpp mapping/test_mapping_loop.cpp mapping/test_mapping_db.cpp mapping/test_mapping_scan.cpp)
+fusionmap_test(test_mapping mapping/test_mapping_parts.cpp mapping/test_mapping_runs.cpp mapping/test_pose_graph.cpp mapping/test_mapping_loop.cpp mapping/test_mapping_db.cpp mapping/test_mapping_scan.cpp mapping/test_rtabmap_params.cpp)
 target_link_libraries(test_mapping PRIVATE fusionmap_mapping fusionmap_vo SQLite::SQLite3)
 # The crash test runs the fusionmap binary and kills it.
 add_dependencies(test_mapping fusionmap)

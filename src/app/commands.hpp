@@ -19,5 +19,6 @@ Runner add_map_info(CLI::App& app);
 Runner add_experiment(CLI::App& app);
 Runner add_view(CLI::App& app);
 Runner add_ips(CLI::App& app);
+Runner add_rtabmap_params(CLI::App& app);
 
 }  // namespace fusionmap::app

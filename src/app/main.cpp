@@ -38,6 +38,8 @@ int main(int argc, char** argv) {
   add("view", "Write an interactive 3D view of a map (cloud, trajectory, grid) as one HTML file", fusionmap::app::add_view);
   add("ips", "Marvelmind IPS input: record a live serial stream, decode a capture or dashboard log into ips.csv",
       fusionmap::app::add_ips);
+  add("rtabmap-params", "Write rtabmap_ros parameters synchronised with the fused odometry's rate (for the real RTAB-Map)",
+      fusionmap::app::add_rtabmap_params);
   add("map-info", "Print a map database's node, link and loop counts, extent and integrity", fusionmap::app::add_map_info);
   add("rgbd-preview", "Write a contact sheet of an RGB-D sequence: colour beside colour-mapped depth",
       fusionmap::app::add_rgbd_preview);
