@@ -11,6 +11,7 @@ target_link_libraries(fusionmap_core PUBLIC Eigen3::Eigen yaml-cpp fmt::fmt)
 target_compile_definitions(fusionmap_core PUBLIC FUSIONMAP_SOURCE_DIR="${FUSIONMAP_SOURCE_DIR}")
 
 add_library(fusionmap_io
+  io/bag_rgbd.cpp
   io/calibration.cpp
   io/csv.cpp
   io/dataset.cpp

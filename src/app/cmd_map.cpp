@@ -12,6 +12,8 @@
 
 #include "app/commands.hpp"
 #include "core/error.hpp"
+#include "fusion/extrinsics.hpp"
+#include "io/bag_rgbd.hpp"
 #include "io/csv.hpp"
 #include "io/trajectory_io.hpp"
 #include "mapping/mapper.hpp"
@@ -87,10 +89,20 @@ nlohmann::json stats_json(const mapping::MapRun& run, long points, const mapping
 
 Runner add_map(CLI::App& app) {
   struct Opts {
-    std::string dataset, odom, odom_csv, config, out, db, rate = "auto";
+    std::string dataset, odom, odom_csv, config, out, db, rate = "auto", base_frame = "base_link";
+    BagRgbdTopics topics;
   };
   auto o = std::make_shared<Opts>();
-  app.add_option("DATASET", o->dataset, "Directory with an RGB-D sequence (TUM layout or Open3D's rgbd.match)")->required();
+  app.add_option("DATASET", o->dataset,
+                 "Directory with an RGB-D sequence (TUM layout or Open3D's rgbd.match), or a ROS 1 bag (.bag) with "
+                 "sensor_msgs/Image colour and depth and CameraInfo")
+      ->required();
+  app.add_option("--color-topic", o->topics.color, "Bag input: the colour images")->capture_default_str();
+  app.add_option("--depth-topic", o->topics.depth, "Bag input: the depth images aligned to colour (16UC1 mm or 32FC1 m)")
+      ->capture_default_str();
+  app.add_option("--camera-info-topic", o->topics.camera_info, "Bag input: the colour camera's CameraInfo")->capture_default_str();
+  app.add_option("--base-frame", o->base_frame, "Bag input: base_link's name in /tf_static, for the camera's mounting")
+      ->capture_default_str();
   app.add_option("--odom", o->odom, "Odometry (TUM, base_link poses): `fusionmap fuse` output or vo.tum")->required();
   app.add_option("--odom-csv", o->odom_csv,
                  "The odometry's covariance: the diagnostics CSV of `fusionmap fuse` (default: the CSV beside --odom, if it is one)");
@@ -108,8 +120,24 @@ Runner add_map(CLI::App& app) {
       opt.nodes.detection_rate_hz = hz;
     }
     opt.validate("command line");
-    const fs::path dir(o->dataset);
-    const RgbdSequence seq = read_rgbd_sequence(o->dataset);
+    fs::path dir(o->dataset);
+    if (dir.extension() == ".bag") {
+      // A recorded camera: into the TUM layout under OUT/bag_rgbd, then mapped as any sequence.
+      const Bag bag = read_bag(o->dataset);
+      const fusion::StaticTransforms tf(bag);
+      const fs::path into = fs::path(o->out) / "bag_rgbd";
+      std::optional<Eigen::Isometry3d> T_base_camera;
+      const auto color = bag.on_topic(o->topics.color);
+      if (!color.empty()) T_base_camera = tf.lookup(o->base_frame, ros::decode_image(color.front()->data).header.frame_id);
+      const BagRgbdResult r = extract_bag_rgbd(bag, o->topics, into.string(), T_base_camera);
+      spdlog::info("{}: {} colour and {} depth images into {}; camera mounting {}", o->dataset, r.color_frames,
+                   r.depth_frames, into.string(),
+                   T_base_camera ? "from /tf_static (" + r.color_frame_id + ")" : "not in /tf_static: identity");
+      for (const auto& [why, n] : r.skipped) spdlog::warn("  skipped {}: {}", n, why);
+      if (r.distortion) spdlog::warn("  the CameraInfo has distortion; the mapper assumes rectified (pinhole) images");
+      dir = into;
+    }
+    const RgbdSequence seq = read_rgbd_sequence(dir.string());
     Calibration calib;
     if (fs::exists(dir / "calibration.yaml")) calib = read_calibration((dir / "calibration.yaml").string());
     else spdlog::warn("{}: no calibration.yaml; the odometry is taken as the camera's pose", o->dataset);

@@ -136,6 +136,49 @@ Odometry decode_odometry(const std::vector<uint8_t>& data) {
   return m;
 }
 
+Image decode_image(const std::vector<uint8_t>& data) {
+  Reader r(data, "sensor_msgs/Image");
+  Image m;
+  m.header = r.header();
+  m.height = r.get<uint32_t>();
+  m.width = r.get<uint32_t>();
+  m.encoding = r.str();
+  m.is_bigendian = r.get<uint8_t>();
+  m.step = r.get<uint32_t>();
+  const std::string bytes = r.str();
+  m.data.assign(bytes.begin(), bytes.end());
+  r.finish();
+  if (static_cast<uint64_t>(m.step) * m.height != m.data.size()) {
+    throw Error(fmt::format("sensor_msgs/Image: {} rows of {} bytes do not make its {} data bytes", m.height, m.step,
+                            m.data.size()));
+  }
+  return m;
+}
+
+CameraInfo decode_camera_info(const std::vector<uint8_t>& data) {
+  Reader r(data, "sensor_msgs/CameraInfo");
+  CameraInfo m;
+  m.header = r.header();
+  m.height = r.get<uint32_t>();
+  m.width = r.get<uint32_t>();
+  m.distortion_model = r.str();
+  const uint32_t nd = r.get<uint32_t>();
+  if (nd > data.size() / 8) throw Error(fmt::format("sensor_msgs/CameraInfo: {} distortion values cannot fit", nd));
+  for (uint32_t i = 0; i < nd; ++i) m.D.push_back(r.f64());
+  for (double& v : m.K) v = r.f64();
+  for (double& v : m.R) v = r.f64();
+  for (double& v : m.P) v = r.f64();
+  m.binning_x = r.get<uint32_t>();
+  m.binning_y = r.get<uint32_t>();
+  m.roi_x_offset = r.get<uint32_t>();
+  m.roi_y_offset = r.get<uint32_t>();
+  m.roi_height = r.get<uint32_t>();
+  m.roi_width = r.get<uint32_t>();
+  m.roi_do_rectify = r.get<uint8_t>();
+  r.finish();
+  return m;
+}
+
 PoseWithCovarianceStamped decode_pose_with_covariance(const std::vector<uint8_t>& data) {
   Reader r(data, "geometry_msgs/PoseWithCovarianceStamped");
   PoseWithCovarianceStamped m;
@@ -213,6 +256,34 @@ std::vector<uint8_t> encode(const Imu& m) {
   w.cov<3>(m.angular_velocity_covariance);
   w.vec3(m.linear_acceleration);
   w.cov<3>(m.linear_acceleration_covariance);
+  return w.out;
+}
+
+std::vector<uint8_t> encode(const Image& m) {
+  Writer w;
+  w.header(m.header);
+  w.put<uint32_t>(m.height);
+  w.put<uint32_t>(m.width);
+  w.str(m.encoding);
+  w.put<uint8_t>(m.is_bigendian);
+  w.put<uint32_t>(m.step);
+  w.str(std::string(m.data.begin(), m.data.end()));
+  return w.out;
+}
+
+std::vector<uint8_t> encode(const CameraInfo& m) {
+  Writer w;
+  w.header(m.header);
+  w.put<uint32_t>(m.height);
+  w.put<uint32_t>(m.width);
+  w.str(m.distortion_model);
+  w.put<uint32_t>(static_cast<uint32_t>(m.D.size()));
+  for (double v : m.D) w.f64(v);
+  for (double v : m.K) w.f64(v);
+  for (double v : m.R) w.f64(v);
+  for (double v : m.P) w.f64(v);
+  for (uint32_t v : {m.binning_x, m.binning_y, m.roi_x_offset, m.roi_y_offset, m.roi_height, m.roi_width}) w.put<uint32_t>(v);
+  w.put<uint8_t>(m.roi_do_rectify);
   return w.out;
 }
 

@@ -89,7 +89,33 @@ struct HedgePos {
   std::optional<double> angle_deg;  ///< hedge_pos_ang only.
 };
 
+/// sensor_msgs/Image: rows of `step` bytes, in `encoding` (rgb8, bgr8, mono8, 16UC1, 32FC1, ...).
+struct Image {
+  Header header;
+  uint32_t height = 0, width = 0;
+  std::string encoding;
+  uint8_t is_bigendian = 0;
+  uint32_t step = 0;
+  std::vector<uint8_t> data;
+};
+
+/// sensor_msgs/CameraInfo (the parts a pinhole camera needs; the rest is read and kept).
+struct CameraInfo {
+  Header header;
+  uint32_t height = 0, width = 0;
+  std::string distortion_model;
+  std::vector<double> D;
+  std::array<double, 9> K{};   ///< Row-major: fx 0 cx; 0 fy cy; 0 0 1.
+  std::array<double, 9> R{};
+  std::array<double, 12> P{};
+  uint32_t binning_x = 0, binning_y = 0;
+  uint32_t roi_x_offset = 0, roi_y_offset = 0, roi_height = 0, roi_width = 0;
+  uint8_t roi_do_rectify = 0;
+};
+
 Imu decode_imu(const std::vector<uint8_t>& data);
+Image decode_image(const std::vector<uint8_t>& data);
+CameraInfo decode_camera_info(const std::vector<uint8_t>& data);
 Odometry decode_odometry(const std::vector<uint8_t>& data);
 PoseWithCovarianceStamped decode_pose_with_covariance(const std::vector<uint8_t>& data);
 TwistWithCovarianceStamped decode_twist_with_covariance(const std::vector<uint8_t>& data);
@@ -98,6 +124,8 @@ TfMessage decode_tf_message(const std::vector<uint8_t>& data);
 HedgePos decode_hedge_pos(const std::vector<uint8_t>& data, bool with_angle);
 
 std::vector<uint8_t> encode(const Imu& m);
+std::vector<uint8_t> encode(const Image& m);
+std::vector<uint8_t> encode(const CameraInfo& m);
 std::vector<uint8_t> encode(const Odometry& m);
 std::vector<uint8_t> encode(const PoseWithCovarianceStamped& m);
 std::vector<uint8_t> encode(const TwistWithCovarianceStamped& m);

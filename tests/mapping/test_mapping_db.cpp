@@ -12,6 +12,8 @@
 #include <thread>
 
 #include "core/error.hpp"
+#include "io/ros_msgs.hpp"
+#include "io/rosbag_writer.hpp"
 #include "io/trajectory_io.hpp"
 #include "mapping/mapper.hpp"
 #include "sim/camera_writer.hpp"
@@ -222,4 +224,80 @@ TEST(MapDatabase, FilesThatAreNotOurMapsAreRefusedWithAReason) {
 }
 
 }  // namespace
+/// The scan's camera as the D435i's ROS driver records it: bgr8 colour, 16UC1 depth in mm,
+/// CameraInfo, and the camera's mounting in /tf_static.
+Bag scan_as_bag(const Scan& s) {
+  const RgbdSequence seq = read_rgbd_sequence(s.dir.str());
+  const Calibration& c = s.sim.dataset.calibration;
+  Bag bag;
+  bag.connections[1] = {1, "/camera/color/image_raw", "sensor_msgs/Image", "*", ""};
+  bag.connections[2] = {2, "/camera/aligned_depth_to_color/image_raw", "sensor_msgs/Image", "*", ""};
+  bag.connections[3] = {3, "/camera/color/camera_info", "sensor_msgs/CameraInfo", "*", ""};
+  bag.connections[4] = {4, "/tf_static", "tf2_msgs/TFMessage", "*", ""};
+  ros::TfMessage tf;
+  ros::TransformStamped t;
+  t.header.frame_id = "base_link";
+  t.child_frame_id = "camera_color_optical_frame";
+  t.translation = c.T_base_camera.translation();
+  t.rotation = Eigen::Quaterniond(c.T_base_camera.linear());
+  tf.transforms.push_back(t);
+  bag.messages.push_back({4, 0.0, ros::encode(tf)});
+  ros::CameraInfo info;
+  info.width = static_cast<uint32_t>(c.camera.width);
+  info.height = static_cast<uint32_t>(c.camera.height);
+  info.K = {c.camera.fx, 0, c.camera.cx, 0, c.camera.fy, c.camera.cy, 0, 0, 1};
+  bag.messages.push_back({3, 0.0, ros::encode(info)});
+  for (const RgbdEntry& e : seq.frames) {
+    RgbdFrame f;
+    EXPECT_TRUE(load_frame(e, seq.depth_scale, f).ok);
+    ros::Image rgb;
+    rgb.header.stamp = e.t;
+    rgb.header.frame_id = "camera_color_optical_frame";
+    rgb.height = static_cast<uint32_t>(f.rgb.rows);
+    rgb.width = static_cast<uint32_t>(f.rgb.cols);
+    rgb.encoding = "bgr8";
+    rgb.step = rgb.width * 3;
+    rgb.data.assign(f.rgb.data, f.rgb.data + rgb.step * rgb.height);
+    bag.messages.push_back({1, e.t, ros::encode(rgb)});
+    ros::Image depth = rgb;
+    depth.header.stamp = e.t_depth;
+    depth.encoding = "16UC1";
+    depth.step = depth.width * 2;
+    cv::Mat mm;
+    f.depth.convertTo(mm, CV_16UC1, 1000.0);
+    depth.data.assign(mm.data, mm.data + depth.step * depth.height);
+    bag.messages.push_back({2, e.t_depth, ros::encode(depth)});
+  }
+  return bag;
+}
+
+int run_cli(const std::vector<std::string>& args) {
+  std::string cmd = fusionmap_binary();
+  for (const auto& a : args) cmd += " '" + a + "'";
+  return std::system((cmd + " > /dev/null 2>&1").c_str());
+}
+
+// A recorded camera maps from its bag exactly as from the dataset it was made of: the same nodes
+// and the same cloud, byte for byte, with the camera's mounting from /tf_static. (The memory
+// time threshold is off: with it, a loaded machine moves nodes to long-term memory at other
+// updates, as RTAB-Map does, and two runs differ.)
+TEST(MapFromBag, ARecordedCameraMapsLikeItsDataset) {
+  const Scan& s = scan();
+  test::TempDir out;
+  BagWriteOptions o;
+  o.compression = "lz4";
+  write_bag(out.file("camera.bag"), scan_as_bag(s), o);
+  const std::string odom = s.dir.file("gt.tum"), cfg = out.file("no_time.yaml");
+  test::write_file(cfg, "mapper:\n  memory: {time_threshold_ms: 0}\n");
+  ASSERT_EQ(run_cli({"map", s.dir.str(), "--odom", odom, "--config", cfg, "--out", out.file("from_dataset")}), 0);
+  ASSERT_EQ(run_cli({"map", out.file("camera.bag"), "--odom", odom, "--config", cfg, "--out", out.file("from_bag")}), 0);
+  const std::string a = test::read_file(out.file("from_dataset/cloud.ply")), b = test::read_file(out.file("from_bag/cloud.ply"));
+  EXPECT_GT(a.size(), 10000u);
+  EXPECT_EQ(a, b) << "the cloud from the bag differs from the dataset's";
+  EXPECT_EQ(test::read_file(out.file("from_dataset/optimized.tum")), test::read_file(out.file("from_bag/optimized.tum")));
+  const Calibration written = read_calibration(out.file("from_bag/bag_rgbd/calibration.yaml"));
+  // As the dataset's calibration.yaml has it (both are written to 6 decimals).
+  EXPECT_TRUE(written.T_base_camera.isApprox(read_calibration(s.dir.file("calibration.yaml")).T_base_camera, 1e-9));
+}
+
 }  // namespace fusionmap::mapping
