@@ -5,7 +5,7 @@
 #include <unistd.h>
 
 #include <cstdint>
-#include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <string>
 
@@ -13,8 +13,7 @@ namespace fusionmap::fuzz {
 
 /// A per-process scratch file with this suffix (readers pick the format by the name).
 inline std::string scratch(const std::string& suffix) {
-  const char* dir = std::getenv("TMPDIR");
-  return std::string(dir ? dir : "/tmp") + "/fusionmap_fuzz_" + std::to_string(::getpid()) + suffix;
+  return (std::filesystem::temp_directory_path() / ("fusionmap_fuzz_" + std::to_string(::getpid()) + suffix)).string();
 }
 
 inline std::string write_scratch(const uint8_t* data, std::size_t size, const std::string& suffix) {

@@ -35,7 +35,6 @@ printf '\x02ips:\n  hedge_address: 5\n  p_hedge_in_base: [0, 0, 0.3]\n  beacons:
   > "$C/fuzz_yaml/calibration"
 
 status=0
-export TMPDIR="${TMPDIR:-/tmp}"
 for t in "${TARGETS[@]}"; do
   log="build-fuzz/$t.log"
   if ./build-fuzz/bin/"$t" "$C/$t" -max_total_time="$EACH" -max_len=65536 -rss_limit_mb=2048 -timeout=10 \
