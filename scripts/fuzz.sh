@@ -3,12 +3,14 @@
 # (default 600) from seed corpora: fuzz/seeds/ plus files made from tests/data, config/ and
 # scenarios/. Prints each target's executions; exits non-zero on any finding (the reproducer is
 # left in build-fuzz/findings/).
-#   ./scripts/fuzz.sh [SECONDS]        (CI runs it with 60)
+#   ./scripts/fuzz.sh [SECONDS] [TARGET...]     (CI runs it with 60; the default is every target)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 EACH="${1:-600}"
 JOBS="${JOBS:-$(nproc)}"
 TARGETS=(fuzz_marvelmind fuzz_bag fuzz_csv fuzz_yaml)
+shift || true
+if [ $# -gt 0 ]; then TARGETS=("$@"); fi
 
 cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ -DFUSIONMAP_FUZZ=ON \
   -DFUSIONMAP_BUILD_TESTS=OFF -DFUSIONMAP_BUILD_BENCH=OFF > build-fuzz.log 2>&1 || { cat build-fuzz.log; exit 1; }
@@ -20,6 +22,7 @@ rm -rf "$C"
 mkdir -p "$C"/{fuzz_marvelmind,fuzz_bag,fuzz_csv,fuzz_yaml} build-fuzz/findings
 cp fuzz/seeds/marvelmind/* "$C/fuzz_marvelmind/"
 cp fuzz/seeds/csv/* "$C/fuzz_csv/"
+cp fuzz/seeds/yaml/* "$C/fuzz_yaml/"
 head -c 40000 tests/data/robot_localization/test2.bag > "$C/fuzz_bag/test2_head.bag"
 i=0
 for f in config/paper_robot.yaml config/robot_localization_test2.yaml scenarios/*.yaml; do

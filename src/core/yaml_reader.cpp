@@ -57,15 +57,22 @@ std::vector<YamlReader> YamlReader::sequence(const std::string& key) {
   return out;
 }
 
+/// A map key as text. Keys that are lists or maps (YAML's "? " complex keys) name no option: an
+/// error, not yaml-cpp's conversion exception (found by fuzz_yaml).
+std::string YamlReader::key_text(const YAML::Node& key) const {
+  if (!key.IsScalar()) throw error("<key>", "a key must be a plain name, not a list or a map");
+  return key.Scalar();
+}
+
 std::vector<std::string> YamlReader::keys() const {
   std::vector<std::string> out;
-  for (const auto& kv : node_) out.push_back(kv.first.as<std::string>());
+  for (const auto& kv : node_) out.push_back(key_text(kv.first));
   return out;
 }
 
 void YamlReader::finish() const {
   for (const auto& kv : node_) {
-    const std::string k = kv.first.as<std::string>();
+    const std::string k = key_text(kv.first);
     if (!used_.count(k)) throw error(k, "unknown key (misspelt, or not an option of this section)");
   }
 }

@@ -48,6 +48,7 @@ class YamlReader {
   }
 
  private:
+  std::string key_text(const YAML::Node& key) const;
   void convert(const std::string& key, const YAML::Node& n, double& out) const;
   void convert(const std::string& key, const YAML::Node& n, int& out) const;
   void convert(const std::string& key, const YAML::Node& n, uint64_t& out) const;

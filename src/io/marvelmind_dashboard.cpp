@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
 #include <fstream>
 #include <string_view>
 #include <vector>
@@ -29,7 +30,8 @@ struct Line {
   }
   int whole(std::size_t i, const char* what, int lo, int hi) const {
     const double v = num(i, what);
-    if (v != static_cast<double>(static_cast<long long>(v)) || v < lo || v > hi) {
+    // The range first: casting a double beyond an integer type's range is undefined (found by fuzz_csv).
+    if (!(v >= lo && v <= hi) || v != std::floor(v)) {
       throw ParseError(path, number, what, fmt::format("'{}' must be a whole number in [{}, {}]", fields[i], lo, hi));
     }
     return static_cast<int>(v);

@@ -40,6 +40,19 @@ TEST(YamlReader, UnknownKeyIsNamed) {
   EXPECT_NE(msg.find("unknown key"), std::string::npos) << msg;
 }
 
+// Found by fuzz_yaml: a complex key ("? " with a list or map) made finish() throw yaml-cpp's own
+// conversion exception, which no caller expects.
+TEST(YamlReader, AKeyThatIsNotANameIsAConfigError) {
+  YamlReader r = YamlReader::from_string("ips:\n  hedge_address: 5\n? [a, b]\n: 3\n", "cfg.yaml");
+  YamlReader ips = r.child("ips");
+  int a = 0;
+  ips.read("hedge_address", a);
+  ips.finish();
+  const std::string msg = error_of<ConfigError>([&] { r.finish(); });
+  EXPECT_NE(msg.find("a key must be a plain name"), std::string::npos) << msg;
+  EXPECT_THROW(r.keys(), ConfigError);
+}
+
 TEST(YamlReader, MalformedValueIsNamed) {
   YamlReader r = YamlReader::from_string("rate: fast\nvec: [1, 2]\n", "cfg.yaml");
   double rate = 0;

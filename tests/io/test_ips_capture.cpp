@@ -210,6 +210,12 @@ TEST(IpsCapture, DashboardErrorsNameTheLineAndField) {
   e = error_of([&] { read_dashboard_log(back); });
   EXPECT_NE(e.find("back.log:2"), std::string::npos) << e;
   EXPECT_NE(e.find("goes backwards"), std::string::npos) << e;
+  // Found by fuzz_csv: an address far beyond any integer was cast before its range was checked.
+  const std::string huge = tmp.file("huge.log");
+  write_text(huge, "1765700000100,0,1500,5,1.250,2.500,0.300,1,3.101,6666666666666666666666871,2.5\n");
+  e = error_of([&] { read_dashboard_log(huge); });
+  EXPECT_NE(e.find("huge.log:1"), std::string::npos) << e;
+  EXPECT_NE(e.find("beacon address"), std::string::npos) << e;
 }
 
 }  // namespace fusionmap
