@@ -31,10 +31,9 @@ bool parse_double(std::string_view s, double& out) {
   return res.ec == std::errc() && res.ptr == s.data() + s.size() && std::isfinite(out);
 }
 
-CsvReader::CsvReader(const std::string& path, std::vector<std::string> columns)
-    : path_(path), columns_(std::move(columns)), in_(path) {
-  if (!std::filesystem::exists(path)) throw Error(fmt::format("{}: file not found", path));
-  if (!in_) throw Error(fmt::format("{}: cannot open for reading", path));
+std::vector<std::string_view> CsvReader::read_header() {
+  if (!std::filesystem::exists(path_)) throw Error(fmt::format("{}: file not found", path_));
+  if (!in_) throw Error(fmt::format("{}: cannot open for reading", path_));
   std::vector<std::string_view> header;
   while (std::getline(in_, buf_)) {
     ++line_;
@@ -42,7 +41,13 @@ CsvReader::CsvReader(const std::string& path, std::vector<std::string> columns)
     split_fields(buf_, ',', header);
     break;
   }
-  if (header.empty()) throw ParseError(path, line_, "", "empty file: expected a header line");
+  if (header.empty()) throw ParseError(path_, line_, "", "empty file: expected a header line");
+  return header;
+}
+
+CsvReader::CsvReader(const std::string& path, std::vector<std::string> columns)
+    : path_(path), columns_(std::move(columns)), in_(path) {
+  const std::vector<std::string_view> header = read_header();
   if (header.size() != columns_.size()) {
     throw ParseError(path, line_, "", fmt::format("header has {} columns, expected {}: {}", header.size(),
                                                   columns_.size(), fmt::join(columns_, ",")));
@@ -57,16 +62,7 @@ CsvReader::CsvReader(const std::string& path, std::vector<std::string> columns)
 CsvReader::CsvReader(const std::string& path, const CsvLayouts& alternatives)
     : path_(path), in_(path) {
   const auto& layouts = alternatives.layouts;
-  if (!std::filesystem::exists(path)) throw Error(fmt::format("{}: file not found", path));
-  if (!in_) throw Error(fmt::format("{}: cannot open for reading", path));
-  std::vector<std::string_view> header;
-  while (std::getline(in_, buf_)) {
-    ++line_;
-    if (buf_.empty() || buf_[0] == '#' || buf_ == "\r") continue;
-    split_fields(buf_, ',', header);
-    break;
-  }
-  if (header.empty()) throw ParseError(path, line_, "", "empty file: expected a header line");
+  const std::vector<std::string_view> header = read_header();
   std::string expected;
   for (std::size_t k = 0; k < layouts.size(); ++k) {
     const auto& cols = layouts[k];

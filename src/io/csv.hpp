@@ -38,6 +38,8 @@ class CsvReader {
   [[nodiscard]] class ParseError error(std::size_t col, const std::string& why) const;
 
  private:
+  /// Opens the file's first non-comment line as the header (views into buf_); errors name the file.
+  std::vector<std::string_view> read_header();
   std::string path_;
   std::vector<std::string> columns_;
   std::size_t layout_ = 0;
