@@ -44,8 +44,6 @@ bool direct(const BagSource& src, int first, const Eigen::Matrix<double, C, 1>& 
   return true;
 }
 
-/// A covariance whose first entry is -1: the message does not provide that quantity.
-bool absent(const Eigen::Matrix3d& cov) { return std::abs(cov(0, 0) + 1.0) < 1e-9; }
 
 /// Whether a source's messages need taking into base_link (not for base_link itself or no transform found).
 bool needs(const Extrinsic& e) { return e.source != "base_link itself" && e.source != "identity (not found)"; }
@@ -108,9 +106,9 @@ void add_imu(BagInput& in, const BagSource& src, int sensor) {
     }
     ++run.messages;
     // sensor_msgs/Imu: a first covariance entry of -1 means "this part is not provided".
-    const bool has_orientation = !absent(imu.orientation_covariance);
-    const bool has_rates = !absent(imu.angular_velocity_covariance);
-    const bool has_accel = !absent(imu.linear_acceleration_covariance);
+    const bool has_orientation = !ros::covariance_absent(imu.orientation_covariance);
+    const bool has_rates = !ros::covariance_absent(imu.angular_velocity_covariance);
+    const bool has_accel = !ros::covariance_absent(imu.linear_acceleration_covariance);
     run.absent_imu_parts += !has_orientation + !has_rates + !has_accel;
     Measurement m;
     if (has_orientation &&
@@ -151,11 +149,7 @@ void add_pose(BagInput& in, const BagSource& src, int sensor) {
     Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
     T.linear() = p.orientation.normalized().toRotationMatrix();
     T.translation() = p.position;
-    if (!ext) {
-      ext = resolve_extrinsic(src.topic, "", in.cfg.base_link_frame, src.T_base_sensor, in.tf, std::nullopt);
-      in.run.extrinsics.push_back(*ext);
-    }
-    T = T * ext->T_base_sensor.inverse();
+    T = T * extrinsic(in, ext, src, "").T_base_sensor.inverse();
     Eigen::Matrix<double, 6, 1> z;
     z << T.translation(), rpy_from_quat(Eigen::Quaterniond(T.linear()));
     Measurement m;

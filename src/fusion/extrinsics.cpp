@@ -120,11 +120,9 @@ ros::Imu imu_in_base(const ros::Imu& m, const Eigen::Isometry3d& T_base_imu) {
   b.linear_acceleration = R * m.linear_acceleration - w.cross(w.cross(r));
   b.linear_acceleration_covariance = R * m.linear_acceleration_covariance * R.transpose();
   // Covariances flagged absent (-1 first entry) stay flagged.
-  if (std::abs(m.orientation_covariance(0, 0) + 1.0) < 1e-9) b.orientation_covariance = m.orientation_covariance;
-  if (std::abs(m.angular_velocity_covariance(0, 0) + 1.0) < 1e-9) b.angular_velocity_covariance = m.angular_velocity_covariance;
-  if (std::abs(m.linear_acceleration_covariance(0, 0) + 1.0) < 1e-9) {
-    b.linear_acceleration_covariance = m.linear_acceleration_covariance;
-  }
+  if (ros::covariance_absent(m.orientation_covariance)) b.orientation_covariance = m.orientation_covariance;
+  if (ros::covariance_absent(m.angular_velocity_covariance)) b.angular_velocity_covariance = m.angular_velocity_covariance;
+  if (ros::covariance_absent(m.linear_acceleration_covariance)) b.linear_acceleration_covariance = m.linear_acceleration_covariance;
   return b;
 }
 

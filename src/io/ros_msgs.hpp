@@ -6,6 +6,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -112,6 +113,10 @@ struct CameraInfo {
   uint32_t roi_x_offset = 0, roi_y_offset = 0, roi_height = 0, roi_width = 0;
   uint8_t roi_do_rectify = 0;
 };
+
+/// sensor_msgs/Imu's convention: a covariance whose first entry is -1 means the message does not
+/// provide that quantity.
+inline bool covariance_absent(const Eigen::Matrix3d& cov) { return std::abs(cov(0, 0) + 1.0) < 1e-9; }
 
 Imu decode_imu(const std::vector<uint8_t>& data);
 Image decode_image(const std::vector<uint8_t>& data);
