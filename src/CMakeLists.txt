@@ -59,6 +59,7 @@ target_link_libraries(fusionmap_eval PUBLIC fusionmap_io)
 
 add_library(fusionmap_fusion
   fusion/bag_fusion.cpp
+  fusion/bag_stream.cpp
   fusion/bag_measurements.cpp
   fusion/config.cpp
   fusion/config_checks.cpp

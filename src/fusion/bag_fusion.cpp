@@ -18,8 +18,6 @@ namespace {
 
 using S = Full3DState;
 
-enum class SourceKind { kOdometry, kImu, kPose, kTwist, kIps, kRange };
-
 void read_source(YamlReader r, BagSource& s, SourceKind kind) {
   r.require("topic", s.topic);
   if (s.topic.empty()) throw r.error("topic", "must name a topic");
@@ -91,15 +89,6 @@ void validate(const YamlReader& r, const BagFusionConfig& c) {
   }
 }
 
-/// The first direct measurement with a finite stamp, value and covariance (ms.size() if none).
-std::size_t initial_measurement(const std::vector<Measurement>& ms) {
-  for (std::size_t i = 0; i < ms.size(); ++i) {
-    const Measurement& m = ms[i];
-    if (m.kind == MeasKind::kDirect && std::isfinite(m.t) && m.z.allFinite() && m.R.allFinite()) return i;
-  }
-  return ms.size();
-}
-
 }  // namespace
 
 BagFusionConfig load_bag_fusion_config(const std::string& path) {
@@ -136,29 +125,17 @@ BagFusionConfig load_bag_fusion_config(const std::string& path) {
   return c;
 }
 
-BagFusionRun fuse_bag(const Bag& bag, const BagFusionConfig& cfg) {
-  BagFusionRun run;
-  std::vector<Measurement> ms;
-  std::vector<std::string> names;
-  const StaticTransforms tf(bag);
-  BagInput in{bag, cfg, tf, run, ms};
-  int sensor = 0;
-  using Builder = void (*)(BagInput&, const BagSource&, int);
-  const std::pair<const std::vector<BagSource>*, Builder> kinds[] = {
-      {&cfg.odometry, add_odometry}, {&cfg.imu, add_imu},  {&cfg.pose, add_pose},
-      {&cfg.twist, add_twist},       {&cfg.ips, add_hedge}, {&cfg.range, add_range}};
-  for (const auto& [sources, build] : kinds) {
-    for (const BagSource& src : *sources) {
-      names.push_back(src.topic);
-      build(in, src, sensor++);
-    }
+std::size_t initial_measurement(const std::vector<Measurement>& ms) {
+  for (std::size_t i = 0; i < ms.size(); ++i) {
+    const Measurement& m = ms[i];
+    if (m.kind == MeasKind::kDirect && std::isfinite(m.t) && m.z.allFinite() && m.R.allFinite()) return i;
   }
-  if (ms.empty()) throw Error("bag fusion: no message on the configured topics");
-  std::stable_sort(ms.begin(), ms.end(), process_before);
+  return ms.size();
+}
 
+std::unique_ptr<BagEngine> start_bag_engine(const BagFusionConfig& cfg, const Measurement& first) {
   // robot_localization initialises from its first measurement: the fused variables take the
-  // measured values and covariance; that measurement is not also used as a correction. Here it is
-  // the first direct one with finite values (a NaN would otherwise poison the state for good).
+  // measured values and covariance; that measurement is not also used as a correction.
   Vec<15> x0;
   Mat<15> P0 = Mat<15>::Zero(), Q = Mat<15>::Zero();
   for (int i = 0; i < 15; ++i) {
@@ -166,9 +143,6 @@ BagFusionRun fuse_bag(const Bag& bag, const BagFusionConfig& cfg) {
     P0(i, i) = cfg.initial_estimate_covariance[i];
     Q(i, i) = cfg.process_noise_covariance[i];
   }
-  const std::size_t i0 = initial_measurement(ms);
-  if (i0 == ms.size()) throw Error("bag fusion: no message gives a finite value to start the filter from");
-  const Measurement& first = ms[i0];
   for (int a = 0; a < first.z.size(); ++a) {
     x0[first.index[a]] = first.z[a];
     for (int b = 0; b < first.z.size(); ++b) P0(first.index[a], first.index[b]) = first.R(a, b);
@@ -176,29 +150,51 @@ BagFusionRun fuse_bag(const Bag& bag, const BagFusionConfig& cfg) {
   EngineOptions eo;
   eo.history_length_s = cfg.history_length;
   eo.max_time_jump_s = cfg.max_time_jump;
-  eo.sensor_names = names;
-  for (const auto* list : {&cfg.odometry, &cfg.imu, &cfg.pose, &cfg.twist, &cfg.ips, &cfg.range}) {
-    for (const auto& s : *list) eo.rejection_threshold.push_back(s.rejection_threshold);
+  for (const SourceRef& s : configured_sources(cfg)) {
+    eo.sensor_names.push_back(s.source->topic);
+    eo.rejection_threshold.push_back(s.source->rejection_threshold);
   }
-  FusionEngine<Full3DMotionModel> engine(eo);
-  engine.initialize(x0, P0, Q, first.t);
+  auto engine = std::make_unique<BagEngine>(eo);
+  engine->initialize(x0, P0, Q, first.t);
+  return engine;
+}
+
+BagFusionRun fuse_bag(const Bag& bag, const BagFusionConfig& cfg) {
+  BagFusionRun run;
+  std::vector<Measurement> ms;
+  const StaticTransforms tf(bag);
+  for (const SourceRef& ref : configured_sources(cfg)) {
+    SourceConverter convert(ref, cfg, tf);
+    for (const BagMessage* msg : bag.on_topic(ref.source->topic)) {
+      const BagConnection& c = bag.connections.at(msg->connection);
+      convert.convert({msg->data, c.type, c.definition, msg->t_record}, run, ms);
+    }
+  }
+  if (ms.empty()) throw Error("bag fusion: no message on the configured topics");
+  std::stable_sort(ms.begin(), ms.end(), process_before);
+
+  // The first direct measurement with finite values starts the filter (a NaN would otherwise
+  // poison the state for good).
+  const std::size_t i0 = initial_measurement(ms);
+  if (i0 == ms.size()) throw Error("bag fusion: no message gives a finite value to start the filter from");
+  const std::unique_ptr<BagEngine> engine = start_bag_engine(cfg, ms[i0]);
 
   const double period = 1.0 / cfg.frequency;
-  long k = static_cast<long>(std::ceil(first.t / period));
+  long k = static_cast<long>(std::ceil(ms[i0].t / period));
   auto emit = [&](double t) {
     Vec<15> x;
     Mat<15> P;
-    engine.estimate_at(t, x, P);
+    engine->estimate_at(t, x, P);
     run.filtered.push_back({t, x.segment<3>(S::kX), quat_from_rpy(x[S::kRoll], x[S::kPitch], x[S::kYaw])});
   };
   for (std::size_t i = i0 + 1; i < ms.size(); ++i) {
     while (k * period < ms[i].t) emit(static_cast<double>(k++) * period);
-    engine.push(ms[i]);
+    engine->push(ms[i]);
   }
-  run.final_state = engine.ekf().x();
-  run.final_covariance = engine.ekf().P();
-  run.final_time = engine.time();
-  run.stats = engine.stats();
+  run.final_state = engine->ekf().x();
+  run.final_covariance = engine->ekf().P();
+  run.final_time = engine->time();
+  run.stats = engine->stats();
   return run;
 }
 

@@ -10,6 +10,7 @@
 #include <Eigen/Geometry>
 #include <array>
 #include <map>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -75,9 +76,21 @@ struct BagFusionRun {
   long ips_invalid = 0;                ///< hedge_pos messages flagged "coordinates not valid": skipped.
   long ranges_out_of_limits = 0;       ///< Range messages outside [min_range, max_range]: skipped.
   long messages = 0;
+  long unstamped_before_start = 0;     ///< BagFusionStream: measurements with a non-finite stamp before the filter started, dropped.
   std::vector<Extrinsic> extrinsics;   ///< Each source's mounting transform and where it came from.
 };
 
 BagFusionRun fuse_bag(const Bag& bag, const BagFusionConfig& cfg);
+
+using BagEngine = FusionEngine<Full3DMotionModel>;
+
+/// The index of the first direct measurement with a finite stamp, value and covariance
+/// (ms.size() if none): the one that starts the filter.
+std::size_t initial_measurement(const std::vector<Measurement>& ms);
+
+/// The engine started from `first`, as robot_localization starts from its first measurement:
+/// the fused variables take its values and covariance, the others initial_state and
+/// initial_estimate_covariance. `first` is not also applied as a correction.
+std::unique_ptr<BagEngine> start_bag_engine(const BagFusionConfig& cfg, const Measurement& first);
 
 }  // namespace fusionmap::fusion

@@ -48,16 +48,6 @@ bool direct(const BagSource& src, int first, const Eigen::Matrix<double, C, 1>& 
 /// Whether a source's messages need taking into base_link (not for base_link itself or no transform found).
 bool needs(const Extrinsic& e) { return e.source != "base_link itself" && e.source != "identity (not found)"; }
 
-/// The source's transform, resolved on its first message's frame and recorded for the output.
-const Extrinsic& extrinsic(BagInput& in, std::optional<Extrinsic>& ext, const BagSource& src, const std::string& frame,
-                           const std::optional<Eigen::Isometry3d>& from_calibration = std::nullopt) {
-  if (!ext) {
-    ext = resolve_extrinsic(src.topic, frame, in.cfg.base_link_frame, src.T_base_sensor, in.tf, from_calibration);
-    in.run.extrinsics.push_back(*ext);
-  }
-  return *ext;
-}
-
 /// A measurement of a model kind (not kDirect) with a diagonal covariance.
 Measurement model_measurement(MeasKind kind, double t, int sensor, int channel, uint64_t seq, const MeasVec& z, double var) {
   Measurement m;
@@ -73,181 +63,195 @@ Measurement model_measurement(MeasKind kind, double t, int sensor, int channel, 
 
 }  // namespace
 
-void add_odometry(BagInput& in, const BagSource& src, int sensor) {
-  uint64_t seq = 0;
-  std::optional<Extrinsic> ext;
-  for (const BagMessage* msg : in.bag.on_topic(src.topic)) {
-    ros::Odometry o = ros::decode_odometry(msg->data);
-    if (needs(extrinsic(in, ext, src, o.child_frame_id))) o = odometry_in_base(o, ext->T_base_sensor);
-    ++in.run.messages;
-    Measurement m;
-    Eigen::Matrix<double, 6, 1> pose;
-    pose << o.position, rpy_from_quat(o.orientation);
-    if (direct<6>(src, kRlX, pose, o.pose_covariance, o.header.stamp, sensor, 0, seq, m, in.run.covariance_repairs)) {
-      in.out.push_back(m);
-    }
-    Eigen::Matrix<double, 6, 1> twist;
-    twist << o.linear, o.angular;
-    if (direct<6>(src, kRlVx, twist, o.twist_covariance, o.header.stamp, sensor, 1, seq, m, in.run.covariance_repairs)) {
-      in.out.push_back(m);
-    }
-    ++seq;
+std::vector<SourceRef> configured_sources(const BagFusionConfig& cfg) {
+  const std::pair<const std::vector<BagSource>*, SourceKind> lists[] = {
+      {&cfg.odometry, SourceKind::kOdometry}, {&cfg.imu, SourceKind::kImu}, {&cfg.pose, SourceKind::kPose},
+      {&cfg.twist, SourceKind::kTwist},       {&cfg.ips, SourceKind::kIps}, {&cfg.range, SourceKind::kRange}};
+  std::vector<SourceRef> out;
+  for (const auto& [list, kind] : lists) {
+    for (const BagSource& s : *list) out.push_back({kind, &s, static_cast<int>(out.size())});
+  }
+  return out;
+}
+
+SourceConverter::SourceConverter(const SourceRef& ref, const BagFusionConfig& cfg, const StaticTransforms& tf)
+    : ref_(ref), cfg_(cfg), tf_(tf) {}
+
+const Extrinsic& SourceConverter::extrinsic(BagFusionRun& run, const std::string& frame,
+                                            const std::optional<Eigen::Isometry3d>& from_calibration) {
+  if (!ext_) {
+    const BagSource& src = *ref_.source;
+    ext_ = resolve_extrinsic(src.topic, frame, cfg_.base_link_frame, src.T_base_sensor, tf_, from_calibration);
+    run.extrinsics.push_back(*ext_);
+  }
+  return *ext_;
+}
+
+void SourceConverter::convert(const SourceMessage& msg, BagFusionRun& run, std::vector<Measurement>& out) {
+  switch (ref_.kind) {
+    case SourceKind::kOdometry: odometry(msg, run, out); break;
+    case SourceKind::kImu: imu(msg, run, out); break;
+    case SourceKind::kPose: pose(msg, run, out); break;
+    case SourceKind::kTwist: twist(msg, run, out); break;
+    case SourceKind::kIps: hedge(msg, run, out); break;
+    case SourceKind::kRange: range(msg, run, out); break;
+  }
+  ++seq_;
+}
+
+void SourceConverter::odometry(const SourceMessage& msg, BagFusionRun& run, std::vector<Measurement>& out) {
+  const BagSource& src = *ref_.source;
+  ros::Odometry o = ros::decode_odometry(msg.data);
+  if (needs(extrinsic(run, o.child_frame_id))) o = odometry_in_base(o, ext_->T_base_sensor);
+  ++run.messages;
+  Measurement m;
+  Eigen::Matrix<double, 6, 1> pose;
+  pose << o.position, rpy_from_quat(o.orientation);
+  if (direct<6>(src, kRlX, pose, o.pose_covariance, o.header.stamp, ref_.sensor, 0, seq_, m, run.covariance_repairs)) {
+    out.push_back(m);
+  }
+  Eigen::Matrix<double, 6, 1> twist;
+  twist << o.linear, o.angular;
+  if (direct<6>(src, kRlVx, twist, o.twist_covariance, o.header.stamp, ref_.sensor, 1, seq_, m, run.covariance_repairs)) {
+    out.push_back(m);
   }
 }
 
-void add_imu(BagInput& in, const BagSource& src, int sensor) {
-  uint64_t seq = 0;
-  std::optional<Extrinsic> ext;
-  BagFusionRun& run = in.run;
-  for (const BagMessage* msg : in.bag.on_topic(src.topic)) {
-    ros::Imu imu = ros::decode_imu(msg->data);
-    if (needs(extrinsic(in, ext, src, imu.header.frame_id, in.cfg.calibration_T_base_imu))) {
-      imu = imu_in_base(imu, ext->T_base_sensor);
+void SourceConverter::imu(const SourceMessage& msg, BagFusionRun& run, std::vector<Measurement>& out) {
+  const BagSource& src = *ref_.source;
+  ros::Imu imu = ros::decode_imu(msg.data);
+  if (needs(extrinsic(run, imu.header.frame_id, cfg_.calibration_T_base_imu))) {
+    imu = imu_in_base(imu, ext_->T_base_sensor);
+  }
+  ++run.messages;
+  // sensor_msgs/Imu: a first covariance entry of -1 means "this part is not provided".
+  const bool has_orientation = !ros::covariance_absent(imu.orientation_covariance);
+  const bool has_rates = !ros::covariance_absent(imu.angular_velocity_covariance);
+  const bool has_accel = !ros::covariance_absent(imu.linear_acceleration_covariance);
+  run.absent_imu_parts += !has_orientation + !has_rates + !has_accel;
+  const double t = imu.header.stamp;
+  const int sensor = ref_.sensor;
+  Measurement m;
+  if (has_orientation && direct<3>(src, kRlRoll, rpy_from_quat(imu.orientation.normalized()),
+                                   imu.orientation_covariance, t, sensor, 0, seq_, m, run.covariance_repairs)) {
+    out.push_back(m);
+  }
+  if (has_rates && direct<3>(src, kRlVroll, imu.angular_velocity, imu.angular_velocity_covariance, t, sensor, 1, seq_,
+                             m, run.covariance_repairs)) {
+    out.push_back(m);
+  }
+  Eigen::Vector3d acc = imu.linear_acceleration;
+  if (src.remove_gravitational_acceleration && has_orientation) {
+    // Gravity's reaction as the IMU sees it, from the message's own orientation.
+    acc -= imu.orientation.normalized().conjugate() * Eigen::Vector3d(0, 0, cfg_.gravitational_acceleration);
+  }
+  if (has_accel &&
+      direct<3>(src, kRlAx, acc, imu.linear_acceleration_covariance, t, sensor, 2, seq_, m, run.covariance_repairs)) {
+    if (src.remove_gravitational_acceleration && !has_orientation) {
+      // No orientation in the message: gravity comes off through the filter's own roll and
+      // pitch (robot_localization uses its state's orientation the same way).
+      m.kind = MeasKind::kAccelGravity;
+      m.gravity_mps2 = cfg_.gravitational_acceleration;
     }
-    ++run.messages;
-    // sensor_msgs/Imu: a first covariance entry of -1 means "this part is not provided".
-    const bool has_orientation = !ros::covariance_absent(imu.orientation_covariance);
-    const bool has_rates = !ros::covariance_absent(imu.angular_velocity_covariance);
-    const bool has_accel = !ros::covariance_absent(imu.linear_acceleration_covariance);
-    run.absent_imu_parts += !has_orientation + !has_rates + !has_accel;
-    Measurement m;
-    if (has_orientation &&
-        direct<3>(src, kRlRoll, rpy_from_quat(imu.orientation.normalized()), imu.orientation_covariance,
-                  imu.header.stamp, sensor, 0, seq, m, run.covariance_repairs)) {
-      in.out.push_back(m);
-    }
-    if (has_rates && direct<3>(src, kRlVroll, imu.angular_velocity, imu.angular_velocity_covariance, imu.header.stamp,
-                               sensor, 1, seq, m, run.covariance_repairs)) {
-      in.out.push_back(m);
-    }
-    Eigen::Vector3d acc = imu.linear_acceleration;
-    if (src.remove_gravitational_acceleration && has_orientation) {
-      // Gravity's reaction as the IMU sees it, from the message's own orientation.
-      acc -= imu.orientation.normalized().conjugate() * Eigen::Vector3d(0, 0, in.cfg.gravitational_acceleration);
-    }
-    if (has_accel && direct<3>(src, kRlAx, acc, imu.linear_acceleration_covariance, imu.header.stamp, sensor, 2, seq, m,
-                               run.covariance_repairs)) {
-      if (src.remove_gravitational_acceleration && !has_orientation) {
-        // No orientation in the message: gravity comes off through the filter's own roll and
-        // pitch (robot_localization uses its state's orientation the same way).
-        m.kind = MeasKind::kAccelGravity;
-        m.gravity_mps2 = in.cfg.gravitational_acceleration;
-      }
-      in.out.push_back(m);
-    }
-    ++seq;
+    out.push_back(m);
   }
 }
 
-void add_pose(BagInput& in, const BagSource& src, int sensor) {
-  uint64_t seq = 0;
-  std::optional<Extrinsic> ext;
-  for (const BagMessage* msg : in.bag.on_topic(src.topic)) {
-    const ros::PoseWithCovarianceStamped p = ros::decode_pose_with_covariance(msg->data);
-    ++in.run.messages;
-    // The pose is of the sensor in header.frame_id; base_link's is T_world_sensor T_base_sensor^-1.
-    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-    T.linear() = p.orientation.normalized().toRotationMatrix();
-    T.translation() = p.position;
-    T = T * extrinsic(in, ext, src, "").T_base_sensor.inverse();
-    Eigen::Matrix<double, 6, 1> z;
-    z << T.translation(), rpy_from_quat(Eigen::Quaterniond(T.linear()));
-    Measurement m;
-    if (direct<6>(src, kRlX, z, p.covariance, p.header.stamp, sensor, 0, seq++, m, in.run.covariance_repairs)) {
-      in.out.push_back(m);
-    }
+void SourceConverter::pose(const SourceMessage& msg, BagFusionRun& run, std::vector<Measurement>& out) {
+  const ros::PoseWithCovarianceStamped p = ros::decode_pose_with_covariance(msg.data);
+  ++run.messages;
+  // The pose is of the sensor in header.frame_id; base_link's is T_world_sensor T_base_sensor^-1.
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = p.orientation.normalized().toRotationMatrix();
+  T.translation() = p.position;
+  T = T * extrinsic(run, "").T_base_sensor.inverse();
+  Eigen::Matrix<double, 6, 1> z;
+  z << T.translation(), rpy_from_quat(Eigen::Quaterniond(T.linear()));
+  Measurement m;
+  if (direct<6>(*ref_.source, kRlX, z, p.covariance, p.header.stamp, ref_.sensor, 0, seq_, m, run.covariance_repairs)) {
+    out.push_back(m);
   }
 }
 
-void add_twist(BagInput& in, const BagSource& src, int sensor) {
-  uint64_t seq = 0;
-  std::optional<Extrinsic> ext;
-  for (const BagMessage* msg : in.bag.on_topic(src.topic)) {
-    const ros::TwistWithCovarianceStamped t = ros::decode_twist_with_covariance(msg->data);
-    ++in.run.messages;
-    // As an odometry message's twist, in its header's frame.
-    ros::Odometry o;
-    o.header = t.header;
-    o.child_frame_id = t.header.frame_id;
-    o.linear = t.linear;
-    o.angular = t.angular;
-    o.twist_covariance = t.covariance;
-    if (needs(extrinsic(in, ext, src, t.header.frame_id))) o = odometry_in_base(o, ext->T_base_sensor);
-    Eigen::Matrix<double, 6, 1> z;
-    z << o.linear, o.angular;
-    Measurement m;
-    if (direct<6>(src, kRlVx, z, o.twist_covariance, t.header.stamp, sensor, 1, seq++, m, in.run.covariance_repairs)) {
-      in.out.push_back(m);
-    }
+void SourceConverter::twist(const SourceMessage& msg, BagFusionRun& run, std::vector<Measurement>& out) {
+  const ros::TwistWithCovarianceStamped t = ros::decode_twist_with_covariance(msg.data);
+  ++run.messages;
+  // As an odometry message's twist, in its header's frame.
+  ros::Odometry o;
+  o.header = t.header;
+  o.child_frame_id = t.header.frame_id;
+  o.linear = t.linear;
+  o.angular = t.angular;
+  o.twist_covariance = t.covariance;
+  if (needs(extrinsic(run, t.header.frame_id))) o = odometry_in_base(o, ext_->T_base_sensor);
+  Eigen::Matrix<double, 6, 1> z;
+  z << o.linear, o.angular;
+  Measurement m;
+  if (direct<6>(*ref_.source, kRlVx, z, o.twist_covariance, t.header.stamp, ref_.sensor, 1, seq_, m,
+                run.covariance_repairs)) {
+    out.push_back(m);
   }
 }
 
-void add_hedge(BagInput& in, const BagSource& src, int sensor) {
-  uint64_t seq = 0;
-  std::optional<Extrinsic> ext;
-  for (const BagMessage* msg : in.bag.on_topic(src.topic)) {
-    const BagConnection& c = in.bag.connections.at(msg->connection);
-    const bool with_angle = c.type.find("hedge_pos_ang") != std::string::npos;
-    if (!with_angle && c.type.find("hedge_pos_a") == std::string::npos) {
-      throw Error(fmt::format("bag fusion: ips source {} has messages of type {}, not marvelmind_nav/hedge_pos_a or "
-                              "hedge_pos_ang", src.topic, c.type));
-    }
-    if (seq == 0) ros::check_hedge_pos_definition(c.definition, with_angle, src.topic);
-    const ros::HedgePos h = ros::decode_hedge_pos(msg->data, with_angle);
-    ++in.run.messages;
-    if (h.flags & 0x01) {
-      ++in.run.ips_invalid;
-      continue;
-    }
-    // The message has no header: its time is when the bag recorded it; timestamp_ms is the device's.
-    const double t = msg->t_record;
-    const Extrinsic& e = extrinsic(in, ext, src, "");
-    if (src.config[kRlX] || src.config[kRlY]) {
-      Measurement m = model_measurement(MeasKind::kIpsPosition, t, sensor, 0, seq, Eigen::Vector2d(h.x_m, h.y_m),
-                                        src.noise_m * src.noise_m);
-      m.lever = e.T_base_sensor.translation();
-      in.out.push_back(m);
-    }
-    // Paired beacons: the axis heading, in degrees, minus the axis's yaw on the robot.
-    if (with_angle && src.config[kRlYaw]) {
-      const double yaw = wrap_angle(*h.angle_deg * kPi / 180.0 - rpy_from_quat(Eigen::Quaterniond(e.T_base_sensor.linear())).z());
-      Measurement m = model_measurement(MeasKind::kDirect, t, sensor, 1, seq, MeasVec::Constant(1, yaw),
-                                        src.heading_noise_rad * src.heading_noise_rad);
-      m.index[0] = kRlYaw;
-      in.out.push_back(m);
-    }
-    ++seq;
+void SourceConverter::hedge(const SourceMessage& msg, BagFusionRun& run, std::vector<Measurement>& out) {
+  const BagSource& src = *ref_.source;
+  const bool with_angle = msg.type.find("hedge_pos_ang") != std::string::npos;
+  if (!with_angle && msg.type.find("hedge_pos_a") == std::string::npos) {
+    throw Error(fmt::format("bag fusion: ips source {} has messages of type {}, not marvelmind_nav/hedge_pos_a or "
+                            "hedge_pos_ang", src.topic, msg.type));
+  }
+  if (seq_ == 0) ros::check_hedge_pos_definition(msg.definition, with_angle, src.topic);
+  const ros::HedgePos h = ros::decode_hedge_pos(msg.data, with_angle);
+  ++run.messages;
+  if (h.flags & 0x01) {
+    ++run.ips_invalid;
+    return;
+  }
+  // The message has no header: its time is when it was recorded (or received); timestamp_ms is
+  // the device's clock.
+  const double t = msg.t_receipt;
+  const Extrinsic& e = extrinsic(run, "");
+  if (src.config[kRlX] || src.config[kRlY]) {
+    Measurement m = model_measurement(MeasKind::kIpsPosition, t, ref_.sensor, 0, seq_, Eigen::Vector2d(h.x_m, h.y_m),
+                                      src.noise_m * src.noise_m);
+    m.lever = e.T_base_sensor.translation();
+    out.push_back(m);
+  }
+  // Paired beacons: the axis heading, in degrees, minus the axis's yaw on the robot.
+  if (with_angle && src.config[kRlYaw]) {
+    const double yaw =
+        wrap_angle(*h.angle_deg * kPi / 180.0 - rpy_from_quat(Eigen::Quaterniond(e.T_base_sensor.linear())).z());
+    Measurement m = model_measurement(MeasKind::kDirect, t, ref_.sensor, 1, seq_, MeasVec::Constant(1, yaw),
+                                      src.heading_noise_rad * src.heading_noise_rad);
+    m.index[0] = kRlYaw;
+    out.push_back(m);
   }
 }
 
-void add_range(BagInput& in, const BagSource& src, int sensor) {
-  uint64_t seq = 0;
-  std::optional<Extrinsic> ext;
-  std::map<std::string, int> channel_of;
-  for (const BagMessage* msg : in.bag.on_topic(src.topic)) {
-    const ros::Range r = ros::decode_range(msg->data);
-    ++in.run.messages;
-    if (!(r.range >= r.min_range && r.range <= r.max_range)) {
-      ++in.run.ranges_out_of_limits;
-      continue;
-    }
-    // The anchor is the message's frame: from the config, else from /tf_static.
-    Eigen::Vector3d anchor;
-    if (auto it = src.anchors.find(r.header.frame_id); it != src.anchors.end()) {
-      anchor = it->second;
-    } else if (auto T = in.tf.lookup(in.cfg.world_frame, r.header.frame_id)) {
-      anchor = T->translation();
-    } else {
-      throw Error(fmt::format("bag fusion: range source {}: anchor frame '{}' is neither in its anchors nor in the "
-                              "bag's /tf_static from '{}'", src.topic, r.header.frame_id, in.cfg.world_frame));
-    }
-    const int channel = channel_of.emplace(r.header.frame_id, static_cast<int>(channel_of.size())).first->second;
-    Measurement m = model_measurement(MeasKind::kRange, r.header.stamp, sensor, channel, seq++,
-                                      MeasVec::Constant(1, r.range), src.noise_m * src.noise_m);
-    m.anchor = anchor;
-    m.lever = extrinsic(in, ext, src, "").T_base_sensor.translation();
-    in.out.push_back(m);
+void SourceConverter::range(const SourceMessage& msg, BagFusionRun& run, std::vector<Measurement>& out) {
+  const BagSource& src = *ref_.source;
+  const ros::Range r = ros::decode_range(msg.data);
+  ++run.messages;
+  if (!(r.range >= r.min_range && r.range <= r.max_range)) {
+    ++run.ranges_out_of_limits;
+    return;
   }
+  // The anchor is the message's frame: from the config, else from /tf_static.
+  Eigen::Vector3d anchor;
+  if (auto it = src.anchors.find(r.header.frame_id); it != src.anchors.end()) {
+    anchor = it->second;
+  } else if (auto T = tf_.lookup(cfg_.world_frame, r.header.frame_id)) {
+    anchor = T->translation();
+  } else {
+    throw Error(fmt::format("bag fusion: range source {}: anchor frame '{}' is neither in its anchors nor in the "
+                            "/tf_static transforms from '{}'", src.topic, r.header.frame_id, cfg_.world_frame));
+  }
+  const int channel = channel_of_.emplace(r.header.frame_id, static_cast<int>(channel_of_.size())).first->second;
+  Measurement m = model_measurement(MeasKind::kRange, r.header.stamp, ref_.sensor, channel, seq_,
+                                    MeasVec::Constant(1, r.range), src.noise_m * src.noise_m);
+  m.anchor = anchor;
+  m.lever = extrinsic(run, "").T_base_sensor.translation();
+  out.push_back(m);
 }
 
 }  // namespace fusionmap::fusion

@@ -1,6 +1,12 @@
 #pragma once
-// Measurements from a bag's messages, one builder per message type, each taking its messages into
-// base_link with the source's mounting (fusion/extrinsics.hpp). Used by fuse_bag.
+// Measurements from ROS messages, one message at a time, one converter per configured source,
+// each taking its messages into base_link with the source's mounting (fusion/extrinsics.hpp).
+// fuse_bag feeds it a bag's messages; the ROS node (src/ros/) feeds it what it receives, so both
+// read a message with the same code.
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
 #include <vector>
 
 #include "fusion/bag_fusion.hpp"
@@ -8,21 +14,52 @@
 
 namespace fusionmap::fusion {
 
-/// What every builder needs: the bag, the config, the static transforms, and where to put its
-/// results.
-struct BagInput {
-  const Bag& bag;
-  const BagFusionConfig& cfg;
-  const StaticTransforms& tf;
-  BagFusionRun& run;
-  std::vector<Measurement>& out;
+enum class SourceKind { kOdometry, kImu, kPose, kTwist, kIps, kRange };
+
+/// A configured source and its sensor index (its place in the config's source order).
+struct SourceRef {
+  SourceKind kind;
+  const BagSource* source;
+  int sensor;
 };
 
-void add_odometry(BagInput& in, const BagSource& src, int sensor);
-void add_imu(BagInput& in, const BagSource& src, int sensor);
-void add_pose(BagInput& in, const BagSource& src, int sensor);
-void add_twist(BagInput& in, const BagSource& src, int sensor);
-void add_hedge(BagInput& in, const BagSource& src, int sensor);
-void add_range(BagInput& in, const BagSource& src, int sensor);
+/// Every configured source in sensor order: odometry, imu, pose, twist, ips, range lists.
+std::vector<SourceRef> configured_sources(const BagFusionConfig& cfg);
+
+/// One serialised message as a bag stores it and a ROS subscriber receives it.
+struct SourceMessage {
+  const std::vector<uint8_t>& data;
+  const std::string& type;        ///< e.g. "sensor_msgs/Imu".
+  const std::string& definition;  ///< The publisher's message definition (checked for hedge_pos).
+  double t_receipt;               ///< When it was recorded or received, s (stamps header-less messages).
+};
+
+/// One source's messages into measurements, in arrival order: per-source sequence numbers, the
+/// mounting resolved on the first message, one channel per range anchor.
+class SourceConverter {
+ public:
+  SourceConverter(const SourceRef& ref, const BagFusionConfig& cfg, const StaticTransforms& tf);
+  /// Appends the message's measurements to `out` and counts it in `run` (messages, repairs,
+  /// skips, and the source's mounting on its first message). Throws Error on a message of the
+  /// wrong type or an anchor it cannot place.
+  void convert(const SourceMessage& msg, BagFusionRun& run, std::vector<Measurement>& out);
+
+ private:
+  const Extrinsic& extrinsic(BagFusionRun& run, const std::string& frame,
+                             const std::optional<Eigen::Isometry3d>& from_calibration = std::nullopt);
+  void odometry(const SourceMessage& msg, BagFusionRun& run, std::vector<Measurement>& out);
+  void imu(const SourceMessage& msg, BagFusionRun& run, std::vector<Measurement>& out);
+  void pose(const SourceMessage& msg, BagFusionRun& run, std::vector<Measurement>& out);
+  void twist(const SourceMessage& msg, BagFusionRun& run, std::vector<Measurement>& out);
+  void hedge(const SourceMessage& msg, BagFusionRun& run, std::vector<Measurement>& out);
+  void range(const SourceMessage& msg, BagFusionRun& run, std::vector<Measurement>& out);
+
+  SourceRef ref_;
+  const BagFusionConfig& cfg_;
+  const StaticTransforms& tf_;
+  uint64_t seq_ = 0;                     ///< Per-source message count (the measurements' seq).
+  std::optional<Extrinsic> ext_;         ///< Resolved on the first message.
+  std::map<std::string, int> channel_of_;  ///< range sources: one channel per anchor frame.
+};
 
 }  // namespace fusionmap::fusion

@@ -36,12 +36,14 @@ std::optional<Eigen::Isometry3d> read_T_base_sensor(YamlReader& r) {
   return to_isometry(xyz, quat_from_rpy(rpy.x(), rpy.y(), rpy.z()));
 }
 
-StaticTransforms::StaticTransforms(const Bag& bag) {
-  for (const BagMessage* m : bag.on_topic("/tf_static")) {
-    for (const ros::TransformStamped& t : ros::decode_tf_message(m->data).transforms) {
-      edges_.push_back({t.header.frame_id, t.child_frame_id, to_isometry(t.translation, t.rotation)});
-    }
+void StaticTransforms::add_static(const ros::TfMessage& m) {
+  for (const ros::TransformStamped& t : m.transforms) {
+    edges_.push_back({t.header.frame_id, t.child_frame_id, to_isometry(t.translation, t.rotation)});
   }
+}
+
+StaticTransforms::StaticTransforms(const Bag& bag) {
+  for (const BagMessage* m : bag.on_topic("/tf_static")) add_static(ros::decode_tf_message(m->data));
   // /tf: a parent-child pair whose transform never changes is a static frame broadcast there.
   std::map<std::pair<std::string, std::string>, std::pair<Eigen::Isometry3d, bool>> dynamic;
   for (const BagMessage* m : bag.on_topic("/tf")) {

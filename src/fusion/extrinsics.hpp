@@ -25,7 +25,10 @@ std::optional<Eigen::Isometry3d> read_T_base_sensor(YamlReader& r);
 /// value stays the same (within 1e-9) throughout the bag.
 class StaticTransforms {
  public:
+  StaticTransforms() = default;
   explicit StaticTransforms(const Bag& bag);
+  /// Adds the transforms of one /tf_static message (live input receives them one by one).
+  void add_static(const ros::TfMessage& m);
   /// The pose of `frame` in `base` (T_base_frame), chaining transforms either way; empty when
   /// the two are not connected.
   std::optional<Eigen::Isometry3d> lookup(const std::string& base, const std::string& frame) const;
