@@ -75,6 +75,7 @@ add_library(fusionmap_fusion
   fusion/simd_kernels.cpp
   fusion/smoother.cpp
   fusion/relative_motion.cpp
+  fusion/rl_params.cpp
   fusion/stamp_dejitter.cpp
   fusion/wheel_odometry.cpp)
 target_link_libraries(fusionmap_fusion PUBLIC fusionmap_io)

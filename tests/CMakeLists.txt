@@ -30,7 +30,7 @@ fusionmap_test(test_fusion_engine fusion/test_engine.cpp fusion/test_engine_edge
 fusionmap_test(test_fusion_accuracy fusion/test_accuracy.cpp fusion/test_smoothing_bound.cpp fusion/test_heading.cpp fusion/test_paired_heading.cpp fusion/test_sensor_subsets.cpp fusion/test_stamp_dejitter.cpp)
 fusionmap_test(test_fusion_consistency fusion/test_consistency.cpp fusion/test_smoother.cpp)
 fusionmap_test(test_fusion_bag fusion/test_rl_bag.cpp fusion/test_bag_extrinsics.cpp fusion/test_bag_sources.cpp
-               fusion/test_bag_stream.cpp)
+               fusion/test_bag_stream.cpp fusion/test_rl_params.cpp)
 fusionmap_test(test_vo vo/test_vo_real.cpp vo/test_vo_sim.cpp)
 target_link_libraries(test_vo PRIVATE fusionmap_vo)
 fusionmap_test(test_mapping mapping/test_mapping_parts.cpp mapping/test_mapping_runs.cpp mapping/test_pose_graph.cpp mapping/test_mapping_loop.cpp mapping/test_mapping_db.cpp mapping/test_mapping_scan.cpp mapping/test_rtabmap_params.cpp)

@@ -51,26 +51,29 @@ void read_source(YamlReader r, BagSource& s, SourceKind kind) {
   }
   s.T_base_sensor = read_T_base_sensor(r);
   r.finish();
-  using L = std::initializer_list<int>;
-  const L all = {kRlX, kRlY, kRlZ, kRlRoll, kRlPitch, kRlYaw, kRlVx, kRlVy, kRlVz, kRlVroll, kRlVpitch, kRlVyaw, kRlAx,
-                 kRlAy, kRlAz};
+  check_source_mask(r.file(), r.path("config"), s.config, kind);
+}
+
+}  // namespace
+
+void check_source_mask(const std::string& file, const std::string& key, const std::array<bool, kRlCount>& mask,
+                       SourceKind kind) {
   switch (kind) {
-    case SourceKind::kOdometry: check_mask(r.file(), r.path("config"), s.config, all); break;
+    case SourceKind::kOdometry:
+      check_mask(file, key, mask, {kRlX, kRlY, kRlZ, kRlRoll, kRlPitch, kRlYaw, kRlVx, kRlVy, kRlVz, kRlVroll,
+                                   kRlVpitch, kRlVyaw, kRlAx, kRlAy, kRlAz});
+      break;
     case SourceKind::kImu:
-      check_mask(r.file(), r.path("config"), s.config, {kRlRoll, kRlPitch, kRlYaw, kRlVroll, kRlVpitch, kRlVyaw, kRlAx, kRlAy, kRlAz});
+      check_mask(file, key, mask, {kRlRoll, kRlPitch, kRlYaw, kRlVroll, kRlVpitch, kRlVyaw, kRlAx, kRlAy, kRlAz});
       break;
-    case SourceKind::kPose: check_mask(r.file(), r.path("config"), s.config, {kRlX, kRlY, kRlZ, kRlRoll, kRlPitch, kRlYaw}); break;
-    case SourceKind::kTwist:
-      check_mask(r.file(), r.path("config"), s.config, {kRlVx, kRlVy, kRlVz, kRlVroll, kRlVpitch, kRlVyaw});
-      break;
-    case SourceKind::kIps: check_mask(r.file(), r.path("config"), s.config, {kRlX, kRlY, kRlYaw}); break;
-    case SourceKind::kRange: check_mask(r.file(), r.path("config"), s.config, {kRlX, kRlY}); break;
+    case SourceKind::kPose: check_mask(file, key, mask, {kRlX, kRlY, kRlZ, kRlRoll, kRlPitch, kRlYaw}); break;
+    case SourceKind::kTwist: check_mask(file, key, mask, {kRlVx, kRlVy, kRlVz, kRlVroll, kRlVpitch, kRlVyaw}); break;
+    case SourceKind::kIps: check_mask(file, key, mask, {kRlX, kRlY, kRlYaw}); break;
+    case SourceKind::kRange: check_mask(file, key, mask, {kRlX, kRlY}); break;
   }
 }
 
-/// Every value the filter will use, checked in one place; errors name the key.
-void validate(const YamlReader& r, const BagFusionConfig& c) {
-  const std::string& f = r.file();
+void validate_bag_fusion_config(const std::string& f, const BagFusionConfig& c) {
   if (!(c.frequency > 0 && c.frequency <= 1000)) throw ConfigError(f, "frequency", "must be in (0, 1000] Hz");
   if (!(c.sensor_timeout > 0) || !std::isfinite(c.sensor_timeout)) throw ConfigError(f, "sensor_timeout", "must be > 0");
   if (!(c.history_length >= 0 && c.history_length <= 60)) throw ConfigError(f, "history_length", "must be in [0, 60] s");
@@ -88,8 +91,6 @@ void validate(const YamlReader& r, const BagFusionConfig& c) {
     throw ConfigError(f, "odometry", "no source configured (odometry, imu, pose, twist, ips or range)");
   }
 }
-
-}  // namespace
 
 BagFusionConfig load_bag_fusion_config(const std::string& path) {
   YamlReader r = YamlReader::from_file(path);
@@ -121,7 +122,7 @@ BagFusionConfig load_bag_fusion_config(const std::string& path) {
     }
   }
   r.finish();
-  validate(r, c);
+  validate_bag_fusion_config(path, c);
   return c;
 }
 

@@ -22,6 +22,9 @@
 
 namespace fusionmap::fusion {
 
+/// The message type a source reads: its list in the config.
+enum class SourceKind { kOdometry, kImu, kPose, kTwist, kIps, kRange };
+
 struct BagSource {
   std::string topic;                        ///< Bag topic.
   std::array<bool, kRlCount> config{};      ///< Variables to fuse, robot_localization order.
@@ -64,6 +67,14 @@ struct BagFusionConfig {
 };
 
 BagFusionConfig load_bag_fusion_config(const std::string& path);
+
+/// Throws ConfigError naming `key` unless the mask selects only variables a source of this kind
+/// measures, and at least one.
+void check_source_mask(const std::string& file, const std::string& key, const std::array<bool, kRlCount>& mask,
+                       SourceKind kind);
+
+/// Every value the filter will use, checked in one place; errors name `file` and the key.
+void validate_bag_fusion_config(const std::string& file, const BagFusionConfig& c);
 
 struct BagFusionRun {
   Trajectory filtered;                 ///< base_link in the world frame at `frequency`.

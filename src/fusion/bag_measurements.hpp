@@ -14,8 +14,6 @@
 
 namespace fusionmap::fusion {
 
-enum class SourceKind { kOdometry, kImu, kPose, kTwist, kIps, kRange };
-
 /// A configured source and its sensor index (its place in the config's source order).
 struct SourceRef {
   SourceKind kind;

@@ -37,16 +37,16 @@ void check_mask(const std::string& file, const std::string& key, const std::arra
   if (!any) throw ConfigError(file, key, "selects no variable: set enabled: false to leave the sensor out");
 }
 
-void read_rejection_threshold(YamlReader& r, double& value) {
-  if (!r.has("rejection_threshold")) return;
+void read_rejection_threshold(YamlReader& r, double& value, const std::string& key) {
+  if (!r.has(key)) return;
   std::string text;
-  r.read("rejection_threshold", text);
+  r.read(key, text);
   if (text == ".inf" || text == "inf" || text == ".Inf") {
     value = kNoGate;
     return;
   }
-  r.read("rejection_threshold", value);
-  if (!(value > 0) || !std::isfinite(value)) throw r.error("rejection_threshold", "must be > 0 (sigmas) or .inf");
+  r.read(key, value);
+  if (!(value > 0) || !std::isfinite(value)) throw r.error(key, "must be > 0 (sigmas) or .inf");
 }
 
 void read_mask(YamlReader& r, const std::string& key, std::array<bool, kRlCount>& mask, bool required) {

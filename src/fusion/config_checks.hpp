@@ -24,9 +24,9 @@ void check_finite(const std::string& file, const std::string& key, const std::ve
 void check_mask(const std::string& file, const std::string& key, const std::array<bool, kRlCount>& mask,
                 std::initializer_list<int> allowed);
 
-/// Reads `rejection_threshold` if present into `value`: a number of sigmas > 0, or .inf
-/// (robot_localization's default: no gate).
-void read_rejection_threshold(YamlReader& r, double& value);
+/// Reads `key` if present into `value`: a number of sigmas > 0, or .inf (robot_localization's
+/// default: no gate).
+void read_rejection_threshold(YamlReader& r, double& value, const std::string& key = "rejection_threshold");
 
 /// Reads a 15-entry robot_localization mask from `key` (required when `required`).
 void read_mask(YamlReader& r, const std::string& key, std::array<bool, kRlCount>& mask, bool required);

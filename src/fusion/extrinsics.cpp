@@ -24,9 +24,9 @@ bool same(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) { return (a.ma
 
 }  // namespace
 
-std::optional<Eigen::Isometry3d> read_T_base_sensor(YamlReader& r) {
-  if (!r.has("T_base_sensor")) return std::nullopt;
-  YamlReader t = r.child("T_base_sensor");
+std::optional<Eigen::Isometry3d> read_T_base_sensor(YamlReader& r, const std::string& key) {
+  if (!r.has(key)) return std::nullopt;
+  YamlReader t = r.child(key);
   Eigen::Vector3d xyz = Eigen::Vector3d::Zero(), rpy = Eigen::Vector3d::Zero();
   t.read("xyz", xyz);
   t.read("rpy", rpy);

@@ -19,7 +19,7 @@
 namespace fusionmap::fusion {
 
 /// Reads an optional `T_base_sensor` key of a sensor entry; throws ConfigError naming the key.
-std::optional<Eigen::Isometry3d> read_T_base_sensor(YamlReader& r);
+std::optional<Eigen::Isometry3d> read_T_base_sensor(YamlReader& r, const std::string& key = "T_base_sensor");
 
 /// The static transforms of a bag: every /tf_static transform, and every /tf transform whose
 /// value stays the same (within 1e-9) throughout the bag.

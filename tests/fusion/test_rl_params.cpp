@@ -1,0 +1,98 @@
+// robot_localization's parameter names read into the bag fusion config (the ROS node's input).
+#include <gtest/gtest.h>
+
+#include "core/error.hpp"
+#include "fusion/config.hpp"
+#include "fusion/rl_params.hpp"
+#include "test_util.hpp"
+
+namespace fusionmap::fusion {
+
+namespace {
+
+const std::string kBag = std::string(FUSIONMAP_TEST_DATA_DIR) + "/robot_localization/test2.bag";
+
+RlParams from_text(const std::string& text) { return read_rl_params(YAML::Load(text), "/fusionmap_node"); }
+
+const char* kMinimal = R"(
+process_noise_covariance: [0.03, 0.03, 0.4, 0.03, 0.03, 0.06, 0.025, 0.025, 0.05, 0.002, 0.002, 0.004, 0.01, 0.01, 0.01]
+initial_estimate_covariance: [1e-9, 1e-9, 1e-9, 1e-9, 1e-9, 1e-9, 1e-9, 1e-9, 1e-9, 1e-9, 1e-9, 1e-9, 1e-9, 1e-9, 1e-9]
+odom0: /odom
+odom0_config: [false, false, false, false, false, false, true, true, true, false, false, true, false, false, false]
+)";
+
+std::string error_of(const std::string& extra) {
+  try {
+    from_text(std::string(kMinimal) + extra);
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+}  // namespace
+
+TEST(RlParams, TheTest2ParametersGiveTheSameFilterAsTheBagConfig) {
+  const RlParams p = read_rl_params(YAML::LoadFile(builtin_config_path("fusionmap_node_test2.yaml")), "test2");
+  const BagFusionConfig ours = load_bag_fusion_config(builtin_config_path("robot_localization_test2.yaml"));
+  EXPECT_EQ(p.fusion.frequency, ours.frequency);
+  EXPECT_EQ(p.fusion.process_noise_covariance, ours.process_noise_covariance);
+  EXPECT_EQ(p.fusion.odometry.size(), 1u);
+  EXPECT_EQ(p.fusion.imu.size(), 1u);
+  EXPECT_EQ(p.fusion.imu[0].config, ours.imu[0].config);
+  EXPECT_EQ(p.node.queue_size, (std::vector<int>{200, 200}));
+  const Bag bag = read_bag(kBag);
+  const BagFusionRun a = fuse_bag(bag, p.fusion), b = fuse_bag(bag, ours);
+  EXPECT_EQ(a.final_state, b.final_state);
+  EXPECT_EQ(a.filtered.size(), b.filtered.size());
+}
+
+TEST(RlParams, DefaultsAndRobotLocalizationLayouts) {
+  // The full 15 x 15 matrix robot_localization's templates use, diagonal only.
+  std::string full = "process_noise_covariance: [";
+  for (int i = 0; i < 225; ++i) full += (i ? ", " : "") + std::string(i % 16 == 0 ? "0.5" : "0");
+  full += "]\n";
+  std::string text = kMinimal;
+  text.replace(text.find("process_noise_covariance"), text.find('\n', text.find("process_noise")) + 1 -
+                                                          text.find("process_noise_covariance"), full);
+  const RlParams p = from_text(text + "print_diagnostics: true\nimu0: /imu\nimu0_config: [false, false, false, true, "
+                                      "true, true, false, false, false, true, true, true, true, true, true]\n"
+                                      "imu0_twist_rejection_threshold: 3\nimu0_pose_rejection_threshold: 3\n");
+  EXPECT_EQ(p.fusion.process_noise_covariance, std::vector<double>(15, 0.5));
+  EXPECT_EQ(p.node.odom_frame, "odom");
+  EXPECT_EQ(p.fusion.world_frame, "odom");
+  EXPECT_TRUE(p.node.publish_tf);
+  EXPECT_EQ(p.node.queue_size, (std::vector<int>{10, 10}));
+  EXPECT_EQ(p.fusion.imu[0].rejection_threshold, 3.0);
+  EXPECT_EQ(p.ignored, std::vector<std::string>{"print_diagnostics"});
+}
+
+TEST(RlParams, BadParametersAreNamedErrors) {
+  EXPECT_NE(error_of("odom0_confg: [true]\n").find("odom0_confg"), std::string::npos);
+  EXPECT_NE(error_of("odom2: /gap\n").find("odom2"), std::string::npos) << "odom1 is missing: odom2 is unknown";
+  EXPECT_NE(error_of("two_d_mode: true\n").find("two_d_mode"), std::string::npos);
+  EXPECT_NE(error_of("odom0_differential: true\n").find("odom0_differential"), std::string::npos);
+  EXPECT_NE(error_of("world_frame: map\n").find("world_frame"), std::string::npos);
+  EXPECT_NE(error_of("frequency: 0\n").find("frequency"), std::string::npos);
+  EXPECT_NE(error_of("odom0_queue_size: 0\n").find("odom0_queue_size"), std::string::npos);
+  EXPECT_NE(error_of("odom0_pose_rejection_threshold: 2\nodom0_twist_rejection_threshold: 3\n")
+                .find("odom0_twist_rejection_threshold"),
+            std::string::npos);
+  EXPECT_NE(error_of("bogus_key: 1\n").find("bogus_key"), std::string::npos);
+  std::string text = std::string(kMinimal);
+  std::string q = "initial_estimate_covariance: [";
+  for (int i = 0; i < 225; ++i) q += (i ? ", " : "") + std::string(i == 1 ? "0.1" : "1");
+  const std::size_t at = text.find("initial_estimate_covariance");
+  const std::string off_diagonal = text.substr(0, at) + q + "]\n" + text.substr(text.find('\n', at) + 1);
+  try {
+    read_rl_params(YAML::Load(off_diagonal), "/n");
+    ADD_FAILURE() << "a non-diagonal covariance must be refused";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("entry (0, 1)"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(read_rl_params(YAML::Load("[1, 2]"), "/n"), ConfigError);
+  EXPECT_THROW(read_rl_params(YAML::Load(text.substr(text.find("odom0:"))), "/n"), ConfigError)
+      << "process_noise_covariance is required";
+}
+
+}  // namespace fusionmap::fusion
