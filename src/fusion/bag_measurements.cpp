@@ -87,7 +87,35 @@ const Extrinsic& SourceConverter::extrinsic(BagFusionRun& run, const std::string
   return *ext_;
 }
 
+bool source_accepts(SourceKind kind, const std::string& type) {
+  switch (kind) {
+    case SourceKind::kOdometry: return type == "nav_msgs/Odometry";
+    case SourceKind::kImu: return type == "sensor_msgs/Imu";
+    case SourceKind::kPose: return type == "geometry_msgs/PoseWithCovarianceStamped";
+    case SourceKind::kTwist: return type == "geometry_msgs/TwistWithCovarianceStamped";
+    case SourceKind::kIps: return type == "marvelmind_nav/hedge_pos_a" || type == "marvelmind_nav/hedge_pos_ang";
+    case SourceKind::kRange: return type == "sensor_msgs/Range";
+  }
+  return false;
+}
+
+const char* source_type_names(SourceKind kind) {
+  switch (kind) {
+    case SourceKind::kOdometry: return "nav_msgs/Odometry";
+    case SourceKind::kImu: return "sensor_msgs/Imu";
+    case SourceKind::kPose: return "geometry_msgs/PoseWithCovarianceStamped";
+    case SourceKind::kTwist: return "geometry_msgs/TwistWithCovarianceStamped";
+    case SourceKind::kIps: return "marvelmind_nav/hedge_pos_a or hedge_pos_ang";
+    case SourceKind::kRange: return "sensor_msgs/Range";
+  }
+  return "?";
+}
+
 void SourceConverter::convert(const SourceMessage& msg, BagFusionRun& run, std::vector<Measurement>& out) {
+  if (!source_accepts(ref_.kind, msg.type)) {
+    throw Error(fmt::format("bag fusion: source {} has a message of type {}, not {}", ref_.source->topic, msg.type,
+                            source_type_names(ref_.kind)));
+  }
   switch (ref_.kind) {
     case SourceKind::kOdometry: odometry(msg, run, out); break;
     case SourceKind::kImu: imu(msg, run, out); break;
@@ -195,11 +223,7 @@ void SourceConverter::twist(const SourceMessage& msg, BagFusionRun& run, std::ve
 
 void SourceConverter::hedge(const SourceMessage& msg, BagFusionRun& run, std::vector<Measurement>& out) {
   const BagSource& src = *ref_.source;
-  const bool with_angle = msg.type.find("hedge_pos_ang") != std::string::npos;
-  if (!with_angle && msg.type.find("hedge_pos_a") == std::string::npos) {
-    throw Error(fmt::format("bag fusion: ips source {} has messages of type {}, not marvelmind_nav/hedge_pos_a or "
-                            "hedge_pos_ang", src.topic, msg.type));
-  }
+  const bool with_angle = msg.type == "marvelmind_nav/hedge_pos_ang";
   if (seq_ == 0) ros::check_hedge_pos_definition(msg.definition, with_angle, src.topic);
   const ros::HedgePos h = ros::decode_hedge_pos(msg.data, with_angle);
   ++run.messages;

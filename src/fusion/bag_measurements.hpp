@@ -24,6 +24,11 @@ struct SourceRef {
 /// Every configured source in sensor order: odometry, imu, pose, twist, ips, range lists.
 std::vector<SourceRef> configured_sources(const BagFusionConfig& cfg);
 
+/// Whether a source of this kind reads messages of this ROS type (e.g. "sensor_msgs/Imu").
+bool source_accepts(SourceKind kind, const std::string& type);
+/// The type names a kind reads, for messages.
+const char* source_type_names(SourceKind kind);
+
 /// One serialised message as a bag stores it and a ROS subscriber receives it.
 struct SourceMessage {
   const std::vector<uint8_t>& data;

@@ -102,6 +102,15 @@ TEST(BagStream, AShortInputStartsTheFilterAtItsEnd) {
   ASSERT_TRUE(s.started());
   EXPECT_NEAR(s.time(), ros::decode_imu(m->data).header.stamp, 1e-9);
   EXPECT_THROW(s.push(7, {m->data, c.type, c.definition, m->t_record}), Error);
+  try {
+    s.push(0, {m->data, c.type, c.definition, m->t_record});  // An IMU message on the odometry source.
+    ADD_FAILURE() << "a message of the wrong type must be refused";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("/jackal_velocity_controller/odom has a message of type sensor_msgs/Imu, not "
+                                         "nav_msgs/Odometry"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 }  // namespace fusionmap::fusion
