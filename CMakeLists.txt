@@ -12,6 +12,7 @@ endif()
 
 option(FUSIONMAP_BUILD_TESTS "Build the unit tests" ON)
 option(FUSIONMAP_BUILD_BENCH "Build the benchmarks" ON)
+option(FUSIONMAP_ROS "Build the ROS 1 node fusionmap_node (Debian's roscpp; see src/ros/)" OFF)
 option(FUSIONMAP_FUZZ "Build the libFuzzer targets with ASan and UBSan (clang; see scripts/fuzz.sh)" OFF)
 if(FUSIONMAP_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
@@ -34,6 +35,12 @@ pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs features2d calib3d)
 find_package(Ceres 2 REQUIRED)
 find_package(SQLite3 REQUIRED)
+
+if(FUSIONMAP_ROS)
+  # catkin's CMake runs Python; the first python3 on PATH may not be Debian's, which has catkin_pkg.
+  set(PYTHON_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python for catkin's CMake")
+  set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python for catkin's CMake")
+endif()
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 

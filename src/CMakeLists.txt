@@ -67,6 +67,7 @@ add_library(fusionmap_fusion
   fusion/extrinsics.cpp
   fusion/engine.cpp
   fusion/heading_hypotheses.cpp
+  fusion/live_fusion.cpp
   fusion/motion_model.cpp
   fusion/preprocess.cpp
   fusion/runner.cpp
@@ -139,3 +140,7 @@ add_executable(fusionmap
   app/cmd_rgbd_preview.cpp
   app/cmd_vo.cpp)
 target_link_libraries(fusionmap PRIVATE fusionmap_sim fusionmap_eval fusionmap_fusion fusionmap_vo fusionmap_mapping fusionmap_experiment CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json)
+
+if(FUSIONMAP_ROS)
+  add_subdirectory(ros)
+endif()

@@ -41,3 +41,15 @@ fusionmap_test(test_experiment experiment/test_paper_experiment.cpp experiment/t
 target_link_libraries(test_experiment PRIVATE fusionmap_experiment nlohmann_json::nlohmann_json)
 fusionmap_test(test_viewer viewer/test_map_viewer.cpp)
 target_link_libraries(test_viewer PRIVATE fusionmap_viewer)
+
+# The ROS node's integration test (-DFUSIONMAP_ROS=ON): rosmaster, fusionmap_node, rosbag play of
+# test2.bag, rosbag record, then check_node_output against fuse-bag.
+if(FUSIONMAP_ROS)
+  add_executable(check_node_output ros/check_node_output.cpp)
+  target_link_libraries(check_node_output PRIVATE fusionmap_fusion GTest::gtest)
+  add_test(NAME RosNode.PlaysTest2IntoTheNodeAndMatchesFuseBag
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ros/node_integration.sh $<TARGET_FILE:fusionmap_node>
+                   $<TARGET_FILE:check_node_output> ${FUSIONMAP_SOURCE_DIR}/config/fusionmap_node_test2.yaml
+                   ${FUSIONMAP_TEST_DATA_DIR}/robot_localization/test2.bag ${CMAKE_CURRENT_BINARY_DIR}/ros_node_integration)
+  set_tests_properties(RosNode.PlaysTest2IntoTheNodeAndMatchesFuseBag PROPERTIES TIMEOUT 300)
+endif()

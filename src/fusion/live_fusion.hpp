@@ -1,0 +1,63 @@
+#pragma once
+// The fusion engine for a live front end, behind a header of plain C++17 types: ROS 1's generated
+// message headers do not build as C++20, so fusionmap_node (src/ros/) compiles as C++17 and sees
+// only this. It reads robot_localization-named parameters (fusion/rl_params.hpp) and runs
+// BagFusionStream: the same decoders, engine and results as `fusionmap fuse-bag`.
+#include <yaml-cpp/yaml.h>
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace fusionmap::fusion {
+
+class LiveFusion {
+ public:
+  struct Source {
+    std::string topic;
+    std::string types;  ///< The message types it reads, for logs.
+    int queue_size = 10;
+    bool nodelay = false;
+  };
+  /// The filter's estimate at its latest measurement: robot_localization's variable order, P row-major.
+  struct Estimate {
+    double t = 0.0;
+    std::array<double, 15> x{};
+    std::array<double, 225> P{};
+  };
+
+  /// Throws ConfigError (fusionmap::Error) naming the key of a bad parameter.
+  LiveFusion(const YAML::Node& params, const std::string& where);
+  ~LiveFusion();
+  LiveFusion(const LiveFusion&) = delete;
+  LiveFusion& operator=(const LiveFusion&) = delete;
+
+  const std::vector<Source>& sources() const { return sources_; }
+  /// robot_localization keys that were given and have no effect here.
+  const std::vector<std::string>& ignored_params() const { return ignored_; }
+  double frequency() const;
+  const std::string& odom_frame() const;
+  const std::string& base_link_frame() const;
+  bool publish_tf() const;
+
+  /// One serialised message of sources()[source]; throws fusionmap::Error for one that cannot be
+  /// read (wrong type, malformed, an anchor not found).
+  void push(int source, const std::vector<uint8_t>& data, const std::string& type, const std::string& definition,
+            double t_receipt);
+  /// One serialised tf2_msgs/TFMessage from /tf_static.
+  void add_static_transforms(const std::vector<uint8_t>& data);
+  /// False until the filter has started.
+  bool estimate(Estimate& out) const;
+  /// Lines for the log: counts, mountings, per-source statistics, the final position.
+  std::vector<std::string> report() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  std::vector<Source> sources_;
+  std::vector<std::string> ignored_;
+};
+
+}  // namespace fusionmap::fusion

@@ -1,0 +1,128 @@
+#include "ros/fusion_node.hpp"
+
+#include <nav_msgs/Odometry.h>
+
+#include "core/error.hpp"
+
+namespace fusionmap::rosnode {
+
+namespace {
+
+/// robot_localization's variable order.
+enum { kX = 0, kY, kZ, kRoll, kPitch, kYaw, kVx, kVy, kVz, kVroll, kVpitch, kVyaw };
+
+/// The 6 x 6 block of the 15 x 15 row-major P starting at `first`, row-major as ROS covariances are.
+boost::array<double, 36> block(const std::array<double, 225>& P, int first) {
+  boost::array<double, 36> out{};
+  for (int r = 0; r < 6; ++r)
+    for (int c = 0; c < 6; ++c) out[6 * r + c] = P[15 * (first + r) + first + c];
+  return out;
+}
+
+/// R = Rz(yaw) Ry(pitch) Rx(roll) as a quaternion (x, y, z, w).
+geometry_msgs::Quaternion quaternion_from_rpy(double roll, double pitch, double yaw) {
+  const double cr = std::cos(roll / 2), sr = std::sin(roll / 2), cp = std::cos(pitch / 2), sp = std::sin(pitch / 2),
+               cy = std::cos(yaw / 2), sy = std::sin(yaw / 2);
+  geometry_msgs::Quaternion q;
+  q.w = cr * cp * cy + sr * sp * sy;
+  q.x = sr * cp * cy - cr * sp * sy;
+  q.y = cr * sp * cy + sr * cp * sy;
+  q.z = cr * cp * sy - sr * sp * cy;
+  return q;
+}
+
+}  // namespace
+
+FusionNode::FusionNode(::ros::NodeHandle& nh, const YAML::Node& params, const std::string& where)
+    : fusion_(params, where) {
+  const auto& sources = fusion_.sources();
+  for (std::size_t i = 0; i < sources.size(); ++i) {
+    ::ros::TransportHints hints;
+    if (sources[i].nodelay) hints = hints.tcpNoDelay();
+    const int source = static_cast<int>(i);
+    subscribers_.push_back(nh.subscribe<topic_tools::ShapeShifter>(
+        sources[i].topic, sources[i].queue_size,
+        boost::function<void(const Event&)>([this, source](const Event& ev) { on_message(source, ev); }),
+        ::ros::VoidConstPtr(), hints));
+    ROS_INFO("fusionmap_node: subscribed to %s (%s), queue %d", sources[i].topic.c_str(), sources[i].types.c_str(),
+             sources[i].queue_size);
+  }
+  tf_static_ = nh.subscribe<topic_tools::ShapeShifter>(
+      "/tf_static", 100, boost::function<void(const Event&)>([this](const Event& ev) { on_tf_static(ev); }));
+  odometry_ = nh.advertise<nav_msgs::Odometry>("odometry/filtered", 20);
+  timer_ = nh.createTimer(::ros::Duration(1.0 / fusion_.frequency()), &FusionNode::publish, this);
+  for (const std::string& key : fusion_.ignored_params()) {
+    ROS_WARN("fusionmap_node: parameter %s has no effect here (docs/ros_node.md)", key.c_str());
+  }
+}
+
+const std::vector<uint8_t>& FusionNode::bytes(const topic_tools::ShapeShifter& m) {
+  buffer_.resize(m.size());
+  ::ros::serialization::OStream out(buffer_.data(), static_cast<uint32_t>(buffer_.size()));
+  m.write(out);
+  return buffer_;
+}
+
+void FusionNode::on_message(int source, const Event& ev) {
+  const topic_tools::ShapeShifter& m = *ev.getConstMessage();
+  try {
+    fusion_.push(source, bytes(m), m.getDataType(), m.getMessageDefinition(), ev.getReceiptTime().toSec());
+  } catch (const Error& e) {
+    ++unreadable_;
+    ROS_WARN_THROTTLE(5.0, "fusionmap_node: message skipped (%ld so far): %s", unreadable_, e.what());
+  }
+}
+
+void FusionNode::on_tf_static(const Event& ev) {
+  const topic_tools::ShapeShifter& m = *ev.getConstMessage();
+  try {
+    if (m.getDataType() != "tf2_msgs/TFMessage") throw Error("/tf_static carries " + m.getDataType());
+    fusion_.add_static_transforms(bytes(m));
+  } catch (const Error& e) {
+    ++unreadable_;
+    ROS_WARN_THROTTLE(5.0, "fusionmap_node: /tf_static message skipped: %s", e.what());
+  }
+}
+
+void FusionNode::publish(const ::ros::TimerEvent&) {
+  fusion::LiveFusion::Estimate e;
+  if (!fusion_.estimate(e) || !(e.t > last_published_)) return;
+  const auto& x = e.x;
+  nav_msgs::Odometry o;
+  o.header.stamp = ::ros::Time(e.t);
+  o.header.frame_id = fusion_.odom_frame();
+  o.child_frame_id = fusion_.base_link_frame();
+  o.pose.pose.position.x = x[kX];
+  o.pose.pose.position.y = x[kY];
+  o.pose.pose.position.z = x[kZ];
+  o.pose.pose.orientation = quaternion_from_rpy(x[kRoll], x[kPitch], x[kYaw]);
+  o.pose.covariance = block(e.P, kX);  // x y z roll pitch yaw, as robot_localization publishes it.
+  // The twist in base_link, as the state holds it.
+  o.twist.twist.linear.x = x[kVx];
+  o.twist.twist.linear.y = x[kVy];
+  o.twist.twist.linear.z = x[kVz];
+  o.twist.twist.angular.x = x[kVroll];
+  o.twist.twist.angular.y = x[kVpitch];
+  o.twist.twist.angular.z = x[kVyaw];
+  o.twist.covariance = block(e.P, kVx);
+  odometry_.publish(o);
+  if (fusion_.publish_tf()) {
+    geometry_msgs::TransformStamped tf;
+    tf.header = o.header;
+    tf.child_frame_id = o.child_frame_id;
+    tf.transform.translation.x = x[kX];
+    tf.transform.translation.y = x[kY];
+    tf.transform.translation.z = x[kZ];
+    tf.transform.rotation = o.pose.pose.orientation;
+    broadcaster_.sendTransform(tf);
+  }
+  last_published_ = e.t;
+  ++published_;
+}
+
+void FusionNode::report() const {
+  ROS_INFO("fusionmap_node: %ld estimates published, %ld messages skipped as unreadable", published_, unreadable_);
+  for (const std::string& line : fusion_.report()) ROS_INFO("fusionmap_node: %s", line.c_str());
+}
+
+}  // namespace fusionmap::rosnode

@@ -1,0 +1,45 @@
+#pragma once
+// fusionmap_node: bag fusion on live ROS 1 topics (fusion/live_fusion.hpp).
+//   - Subscribes to every configured source with any message type, and reads each message with
+//     fusionmap's own decoders, the same code as `fusionmap fuse-bag`; /tf_static gives mountings.
+//   - Publishes nav_msgs/Odometry with covariance on odometry/filtered and odom -> base_link on
+//     /tf (REP-105), at `frequency`, whenever the filter's time has moved on.
+// A message that cannot be read (wrong type, malformed) is counted and logged, never fatal.
+#include <ros/ros.h>
+#include <tf2_ros/transform_broadcaster.h>
+#include <topic_tools/shape_shifter.h>
+
+#include <vector>
+
+#include "fusion/live_fusion.hpp"
+
+namespace fusionmap::rosnode {
+
+class FusionNode {
+ public:
+  /// Throws fusionmap::Error (a ConfigError naming the key) for bad parameters.
+  FusionNode(::ros::NodeHandle& nh, const YAML::Node& params, const std::string& where);
+  /// Logs the message counts, the mountings and each source's statistics.
+  void report() const;
+
+ private:
+  using Event = ::ros::MessageEvent<topic_tools::ShapeShifter const>;
+  void on_message(int source, const Event& ev);
+  void on_tf_static(const Event& ev);
+  void publish(const ::ros::TimerEvent&);
+  /// The message's bytes, as a bag stores them.
+  const std::vector<uint8_t>& bytes(const topic_tools::ShapeShifter& m);
+
+  fusion::LiveFusion fusion_;
+  std::vector<::ros::Subscriber> subscribers_;
+  ::ros::Subscriber tf_static_;
+  ::ros::Publisher odometry_;
+  tf2_ros::TransformBroadcaster broadcaster_;
+  ::ros::Timer timer_;
+  std::vector<uint8_t> buffer_;
+  double last_published_ = -1.0;
+  long published_ = 0;
+  long unreadable_ = 0;  ///< Messages refused: wrong type, malformed, or an anchor not found.
+};
+
+}  // namespace fusionmap::rosnode

@@ -1,0 +1,64 @@
+#!/usr/bin/env bash
+# The ROS node's integration test: a rosmaster on a free port, fusionmap_node with the test2
+# parameters, `rosbag play` of test2.bag into it, `rosbag record` of what it publishes; then
+# check_node_output compares that with fuse-bag's result on the same bag.
+#   node_integration.sh NODE CHECKER PARAMS.yaml INPUT.bag WORKDIR
+set -euo pipefail
+node=$1 checker=$2 params=$3 input=$4 work=$5
+py=/usr/bin/python3   # Debian's, which has the ROS modules (another python3 may come first on PATH).
+rm -rf "$work" && mkdir -p "$work"
+cd "$work"
+port=$($py -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
+export ROS_MASTER_URI=http://127.0.0.1:$port ROS_HOSTNAME=127.0.0.1 ROS_HOME=$work/home ROS_LOG_DIR=$work/log
+pids=()
+cleanup() {
+  for p in "${pids[@]}"; do kill -INT "$p" 2> /dev/null || true; done
+  sleep 1
+  for p in "${pids[@]}"; do kill -KILL "$p" 2> /dev/null || true; done
+}
+trap cleanup EXIT
+
+# Waits until `node_pattern` subscribes to `topic` (the master's system state).
+wait_subscribed() {
+  for _ in $(seq 200); do
+    if $py - "$1" "$2" << 'PYEOF'
+import sys, rosgraph
+state = rosgraph.Master('/node_integration').getSystemState()
+subs = dict((t, n) for t, n in state[1])
+sys.exit(0 if any(sys.argv[2] in n for n in subs.get(sys.argv[1], [])) else 1)
+PYEOF
+    then return 0; fi
+    sleep 0.1
+  done
+  echo "timed out waiting for $2 to subscribe to $1" >&2
+  return 1
+}
+
+rosmaster --core -p "$port" > master.log 2>&1 &
+pids+=($!)
+for _ in $(seq 100); do
+  $py -c 'import rosgraph; rosgraph.Master("/n").getPid()' 2> /dev/null && break
+  sleep 0.1
+done
+rosparam load "$params" /fusionmap_node
+"$node" > node.log 2>&1 &
+node_pid=$!
+pids+=($node_pid)
+rosbag record -O published.bag /odometry/filtered /tf > record.log 2>&1 &
+record_pid=$!
+pids+=($record_pid)
+wait_subscribed /imu/data fusionmap_node
+wait_subscribed /jackal_velocity_controller/odom fusionmap_node
+wait_subscribed /odometry/filtered record
+# Twice real time, the input topics only (the bag's own /tf would mix with the node's).
+start=$SECONDS
+rosbag play -q -r 2 -d 1 "$input" --topics /imu/data /jackal_velocity_controller/odom > play.log 2>&1
+echo "played $input in $((SECONDS - start)) s"
+sleep 2
+kill -INT "$record_pid"
+wait "$record_pid" || true
+kill -INT "$node_pid"
+wait "$node_pid" || true
+sed 's/\x1b\[[0-9;]*m//g' node.log
+test -f published.bag || { echo "rosbag record wrote no published.bag" >&2; cat record.log >&2; exit 1; }
+"$checker" published.bag "$input" "$params"
