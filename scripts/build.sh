@@ -3,7 +3,15 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 JOBS="${JOBS:-$(nproc)}"
-cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DFUSIONMAP_BUILD_TESTS=ON -DFUSIONMAP_BUILD_BENCH=ON > build.log 2>&1 \
+# The ROS node: FUSIONMAP_ROS=ON builds it (and fails without Debian's roscpp), OFF does not,
+# and unset builds it when roscpp is installed (scripts/setup.sh installs it).
+ros="${FUSIONMAP_ROS:-AUTO}"
+if [ "$ros" = AUTO ]; then
+  ros=OFF
+  if dpkg-query -W -f='${Status}' libroscpp-dev 2> /dev/null | grep -q "install ok installed"; then ros=ON; fi
+fi
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DFUSIONMAP_BUILD_TESTS=ON -DFUSIONMAP_BUILD_BENCH=ON \
+  -DFUSIONMAP_ROS="$ros" > build.log 2>&1 \
   || { cat build.log; exit 1; }
 cmake --build build -j "$JOBS" "$@" >> build.log 2>&1 || { tail -50 build.log; exit 1; }
 echo "build: ok (log in build.log)"

@@ -12,6 +12,13 @@ PACKAGES=(
   gnuplot-nox chromium fonts-dejavu-core libjs-three
   clang libclang-rt-14-dev
 )
+# The ROS 1 node fusionmap_node and its integration test (Debian's ROS 1: roscpp, a master,
+# rosbag, rosparam; about 110 packages, 220 MB). FUSIONMAP_ROS=OFF skips them, and build.sh then
+# builds without the node.
+if [ "${FUSIONMAP_ROS:-ON}" != "OFF" ]; then
+  PACKAGES+=(libroscpp-dev libnav-msgs-dev libtf2-ros-dev libtopic-tools-dev catkin
+             python3-rosmaster python3-rosbag python3-rosparam python3-roslaunch)
+fi
 
 missing=()
 for p in "${PACKAGES[@]}"; do

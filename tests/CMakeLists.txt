@@ -53,3 +53,9 @@ if(FUSIONMAP_ROS)
                    ${FUSIONMAP_TEST_DATA_DIR}/robot_localization/test2.bag ${CMAKE_CURRENT_BINARY_DIR}/ros_node_integration)
   set_tests_properties(RosNode.PlaysTest2IntoTheNodeAndMatchesFuseBag PROPERTIES TIMEOUT 300)
 endif()
+if(FUSIONMAP_ROS)
+  add_test(NAME LaunchFiles.ParseAndConfigureTheNode
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ros/launch_files.sh $<TARGET_FILE:fusionmap> ${FUSIONMAP_SOURCE_DIR}
+                   ${CMAKE_CURRENT_BINARY_DIR}/launch_files)
+  set_tests_properties(LaunchFiles.ParseAndConfigureTheNode PROPERTIES TIMEOUT 120)
+endif()

@@ -5,7 +5,10 @@
 
 #include "app/commands.hpp"
 #include "core/angles.hpp"
+#include "core/error.hpp"
 #include "fusion/bag_fusion.hpp"
+#include "fusion/bag_measurements.hpp"
+#include "fusion/rl_params.hpp"
 #include "io/calibration.hpp"
 #include "io/trajectory_io.hpp"
 
@@ -13,17 +16,25 @@ namespace fusionmap::app {
 
 Runner add_fuse_bag(CLI::App& app) {
   struct Opts {
-    std::string bag, config, calibration, out = "fused_bag.tum";
+    std::string bag, config, node_params, node, calibration, out = "fused_bag.tum";
   };
   auto o = std::make_shared<Opts>();
   app.add_option("bag", o->bag, "ROS 1 bag (format 2.0; uncompressed, bz2 or lz4 chunks; indexed or not)")->required();
-  app.add_option("--config", o->config, "Bag fusion configuration (e.g. config/robot_localization_test2.yaml)")->required();
+  auto* config = app.add_option("--config", o->config, "Bag fusion configuration (e.g. config/robot_localization_test2.yaml)");
+  auto* params = app.add_option("--node-params", o->node_params,
+                                "In place of --config: fusionmap_node's robot_localization-named parameters "
+                                "(e.g. config/fusionmap_node_test2.yaml, or a roslaunch --dump-params file with --node)");
+  config->excludes(params);
+  params->excludes(config);
+  app.add_option("--node", o->node, "With --node-params: the node whose parameters to take from a dump (/fusionmap_node)");
   app.add_option("--calibration", o->calibration,
                  "calibration.yaml whose imu.T_base_imu places IMU sources that neither the config nor the bag's "
                  "/tf_static does");
   app.add_option("--out", o->out, "Output TUM trajectory")->capture_default_str();
   return [o]() {
-    fusion::BagFusionConfig cfg = fusion::load_bag_fusion_config(o->config);
+    if (o->config.empty() == o->node_params.empty()) throw Error("fuse-bag: give --config or --node-params");
+    fusion::BagFusionConfig cfg = o->config.empty() ? fusion::read_rl_params_file(o->node_params, o->node).fusion
+                                                    : fusion::load_bag_fusion_config(o->config);
     if (!o->calibration.empty()) cfg.calibration_T_base_imu = read_calibration(o->calibration).T_base_imu;
     const Bag bag = read_bag(o->bag);
     if (bag.truncated_bytes > 0) {
@@ -55,6 +66,33 @@ Runner add_fuse_bag(CLI::App& app) {
     }
     spdlog::info("final position at t={:.3f} s: ({:.4f}, {:.4f}, {:.4f}); wrote {}", run.final_time, x[0], x[1], x[2],
                  o->out);
+    return 0;
+  };
+}
+
+Runner add_node_params(CLI::App& app) {
+  struct Opts {
+    std::string file, node;
+  };
+  auto o = std::make_shared<Opts>();
+  app.add_option("file", o->file, "Parameter file: the node's keys, or a dump of several nodes with --node")->required();
+  app.add_option("--node", o->node, "The node whose parameters to take from a dump (e.g. /fusionmap_node)");
+  return [o]() {
+    const fusion::RlParams p = fusion::read_rl_params_file(o->file, o->node);
+    const fusion::BagFusionConfig& c = p.fusion;
+    spdlog::info("{}: the 3D filter at {} Hz, publishing {} -> {}{}; history {} s", o->file, c.frequency,
+                 p.node.odom_frame, c.base_link_frame, p.node.publish_tf ? " (and on /tf)" : "", c.history_length);
+    const auto sources = fusion::configured_sources(c);
+    for (std::size_t i = 0; i < sources.size(); ++i) {
+      const fusion::BagSource& s = *sources[i].source;
+      std::string vars;
+      for (int k = 0; k < fusion::kRlCount; ++k) {
+        if (s.config[k]) vars += std::string(vars.empty() ? "" : " ") + std::string(fusion::kRlNames[k]);
+      }
+      spdlog::info("  {:<28} {:<42} fuses {}; gate {}; queue {}", s.topic, fusion::source_type_names(sources[i].kind),
+                   vars, s.rejection_threshold, p.node.queue_size[i]);
+    }
+    for (const auto& key : p.ignored) spdlog::warn("  {} has no effect in fusionmap_node", key);
     return 0;
   };
 }

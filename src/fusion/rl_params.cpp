@@ -187,4 +187,44 @@ RlParams read_rl_params(const YAML::Node& params, const std::string& where) {
   return out;
 }
 
+RlParams read_rl_params_file(const std::string& path, const std::string& node) {
+  YAML::Node file;
+  try {
+    file = YAML::LoadFile(path);
+  } catch (const YAML::Exception& e) {
+    throw Error(fmt::format("{}: not a readable YAML file: {}", path, e.what()));
+  }
+  if (node.empty()) return read_rl_params(file, path);
+  if (!file.IsMap()) throw ConfigError(path, "", "must be a map of parameter names to values");
+  const std::string ns = (node.front() == '/' ? node : "/" + node) + "/";
+  // roslaunch --dump-params: flat keys with the full name, a nested map's keys flattened too
+  // ("/fusionmap_node/ips0_T_base_sensor/xyz"): nest them again.
+  YAML::Node mine(YAML::NodeType::Map);
+  for (const auto& kv : file) {
+    const std::string key = kv.first.as<std::string>();
+    if (key.rfind(ns, 0) != 0 || key.size() == ns.size()) continue;
+    YAML::Node at = mine;
+    std::size_t from = ns.size();
+    for (std::size_t to = key.find('/', from); to != std::string::npos; to = key.find('/', from)) {
+      const std::string part = key.substr(from, to - from);
+      if (!at[part]) at[part] = YAML::Node(YAML::NodeType::Map);
+      at.reset(at[part]);
+      from = to + 1;
+    }
+    at[key.substr(from)] = kv.second;
+  }
+  if (mine.size() > 0) return read_rl_params(mine, path + " (" + node + ")");
+  // rosparam dump: nested by namespace.
+  YAML::Node at = file;
+  std::size_t from = 1;
+  while (from < ns.size()) {
+    const std::size_t to = ns.find('/', from);
+    const std::string part = ns.substr(from, to - from);
+    if (!at.IsMap() || !at[part]) throw ConfigError(path, node, "no parameters for this node in the file");
+    at.reset(at[part]);
+    from = to + 1;
+  }
+  return read_rl_params(at, path + " (" + node + ")");
+}
+
 }  // namespace fusionmap::fusion

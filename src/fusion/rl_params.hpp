@@ -34,4 +34,10 @@ struct RlParams {
 /// the key.
 RlParams read_rl_params(const YAML::Node& params, const std::string& where);
 
+/// A parameter file for one node: `path` holds either the node's own keys (as
+/// config/fusionmap_node_test2.yaml does) or, when `node` is given (e.g. "/fusionmap_node"), a dump
+/// of several, with keys named "/fusionmap_node/frequency" (`roslaunch --dump-params`) or nested
+/// by namespace (`rosparam dump /`). Errors name the file and the key.
+RlParams read_rl_params_file(const std::string& path, const std::string& node = "");
+
 }  // namespace fusionmap::fusion

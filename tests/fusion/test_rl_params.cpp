@@ -1,6 +1,8 @@
 // robot_localization's parameter names read into the bag fusion config (the ROS node's input).
 #include <gtest/gtest.h>
 
+#include <fstream>
+
 #include "core/error.hpp"
 #include "fusion/config.hpp"
 #include "fusion/rl_params.hpp"
@@ -93,6 +95,42 @@ TEST(RlParams, BadParametersAreNamedErrors) {
   EXPECT_THROW(read_rl_params(YAML::Load("[1, 2]"), "/n"), ConfigError);
   EXPECT_THROW(read_rl_params(YAML::Load(text.substr(text.find("odom0:"))), "/n"), ConfigError)
       << "process_noise_covariance is required";
+}
+
+}  // namespace fusionmap::fusion
+
+namespace fusionmap::fusion {
+
+TEST(RlParams, FilesHoldOneNodeOrADumpOfSeveral) {
+  const std::string own = builtin_config_path("fusionmap_node_paper.yaml");
+  const RlParams direct = read_rl_params_file(own);
+  ASSERT_EQ(direct.fusion.ips.size(), 1u);
+  EXPECT_NEAR(direct.fusion.ips[0].T_base_sensor->translation().z(), 0.32, 1e-12);
+  const std::string dir = ::testing::TempDir();
+  // roslaunch --dump-params: full names, nested maps flattened with '/'.
+  {
+    std::ofstream f(dir + "/dump.yaml");
+    f << "/other_node/frequency: 5\n/fusionmap_node/frequency: 10\n"
+         "/fusionmap_node/process_noise_covariance: [1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1]\n"
+         "/fusionmap_node/initial_estimate_covariance: [1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1]\n"
+         "/fusionmap_node/ips0: /hedge_pos_a\n/fusionmap_node/ips0_T_base_sensor/xyz: [-0.05, 0, 0.32]\n"
+         "/fusionmap_node/ips0_T_base_sensor/rpy: [0, 0, 0]\n";
+  }
+  const RlParams dumped = read_rl_params_file(dir + "/dump.yaml", "/fusionmap_node");
+  EXPECT_EQ(dumped.fusion.frequency, 10.0);
+  EXPECT_NEAR(dumped.fusion.ips[0].T_base_sensor->translation().x(), -0.05, 1e-12);
+  // rosparam dump: nested by namespace.
+  {
+    std::ofstream f(dir + "/nested.yaml");
+    f << "robot:\n  fusionmap_node:\n    frequency: 20\n"
+         "    process_noise_covariance: [1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1]\n"
+         "    initial_estimate_covariance: [1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1]\n"
+         "    imu0: /imu\n    imu0_config: [false, false, false, false, false, false, false, false, false, false, "
+         "false, true, false, false, false]\n";
+  }
+  EXPECT_EQ(read_rl_params_file(dir + "/nested.yaml", "/robot/fusionmap_node").fusion.frequency, 20.0);
+  EXPECT_THROW(read_rl_params_file(dir + "/nested.yaml", "/elsewhere"), ConfigError);
+  EXPECT_THROW(read_rl_params_file(dir + "/missing.yaml"), Error);
 }
 
 }  // namespace fusionmap::fusion

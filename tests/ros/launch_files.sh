@@ -1,0 +1,23 @@
+#!/usr/bin/env bash
+# The shipped launch files parse (roslaunch --dump-params, no master needed), and the parameters
+# they give fusionmap_node pass its checks; test2.launch's fuse test2.bag exactly as
+# config/robot_localization_test2.yaml does; the rtabmap parameters it loads are what
+# `fusionmap rtabmap-params` writes today.
+#   launch_files.sh FUSIONMAP SOURCE_DIR WORKDIR
+set -euo pipefail
+fusionmap=$1 src=$2 work=$3
+rm -rf "$work" && mkdir -p "$work"
+cd "$work"
+export ROS_HOME=$work/home ROS_LOG_DIR=$work/log
+for f in test2 paper_robot paper_robot_rtabmap; do
+  roslaunch --dump-params "$src/launch/$f.launch" > "$f.params.yaml"
+  "$fusionmap" node-params "$f.params.yaml" --node /fusionmap_node
+done
+bag=$src/tests/data/robot_localization/test2.bag
+"$fusionmap" fuse-bag "$bag" --node-params test2.params.yaml --node /fusionmap_node --out from_launch.tum
+"$fusionmap" fuse-bag "$bag" --config "$src/config/robot_localization_test2.yaml" --out from_config.tum
+cmp from_launch.tum from_config.tum
+(cd "$src" && "$fusionmap" rtabmap-params --config config/paper_robot.yaml --out "$work/rtabmap_now.yaml")
+cmp "$src/config/rtabmap_paper_robot.yaml" rtabmap_now.yaml
+grep -q "^/rtabmap/Rtabmap/DetectionRate: '10'" paper_robot_rtabmap.params.yaml
+echo "launch files: ok"
