@@ -25,10 +25,11 @@ cp fuzz/seeds/csv/* "$C/fuzz_csv/"
 cp fuzz/seeds/yaml/* "$C/fuzz_yaml/"
 head -c 40000 tests/data/robot_localization/test2.bag > "$C/fuzz_bag/test2_head.bag"
 i=0
-for f in config/paper_robot.yaml config/robot_localization_test2.yaml scenarios/*.yaml; do
+for f in config/paper_robot.yaml config/robot_localization_test2.yaml config/fusionmap_node_*.yaml scenarios/*.yaml; do
   case "$f" in
     config/paper_robot.yaml) sel='\x00' ;;
     config/robot_localization_test2.yaml) sel='\x01' ;;
+    config/fusionmap_node_*.yaml) sel='\x04' ;;
     *) sel='\x03' ;;
   esac
   { printf "$sel"; cat "$f"; } > "$C/fuzz_yaml/seed$i"
@@ -36,6 +37,9 @@ for f in config/paper_robot.yaml config/robot_localization_test2.yaml scenarios/
 done
 printf '\x02ips:\n  hedge_address: 5\n  p_hedge_in_base: [0, 0, 0.3]\n  beacons:\n    - {address: 1, p_in_map: [0, 0, 2.5]}\nwheels: {radius_m: 0.035, wheelbase_m: 0.23, ticks_per_rev: 2578.33}\n' \
   > "$C/fuzz_yaml/calibration"
+# A roslaunch --dump-params file: the node's keys under its full name, nested maps flattened.
+{ printf '\x05'; sed -e 's|^\([a-z]\)|/fusionmap_node/\1|' -e 's|^/fusionmap_node/ips0_T_base_sensor:.*|/fusionmap_node/ips0_T_base_sensor/xyz: [-0.05, 0.0, 0.32]|' \
+  config/fusionmap_node_paper.yaml; } > "$C/fuzz_yaml/node_dump"
 
 status=0
 for t in "${TARGETS[@]}"; do
