@@ -41,6 +41,9 @@ for _ in $(seq 100); do
   sleep 0.1
 done
 rosparam load "$params" /fusionmap_node
+# One more source, which gets only messages of the wrong type (below).
+rosparam set /fusionmap_node/pose0 /wrong_type
+rosparam set /fusionmap_node/pose0_config "[true, true, false, false, false, false, false, false, false, false, false, false, false, false, false]"
 "$node" > node.log 2>&1 &
 node_pid=$!
 pids+=($node_pid)
@@ -49,16 +52,26 @@ record_pid=$!
 pids+=($record_pid)
 wait_subscribed /imu/data fusionmap_node
 wait_subscribed /jackal_velocity_controller/odom fusionmap_node
+wait_subscribed /wrong_type fusionmap_node
 wait_subscribed /odometry/filtered record
 # Twice real time, the input topics only (the bag's own /tf would mix with the node's).
 start=$SECONDS
 rosbag play -q -r 2 -d 1 "$input" --topics /imu/data /jackal_velocity_controller/odom > play.log 2>&1
 echo "played $input in $((SECONDS - start)) s"
 sleep 2
+# Bad input: half a second of IMU messages on the pose source's topic. The node must skip each
+# one (wrong type), say so, and carry on; the checker then sees the estimate unchanged.
+rosbag play -q -u 0.5 "$input" --topics /imu/data /imu/data:=/wrong_type > play_bad.log 2>&1
+sleep 1
 kill -INT "$record_pid"
 wait "$record_pid" || true
 kill -INT "$node_pid"
 wait "$node_pid" || true
 sed 's/\x1b\[[0-9;]*m//g' node.log
+grep -q "/wrong_type has a message of type sensor_msgs/Imu, not geometry_msgs/PoseWithCovarianceStamped" node.log \
+  || { echo "the node did not report the IMU messages on its pose topic" >&2; exit 1; }
+skipped=$(sed -n 's/.* estimates published, \([0-9]*\) messages skipped as unreadable.*/\1/p' node.log)
+echo "messages skipped as unreadable: ${skipped:-none}"
+[ "${skipped:-0}" -gt 0 ] || { echo "the node counted no unreadable message" >&2; exit 1; }
 test -f published.bag || { echo "rosbag record wrote no published.bag" >&2; cat record.log >&2; exit 1; }
 "$checker" published.bag "$input" "$params"
