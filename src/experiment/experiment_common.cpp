@@ -1,6 +1,7 @@
 // What the experiments' runs share (experiment_common.hpp).
 #include "experiment/experiment_common.hpp"
 
+#include <cmath>
 #include <filesystem>
 
 #include "eval/align.hpp"
@@ -11,15 +12,22 @@ namespace fusionmap::experiment {
 
 namespace fs = std::filesystem;
 
-Rendered::Rendered(const std::string& d, Scenario s, uint64_t seed, double camera_hz, int threads)
+Rendered::Rendered(const std::string& d, Scenario s, uint64_t seed, double camera_hz, int threads, double prefetch_hz)
     : dir(d), sc(std::move(s)) {
   fs::remove_all(dir);
   fs::create_directories(dir);
   sc.camera.rate_hz = camera_hz;
   sim = simulate(sc, seed);
   write_simulation(dir, sim, "experiment", seed);
-  write_camera_stream(sc, seed, dir, threads);
-  seq = read_rgbd_sequence(dir);
+  camera = std::make_shared<const CameraStream>(sc, seed, dir);
+  if (prefetch_hz < 0) prefetch_hz = camera_hz;
+  if (prefetch_hz > 0) {
+    const int step = std::max(1, static_cast<int>(std::lround(camera_hz / prefetch_hz)));
+    std::vector<int> ks;
+    for (int k = 0; k < camera->size(); k += step) ks.push_back(k);
+    render_frames(*camera, ks, threads);
+  }
+  seq = on_demand_sequence(camera, dir);
 }
 
 Rendered::~Rendered() { fs::remove_all(dir); }

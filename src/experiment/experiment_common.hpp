@@ -7,6 +7,7 @@
 #include "fusion/runner.hpp"
 #include "io/rgbd.hpp"
 #include "mapping/mapper.hpp"
+#include "sim/camera_writer.hpp"
 #include "sim/scenario.hpp"
 #include "sim/simulator.hpp"
 #include "vo/vo_runner.hpp"
@@ -14,15 +15,23 @@
 namespace fusionmap::experiment {
 
 /// A scenario simulated and its camera rendered into a directory that is removed afterwards.
+/// A scenario simulated into a scratch directory, with its camera stream at camera_hz rendered on
+/// demand: a frame is rendered the first time a method loads it (sim/camera_writer.hpp),
+/// byte-identical to a full render's, so a mapper that makes a node of 1 frame in 5 costs a fifth
+/// of the rendering. The frames at prefetch_hz (every frame when it is camera_hz; 0 = none) are
+/// rendered at once on `threads` cores: the ones the 1 Hz visual odometry reads.
 struct Rendered {
   std::string dir;
   Scenario sc;
   SimulationResult sim;
+  std::shared_ptr<const CameraStream> camera;
   RgbdSequence seq;
-  Rendered(const std::string& d, Scenario s, uint64_t seed, double camera_hz, int threads);
+  Rendered(const std::string& d, Scenario s, uint64_t seed, double camera_hz, int threads, double prefetch_hz = -1);
   ~Rendered();
   Rendered(const Rendered&) = delete;
   Rendered& operator=(const Rendered&) = delete;
+  /// Frames rendered on demand (after the prefetch) so far.
+  long frames_rendered_on_demand() const { return camera->rendered_on_demand(); }
 };
 
 /// A built-in scenario with its duration set.

@@ -60,9 +60,12 @@ viewer::MapView map_view(const std::string& name, const mapping::MapRun& run, co
 TrajectoryRun trajectory_run(const std::string& setting, uint64_t seed, double duration_s, bool with_mapper,
                              bool full_rate, const std::string& work, int threads, std::vector<viewer::MapView>* views,
                              std::size_t view_points) {
-  // With the mapper the camera is rendered at 10 Hz, the proposed mapper's rate, and with the
-  // base at the camera's full rate at 30 Hz; otherwise 1 Hz, all that the base at 1 Hz uses.
-  Rendered r(work, scenario(setting, duration_s), seed, full_rate ? 30.0 : with_mapper ? 10.0 : 1.0, threads);
+  // With the mapper the camera runs at 10 Hz, the proposed mapper's rate, and with the base at
+  // the camera's full rate at 30 Hz; otherwise 1 Hz, all that the base at 1 Hz uses. The 1 Hz
+  // frames (all 30 Hz ones for the full-rate base) are rendered at once, the mappers' nodes as
+  // they are made.
+  Rendered r(work, scenario(setting, duration_s), seed, full_rate ? 30.0 : with_mapper ? 10.0 : 1.0, threads,
+             full_rate ? 30.0 : 1.0);
   const Trajectory& gt = r.sim.dataset.groundtruth;
   TrajectoryRun out;
   out.setting = setting;
@@ -120,7 +123,7 @@ DensityMethod density_of(const mapping::MapRun& run, const mapping::MapperOption
 
 DensityRun density_run(uint64_t seed, double t0, double t1, const std::string& work, int threads,
                        std::vector<viewer::MapView>* views, std::size_t view_points) {
-  Rendered r(work, scenario("scan", t1 + 1.0), seed, 10.0, threads);
+  Rendered r(work, scenario("scan", t1 + 1.0), seed, 10.0, threads, 1.0);
   const Scene scene(r.sc.world);
   const Calibration& calib = r.sim.dataset.calibration;
   const mapping::OdometrySource base(started_at_truth(vo_trajectory(base_vo(r.seq, r.sim.dataset)), r.sim.dataset.groundtruth), "vo");

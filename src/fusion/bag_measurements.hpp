@@ -44,7 +44,7 @@ class SourceConverter {
   SourceConverter(const SourceRef& ref, const BagFusionConfig& cfg, const StaticTransforms& tf);
   /// Appends the message's measurements to `out` and counts it in `run` (messages, repairs,
   /// skips, and the source's mounting on its first message). Throws Error on a message of the
-  /// wrong type or an anchor it cannot place.
+  /// wrong type, one that does not decode, or an anchor it cannot place.
   void convert(const SourceMessage& msg, BagFusionRun& run, std::vector<Measurement>& out);
 
  private:

@@ -121,6 +121,7 @@ std::vector<Eigen::Isometry3d> read_open3d_log(const std::string& path) {
 }
 
 FrameLoad load_frame(const RgbdEntry& e, double depth_scale, RgbdFrame& out) {
+  if (e.provider) e.provider->ensure(e);
   if (!fs::exists(e.rgb_path)) return {false, fmt::format("{}: file not found", e.rgb_path)};
   if (!fs::exists(e.depth_path)) return {false, fmt::format("{}: file not found", e.depth_path)};
   const cv::Mat rgb = cv::imread(e.rgb_path, cv::IMREAD_COLOR);

@@ -4,6 +4,7 @@
 // in Open3D's .log format). Frames load with checks: a missing or corrupt image, a depth/colour
 // size mismatch or an all-zero depth is reported with its reason, for the caller to count and skip.
 #include <Eigen/Geometry>
+#include <memory>
 #include <opencv2/core.hpp>
 #include <string>
 #include <vector>
@@ -12,11 +13,24 @@
 
 namespace fusionmap {
 
+struct RgbdEntry;
+
+/// Makes a frame's files the first time it is loaded: a simulated camera rendered on demand
+/// (sim/camera_writer.hpp), so that only the frames a method reads are rendered.
+class FrameProvider {
+ public:
+  virtual ~FrameProvider() = default;
+  /// Writes the entry's colour and depth files unless they exist. Throws Error when it cannot.
+  virtual void ensure(const RgbdEntry& e) const = 0;
+};
+
 struct RgbdEntry {
   double t = 0.0;          ///< Colour stamp, s (the frame index for sequences without stamps).
   double t_depth = 0.0;    ///< Depth stamp, s.
   std::string rgb_path;    ///< Absolute or relative to the working directory.
   std::string depth_path;
+  std::shared_ptr<const FrameProvider> provider;  ///< When set, load_frame asks it for the files first.
+  int index = -1;          ///< The frame's index in its provider's stream.
 };
 
 struct RgbdSequence {
@@ -49,6 +63,7 @@ RgbdSequence read_open3d_rgbd(const std::string& dir);
 /// Open3D .log trajectory: per frame a line "id id next_id" and a 4x4 row-major camera-to-world matrix.
 std::vector<Eigen::Isometry3d> read_open3d_log(const std::string& path);
 
+/// Loads the entry's images (made by its provider first, when it has one).
 FrameLoad load_frame(const RgbdEntry& e, double depth_scale, RgbdFrame& out);
 
 }  // namespace fusionmap

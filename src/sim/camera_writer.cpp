@@ -42,58 +42,79 @@ std::string list_file(const char* what, const std::vector<double>& t, const std:
 
 }  // namespace
 
-CameraWriteStats write_camera_stream(const Scenario& sc, uint64_t seed, const std::string& dir, int threads,
-                                     const ProgressFn& progress, double render_from_s) {
-  const fs::path root(dir);
-  fs::create_directories(root / "rgb");
-  fs::create_directories(root / "depth");
-  const GroundTruth gt = scenario_ground_truth(sc, seed);
-  const Scene scene(sc.world);
-  const CameraIntrinsics& K = sc.robot.camera;
-  const CameraSimOptions& opt = sc.camera;
-  const std::vector<double> stamps = camera_stamps(sc);
-  const int n = static_cast<int>(stamps.size());
-  std::vector<std::string> rgb_names(n), depth_names(n);
-  for (int k = 0; k < n; ++k) {
-    rgb_names[k] = fmt::format("rgb/{:.6f}.{}", stamps[k], opt.rgb_format);
-    depth_names[k] = fmt::format("depth/{:.6f}.png", stamps[k]);
+CameraStream::CameraStream(const Scenario& sc, uint64_t seed, const std::string& dir)
+    : sc_(sc), seed_(seed), root_(dir), gt_(scenario_ground_truth(sc, seed)), scene_(sc.world),
+      stamps_(camera_stamps(sc)) {
+  fs::create_directories(root_ / "rgb");
+  fs::create_directories(root_ / "depth");
+  const CameraSimOptions& opt = sc_.camera;
+  for (double t : stamps_) {
+    rgb_names_.push_back(fmt::format("rgb/{:.6f}.{}", t, opt.rgb_format));
+    depth_names_.push_back(fmt::format("depth/{:.6f}.png", t));
   }
   // JPEG through OpenCV; PNG (empty parameters) through the fast libpng writer.
-  const std::vector<int> rgb_params =
-      opt.rgb_format == "jpg" ? std::vector<int>{cv::IMWRITE_JPEG_QUALITY, opt.jpeg_quality} : std::vector<int>{};
-  const std::vector<int> depth_params{};
-  const Eigen::Matrix3d R_camera_base = sc.robot.T_base_camera.linear().transpose();
+  if (opt.rgb_format == "jpg") rgb_params_ = {cv::IMWRITE_JPEG_QUALITY, opt.jpeg_quality};
+}
 
-  int first = 0;
-  while (first < n && stamps[first] < render_from_s - 1e-9) ++first;
-  for (int k = 0; k < first; ++k) {
-    if (!fs::exists(root / rgb_names[k]) || !fs::exists(root / depth_names[k])) {
-      throw Error(fmt::format("{}: continuing the camera stream from {:.3f} s, but frame {} ({}) was never rendered",
-                              dir, render_from_s, k, rgb_names[k]));
-    }
+double CameraStream::render(int k) const {
+  const CameraIntrinsics& K = sc_.robot.camera;
+  const Eigen::Matrix3d R_camera_base = sc_.robot.T_base_camera.linear().transpose();
+  const KinematicState s = gt_.at(stamps_[k]);
+  const Eigen::Isometry3d T_map_camera = T_map_base(s) * sc_.robot.T_base_camera;
+  const CleanRender clean = render_clean(scene_, K, T_map_camera, sc_.camera);
+  // The camera centre's velocity: base_link's forward speed plus the yaw rate times the lever arm.
+  const Eigen::Vector3d omega_base(0, 0, s.w);
+  const Eigen::Vector3d v_base = Eigen::Vector3d(s.v, 0, 0) + omega_base.cross(sc_.robot.T_base_camera.translation());
+  const CameraTwist twist{R_camera_base * v_base, R_camera_base * omega_base};
+  const CameraFrame f = make_sensor_frame(clean, K, sc_.camera, twist, seed_, k);
+  write_image(rgb_path(k), f.bgr, rgb_params_);
+  write_image(depth_path(k), f.depth, {});
+  return static_cast<double>(cv::countNonZero(f.depth)) / (f.depth.rows * f.depth.cols);
+}
+
+void CameraStream::write_lists() const {
+  write_text_file((root_ / "rgb.txt").string(), list_file("colour", stamps_, rgb_names_));
+  write_text_file((root_ / "depth.txt").string(), list_file("depth", stamps_, depth_names_));
+}
+
+void CameraStream::ensure(const RgbdEntry& e) const {
+  if (e.index < 0 || e.index >= size()) {
+    throw Error(fmt::format("{}: frame index {} is not in this camera stream ({} frames)", e.rgb_path, e.index, size()));
   }
-  std::atomic<int> next{first}, done{0};
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (fs::exists(rgb_path(e.index)) && fs::exists(depth_path(e.index))) return;
+  render(e.index);
+  ++on_demand_;
+}
+
+RgbdSequence on_demand_sequence(const std::shared_ptr<const CameraStream>& stream, const std::string& dir) {
+  stream->write_lists();
+  RgbdSequence seq = read_tum_rgbd(dir);
+  if (static_cast<int>(seq.frames.size()) != stream->size()) {
+    throw Error(fmt::format("{}: {} frames listed, but the camera stream has {}", dir, seq.frames.size(), stream->size()));
+  }
+  for (int k = 0; k < stream->size(); ++k) {
+    seq.frames[k].provider = stream;
+    seq.frames[k].index = k;
+  }
+  return seq;
+}
+
+std::vector<double> render_frames(const CameraStream& stream, const std::vector<int>& ks, int threads,
+                                  const ProgressFn& progress) {
+  const int n = static_cast<int>(ks.size());
+  std::atomic<int> next{0}, done{0};
   std::vector<double> valid(n, 0.0);
   std::mutex mutex;
   std::exception_ptr failure;
   auto worker = [&]() {
     try {
-      for (int k = next++; k < n; k = next++) {
-        const KinematicState s = gt.at(stamps[k]);
-        const Eigen::Isometry3d T_map_camera = T_map_base(s) * sc.robot.T_base_camera;
-        const CleanRender clean = render_clean(scene, K, T_map_camera, opt);
-        // The camera centre's velocity: base_link's forward speed plus the yaw rate times the lever arm.
-        const Eigen::Vector3d omega_base(0, 0, s.w);
-        const Eigen::Vector3d v_base = Eigen::Vector3d(s.v, 0, 0) + omega_base.cross(sc.robot.T_base_camera.translation());
-        const CameraTwist twist{R_camera_base * v_base, R_camera_base * omega_base};
-        const CameraFrame f = make_sensor_frame(clean, K, opt, twist, seed, k);
-        write_image(root / rgb_names[k], f.bgr, rgb_params);
-        write_image(root / depth_names[k], f.depth, depth_params);
-        valid[k] = static_cast<double>(cv::countNonZero(f.depth)) / (f.depth.rows * f.depth.cols);
+      for (int i = next++; i < n; i = next++) {
+        valid[i] = stream.render(ks[i]);
         const int d = ++done;
-        if (progress && (d % 30 == 0 || d == n - first)) {
+        if (progress && (d % 30 == 0 || d == n)) {
           std::lock_guard<std::mutex> lock(mutex);
-          progress(d, n - first);
+          progress(d, n);
         }
       }
     } catch (...) {
@@ -107,12 +128,29 @@ CameraWriteStats write_camera_stream(const Scenario& sc, uint64_t seed, const st
   for (int i = 0; i < threads; ++i) pool.emplace_back(worker);
   for (auto& t : pool) t.join();
   if (failure) std::rethrow_exception(failure);
+  return valid;
+}
 
-  write_text_file((root / "rgb.txt").string(), list_file("colour", stamps, rgb_names));
-  write_text_file((root / "depth.txt").string(), list_file("depth", stamps, depth_names));
+CameraWriteStats write_camera_stream(const Scenario& sc, uint64_t seed, const std::string& dir, int threads,
+                                     const ProgressFn& progress, double render_from_s) {
+  const CameraStream stream(sc, seed, dir);
+  const int n = stream.size();
+  int first = 0;
+  while (first < n && stream.stamp(first) < render_from_s - 1e-9) ++first;
+  for (int k = 0; k < first; ++k) {
+    if (!fs::exists(stream.rgb_path(k)) || !fs::exists(stream.depth_path(k))) {
+      throw Error(fmt::format("{}: continuing the camera stream from {:.3f} s, but frame {} ({}) was never rendered",
+                              dir, render_from_s, k, stream.rgb_path(k).string()));
+    }
+  }
+  std::vector<int> ks;
+  for (int k = first; k < n; ++k) ks.push_back(k);
+  const std::vector<double> valid = render_frames(stream, ks, threads, progress);
+
+  stream.write_lists();
   CameraWriteStats st;
   st.frames = n - first;
-  for (int k = first; k < n; ++k) st.valid_depth_fraction += valid[k] / std::max(1, n - first);
+  for (double v : valid) st.valid_depth_fraction += v / std::max(1, n - first);
   return st;
 }
 

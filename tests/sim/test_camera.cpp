@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <opencv2/imgproc.hpp>
 
 #include "core/error.hpp"
@@ -309,6 +310,31 @@ TEST(Camera, StreamIsDeterministicForAnyThreadCountAndReadsBackAsTumRgbd) {
   test::TempDir c;
   write_camera_stream(sc, 6, c.str(), 2);
   EXPECT_NE(test::read_file(seq_a.frames[0].depth_path), test::read_file(c.str() + seq_a.frames[0].depth_path.substr(a.str().size())));
+}
+
+TEST(Camera, FramesRenderedOnDemandAreTheWholeRendersAndOnlyThoseLoaded) {
+  Scenario sc = paper_scenario();
+  sc.camera.rate_hz = 10.0;
+  sc.duration_s = 0.5;
+  test::TempDir whole, lazy;
+  write_camera_stream(sc, 5, whole.str(), 2);
+  const auto stream = std::make_shared<const CameraStream>(sc, 5, lazy.str());
+  const RgbdSequence seq = on_demand_sequence(stream, lazy.str());
+  const RgbdSequence ref = read_tum_rgbd(whole.str());
+  ASSERT_EQ(seq.frames.size(), 6u);
+  EXPECT_EQ(test::read_file(whole.file("rgb.txt")), test::read_file(lazy.file("rgb.txt")));
+  RgbdFrame f;
+  for (int k : {4, 1, 4}) ASSERT_TRUE(load_frame(seq.frames[k], seq.depth_scale, f).ok) << k;
+  EXPECT_EQ(stream->rendered_on_demand(), 2) << "frame 4, loaded twice, is rendered once";
+  for (int k : {1, 4}) {
+    EXPECT_EQ(test::read_file(seq.frames[k].rgb_path), test::read_file(ref.frames[k].rgb_path)) << k;
+    EXPECT_EQ(test::read_file(seq.frames[k].depth_path), test::read_file(ref.frames[k].depth_path)) << k;
+  }
+  for (int k : {0, 2, 3, 5}) EXPECT_FALSE(std::filesystem::exists(seq.frames[k].rgb_path)) << k << " was never loaded";
+  // An entry whose index is outside the stream is an error naming it.
+  RgbdEntry bad = seq.frames[0];
+  bad.index = 6;
+  EXPECT_THROW(load_frame(bad, seq.depth_scale, f), Error);
 }
 
 TEST(Camera, AStreamContinuedFromATimeEqualsOneRenderedWhole) {
