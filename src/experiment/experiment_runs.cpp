@@ -199,12 +199,12 @@ PaperResults run_paper_experiments(const PaperOptions& opt, const std::function<
   for (const char* setting : {"paper_v015_w039", "paper_v015_w078", "paper_v030_w039", "paper_v030_w078"}) {
     for (int k = 0; k < seeds; ++k) {
       const uint64_t seed = opt.first_seed + static_cast<uint64_t>(k);
-      // The fastest setting's first seed also runs the base at the camera's full 30 Hz (rendering
-      // 30 Hz costs three times the 10 Hz the mappers need).
+      // Every run maps with both methods; the fastest setting's first seed also runs the base at
+      // the camera's full 30 Hz (every one of its 30 Hz frames is rendered).
       const bool fastest = k == 0 && std::string(setting) == "paper_v030_w078";
-      say(fmt::format("experiment 2 (trajectory, {:.0f} s): {} seed {}{}", res.trajectory_duration_s, setting, seed,
-                      fastest ? ", with the mapper and the base at 30 Hz" : k == 0 ? ", with the mapper" : ""));
-      res.trajectory.push_back(trajectory_run(setting, seed, res.trajectory_duration_s, k == 0, fastest, work,
+      say(fmt::format("experiment 2 (trajectory, {:.0f} s): {} seed {}, with the mapper{}", res.trajectory_duration_s,
+                      setting, seed, fastest ? " and the base at 30 Hz" : ""));
+      res.trajectory.push_back(trajectory_run(setting, seed, res.trajectory_duration_s, true, fastest, work,
                                               opt.threads, fastest ? &res.views : nullptr, opt.view_points));
     }
   }

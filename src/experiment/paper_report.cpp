@@ -140,6 +140,20 @@ std::string markdown(const PaperResults& r) {
     m += fmt::format("| ATE, {} | {} | {} | {:.1f}x ({:.1f}-{:.1f}) | ratio {:.0f}-{:.0f}x |\n", s, mm(b), mm(p), q.mean, q.min,
                      q.max, kPaperRatioMin, kPaperRatioMax);
   }
+  for (const std::string& s : settings(r)) {
+    // The mapper's optimised trajectory, over the seeds it ran on.
+    std::vector<double> b, p, q;
+    for (const TrajectoryRun& t : r.trajectory) {
+      if (t.setting != s || t.base_map_ate_m < 0) continue;
+      b.push_back(t.base_map_ate_m);
+      p.push_back(t.proposed_map_ate_m);
+      q.push_back(t.base_map_ate_m / t.proposed_map_ate_m);
+    }
+    if (b.empty()) continue;
+    const Spread sb = spread(b), sp = spread(p), sq = spread(q);
+    m += fmt::format("| ATE, {}, mapper's optimised trajectory | {} | {} | {:.1f}x ({:.1f}-{:.1f}) | - |\n", s, mm(sb),
+                     mm(sp), sq.mean, sq.min, sq.max);
+  }
   for (const TrajectoryRun& t : r.trajectory) {
     if (t.base_30hz_ate_m < 0) continue;
     m += fmt::format("| ATE, {}, base VO at 30 Hz (seed {}) | {:.1f} mm ({} losses) | {:.1f} mm | {:.1f}x | - |\n", t.setting,
@@ -316,8 +330,8 @@ void write_paper_report(const PaperResults& r, const std::string& out_dir, const
                      t.base_map_ate_m >= 0 ? fmt::format("{:.1f} mm", 1e3 * t.base_map_ate_m) : "-",
                      t.proposed_map_ate_m >= 0 ? fmt::format("{:.1f} mm", 1e3 * t.proposed_map_ate_m) : "-");
   }
-  h += "</table><p>The first seed of each setting also runs the mapper for both methods (its frames rendered at 10 "
-       "Hz), and the fastest setting's first seed also the base's visual odometry at the camera's full 30 Hz, which our "
+  h += "</table><p>Every run also runs the mapper for both methods (the camera at 10 Hz; only the frames that "
+       "become map nodes, and the 1 Hz ones the base's VO reads, are rendered), and the fastest setting's first seed also the base's visual odometry at the camera's full 30 Hz, which our "
        "VO keeps up with on this machine, so that the 1 Hz base is not mistaken for the best visual odometry can do.</p>\n"
        "<h2>Experiment 3: map density, the 2 s scan at 0.2 rad/s</h2>\n<table><tr><th>seed</th><th>method</th><th>nodes"
        "</th><th>points (decimated, 1 cm voxel)</th><th>covered 1 cm cells</th><th>distance to the truth, mean / p95"
