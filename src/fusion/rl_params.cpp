@@ -187,6 +187,12 @@ RlParams read_rl_params(const YAML::Node& params, const std::string& where) {
   return out;
 }
 
+namespace {
+
+RlParams read_node_of_dump(const YAML::Node& file, const std::string& path, const std::string& node);
+
+}  // namespace
+
 RlParams read_rl_params_file(const std::string& path, const std::string& node) {
   YAML::Node file;
   try {
@@ -195,22 +201,35 @@ RlParams read_rl_params_file(const std::string& path, const std::string& node) {
     throw Error(fmt::format("{}: not a readable YAML file: {}", path, e.what()));
   }
   if (node.empty()) return read_rl_params(file, path);
+  try {
+    return read_node_of_dump(file, path, node);
+  } catch (const YAML::Exception& e) {
+    throw Error(fmt::format("{}: the parameters of {} cannot be read: {}", path, node, e.what()));
+  }
+}
+
+namespace {
+
+RlParams read_node_of_dump(const YAML::Node& file, const std::string& path, const std::string& node) {
   if (!file.IsMap()) throw ConfigError(path, "", "must be a map of parameter names to values");
   const std::string ns = (node.front() == '/' ? node : "/" + node) + "/";
   // roslaunch --dump-params: flat keys with the full name, a nested map's keys flattened too
   // ("/fusionmap_node/ips0_T_base_sensor/xyz"): nest them again.
   YAML::Node mine(YAML::NodeType::Map);
   for (const auto& kv : file) {
-    const std::string key = kv.first.as<std::string>();
+    if (!kv.first.IsScalar()) throw ConfigError(path, "", "a parameter name must be a plain name, not a list or map");
+    const std::string key = kv.first.Scalar();
     if (key.rfind(ns, 0) != 0 || key.size() == ns.size()) continue;
     YAML::Node at = mine;
     std::size_t from = ns.size();
     for (std::size_t to = key.find('/', from); to != std::string::npos; to = key.find('/', from)) {
       const std::string part = key.substr(from, to - from);
       if (!at[part]) at[part] = YAML::Node(YAML::NodeType::Map);
+      if (!at[part].IsMap()) throw ConfigError(path, key, "is inside a parameter that has a value of its own");
       at.reset(at[part]);
       from = to + 1;
     }
+    if (at[key.substr(from)]) throw ConfigError(path, key, "is given twice");
     at[key.substr(from)] = kv.second;
   }
   if (mine.size() > 0) return read_rl_params(mine, path + " (" + node + ")");
@@ -226,5 +245,7 @@ RlParams read_rl_params_file(const std::string& path, const std::string& node) {
   }
   return read_rl_params(at, path + " (" + node + ")");
 }
+
+}  // namespace
 
 }  // namespace fusionmap::fusion

@@ -130,6 +130,15 @@ TEST(RlParams, FilesHoldOneNodeOrADumpOfSeveral) {
   }
   EXPECT_EQ(read_rl_params_file(dir + "/nested.yaml", "/robot/fusionmap_node").fusion.frequency, 20.0);
   EXPECT_THROW(read_rl_params_file(dir + "/nested.yaml", "/elsewhere"), ConfigError);
+  // Found by fuzz_yaml: a dump whose key is a map, and keys that clash once nested.
+  for (const char* bad : {"? {a: 1}\n: 2\n/fusionmap_node/frequency: 10\n",
+                          "/fusionmap_node/x: 1\n/fusionmap_node/x/y: 2\n"}) {
+    {
+      std::ofstream f(dir + "/bad.yaml");
+      f << bad;
+    }
+    EXPECT_THROW(read_rl_params_file(dir + "/bad.yaml", "/fusionmap_node"), ConfigError) << bad;
+  }
   EXPECT_THROW(read_rl_params_file(dir + "/missing.yaml"), Error);
 }
 
