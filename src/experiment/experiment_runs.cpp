@@ -95,8 +95,10 @@ TrajectoryRun trajectory_run(const std::string& setting, uint64_t seed, double d
     const mapping::MapRun mb = mapping::run_mapper(r.seq, r.sim.dataset.calibration, mapping::OdometrySource(base, "vo"), opt);
     const mapping::MapRun mp = mapping::run_mapper(r.seq, r.sim.dataset.calibration,
                                                    fused_odometry(fused, (fs::path(work) / "fused.csv").string()), opt);
-    out.base_map_ate_m = ate(gt, node_trajectory(mb), AlignMode::kNone).translation_m.mean;
-    out.proposed_map_ate_m = ate(gt, node_trajectory(mp), AlignMode::kNone).translation_m.mean;
+    out.base_map = node_trajectory(mb);
+    out.proposed_map = node_trajectory(mp);
+    out.base_map_ate_m = ate(gt, out.base_map, AlignMode::kNone).translation_m.mean;
+    out.proposed_map_ate_m = ate(gt, out.proposed_map, AlignMode::kNone).translation_m.mean;
     if (views) views->push_back(map_view(fmt::format("{}, proposed (seed {})", setting, seed), mp, opt, gt, view_points));
   }
   return out;

@@ -75,6 +75,7 @@ struct TrajectoryRun {
   uint64_t seed = 0;
   double base_ate_m = 0, proposed_ate_m = 0;          ///< Raw odometry, mean ATE.
   double base_map_ate_m = -1, proposed_map_ate_m = -1;  ///< The mapper's optimised trajectory (-1: not run).
+  Trajectory base_map, proposed_map;                    ///< The mappers' optimised node poses (empty: not run).
   int base_losses = 0;       ///< Visual-odometry tracking losses.
   /// The base's visual odometry at the camera's full 30 Hz, which our VO keeps up with here: no
   /// handicapped baseline (the fastest setting's first seed only; -1: not run).

@@ -267,6 +267,10 @@ void write_runs(const PaperResults& r, const fs::path& out) {
     write_tum((runs / fmt::format("{}_seed{}_gt.tum", t.setting, t.seed)).string(), t.gt);
     write_tum((runs / fmt::format("{}_seed{}_base.tum", t.setting, t.seed)).string(), t.base);
     write_tum((runs / fmt::format("{}_seed{}_proposed.tum", t.setting, t.seed)).string(), t.proposed);
+    if (!t.base_map.empty()) {
+      write_tum((runs / fmt::format("{}_seed{}_base_mapper.tum", t.setting, t.seed)).string(), t.base_map);
+      write_tum((runs / fmt::format("{}_seed{}_proposed_mapper.tum", t.setting, t.seed)).string(), t.proposed_map);
+    }
   }
   for (const DensityRun& d : r.density) {
     mapping::write_ply((runs / fmt::format("scan_seed{}_base.ply", d.seed)).string(), d.base_cloud);

@@ -48,6 +48,10 @@ void expect_figures_recomputed(const std::string& out, const nlohmann::json& j) 
     const std::string stem = fmt::format("{}{}_seed{}", runs, t["setting"].get<std::string>(), t["seed"].get<int>());
     EXPECT_NEAR(mean_ate(stem + "_gt.tum", stem + "_base.tum"), t["base_ate_m"].get<double>(), 1e-7) << stem;
     EXPECT_NEAR(mean_ate(stem + "_gt.tum", stem + "_proposed.tum"), t["proposed_ate_m"].get<double>(), 1e-7) << stem;
+    ASSERT_TRUE(t.contains("base_mapper_ate_m")) << stem << ": every run maps";
+    EXPECT_NEAR(mean_ate(stem + "_gt.tum", stem + "_base_mapper.tum"), t["base_mapper_ate_m"].get<double>(), 1e-7) << stem;
+    EXPECT_NEAR(mean_ate(stem + "_gt.tum", stem + "_proposed_mapper.tum"), t["proposed_mapper_ate_m"].get<double>(), 1e-7)
+        << stem;
   }
   const Scene scene(load_scenario(resolve_scenario("scan")).world);
   for (const nlohmann::json& d : j["experiment_3_density"]["runs"]) {
