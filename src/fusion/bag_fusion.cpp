@@ -21,6 +21,14 @@ using S = Full3DState;
 void read_source(YamlReader r, BagSource& s, SourceKind kind) {
   r.require("topic", s.topic);
   if (s.topic.empty()) throw r.error("topic", "must name a topic");
+  read_rejection_threshold(r, s.rejection_threshold);
+  read_source_options(r, "", kind, s);
+  r.finish();
+}
+
+}  // namespace
+
+void read_source_options(YamlReader& r, const std::string& prefix, SourceKind kind, BagSource& s) {
   // ips and range sources measure fixed variables; the others say which to fuse.
   const bool fixed = kind == SourceKind::kIps || kind == SourceKind::kRange;
   if (fixed) {
@@ -28,19 +36,23 @@ void read_source(YamlReader r, BagSource& s, SourceKind kind) {
     s.config[kRlX] = s.config[kRlY] = true;
     if (kind == SourceKind::kIps) s.config[kRlYaw] = true;
   }
-  read_mask(r, "config", s.config, !fixed);
-  read_rejection_threshold(r, s.rejection_threshold);
-  if (kind == SourceKind::kImu) r.read("remove_gravitational_acceleration", s.remove_gravitational_acceleration);
+  read_mask(r, prefix + "config", s.config, !fixed);
+  check_source_mask(r.file(), r.path(prefix + "config"), s.config, kind);
+  if (kind == SourceKind::kImu) {
+    r.read(prefix + "remove_gravitational_acceleration", s.remove_gravitational_acceleration);
+  }
   if (fixed) {
-    r.read("noise_m", s.noise_m);
-    if (!(s.noise_m > 0) || !std::isfinite(s.noise_m)) throw r.error("noise_m", "must be > 0 (m)");
+    r.read(prefix + "noise_m", s.noise_m);
+    if (!(s.noise_m > 0) || !std::isfinite(s.noise_m)) throw r.error(prefix + "noise_m", "must be > 0 (m)");
   }
   if (kind == SourceKind::kIps) {
-    r.read("heading_noise_rad", s.heading_noise_rad);
-    if (!(s.heading_noise_rad > 0) || !std::isfinite(s.heading_noise_rad)) throw r.error("heading_noise_rad", "must be > 0 (rad)");
+    r.read(prefix + "heading_noise_rad", s.heading_noise_rad);
+    if (!(s.heading_noise_rad > 0) || !std::isfinite(s.heading_noise_rad)) {
+      throw r.error(prefix + "heading_noise_rad", "must be > 0 (rad)");
+    }
   }
-  if (kind == SourceKind::kRange && r.has("anchors")) {
-    for (YamlReader a : r.sequence("anchors")) {
+  if (kind == SourceKind::kRange && r.has(prefix + "anchors")) {
+    for (YamlReader a : r.sequence(prefix + "anchors")) {
       std::string frame;
       Eigen::Vector3d p;
       a.require("frame", frame);
@@ -49,12 +61,8 @@ void read_source(YamlReader r, BagSource& s, SourceKind kind) {
       s.anchors[frame] = p;
     }
   }
-  s.T_base_sensor = read_T_base_sensor(r);
-  r.finish();
-  check_source_mask(r.file(), r.path("config"), s.config, kind);
+  s.T_base_sensor = read_T_base_sensor(r, prefix + "T_base_sensor");
 }
-
-}  // namespace
 
 void check_source_mask(const std::string& file, const std::string& key, const std::array<bool, kRlCount>& mask,
                        SourceKind kind) {

@@ -68,6 +68,12 @@ struct BagFusionConfig {
 
 BagFusionConfig load_bag_fusion_config(const std::string& path);
 
+/// Reads a source's options from keys named `prefix` + config, remove_gravitational_acceleration
+/// (imu), noise_m (ips, range), heading_noise_rad (ips), anchors (range) and T_base_sensor: the
+/// bag config's keys with an empty prefix, fusionmap_node's with "odom0_", "ips0_"...
+/// Not the topic or the gate, which the two name differently.
+void read_source_options(YamlReader& r, const std::string& prefix, SourceKind kind, BagSource& s);
+
 /// Throws ConfigError naming `key` unless the mask selects only variables a source of this kind
 /// measures, and at least one.
 void check_source_mask(const std::string& file, const std::string& key, const std::array<bool, kRlCount>& mask,

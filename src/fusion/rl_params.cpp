@@ -85,14 +85,6 @@ void read_gate(YamlReader& r, const std::string& p, SourceKind kind, BagSource& 
 void read_source(YamlReader& r, const std::string& p, SourceKind kind, BagSource& s, NodeOptions& node) {
   r.require(p, s.topic);
   if (s.topic.empty()) throw r.error(p, "must name a topic");
-  const bool fixed = kind == SourceKind::kIps || kind == SourceKind::kRange;
-  if (fixed) {
-    s.config = {};
-    s.config[kRlX] = s.config[kRlY] = true;
-    if (kind == SourceKind::kIps) s.config[kRlYaw] = true;
-  }
-  read_mask(r, p + "_config", s.config, !fixed);
-  check_source_mask(r.file(), p + "_config", s.config, kind);
   read_gate(r, p, kind, s);
   int queue = 10;
   bool nodelay = false;
@@ -103,28 +95,7 @@ void read_source(YamlReader& r, const std::string& p, SourceKind kind, BagSource
   node.nodelay.push_back(nodelay);
   require_false(r, p + "_differential", "differential mode is not supported: fuse the source's twist instead");
   require_false(r, p + "_relative", "relative mode is not supported");
-  if (kind == SourceKind::kImu) r.read(p + "_remove_gravitational_acceleration", s.remove_gravitational_acceleration);
-  if (fixed) {
-    r.read(p + "_noise_m", s.noise_m);
-    if (!(s.noise_m > 0) || !std::isfinite(s.noise_m)) throw r.error(p + "_noise_m", "must be > 0 (m)");
-  }
-  if (kind == SourceKind::kIps) {
-    r.read(p + "_heading_noise_rad", s.heading_noise_rad);
-    if (!(s.heading_noise_rad > 0) || !std::isfinite(s.heading_noise_rad)) {
-      throw r.error(p + "_heading_noise_rad", "must be > 0 (rad)");
-    }
-  }
-  if (kind == SourceKind::kRange && r.has(p + "_anchors")) {
-    for (YamlReader a : r.sequence(p + "_anchors")) {
-      std::string frame;
-      Eigen::Vector3d pos;
-      a.require("frame", frame);
-      a.require("p_in_world", pos);
-      a.finish();
-      s.anchors[frame] = pos;
-    }
-  }
-  s.T_base_sensor = read_T_base_sensor(r, p + "_T_base_sensor");
+  read_source_options(r, p + "_", kind, s);
 }
 
 }  // namespace
