@@ -83,19 +83,19 @@ TEST(Rgbd, TumLayoutAssociatesAndScalesDepth) {
 TEST(Rgbd, BadFramesGiveReasons) {
   test::TempDir d;
   RgbdFrame f;
-  RgbdEntry e{0.0, 0.0, d.file("none.png"), d.file("none_d.png")};
+  RgbdEntry e{0.0, 0.0, d.file("none.png"), d.file("none_d.png"), nullptr, -1};
   EXPECT_NE(load_frame(e, 1000, f).reason.find("file not found"), std::string::npos);
   test::write_file(d.file("bad.png"), "this is not a PNG");
   write_pair(d.file("c.png"), d.file("dep.png"), {64, 48}, {64, 48}, 1000);
-  e = {0, 0, d.file("bad.png"), d.file("dep.png")};
+  e = {0, 0, d.file("bad.png"), d.file("dep.png"), nullptr, -1};
   EXPECT_NE(load_frame(e, 1000, f).reason.find("not a readable image"), std::string::npos);
   write_pair(d.file("c2.png"), d.file("d2.png"), {64, 48}, {32, 24}, 1000);
-  e = {0, 0, d.file("c2.png"), d.file("d2.png")};
+  e = {0, 0, d.file("c2.png"), d.file("d2.png"), nullptr, -1};
   EXPECT_NE(load_frame(e, 1000, f).reason.find("sizes differ"), std::string::npos);
   write_pair(d.file("c3.png"), d.file("d3.png"), {64, 48}, {64, 48}, 0);
-  e = {0, 0, d.file("c3.png"), d.file("d3.png")};
+  e = {0, 0, d.file("c3.png"), d.file("d3.png"), nullptr, -1};
   EXPECT_NE(load_frame(e, 1000, f).reason.find("zero everywhere"), std::string::npos);
-  e = {0, 0, d.file("c3.png"), d.file("c3.png")};  // An 8-bit colour image as depth.
+  e = {0, 0, d.file("c3.png"), d.file("c3.png"), nullptr, -1};  // An 8-bit colour image as depth.
   EXPECT_NE(load_frame(e, 1000, f).reason.find("16-bit"), std::string::npos);
   EXPECT_NE(test::error_of<Error>([&] { read_tum_rgbd(d.str()); }).find("rgb.txt: file not found"), std::string::npos);
   test::write_file(d.file("bad.log"), "0 0 1\n1 0 0 0\n0 1 0 0\n");

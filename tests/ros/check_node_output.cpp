@@ -58,7 +58,9 @@ TEST(RosNode, PublishesWhereFuseBagEndsWithItsTransform) {
     const ros::Odometry& o = out.odometry[i];
     ASSERT_EQ(o.header.frame_id, "odom");
     ASSERT_EQ(o.child_frame_id, "base_link");
-    if (i > 0) ASSERT_GT(o.header.stamp, out.odometry[i - 1].header.stamp);
+    if (i > 0) {
+      ASSERT_GT(o.header.stamp, out.odometry[i - 1].header.stamp);
+    }
     for (int k = 0; k < 6; ++k) {
       ASSERT_TRUE(o.pose_covariance(k, k) > 0 && std::isfinite(o.pose_covariance(k, k)));
       ASSERT_TRUE(o.twist_covariance(k, k) > 0 && std::isfinite(o.twist_covariance(k, k)));

@@ -54,14 +54,16 @@ wait_subscribed /imu/data fusionmap_node
 wait_subscribed /jackal_velocity_controller/odom fusionmap_node
 wait_subscribed /wrong_type fusionmap_node
 wait_subscribed /odometry/filtered record
-# Twice real time, the input topics only (the bag's own /tf would mix with the node's).
+# Twice real time, the input topics only (the bag's own /tf would mix with the node's). rosbag
+# play sends nothing for 3 s after advertising (-d), so that the node is connected before the
+# first message even on a loaded machine: messages sent before that are lost, not queued.
 start=$SECONDS
-rosbag play -q -r 2 -d 1 "$input" --topics /imu/data /jackal_velocity_controller/odom > play.log 2>&1
+rosbag play -q -r 2 -d 3 "$input" --topics /imu/data /jackal_velocity_controller/odom > play.log 2>&1
 echo "played $input in $((SECONDS - start)) s"
 sleep 2
 # Bad input: half a second of IMU messages on the pose source's topic. The node must skip each
 # one (wrong type), say so, and carry on; the checker then sees the estimate unchanged.
-rosbag play -q -u 0.5 "$input" --topics /imu/data /imu/data:=/wrong_type > play_bad.log 2>&1
+rosbag play -q -d 3 -u 0.5 "$input" --topics /imu/data /imu/data:=/wrong_type > play_bad.log 2>&1
 sleep 1
 kill -INT "$record_pid"
 wait "$record_pid" || true
