@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include "core/angles.hpp"
 #include "fusion/bag_stream.hpp"
 #include "fusion/rl_params.hpp"
 
@@ -47,6 +48,8 @@ bool LiveFusion::estimate(Estimate& out) const {
     out.x[i] = s.state()[i];
     for (int j = 0; j < 15; ++j) out.P[15 * i + j] = s.covariance()(i, j);
   }
+  const Eigen::Quaterniond q = quat_from_rpy(out.x[3], out.x[4], out.x[5]);
+  out.q_xyzw = {q.x(), q.y(), q.z(), q.w()};
   return true;
 }
 

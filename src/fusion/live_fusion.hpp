@@ -26,6 +26,7 @@ class LiveFusion {
     double t = 0.0;
     std::array<double, 15> x{};
     std::array<double, 225> P{};
+    std::array<double, 4> q_xyzw{0, 0, 0, 1};  ///< Orientation from roll, pitch, yaw (R = Rz Ry Rx).
   };
 
   /// Throws ConfigError (fusionmap::Error) naming the key of a bad parameter.

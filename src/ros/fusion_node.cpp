@@ -19,18 +19,6 @@ boost::array<double, 36> block(const std::array<double, 225>& P, int first) {
   return out;
 }
 
-/// R = Rz(yaw) Ry(pitch) Rx(roll) as a quaternion (x, y, z, w).
-geometry_msgs::Quaternion quaternion_from_rpy(double roll, double pitch, double yaw) {
-  const double cr = std::cos(roll / 2), sr = std::sin(roll / 2), cp = std::cos(pitch / 2), sp = std::sin(pitch / 2),
-               cy = std::cos(yaw / 2), sy = std::sin(yaw / 2);
-  geometry_msgs::Quaternion q;
-  q.w = cr * cp * cy + sr * sp * sy;
-  q.x = sr * cp * cy - cr * sp * sy;
-  q.y = cr * sp * cy + sr * cp * sy;
-  q.z = cr * cp * sy - sr * sp * cy;
-  return q;
-}
-
 }  // namespace
 
 FusionNode::FusionNode(::ros::NodeHandle& nh, const YAML::Node& params, const std::string& where)
@@ -95,7 +83,10 @@ void FusionNode::publish(const ::ros::TimerEvent&) {
   o.pose.pose.position.x = x[kX];
   o.pose.pose.position.y = x[kY];
   o.pose.pose.position.z = x[kZ];
-  o.pose.pose.orientation = quaternion_from_rpy(x[kRoll], x[kPitch], x[kYaw]);
+  o.pose.pose.orientation.x = e.q_xyzw[0];
+  o.pose.pose.orientation.y = e.q_xyzw[1];
+  o.pose.pose.orientation.z = e.q_xyzw[2];
+  o.pose.pose.orientation.w = e.q_xyzw[3];
   o.pose.covariance = block(e.P, kX);  // x y z roll pitch yaw, as robot_localization publishes it.
   // The twist in base_link, as the state holds it.
   o.twist.twist.linear.x = x[kVx];
