@@ -1,13 +1,15 @@
 # One library per domain; the CLI in app/ is a thin layer over them.
+find_package(Threads REQUIRED)
 add_library(fusionmap_core
   core/angles.cpp
   core/error.cpp
   core/multilateration.cpp
   core/rng.cpp
   core/stamps.cpp
+  core/parallel.cpp
   core/yaml_reader.cpp)
 target_include_directories(fusionmap_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(fusionmap_core PUBLIC Eigen3::Eigen yaml-cpp fmt::fmt)
+target_link_libraries(fusionmap_core PUBLIC Eigen3::Eigen yaml-cpp fmt::fmt PRIVATE Threads::Threads)
 target_compile_definitions(fusionmap_core PUBLIC FUSIONMAP_SOURCE_DIR="${FUSIONMAP_SOURCE_DIR}")
 
 add_library(fusionmap_io
@@ -44,7 +46,6 @@ add_library(fusionmap_sim
   sim/texture.cpp
   sim/trajectory.cpp
   sim/wheel_sim.cpp)
-find_package(Threads REQUIRED)
 target_link_libraries(fusionmap_sim PUBLIC fusionmap_io PRIVATE Threads::Threads)
 
 add_library(fusionmap_eval

@@ -23,7 +23,7 @@ Runner add_experiment(CLI::App& app) {
   app.add_option("--seeds", o->seeds, "Seeds per experiment and setting")->capture_default_str();
   app.add_option("--first-seed", o->first_seed, "The first seed")->capture_default_str();
   app.add_flag("--quick", o->quick, "1 seed and short runs (CI)");
-  app.add_option("--threads", o->threads, "Rendering threads (0: every core); results do not depend on it")
+  app.add_option("--threads", o->threads, "Runs at once (0: every core); the results do not depend on it")
       ->capture_default_str();
   app.add_option("--out", o->out, "Output directory: report.html, results.json, results.md, plots/, runs/ (the trajectories and clouds scored)")->required();
   return [o]() {

@@ -12,14 +12,16 @@ namespace fusionmap::experiment {
 
 namespace fs = std::filesystem;
 
-Rendered::Rendered(const std::string& d, Scenario s, uint64_t seed, double camera_hz, int threads, double prefetch_hz)
+Rendered::Rendered(const std::string& d, Scenario s, uint64_t seed, double camera_hz, int threads, double prefetch_hz,
+                   bool in_memory)
     : dir(d), sc(std::move(s)) {
   fs::remove_all(dir);
   fs::create_directories(dir);
   sc.camera.rate_hz = camera_hz;
   sim = simulate(sc, seed);
   write_simulation(dir, sim, "experiment", seed);
-  camera = std::make_shared<const CameraStream>(sc, seed, dir);
+  camera = std::make_shared<const CameraStream>(sc, seed, dir, in_memory);
+  if (in_memory) prefetch_hz = 0;
   if (prefetch_hz < 0) prefetch_hz = camera_hz;
   if (prefetch_hz > 0) {
     const int step = std::max(1, static_cast<int>(std::lround(camera_hz / prefetch_hz)));

@@ -14,19 +14,21 @@
 
 namespace fusionmap::experiment {
 
-/// A scenario simulated and its camera rendered into a directory that is removed afterwards.
 /// A scenario simulated into a scratch directory, with its camera stream at camera_hz rendered on
 /// demand: a frame is rendered the first time a method loads it (sim/camera_writer.hpp),
 /// byte-identical to a full render's, so a mapper that makes a node of 1 frame in 5 costs a fifth
 /// of the rendering. The frames at prefetch_hz (every frame when it is camera_hz; 0 = none) are
-/// rendered at once on `threads` cores: the ones the 1 Hz visual odometry reads.
+/// rendered at once on `threads` cores: the ones the 1 Hz visual odometry reads. `in_memory`:
+/// nothing is prefetched and no frame file written; each load renders its frame in memory (for a
+/// method that reads every frame once).
 struct Rendered {
   std::string dir;
   Scenario sc;
   SimulationResult sim;
   std::shared_ptr<const CameraStream> camera;
   RgbdSequence seq;
-  Rendered(const std::string& d, Scenario s, uint64_t seed, double camera_hz, int threads, double prefetch_hz = -1);
+  Rendered(const std::string& d, Scenario s, uint64_t seed, double camera_hz, int threads, double prefetch_hz = -1,
+           bool in_memory = false);
   ~Rendered();
   Rendered(const Rendered&) = delete;
   Rendered& operator=(const Rendered&) = delete;

@@ -1,10 +1,16 @@
 // The runs of experiments 1-3: render a scenario, run both methods, score them against the truth.
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <functional>
+#include <mutex>
+#include <numeric>
 
+#include "core/parallel.hpp"
 #include "eval/align.hpp"
 #include "eval/metrics.hpp"
 #include "experiment/experiment_common.hpp"
@@ -58,14 +64,12 @@ viewer::MapView map_view(const std::string& name, const mapping::MapRun& run, co
 }
 
 TrajectoryRun trajectory_run(const std::string& setting, uint64_t seed, double duration_s, bool with_mapper,
-                             bool full_rate, const std::string& work, int threads, std::vector<viewer::MapView>* views,
+                             const std::string& work, int threads, std::vector<viewer::MapView>* views,
                              std::size_t view_points) {
-  // With the mapper the camera runs at 10 Hz, the proposed mapper's rate, and with the base at
-  // the camera's full rate at 30 Hz; otherwise 1 Hz, all that the base at 1 Hz uses. The 1 Hz
-  // frames (all 30 Hz ones for the full-rate base) are rendered at once, the mappers' nodes as
-  // they are made.
-  Rendered r(work, scenario(setting, duration_s), seed, full_rate ? 30.0 : with_mapper ? 10.0 : 1.0, threads,
-             full_rate ? 30.0 : 1.0);
+  // With the mapper the camera runs at 10 Hz, the proposed mapper's rate; otherwise 1 Hz, all
+  // that the base at 1 Hz uses. The 1 Hz frames are rendered at once, the mappers' nodes as they
+  // are made.
+  Rendered r(work, scenario(setting, duration_s), seed, with_mapper ? 10.0 : 1.0, threads, 1.0);
   const Trajectory& gt = r.sim.dataset.groundtruth;
   TrajectoryRun out;
   out.setting = setting;
@@ -85,11 +89,6 @@ TrajectoryRun trajectory_run(const std::string& setting, uint64_t seed, double d
   out.gt = gt;
   out.base = base;
   out.proposed = proposed;
-  if (full_rate) {
-    const VoRun full = base_vo(r.seq, r.sim.dataset, 30.0);
-    out.base_30hz_losses = full.losses;
-    out.base_30hz_ate_m = ate(gt, started_at_truth(vo_trajectory(full), gt), AlignMode::kNone).translation_m.mean;
-  }
   if (with_mapper) {
     const mapping::MapperOptions opt;
     const mapping::MapRun mb = mapping::run_mapper(r.seq, r.sim.dataset.calibration, mapping::OdometrySource(base, "vo"), opt);
@@ -101,6 +100,19 @@ TrajectoryRun trajectory_run(const std::string& setting, uint64_t seed, double d
     out.proposed_map_ate_m = ate(gt, out.proposed_map, AlignMode::kNone).translation_m.mean;
     if (views) views->push_back(map_view(fmt::format("{}, proposed (seed {})", setting, seed), mp, opt, gt, view_points));
   }
+  return out;
+}
+
+FullRateRun full_rate_run(const std::string& setting, uint64_t seed, double duration_s, const std::string& work,
+                          int threads) {
+  // Every 30 Hz frame is rendered, in memory as the VO loads it (the same scenario and seed as the
+  // trajectory run: the other sensors' data does not depend on the camera's rate).
+  Rendered r(work, scenario(setting, duration_s), seed, 30.0, threads, 0.0, true);
+  const VoRun vo = base_vo(r.seq, r.sim.dataset, 30.0);
+  FullRateRun out;
+  out.losses = vo.losses;
+  out.base = started_at_truth(vo_trajectory(vo), r.sim.dataset.groundtruth);
+  out.ate_m = ate(r.sim.dataset.groundtruth, out.base, AlignMode::kNone).translation_m.mean;
   return out;
 }
 
@@ -178,6 +190,44 @@ StressRun stress_run(const std::string& name, uint64_t seed, double duration_s, 
   return out;
 }
 
+namespace {
+
+/// One run of the experiments: its progress label, its relative cost (the longest start first, so
+/// that the threads finish together) and its work, given its scratch directory and rendering
+/// threads.
+struct Job {
+  std::string label;
+  double cost = 1.0;
+  std::function<void(const std::string& work, int threads)> run;
+};
+
+/// Runs the jobs, the costliest first, `threads` at a time (0: every core), each in its own
+/// directory under `scratch`, and reports each one's start and end with the elapsed time.
+void run_jobs(const std::vector<Job>& jobs, int threads, const std::string& scratch,
+              const std::function<void(const std::string&)>& say) {
+  const auto wall0 = std::chrono::steady_clock::now();
+  const auto since = [](std::chrono::steady_clock::time_point t0) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  };
+  // The runs share the cores: each renders on one thread when several run at once.
+  const int workers = resolve_threads(threads);
+  const int inner_threads = workers > 1 ? 1 : threads;
+  std::vector<int> order(jobs.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return jobs[a].cost > jobs[b].cost; });
+  std::atomic<int> started{0}, finished{0};
+  const int n = static_cast<int>(jobs.size());
+  parallel_for(order, workers, [&](int i) {
+    const int id = ++started;
+    say(fmt::format("[{:4.0f} s] run {}/{} started: {}", since(wall0), id, n, jobs[i].label));
+    const auto t0 = std::chrono::steady_clock::now();
+    jobs[i].run((fs::path(scratch) / fmt::format("run{}", i)).string(), inner_threads);
+    say(fmt::format("[{:4.0f} s] run {}/{} done in {:.0f} s ({} of {} done)", since(wall0), id, n, since(t0), ++finished, n));
+  });
+}
+
+}  // namespace
+
 PaperResults run_paper_experiments(const PaperOptions& opt, const std::function<void(const std::string&)>& progress) {
   const auto wall0 = std::chrono::steady_clock::now();
   PaperResults res;
@@ -187,61 +237,106 @@ PaperResults run_paper_experiments(const PaperOptions& opt, const std::function<
   res.trajectory_duration_s = opt.quick ? 20.0 : 60.0;
   res.scan_start_s = 2.0;
   res.scan_end_s = 4.0;
-  const std::string work = (fs::path(opt.work_dir) / "dataset").string();
-  const auto say = [&](const std::string& m) {
-    if (progress) progress(m);
-  };
-  for (int k = 0; k < seeds; ++k) {
-    const uint64_t seed = opt.first_seed + static_cast<uint64_t>(k);
-    for (const char* method : {"base", "proposed"}) {
-      say(fmt::format("experiment 1 (at rest, {:.0f} s): {} seed {}", res.rest_duration_s, method, seed));
-      res.rest.push_back(rest_run(method, seed, res.rest_duration_s, work, opt.threads));
-    }
-  }
-  for (const char* setting : {"paper_v015_w039", "paper_v015_w078", "paper_v030_w039", "paper_v030_w078"}) {
-    for (int k = 0; k < seeds; ++k) {
-      const uint64_t seed = opt.first_seed + static_cast<uint64_t>(k);
-      // Every run maps with both methods; the fastest setting's first seed also runs the base at
-      // the camera's full 30 Hz (every one of its 30 Hz frames is rendered).
-      const bool fastest = k == 0 && std::string(setting) == "paper_v030_w078";
-      say(fmt::format("experiment 2 (trajectory, {:.0f} s): {} seed {}, with the mapper{}", res.trajectory_duration_s,
-                      setting, seed, fastest ? " and the base at 30 Hz" : ""));
-      res.trajectory.push_back(trajectory_run(setting, seed, res.trajectory_duration_s, true, fastest, work,
-                                              opt.threads, fastest ? &res.views : nullptr, opt.view_points));
-    }
-  }
-  for (int k = 0; k < seeds; ++k) {
-    const uint64_t seed = opt.first_seed + static_cast<uint64_t>(k);
-    say(fmt::format("experiment 3 (map density, the scan from {:.0f} to {:.0f} s): seed {}", res.scan_start_s,
-                    res.scan_end_s, seed));
-    res.density.push_back(density_run(seed, res.scan_start_s, res.scan_end_s, work, opt.threads,
-                                      k == 0 ? &res.views : nullptr, opt.view_points));
-  }
   res.stress_duration_s = opt.quick ? 35.0 : 60.0;
-  for (const char* name : {"ips_outage", "ips_outage_heavy"}) {
-    for (int k = 0; k < seeds; ++k) {
-      const uint64_t seed = opt.first_seed + static_cast<uint64_t>(k);
-      say(fmt::format("beyond the paper (IPS trouble, {:.0f} s): {} seed {}", res.stress_duration_s, name, seed));
-      res.stress.push_back(stress_run(name, seed, res.stress_duration_s, work, opt.threads));
-    }
-  }
   res.mapping_model = opt.mapping_model;
   {
     Scenario lap = load_scenario(resolve_scenario(res.mapping_model.scenario));
     res.lap_s = scenario_path_end(lap, opt.first_seed);
   }
-  for (int k = 0; k < (opt.quick ? 1 : std::max(seeds, 5)); ++k) {
-    const uint64_t seed = opt.first_seed + static_cast<uint64_t>(k);
-    say(fmt::format("experiment 4 (mapping time, up to {} laps of {:.0f} s): seed {}", res.mapping_model.max_laps,
-                    res.lap_s, seed));
-    for (MappingTimeRun& m : mapping_time_runs(seed, res.mapping_model, work, opt.threads, progress)) {
-      say(fmt::format("  {}: data {} ({:.1f} %), map {} ({:.1f} %), {} interventions", m.method,
-                      m.data_done ? fmt::format("complete at {:.1f} s", m.data_time_s) : "not complete",
-                      100 * m.final_data_coverage,
-                      m.done ? fmt::format("complete at {:.1f} s", m.mapping_time_s) : "not complete",
-                      100 * m.final_coverage, m.interventions.size()));
-      res.mapping_time.push_back(std::move(m));
+  const std::string scratch = (fs::path(opt.work_dir) / "dataset").string();
+  const auto seed_of = [&](int k) { return opt.first_seed + static_cast<uint64_t>(k); };
+  std::mutex say_mutex;
+  const auto say = [&](const std::string& m) {
+    std::lock_guard<std::mutex> lock(say_mutex);
+    if (progress) progress(m);
+  };
+
+  // Every run is independent: each writes its own slot, so the results do not depend on the order
+  // the threads take them in.
+  std::vector<Job> jobs;
+  res.rest.resize(2 * seeds);
+  for (int k = 0; k < seeds; ++k) {
+    for (int m = 0; m < 2; ++m) {
+      const std::string method = m == 0 ? "base" : "proposed";
+      jobs.push_back({fmt::format("experiment 1 (at rest, {:.0f} s): {} seed {}", res.rest_duration_s, method, seed_of(k)),
+                      4.0, [&, k, m, method](const std::string& work, int threads) {
+                        res.rest[2 * k + m] = rest_run(method, seed_of(k), res.rest_duration_s, work, threads);
+                      }});
     }
+  }
+  const std::vector<std::string> settings{"paper_v015_w039", "paper_v015_w078", "paper_v030_w039", "paper_v030_w078"};
+  res.trajectory.resize(settings.size() * seeds);
+  std::vector<viewer::MapView> trajectory_views, density_views;
+  std::vector<FullRateRun> full_rate(settings.size() * seeds);
+  for (std::size_t s = 0; s < settings.size(); ++s) {
+    const bool fastest = settings[s] == "paper_v030_w078";
+    for (int k = 0; k < seeds; ++k) {
+      // Every run maps with both methods.
+      std::vector<viewer::MapView>* views = fastest && k == 0 ? &trajectory_views : nullptr;
+      jobs.push_back({fmt::format("experiment 2 (trajectory, {:.0f} s): {} seed {}, with the mapper",
+                                  res.trajectory_duration_s, settings[s], seed_of(k)),
+                      20.0, [&, s, k, views](const std::string& work, int threads) {
+                        res.trajectory[s * seeds + k] = trajectory_run(settings[s], seed_of(k), res.trajectory_duration_s,
+                                                                       true, work, threads, views, opt.view_points);
+                      }});
+      // The fastest setting's runs also run the base at the camera's full 30 Hz.
+      if (!fastest) continue;
+      jobs.push_back({fmt::format("experiment 2 (trajectory, {:.0f} s): {} seed {}, the base at 30 Hz",
+                                  res.trajectory_duration_s, settings[s], seed_of(k)),
+                      100.0, [&, s, k](const std::string& work, int threads) {
+                        full_rate[s * seeds + k] = full_rate_run(settings[s], seed_of(k), res.trajectory_duration_s, work, threads);
+                      }});
+    }
+  }
+  res.density.resize(seeds);
+  for (int k = 0; k < seeds; ++k) {
+    jobs.push_back({fmt::format("experiment 3 (map density, the scan from {:.0f} to {:.0f} s): seed {}", res.scan_start_s,
+                                res.scan_end_s, seed_of(k)),
+                    3.0, [&, k](const std::string& work, int threads) {
+                      res.density[k] = density_run(seed_of(k), res.scan_start_s, res.scan_end_s, work, threads,
+                                                   k == 0 ? &density_views : nullptr, opt.view_points);
+                    }});
+  }
+  const std::vector<std::string> stress_names{"ips_outage", "ips_outage_heavy"};
+  res.stress.resize(stress_names.size() * seeds);
+  for (std::size_t s = 0; s < stress_names.size(); ++s) {
+    for (int k = 0; k < seeds; ++k) {
+      jobs.push_back({fmt::format("beyond the paper (IPS trouble, {:.0f} s): {} seed {}", res.stress_duration_s,
+                                  stress_names[s], seed_of(k)),
+                      8.0, [&, s, k](const std::string& work, int threads) {
+                        res.stress[s * seeds + k] = stress_run(stress_names[s], seed_of(k), res.stress_duration_s, work, threads);
+                      }});
+    }
+  }
+  const int mapping_seeds = opt.quick ? 1 : std::max(seeds, 5);
+  std::vector<std::vector<MappingTimeRun>> mapping(mapping_seeds);
+  for (int k = 0; k < mapping_seeds; ++k) {
+    jobs.push_back({fmt::format("experiment 4 (mapping time, up to {} laps of {:.0f} s): seed {}", res.mapping_model.max_laps,
+                                res.lap_s, seed_of(k)),
+                    90.0, [&, k](const std::string& work, int threads) {
+                      mapping[k] = mapping_time_runs(seed_of(k), res.mapping_model, work, threads, say);
+                      for (const MappingTimeRun& m : mapping[k]) {
+                        say(fmt::format("  {} seed {}: data {} ({:.1f} %), map {} ({:.1f} %), {} interventions", m.method,
+                                        m.seed, m.data_done ? fmt::format("complete at {:.1f} s", m.data_time_s) : "not complete",
+                                        100 * m.final_data_coverage,
+                                        m.done ? fmt::format("complete at {:.1f} s", m.mapping_time_s) : "not complete",
+                                        100 * m.final_coverage, m.interventions.size()));
+                      }
+                    }});
+  }
+
+  run_jobs(jobs, opt.threads, scratch, say);
+  fs::remove_all(scratch);
+  for (std::size_t i = 0; i < full_rate.size(); ++i) {
+    if (full_rate[i].ate_m < 0) continue;
+    res.trajectory[i].base_30hz_ate_m = full_rate[i].ate_m;
+    res.trajectory[i].base_30hz_losses = full_rate[i].losses;
+    res.trajectory[i].base_30hz = std::move(full_rate[i].base);
+  }
+  res.views = std::move(trajectory_views);
+  for (viewer::MapView& v : density_views) res.views.push_back(std::move(v));
+  for (std::vector<MappingTimeRun>& runs : mapping) {
+    for (MappingTimeRun& m : runs) res.mapping_time.push_back(std::move(m));
   }
   res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return res;

@@ -52,7 +52,7 @@ struct PaperOptions {
   int seeds = 5;             ///< Seeds per experiment and setting: first_seed, first_seed + 1, ...
   uint64_t first_seed = 1;
   bool quick = false;        ///< 1 seed and short runs, for CI.
-  int threads = 0;           ///< Rendering threads (0: every core).
+  int threads = 0;           ///< Runs at once, each rendering on one thread (1: one run at a time, rendering on one thread; 0: every core).
   std::string work_dir;      ///< Where the datasets are rendered (each removed after its run).
   std::size_t view_points = 200000;  ///< Points per 3D view in the report (16 bytes each, base64).
   InterventionModel mapping_model;   ///< Experiment 4 (5 seeds at least, as the paper's 5 runs; 1 with quick).
@@ -78,13 +78,22 @@ struct TrajectoryRun {
   Trajectory base_map, proposed_map;                    ///< The mappers' optimised node poses (empty: not run).
   int base_losses = 0;       ///< Visual-odometry tracking losses.
   /// The base's visual odometry at the camera's full 30 Hz, which our VO keeps up with here: no
-  /// handicapped baseline (the fastest setting's first seed only; -1: not run).
+  /// handicapped baseline (the fastest setting only; -1: not run). Its trajectory as scored.
   double base_30hz_ate_m = -1;
   int base_30hz_losses = 0;
+  Trajectory base_30hz;
   /// Beyond the paper, on the same run: the proposed EKF's offline RTS smoother, and the EKF
   /// fusing the raw beacon ranges (tightly coupled) instead of the device's position fixes.
   double proposed_smoothed_ate_m = 0, proposed_ranges_ate_m = 0;
   Trajectory gt, base, proposed;  ///< As scored (matched ground truth; no alignment), for the plots and DIR/runs/.
+};
+
+/// Experiment 2's base at the camera's full 30 Hz, on one setting and seed (merged into its
+/// TrajectoryRun).
+struct FullRateRun {
+  double ate_m = -1;  ///< Mean ATE (-1: not run).
+  int losses = 0;     ///< Visual-odometry tracking losses.
+  Trajectory base;    ///< As scored.
 };
 
 /// Beyond the paper: IPS trouble. The fast setting with a scripted 10 s IPS outage, and the same

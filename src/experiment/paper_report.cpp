@@ -154,11 +154,21 @@ std::string markdown(const PaperResults& r) {
     m += fmt::format("| ATE, {}, mapper's optimised trajectory | {} | {} | {:.1f}x ({:.1f}-{:.1f}) | - |\n", s, mm(sb),
                      mm(sp), sq.mean, sq.min, sq.max);
   }
-  for (const TrajectoryRun& t : r.trajectory) {
-    if (t.base_30hz_ate_m < 0) continue;
-    m += fmt::format("| ATE, {}, base VO at 30 Hz (seed {}) | {:.1f} mm ({} losses) | {:.1f} mm | {:.1f}x | - |\n", t.setting,
-                     t.seed, 1e3 * t.base_30hz_ate_m, t.base_30hz_losses, 1e3 * t.proposed_ate_m,
-                     t.base_30hz_ate_m / t.proposed_ate_m);
+  for (const std::string& s : settings(r)) {
+    // The base at the camera's full 30 Hz, over the seeds it ran on.
+    std::vector<double> b, p, q;
+    int losses = 0;
+    for (const TrajectoryRun& t : r.trajectory) {
+      if (t.setting != s || t.base_30hz_ate_m < 0) continue;
+      b.push_back(t.base_30hz_ate_m);
+      p.push_back(t.proposed_ate_m);
+      q.push_back(t.base_30hz_ate_m / t.proposed_ate_m);
+      losses += t.base_30hz_losses;
+    }
+    if (b.empty()) continue;
+    const Spread sb = spread(b), sp = spread(p), sq = spread(q);
+    m += fmt::format("| ATE, {}, base VO at 30 Hz | {} ({} losses in {} runs) | {} | {:.1f}x ({:.1f}-{:.1f}) | - |\n", s,
+                     mm(sb), losses, sb.n, mm(sp), sq.mean, sq.min, sq.max);
   }
   const Spread bp = over_density(r, [](const DensityRun& d) { return static_cast<double>(d.base.points); });
   const Spread pp = over_density(r, [](const DensityRun& d) { return static_cast<double>(d.proposed.points); });
@@ -271,6 +281,7 @@ void write_runs(const PaperResults& r, const fs::path& out) {
       write_tum((runs / fmt::format("{}_seed{}_base_mapper.tum", t.setting, t.seed)).string(), t.base_map);
       write_tum((runs / fmt::format("{}_seed{}_proposed_mapper.tum", t.setting, t.seed)).string(), t.proposed_map);
     }
+    if (!t.base_30hz.empty()) write_tum((runs / fmt::format("{}_seed{}_base_30hz.tum", t.setting, t.seed)).string(), t.base_30hz);
   }
   for (const DensityRun& d : r.density) {
     mapping::write_ply((runs / fmt::format("scan_seed{}_base.ply", d.seed)).string(), d.base_cloud);
@@ -335,8 +346,8 @@ void write_paper_report(const PaperResults& r, const std::string& out_dir, const
                      t.proposed_map_ate_m >= 0 ? fmt::format("{:.1f} mm", 1e3 * t.proposed_map_ate_m) : "-");
   }
   h += "</table><p>Every run also runs the mapper for both methods (the camera at 10 Hz; only the frames that "
-       "become map nodes, and the 1 Hz ones the base's VO reads, are rendered), and the fastest setting's first seed also the base's visual odometry at the camera's full 30 Hz, which our "
-       "VO keeps up with on this machine, so that the 1 Hz base is not mistaken for the best visual odometry can do.</p>\n"
+       "become map nodes, and the 1 Hz ones the base's VO reads, are rendered), and on the fastest setting the base's visual odometry also runs at the camera's full 30 Hz (every frame "
+       "rendered), which our VO keeps up with on this machine, so that the 1 Hz base is not mistaken for the best visual odometry can do.</p>\n"
        "<h2>Experiment 3: map density, the 2 s scan at 0.2 rad/s</h2>\n<table><tr><th>seed</th><th>method</th><th>nodes"
        "</th><th>points (decimated, 1 cm voxel)</th><th>covered 1 cm cells</th><th>distance to the truth, mean / p95"
        "</th></tr>\n";

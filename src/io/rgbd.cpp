@@ -121,13 +121,17 @@ std::vector<Eigen::Isometry3d> read_open3d_log(const std::string& path) {
 }
 
 FrameLoad load_frame(const RgbdEntry& e, double depth_scale, RgbdFrame& out) {
-  if (e.provider) e.provider->ensure(e);
-  if (!fs::exists(e.rgb_path)) return {false, fmt::format("{}: file not found", e.rgb_path)};
-  if (!fs::exists(e.depth_path)) return {false, fmt::format("{}: file not found", e.depth_path)};
-  const cv::Mat rgb = cv::imread(e.rgb_path, cv::IMREAD_COLOR);
-  if (rgb.empty()) return {false, fmt::format("{}: not a readable image (corrupt or unknown format)", e.rgb_path)};
-  const cv::Mat raw = cv::imread(e.depth_path, cv::IMREAD_UNCHANGED);
-  if (raw.empty()) return {false, fmt::format("{}: not a readable image (corrupt or unknown format)", e.depth_path)};
+  cv::Mat rgb, raw;
+  if (!e.provider || !e.provider->provide(e, rgb, raw)) {
+    if (e.provider) e.provider->ensure(e);
+    if (!fs::exists(e.rgb_path)) return {false, fmt::format("{}: file not found", e.rgb_path)};
+    if (!fs::exists(e.depth_path)) return {false, fmt::format("{}: file not found", e.depth_path)};
+    rgb = cv::imread(e.rgb_path, cv::IMREAD_COLOR);
+    if (rgb.empty()) return {false, fmt::format("{}: not a readable image (corrupt or unknown format)", e.rgb_path)};
+    raw = cv::imread(e.depth_path, cv::IMREAD_UNCHANGED);
+    if (raw.empty()) return {false, fmt::format("{}: not a readable image (corrupt or unknown format)", e.depth_path)};
+  }
+  if (rgb.type() != CV_8UC3) return {false, fmt::format("{}: colour must be 8-bit, 3 channels", e.rgb_path)};
   if (raw.type() != CV_16UC1) return {false, fmt::format("{}: depth must be 16-bit single-channel", e.depth_path)};
   if (raw.size() != rgb.size()) {
     return {false, fmt::format("{} is {}x{} but {} is {}x{}: depth and colour sizes differ", e.depth_path, raw.cols,

@@ -22,6 +22,13 @@ class FrameProvider {
   virtual ~FrameProvider() = default;
   /// Writes the entry's colour and depth files unless they exist. Throws Error when it cannot.
   virtual void ensure(const RgbdEntry& e) const = 0;
+  /// Hands the entry's images over without files, when the provider does that: colour CV_8UC3
+  /// (BGR) and depth CV_16UC1 in the sequence's units, as the files would hold them. False: the
+  /// files are to be read (after ensure()).
+  virtual bool provide(const RgbdEntry& e, cv::Mat& bgr, cv::Mat& depth_raw) const {
+    (void)e, (void)bgr, (void)depth_raw;
+    return false;
+  }
 };
 
 struct RgbdEntry {

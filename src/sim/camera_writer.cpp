@@ -7,9 +7,9 @@
 #include <filesystem>
 #include <mutex>
 #include <opencv2/imgcodecs.hpp>
-#include <thread>
 
 #include "core/error.hpp"
+#include "core/parallel.hpp"
 #include "io/csv.hpp"
 #include "io/png_writer.hpp"
 #include "sim/camera_sim.hpp"
@@ -42,9 +42,9 @@ std::string list_file(const char* what, const std::vector<double>& t, const std:
 
 }  // namespace
 
-CameraStream::CameraStream(const Scenario& sc, uint64_t seed, const std::string& dir)
+CameraStream::CameraStream(const Scenario& sc, uint64_t seed, const std::string& dir, bool in_memory)
     : sc_(sc), seed_(seed), root_(dir), gt_(scenario_ground_truth(sc, seed)), scene_(sc.world),
-      stamps_(camera_stamps(sc)) {
+      stamps_(camera_stamps(sc)), in_memory_(in_memory) {
   fs::create_directories(root_ / "rgb");
   fs::create_directories(root_ / "depth");
   const CameraSimOptions& opt = sc_.camera;
@@ -56,7 +56,7 @@ CameraStream::CameraStream(const Scenario& sc, uint64_t seed, const std::string&
   if (opt.rgb_format == "jpg") rgb_params_ = {cv::IMWRITE_JPEG_QUALITY, opt.jpeg_quality};
 }
 
-double CameraStream::render(int k) const {
+CameraFrame CameraStream::render_frame(int k) const {
   const CameraIntrinsics& K = sc_.robot.camera;
   const Eigen::Matrix3d R_camera_base = sc_.robot.T_base_camera.linear().transpose();
   const KinematicState s = gt_.at(stamps_[k]);
@@ -66,7 +66,11 @@ double CameraStream::render(int k) const {
   const Eigen::Vector3d omega_base(0, 0, s.w);
   const Eigen::Vector3d v_base = Eigen::Vector3d(s.v, 0, 0) + omega_base.cross(sc_.robot.T_base_camera.translation());
   const CameraTwist twist{R_camera_base * v_base, R_camera_base * omega_base};
-  const CameraFrame f = make_sensor_frame(clean, K, sc_.camera, twist, seed_, k);
+  return make_sensor_frame(clean, K, sc_.camera, twist, seed_, k);
+}
+
+double CameraStream::render(int k) const {
+  const CameraFrame f = render_frame(k);
   write_image(rgb_path(k), f.bgr, rgb_params_);
   write_image(depth_path(k), f.depth, {});
   return static_cast<double>(cv::countNonZero(f.depth)) / (f.depth.rows * f.depth.cols);
@@ -87,6 +91,22 @@ void CameraStream::ensure(const RgbdEntry& e) const {
   ++on_demand_;
 }
 
+bool CameraStream::provide(const RgbdEntry& e, cv::Mat& bgr, cv::Mat& depth_raw) const {
+  if (!in_memory_) return false;
+  if (e.index < 0 || e.index >= size()) {
+    throw Error(fmt::format("{}: frame index {} is not in this camera stream ({} frames)", e.rgb_path, e.index, size()));
+  }
+  if (sc_.camera.rgb_format != "png") {
+    throw Error(fmt::format("{}: frames in memory are lossless; this stream's colour is {}", e.rgb_path,
+                            sc_.camera.rgb_format));
+  }
+  CameraFrame f = render_frame(e.index);
+  bgr = std::move(f.bgr);
+  depth_raw = std::move(f.depth);
+  ++on_demand_;
+  return true;
+}
+
 RgbdSequence on_demand_sequence(const std::shared_ptr<const CameraStream>& stream, const std::string& dir) {
   stream->write_lists();
   RgbdSequence seq = read_tum_rgbd(dir);
@@ -103,31 +123,17 @@ RgbdSequence on_demand_sequence(const std::shared_ptr<const CameraStream>& strea
 std::vector<double> render_frames(const CameraStream& stream, const std::vector<int>& ks, int threads,
                                   const ProgressFn& progress) {
   const int n = static_cast<int>(ks.size());
-  std::atomic<int> next{0}, done{0};
   std::vector<double> valid(n, 0.0);
+  std::atomic<int> done{0};
   std::mutex mutex;
-  std::exception_ptr failure;
-  auto worker = [&]() {
-    try {
-      for (int i = next++; i < n; i = next++) {
-        valid[i] = stream.render(ks[i]);
-        const int d = ++done;
-        if (progress && (d % 30 == 0 || d == n)) {
-          std::lock_guard<std::mutex> lock(mutex);
-          progress(d, n);
-        }
-      }
-    } catch (...) {
+  parallel_for(n, threads, [&](int i) {
+    valid[i] = stream.render(ks[i]);
+    const int d = ++done;
+    if (progress && (d % 30 == 0 || d == n)) {
       std::lock_guard<std::mutex> lock(mutex);
-      if (!failure) failure = std::current_exception();
-      next = n;
+      progress(d, n);
     }
-  };
-  if (threads <= 0) threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  std::vector<std::thread> pool;
-  for (int i = 0; i < threads; ++i) pool.emplace_back(worker);
-  for (auto& t : pool) t.join();
-  if (failure) std::rethrow_exception(failure);
+  });
   return valid;
 }
 

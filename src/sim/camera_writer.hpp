@@ -46,12 +46,16 @@ std::vector<double> camera_stamps(const Scenario& sc);
 /// on the seed and k).
 class CameraStream : public FrameProvider {
  public:
-  /// Creates dir/rgb and dir/depth. The lists are written by write_lists().
-  CameraStream(const Scenario& sc, uint64_t seed, const std::string& dir);
+  /// Creates dir/rgb and dir/depth. The lists are written by write_lists(). `in_memory`: as a
+  /// FrameProvider, hand each frame over rendered in memory and write no files (a method that
+  /// reads every frame once, as the full-rate visual odometry does, then pays no image coding).
+  CameraStream(const Scenario& sc, uint64_t seed, const std::string& dir, bool in_memory = false);
   int size() const { return static_cast<int>(stamps_.size()); }
   double stamp(int k) const { return stamps_[k]; }
   std::filesystem::path rgb_path(int k) const { return root_ / rgb_names_[k]; }
   std::filesystem::path depth_path(int k) const { return root_ / depth_names_[k]; }
+  /// Renders frame k (safe to call from several threads).
+  CameraFrame render_frame(int k) const;
   /// Renders frame k and writes its two files; returns its share of pixels with depth. Safe to
   /// call from several threads for different frames.
   double render(int k) const;
@@ -59,7 +63,10 @@ class CameraStream : public FrameProvider {
   void write_lists() const;
   /// FrameProvider: renders the entry's frame (its index) unless its files exist.
   void ensure(const RgbdEntry& e) const override;
-  /// Frames rendered by ensure() so far.
+  /// FrameProvider: in memory, renders the entry's frame each time it is loaded (byte-identical to
+  /// its files); otherwise false.
+  bool provide(const RgbdEntry& e, cv::Mat& bgr, cv::Mat& depth_raw) const override;
+  /// Frames rendered by ensure() and provide() so far.
   long rendered_on_demand() const { return on_demand_; }
 
  private:
@@ -71,6 +78,7 @@ class CameraStream : public FrameProvider {
   std::vector<double> stamps_;
   std::vector<std::string> rgb_names_, depth_names_;
   std::vector<int> rgb_params_;
+  bool in_memory_ = false;
   mutable std::mutex mutex_;
   mutable std::atomic<long> on_demand_{0};
 };

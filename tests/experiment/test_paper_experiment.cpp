@@ -52,6 +52,9 @@ void expect_figures_recomputed(const std::string& out, const nlohmann::json& j) 
     EXPECT_NEAR(mean_ate(stem + "_gt.tum", stem + "_base_mapper.tum"), t["base_mapper_ate_m"].get<double>(), 1e-7) << stem;
     EXPECT_NEAR(mean_ate(stem + "_gt.tum", stem + "_proposed_mapper.tum"), t["proposed_mapper_ate_m"].get<double>(), 1e-7)
         << stem;
+    if (t.contains("base_30hz_ate_m")) {
+      EXPECT_NEAR(mean_ate(stem + "_gt.tum", stem + "_base_30hz.tum"), t["base_30hz_ate_m"].get<double>(), 1e-7) << stem;
+    }
   }
   const Scene scene(load_scenario(resolve_scenario("scan")).world);
   for (const nlohmann::json& d : j["experiment_3_density"]["runs"]) {
@@ -90,6 +93,7 @@ TEST(PaperExperiment, QuickRunWritesEveryFigureAndTheReport) {
     EXPECT_GT(t.proposed_map_ate_m, 0);  // The mapper ran on the first (only) seed,
     // and the base at 30 Hz on the fastest setting only.
     EXPECT_EQ(t.base_30hz_ate_m > 0, t.setting == "paper_v030_w078") << t.setting;
+    EXPECT_EQ(t.base_30hz.empty(), t.setting != "paper_v030_w078") << t.setting;
     EXPECT_FALSE(t.gt.empty());
   }
   // Measured (seed 1, 20 s): 167.4 against 18.3 mm at v 0.3 w 0.78 (9.1x).
@@ -102,6 +106,9 @@ TEST(PaperExperiment, QuickRunWritesEveryFigureAndTheReport) {
 
   const nlohmann::json j = nlohmann::json::parse(test::read_file(out.file("results.json")));
   EXPECT_EQ(j["experiment_2_trajectory"]["runs"].size(), 4u);
+  int full_rate_runs = 0;
+  for (const nlohmann::json& t : j["experiment_2_trajectory"]["runs"]) full_rate_runs += t.contains("base_30hz_ate_m");
+  EXPECT_EQ(full_rate_runs, 1) << "the base at 30 Hz runs on every seed of the fastest setting";
   EXPECT_EQ(j["command"], "fusionmap experiment paper --quick --out OUT");
   EXPECT_TRUE(j["software"].contains("version"));
   expect_figures_recomputed(out.str(), j);
@@ -148,6 +155,26 @@ TEST(PaperExperiment, QuickRunWritesEveryFigureAndTheReport) {
   std::printf("report.html: %.1f MB\n", html.size() / 1e6);
   EXPECT_LT(html.size(), 20u * 1000 * 1000);
   EXPECT_FALSE(std::filesystem::exists(out.file("work") + "/dataset")) << "the rendered datasets were left behind";
+
+  // The runs are independent: one at a time, each rendering on one thread, they give the same
+  // results.json (but the wall time) and byte-identical trajectories and clouds.
+  PaperOptions serial = opt;
+  serial.threads = 1;
+  serial.work_dir = out.file("work_serial");
+  test::TempDir out_serial;
+  write_paper_report(run_paper_experiments(serial, {}), out_serial.str(), "fusionmap experiment paper --quick --out OUT");
+  nlohmann::json j_serial = nlohmann::json::parse(test::read_file(out_serial.file("results.json")));
+  nlohmann::json j_parallel = j;
+  j_serial.erase("wall_s");
+  j_parallel.erase("wall_s");
+  EXPECT_EQ(j_serial, j_parallel) << "results.json depends on the number of runs at once";
+  int files = 0;
+  for (const auto& f : std::filesystem::directory_iterator(out.file("runs"))) {
+    const std::string name = f.path().filename().string();
+    EXPECT_EQ(test::read_file(f.path().string()), test::read_file(out_serial.file("runs/" + name))) << name;
+    ++files;
+  }
+  EXPECT_GT(files, 20);
 }
 
 }  // namespace

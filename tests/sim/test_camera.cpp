@@ -337,6 +337,34 @@ TEST(Camera, FramesRenderedOnDemandAreTheWholeRendersAndOnlyThoseLoaded) {
   EXPECT_THROW(load_frame(bad, seq.depth_scale, f), Error);
 }
 
+TEST(Camera, FramesHandedOverInMemoryEqualTheirFilesAndWriteNone) {
+  Scenario sc = paper_scenario();
+  sc.camera.rate_hz = 10.0;
+  sc.duration_s = 0.5;
+  test::TempDir whole, memory;
+  write_camera_stream(sc, 5, whole.str(), 2);
+  const auto stream = std::make_shared<const CameraStream>(sc, 5, memory.str(), true);
+  const RgbdSequence seq = on_demand_sequence(stream, memory.str());
+  const RgbdSequence ref = read_tum_rgbd(whole.str());
+  ASSERT_EQ(seq.frames.size(), 6u);
+  for (int k : {3, 0, 3}) {
+    RgbdFrame a, b;
+    ASSERT_TRUE(load_frame(seq.frames[k], seq.depth_scale, a).ok) << k;
+    ASSERT_TRUE(load_frame(ref.frames[k], ref.depth_scale, b).ok) << k;
+    EXPECT_EQ(a.t, b.t) << k;
+    EXPECT_EQ(cv::norm(a.rgb, b.rgb, cv::NORM_INF), 0.0) << k;
+    EXPECT_EQ(cv::norm(a.depth, b.depth, cv::NORM_INF), 0.0) << k;
+    EXPECT_GT(cv::countNonZero(a.depth), 100000) << k;
+  }
+  EXPECT_EQ(stream->rendered_on_demand(), 3) << "in memory, every load renders";
+  for (const RgbdEntry& e : seq.frames) EXPECT_FALSE(std::filesystem::exists(e.rgb_path)) << e.rgb_path;
+  // A lossy colour format would not match its files: refused, naming the frame.
+  sc.camera.rgb_format = "jpg";
+  const auto jpg = std::make_shared<const CameraStream>(sc, 5, memory.str(), true);
+  RgbdFrame f;
+  EXPECT_THROW(load_frame(on_demand_sequence(jpg, memory.str()).frames[0], seq.depth_scale, f), Error);
+}
+
 TEST(Camera, AStreamContinuedFromATimeEqualsOneRenderedWhole) {
   Scenario sc = paper_scenario();
   sc.camera.rate_hz = 5.0;
