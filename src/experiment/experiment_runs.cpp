@@ -226,6 +226,125 @@ void run_jobs(const std::vector<Job>& jobs, int threads, const std::string& scra
   });
 }
 
+
+/// What the runs write besides PaperResults' own vectors, merged into it once they are done.
+struct Outputs {
+  std::vector<FullRateRun> full_rate;  ///< Per trajectory run (ate_m < 0: not run).
+  std::vector<viewer::MapView> trajectory_views, density_views;
+  std::vector<std::vector<MappingTimeRun>> mapping;  ///< Per seed: proposed, then base.
+};
+
+using Say = std::function<void(const std::string&)>;
+
+// Each add_* appends one experiment's runs. A run writes only its own slot, sized here, so the
+// results do not depend on the order the threads take the runs in. The lambdas hold references
+// to res, opt and out (which outlive the runs) and copies of everything else.
+
+void add_rest_runs(const PaperOptions& opt, int seeds, PaperResults& res, std::vector<Job>& jobs) {
+  res.rest.resize(2 * seeds);
+  for (int k = 0; k < seeds; ++k) {
+    const uint64_t seed = opt.first_seed + static_cast<uint64_t>(k);
+    for (int m = 0; m < 2; ++m) {
+      const std::string method = m == 0 ? "base" : "proposed";
+      jobs.push_back({fmt::format("experiment 1 (at rest, {:.0f} s): {} seed {}", res.rest_duration_s, method, seed), 4.0,
+                      [&res, slot = 2 * k + m, method, seed](const std::string& work, int threads) {
+                        res.rest[slot] = rest_run(method, seed, res.rest_duration_s, work, threads);
+                      }});
+    }
+  }
+}
+
+void add_trajectory_runs(const PaperOptions& opt, int seeds, PaperResults& res, Outputs& out, std::vector<Job>& jobs) {
+  const std::vector<std::string> settings{"paper_v015_w039", "paper_v015_w078", "paper_v030_w039", "paper_v030_w078"};
+  res.trajectory.resize(settings.size() * seeds);
+  out.full_rate.resize(settings.size() * seeds);
+  for (std::size_t s = 0; s < settings.size(); ++s) {
+    const std::string setting = settings[s];
+    const bool fastest = setting == "paper_v030_w078";
+    for (int k = 0; k < seeds; ++k) {
+      const uint64_t seed = opt.first_seed + static_cast<uint64_t>(k);
+      const std::size_t slot = s * seeds + k;
+      // Every run maps with both methods.
+      std::vector<viewer::MapView>* views = fastest && k == 0 ? &out.trajectory_views : nullptr;
+      jobs.push_back({fmt::format("experiment 2 (trajectory, {:.0f} s): {} seed {}, with the mapper",
+                                  res.trajectory_duration_s, setting, seed),
+                      20.0, [&res, &opt, slot, setting, seed, views](const std::string& work, int threads) {
+                        res.trajectory[slot] = trajectory_run(setting, seed, res.trajectory_duration_s, true, work, threads,
+                                                              views, opt.view_points);
+                      }});
+      // The fastest setting's runs also run the base at the camera's full 30 Hz.
+      if (!fastest) continue;
+      jobs.push_back({fmt::format("experiment 2 (trajectory, {:.0f} s): {} seed {}, the base at 30 Hz",
+                                  res.trajectory_duration_s, setting, seed),
+                      100.0, [&res, &out, slot, setting, seed](const std::string& work, int threads) {
+                        out.full_rate[slot] = full_rate_run(setting, seed, res.trajectory_duration_s, work, threads);
+                      }});
+    }
+  }
+}
+
+void add_density_and_stress_runs(const PaperOptions& opt, int seeds, PaperResults& res, Outputs& out,
+                                 std::vector<Job>& jobs) {
+  res.density.resize(seeds);
+  for (int k = 0; k < seeds; ++k) {
+    const uint64_t seed = opt.first_seed + static_cast<uint64_t>(k);
+    std::vector<viewer::MapView>* views = k == 0 ? &out.density_views : nullptr;
+    jobs.push_back({fmt::format("experiment 3 (map density, the scan from {:.0f} to {:.0f} s): seed {}", res.scan_start_s,
+                                res.scan_end_s, seed),
+                    3.0, [&res, &opt, k, seed, views](const std::string& work, int threads) {
+                      res.density[k] = density_run(seed, res.scan_start_s, res.scan_end_s, work, threads, views,
+                                                   opt.view_points);
+                    }});
+  }
+  const std::vector<std::string> names{"ips_outage", "ips_outage_heavy"};
+  res.stress.resize(names.size() * seeds);
+  for (std::size_t s = 0; s < names.size(); ++s) {
+    for (int k = 0; k < seeds; ++k) {
+      const uint64_t seed = opt.first_seed + static_cast<uint64_t>(k);
+      jobs.push_back({fmt::format("beyond the paper (IPS trouble, {:.0f} s): {} seed {}", res.stress_duration_s, names[s], seed),
+                      8.0, [&res, slot = s * seeds + k, name = names[s], seed](const std::string& work, int threads) {
+                        res.stress[slot] = stress_run(name, seed, res.stress_duration_s, work, threads);
+                      }});
+    }
+  }
+}
+
+void add_mapping_time_runs(const PaperOptions& opt, int seeds, PaperResults& res, Outputs& out, const Say& say,
+                           std::vector<Job>& jobs) {
+  out.mapping.resize(seeds);
+  for (int k = 0; k < seeds; ++k) {
+    const uint64_t seed = opt.first_seed + static_cast<uint64_t>(k);
+    jobs.push_back({fmt::format("experiment 4 (mapping time, up to {} laps of {:.0f} s): seed {}", res.mapping_model.max_laps,
+                                res.lap_s, seed),
+                    90.0, [&res, &out, &say, k, seed](const std::string& work, int threads) {
+                      out.mapping[k] = mapping_time_runs(seed, res.mapping_model, work, threads, say);
+                      for (const MappingTimeRun& m : out.mapping[k]) {
+                        say(fmt::format("  {} seed {}: data {} ({:.1f} %), map {} ({:.1f} %), {} interventions", m.method,
+                                        m.seed, m.data_done ? fmt::format("complete at {:.1f} s", m.data_time_s) : "not complete",
+                                        100 * m.final_data_coverage,
+                                        m.done ? fmt::format("complete at {:.1f} s", m.mapping_time_s) : "not complete",
+                                        100 * m.final_coverage, m.interventions.size()));
+                      }
+                    }});
+  }
+}
+
+/// The runs' other outputs into res: the 30 Hz base into its trajectory runs, the views in
+/// report order, the mapping-time runs per seed.
+void merge(Outputs& out, PaperResults& res) {
+  for (std::size_t i = 0; i < out.full_rate.size(); ++i) {
+    if (out.full_rate[i].ate_m < 0) continue;
+    res.trajectory[i].base_30hz_ate_m = out.full_rate[i].ate_m;
+    res.trajectory[i].base_30hz_losses = out.full_rate[i].losses;
+    res.trajectory[i].base_30hz = std::move(out.full_rate[i].base);
+  }
+  res.views = std::move(out.trajectory_views);
+  for (viewer::MapView& v : out.density_views) res.views.push_back(std::move(v));
+  for (std::vector<MappingTimeRun>& runs : out.mapping) {
+    for (MappingTimeRun& m : runs) res.mapping_time.push_back(std::move(m));
+  }
+}
+
 }  // namespace
 
 PaperResults run_paper_experiments(const PaperOptions& opt, const std::function<void(const std::string&)>& progress) {
@@ -243,101 +362,21 @@ PaperResults run_paper_experiments(const PaperOptions& opt, const std::function<
     Scenario lap = load_scenario(resolve_scenario(res.mapping_model.scenario));
     res.lap_s = scenario_path_end(lap, opt.first_seed);
   }
-  const std::string scratch = (fs::path(opt.work_dir) / "dataset").string();
-  const auto seed_of = [&](int k) { return opt.first_seed + static_cast<uint64_t>(k); };
   std::mutex say_mutex;
-  const auto say = [&](const std::string& m) {
+  const Say say = [&](const std::string& m) {
     std::lock_guard<std::mutex> lock(say_mutex);
     if (progress) progress(m);
   };
-
-  // Every run is independent: each writes its own slot, so the results do not depend on the order
-  // the threads take them in.
   std::vector<Job> jobs;
-  res.rest.resize(2 * seeds);
-  for (int k = 0; k < seeds; ++k) {
-    for (int m = 0; m < 2; ++m) {
-      const std::string method = m == 0 ? "base" : "proposed";
-      jobs.push_back({fmt::format("experiment 1 (at rest, {:.0f} s): {} seed {}", res.rest_duration_s, method, seed_of(k)),
-                      4.0, [&, k, m, method](const std::string& work, int threads) {
-                        res.rest[2 * k + m] = rest_run(method, seed_of(k), res.rest_duration_s, work, threads);
-                      }});
-    }
-  }
-  const std::vector<std::string> settings{"paper_v015_w039", "paper_v015_w078", "paper_v030_w039", "paper_v030_w078"};
-  res.trajectory.resize(settings.size() * seeds);
-  std::vector<viewer::MapView> trajectory_views, density_views;
-  std::vector<FullRateRun> full_rate(settings.size() * seeds);
-  for (std::size_t s = 0; s < settings.size(); ++s) {
-    const bool fastest = settings[s] == "paper_v030_w078";
-    for (int k = 0; k < seeds; ++k) {
-      // Every run maps with both methods.
-      std::vector<viewer::MapView>* views = fastest && k == 0 ? &trajectory_views : nullptr;
-      jobs.push_back({fmt::format("experiment 2 (trajectory, {:.0f} s): {} seed {}, with the mapper",
-                                  res.trajectory_duration_s, settings[s], seed_of(k)),
-                      20.0, [&, s, k, views](const std::string& work, int threads) {
-                        res.trajectory[s * seeds + k] = trajectory_run(settings[s], seed_of(k), res.trajectory_duration_s,
-                                                                       true, work, threads, views, opt.view_points);
-                      }});
-      // The fastest setting's runs also run the base at the camera's full 30 Hz.
-      if (!fastest) continue;
-      jobs.push_back({fmt::format("experiment 2 (trajectory, {:.0f} s): {} seed {}, the base at 30 Hz",
-                                  res.trajectory_duration_s, settings[s], seed_of(k)),
-                      100.0, [&, s, k](const std::string& work, int threads) {
-                        full_rate[s * seeds + k] = full_rate_run(settings[s], seed_of(k), res.trajectory_duration_s, work, threads);
-                      }});
-    }
-  }
-  res.density.resize(seeds);
-  for (int k = 0; k < seeds; ++k) {
-    jobs.push_back({fmt::format("experiment 3 (map density, the scan from {:.0f} to {:.0f} s): seed {}", res.scan_start_s,
-                                res.scan_end_s, seed_of(k)),
-                    3.0, [&, k](const std::string& work, int threads) {
-                      res.density[k] = density_run(seed_of(k), res.scan_start_s, res.scan_end_s, work, threads,
-                                                   k == 0 ? &density_views : nullptr, opt.view_points);
-                    }});
-  }
-  const std::vector<std::string> stress_names{"ips_outage", "ips_outage_heavy"};
-  res.stress.resize(stress_names.size() * seeds);
-  for (std::size_t s = 0; s < stress_names.size(); ++s) {
-    for (int k = 0; k < seeds; ++k) {
-      jobs.push_back({fmt::format("beyond the paper (IPS trouble, {:.0f} s): {} seed {}", res.stress_duration_s,
-                                  stress_names[s], seed_of(k)),
-                      8.0, [&, s, k](const std::string& work, int threads) {
-                        res.stress[s * seeds + k] = stress_run(stress_names[s], seed_of(k), res.stress_duration_s, work, threads);
-                      }});
-    }
-  }
-  const int mapping_seeds = opt.quick ? 1 : std::max(seeds, 5);
-  std::vector<std::vector<MappingTimeRun>> mapping(mapping_seeds);
-  for (int k = 0; k < mapping_seeds; ++k) {
-    jobs.push_back({fmt::format("experiment 4 (mapping time, up to {} laps of {:.0f} s): seed {}", res.mapping_model.max_laps,
-                                res.lap_s, seed_of(k)),
-                    90.0, [&, k](const std::string& work, int threads) {
-                      mapping[k] = mapping_time_runs(seed_of(k), res.mapping_model, work, threads, say);
-                      for (const MappingTimeRun& m : mapping[k]) {
-                        say(fmt::format("  {} seed {}: data {} ({:.1f} %), map {} ({:.1f} %), {} interventions", m.method,
-                                        m.seed, m.data_done ? fmt::format("complete at {:.1f} s", m.data_time_s) : "not complete",
-                                        100 * m.final_data_coverage,
-                                        m.done ? fmt::format("complete at {:.1f} s", m.mapping_time_s) : "not complete",
-                                        100 * m.final_coverage, m.interventions.size()));
-                      }
-                    }});
-  }
-
+  Outputs out;
+  add_rest_runs(opt, seeds, res, jobs);
+  add_trajectory_runs(opt, seeds, res, out, jobs);
+  add_density_and_stress_runs(opt, seeds, res, out, jobs);
+  add_mapping_time_runs(opt, opt.quick ? 1 : std::max(seeds, 5), res, out, say, jobs);
+  const std::string scratch = (fs::path(opt.work_dir) / "dataset").string();
   run_jobs(jobs, opt.threads, scratch, say);
   fs::remove_all(scratch);
-  for (std::size_t i = 0; i < full_rate.size(); ++i) {
-    if (full_rate[i].ate_m < 0) continue;
-    res.trajectory[i].base_30hz_ate_m = full_rate[i].ate_m;
-    res.trajectory[i].base_30hz_losses = full_rate[i].losses;
-    res.trajectory[i].base_30hz = std::move(full_rate[i].base);
-  }
-  res.views = std::move(trajectory_views);
-  for (viewer::MapView& v : density_views) res.views.push_back(std::move(v));
-  for (std::vector<MappingTimeRun>& runs : mapping) {
-    for (MappingTimeRun& m : runs) res.mapping_time.push_back(std::move(m));
-  }
+  merge(out, res);
   res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return res;
 }
