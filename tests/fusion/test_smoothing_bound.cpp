@@ -10,6 +10,10 @@
 //     from the 1 s rest to the accuracy that rest allows;
 //   - every IPS emission: all four raw beacon ranges, with the simulator's range noise and no
 //     misses, dropouts, outliers or latency.
+// It leaves out the accelerometers, which our filter fuses: their heading information in turns
+// and changes of speed is not in the bound. With a large heading prior (our filter's 0.707 rad)
+// the recursion comes out above our filter (5.8-6.1 against 3.5-3.9 mm, measured 2026-12-18), so
+// it is no bound there; the test gives it the heading to 1 degree, where our filter never beats it.
 // For this linear-Gaussian model the filter's covariance is the least mean-square error any causal
 // estimator reaches, and the RTS covariance the least any smoother reaches (for the nonlinear
 // model it is the usual posterior Cramer-Rao approximation, Jacobians at the truth). Their ratio
