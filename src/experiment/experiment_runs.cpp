@@ -63,13 +63,11 @@ viewer::MapView map_view(const std::string& name, const mapping::MapRun& run, co
                           &grid, points);
 }
 
-TrajectoryRun trajectory_run(const std::string& setting, uint64_t seed, double duration_s, bool with_mapper,
-                             const std::string& work, int threads, std::vector<viewer::MapView>* views,
-                             std::size_t view_points) {
-  // With the mapper the camera runs at 10 Hz, the proposed mapper's rate; otherwise 1 Hz, all
-  // that the base at 1 Hz uses. The 1 Hz frames are rendered at once, the mappers' nodes as they
-  // are made.
-  Rendered r(work, scenario(setting, duration_s), seed, with_mapper ? 10.0 : 1.0, threads, 1.0);
+TrajectoryRun trajectory_run(const std::string& setting, uint64_t seed, double duration_s, const std::string& work,
+                             int threads, std::vector<viewer::MapView>* views, std::size_t view_points) {
+  // The camera runs at 10 Hz, the proposed mapper's rate. The 1 Hz frames (the base's VO) are
+  // rendered at once, the mappers' nodes as they are made.
+  Rendered r(work, scenario(setting, duration_s), seed, 10.0, threads, 1.0);
   const Trajectory& gt = r.sim.dataset.groundtruth;
   TrajectoryRun out;
   out.setting = setting;
@@ -89,17 +87,15 @@ TrajectoryRun trajectory_run(const std::string& setting, uint64_t seed, double d
   out.gt = gt;
   out.base = base;
   out.proposed = proposed;
-  if (with_mapper) {
-    const mapping::MapperOptions opt;
-    const mapping::MapRun mb = mapping::run_mapper(r.seq, r.sim.dataset.calibration, mapping::OdometrySource(base, "vo"), opt);
-    const mapping::MapRun mp = mapping::run_mapper(r.seq, r.sim.dataset.calibration,
-                                                   fused_odometry(fused, (fs::path(work) / "fused.csv").string()), opt);
-    out.base_map = node_trajectory(mb);
-    out.proposed_map = node_trajectory(mp);
-    out.base_map_ate_m = ate(gt, out.base_map, AlignMode::kNone).translation_m.mean;
-    out.proposed_map_ate_m = ate(gt, out.proposed_map, AlignMode::kNone).translation_m.mean;
-    if (views) views->push_back(map_view(fmt::format("{}, proposed (seed {})", setting, seed), mp, opt, gt, view_points));
-  }
+  const mapping::MapperOptions opt;
+  const mapping::MapRun mb = mapping::run_mapper(r.seq, r.sim.dataset.calibration, mapping::OdometrySource(base, "vo"), opt);
+  const mapping::MapRun mp = mapping::run_mapper(r.seq, r.sim.dataset.calibration,
+                                                 fused_odometry(fused, (fs::path(work) / "fused.csv").string()), opt);
+  out.base_map = node_trajectory(mb);
+  out.proposed_map = node_trajectory(mp);
+  out.base_map_ate_m = ate(gt, out.base_map, AlignMode::kNone).translation_m.mean;
+  out.proposed_map_ate_m = ate(gt, out.proposed_map, AlignMode::kNone).translation_m.mean;
+  if (views) views->push_back(map_view(fmt::format("{}, proposed (seed {})", setting, seed), mp, opt, gt, view_points));
   return out;
 }
 
@@ -269,7 +265,7 @@ void add_trajectory_runs(const PaperOptions& opt, int seeds, PaperResults& res, 
       jobs.push_back({fmt::format("experiment 2 (trajectory, {:.0f} s): {} seed {}, with the mapper",
                                   res.trajectory_duration_s, setting, seed),
                       20.0, [&res, &opt, slot, setting, seed, views](const std::string& work, int threads) {
-                        res.trajectory[slot] = trajectory_run(setting, seed, res.trajectory_duration_s, true, work, threads,
+                        res.trajectory[slot] = trajectory_run(setting, seed, res.trajectory_duration_s, work, threads,
                                                               views, opt.view_points);
                       }});
       // The fastest setting's runs also run the base at the camera's full 30 Hz.

@@ -81,10 +81,14 @@ void CameraStream::write_lists() const {
   write_text_file((root_ / "depth.txt").string(), list_file("depth", stamps_, depth_names_));
 }
 
-void CameraStream::ensure(const RgbdEntry& e) const {
+void CameraStream::check_index(const RgbdEntry& e) const {
   if (e.index < 0 || e.index >= size()) {
     throw Error(fmt::format("{}: frame index {} is not in this camera stream ({} frames)", e.rgb_path, e.index, size()));
   }
+}
+
+void CameraStream::ensure(const RgbdEntry& e) const {
+  check_index(e);
   std::lock_guard<std::mutex> lock(mutex_);
   if (fs::exists(rgb_path(e.index)) && fs::exists(depth_path(e.index))) return;
   render(e.index);
@@ -93,9 +97,7 @@ void CameraStream::ensure(const RgbdEntry& e) const {
 
 bool CameraStream::provide(const RgbdEntry& e, cv::Mat& bgr, cv::Mat& depth_raw) const {
   if (!in_memory_) return false;
-  if (e.index < 0 || e.index >= size()) {
-    throw Error(fmt::format("{}: frame index {} is not in this camera stream ({} frames)", e.rgb_path, e.index, size()));
-  }
+  check_index(e);
   if (sc_.camera.rgb_format != "png") {
     throw Error(fmt::format("{}: frames in memory are lossless; this stream's colour is {}", e.rgb_path,
                             sc_.camera.rgb_format));

@@ -70,6 +70,9 @@ class CameraStream : public FrameProvider {
   long rendered_on_demand() const { return on_demand_; }
 
  private:
+  /// Throws Error naming the entry when its index is not a frame of this stream.
+  void check_index(const RgbdEntry& e) const;
+
   Scenario sc_;
   uint64_t seed_;
   std::filesystem::path root_;

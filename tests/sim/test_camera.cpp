@@ -312,10 +312,16 @@ TEST(Camera, StreamIsDeterministicForAnyThreadCountAndReadsBackAsTumRgbd) {
   EXPECT_NE(test::read_file(seq_a.frames[0].depth_path), test::read_file(c.str() + seq_a.frames[0].depth_path.substr(a.str().size())));
 }
 
-TEST(Camera, FramesRenderedOnDemandAreTheWholeRendersAndOnlyThoseLoaded) {
+/// The paper scenario's first 0.5 s with the camera at 10 Hz: 6 frames.
+Scenario short_stream() {
   Scenario sc = paper_scenario();
   sc.camera.rate_hz = 10.0;
   sc.duration_s = 0.5;
+  return sc;
+}
+
+TEST(Camera, FramesRenderedOnDemandAreTheWholeRendersAndOnlyThoseLoaded) {
+  Scenario sc = short_stream();
   test::TempDir whole, lazy;
   write_camera_stream(sc, 5, whole.str(), 2);
   const auto stream = std::make_shared<const CameraStream>(sc, 5, lazy.str());
@@ -338,9 +344,7 @@ TEST(Camera, FramesRenderedOnDemandAreTheWholeRendersAndOnlyThoseLoaded) {
 }
 
 TEST(Camera, FramesHandedOverInMemoryEqualTheirFilesAndWriteNone) {
-  Scenario sc = paper_scenario();
-  sc.camera.rate_hz = 10.0;
-  sc.duration_s = 0.5;
+  Scenario sc = short_stream();
   test::TempDir whole, memory;
   write_camera_stream(sc, 5, whole.str(), 2);
   const auto stream = std::make_shared<const CameraStream>(sc, 5, memory.str(), true);
