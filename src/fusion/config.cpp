@@ -105,6 +105,9 @@ void FusionConfig::finalize() {
   if (!(imu.gyro_noise_radps > 0)) throw ConfigError(source, "imu.gyro_noise_radps", "must be > 0");
   if (!(imu.accel_noise_mps2 > 0)) throw ConfigError(source, "imu.accel_noise_mps2", "must be > 0");
   if (!(imu.calibrate_at_rest_s >= 0)) throw ConfigError(source, "imu.calibrate_at_rest_s", "must be >= 0");
+  if (!(imu.angular_acceleration_window_s >= 0) || !std::isfinite(imu.angular_acceleration_window_s)) {
+    throw ConfigError(source, "imu.angular_acceleration_window_s", "must be finite and >= 0");
+  }
   check_sensor_mask(source, "ips", ips, {kRlX, kRlY});
   check_sensor_mask(source, "ips_heading", ips_heading, {kRlYaw});
   check_sensor_mask(source, "wheels", wheels, {kRlVx, kRlVy, kRlVyaw});
@@ -186,6 +189,7 @@ FusionConfig load_fusion_config(const std::string& path) {
     s.read("accel_noise_mps2", c.imu.accel_noise_mps2);
     s.read("remove_gravitational_acceleration", c.imu.remove_gravitational_acceleration);
     s.read("calibrate_at_rest_s", c.imu.calibrate_at_rest_s);
+    s.read("angular_acceleration_window_s", c.imu.angular_acceleration_window_s);
     s.finish();
   }
   {

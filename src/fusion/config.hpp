@@ -61,9 +61,12 @@ struct WheelConfig : SensorCommon {
 
 struct ImuConfig : SensorCommon {
   double gyro_noise_radps = 0.01;          ///< Std of one gyro sample, rad/s.
-  double accel_noise_mps2 = 0.1;           ///< Std of one accelerometer sample (incl. unmodelled lever-arm terms), m/s^2.
+  double accel_noise_mps2 = 0.1;           ///< Std of one accelerometer sample (also covers what the model leaves out), m/s^2.
   bool remove_gravitational_acceleration = true;  ///< Subtract gravity from the accelerometer (robot_localization's flag).
   double calibrate_at_rest_s = 1.0;        ///< Average gyro and accel over this first rest period to remove their biases; 0 = off.
+  /// Window of the gyro's yaw-rate slope that estimates the yaw acceleration, whose lever-arm term
+  /// is taken off the accelerometer (fusion/yaw_acceleration.hpp), s; 0 = off.
+  double angular_acceleration_window_s = 0.05;
 };
 
 /// A relative pose source such as visual odometry: base_link poses in the source's own frame.

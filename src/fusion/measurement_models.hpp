@@ -98,8 +98,9 @@ bool linearize(const Measurement& m, const Vec<S::kDim>& x, MeasVec& z_pred, Mea
       }
       return true;
     case MeasKind::kAccelXY: {
-      // Acceleration of the IMU point r in base_link: a + w x (w x r) = a - w^2 r_xy (the angular
-      // acceleration term is not in the state and goes into the noise).
+      // Acceleration of the IMU point r in base_link: a + w x (w x r) = a - w^2 r_xy. The angular
+      // acceleration term alpha x r is not in the state: preprocessing takes it off the
+      // measurement (fusion/yaw_acceleration.hpp).
       const double w = x[S::kVyaw];
       z_pred[0] = x[S::kAx] - w * w * m.lever.x();
       z_pred[1] = x[S::kAy] - w * w * m.lever.y();

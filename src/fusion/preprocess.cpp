@@ -8,6 +8,7 @@
 
 #include "core/angles.hpp"
 #include "fusion/stamp_dejitter.hpp"
+#include "fusion/yaw_acceleration.hpp"
 
 namespace fusionmap::fusion {
 
@@ -235,7 +236,9 @@ void add_imu(const Dataset& d, const FusionConfig& cfg, const Mounts& mounts, Pr
   const double gvar = cfg.imu.gyro_noise_radps * cfg.imu.gyro_noise_radps;
   const double avar = cfg.imu.accel_noise_mps2 * cfg.imu.accel_noise_mps2;
   uint64_t gseq = 0, aseq = 0;
+  YawAccelerationEstimator yaw_accel(cfg.imu.angular_acceleration_window_s);
   for (const ImuSample& s : d.imu) {
+    if (s.kind == ImuKind::kGyro) yaw_accel.add(s.t, (R_base_imu * s.v).z());
     if (s.kind == ImuKind::kGyro && gyro) {
       const Eigen::Vector3d w = R_base_imu * s.v - rep.gyro_bias_base;
       Measurement m = make(s.t, s.t, kSensorGyro, gseq++, MeasKind::kGyroZ, 1);
@@ -247,6 +250,11 @@ void add_imu(const Dataset& d, const FusionConfig& cfg, const Mounts& mounts, Pr
       // Planar robot on a level floor: gravity lies along base_link z only, so x and y are the
       // linear acceleration whether or not it is removed.
       if (cfg.imu.remove_gravitational_acceleration) f.z() -= kGravity;
+      // Take off the yaw acceleration's lever-arm term alpha x r, which the model does not predict.
+      const Eigen::Vector3d& r = mounts.T_base_imu.translation();
+      const double alpha = yaw_accel.estimate(s.t);
+      f.x() += alpha * r.y();
+      f.y() -= alpha * r.x();
       Measurement m = make(s.t, s.t, kSensorAccel, aseq++, MeasKind::kAccelXY, 2);
       m.z << f.x(), f.y();
       m.R.diagonal().setConstant(avar);

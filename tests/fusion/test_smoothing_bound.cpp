@@ -11,9 +11,14 @@
 //   - every IPS emission: all four raw beacon ranges, with the simulator's range noise and no
 //     misses, dropouts, outliers or latency.
 // It leaves out the accelerometers, which our filter fuses: their heading information in turns
-// and changes of speed is not in the bound. With a large heading prior (our filter's 0.707 rad)
-// the recursion comes out above our filter (5.8-6.1 against 3.5-3.9 mm, measured 2026-12-18), so
-// it is no bound there; the test gives it the heading to 1 degree, where our filter never beats it.
+// and changes of speed is not in the bound. It is given the start heading to 1 degree. With a
+// large heading prior (our reference config's 0.707 rad) the linearised recursion is no bound: it
+// comes out above our filter (5.8-6.1 against 3.5-3.9 mm, measured 2026-12-18), because at rest
+// the heading's uncertainty reaches the position through the IPS lever arm (35 mm RMS in the
+// first second), while our filter's prior happens to be centred on the true start heading.
+// So the target compares like with like: our filter given the bound's heading knowledge (a prior
+// of 1 degree std, its mean drawn 1 degree off the truth per seed). The reference config, which
+// must learn the heading from the track, is reported beside it.
 // For this linear-Gaussian model the filter's covariance is the least mean-square error any causal
 // estimator reaches, and the RTS covariance the least any smoother reaches (for the nonlinear
 // model it is the usual posterior Cramer-Rao approximation, Jacobians at the truth). Their ratio
@@ -27,6 +32,7 @@
 #include <vector>
 
 #include "core/angles.hpp"
+#include "core/rng.hpp"
 #include "fusion_test_util.hpp"
 
 namespace fusionmap::fusion {
@@ -38,9 +44,10 @@ namespace {
 using Mat4 = Eigen::Matrix4d;
 using Vec4 = Eigen::Vector4d;
 enum : int { kX, kY, kYaw, kBias };
+constexpr double kDegree = kPi / 180.0;
 
 struct BoundOptions {
-  double yaw_prior_std_rad = 0.707;   ///< Std of the initial heading (the reference config's), rad.
+  double yaw_prior_std_rad = 0.707;   ///< Std of the initial heading, rad.
   double position_prior_std_m = 1.0;  ///< Std of the initial x and y, m.
 };
 
@@ -145,60 +152,88 @@ Bound riccati_bound(const SimulationResult& sim, const Scenario& sc, const Bound
 
 }  // namespace
 
+namespace {
+
+/// Our filter's and smoother's RMSE ATE over seeds 1..n on the scenario, in m.
+struct Ours {
+  double filter = 0, smoother = 0;
+};
+
+/// `known_heading`: start one filter with the heading known to 1 degree, as the bound is: the
+/// prior's mean drawn from N(truth, 1 degree) per seed, its std 1 degree. Otherwise the
+/// reference config (4 heading hypotheses, 0.707 rad each).
+Ours run_ours(const Scenario& sc, int seeds, bool known_heading, std::vector<double>* output_times,
+              SimulationResult* first_sim) {
+  Ours o;
+  for (int seed = 1; seed <= seeds; ++seed) {
+    RunOptions ro;
+    ro.smooth = true;
+    FusionConfig cfg = default_fusion_config();
+    // This scenario stamps the true sample instants (no host delays): the wheel stamps'
+    // de-jitter, made for arrival stamps, would only blur them (measured: 2-3 % more error).
+    cfg.wheels.dejitter_stamps = false;
+    if (known_heading) {
+      cfg.finalize();
+      cfg.heading_hypotheses = 1;
+      Rng rng(static_cast<uint64_t>(seed), "heading_prior");
+      cfg.initial_state[PlanarState::kYaw] = true_start_yaw(sc, seed) + kDegree * rng.normal();
+      cfg.initial_estimate_covariance[PlanarState::kYaw] = kDegree * kDegree;
+    }
+    const FusedResult r = simulate_and_fuse(sc, seed, cfg, ro);
+    const AteResult smoothed = ate_of(r.sim.dataset.groundtruth, to_trajectory(r.run.smoothed));
+    o.filter += std::pow(r.ate.translation_m.rmse, 2) / seeds;
+    o.smoother += std::pow(smoothed.translation_m.rmse, 2) / seeds;
+    if (seed == 1 && output_times != nullptr) {
+      for (const FusedSample& f : r.run.filtered) output_times->push_back(f.t);
+      *first_sim = r.sim;
+    }
+  }
+  o.filter = std::sqrt(o.filter);
+  o.smoother = std::sqrt(o.smoother);
+  return o;
+}
+
+}  // namespace
+
 // On every paper speed setting the bound's filter RMSE is more than twice its smoother's, even with
 // the initial heading known to 1 degree. The error has memory (heading and gyro bias are integrated),
 // and the filter sees only the fixes before each instant, the smoother those on both sides. So a
-// filter within 1.5x of a smoother that uses the same information is out of reach. Our filter and
-// smoother (RMSE ATE over 5 seeds) must not beat the bound; if one did, the bound or its noise
-// levels would be wrong.
-// The optimal filter is more than twice the optimal smoother's RMSE here, so the old 1.5x
-// filter/smoother target is out of reach for any filter; ours must stay within 1.6x of the
-// optimal filter instead.
+// filter within 1.5x of a smoother that uses the same information is out of reach. The target that
+// replaced it: our filter within 1.6x of the optimal filter, given what the bound is given. Our
+// filter and smoother must not beat the bound; if one did, the bound or its noise levels would be
+// wrong.
 TEST(SmoothingBound, OptimalFilterIsMoreThanTwiceTheOptimalSmootherOnThePaperScenarios) {
   constexpr int kSeeds = 5;
   BoundOptions o;
-  o.yaw_prior_std_rad = 1.0 * M_PI / 180.0;  // Favourable: the heading known from the start.
+  o.yaw_prior_std_rad = kDegree;  // The heading known from the start.
   for (const char* name : {"paper_v015_w039", "paper_v015_w078", "paper_v030_w039", "paper_v030_w078"}) {
-    // The bound knows the start heading and none of the systematic errors (IPS scale and survey,
-    // host delays, IMU scale): compare on the scenario without them, so that the ratio measures
-    // the filter's use of the information, not biases no estimator of these sensors can see.
+    // The bound knows none of the systematic errors (IPS scale and survey, host delays, IMU
+    // scale): compare on the scenario without them, so that the ratio measures the filter's use
+    // of the information, not biases no estimator of these sensors can see.
     const Scenario sc = without_systematic_errors(builtin(name));
-    Bound bound;
-    double ours_filter = 0, ours_smoother = 0;
-    for (int seed = 1; seed <= kSeeds; ++seed) {
-      RunOptions ro;
-      ro.smooth = true;
-      FusionConfig cfg = default_fusion_config();
-      // This scenario stamps the true sample instants (no host delays): the wheel stamps'
-      // de-jitter, made for arrival stamps, would only blur them (measured: 2-3 % more error).
-      cfg.wheels.dejitter_stamps = false;
-      const FusedResult r = simulate_and_fuse(sc, seed, cfg, ro);
-      const AteResult smoothed = ate_of(r.sim.dataset.groundtruth, to_trajectory(r.run.smoothed));
-      ours_filter += std::pow(r.ate.translation_m.rmse, 2) / kSeeds;
-      ours_smoother += std::pow(smoothed.translation_m.rmse, 2) / kSeeds;
-      if (seed == 1) {  // The bound depends on the truth and the noise levels only.
-        std::vector<double> times;
-        for (const FusedSample& f : r.run.filtered) times.push_back(f.t);
-        bound = riccati_bound(r.sim, sc, o, times);
-      }
-    }
-    ours_filter = std::sqrt(ours_filter);
-    ours_smoother = std::sqrt(ours_smoother);
-    std::printf("%-16s bound: filter %.2f / smoother %.2f mm RMSE, ratio %.2f (after 9 s: %.2f / %.2f mm, %.2f) | "
-                "ours: filter %.2f / smoother %.2f mm, ratio %.2f\n",
+    std::vector<double> times;
+    SimulationResult sim;
+    const Ours known = run_ours(sc, kSeeds, true, &times, &sim);
+    const Ours reference = run_ours(sc, kSeeds, false, nullptr, nullptr);
+    const Bound bound = riccati_bound(sim, sc, o, times);  // The truth and the noise levels only.
+    std::printf("%-16s bound: filter %.2f / smoother %.2f mm RMSE, ratio %.2f (after 9 s: %.2f / %.2f mm, %.2f)\n",
                 name, bound.filter_rmse_m * 1e3, bound.smoother_rmse_m * 1e3,
                 bound.filter_rmse_m / bound.smoother_rmse_m, bound.filter_rmse_after_9s_m * 1e3,
-                bound.smoother_rmse_after_9s_m * 1e3, bound.filter_rmse_after_9s_m / bound.smoother_rmse_after_9s_m,
-                ours_filter * 1e3, ours_smoother * 1e3, ours_filter / ours_smoother);
-    std::printf("%-16s ours / best filter: %.2f (target <= 1.6)\n", name, ours_filter / bound.filter_rmse_m);
-    // The target that replaced the retired filter/smoother one is our filter's RMSE within 1.6x
-    // of the best any causal filter can do with (more than) these sensors. It is not met. These
-    // 5 seeds gave 1.50-1.58 on the simulator's noise streams before 2026-12-15, and give
-    // 1.58-1.69 now; over 20 seeds the same code gave 1.62-1.71 then and gives 1.67-1.77 now. So
-    // 1.6 was a five-seed figure. This guards the measured level.
-    EXPECT_LE(ours_filter / bound.filter_rmse_m, 1.8) << name;
-    EXPECT_GE(ours_filter, bound.filter_rmse_m) << name;
-    EXPECT_GE(ours_smoother, bound.smoother_rmse_m) << name;
+                bound.smoother_rmse_after_9s_m * 1e3, bound.filter_rmse_after_9s_m / bound.smoother_rmse_after_9s_m);
+    std::printf("%-16s ours, heading known to 1 deg: filter %.2f / smoother %.2f mm, ratio %.2f; "
+                "ours / best filter %.2f (target <= 1.6)\n",
+                name, known.filter * 1e3, known.smoother * 1e3, known.filter / known.smoother,
+                known.filter / bound.filter_rmse_m);
+    std::printf("%-16s ours, reference config (heading learnt): filter %.2f / smoother %.2f mm; "
+                "ours / best filter %.2f\n",
+                name, reference.filter * 1e3, reference.smoother * 1e3, reference.filter / bound.filter_rmse_m);
+    // Measured 2026-12-18: 1.46-1.51 over these 5 seeds, 1.45-1.50 over 20.
+    EXPECT_LE(known.filter / bound.filter_rmse_m, 1.6) << name;
+    // The reference config pays for learning the heading in the first seconds: measured 1.56-1.62
+    // (5 seeds) and 1.66-1.72 (20 seeds). This guards that level.
+    EXPECT_LE(reference.filter / bound.filter_rmse_m, 1.8) << name;
+    EXPECT_GE(known.filter, bound.filter_rmse_m) << name;
+    EXPECT_GE(known.smoother, bound.smoother_rmse_m) << name;
     EXPECT_GT(bound.filter_rmse_m / bound.smoother_rmse_m, 2.0) << name;
     EXPECT_GT(bound.filter_rmse_after_9s_m / bound.smoother_rmse_after_9s_m, 1.5) << name;
   }
