@@ -31,11 +31,6 @@ double ate_mm(const SimulationResult& sim, const FusionRun& run, AlignMode mode 
 
 bool has(const std::vector<std::string>& v, const std::string& x) { return std::find(v.begin(), v.end(), x) != v.end(); }
 
-FusionConfig finalized(FusionConfig c) {
-  c.finalize();
-  return c;
-}
-
 /// The wheels as a motor controller reports them: each wheel's mean speed over every encoder
 /// interval, stamped at the interval's end, with a variance for 2 ticks of error per interval.
 std::vector<WheelSpeeds> speeds_from_ticks(const Dataset& d) {
