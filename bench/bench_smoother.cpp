@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "core/heap.hpp"
 #include "fusion/preprocess.hpp"
 #include "fusion/runner.hpp"
 #include "fusion/smoother.hpp"
@@ -15,6 +16,11 @@
 namespace fusionmap::fusion {
 
 namespace {
+// The benchmarks run with the CLI's heap settings, so that they time what the commands do: without
+// them the smoother's 16 MB of records are mapped afresh in every run and each page faults on
+// its first touch (BM_SmoothingCostRatio 2.26-2.39x instead of 1.67-1.68x, 2026-12-18).
+[[maybe_unused]] const bool heap_set = (keep_large_buffers_in_heap(), true);
+
 const Dataset& paper_dataset() {
   static const Dataset d = simulate(load_scenario(resolve_scenario("paper_v030_w078")), 1).dataset;
   return d;

@@ -3,6 +3,7 @@ find_package(Threads REQUIRED)
 add_library(fusionmap_core
   core/angles.cpp
   core/error.cpp
+  core/heap.cpp
   core/multilateration.cpp
   core/rng.cpp
   core/stamps.cpp

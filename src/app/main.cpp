@@ -3,21 +3,15 @@
 
 #include <CLI/CLI.hpp>
 #include <map>
-#ifdef __GLIBC__
-#include <malloc.h>
-#endif
 
 #include "app/commands.hpp"
 #include "core/error.hpp"
+#include "core/heap.hpp"
 
 int main(int argc, char** argv) {
-#ifdef __GLIBC__
-  // The camera and the visual odometry allocate and free image buffers of a few MB per frame, and
-  // glibc would map and unmap each one (a page fault per 4 KB touched). Keep them in the heap for
-  // reuse: `experiment paper --quick` took 10 % less time with 14x fewer page faults (measured).
-  mallopt(M_MMAP_THRESHOLD, 64 << 20);
-  mallopt(M_TRIM_THRESHOLD, 1 << 30);
-#endif
+  // The camera and the visual odometry allocate and free image buffers of a few MB per frame:
+  // kept in the heap, `experiment paper --quick` took 10 % less time with 14x fewer page faults.
+  fusionmap::keep_large_buffers_in_heap();
   CLI::App app{
       "fusionmap: fast, accurate indoor 3D mapping with multi-sensor fusion.\n"
       "Simulate the paper's robot (with a rendered RGB-D camera), fuse IPS + wheel encoders + IMU with an EKF,\n"
