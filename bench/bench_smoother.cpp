@@ -18,8 +18,8 @@ namespace fusionmap::fusion {
 namespace {
 // The benchmarks run with the CLI's heap settings, so that they time what the commands do: without
 // them the smoother's 16 MB of records are mapped afresh in every run and each page faults on
-// its first touch (BM_SmoothingCostRatio 2.26-2.39x instead of 1.67-1.68x, 2026-12-18).
-[[maybe_unused]] const bool heap_set = (keep_large_buffers_in_heap(), true);
+// its first touch (BM_SmoothingCostRatio 2.26-2.39x instead of 1.67-1.79x, 2026-12-18).
+[[maybe_unused]] const bool heap_set = keep_large_buffers_in_heap();
 
 const Dataset& paper_dataset() {
   static const Dataset d = simulate(load_scenario(resolve_scenario("paper_v030_w078")), 1).dataset;

@@ -85,9 +85,10 @@ imu:                      # D435i IMU, rotated from its optical frame into base_
   accel_noise_mps2: 0.1   # Std of one accelerometer sample, m/s^2 (also covers what the model leaves out).
   remove_gravitational_acceleration: true
   calibrate_at_rest_s: 1.0   # Remove gyro/accel biases averaged over this first rest period (s); 0 = off.
-  angular_acceleration_window_s: 0.05  # The accelerometer at lever arm r also reads alpha x r, which the
-                          # model does not predict: alpha (yaw acceleration) is the slope of the gyro's
-                          # yaw rates over this last window (s), and alpha x r is taken off. 0 = off.
+  angular_acceleration_window_s: 0.0  # The accelerometer at lever arm r also reads alpha x r, which the
+                          # model does not predict. > 0: alpha (yaw acceleration) is the slope of the
+                          # gyro's yaw rates over this last window (s), and alpha x r is taken off
+                          # (0.05 measured); 0 = off, the default (docs/fusion.md says why).
   rejection_threshold: 8.0
   max_consecutive_rejections: 0
   timeout_s: 0.1

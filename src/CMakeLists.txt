@@ -80,6 +80,7 @@ add_library(fusionmap_fusion
   fusion/relative_motion.cpp
   fusion/rl_params.cpp
   fusion/stamp_dejitter.cpp
+  fusion/yaw_acceleration.cpp
   fusion/wheel_odometry.cpp)
 target_link_libraries(fusionmap_fusion PUBLIC fusionmap_io)
 # The filter's inner kernels also get an AVX2 + FMA build, chosen at run time when the CPU has

@@ -11,7 +11,7 @@
 int main(int argc, char** argv) {
   // The camera and the visual odometry allocate and free image buffers of a few MB per frame:
   // kept in the heap, `experiment paper --quick` took 10 % less time with 14x fewer page faults.
-  fusionmap::keep_large_buffers_in_heap();
+  const bool heap_set = fusionmap::keep_large_buffers_in_heap();
   CLI::App app{
       "fusionmap: fast, accurate indoor 3D mapping with multi-sensor fusion.\n"
       "Simulate the paper's robot (with a rendered RGB-D camera), fuse IPS + wheel encoders + IMU with an EKF,\n"
@@ -53,6 +53,7 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   spdlog::set_level(verbose ? spdlog::level::debug : spdlog::level::info);
   spdlog::set_pattern("[%l] %v");
+  if (!heap_set) spdlog::debug("the heap keeps no large buffers for reuse (core/heap.hpp: not glibc, or it refused)");
   try {
     for (auto& [sub, run] : runners) {
       if (sub->parsed()) return run();

@@ -65,8 +65,9 @@ struct ImuConfig : SensorCommon {
   bool remove_gravitational_acceleration = true;  ///< Subtract gravity from the accelerometer (robot_localization's flag).
   double calibrate_at_rest_s = 1.0;        ///< Average gyro and accel over this first rest period to remove their biases; 0 = off.
   /// Window of the gyro's yaw-rate slope that estimates the yaw acceleration, whose lever-arm term
-  /// is taken off the accelerometer (fusion/yaw_acceleration.hpp), s; 0 = off.
-  double angular_acceleration_window_s = 0.05;
+  /// is taken off the accelerometer (fusion/yaw_acceleration.hpp), s; 0 = off (the default, see
+  /// docs/fusion.md; 0.05 is the measured setting).
+  double angular_acceleration_window_s = 0.0;
 };
 
 /// A relative pose source such as visual odometry: base_link poses in the source's own frame.

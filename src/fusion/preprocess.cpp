@@ -169,13 +169,15 @@ void add_body_twist(const Dataset& d, const FusionConfig& cfg, std::vector<Measu
 
 /// Mean gyro and accel (base_link) over the initial rest: from the first IMU sample until the wheels
 /// first turn, at most `calibrate_at_rest_s` and at least kMinRest seconds.
-void calibrate_imu(const Dataset& d, const FusionConfig& cfg, const Eigen::Matrix3d& R_base_imu, PreprocessReport& rep) {
+/// `imu`: the dataset's IMU samples in time order.
+void calibrate_imu(const Dataset& d, const std::vector<ImuSample>& imu, const FusionConfig& cfg,
+                   const Eigen::Matrix3d& R_base_imu, PreprocessReport& rep) {
   constexpr double kMinRest = 0.25;
-  if (cfg.imu.calibrate_at_rest_s <= 0 || d.imu.empty()) {
+  if (cfg.imu.calibrate_at_rest_s <= 0 || imu.empty()) {
     rep.imu_calibration_note = "off";
     return;
   }
-  const double t0 = d.imu.front().t;
+  const double t0 = imu.front().t;
   double window = cfg.imu.calibrate_at_rest_s;
   // The rest ends when the wheels first move, in whichever form they are given.
   constexpr double kMovingMps = 1e-3;
@@ -206,7 +208,7 @@ void calibrate_imu(const Dataset& d, const FusionConfig& cfg, const Eigen::Matri
   }
   Eigen::Vector3d gs = Eigen::Vector3d::Zero(), as = Eigen::Vector3d::Zero();
   int ng = 0, na = 0;
-  for (const ImuSample& s : d.imu) {
+  for (const ImuSample& s : imu) {
     if (s.t >= t0 + window) break;
     if (s.kind == ImuKind::kGyro) {
       gs += R_base_imu * s.v;
@@ -227,18 +229,37 @@ void calibrate_imu(const Dataset& d, const FusionConfig& cfg, const Eigen::Matri
   rep.imu_calibration_note = fmt::format("from {} gyro and {} accel samples in the first {:.2f} s at rest", ng, na, window);
 }
 
+/// The gyro's yaw rates in base_link, from `imu` in time order, whether or not the gyro is fused
+/// (they are the same device's): the accelerometer's lever-arm term needs their slope.
+std::vector<YawRateSample> base_yaw_rates(const std::vector<ImuSample>& imu, const Eigen::Matrix3d& R_base_imu) {
+  std::vector<YawRateSample> out;
+  for (const ImuSample& s : imu) {
+    if (s.kind == ImuKind::kGyro) out.push_back({s.t, (R_base_imu * s.v).z()});
+  }
+  return out;
+}
+
+/// The IMU samples in time order (the gyro's and the accelerometer's streams merged). Each stream
+/// is in order in a valid dataset, but a file may give one stream after the other.
+std::vector<ImuSample> imu_in_time_order(const std::vector<ImuSample>& imu) {
+  std::vector<ImuSample> out = imu;
+  std::stable_sort(out.begin(), out.end(), [](const ImuSample& a, const ImuSample& b) { return a.t < b.t; });
+  return out;
+}
+
 void add_imu(const Dataset& d, const FusionConfig& cfg, const Mounts& mounts, PreprocessReport& rep,
              std::vector<Measurement>& out) {
   const Eigen::Matrix3d R_base_imu = mounts.T_base_imu.linear();
-  calibrate_imu(d, cfg, R_base_imu, rep);
+  const std::vector<ImuSample> imu = imu_in_time_order(d.imu);
+  calibrate_imu(d, imu, cfg, R_base_imu, rep);
   const bool gyro = cfg.imu.config[kRlVyaw];
   const bool accel = cfg.imu.config[kRlAx];
   const double gvar = cfg.imu.gyro_noise_radps * cfg.imu.gyro_noise_radps;
   const double avar = cfg.imu.accel_noise_mps2 * cfg.imu.accel_noise_mps2;
   uint64_t gseq = 0, aseq = 0;
-  YawAccelerationEstimator yaw_accel(cfg.imu.angular_acceleration_window_s);
-  for (const ImuSample& s : d.imu) {
-    if (s.kind == ImuKind::kGyro) yaw_accel.add(s.t, (R_base_imu * s.v).z());
+  const std::vector<YawRateSample> yaw_rates = accel ? base_yaw_rates(imu, R_base_imu) : std::vector<YawRateSample>{};
+  const Eigen::Vector3d r = mounts.T_base_imu.translation();
+  for (const ImuSample& s : imu) {
     if (s.kind == ImuKind::kGyro && gyro) {
       const Eigen::Vector3d w = R_base_imu * s.v - rep.gyro_bias_base;
       Measurement m = make(s.t, s.t, kSensorGyro, gseq++, MeasKind::kGyroZ, 1);
@@ -251,8 +272,7 @@ void add_imu(const Dataset& d, const FusionConfig& cfg, const Mounts& mounts, Pr
       // linear acceleration whether or not it is removed.
       if (cfg.imu.remove_gravitational_acceleration) f.z() -= kGravity;
       // Take off the yaw acceleration's lever-arm term alpha x r, which the model does not predict.
-      const Eigen::Vector3d& r = mounts.T_base_imu.translation();
-      const double alpha = yaw_accel.estimate(s.t);
+      const double alpha = yaw_acceleration(yaw_rates, s.t, cfg.imu.angular_acceleration_window_s);
       f.x() += alpha * r.y();
       f.y() -= alpha * r.x();
       Measurement m = make(s.t, s.t, kSensorAccel, aseq++, MeasKind::kAccelXY, 2);

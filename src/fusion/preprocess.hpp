@@ -7,7 +7,8 @@
 //  - wheel ticks: (vx, vy = 0, vyaw) over each interval, stamped at the interval's midpoint, with
 //    the sampling instants recovered from the arrival stamps (fusion/stamp_dejitter.hpp);
 //  - IMU: gyro z and accel x, y rotated from the optical frame into base_link, biases removed
-//    from an initial rest period when configured;
+//    from an initial rest period when configured, and the yaw acceleration's lever-arm term
+//    taken off the accelerometer (fusion/yaw_acceleration.hpp);
 //  - visual odometry (optional): base_link poses, fused as absolute x, y, yaw or, differentially,
 //    as the body twist between consecutive poses, stamped at their midpoint.
 // Each skipped or repaired sample is counted in PreprocessReport.

@@ -97,7 +97,7 @@ TEST(Accuracy, PaperSpeedSettingsWithoutSystematicErrors) {
                                          without_systematic_errors(builtin(name)));
     EXPECT_LE(f.fused, 0.01) << name << ": the goal";
     EXPECT_GE(f.raw / f.fused, 3.0) << name << ": the goal";
-    // Measured: fused 2.79-3.23 mm, raw / fused 6.0-6.8.
+    // Measured: fused 2.85-3.24 mm, raw / fused 5.9-6.7.
     EXPECT_LE(f.fused, 0.0049) << name;
     EXPECT_GE(f.raw / f.fused, 3.9) << name;
   }
@@ -270,7 +270,7 @@ TEST(Accuracy, OutputNeverNan) {
     ASSERT_TRUE(s.P.allFinite()) << s.t;
   }
   std::printf("coverage (720 s): ATE %.2f mm over %zu poses\n", r.ate.translation_m.mean * 1e3, r.ate.matched);
-  EXPECT_LT(r.ate.translation_m.mean, 0.0235) << "measured 15.62 mm";
+  EXPECT_LT(r.ate.translation_m.mean, 0.0235) << "measured 15.68 mm";
 }
 
 }  // namespace fusionmap::fusion
@@ -294,7 +294,7 @@ TEST(Accuracy, RecoversFromGateLockOut) {
     if (r.ate.t[i] > 10) late = std::max(late, r.ate.translation_errors_m[i]);
   std::printf("lock-out: %ld forced IPS fixes; largest error after 10 s %.1f mm\n", r.run.stats[kSensorIps].forced,
               late * 1e3);
-  EXPECT_LT(late, 0.0155) << "not recovered 10 s after the start (measured 10.2 mm)";
+  EXPECT_LT(late, 0.0195) << "not recovered 10 s after the start (measured 13.0 mm)";
   cfg.ips.max_consecutive_rejections = 0;  // Without the rule the IPS stays locked out.
   const FusedResult locked = simulate_and_fuse(sc, 2, cfg);
   EXPECT_GT(locked.ate.translation_m.mean, 5 * r.ate.translation_m.mean);
@@ -323,7 +323,7 @@ TEST(Accuracy, TightCouplingWorksWithFewerThanThreeBeacons) {
   }
   std::printf("half the pulses missed: ATE %.2f mm from fixes, %.2f mm from ranges\n", ate_pos * 1e3, ate_rng * 1e3);
   EXPECT_LT(ate_rng, ate_pos);
-  EXPECT_LT(ate_rng, 0.0065) << "measured 4.33 mm";
+  EXPECT_LT(ate_rng, 0.0066) << "measured 4.40 mm";
 }
 
 }  // namespace fusionmap::fusion

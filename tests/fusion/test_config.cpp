@@ -30,6 +30,8 @@ TEST(FusionConfig, ReferenceFileLoadsAndMatchesDefaults) {
   EXPECT_EQ(f.ips.noise_m, d.ips.noise_m);
   EXPECT_EQ(f.imu.accel_noise_mps2, d.imu.accel_noise_mps2);
   EXPECT_EQ(f.imu.gyro_noise_radps, d.imu.gyro_noise_radps);
+  EXPECT_EQ(f.imu.calibrate_at_rest_s, d.imu.calibrate_at_rest_s);
+  EXPECT_EQ(f.imu.angular_acceleration_window_s, d.imu.angular_acceleration_window_s);
   EXPECT_EQ(f.wheels.vx_noise_mps, d.wheels.vx_noise_mps);
 }
 
@@ -54,6 +56,10 @@ TEST(FusionConfig, ErrorsNameTheKey) {
   EXPECT_NE(msg("initial_state: [0, 0, .nan, 0, 0, 0, 0, 0, 0, 0]\n").find("'initial_state[2]': must be finite"),
             std::string::npos);
   EXPECT_NE(msg("max_time_jump: 0\n").find("'max_time_jump'"), std::string::npos);
+  EXPECT_NE(msg("imu:\n  angular_acceleration_window_s: -0.05\n").find("'imu.angular_acceleration_window_s': must be"),
+            std::string::npos);
+  EXPECT_NE(msg("imu:\n  angular_acceleration_window_s: .inf\n").find("'imu.angular_acceleration_window_s': must be"),
+            std::string::npos);
   EXPECT_NE(msg("imu:\n  config: [false,false,false,false,false,false,false,false,false,false,false,false,false,false,false]\n")
                 .find("'imu.config': selects no variable"),
             std::string::npos);

@@ -279,13 +279,13 @@ TEST(Consistency, SmootherConsistentOnMatchedModels) {
 // On the default simulation the filter is overconfident, and says how much: its IPS noise is the
 // fixes' random error, while the fixes also share a systematic one (the 2 deg C temperature
 // offset and the 1 cm beacon survey error, some 1-2 cm), which no white noise describes.
-// Measured: NEES mean 12.5 against the band's 3.72 (2.8 before the systematic errors).
+// Measured: NEES mean 12.6 against the band's 3.72 (2.8 before the systematic errors).
 TEST(Consistency, ReportsDefaultScenarioNees) {
   const Consistency c = monte_carlo("paper_v030_w078", false);
   const auto [lo, hi] = chi2_bounds(3.0 * kRuns, kRuns);
   std::printf("default scenario and config: pose NEES mean %.2f, %.0f %% of epochs in [%.2f, %.2f]\n", mean_of(c.nees, 20),
               100 * fraction_inside(c.nees, lo, hi, 20), lo, hi);
-  EXPECT_LT(mean_of(c.nees, 20), 19.0) << "more overconfident than measured (12.5)";
+  EXPECT_LT(mean_of(c.nees, 20), 19.0) << "more overconfident than measured (12.6)";
 }
 
 // At rest, IPS fixes pin the mobile beacon, not base_link: with the beacon 5 cm off base_link,

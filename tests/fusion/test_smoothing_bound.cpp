@@ -17,7 +17,7 @@
 // the heading's uncertainty reaches the position through the IPS lever arm (35 mm RMS in the
 // first second), while our filter's prior happens to be centred on the true start heading.
 // So the target compares like with like: our filter given the bound's heading knowledge (a prior
-// of 1 degree std, its mean drawn 1 degree off the truth per seed). The reference config, which
+// of 1 degree std, its mean drawn per seed from N(truth, 1 degree)). The reference config, which
 // must learn the heading from the track, is reported beside it.
 // For this linear-Gaussian model the filter's covariance is the least mean-square error any causal
 // estimator reaches, and the RTS covariance the least any smoother reaches (for the nonlinear
@@ -227,10 +227,11 @@ TEST(SmoothingBound, OptimalFilterIsMoreThanTwiceTheOptimalSmootherOnThePaperSce
     std::printf("%-16s ours, reference config (heading learnt): filter %.2f / smoother %.2f mm; "
                 "ours / best filter %.2f\n",
                 name, reference.filter * 1e3, reference.smoother * 1e3, reference.filter / bound.filter_rmse_m);
-    // Measured 2026-12-18: 1.46-1.51 over these 5 seeds, 1.45-1.50 over 20.
+    // Measured 2026-12-18 with the defaults: 1.47-1.56 over these 5 seeds, 1.46-1.57 over 20 (with
+    // the accelerometer's yaw-acceleration term on: 1.46-1.51 and 1.45-1.50).
     EXPECT_LE(known.filter / bound.filter_rmse_m, 1.6) << name;
-    // The reference config pays for learning the heading in the first seconds: measured 1.56-1.62
-    // (5 seeds) and 1.66-1.72 (20 seeds). This guards that level.
+    // The reference config pays for learning the heading in the first seconds: measured 1.57-1.65
+    // (5 seeds) and 1.67-1.77 (20 seeds). This guards that level.
     EXPECT_LE(reference.filter / bound.filter_rmse_m, 1.8) << name;
     EXPECT_GE(known.filter, bound.filter_rmse_m) << name;
     EXPECT_GE(known.smoother, bound.smoother_rmse_m) << name;

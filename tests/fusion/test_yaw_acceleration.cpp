@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "fusion/preprocess.hpp"
 #include "fusion/yaw_acceleration.hpp"
@@ -12,44 +13,80 @@
 namespace fusionmap::fusion {
 namespace {
 
+constexpr double kWindow = 0.05;  ///< The setting measured in docs/fusion.md (the default is off).
+
+std::vector<YawRateSample> samples(int n, double dt, double (*rate)(int)) {
+  std::vector<YawRateSample> v;
+  for (int k = 0; k < n; ++k) v.push_back({k * dt, rate(k)});
+  return v;
+}
+
 TEST(YawAcceleration, SlopeOfARampIsExactAndOnlyPastSamplesCount) {
-  YawAccelerationEstimator est(0.05);
-  for (int k = 0; k <= 40; ++k) est.add(k * 0.005, 0.3 + 1.2 * k * 0.005);  // 200 Hz, 1.2 rad/s^2.
-  EXPECT_NEAR(est.estimate(0.2), 1.2, 1e-9);
+  const auto ramp = samples(41, 0.005, [](int k) { return 0.3 + 1.2 * k * 0.005; });  // 200 Hz, 1.2 rad/s^2.
+  EXPECT_NEAR(yaw_acceleration(ramp, 0.2, 0.05), 1.2, 1e-9);
+  EXPECT_NEAR(yaw_acceleration(ramp, 0.1025, 0.05), 1.2, 1e-9);  // Between two samples.
   // At t = 0.1 only the samples up to 0.1 are used: a later change of slope does not show.
-  YawAccelerationEstimator kink(0.05);
-  for (int k = 0; k <= 40; ++k) kink.add(k * 0.005, k <= 20 ? 1.2 * k * 0.005 : 0.12);
-  EXPECT_NEAR(kink.estimate(0.1), 1.2, 1e-9);
-  EXPECT_NEAR(kink.estimate(0.2), 0.0, 1e-9);  // Flat over (0.15, 0.2].
+  const auto kink = samples(41, 0.005, [](int k) { return k <= 20 ? 1.2 * k * 0.005 : 0.12; });
+  EXPECT_NEAR(yaw_acceleration(kink, 0.1, 0.05), 1.2, 1e-9);
+  EXPECT_NEAR(yaw_acceleration(kink, 0.2, 0.05), 0.0, 1e-9);  // Flat over (0.15, 0.2].
 }
 
-TEST(YawAcceleration, OffWithAZeroWindowOrTooFewSamples) {
-  YawAccelerationEstimator off(0.0);
-  for (int k = 0; k < 10; ++k) off.add(k * 0.005, k * 0.01);
-  EXPECT_EQ(off.estimate(0.05), 0.0);
-  YawAccelerationEstimator two(0.05);
-  two.add(0.0, 0.0);
-  two.add(0.005, 0.01);
-  EXPECT_EQ(two.estimate(0.005), 0.0);
-  EXPECT_EQ(two.estimate(1.0), 0.0);  // Both samples older than the window.
+TEST(YawAcceleration, ZeroWhenOffOrTheSamplesAreTooFewOrTooClose) {
+  const auto ramp = samples(41, 0.005, [](int k) { return 1.2 * k * 0.005; });
+  EXPECT_EQ(yaw_acceleration(ramp, 0.1, 0.0), 0.0);   // Turned off.
+  EXPECT_EQ(yaw_acceleration(ramp, 0.01, 0.05), 0.0);  // Three samples over 0.01 s: under half the window.
+  EXPECT_EQ(yaw_acceleration(ramp, 1.0, 0.05), 0.0);   // All samples older than the window.
+  EXPECT_EQ(yaw_acceleration(ramp, -1.0, 0.05), 0.0);  // All samples in the future.
+  EXPECT_NEAR(yaw_acceleration(ramp, 0.025, 0.05), 1.2, 1e-9);  // Six samples over 0.025 s: enough.
+  const std::vector<YawRateSample> same_stamp = {{0.1, 0.0}, {0.1, 1.0}, {0.1, 2.0}, {0.1, 3.0}};
+  EXPECT_EQ(yaw_acceleration(same_stamp, 0.12, 0.05), 0.0);
+  EXPECT_EQ(yaw_acceleration({}, 0.1, 0.05), 0.0);
 }
 
-TEST(YawAcceleration, KeepsTheNewestSamplesWhenTheRingIsFull) {
-  YawAccelerationEstimator est(100.0);  // A window longer than the ring holds.
-  const int cap = static_cast<int>(YawAccelerationEstimator::kCapacity), n = 3 * cap + 5;
-  auto rate = [](int k) { return std::sin(0.1 * k) + 0.02 * k; };
-  for (int k = 0; k < n; ++k) est.add(0.01 * k, rate(k));
-  // Least-squares slope over the newest `cap` samples, by hand.
-  double st = 0, sw = 0, stt = 0, stw = 0;
-  for (int k = n - cap; k < n; ++k) {
-    const double t = 0.01 * k;
-    st += t;
-    sw += rate(k);
-    stt += t * t;
-    stw += t * rate(k);
+// The IMU's measurements (the rest calibration and the accelerometer's correction included) must
+// not depend on how the file interleaves its two streams: all gyro rows first, then all
+// accelerometer rows, give the same measurements.
+TEST(YawAcceleration, TheStreamsOrderInTheFileDoesNotMatter) {
+  const SimulationResult sim = simulate(test::without_systematic_errors(test::builtin("paper_v030_w078")), 1);
+  Dataset grouped = sim.dataset;
+  std::stable_partition(grouped.imu.begin(), grouped.imu.end(), [](const ImuSample& s) { return s.kind == ImuKind::kGyro; });
+  ASSERT_EQ(grouped.imu.front().kind, ImuKind::kGyro);
+  ASSERT_EQ(grouped.imu.back().kind, ImuKind::kAccel);
+  FusionConfig cfg = default_fusion_config();
+  cfg.imu.angular_acceleration_window_s = kWindow;
+  cfg.finalize();
+  PreprocessReport ra, rb;
+  const std::vector<Measurement> a = make_measurements(sim.dataset, cfg, ra);
+  const std::vector<Measurement> b = make_measurements(grouped, cfg, rb);
+  std::vector<Eigen::Vector2d> za, zb;
+  for (const Measurement& m : a)
+    if (m.kind == MeasKind::kAccelXY) za.emplace_back(m.z[0], m.z[1]);
+  for (const Measurement& m : b)
+    if (m.kind == MeasKind::kAccelXY) zb.emplace_back(m.z[0], m.z[1]);
+  std::vector<double> ga, gb;
+  for (const Measurement& m : a)
+    if (m.kind == MeasKind::kGyroZ) ga.push_back(m.z[0]);
+  for (const Measurement& m : b)
+    if (m.kind == MeasKind::kGyroZ) gb.push_back(m.z[0]);
+  EXPECT_TRUE(ra.imu_calibrated);
+  EXPECT_TRUE(rb.imu_calibrated);
+  ASSERT_GT(ga.size(), 10000u);
+  EXPECT_EQ(ga, gb);
+  ASSERT_GT(za.size(), 10000u);
+  ASSERT_EQ(za.size(), zb.size());
+  std::size_t corrected = 0;
+  for (std::size_t i = 0; i < za.size(); ++i) {
+    EXPECT_EQ(za[i], zb[i]) << i;
+    if (za[i] != zb[i]) break;
   }
-  const double expected = (cap * stw - st * sw) / (cap * stt - st * st);
-  EXPECT_NEAR(est.estimate(0.01 * (n - 1)), expected, 1e-6 * std::abs(expected));
+  // And the correction is on: with it off the measurements differ where the yaw accelerates.
+  cfg.imu.angular_acceleration_window_s = 0.0;
+  PreprocessReport rc;
+  const std::vector<Measurement> c = make_measurements(sim.dataset, cfg, rc);
+  std::size_t k = 0;
+  for (const Measurement& m : c)
+    if (m.kind == MeasKind::kAccelXY && Eigen::Vector2d(m.z[0], m.z[1]) != za[k++]) ++corrected;
+  EXPECT_GT(corrected, 1000u);
 }
 
 /// RMS over the accelerometer measurements with |alpha| > 0.3 rad/s^2 of the difference between
@@ -91,7 +128,7 @@ TEST(YawAcceleration, TakesTheLeverArmTermOffTheAccelerometerInTurnOnsets) {
   const SimulationResult sim = simulate(sc, 1);
   int n_off = 0, n_on = 0;
   const double off = turn_onset_residual(sim, 0.0, &n_off);
-  const double on = turn_onset_residual(sim, FusionConfig{}.imu.angular_acceleration_window_s, &n_on);
+  const double on = turn_onset_residual(sim, kWindow, &n_on);
   std::printf("accelerometer residual where |alpha| > 0.3 rad/s^2 (%d samples): %.4f m/s^2 without the term, "
               "%.4f m/s^2 with it taken off\n", n_on, off, on);
   ASSERT_GT(n_on, 500);
