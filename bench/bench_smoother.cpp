@@ -16,9 +16,10 @@
 namespace fusionmap::fusion {
 
 namespace {
-// The benchmarks run with the CLI's heap settings, so that they time what the commands do: without
-// them the smoother's 16 MB of records are mapped afresh in every run and each page faults on
-// its first touch (BM_SmoothingCostRatio 2.26-2.39x instead of 1.67-1.79x, 2026-12-18).
+// The benchmarks run with the CLI's heap settings, so that they time what the commands do. On the
+// VM of 2026-12-18 that was not enough: BM_SmoothingCostRatio gave 1.71-1.79x once and 2.29-2.40x
+// since, with 55,000 page faults, against 1.67-1.69x with 16,600 when glibc's tunables set the
+// same thresholds from the process's start (docs/fusion.md, "Smoothing").
 [[maybe_unused]] const bool heap_set = keep_large_buffers_in_heap();
 
 const Dataset& paper_dataset() {
