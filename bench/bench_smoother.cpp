@@ -16,10 +16,10 @@
 namespace fusionmap::fusion {
 
 namespace {
-// The benchmarks run with the CLI's heap settings, so that they time what the commands do. On the
-// VM of 2026-12-18 that was not enough: BM_SmoothingCostRatio gave 1.71-1.79x once and 2.29-2.40x
-// since, with 55,000 page faults, against 1.67-1.69x with 16,600 when glibc's tunables set the
-// same thresholds from the process's start (docs/fusion.md, "Smoothing").
+// The benchmarks run with the CLI's heap settings, so that they time what the commands do: without
+// them the smoother's records are mapped afresh in every run and each page faults on its first
+// touch (BM_SmoothingCostRatio 2.26-2.39x with 55,000 faults, against 1.58-1.65x with 16,600;
+// 2026-12-18, docs/fusion.md "Smoothing").
 [[maybe_unused]] const bool heap_set = keep_large_buffers_in_heap();
 
 const Dataset& paper_dataset() {

@@ -1,5 +1,6 @@
 #include "core/heap.hpp"
 
+#include <cstdlib>  // Defines __GLIBC__ on glibc: without a standard header before it, the test below is false.
 #ifdef __GLIBC__
 #include <malloc.h>
 #endif
