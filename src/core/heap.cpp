@@ -9,9 +9,9 @@ namespace fusionmap {
 
 bool keep_large_buffers_in_heap() {
 #ifdef __GLIBC__
-  // 64 MB holds the smoother's records and the runner's buffers of a 60 s run (measured: with
-  // 32 MB `BM_SmoothingCostRatio` stays at 2.3x, with 64 MB 1.7x). glibc 2.26-2.34 refuse more
-  // than 32 MB on 64-bit; there the largest they take.
+  // 64 MB, or 32 MB where glibc refuses more (2.26-2.34 on 64-bit). Both keep the smoother's
+  // records of a 60 s run in the heap: set through glibc's tunables, either gave
+  // `BM_SmoothingCostRatio` the same 16,600 page faults, against 55,000 without (2026-12-18).
   const bool mmap_set = mallopt(M_MMAP_THRESHOLD, 64 << 20) == 1 || mallopt(M_MMAP_THRESHOLD, 32 << 20) == 1;
   // Only with the threshold set: alone, a fixed trim threshold would turn glibc's dynamic mmap
   // threshold off and leave it at 128 kB.

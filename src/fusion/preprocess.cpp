@@ -257,7 +257,8 @@ void add_imu(const Dataset& d, const FusionConfig& cfg, const Mounts& mounts, Pr
   const double gvar = cfg.imu.gyro_noise_radps * cfg.imu.gyro_noise_radps;
   const double avar = cfg.imu.accel_noise_mps2 * cfg.imu.accel_noise_mps2;
   uint64_t gseq = 0, aseq = 0;
-  const std::vector<YawRateSample> yaw_rates = accel ? base_yaw_rates(imu, R_base_imu) : std::vector<YawRateSample>{};
+  const bool lever_term = accel && cfg.imu.angular_acceleration_window_s > 0.0;
+  const std::vector<YawRateSample> yaw_rates = lever_term ? base_yaw_rates(imu, R_base_imu) : std::vector<YawRateSample>{};
   const Eigen::Vector3d r = mounts.T_base_imu.translation();
   for (const ImuSample& s : imu) {
     if (s.kind == ImuKind::kGyro && gyro) {
