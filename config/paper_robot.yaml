@@ -44,7 +44,12 @@ ips:                      # Ultrasonic IPS (robot_localization: pose0).
   delay_from_data: true   # Latency from the fix's time-since-emission field.
   delay_s: 0.0            # Fixed latency (s) when delay_from_data is false.
   host_delay_s: 0.0       # Added to either: the host-side delay the device cannot report (s); see docs/fusion.md.
+  start_window_s: 0.5     # Mode ranges with no 3 ranges at one stamp (anchors ranged in turn): the ranges of this
+                          # long a window (s, widened until they reach 3 anchors) are multilaterated for the start.
   rejection_threshold: 4.0   # Mahalanobis gate, sigmas (.inf = off).
+  robust_loss: none       # Error model inside the gate: none (Gaussian), huber or cauchy. Any sensor entry takes
+  robust_scale: 2.0       # it: beyond robust_scale sigmas a measurement counts for less (its R is inflated by
+                          # the M-estimator's 1/weight). For ranges with a non-line-of-sight tail; docs/fusion.md.
   max_consecutive_rejections: 12  # After 12 gated fixes in a row (about 1 s), apply the next without the gate,
                                   # so a filter that drifted away cannot lock out the IPS for good (0 = never).
   timeout_s: 0.5          # No fix for this long (s) flags the IPS as timed out.
@@ -94,6 +99,18 @@ imu:                      # D435i IMU, rotated from its optical frame into base_
   timeout_s: 0.1
   # T_base_sensor: {...}  # Optional: the IMU's optical frame in base_link (T_base_imu); for the D435i's axes
   #                         (x right, y down, z forward) the rotation is rpy [-1.5708, 0, -1.5708].
+
+health:                   # Checked after every measurement, so that the filter never fails silently (docs/fusion.md).
+  enabled: true
+  window: 40              # Absolute measurements (IPS fixes or ranges) in the window of the two checks below.
+  max_gated_fraction: 0.5 # Lost: more than this share of the window gated (even with accepted ones between).
+  max_mean_nis: 10.0      # Inconsistent: the accepted ones' mean NIS per degree of freedom above this (1 = R fits).
+  max_position_std_m: 3.0 # Position std above this, m (checked only when an absolute sensor is fused).
+  max_speed_mps: 5.0      # Planar speed above this, m/s: a divergence, not a robot.
+  max_yaw_rate_radps: 20.0  # Yaw rate above this, rad/s.
+  reset: true             # On a failure, re-localise from the next absolute measurements (a counted reset).
+  max_resets: 10          # At most this many resets in a run. `fuse` exits 3 when any output was unhealthy
+                          # (--keep-going: 0); the diagnostics CSV's `healthy` column marks the rows.
 
 visual_odometry:          # Optional relative pose source, e.g. `fusionmap vo` output (robot_localization: odom1).
   enabled: false          # `fusionmap fuse --vo FILE` enables it; or put vo.tum in the dataset.

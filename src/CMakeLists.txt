@@ -76,14 +76,17 @@ add_library(fusionmap_fusion STATIC
   fusion/extrinsics.cpp
   fusion/engine.cpp
   fusion/heading_hypotheses.cpp
+  fusion/health.cpp
   fusion/live_fusion.cpp
   fusion/motion_model.cpp
   fusion/preprocess.cpp
+  fusion/range_mixture.cpp
   fusion/runner.cpp
   fusion/sensor_set.cpp
   fusion/simd_dispatch.cpp
   fusion/simd_kernels.cpp
   fusion/smoother.cpp
+  fusion/start_fix.cpp
   fusion/relative_motion.cpp
   fusion/rl_params.cpp
   fusion/stamp_dejitter.cpp

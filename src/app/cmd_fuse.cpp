@@ -17,6 +17,50 @@ std::string sibling(const std::string& out, const std::string& suffix) {
   std::filesystem::path p(out);
   return (p.parent_path() / (p.stem().string() + suffix)).string();
 }
+void report_heading(const fusion::FusionRun& run) {
+  if (run.heading_hypotheses_left > 1) {
+    spdlog::warn("  heading: {} hypotheses still alive at the end (the motion never told them apart); the output "
+                 "is the leading one's, #{}", run.heading_hypotheses_left, run.heading_hypothesis);
+  } else if (run.heading_decided_at > 0) {
+    spdlog::info("  heading: hypothesis #{} won at t = {:.3f} s (0 = initial_state's yaw)", run.heading_hypothesis,
+                 run.heading_decided_at);
+  }
+}
+
+/// A sensor gated more than a few percent of the time has a noise model (its own, or the process
+/// noise) that does not fit the data; without a gyro, the yaw rate's process noise is the usual one.
+void warn_gated_share(const fusion::FusionRun& run) {
+  constexpr double kShare = 0.05;
+  for (const auto& s : run.stats) {
+    const long n = s.accepted + s.rejected_gate;
+    if (n < 20 || s.rejected_gate <= kShare * n) continue;
+    std::string hint;
+    if (s.name == "wheels" && !run.sensors.gyro) {
+      hint = ": without a gyro the yaw rate has only the wheels to follow it, so its process noise "
+             "(process_noise_covariance[5]) must allow the robot's real yaw accelerations (docs/fusion.md)";
+    }
+    spdlog::warn("  {} gated {} of {} measurements ({:.0f}%){}", s.name, s.rejected_gate, n,
+                 100.0 * s.rejected_gate / n, hint);
+  }
+}
+
+/// Prints the health events; returns whether the run was healthy throughout.
+bool report_health(const fusion::HealthReport& h) {
+  constexpr std::size_t kShown = 20;
+  for (std::size_t i = 0; i < h.events.size() && i < kShown; ++i) {
+    const fusion::HealthEvent& e = h.events[i];
+    spdlog::warn("  health: {} at t = {:.3f} s: {}", fusion::to_string(e.issue), e.t, e.detail);
+  }
+  if (h.events.size() > kShown) spdlog::warn("  health: {} more failures", h.events.size() - kShown);
+  if (h.ok()) {
+    spdlog::info("  health: every check passed");
+    return true;
+  }
+  spdlog::warn("  health: {} failures, {} resets, {} outputs unhealthy", h.events.size(), h.resets,
+               h.unhealthy_outputs);
+  return false;
+}
+
 }  // namespace
 
 Runner add_fuse(CLI::App& app) {
@@ -26,6 +70,7 @@ Runner add_fuse(CLI::App& app) {
     std::string out = "fused.tum";
     bool smooth = false;
     bool sorted = false;
+    bool keep_going = false;
     std::string vo;
   };
   auto o = std::make_shared<Opts>();
@@ -36,6 +81,8 @@ Runner add_fuse(CLI::App& app) {
   app.add_option("--vo", o->vo, "Visual odometry to fuse as one more input (TUM, base_link poses); enables it");
   app.add_flag("--sorted", o->sorted,
                "Feed measurements by measurement time instead of arrival time (no late-arrival rollbacks)");
+  app.add_flag("--keep-going", o->keep_going,
+               "Exit 0 even when the health checks failed (the diagnostics CSV still marks unhealthy rows)");
   return [o]() {
     const std::string cfg_path = o->config.empty() ? fusion::builtin_config_path("paper_robot.yaml") : o->config;
     fusion::FusionConfig cfg = fusion::load_fusion_config(cfg_path);
@@ -80,6 +127,9 @@ Runner add_fuse(CLI::App& app) {
     spdlog::info("fused {} measurements in {:.3f} s ({:.0f} per second) with {}", run.measurements, run.wall_time_s,
                  run.measurements / std::max(run.wall_time_s, 1e-9), cfg_path);
     for (const std::string& line : fusion::describe(run.sensors)) spdlog::info("  {}", line);
+    spdlog::info("  {}", run.start);
+    if (!run.range_mixture.empty()) spdlog::info("  {}", run.range_mixture);
+    report_heading(run);
     // The mounting each fused sensor was taken into base_link with, and where it came from.
     const auto& mounts = run.preprocess.mounts;
     if (mounts.size() == 3) {
@@ -110,7 +160,15 @@ Runner add_fuse(CLI::App& app) {
     spdlog::info("wrote {} ({} poses at {} Hz) and {}", o->out, run.filtered.size(), cfg.frequency,
                  sibling(o->out, ".csv"));
     if (o->smooth) spdlog::info("wrote {} and {}", sibling(o->out, ".smoothed.tum"), sibling(o->out, ".smoothed.csv"));
-    return 0;
+    warn_gated_share(run);
+    if (report_health(run.health)) return 0;
+    if (o->keep_going) {
+      spdlog::warn("the filter was not healthy (see above): exiting 0 because of --keep-going");
+      return 0;
+    }
+    spdlog::error("the filter was not healthy (see above); the outputs are written, with healthy = 0 on the rows "
+                  "concerned. Pass --keep-going to exit 0 anyway");
+    return 3;
   };
 }
 

@@ -28,6 +28,16 @@ void read_common(YamlReader& r, SensorCommon& s) {
   if (!(s.timeout_s > 0)) throw r.error("timeout_s", "must be > 0");
   r.read("max_consecutive_rejections", s.max_consecutive_rejections);
   if (s.max_consecutive_rejections < 0) throw r.error("max_consecutive_rejections", "must be >= 0");
+  if (r.has("robust_loss")) {
+    std::string loss;
+    r.read("robust_loss", loss);
+    if (loss == "none") s.robust_loss = RobustLoss::kNone;
+    else if (loss == "huber") s.robust_loss = RobustLoss::kHuber;
+    else if (loss == "cauchy") s.robust_loss = RobustLoss::kCauchy;
+    else throw r.error("robust_loss", "must be none, huber or cauchy");
+  }
+  r.read("robust_scale", s.robust_scale);
+  if (!(s.robust_scale > 0) || !std::isfinite(s.robust_scale)) throw r.error("robust_scale", "must be > 0 (sigmas)");
   s.T_base_sensor = read_T_base_sensor(r);
 }
 
@@ -93,6 +103,12 @@ void FusionConfig::finalize() {
   if (!(ips.range_noise_m > 0)) throw ConfigError(source, "ips.range_noise_m", "must be > 0");
   if (!(ips.delay_s >= 0)) throw ConfigError(source, "ips.delay_s", "must be >= 0");
   if (!(ips.host_delay_s >= 0 && ips.host_delay_s < 1)) throw ConfigError(source, "ips.host_delay_s", "must be in [0, 1) s");
+  if (!(ips.start_window_s > 0 && ips.start_window_s <= 5)) throw ConfigError(source, "ips.start_window_s", "must be in (0, 5] s");
+  health.check(source);
+  ips.mixture.check(source);
+  if (ips.mixture.enabled && ips.mode != "ranges") {
+    throw ConfigError(source, "ips.mixture.enabled", "the range error mixture needs ips.mode: ranges");
+  }
   if (!(ips_heading.noise_rad > 0) || !std::isfinite(ips_heading.noise_rad)) {
     throw ConfigError(source, "ips_heading.noise_rad", "must be > 0");
   }
@@ -164,6 +180,19 @@ FusionConfig load_fusion_config(const std::string& path) {
     s.read("delay_from_data", c.ips.delay_from_data);
     s.read("delay_s", c.ips.delay_s);
     s.read("host_delay_s", c.ips.host_delay_s);
+    s.read("start_window_s", c.ips.start_window_s);
+    if (s.has("mixture")) {
+      YamlReader mx = s.child("mixture");
+      RangeMixtureConfig& m = c.ips.mixture;
+      mx.read("enabled", m.enabled);
+      mx.read("window", m.window);
+      mx.read("refit_every", m.refit_every);
+      mx.read("min_samples", m.min_samples);
+      mx.read("nlos_mean_m", m.nlos_mean_m);
+      mx.read("nlos_std_m", m.nlos_std_m);
+      mx.read("nlos_weight", m.nlos_weight);
+      mx.finish();
+    }
     s.finish();
   }
   if (r.has("ips_heading")) {
@@ -201,6 +230,19 @@ FusionConfig load_fusion_config(const std::string& path) {
     s.read("yaw_noise_rad", c.visual_odometry.yaw_noise_rad);
     s.read("linear_noise_mps", c.visual_odometry.linear_noise_mps);
     s.read("angular_noise_radps", c.visual_odometry.angular_noise_radps);
+    s.finish();
+  }
+  if (r.has("health")) {
+    YamlReader s = r.child("health");
+    s.read("enabled", c.health.enabled);
+    s.read("window", c.health.window);
+    s.read("max_gated_fraction", c.health.max_gated_fraction);
+    s.read("max_mean_nis", c.health.max_mean_nis);
+    s.read("max_position_std_m", c.health.max_position_std_m);
+    s.read("max_speed_mps", c.health.max_speed_mps);
+    s.read("max_yaw_rate_radps", c.health.max_yaw_rate_radps);
+    s.read("reset", c.health.reset);
+    s.read("max_resets", c.health.max_resets);
     s.finish();
   }
   r.finish();

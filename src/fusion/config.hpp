@@ -10,6 +10,9 @@
 #include <string>
 #include <vector>
 
+#include "fusion/health_config.hpp"
+#include "fusion/measurement.hpp"
+#include "fusion/range_mixture.hpp"
 #include "fusion/state.hpp"
 
 namespace fusionmap::fusion {
@@ -21,6 +24,10 @@ struct SensorCommon {
   double rejection_threshold = kNoGate;         ///< Mahalanobis gate in sigmas; .inf disables it.
   double timeout_s = 0.5;                       ///< No data for this long flags the sensor as timed out.
   int max_consecutive_rejections = 0;           ///< After this many gated in a row, apply the next ungated (0 = never).
+  /// Heavy-tailed error model inside the gate (key robust_loss: none, huber or cauchy;
+  /// fusion/measurement.hpp): beyond robust_scale sigmas a measurement counts for less.
+  RobustLoss robust_loss = RobustLoss::kNone;
+  double robust_scale = 2.0;                    ///< The loss's k, sigmas (Huber: 1.345 to 2; Cauchy: 2.385 is the usual).
   /// The sensor's mounting in base_link (key T_base_sensor: {xyz, rpy}); when given it overrides
   /// calibration.yaml. The IPS takes its xyz as the mobile beacon's lever arm, the paired heading
   /// its yaw as the pair's axis, the IMU the whole transform (to its optical frame).
@@ -36,6 +43,13 @@ struct IpsConfig : SensorCommon {
   /// Added to the latency in both cases: the host-side delay the device cannot report (USB or
   /// serial buffering, scheduling), s. Measure it once on the robot (docs/fusion.md).
   double host_delay_s = 0.0;
+  /// Mode "ranges" without 3 ranges at one stamp (anchors ranged round-robin): the ranges of this
+  /// long a window are multilaterated together for the start (widened until they reach 3
+  /// anchors; fusion/start_fix.hpp), s.
+  double start_window_s = 0.5;
+  /// Mode "ranges": correct each range with the LOS or NLOS component of an error mixture fitted
+  /// online (key `mixture`, fusion/range_mixture.hpp); its LOS start std is range_noise_m.
+  RangeMixtureConfig mixture;
 };
 
 /// The heading of paired mobile beacons (ips_heading.csv): fused as a direct yaw measurement,
@@ -106,6 +120,7 @@ struct FusionConfig {
   WheelConfig wheels;
   ImuConfig imu;
   PoseSourceConfig visual_odometry;
+  HealthConfig health;
 
   int state_dim() const { return two_d_mode ? int{PlanarState::kDim} : int{Full3DState::kDim}; }
   /// Fills empty vectors with the mode's defaults and checks every value; throws ConfigError naming the key.

@@ -274,6 +274,15 @@ CorrectResult Ekf<Model>::update(const Measurement& m, const MeasVec& y_in, cons
     res.reason = Rejection::kGate;
     return res;
   }
+  if (const double w = robust_weight(m.loss, m.loss_scale, res.mahalanobis); w < 1.0) {
+    // Robust loss (measurement.hpp): the update as if R were R / w.
+    R /= w;
+    S = S0 + R;
+    if (!invert_spd(S, S_inv)) {
+      res.reason = Rejection::kSingular;
+      return res;
+    }
+  }
   // The gain, the new state and the Joseph factors first, into temporaries; P changes last.
   const bool two_steps = !one_step_is_exact_enough(S0, R);
   const MatM& Sx = two_steps ? S0 : S;  // fusion/joseph.hpp: E = G - K Sx / 2.

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "fusion/measurement_models.hpp"
+
 namespace fusionmap::fusion {
 
 template <class Model>
@@ -15,6 +17,7 @@ FusionEngine<Model>::FusionEngine(EngineOptions opt) : opt_(std::move(opt)) {
   if (opt_.record_decisions) decisions_.resize(stats_.size());
   for (std::size_t i = 0; i < stats_.size(); ++i) stats_[i].name = opt_.sensor_names[i];
   opt_.rejection_threshold.resize(stats_.size(), kNoGate);
+  if (opt_.range_mixture.enabled) mixture_.emplace(opt_.range_mixture, opt_.range_noise_m);
 }
 
 template <class Model>
@@ -27,6 +30,8 @@ void FusionEngine<Model>::initialize(const Vec<N>& x0, const Mat<N>& P0, const M
   base_t_ = t0;
   pruned_ = false;
   jumps_in_a_row_ = 0;
+  resets_ = 0;
+  if (opt_.range_mixture.enabled) mixture_.emplace(opt_.range_mixture, opt_.range_noise_m);
   base_records_ = 0;
   base_gated_.fill(0);
   gated_.fill(0);
@@ -38,6 +43,10 @@ void FusionEngine<Model>::initialize(const Vec<N>& x0, const Mat<N>& P0, const M
 
 template <class Model>
 void FusionEngine<Model>::count(const Measurement& m, const CorrectResult& r, int sign) {
+  if (m.kind == MeasKind::kReset) {
+    resets_ += sign;
+    return;
+  }
   SensorStats& s = stats_[m.sensor];
   if (r.accepted) {
     s.accepted += sign;
@@ -58,6 +67,7 @@ CorrectResult FusionEngine<Model>::process(const Measurement& m) {
   // Pointed here at every step rather than once, so that a copied or moved engine records into
   // its own records_ (the filter holds a plain pointer).
   ekf_.record_to(opt_.record_for_smoother ? &records_ : nullptr);
+  if (m.kind == MeasKind::kReset) return apply_reset(m);
   if (!ekf_.predict_to(m.t)) {
     // The prediction to m.t would make the state non-finite (a huge step, or a model singularity):
     // m is refused and the filter stays where it was.
@@ -80,14 +90,58 @@ CorrectResult FusionEngine<Model>::process(const Measurement& m) {
     }
     ekf_.reset(ekf_.x(), P, ekf_.time());
   }
-  const CorrectResult r = ekf_.correct(m, force ? kNoGate : opt_.rejection_threshold[m.sensor]);
+  double mix_y = std::numeric_limits<double>::quiet_NaN(), mix_s0 = 0.0;
+  const double gate = force ? kNoGate : opt_.rejection_threshold[m.sensor];
+  const CorrectResult r = mixture_ && m.kind == MeasKind::kRange ? ekf_.correct(through_mixture(m, mix_y, mix_s0), gate)
+                                                                 : ekf_.correct(m, gate);
   gated_[m.sensor] = r.reason == Rejection::kGate ? gated_[m.sensor] + 1 : (r.accepted ? 0 : gated_[m.sensor]);
   count(m, r, +1);
   SensorStats& s = stats_[m.sensor];
   s.last_time = std::max(s.last_time, m.t);
   if (force) ++s.forced;
-  history_.push_back({m, ekf_.x(), ekf_.P(), records_.size(), r, gated_, force});
+  history_.push_back({m, ekf_.x(), ekf_.P(), records_.size(), r, gated_, force, mix_y, mix_s0});
   if (opt_.record_decisions) record_decision(m, r);
+  return r;
+}
+
+template <class Model>
+Measurement FusionEngine<Model>::through_mixture(const Measurement& m, double& y, double& s0) const {
+  MeasVec z_pred;
+  MeasJac<N> H;
+  std::array<bool, kMaxMeasDim> angle;
+  if (!linearize<typename Model::State>(m, ekf_.x(), z_pred, H, angle)) return m;  // The EKF refuses it.
+  y = m.z[0] - z_pred[0];
+  s0 = (H * ekf_.P() * H.transpose())(0, 0);
+  const RangeMixture::Component& c = mixture_->component(mixture_->choose(y, s0));
+  Measurement out = m;
+  out.z[0] -= c.mean;
+  out.R(0, 0) = c.var;
+  return out;
+}
+
+template <class Model>
+CorrectResult FusionEngine<Model>::apply_reset(const Measurement& m) {
+  CorrectResult r;
+  r.dim = static_cast<int>(m.z.size());
+  ekf_.predict_to(m.t);  // When it fails the filter stays at its time: the reset still applies there.
+  Vec<N> x = ekf_.x();
+  Mat<N> P = ekf_.P();
+  for (int j = 0; j < r.dim; ++j) {
+    const int i = m.index[j];
+    if (i < 0 || i >= N || !(m.R(j, j) > 0) || !std::isfinite(m.R(j, j))) {
+      r.reason = Rejection::kModel;
+      history_.push_back({m, ekf_.x(), ekf_.P(), records_.size(), r, gated_, false});
+      return r;
+    }
+    if (std::isfinite(m.z[j])) x[i] = m.z[j];
+    P.row(i).setZero();
+    P.col(i).setZero();
+    P(i, i) = m.R(j, j);
+  }
+  ekf_.reset(x, P, ekf_.time());
+  r.accepted = true;
+  count(m, r, +1);
+  history_.push_back({m, ekf_.x(), ekf_.P(), records_.size(), r, gated_, false});
   return r;
 }
 
@@ -100,6 +154,10 @@ void FusionEngine<Model>::record_decision(const Measurement& m, const CorrectRes
 
 template <class Model>
 CorrectResult FusionEngine<Model>::refuse(const Measurement& m, Rejection why) {
+  CorrectResult r;
+  r.reason = why;
+  r.dim = static_cast<int>(m.z.size());
+  if (m.kind == MeasKind::kReset) return r;  // Not a sensor's: no sensor counts it.
   SensorStats& s = stats_[m.sensor];
   switch (why) {
     case Rejection::kTooOld: ++s.too_old; break;
@@ -107,9 +165,6 @@ CorrectResult FusionEngine<Model>::refuse(const Measurement& m, Rejection why) {
     case Rejection::kTimeJump: ++s.time_jump; break;
     default: ++s.bad_stamp; break;
   }
-  CorrectResult r;
-  r.reason = why;
-  r.dim = static_cast<int>(m.z.size());
   if (opt_.record_decisions) record_decision(m, r);
   return r;
 }
@@ -195,6 +250,7 @@ void FusionEngine<Model>::prune() {
     base_t_ = history_.front().m.t;
     base_records_ = history_.front().records;
     base_gated_ = history_.front().gated_in_a_row;
+    if (mixture_ && std::isfinite(history_.front().mix_y)) mixture_->observe(history_.front().mix_y, history_.front().mix_s0);
     pruned_ = true;
     history_.pop_front();
   }

@@ -6,10 +6,12 @@
 #include <array>
 #include <deque>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "fusion/ekf.hpp"
+#include "fusion/range_mixture.hpp"
 
 namespace fusionmap::fusion {
 
@@ -52,6 +54,10 @@ struct EngineOptions {
   /// measurements in a row are all that far ahead, the data has really jumped (a gap in the
   /// recording), and the next one is accepted. Infinity disables the check.
   double max_time_jump_s = std::numeric_limits<double>::infinity();
+  /// Ranges (MeasKind::kRange) corrected through a fitted error mixture (fusion/range_mixture.hpp);
+  /// `range_noise_m` is its line-of-sight start std.
+  RangeMixtureConfig range_mixture;
+  double range_noise_m = 0.05;
   /// When true the engine keeps every predict step for the RTS smoother.
   bool record_for_smoother = false;
   /// When true the engine keeps the final decision on every measurement, by sensor and sequence.
@@ -80,6 +86,10 @@ class FusionEngine {
   double time() const { return ekf_.time(); }
   const Ekf<Model>& ekf() const { return ekf_; }
   const std::vector<SensorStats>& stats() const { return stats_; }
+  /// Resets (MeasKind::kReset) applied so far.
+  long resets() const { return resets_; }
+  /// The range error mixture, when EngineOptions::range_mixture is enabled.
+  const RangeMixture* range_mixture() const { return mixture_ ? &*mixture_ : nullptr; }
   /// Predict records in processing order (when recording for the smoother).
   const std::vector<PredictRecord<N>>& records() const { return records_; }
   /// Room for n predict records, so that recording never reallocates (at most one per
@@ -97,6 +107,9 @@ class FusionEngine {
     CorrectResult result;
     Counters gated_in_a_row{};  ///< Consecutive gate rejections per sensor after this measurement.
     bool forced = false;        ///< Applied without the gate.
+    /// A range's innovation and its prior variance H P H^T, for the mixture's fit (NaN: none).
+    double mix_y = std::numeric_limits<double>::quiet_NaN();
+    double mix_s0 = 0.0;
   };
   const std::deque<Snapshot>& history() const { return history_; }
   /// Final correction result of each measurement, indexed [sensor][seq] (when record_decisions).
@@ -104,6 +117,11 @@ class FusionEngine {
 
  private:
   CorrectResult process(const Measurement& m);
+  /// The range with the mixture component that explains it best (the mean off, its variance as
+  /// R); `y`, `s0` get its innovation and prior variance. m itself when the mixture is off.
+  Measurement through_mixture(const Measurement& m, double& y, double& s0) const;
+  /// Applies a MeasKind::kReset at m.t (after predicting to it).
+  CorrectResult apply_reset(const Measurement& m);
   void count(const Measurement& m, const CorrectResult& r, int sign);
   void prune();
   /// The engine's own refusals (before the filter sees m), or kNone.
@@ -121,6 +139,8 @@ class FusionEngine {
   double base_t_ = 0.0;
   bool pruned_ = false;  ///< Something was pruned: base_t_ is then a processed stamp, itself too old.
   int jumps_in_a_row_ = 0;
+  long resets_ = 0;
+  std::optional<RangeMixture> mixture_;
   std::size_t base_records_ = 0;
   Counters base_gated_{};
   Counters gated_{};

@@ -22,7 +22,19 @@ enum class MeasKind {
   /// base_link. Gravity comes off through the filter's own roll and pitch, taken as known (the
   /// Jacobian has the acceleration columns only), as robot_localization does. g is in `gravity_mps2`.
   kAccelGravity,
+  /// Not a sensor reading: the health monitor's re-localisation (fusion/health.hpp). For each
+  /// component j, state index[j] is set to z[j] (NaN keeps its value) with variance R(j, j), its
+  /// cross terms zeroed. It goes through the engine's history like a measurement, so a late
+  /// arrival replays it in place; it counts in FusionEngine::resets(), not in any sensor's stats.
+  kReset,
 };
+
+/// A heavy-tailed error model for a measurement, applied inside the gate: beyond `loss_scale`
+/// sigmas (Mahalanobis) the measurement's R is inflated by 1 / w(d), the M-estimator's weight
+/// (iteratively reweighted least squares in one step). Huber: w = k / d (an L1 tail); Cauchy:
+/// w = 1 / (1 + (d / k)^2), which all but ignores far outliers. The NIS reported stays the
+/// Gaussian one, so the gate, the health checks and the heading hypotheses see the real misfit.
+enum class RobustLoss : uint8_t { kNone, kHuber, kCauchy };
 
 struct Measurement {
   double t = 0.0;           ///< Time the measurement refers to (latency compensated), s.
@@ -37,7 +49,19 @@ struct Measurement {
   Eigen::Vector3d lever = Eigen::Vector3d::Zero();   ///< Sensor position in base_link (IPS, range, accel), m.
   Eigen::Vector3d anchor = Eigen::Vector3d::Zero();  ///< kRange: the stationary beacon in the world, m.
   double gravity_mps2 = 0.0;  ///< kAccelGravity: gravitational acceleration, m/s^2.
+  RobustLoss loss = RobustLoss::kNone;
+  double loss_scale = 0.0;    ///< The robust loss's k, sigmas.
 };
+
+/// The robust loss's weight in (0, 1] at Mahalanobis distance d.
+inline double robust_weight(RobustLoss loss, double k, double d) {
+  switch (loss) {
+    case RobustLoss::kHuber: return d <= k ? 1.0 : k / d;
+    case RobustLoss::kCauchy: return 1.0 / (1.0 + (d / k) * (d / k));
+    case RobustLoss::kNone: break;
+  }
+  return 1.0;
+}
 
 /// The filter's processing order: by time, sensor, channel, then sequence. Arrival order never matters.
 inline bool process_before(const Measurement& a, const Measurement& b) {

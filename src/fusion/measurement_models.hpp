@@ -131,6 +131,7 @@ bool linearize(const Measurement& m, const Vec<S::kDim>& x, MeasVec& z_pred, Mea
         return true;
       }
       return false;
+    case MeasKind::kReset: return false;  // Not a measurement: the engine applies it (FusionEngine::apply_reset).
   }
   return false;
 }

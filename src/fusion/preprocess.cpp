@@ -362,6 +362,19 @@ Mounts resolve_mounts(const FusionConfig& cfg, const Calibration& c, std::vector
   return m;
 }
 
+namespace {
+/// Each sensor's robust loss (SensorCommon::robust_loss) onto its measurements.
+void set_robust_losses(const FusionConfig& cfg, std::vector<Measurement>& out) {
+  const SensorCommon* by_sensor[kSensorCount] = {&cfg.ips, &cfg.wheels, &cfg.imu, &cfg.imu, &cfg.visual_odometry,
+                                                 &cfg.ips_heading};
+  for (Measurement& m : out) {
+    const SensorCommon& s = *by_sensor[m.sensor];
+    m.loss = s.robust_loss;
+    m.loss_scale = s.robust_scale;
+  }
+}
+}  // namespace
+
 std::vector<Measurement> make_measurements(const Dataset& d, const FusionConfig& cfg, PreprocessReport& report) {
   const Mounts mounts = resolve_mounts(cfg, d.calibration, &report.mounts);
   std::vector<Measurement> out;
@@ -378,6 +391,7 @@ std::vector<Measurement> make_measurements(const Dataset& d, const FusionConfig&
   }
   if (cfg.imu.enabled) add_imu(d, cfg, mounts, report, out);
   if (cfg.visual_odometry.enabled) add_visual_odometry(d, cfg, report, out);
+  set_robust_losses(cfg, out);
   std::stable_sort(out.begin(), out.end(), [](const Measurement& a, const Measurement& b) {
     if (a.t_arrival != b.t_arrival) return a.t_arrival < b.t_arrival;
     return process_before(a, b);

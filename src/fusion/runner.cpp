@@ -7,14 +7,17 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <map>
 
 #include "core/angles.hpp"
 #include "core/error.hpp"
 #include "core/multilateration.hpp"
+#include "fusion/health.hpp"
 #include "fusion/heading_hypotheses.hpp"
 #include "fusion/relative_motion.hpp"
 #include "fusion/smoother.hpp"
+#include "fusion/start_fix.hpp"
 
 namespace fusionmap::fusion {
 
@@ -63,33 +66,6 @@ FusedSample sample(const Engine& e, const FusionConfig& cfg, double t) {
   return s;
 }
 
-/// Multilaterates the first emission with at least 3 ranges (tight-coupling mode).
-bool first_fix_from_ranges(const std::vector<Measurement>& ms, Eigen::Vector2d& p_hedge, Eigen::Vector3d& lever,
-                           double& t) {
-  std::map<double, std::vector<const Measurement*>> by_time;
-  for (const Measurement& m : ms)
-    if (m.sensor == kSensorIps && m.kind == MeasKind::kRange) by_time[m.t].push_back(&m);
-  for (const auto& [tm, group] : by_time) {
-    if (group.size() < 3) continue;
-    std::vector<Eigen::Vector3d> anchors;
-    std::vector<double> ranges;
-    Eigen::Vector3d guess = Eigen::Vector3d::Zero();
-    for (const Measurement* m : group) {
-      anchors.push_back(m->anchor);
-      ranges.push_back(m->z[0]);
-      guess += m->anchor / static_cast<double>(group.size());
-    }
-    guess.z() = group.front()->lever.z();  // Below the beacons, at the mobile beacon's height.
-    const MultilaterationResult r = multilaterate(anchors, ranges, guess);
-    if (!r.converged) continue;
-    p_hedge = r.p.head<2>();
-    lever = group.front()->lever;
-    t = tm;
-    return true;
-  }
-  return false;
-}
-
 /// Whether the measurements hold any IPS fix or range: without one (no IPS in the sensor set),
 /// the filter starts from initial_state and dead-reckons.
 bool has_ips(const std::vector<Measurement>& ms) {
@@ -98,62 +74,57 @@ bool has_ips(const std::vector<Measurement>& ms) {
   return false;
 }
 
-/// The initial state: configured values, with x, y from the first valid IPS fix when asked (and
-/// the IPS is in use; returns whether it was). `lever_xy` gets the mobile beacon's lever arm in
-/// base_link that x, y were computed with.
+RangeWindowOptions range_window(const FusionConfig& cfg) {
+  RangeWindowOptions o;
+  o.window_s = cfg.ips.start_window_s;
+  o.range_noise_m = cfg.ips.range_noise_m;
+  return o;
+}
+
+/// Where the IPS puts the robot from ms[from] on: fixes, or a window of ranges (fusion/start_fix.hpp).
+IpsLocation locate(const std::vector<Measurement>& ms, std::size_t from, const FusionConfig& cfg) {
+  IpsLocation loc = locate_from_fixes(ms, from, cfg.ips.noise_m, kSensorIps);
+  if (!loc.found && cfg.ips.mode == "ranges") loc = locate_from_ranges(ms, from, range_window(cfg), kSensorIps, kSensorWheels);
+  return loc;
+}
+
+/// The initial state: configured values, with x, y from the IPS when asked (and the IPS is in
+/// use; returns whether it was). `loc` gets the location used.
 bool initial_state(const std::vector<Measurement>& ms, const FusionConfig& cfg, double yaw0, PlanarVec& x0,
-                   double& t0, Eigen::Vector2d& lever_xy) {
+                   double& t0, IpsLocation& loc) {
   for (int i = 0; i < S::kDim; ++i) x0[i] = cfg.initial_state[i];
   x0[S::kYaw] = yaw0;
   t0 = 1e300;
   for (const Measurement& m : ms) t0 = std::min(t0, m.t);
   if (!cfg.initialize_from_ips || !has_ips(ms)) return false;
-  // The component-wise median of the first few fixes, so that one multipath outlier cannot be
-  // taken as the start (the filter would then gate the correct fixes that follow).
-  constexpr std::size_t kInitFixes = 5;
-  std::vector<const Measurement*> fixes;
-  for (const Measurement& m : ms) {
-    if (m.sensor != kSensorIps || m.kind != MeasKind::kIpsPosition) continue;
-    if (!fixes.empty() && m.t > fixes.front()->t + 1.0) break;
-    fixes.push_back(&m);
-    if (fixes.size() == kInitFixes) break;
+  loc = locate(ms, 0, cfg);
+  if (!loc.found) {
+    throw Error(cfg.ips.mode == "ranges"
+                    ? fmt::format("fusion: initialize_from_ips is set but no {:.1f} s window of ranges holds {} ranges "
+                                  "to 3 or more anchors (nor is there an IPS fix)",
+                                  range_window(cfg).max_window_s, range_window(cfg).min_ranges)
+                    : std::string("fusion: initialize_from_ips is set but the dataset has no valid IPS fix"));
   }
-  Eigen::Vector2d p_hedge;
-  Eigen::Vector3d lever3;
-  if (!fixes.empty()) {
-    std::vector<double> xs, ys;
-    for (const Measurement* f : fixes) {
-      xs.push_back(f->z[0]);
-      ys.push_back(f->z[1]);
-    }
-    std::nth_element(xs.begin(), xs.begin() + xs.size() / 2, xs.end());
-    std::nth_element(ys.begin(), ys.begin() + ys.size() / 2, ys.end());
-    p_hedge = {xs[xs.size() / 2], ys[ys.size() / 2]};
-    lever3 = fixes.front()->lever;
-    t0 = fixes.back()->t;
-  } else if (!first_fix_from_ranges(ms, p_hedge, lever3, t0)) {
-    throw Error("fusion: initialize_from_ips is set but the dataset has no valid IPS fix (nor 3 ranges at once)");
-  }
-  lever_xy = lever3.head<2>();
-  const Eigen::Vector2d lever = rotate2(x0[S::kYaw], lever_xy);
-  x0[S::kX] = p_hedge.x() - lever.x();
-  x0[S::kY] = p_hedge.y() - lever.y();
+  t0 = loc.t;
+  const Eigen::Vector2d lever = rotate2(x0[S::kYaw], loc.lever.head<2>());
+  x0[S::kX] = loc.p_hedge.x() - lever.x();
+  x0[S::kY] = loc.p_hedge.y() - lever.y();
   return true;
 }
-
 
 struct FilterStart {
   PlanarVec x0;
   PlanarMat P0 = PlanarMat::Zero();
   PlanarMat Q = PlanarMat::Zero();
   double t0 = 0.0;
+  IpsLocation location;  ///< Where the IPS put the robot, when it started from it.
 };
 
 /// The filter's initial state and covariance for a start heading yaw0, and its process noise.
 FilterStart filter_start(const std::vector<Measurement>& ms, const FusionConfig& cfg, double yaw0) {
   FilterStart st;
-  Eigen::Vector2d lever_xy = Eigen::Vector2d::Zero();
-  const bool from_ips = initial_state(ms, cfg, yaw0, st.x0, st.t0, lever_xy);
+  const bool from_ips = initial_state(ms, cfg, yaw0, st.x0, st.t0, st.location);
+  const Eigen::Vector2d lever_xy = st.location.lever.head<2>();
   PlanarMat& P0 = st.P0;
   PlanarMat& Q = st.Q;
   for (int i = 0; i < S::kDim; ++i) {
@@ -161,10 +132,10 @@ FilterStart filter_start(const std::vector<Measurement>& ms, const FusionConfig&
     Q(i, i) = cfg.process_noise_covariance[i];
   }
   if (from_ips) {
-    // x, y come from the median of the first fixes: their variance is the fix noise, not the
-    // configured prior (with a 1 m^2 prior, a multipath fix right after the start would be taken).
-    const double var = cfg.ips.mode == "ranges" ? 4.0 * cfg.ips.range_noise_m * cfg.ips.range_noise_m
-                                                : cfg.ips.noise_m * cfg.ips.noise_m;
+    // x, y come from the median of the first fixes (or a window of ranges): their variance is
+    // that location's, not the configured prior (with a 1 m^2 prior, a multipath fix right after
+    // the start would be taken).
+    const double var = st.location.variance_m2;
     P0(S::kX, S::kX) = std::min(P0(S::kX, S::kX), var);
     P0(S::kY, S::kY) = std::min(P0(S::kY, S::kY), var);
     // x, y = p_hedge - R(yaw0) lever, so they carry the yaw uncertainty through the lever arm:
@@ -200,6 +171,8 @@ EngineOptions engine_options(const FusionConfig& cfg, const RunOptions& opt) {
                                    cfg.visual_odometry.max_consecutive_rejections, cfg.ips_heading.max_consecutive_rejections};
   // A forced IPS fix re-localises: x and y get a room-scale variance of 1 m^2 first.
   eo.reset_on_force = {{{S::kX, 1.0}, {S::kY, 1.0}}, {}, {}, {}, {}, {}};
+  eo.range_mixture = cfg.ips.mixture;
+  eo.range_noise_m = cfg.ips.range_noise_m;
   eo.record_for_smoother = opt.smooth || opt.relative_motion;
   eo.record_decisions = opt.keep_decisions;
   return eo;
@@ -208,7 +181,7 @@ EngineOptions engine_options(const FusionConfig& cfg, const RunOptions& opt) {
 /// One engine per heading hypothesis: the configured start heading and the others spread evenly
 /// round the circle from it (fusion/heading_hypotheses.hpp).
 HeadingHypotheses start_engines(const std::vector<Measurement>& ms, const FusionConfig& cfg, const RunOptions& opt,
-                                double& t0) {
+                                double& t0, IpsLocation& location) {
   // The hypotheses are told apart by the IPS fixes: without an IPS there is nothing to choose by.
   const int n = has_ips(ms) ? cfg.heading_hypotheses : 1;
   std::vector<Engine> engines;
@@ -220,6 +193,7 @@ HeadingHypotheses start_engines(const std::vector<Measurement>& ms, const Fusion
     engines.back().initialize(st.x0, st.P0, st.Q, st.t0);
     if (opt.smooth || opt.relative_motion) engines.back().reserve_records(ms.size());  // At most one predict step per measurement.
     t0 = st.t0;
+    location = st.location;
   }
   return HeadingHypotheses(std::move(engines), kSensorIps);
 }
@@ -242,6 +216,55 @@ void attach_relative(std::vector<FusedSample>& samples, const std::vector<Planar
   }
 }
 
+/// The reset that puts the filter at `loc` (its heading kept, with its prior's variance at least)
+/// and restarts its velocities from rest with room for any speed the robot really has.
+Measurement reset_measurement(const Engine& e, const IpsLocation& loc, const FusionConfig& cfg) {
+  const PlanarVec& x = e.ekf().x();
+  const PlanarMat& P = e.ekf().P();
+  const Eigen::Vector2d lever = rotate2(x[S::kYaw], loc.lever.head<2>());
+  Measurement m;
+  m.t = m.t_arrival = e.time();
+  m.sensor = kSensorIps;
+  m.channel = -1;
+  m.kind = MeasKind::kReset;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const std::array<std::pair<int, double>, 6> values{{{S::kX, loc.p_hedge.x() - lever.x()},
+                                                      {S::kY, loc.p_hedge.y() - lever.y()},
+                                                      {S::kYaw, nan},
+                                                      {S::kVx, 0.0},
+                                                      {S::kVy, 0.0},
+                                                      {S::kVyaw, 0.0}}};
+  const std::array<double, 6> var{loc.variance_m2, loc.variance_m2,
+                                  std::max(P(S::kYaw, S::kYaw), cfg.initial_estimate_covariance[S::kYaw]), 1.0, 1.0, 4.0};
+  m.z.resize(6);
+  m.R = MeasMat::Zero(6, 6);
+  for (int j = 0; j < 6; ++j) {
+    m.index[j] = values[j].first;
+    m.z[j] = values[j].second;
+    m.R(j, j) = var[j];
+  }
+  return m;
+}
+
+/// A health failure: recorded, and (when configured, and the IPS has more to say) answered with a
+/// reset that re-localises the filter at its current time from the next absolute measurements.
+void handle_failure(const std::vector<Measurement>& ms, std::size_t next, const FusionConfig& cfg, HealthIssue issue,
+                    HealthMonitor& monitor, HeadingHypotheses& hyp, HealthReport& report) {
+  const Engine& e = hyp.best();
+  HealthEvent ev{e.time(), issue, monitor.detail(), false};
+  if (cfg.health.reset && report.resets_scheduled < cfg.health.max_resets) {
+    const IpsLocation loc = locate(ms, next, cfg);
+    if (loc.found) {
+      hyp.push(reset_measurement(e, loc, cfg));
+      ++report.resets_scheduled;
+      ev.reset = true;
+      ev.detail += fmt::format("; re-localised from {}", loc.how);
+    }
+  }
+  monitor.restart();
+  report.events.push_back(std::move(ev));
+}
+
 }  // namespace
 
 FusionRun run_fusion(const Dataset& d, const FusionConfig& given, const RunOptions& opt) {
@@ -259,8 +282,12 @@ FusionRun run_fusion(const Dataset& d, const FusionConfig& given, const RunOptio
   }
 
   double t0 = 0.0;
-  HeadingHypotheses hyp = start_engines(ms, cfg, opt, t0);
+  IpsLocation start;
+  HeadingHypotheses hyp = start_engines(ms, cfg, opt, t0, start);
   run.t_init = t0;
+  run.start = start.found ? fmt::format("started at t = {:.3f} s from {}", t0, start.how)
+                          : fmt::format("started at t = {:.3f} s from initial_state", t0);
+  HealthMonitor monitor(cfg.health, kSensorIps, run.sensors.absolute_position());
 
   const auto wall0 = std::chrono::steady_clock::now();
   const double period = cfg.frequency > 0 ? 1.0 / cfg.frequency : 0.0;
@@ -268,29 +295,45 @@ FusionRun run_fusion(const Dataset& d, const FusionConfig& given, const RunOptio
   long k_out = period > 0 ? static_cast<long>(std::ceil(t0 / period - 1e-9)) : 0;
   auto next_out = [&] { return static_cast<double>(k_out) * period; };
   double t_last = t0;
-  for (const Measurement& m : ms) {
+  auto output = [&](double t) {
+    run.filtered.push_back(sample(hyp.best(), cfg, t));
+    run.filtered.back().hypothesis = hyp.best_index();
+    run.filtered.back().healthy = monitor.healthy();
+    if (!monitor.healthy()) ++run.health.unhealthy_outputs;
+  };
+  for (std::size_t i = 0; i < ms.size(); ++i) {
+    const Measurement& m = ms[i];
     if (m.t < t0) {
       ++run.before_init;
       continue;
     }
     const double clock = opt.arrival_order ? m.t_arrival : m.t;
     while (period > 0 && next_out() < clock) {
-      run.filtered.push_back(sample(hyp.best(), cfg, next_out()));
-      run.filtered.back().hypothesis = hyp.best_index();
+      output(next_out());
       ++k_out;
     }
-    hyp.push(m);
+    const CorrectResult r = hyp.push(m);
     ++run.measurements;
     t_last = std::max(t_last, clock);
-    if (period == 0) {
-      run.filtered.push_back(sample(hyp.best(), cfg, hyp.best().time()));
-      run.filtered.back().hypothesis = hyp.best_index();
+    const Engine& e = hyp.best();
+    if (const HealthIssue issue = monitor.update(m.sensor, r, e.ekf().x(), e.ekf().P(), e.time());
+        issue != HealthIssue::kNone) {
+      handle_failure(ms, i + 1, cfg, issue, monitor, hyp, run.health);
     }
+    if (period == 0) output(hyp.best().time());
   }
   while (period > 0 && next_out() <= t_last) {
-    run.filtered.push_back(sample(hyp.best(), cfg, next_out()));
-    run.filtered.back().hypothesis = hyp.best_index();
+    output(next_out());
     ++k_out;
+  }
+  run.health.resets = hyp.best().resets();
+  if (const RangeMixture* mx = hyp.best().range_mixture()) {
+    const auto& a = mx->component(0);
+    const auto& b = mx->component(1);
+    run.range_mixture = fmt::format(
+        "range error mixture after {} refits: line of sight {:.0f}% mean {:+.3f} m std {:.3f} m; non-line-of-sight "
+        "{:.0f}% mean {:+.3f} m std {:.3f} m",
+        mx->refits(), 100 * a.weight, a.mean, std::sqrt(a.var), 100 * b.weight, b.mean, std::sqrt(b.var));
   }
   const Engine& engine = hyp.best();
   run.heading_hypotheses_left = hyp.alive();
@@ -344,7 +387,7 @@ std::string format_diagnostics(const std::vector<FusedSample>& samples) {
   fmt::format_to(out, "t_s");
   for (int i = 0; i < S::kDim; ++i) fmt::format_to(out, ",{}_{}", S::kNames[i], units[i]);
   for (int i = 0; i < S::kDim; ++i) fmt::format_to(out, ",std_{}_{}", S::kNames[i], units[i]);
-  fmt::format_to(out, ",cov_x_y_m2,timed_out");
+  fmt::format_to(out, ",cov_x_y_m2,timed_out,healthy");
   for (const auto& n : kPlanarSensorNames) fmt::format_to(out, ",{}_accepted,{}_rejected", n, n);
   // The relative-motion covariance, when any sample has it (rel_ok 0: this one has not).
   const bool relative = std::any_of(samples.begin(), samples.end(), [](const FusedSample& s) { return s.has_relative; });
@@ -354,7 +397,7 @@ std::string format_diagnostics(const std::vector<FusedSample>& samples) {
     fmt::format_to(out, "{:.6f}", s.t);
     for (int i = 0; i < S::kDim; ++i) fmt::format_to(out, ",{:.9g}", s.x[i]);
     for (int i = 0; i < S::kDim; ++i) fmt::format_to(out, ",{:.6g}", std::sqrt(std::max(s.P(i, i), 0.0)));
-    fmt::format_to(out, ",{:.6g},{}", s.P(S::kX, S::kY), s.timed_out);
+    fmt::format_to(out, ",{:.6g},{},{:d}", s.P(S::kX, S::kY), s.timed_out, s.healthy ? 1 : 0);
     for (std::size_t k = 0; k < s.accepted.size(); ++k) fmt::format_to(out, ",{},{}", s.accepted[k], s.rejected[k]);
     if (relative) {
       const Eigen::Matrix3d& R = s.rel_cov;

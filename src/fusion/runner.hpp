@@ -6,6 +6,7 @@
 
 #include "fusion/config.hpp"
 #include "fusion/engine.hpp"
+#include "fusion/health.hpp"
 #include "fusion/preprocess.hpp"
 #include "fusion/sensor_set.hpp"
 #include "io/dataset.hpp"
@@ -33,12 +34,22 @@ struct FusedSample {
   unsigned timed_out = 0;  ///< Bit s set: sensor s had no data for its timeout_s; bit kSensorCount: none at all.
   std::vector<long> accepted;  ///< Per-sensor cumulative accepted counts at this time.
   std::vector<long> rejected;  ///< Per-sensor cumulative rejected counts (gate + other).
+  bool healthy = true;  ///< The health checks passed at this time (fusion/health.hpp).
   int hypothesis = 0;  ///< The heading hypothesis that gave this sample (fusion/heading_hypotheses.hpp).
   /// With RunOptions::relative_motion: the covariance of this pose in the previous output's
   /// frame (x, y, yaw of between(previous, this)). Not on the first output, nor where either
   /// sample came from a heading hypothesis that lost (its motion is not the final filter's).
   bool has_relative = false;
   Eigen::Matrix3d rel_cov = Eigen::Matrix3d::Zero();
+};
+
+/// What the health monitor found over a run (fusion/health.hpp).
+struct HealthReport {
+  std::vector<HealthEvent> events;  ///< Each failure, in time order.
+  long unhealthy_outputs = 0;       ///< Outputs written while the filter was not healthy.
+  int resets_scheduled = 0;         ///< Resets pushed into the engine.
+  long resets = 0;                  ///< Resets the final filter applied (FusionEngine::resets()).
+  bool ok() const { return events.empty() && unhealthy_outputs == 0; }
 };
 
 struct FusionRun {
@@ -52,6 +63,9 @@ struct FusionRun {
   long measurements = 0;       ///< Measurements fed to the engine.
   long before_init = 0;        ///< Measurements older than the initialisation, skipped.
   double t_init = 0.0;
+  std::string start;           ///< How the filter started, for the log.
+  std::string range_mixture;   ///< The fitted range error mixture at the end (when enabled), for the log.
+  HealthReport health;
   /// Heading acquisition (fusion/heading_hypotheses.hpp): the hypotheses still running at the
   /// end, when one was left (-1: never), and which start heading won (0 = the configured one).
   int heading_hypotheses_left = 1;

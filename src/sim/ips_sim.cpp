@@ -35,6 +35,10 @@ void IpsSimOptions::validate(const std::string& where) const {
   need(outlier_prob >= 0 && outlier_prob <= 1, "outlier_prob", "must be a probability");
   need(outlier_min_m >= 0 && outlier_min_m <= outlier_max_m, "outlier_min_m", "must be >= 0 and <= outlier_max_m");
   for (const auto& o : outages) need(o.first <= o.second, "outages", "each window must be [start, end] with start <= end");
+  need(std::abs(range_bias_m) < 2, "range_bias_m", "must be in (-2, 2) m");
+  need(nlos_prob >= 0 && nlos_prob <= 1, "nlos_prob", "must be a probability");
+  need(nlos_excess_mean_m > 0 && nlos_excess_mean_m < 5, "nlos_excess_mean_m", "must be in (0, 5) m");
+  need(!(round_robin && paired_heading), "round_robin", "gives no fix, so no paired heading: turn one off");
   need(paired_baseline_m > 0.02 && paired_baseline_m < 5, "paired_baseline_m", "must be in (0.02, 5) m");
   need(paired_position_noise_m >= 0 && paired_position_noise_m < 1, "paired_position_noise_m", "must be in [0, 1) m");
 }
@@ -100,6 +104,7 @@ IpsSimOutput simulate_ips(const IpsSimOptions& opt, const Calibration& calib, co
   }
   int burst_left = 0;
   double prev_rx = -1e300;
+  std::size_t turn = 0;  // round_robin: the anchor this emission ranges.
 
   for (double t_emit = 1.0 / opt.rate_hz; t_emit <= gt.duration();
        t_emit += 1.0 / opt.rate_hz + rng.normal(0.0, opt.period_jitter_s)) {
@@ -114,11 +119,19 @@ IpsSimOutput simulate_ips(const IpsSimOptions& opt, const Calibration& calib, co
     double latency = std::clamp(rng.normal(opt.latency_mean_s, opt.latency_std_s), opt.latency_min_s, opt.latency_max_s);
     const double host_delay =
         std::clamp(rng.normal(opt.host_delay_mean_s, opt.host_delay_std_s), opt.host_delay_min_s, opt.host_delay_max_s);
-    std::vector<double> noise(nb), miss(nb);
+    std::vector<double> noise(nb), miss(nb), nlos(nb, 0.0);
     for (std::size_t i = 0; i < nb; ++i) {
       noise[i] = rng.normal(0.0, opt.range_noise_m);
       miss[i] = rng.uniform();
     }
+    if (opt.nlos_prob > 0) {
+      for (std::size_t i = 0; i < nb; ++i) {
+        const bool hit = rng.bernoulli(opt.nlos_prob);
+        const double excess = -opt.nlos_excess_mean_m * std::log(1.0 - rng.uniform());
+        nlos[i] = hit ? excess : 0.0;
+      }
+    }
+    const std::size_t ranged = turn++ % std::max<std::size_t>(nb, 1);
     if (burst_left == 0 && start_burst) {
       // Geometric burst length with the configured mean.
       const double p = 1.0 / opt.dropout_mean_length;
@@ -140,12 +153,13 @@ IpsSimOutput simulate_ips(const IpsSimOptions& opt, const Calibration& calib, co
     used_pos.clear();
     used_range.clear();
     for (std::size_t i = 0; i < nb; ++i) {
+      if (opt.round_robin && i != ranged) continue;
       IpsRange r;
       r.t = t_rx;
       r.time_since_emission_s = std::round(latency * 1000.0) / 1000.0;
       r.beacon_address = calib.beacons[i].address;
       r.valid = miss[i] >= opt.beacon_miss_prob;
-      double d = (p_hedge - true_beacons[i].p_in_map).norm() * scale[i] + noise[i];
+      double d = (p_hedge - true_beacons[i].p_in_map).norm() * scale[i] + noise[i] + opt.range_bias_m + nlos[i];
       if (outlier && i == outlier_beacon) d += outlier_m;
       r.distance_m = r.valid ? std::max(d, 0.0) : 0.0;
       out.ranges.push_back(r);
@@ -154,6 +168,7 @@ IpsSimOutput simulate_ips(const IpsSimOptions& opt, const Calibration& calib, co
         used_range.push_back(r.distance_m);
       }
     }
+    if (opt.round_robin) continue;  // One range per emission: no fix.
     const bool outlier_used = outlier && miss[outlier_beacon] >= opt.beacon_miss_prob;
     IpsFix fix;
     fix.t = t_rx;

@@ -45,6 +45,17 @@ struct IpsSimOptions {
   double outlier_prob = 0.02;        ///< Chance that a fix suffers multipath on one beacon.
   double outlier_min_m = 0.2;        ///< Smallest multipath excess distance, m.
   double outlier_max_m = 1.0;        ///< Largest multipath excess distance, m.
+  /// UWB-style ranging: each emission ranges one anchor, the anchors in turn (two-way ranging
+  /// round-robin), so no stamp has 3 ranges and the system gives no fix (ips.csv stays empty).
+  bool round_robin = false;
+  /// Added to every distance, m: the positive offset of UWB ranges (antenna delay left
+  /// uncalibrated); 0.12 m in the libRSF Indoor UWB recording.
+  double range_bias_m = 0.0;
+  /// Chance that a range is non-line-of-sight: it gets a positive excess drawn from an exponential
+  /// of mean nlos_excess_mean_m (a skewed, heavy tail). 0 draws nothing, so scenarios without it
+  /// keep their random streams.
+  double nlos_prob = 0.0;
+  double nlos_excess_mean_m = 0.2;
   /// Windows [start, end] (s) in which the IPS gives no fix at all (a scripted outage).
   std::vector<std::pair<double, double>> outages;
   /// Paired mobile beacons: a second hedgehog on the robot, and the heading of the axis between

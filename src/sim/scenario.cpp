@@ -88,6 +88,10 @@ void read_ips(YamlReader r, IpsSimOptions& o) {
   r.read("outlier_min_m", o.outlier_min_m);
   r.read("outlier_max_m", o.outlier_max_m);
   r.read("paired_heading", o.paired_heading);
+  r.read("round_robin", o.round_robin);
+  r.read("range_bias_m", o.range_bias_m);
+  r.read("nlos_prob", o.nlos_prob);
+  r.read("nlos_excess_mean_m", o.nlos_excess_mean_m);
   r.read("paired_baseline_m", o.paired_baseline_m);
   r.read("paired_position_noise_m", o.paired_position_noise_m);
   std::vector<double> outages;

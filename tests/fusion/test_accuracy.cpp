@@ -41,6 +41,7 @@ struct PaperFigures {
   double fused = 0, raw = 0, smooth = 0;  ///< Mean Euclidean ATE, m, averaged over the seeds.
   double yaw_rmse_deg = 0, yaw_max_deg = 0, t_heading_s = 0;  ///< Averaged; t_heading: yaw std < 2 deg.
   int never_acquired = 0;
+  int unhealthy = 0;  ///< Runs with a health failure (fusion/health.hpp): none on these scenarios.
 };
 
 /// The paper table's figures for one scenario over kSeeds seeds, printed.
@@ -59,6 +60,7 @@ PaperFigures paper_figures(const char* label, const Scenario& sc) {
     f.yaw_max_deg = std::max(f.yaw_max_deg, h.yaw_max_deg);
     f.t_heading_s += h.t_std_below_2deg / kSeeds;
     f.never_acquired += h.t_std_below_2deg < 0;
+    f.unhealthy += !r.run.health.ok();
   }
   std::printf("%-28s fused ATE %.2f mm | raw IPS %.2f mm (%.1fx) | smoother %.2f mm (%.2f) | yaw rmse %.2f deg, "
               "max %.1f deg, std < 2 deg after %.1f s\n",
@@ -86,6 +88,7 @@ TEST(Accuracy, PaperSpeedSettings) {
     EXPECT_LE(f.yaw_rmse_deg, 15.2) << name;
     EXPECT_LE(f.t_heading_s, 11.1) << name;
     EXPECT_EQ(f.never_acquired, 0) << name;
+    EXPECT_EQ(f.unhealthy, 0) << name;
   }
 }
 
@@ -265,6 +268,7 @@ TEST(Accuracy, WheelSlipStateHelps) {
 
 TEST(Accuracy, OutputNeverNan) {
   const FusedResult r = simulate_and_fuse(builtin("coverage"), 1);
+  EXPECT_TRUE(r.run.health.ok()) << r.run.health.events.size() << " health failures";
   for (const auto& s : r.run.filtered) {
     ASSERT_TRUE(s.x.allFinite()) << s.t;
     ASSERT_TRUE(s.P.allFinite()) << s.t;
@@ -295,7 +299,24 @@ TEST(Accuracy, RecoversFromGateLockOut) {
   std::printf("lock-out: %ld forced IPS fixes; largest error after 10 s %.1f mm\n", r.run.stats[kSensorIps].forced,
               late * 1e3);
   EXPECT_LT(late, 0.0195) << "not recovered 10 s after the start (measured 13.0 mm)";
-  cfg.ips.max_consecutive_rejections = 0;  // Without the rule the IPS stays locked out.
+  // Two lock-outs of 12 fixes each: 24 of the first 40 fixes gated, which the monitor calls lost
+  // (measured: one event, one reset). It is: the filter was 0.5 m off for 2.4 s.
+  EXPECT_LE(r.run.health.events.size(), 1u);
+  cfg.ips.max_consecutive_rejections = 0;
+  // Without the rule, the health monitor finds the filter lost once a window of fixes is gated,
+  // and re-localises it: a counted reset, and the run is marked unhealthy.
+  const FusedResult relocalised = simulate_and_fuse(sc, 2, cfg);
+  ASSERT_FALSE(relocalised.run.health.events.empty());
+  EXPECT_EQ(relocalised.run.health.events.front().issue, HealthIssue::kLost);
+  EXPECT_EQ(relocalised.run.health.resets, 1);
+  EXPECT_GT(relocalised.run.health.unhealthy_outputs, 0);
+  double late_reset = 0;
+  for (std::size_t i = 0; i < relocalised.ate.t.size(); ++i)
+    if (relocalised.ate.t[i] > 10) late_reset = std::max(late_reset, relocalised.ate.translation_errors_m[i]);
+  std::printf("without the rule: lost at %.2f s, %ld reset; largest error after 10 s %.1f mm\n",
+              relocalised.run.health.events.front().t, relocalised.run.health.resets, late_reset * 1e3);
+  EXPECT_LT(late_reset, 0.0195);
+  cfg.health.enabled = false;  // Without the rule and the monitor, the IPS stays locked out.
   const FusedResult locked = simulate_and_fuse(sc, 2, cfg);
   EXPECT_GT(locked.ate.translation_m.mean, 5 * r.ate.translation_m.mean);
 }
