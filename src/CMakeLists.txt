@@ -24,6 +24,7 @@ add_library(fusionmap_io STATIC
   io/ips_packet_sink.cpp
   io/ips_raw.cpp
   io/ips_recorder.cpp
+  io/librsf.cpp
   io/marvelmind.cpp
   io/marvelmind_dashboard.cpp
   io/png_writer.cpp

@@ -23,7 +23,7 @@ endfunction()
 fusionmap_test(test_core core/test_angles.cpp core/test_heap.cpp core/test_parallel.cpp core/test_rng.cpp core/test_yaml_reader.cpp)
 fusionmap_test(test_io io/test_csv.cpp io/test_trajectory_io.cpp io/test_dataset.cpp io/test_rgbd.cpp io/test_marvelmind.cpp
                io/test_ips_capture.cpp io/test_ips_raw.cpp io/test_serial_port.cpp io/test_rosbag_write.cpp io/test_rosbag_hostile.cpp
-               io/test_bag_rgbd.cpp)
+               io/test_bag_rgbd.cpp io/test_librsf.cpp)
 # The serial test drives a pseudo-terminal (openpty, in libutil) and runs the fusionmap binary.
 target_link_libraries(test_io PRIVATE util)
 add_dependencies(test_io fusionmap)
