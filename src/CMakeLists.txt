@@ -146,6 +146,7 @@ add_executable(fusionmap
   app/cmd_eval.cpp
   app/cmd_fuse.cpp
   app/cmd_fuse_bag.cpp
+  app/cmd_import.cpp
   app/cmd_ips.cpp
   app/cmd_rtabmap_params.cpp
   app/cmd_rgbd_preview.cpp

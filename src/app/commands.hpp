@@ -15,6 +15,7 @@ Runner add_simulate(CLI::App& app);
 Runner add_fuse(CLI::App& app);
 Runner add_eval(CLI::App& app);
 Runner add_fuse_bag(CLI::App& app);
+Runner add_import_rsf(CLI::App& app);
 Runner add_node_params(CLI::App& app);
 Runner add_rgbd_preview(CLI::App& app);
 Runner add_vo(CLI::App& app);

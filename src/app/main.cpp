@@ -31,6 +31,8 @@ int main(int argc, char** argv) {
       fusionmap::app::add_fuse);
   add("fuse-bag", "Fuse a ROS 1 bag's odometry and IMU topics with the 3D filter (robot_localization-style)",
       fusionmap::app::add_fuse_bag);
+  add("import-rsf", "Import a libRSF text recording (UWB ranges, wheel speeds, ground truth) as a dataset directory",
+      fusionmap::app::add_import_rsf);
   add("node-params", "Check fusionmap_node's robot_localization-named parameters and print the filter they configure",
       fusionmap::app::add_node_params);
   add("eval", "Evaluate estimated trajectories against ground truth (ATE, alignment, report)",
