@@ -24,6 +24,7 @@ add_library(fusionmap_io STATIC
   io/ips_packet_sink.cpp
   io/ips_raw.cpp
   io/ips_recorder.cpp
+  io/librsf.cpp
   io/marvelmind.cpp
   io/marvelmind_dashboard.cpp
   io/png_writer.cpp
@@ -148,6 +149,7 @@ add_executable(fusionmap
   app/cmd_eval.cpp
   app/cmd_fuse.cpp
   app/cmd_fuse_bag.cpp
+  app/cmd_import.cpp
   app/cmd_ips.cpp
   app/cmd_rtabmap_params.cpp
   app/cmd_rgbd_preview.cpp
