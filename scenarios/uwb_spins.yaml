@@ -40,3 +40,6 @@ sensors:
     temperature_offset_c: 0.0
     outlier_prob: 0.0
     beacon_miss_prob: 0.02
+  wheels:                 # A calibrated small robot: in the real recording the wheels alone dead-reckon
+    wheelbase_scale: 1.01 # its 30 s to 0.165 m mean error, so neither the wheelbase nor the slip in the
+    slip_per_radps: 0.003 # spins can be off by the paper robot's 3 % and 2 %/(rad/s).

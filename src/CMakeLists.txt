@@ -81,6 +81,7 @@ add_library(fusionmap_fusion STATIC
   fusion/live_fusion.cpp
   fusion/motion_model.cpp
   fusion/preprocess.cpp
+  fusion/process_noise.cpp
   fusion/range_mixture.cpp
   fusion/runner.cpp
   fusion/sensor_set.cpp

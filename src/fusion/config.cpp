@@ -115,6 +115,9 @@ void FusionConfig::finalize() {
   if (wheels.input != "ticks" && wheels.input != "speeds" && wheels.input != "twist") {
     throw ConfigError(source, "wheels.input", "must be 'ticks', 'speeds' or 'twist'");
   }
+  if (wheels.speeds_stamp != "instant" && wheels.speeds_stamp != "end_of_interval") {
+    throw ConfigError(source, "wheels.speeds_stamp", "must be 'instant' or 'end_of_interval'");
+  }
   if (!(wheels.vx_noise_mps > 0)) throw ConfigError(source, "wheels.vx_noise_mps", "must be > 0");
   if (!(wheels.vy_noise_mps > 0)) throw ConfigError(source, "wheels.vy_noise_mps", "must be > 0");
   if (!(wheels.vyaw_noise_radps > 0)) throw ConfigError(source, "wheels.vyaw_noise_radps", "must be > 0");
@@ -209,6 +212,8 @@ FusionConfig load_fusion_config(const std::string& path) {
     s.read("vy_noise_mps", c.wheels.vy_noise_mps);
     s.read("vyaw_noise_radps", c.wheels.vyaw_noise_radps);
     s.read("dejitter_stamps", c.wheels.dejitter_stamps);
+    s.read("speeds_stamp", c.wheels.speeds_stamp);
+    s.read("derive_yaw_rate_noise", c.wheels.derive_yaw_rate_noise);
     s.finish();
   }
   {

@@ -71,6 +71,13 @@ struct WheelConfig : SensorCommon {
   /// Recover the sampling instants from the arrival stamps (fusion/stamp_dejitter.hpp) before
   /// differencing the ticks; false = difference the stamps as they are.
   bool dejitter_stamps = true;
+  /// Input "speeds": what a row's stamp means. "instant": the speeds at that time; "end_of_interval":
+  /// the mean speeds over the interval since the previous row (what a motor controller that
+  /// differences its encoders reports), fused at the interval's midpoint.
+  std::string speeds_stamp = "instant";
+  /// Without a gyro (the wheels' yaw rate fused instead): raise the yaw rate's process noise to
+  /// what the wheels' own yaw-rate changes need (fusion/process_noise.hpp). No effect with a gyro.
+  bool derive_yaw_rate_noise = true;
 };
 
 struct ImuConfig : SensorCommon {

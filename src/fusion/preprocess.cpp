@@ -147,15 +147,24 @@ void push_wheel_twist(const FusionConfig& cfg, double t, uint64_t seq, const Eig
 /// propagated (and the correlation when the two differ); vy = 0 with the configured noise.
 void add_wheel_speeds(const Dataset& d, const FusionConfig& cfg, std::vector<Measurement>& out) {
   const double b = d.calibration.wheelbase_m;
+  const bool interval = cfg.wheels.speeds_stamp == "end_of_interval";
   uint64_t seq = 0;
-  for (const WheelSpeeds& w : d.wheel_speeds) {
+  for (std::size_t k = 0; k < d.wheel_speeds.size(); ++k) {
+    const WheelSpeeds& w = d.wheel_speeds[k];
+    // A row that covers the interval before its stamp describes the interval's midpoint; the
+    // first row's interval is taken as long as the second's.
+    double t = w.t;
+    if (interval && d.wheel_speeds.size() > 1) {
+      const double prev = k > 0 ? d.wheel_speeds[k - 1].t : w.t - (d.wheel_speeds[1].t - d.wheel_speeds[0].t);
+      t = 0.5 * (prev + w.t);
+    }
     const Eigen::Vector3d v(0.5 * (w.left_mps + w.right_mps), 0.0, (w.right_mps - w.left_mps) / b);
     Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
     C(0, 0) = 0.25 * (w.left_var + w.right_var);
     C(2, 2) = (w.left_var + w.right_var) / (b * b);
     C(0, 2) = C(2, 0) = 0.5 * (w.right_var - w.left_var) / b;
-    C(1, 1) = cfg.wheels.vy_noise_mps * cfg.wheels.vy_noise_mps;
-    push_wheel_twist(cfg, w.t, seq++, v, C, out);
+    C(1, 1) = w.lateral_var > 0 ? w.lateral_var : cfg.wheels.vy_noise_mps * cfg.wheels.vy_noise_mps;
+    push_wheel_twist(cfg, t, seq++, v, C, out);
   }
 }
 

@@ -33,6 +33,7 @@ RangeMixture::RangeMixture(const RangeMixtureConfig& cfg, double los_std_m)
 }
 
 int RangeMixture::choose(double y, double s0) const {
+  if (refits_ == 0) return 0;  // Before the first fit the start values are a guess: every range is line of sight.
   const double l0 = std::log(c_[0].weight) + log_normal(y, c_[0].mean, c_[0].var + s0);
   const double l1 = std::log(c_[1].weight) + log_normal(y, c_[1].mean, c_[1].var + s0);
   return l1 > l0 ? 1 : 0;

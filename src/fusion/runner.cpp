@@ -16,6 +16,7 @@
 #include "fusion/health.hpp"
 #include "fusion/heading_hypotheses.hpp"
 #include "fusion/relative_motion.hpp"
+#include "fusion/process_noise.hpp"
 #include "fusion/smoother.hpp"
 #include "fusion/start_fix.hpp"
 
@@ -246,6 +247,23 @@ Measurement reset_measurement(const Engine& e, const IpsLocation& loc, const Fus
   return m;
 }
 
+/// Without a gyro, the yaw rate's process noise raised to what the wheels need (fusion/process_noise.hpp).
+void derive_process_noise(const std::vector<Measurement>& ms, FusionConfig& cfg, FusionRun& run) {
+  if (!cfg.wheels.derive_yaw_rate_noise || !cfg.wheels.enabled || !cfg.wheels.config[kRlVyaw]) return;
+  if (std::any_of(ms.begin(), ms.end(), [](const Measurement& m) { return m.sensor == kSensorGyro; })) return;
+  const double q = yaw_rate_noise_from_wheels(ms, kSensorWheels);
+  double& configured = cfg.process_noise_covariance[S::kVyaw];
+  if (q > configured) {
+    run.process_noise_note = fmt::format(
+        "no gyro: the yaw rate's process noise raised from {:.3g} to {:.3g} rad^2/s^3 (the wheels' yaw-rate changes)",
+        configured, q);
+    configured = q;
+  } else {
+    run.process_noise_note = fmt::format(
+        "no gyro: the yaw rate's process noise {:.3g} rad^2/s^3 covers the wheels' yaw-rate changes ({:.3g})", configured, q);
+  }
+}
+
 /// A health failure: recorded, and (when configured, and the IPS has more to say) answered with a
 /// reset that re-localises the filter at its current time from the next absolute measurements.
 void handle_failure(const std::vector<Measurement>& ms, std::size_t next, const FusionConfig& cfg, HealthIssue issue,
@@ -281,6 +299,7 @@ FusionRun run_fusion(const Dataset& d, const FusionConfig& given, const RunOptio
     throw Error("fusion: initialize_from_ips is set but the dataset has no valid IPS fix (nor 3 ranges at once)");
   }
 
+  derive_process_noise(ms, cfg, run);
   double t0 = 0.0;
   IpsLocation start;
   HeadingHypotheses hyp = start_engines(ms, cfg, opt, t0, start);

@@ -65,6 +65,7 @@ struct FusionRun {
   double t_init = 0.0;
   std::string start;           ///< How the filter started, for the log.
   std::string range_mixture;   ///< The fitted range error mixture at the end (when enabled), for the log.
+  std::string process_noise_note;  ///< What the data changed in the process noise (no gyro), for the log.
   HealthReport health;
   /// Heading acquisition (fusion/heading_hypotheses.hpp): the hypotheses still running at the
   /// end, when one was left (-1: never), and which start heading won (0 = the configured one).

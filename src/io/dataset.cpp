@@ -22,6 +22,9 @@ const std::vector<std::string> kRangeColumns{"t_s", "time_since_emission_s", "be
 const std::vector<std::string> kRangeAnchorColumns{"t_s",   "time_since_emission_s", "beacon_address", "distance_m", "valid",
                                                    "anchor_x_m", "anchor_y_m", "anchor_z_m", "variance_m2"};
 const std::vector<std::string> kWheelSpeedColumns{"t_s", "left_mps", "right_mps", "left_var_m2ps2", "right_var_m2ps2"};
+/// With the lateral speed's variance per row (a base whose lateral slip is known to vary).
+const std::vector<std::string> kWheelSpeedLateralColumns{"t_s",           "left_mps",        "right_mps",
+                                                         "left_var_m2ps2", "right_var_m2ps2", "lateral_var_m2ps2"};
 const std::vector<std::string> kBodyTwistColumns{"t_s",          "vx_mps",       "vy_mps",         "vyaw_radps",
                                                  "vx_var_m2ps2", "vy_var_m2ps2", "vyaw_var_rad2ps2"};
 const std::vector<std::string> kHeadingColumns{"t_s", "yaw_rad", "time_since_emission_s", "address"};
@@ -101,7 +104,8 @@ std::vector<IpsHeading> read_ips_heading(const std::string& path) {
 }
 
 std::vector<WheelSpeeds> read_wheel_speeds(const std::string& path) {
-  CsvReader r(path, kWheelSpeedColumns);
+  CsvReader r(path, CsvLayouts{{kWheelSpeedColumns, kWheelSpeedLateralColumns}});
+  const bool lateral = r.layout() == 1;
   std::vector<WheelSpeeds> out;
   double prev = -1e300;
   while (r.next()) {
@@ -115,6 +119,10 @@ std::vector<WheelSpeeds> read_wheel_speeds(const std::string& path) {
     w.right_var = r.number(4);
     if (!(w.left_var > 0)) throw r.error(3, "a variance must be > 0");
     if (!(w.right_var > 0)) throw r.error(4, "a variance must be > 0");
+    if (lateral) {
+      w.lateral_var = r.number(5);
+      if (!(w.lateral_var > 0)) throw r.error(5, "a variance must be > 0");
+    }
     out.push_back(w);
   }
   return out;
@@ -145,10 +153,13 @@ std::vector<TwistSample> read_body_twist(const std::string& path) {
 
 std::string format_wheel_speeds(const std::vector<WheelSpeeds>& v) {
   fmt::memory_buffer b;
-  fmt::format_to(std::back_inserter(b), "{}", header(kWheelSpeedColumns));
+  const bool lateral = std::any_of(v.begin(), v.end(), [](const WheelSpeeds& w) { return w.lateral_var > 0; });
+  fmt::format_to(std::back_inserter(b), "{}", header(lateral ? kWheelSpeedLateralColumns : kWheelSpeedColumns));
   for (const auto& w : v) {
-    fmt::format_to(std::back_inserter(b), "{:.6f},{:.6f},{:.6f},{:.9g},{:.9g}\n", w.t, w.left_mps, w.right_mps, w.left_var,
+    fmt::format_to(std::back_inserter(b), "{:.6f},{:.6f},{:.6f},{:.9g},{:.9g}", w.t, w.left_mps, w.right_mps, w.left_var,
                    w.right_var);
+    if (lateral) fmt::format_to(std::back_inserter(b), ",{:.9g}", w.lateral_var);
+    fmt::format_to(std::back_inserter(b), "\n");
   }
   return fmt::to_string(b);
 }

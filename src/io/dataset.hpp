@@ -71,6 +71,9 @@ struct WheelSpeeds {
   double t = 0.0;
   double left_mps = 0.0, right_mps = 0.0;     ///< Forward positive, m/s.
   double left_var = 0.0, right_var = 0.0;     ///< Their variances, (m/s)^2, > 0.
+  /// The lateral speed's variance, (m/s)^2 (optional column lateral_var_m2ps2; 0 = not given:
+  /// the fusion config's wheels.vy_noise_mps applies).
+  double lateral_var = 0.0;
 };
 
 /// A measured body twist of base_link, e.g. a robot base's own odometry (body_twist.csv).

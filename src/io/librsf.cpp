@@ -21,8 +21,11 @@ namespace {
 
 /// The columns of each line type, the type first (the names used in error messages).
 const std::vector<std::string> kRangeFields{"type", "t_s", "range_m", "variance_m2", "anchor_x_m", "anchor_y_m", "anchor_id", "snr"};
-const std::vector<std::string> kOdomFields{"type",        "t_s",       "v_right_mps", "v_left_mps", "v_y_mps",
-                                           "wheelbase_m", "var_right", "var_left",    "var_y"};
+// The wheel columns as libRSF's own OdometryFactor2DDifferential reads them (its readme names the
+// first "right"): the first is vx - b vyaw, the left wheel's for a counter-clockwise yaw, and b is
+// the distance from the robot's centre to each wheel, half the track.
+const std::vector<std::string> kOdomFields{"type",         "t_s",      "v_left_mps", "v_right_mps", "v_y_mps",
+                                           "half_track_m", "var_left", "var_right",  "var_y"};
 const std::vector<std::string> kPointFields{"type", "t_s", "x_m", "y_m", "c_xx", "c_xy", "c_yx", "c_yy"};
 
 /// The fields of one line, split on spaces and tabs.
@@ -155,20 +158,20 @@ RsfRecording read_librsf(const std::string& path) {
       RsfOdometry o;
       o.t = p.number(1);
       odom_order.check(o.t, p, line);
-      o.v_right_mps = p.number(2);
-      o.v_left_mps = p.number(3);
+      o.v_left_mps = p.number(2);
+      o.v_right_mps = p.number(3);
       o.v_y_mps = p.number(4);
-      o.wheelbase_m = p.number(5);
-      if (!(o.wheelbase_m > 0)) throw p.error(5, fmt::format("the wheelbase must be > 0, is {}", o.wheelbase_m));
+      o.half_track_m = p.number(5);
+      if (!(o.half_track_m > 0)) throw p.error(5, fmt::format("the half track must be > 0, is {}", o.half_track_m));
       if (!wheelbase) {
-        wheelbase = o.wheelbase_m;
+        wheelbase = o.half_track_m;
         wheelbase_line = line;
-      } else if (o.wheelbase_m != *wheelbase) {
-        throw p.error(5, fmt::format("wheelbase {} differs from {} on line {}: all odom2diff lines must agree",
-                                     o.wheelbase_m, *wheelbase, wheelbase_line));
+      } else if (o.half_track_m != *wheelbase) {
+        throw p.error(5, fmt::format("half track {} differs from {} on line {}: all odom2diff lines must agree",
+                                     o.half_track_m, *wheelbase, wheelbase_line));
       }
-      o.var_right = p.variance(6);
-      o.var_left = p.variance(7);
+      o.var_left = p.variance(6);
+      o.var_right = p.variance(7);
       o.var_y = p.variance(8);
       rec.odometry.push_back(o);
     } else if (f[0] == "point2") {
@@ -226,7 +229,7 @@ RsfImport librsf_to_dataset(const RsfRecording& input, const std::optional<RsfRe
     if (o.v_y_mps != 0.0) ++imp.lateral_speeds_dropped;
   }
   if (!input.odometry.empty()) {
-    imp.wheelbase_m = input.odometry.front().wheelbase_m;
+    imp.wheelbase_m = 2.0 * input.odometry.front().half_track_m;  // The track: wheel to wheel.
     d.calibration.wheelbase_m = *imp.wheelbase_m;
   }
   for (const RsfPoint& p : *points) {
@@ -248,7 +251,7 @@ std::string format_librsf_calibration(const RsfImport& imp) {
   s += "  beacons: []  # none: the ranges carry their anchors\n";
   if (imp.wheelbase_m) {
     s += "wheels:\n";
-    s += fmt::format("  wheelbase_m: {}  # from the odom2diff lines\n", *imp.wheelbase_m);
+    s += fmt::format("  wheelbase_m: {}  # twice the odom2diff lines' half track\n", *imp.wheelbase_m);
   }
   return s;
 }

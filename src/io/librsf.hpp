@@ -4,7 +4,9 @@
 //
 // One measurement per line, fields separated by spaces, the type first:
 //   range2    t_s range_m variance_m2 anchor_x_m anchor_y_m anchor_id snr
-//   odom2diff t_s v_right_mps v_left_mps v_y_mps wheelbase_m var_right var_left var_y
+//   odom2diff t_s v_left_mps v_right_mps v_y_mps half_track_m var_left var_right var_y
+//   (as libRSF's OdometryFactor2DDifferential reads them: the wheels are vx -+ b vyaw, b half the
+//   track; its readme calls the first column the right wheel and b the distance between the wheels)
 //   point2    t_s x_m y_m c_xx c_xy c_yx c_yy        (ground truth; the covariance is unused)
 // Blank lines are skipped. Anything else is a ParseError naming the file, the line and why: an
 // unknown type, a wrong field count, a non-number, NaN or Inf, a variance <= 0, a negative
@@ -34,9 +36,9 @@ struct RsfRange {
 /// Differential-drive odometry: the two wheels' speeds (odom2diff).
 struct RsfOdometry {
   double t = 0.0;
-  double v_right_mps = 0.0, v_left_mps = 0.0, v_y_mps = 0.0;
-  double wheelbase_m = 0.0;
-  double var_right = 0.0, var_left = 0.0, var_y = 0.0;  ///< Variances, (m/s)^2.
+  double v_left_mps = 0.0, v_right_mps = 0.0, v_y_mps = 0.0;
+  double half_track_m = 0.0;  ///< Centre to each wheel, m (libRSF's "WheelBase").
+  double var_left = 0.0, var_right = 0.0, var_y = 0.0;  ///< Variances, (m/s)^2.
 };
 
 /// A ground-truth position (point2).
@@ -59,7 +61,7 @@ RsfRecording read_librsf(const std::string& path);
 struct RsfImport {
   Dataset dataset;                      ///< The ranges, wheel speeds, ground truth and calibration written.
   std::map<int, Eigen::Vector3d> anchors;  ///< Each anchor id at its first range's position (z = 0).
-  std::optional<double> wheelbase_m;    ///< From the odom2diff lines (all equal), when there are any.
+  std::optional<double> wheelbase_m;    ///< Wheel to wheel: twice the odom2diff lines' half track (all equal), when there are any.
   long lateral_speeds_dropped = 0;      ///< odom2diff lines whose v_y was not 0 (the dataset has no v_y).
   std::vector<std::string> files;       ///< The files written, in the output directory.
 };

@@ -168,6 +168,52 @@ TEST(SensorSubsets, WheelsAsSpeedsOrAsABodyTwist) {
   EXPECT_LT(ate_mm(sim, rt), 1.3 * ate_mm(sim, ticks));
 }
 
+// A motor controller that differences its encoders reports the mean speed over the interval
+// before each stamp (speeds_from_ticks does the same): wheels.speeds_stamp end_of_interval fuses
+// each row at its interval's midpoint. A row's lateral variance, when the file has the column,
+// replaces wheels.vy_noise_mps.
+TEST(SensorSubsets, WheelSpeedsOverTheIntervalBeforeTheirStampAndALateralVariance) {
+  const SimulationResult sim = simulate(scenario(), 4);
+  Dataset d = sim.dataset;
+  d.wheel_speeds = speeds_from_ticks(d);
+  FusionConfig instant = default_fusion_config();
+  instant.wheels.input = "speeds";
+  FusionConfig interval = instant;
+  interval.wheels.speeds_stamp = "end_of_interval";
+  instant.finalize();
+  interval.finalize();
+  PreprocessReport rep;
+  const auto first_wheel = [](const std::vector<Measurement>& ms) {
+    for (const Measurement& m : ms)
+      if (m.sensor == kSensorWheels) return m;
+    return Measurement{};
+  };
+  const double t1 = d.wheel_speeds[1].t, t0 = d.wheel_speeds[0].t;
+  const Measurement mi = first_wheel(make_measurements(d, instant, rep));
+  std::vector<Measurement> ms = make_measurements(d, interval, rep);
+  const Measurement mv = first_wheel(ms);
+  EXPECT_DOUBLE_EQ(mi.t, t0);
+  EXPECT_NEAR(mv.t, t0 - 0.5 * (t1 - t0), 1e-12) << "the first row's interval is taken as long as the second's";
+  int seen = 0;
+  for (const Measurement& m : ms) {
+    if (m.sensor != kSensorWheels || m.seq != 1) continue;
+    EXPECT_NEAR(m.t, 0.5 * (t0 + t1), 1e-12);
+    ++seen;
+  }
+  EXPECT_EQ(seen, 1);
+  const double a_instant = ate_mm(sim, run_fusion(d, instant)), a_interval = ate_mm(sim, run_fusion(d, interval));
+  std::printf("speeds stamped as instants %.2f mm, over the interval before the stamp %.2f mm\n", a_instant, a_interval);
+  EXPECT_LT(a_interval, a_instant);  // Measured: 14.24 and 14.15 mm (at 50 Hz the shift is 10 ms).
+
+  ASSERT_TRUE(instant.wheels.config[kRlVy]);
+  for (WheelSpeeds& w : d.wheel_speeds) w.lateral_var = 4e-4;
+  for (const Measurement& m : make_measurements(d, instant, rep)) {
+    if (m.sensor != kSensorWheels) continue;
+    for (int j = 0; j < static_cast<int>(m.z.size()); ++j)
+      if (m.index[j] == PlanarState::kVy) ASSERT_DOUBLE_EQ(m.R(j, j), 4e-4);
+  }
+}
+
 // The config's T_base_sensor keys override calibration.yaml: a dataset whose calibration has the
 // IMU and the hedgehog in the wrong place, fused with the right mounting in the config, gives
 // the original run exactly; without the keys it is worse.

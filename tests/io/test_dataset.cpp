@@ -137,6 +137,26 @@ TEST(Dataset, BadFieldValuesAreErrors) {
             std::string::npos);
 }
 
+TEST(Dataset, WheelSpeedsTakeAnOptionalLateralVariance) {
+  TempDir dir;
+  write_file(dir.file("s.csv"), "t_s,left_mps,right_mps,left_var_m2ps2,right_var_m2ps2\n0.1,0.2,0.3,1e-4,2e-4\n");
+  const auto plain = read_wheel_speeds(dir.file("s.csv"));
+  ASSERT_EQ(plain.size(), 1u);
+  EXPECT_EQ(plain[0].lateral_var, 0.0) << "not given";
+  EXPECT_EQ(format_wheel_speeds(plain).find("lateral"), std::string::npos) << "nothing to write: the short layout";
+  write_file(dir.file("l.csv"),
+             "t_s,left_mps,right_mps,left_var_m2ps2,right_var_m2ps2,lateral_var_m2ps2\n0.1,0.2,0.3,1e-4,2e-4,3e-4\n");
+  const auto lateral = read_wheel_speeds(dir.file("l.csv"));
+  ASSERT_EQ(lateral.size(), 1u);
+  EXPECT_DOUBLE_EQ(lateral[0].lateral_var, 3e-4);
+  write_file(dir.file("back.csv"), format_wheel_speeds(lateral));
+  EXPECT_DOUBLE_EQ(read_wheel_speeds(dir.file("back.csv"))[0].lateral_var, 3e-4);
+  write_file(dir.file("bad.csv"),
+             "t_s,left_mps,right_mps,left_var_m2ps2,right_var_m2ps2,lateral_var_m2ps2\n0.1,0.2,0.3,1e-4,2e-4,0\n");
+  EXPECT_NE(error_of<ParseError>([&] { read_wheel_speeds(dir.file("bad.csv")); }).find("bad.csv:2: field 'lateral_var_m2ps2'"),
+            std::string::npos);
+}
+
 TEST(Calibration, UnknownKeyAndBadValuesNamed) {
   TempDir dir;
   write_file(dir.file("c.yaml"), "wheels:\n  radius_m: 0.03\n  wheel_base: 0.2\n");

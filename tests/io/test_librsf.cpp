@@ -60,8 +60,8 @@ TEST(LibRsf, ReadsTheLabyrinthRecording) {
   EXPECT_DOUBLE_EQ(in.ranges.front().t, 0.127943992614746);
   EXPECT_DOUBLE_EQ(in.ranges.front().range_m, 2.95522014829822);
   EXPECT_EQ(in.ranges.back().anchor_id, 108);
-  EXPECT_DOUBLE_EQ(in.odometry.back().v_right_mps, 0.362876643660957);
-  EXPECT_DOUBLE_EQ(in.odometry.back().v_left_mps, 0.40639010122033);
+  EXPECT_DOUBLE_EQ(in.odometry.back().v_left_mps, 0.362876643660957);  // Column 3: libRSF's vx - b vyaw.
+  EXPECT_DOUBLE_EQ(in.odometry.back().v_right_mps, 0.40639010122033);
   EXPECT_DOUBLE_EQ(gt.points.back().p.x(), 0.1763950791323);
   EXPECT_DOUBLE_EQ(gt.points.back().p.y(), 0.354996161516054);
 }
@@ -76,7 +76,7 @@ TEST(LibRsf, ImportsTheLabyrinthRecordingAsADataset) {
   EXPECT_EQ(imp.dataset.wheel_speeds.size(), 233u);
   EXPECT_EQ(imp.dataset.groundtruth.size(), 233u);
   ASSERT_TRUE(imp.wheelbase_m.has_value());
-  EXPECT_DOUBLE_EQ(*imp.wheelbase_m, 0.0785);
+  EXPECT_DOUBLE_EQ(*imp.wheelbase_m, 2 * 0.0785);
   EXPECT_EQ(imp.lateral_speeds_dropped, 0);
   EXPECT_EQ(imp.files, (std::vector<std::string>{"calibration.yaml", "ips_ranges.csv", "wheel_speeds.csv", "groundtruth.txt"}));
 
@@ -85,7 +85,7 @@ TEST(LibRsf, ImportsTheLabyrinthRecordingAsADataset) {
   ASSERT_EQ(d.ips_ranges.size(), 233u);
   ASSERT_EQ(d.wheel_speeds.size(), 233u);
   ASSERT_EQ(d.groundtruth.size(), 233u);
-  EXPECT_DOUBLE_EQ(d.calibration.wheelbase_m, 0.0785);
+  EXPECT_DOUBLE_EQ(d.calibration.wheelbase_m, 2 * 0.0785);
   EXPECT_TRUE(d.calibration.beacons.empty());
   EXPECT_EQ(d.calibration.p_hedge_in_base, Eigen::Vector3d::Zero());
 
@@ -106,12 +106,12 @@ TEST(LibRsf, ImportsTheLabyrinthRecordingAsADataset) {
   EXPECT_NEAR(d.ips_ranges.front().t, 0.127944, 1e-6);
   EXPECT_NEAR(d.ips_ranges.front().distance_m, 2.9552, 1e-4);
 
-  // Left is libRSF's v_left, right its v_right: line 244 of the input,
+  // Left is the first wheel column (libRSF's vx - b vyaw), right the second: line 244 of the input,
   // "odom2diff 1.4079258441925 0.0399653870383646 0.0481926672512633 0 0.0785 ...".
   const WheelSpeeds& w = d.wheel_speeds[10];
   EXPECT_NEAR(w.t, 1.407926, 1e-6);
-  EXPECT_NEAR(w.right_mps, 0.039965, 1e-6);
-  EXPECT_NEAR(w.left_mps, 0.048193, 1e-6);
+  EXPECT_NEAR(w.left_mps, 0.039965, 1e-6);
+  EXPECT_NEAR(w.right_mps, 0.048193, 1e-6);
   EXPECT_DOUBLE_EQ(w.left_var, 1e-4);
   EXPECT_DOUBLE_EQ(w.right_var, 1e-4);
 
@@ -165,12 +165,12 @@ TEST(LibRsf, MalformedLinesNameTheFileAndLine) {
   // Not a number, NaN, Inf.
   expect(std::string(kRange) + "range2 0.2 2.0x 0.01 -0.02 -0.01 105 0\n", "2", "field 'range_m': '2.0x' is not a number");
   expect(std::string("\n") + kRange + "range2 0.2 nan 0.01 -0.02 -0.01 105 0\n", "3", "field 'range_m': 'nan' is not finite");
-  expect(std::string(kOdom) + "odom2diff 0.2 inf 0.31 0 0.0785 0.0001 0.0001 0.0001\n", "2", "'v_right_mps': 'inf' is not finite");
+  expect(std::string(kOdom) + "odom2diff 0.2 inf 0.31 0 0.0785 0.0001 0.0001 0.0001\n", "2", "'v_left_mps': 'inf' is not finite");
   expect("point2 0.1 1 2 0 0 -nan 0\n", "1", "'c_yx': '-nan' is not finite");
   expect("range2 0.1 2.0 0.01 -0.02 -0.01 10.5 0\n", "1", "'anchor_id': '10.5' is not an integer");
   // Variances must be > 0.
   expect("range2 0.1 2.0 -0.01 -0.02 -0.01 105 0\n", "1", "'variance_m2': a variance must be > 0");
-  expect("odom2diff 0.1 0.3 0.31 0 0.0785 0.0001 0 0.0001\n", "1", "'var_left': a variance must be > 0");
+  expect("odom2diff 0.1 0.3 0.31 0 0.0785 0.0001 0 0.0001\n", "1", "'var_right': a variance must be > 0");
   expect("range2 0.1 -2.0 0.01 -0.02 -0.01 105 0\n", "1", "'range_m': a range must be >= 0");
   // Time going backwards, per type: a range after an odometry line of a later time is fine.
   expect(std::string(kRange) + "odom2diff 0.5 0.3 0.31 0 0.0785 0.0001 0.0001 0.0001\n" +
@@ -181,8 +181,8 @@ TEST(LibRsf, MalformedLinesNameTheFileAndLine) {
   expect(std::string(kRange) + "range3 0.2 2.0 0.01 -0.02 -0.01 0 105 0\n", "2", "unknown measurement type 'range3'");
   // Wheelbases that disagree.
   expect(std::string(kOdom) + "odom2diff 0.2 0.3 0.31 0 0.08 0.0001 0.0001 0.0001\n", "2",
-         "wheelbase 0.08 differs from 0.0785 on line 1");
-  expect("odom2diff 0.2 0.3 0.31 0 0 0.0001 0.0001 0.0001\n", "1", "the wheelbase must be > 0");
+         "half track 0.08 differs from 0.0785 on line 1");
+  expect("odom2diff 0.2 0.3 0.31 0 0 0.0001 0.0001 0.0001\n", "1", "the half track must be > 0");
   // Good lines with spaces at the end, tabs and CRLF read.
   EXPECT_EQ(parse_error(dir, "range2 0.1 2.0 0.01 -0.02 -0.01 105 0 \r\nodom2diff\t0.1 0 0 0 0.0785 1e-4 1e-4 1e-4\r\n\n"), "");
 }
