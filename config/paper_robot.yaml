@@ -50,6 +50,14 @@ ips:                      # Ultrasonic IPS (robot_localization: pose0).
   robust_loss: none       # Error model inside the gate: none (Gaussian), huber or cauchy. Any sensor entry takes
   robust_scale: 2.0       # it: beyond robust_scale sigmas a measurement counts for less (its R is inflated by
                           # the M-estimator's 1/weight). For ranges with a non-line-of-sight tail; docs/fusion.md.
+  mixture:                # mode ranges: LOS/NLOS range error mixture fitted online by EM; each range is
+    enabled: false        # corrected with the component that explains it best (docs/fusion.md).
+    window: 400           # Innovations in the fit (the latest).
+    refit_every: 50       # Refit after this many new ones...
+    min_samples: 100      # ...once this many have left the history; until the first fit, all are LOS.
+    nlos_mean_m: 0.3      # The NLOS component's start mean, std and weight (the LOS one starts at
+    nlos_std_m: 0.3       # mean 0, std range_noise_m).
+    nlos_weight: 0.2
   max_consecutive_rejections: 12  # After 12 gated fixes in a row (about 1 s), apply the next without the gate,
                                   # so a filter that drifted away cannot lock out the IPS for good (0 = never).
   timeout_s: 0.5          # No fix for this long (s) flags the IPS as timed out.
@@ -79,6 +87,10 @@ wheels:                   # Wheel encoders, ticks converted to body twist (robot
   vyaw_noise_radps: 0.05  # Std of the encoder yaw rate, rad/s (ticks; fused only when vyaw is set in config).
   dejitter_stamps: true   # Recover the encoders' sampling instants from the host's arrival stamps before
                           # differencing ticks (arrival jitter of a few ms is 10 % speed noise at 50 Hz).
+  speeds_stamp: instant   # input speeds: instant = a row's speeds at its stamp; end_of_interval = their mean
+                          # over the interval since the previous row (fused at its midpoint).
+  derive_yaw_rate_noise: true  # With vyaw fused and no gyro: raise process_noise_covariance's vyaw value to what
+                          # the wheels' own yaw-rate changes need (docs/fusion.md). No effect with a gyro.
   rejection_threshold: 6.0
   max_consecutive_rejections: 0
   timeout_s: 0.2

@@ -16,3 +16,5 @@ target_link_libraries(make_bag_seeds PRIVATE fusionmap_bag_seeds)
 fusionmap_fuzzer(fuzz_bag fusionmap_bag_seeds)
 fusionmap_fuzzer(fuzz_csv fusionmap_io)
 fusionmap_fuzzer(fuzz_yaml fusionmap_fusion fusionmap_sim)
+# A libRSF recording imported and fused: the health report must not call a diverged run healthy.
+fusionmap_fuzzer(fuzz_fuse fusionmap_fusion)

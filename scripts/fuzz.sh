@@ -8,7 +8,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 EACH="${1:-600}"
 JOBS="${JOBS:-$(nproc)}"
-TARGETS=(fuzz_marvelmind fuzz_bag fuzz_csv fuzz_yaml)
+TARGETS=(fuzz_marvelmind fuzz_bag fuzz_csv fuzz_yaml fuzz_fuse)
 shift || true
 if [ $# -gt 0 ]; then TARGETS=("$@"); fi
 
@@ -26,10 +26,13 @@ cmake --build "$B" -j "$JOBS" --target "${TARGETS[@]}" "${extra[@]}" >> "$B.log"
 # Seed corpora. The first byte of a seed picks the reader in the csv and yaml targets.
 C=$B/corpus
 rm -rf "$C"
-mkdir -p "$C"/{fuzz_marvelmind,fuzz_bag,fuzz_csv,fuzz_yaml} $B/findings
+mkdir -p "$C"/{fuzz_marvelmind,fuzz_bag,fuzz_csv,fuzz_yaml,fuzz_fuse} $B/findings
 cp fuzz/seeds/marvelmind/* "$C/fuzz_marvelmind/"
 cp fuzz/seeds/csv/* "$C/fuzz_csv/"
 cp fuzz/seeds/yaml/* "$C/fuzz_yaml/"
+# The real UWB recording, whole and its first 10 s.
+cp tests/data/labyrinth-uwb/Indoor_UWB_Input.txt "$C/fuzz_fuse/labyrinth"
+awk '$2 < 10' tests/data/labyrinth-uwb/Indoor_UWB_Input.txt > "$C/fuzz_fuse/labyrinth_10s"
 # Bags written by the bag writer (every decoded type; none, bz2, lz4; indexed or not), a few KB each.
 if [ ${#extra[@]} -gt 0 ]; then ./$B/bin/make_bag_seeds "$C/fuzz_bag" > $B/make_bag_seeds.log 2>&1 \
   || { cat $B/make_bag_seeds.log; exit 1; }; fi

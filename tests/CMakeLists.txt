@@ -52,6 +52,12 @@ fusionmap_test(test_viewer viewer/test_map_viewer.cpp)
 target_link_libraries(test_viewer PRIVATE fusionmap_viewer)
 
 # The ROS node's integration test (-DFUSIONMAP_ROS=ON): rosmaster, fusionmap_node, rosbag play of
+# fuse's exit codes and health lines, on a locked-out run and on the real UWB recording.
+add_test(NAME Cli.FuseExitsNonZeroWhenUnhealthy
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/fuse_health.sh $<TARGET_FILE:fusionmap> ${FUSIONMAP_SOURCE_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR}/fuse_health)
+set_tests_properties(Cli.FuseExitsNonZeroWhenUnhealthy PROPERTIES TIMEOUT 120)
+
 # test2.bag, rosbag record, then check_node_output against fuse-bag.
 if(FUSIONMAP_ROS)
   add_executable(check_node_output ros/check_node_output.cpp)

@@ -67,6 +67,31 @@ HealthIssue HealthMonitor::check_window() {
   return HealthIssue::kNone;
 }
 
+HealthIssue HealthMonitor::state_issue(const Vec<PlanarState::kDim>& x, const Mat<PlanarState::kDim>& P,
+                                       std::string& detail) const {
+  if (!cfg_.enabled) return HealthIssue::kNone;
+  using S = PlanarState;
+  const double speed = std::hypot(x[S::kVx], x[S::kVy]);
+  const double pos_std = std::sqrt(std::max(P(S::kX, S::kX), P(S::kY, S::kY)));
+  if (!x.allFinite() || !P.allFinite()) {
+    detail = "state or covariance not finite";
+    return HealthIssue::kNotFinite;
+  }
+  if (speed > cfg_.max_speed_mps) {
+    detail = fmt::format("speed {:.3g} m/s above {} m/s", speed, cfg_.max_speed_mps);
+    return HealthIssue::kSpeed;
+  }
+  if (std::abs(x[S::kVyaw]) > cfg_.max_yaw_rate_radps) {
+    detail = fmt::format("yaw rate {:.3g} rad/s above {} rad/s", x[S::kVyaw], cfg_.max_yaw_rate_radps);
+    return HealthIssue::kYawRate;
+  }
+  if (bounded_ && pos_std > cfg_.max_position_std_m) {
+    detail = fmt::format("position std {:.3g} m above {} m", pos_std, cfg_.max_position_std_m);
+    return HealthIssue::kCovariance;
+  }
+  return HealthIssue::kNone;
+}
+
 HealthIssue HealthMonitor::update(int sensor, const CorrectResult& r, const Vec<PlanarState::kDim>& x,
                                   const Mat<PlanarState::kDim>& P, double t) {
   (void)t;
@@ -75,25 +100,8 @@ HealthIssue HealthMonitor::update(int sensor, const CorrectResult& r, const Vec<
     window_.push_back({r.reason == Rejection::kGate, r.nis, r.dim, r.accepted});
     if (static_cast<int>(window_.size()) > cfg_.window) window_.pop_front();
   }
-  using S = PlanarState;
-  HealthIssue issue = HealthIssue::kNone;
-  const double speed = std::hypot(x[S::kVx], x[S::kVy]);
-  const double pos_std = std::sqrt(std::max(P(S::kX, S::kX), P(S::kY, S::kY)));
-  if (!x.allFinite() || !P.allFinite()) {
-    issue = HealthIssue::kNotFinite;
-    detail_ = "state or covariance not finite";
-  } else if (speed > cfg_.max_speed_mps) {
-    issue = HealthIssue::kSpeed;
-    detail_ = fmt::format("speed {:.3g} m/s above {} m/s", speed, cfg_.max_speed_mps);
-  } else if (std::abs(x[S::kVyaw]) > cfg_.max_yaw_rate_radps) {
-    issue = HealthIssue::kYawRate;
-    detail_ = fmt::format("yaw rate {:.3g} rad/s above {} rad/s", x[S::kVyaw], cfg_.max_yaw_rate_radps);
-  } else if (bounded_ && pos_std > cfg_.max_position_std_m) {
-    issue = HealthIssue::kCovariance;
-    detail_ = fmt::format("position std {:.3g} m above {} m", pos_std, cfg_.max_position_std_m);
-  } else {
-    issue = check_window();
-  }
+  HealthIssue issue = state_issue(x, P, detail_);
+  if (issue == HealthIssue::kNone) issue = check_window();
   const bool window_full = static_cast<int>(window_.size()) >= cfg_.window;
   if (issue == HealthIssue::kNone) {
     if (!recovering_ || window_full) {

@@ -44,6 +44,9 @@ class HealthMonitor {
   /// time t. Returns the issue found now (kNone when healthy).
   HealthIssue update(int sensor, const CorrectResult& r, const Vec<PlanarState::kDim>& x,
                      const Mat<PlanarState::kDim>& P, double t);
+  /// The state checks alone (finite, speed, yaw rate, covariance bound) on one estimate, with
+  /// `detail` set when one fails: what every output row must pass to be marked healthy.
+  HealthIssue state_issue(const Vec<PlanarState::kDim>& x, const Mat<PlanarState::kDim>& P, std::string& detail) const;
   /// After a reset: the window restarts, and the filter is unhealthy until it is full again.
   void restart();
   bool healthy() const { return healthy_; }

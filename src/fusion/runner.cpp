@@ -317,8 +317,15 @@ FusionRun run_fusion(const Dataset& d, const FusionConfig& given, const RunOptio
   auto output = [&](double t) {
     run.filtered.push_back(sample(hyp.best(), cfg, t));
     run.filtered.back().hypothesis = hyp.best_index();
-    run.filtered.back().healthy = monitor.healthy();
-    if (!monitor.healthy()) ++run.health.unhealthy_outputs;
+    // The row itself must pass the state checks too: it is predicted from the last measurement.
+    std::string detail;
+    FusedSample& f = run.filtered.back();
+    const HealthIssue row = monitor.state_issue(f.x, f.P, detail);
+    if (monitor.healthy() && row != HealthIssue::kNone) {
+      run.health.events.push_back({t, row, "the output predicted to this time: " + detail, false});
+    }
+    f.healthy = monitor.healthy() && row == HealthIssue::kNone;
+    if (!f.healthy) ++run.health.unhealthy_outputs;
   };
   for (std::size_t i = 0; i < ms.size(); ++i) {
     const Measurement& m = ms[i];

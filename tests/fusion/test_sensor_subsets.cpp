@@ -210,7 +210,9 @@ TEST(SensorSubsets, WheelSpeedsOverTheIntervalBeforeTheirStampAndALateralVarianc
   for (const Measurement& m : make_measurements(d, instant, rep)) {
     if (m.sensor != kSensorWheels) continue;
     for (int j = 0; j < static_cast<int>(m.z.size()); ++j)
-      if (m.index[j] == PlanarState::kVy) ASSERT_DOUBLE_EQ(m.R(j, j), 4e-4);
+      if (m.index[j] == PlanarState::kVy) {
+        ASSERT_DOUBLE_EQ(m.R(j, j), 4e-4);
+      }
   }
 }
 
