@@ -77,6 +77,7 @@ add_library(fusionmap_fusion STATIC
   fusion/extrinsics.cpp
   fusion/engine.cpp
   fusion/heading_hypotheses.cpp
+  fusion/ips_calibration.cpp
   fusion/health.cpp
   fusion/live_fusion.cpp
   fusion/motion_model.cpp
@@ -151,6 +152,7 @@ add_executable(fusionmap
   app/cmd_fuse.cpp
   app/cmd_fuse_bag.cpp
   app/cmd_import.cpp
+  app/cmd_calibrate.cpp
   app/cmd_ips.cpp
   app/cmd_rtabmap_params.cpp
   app/cmd_rgbd_preview.cpp

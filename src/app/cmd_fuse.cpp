@@ -44,7 +44,8 @@ void warn_gated_share(const fusion::FusionRun& run) {
   }
 }
 
-/// Prints the health events; returns whether the run was healthy throughout.
+}  // namespace
+
 bool report_health(const fusion::HealthReport& h) {
   constexpr std::size_t kShown = 20;
   for (std::size_t i = 0; i < h.events.size() && i < kShown; ++i) {
@@ -61,7 +62,6 @@ bool report_health(const fusion::HealthReport& h) {
   return false;
 }
 
-}  // namespace
 
 Runner add_fuse(CLI::App& app) {
   struct Opts {

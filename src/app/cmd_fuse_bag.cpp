@@ -17,6 +17,7 @@ namespace fusionmap::app {
 Runner add_fuse_bag(CLI::App& app) {
   struct Opts {
     std::string bag, config, node_params, node, calibration, out = "fused_bag.tum";
+    bool keep_going = false;
   };
   auto o = std::make_shared<Opts>();
   app.add_option("bag", o->bag, "ROS 1 bag (format 2.0; uncompressed, bz2 or lz4 chunks; indexed or not)")->required();
@@ -31,6 +32,7 @@ Runner add_fuse_bag(CLI::App& app) {
                  "calibration.yaml whose imu.T_base_imu places IMU sources that neither the config nor the bag's "
                  "/tf_static does");
   app.add_option("--out", o->out, "Output TUM trajectory")->capture_default_str();
+  app.add_flag("--keep-going", o->keep_going, "Exit 0 even when the health checks failed");
   return [o]() {
     if (o->config.empty() == o->node_params.empty()) throw Error("fuse-bag: give --config or --node-params");
     fusion::BagFusionConfig cfg = o->config.empty() ? fusion::read_rl_params_file(o->node_params, o->node).fusion
@@ -66,7 +68,9 @@ Runner add_fuse_bag(CLI::App& app) {
     }
     spdlog::info("final position at t={:.3f} s: ({:.4f}, {:.4f}, {:.4f}); wrote {}", run.final_time, x[0], x[1], x[2],
                  o->out);
-    return 0;
+    if (report_health(run.health) || o->keep_going) return 0;
+    spdlog::error("the filter was not healthy (see above); {} is written. Pass --keep-going to exit 0 anyway", o->out);
+    return 3;
   };
 }
 

@@ -4,6 +4,8 @@
 #include <CLI/CLI.hpp>
 #include <functional>
 
+#include "fusion/health.hpp"
+
 namespace fusionmap::app {
 
 using Runner = std::function<int()>;
@@ -11,11 +13,15 @@ using Runner = std::function<int()>;
 /// Peak resident memory of this process, MB (VmHWM), or -1 where /proc does not say.
 double peak_rss_mb();
 
+/// Prints a run's health failures (fusion/health.hpp); returns whether it was healthy throughout.
+bool report_health(const fusion::HealthReport& h);
+
 Runner add_simulate(CLI::App& app);
 Runner add_fuse(CLI::App& app);
 Runner add_eval(CLI::App& app);
 Runner add_fuse_bag(CLI::App& app);
 Runner add_import_rsf(CLI::App& app);
+Runner add_calibrate_ips(CLI::App& app);
 Runner add_node_params(CLI::App& app);
 Runner add_rgbd_preview(CLI::App& app);
 Runner add_vo(CLI::App& app);

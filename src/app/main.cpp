@@ -33,6 +33,8 @@ int main(int argc, char** argv) {
       fusionmap::app::add_fuse_bag);
   add("import-rsf", "Import a libRSF text recording (UWB ranges, wheel speeds, ground truth) as a dataset directory",
       fusionmap::app::add_import_rsf);
+  add("calibrate-ips", "Estimate the IPS's range scale (speed of sound) from a recording, in ranges mode",
+      fusionmap::app::add_calibrate_ips);
   add("node-params", "Check fusionmap_node's robot_localization-named parameters and print the filter they configure",
       fusionmap::app::add_node_params);
   add("eval", "Evaluate estimated trajectories against ground truth (ATE, alignment, report)",

@@ -196,11 +196,18 @@ BagFusionRun fuse_bag(const Bag& bag, const BagFusionConfig& cfg) {
 
   const double period = 1.0 / cfg.frequency;
   long k = static_cast<long>(std::ceil(ms[i0].t / period));
+  HealthMonitor monitor(cfg.health, -1, false);
   auto emit = [&](double t) {
     Vec<15> x;
     Mat<15> P;
     engine->estimate_at(t, x, P);
     run.filtered.push_back({t, x.segment<3>(S::kX), quat_from_rpy(x[S::kRoll], x[S::kPitch], x[S::kYaw])});
+    std::string detail;
+    const HealthIssue row = monitor.state_issue<Full3DState>(x, P, detail);
+    if (monitor.healthy() && row != HealthIssue::kNone) {
+      run.health.events.push_back({t, row, "the output predicted to this time: " + detail, false});
+    }
+    if (!monitor.healthy() || row != HealthIssue::kNone) ++run.health.unhealthy_outputs;
   };
   for (std::size_t i = i0 + 1; i < ms.size(); ++i) {
     // A stamp far ahead of the filter (a corrupt one, or a clock step) is not bridged with output:
@@ -209,8 +216,12 @@ BagFusionRun fuse_bag(const Bag& bag, const BagFusionConfig& cfg) {
     if (!jump) {
       while (k * period < ms[i].t) emit(static_cast<double>(k++) * period);
     }
-    engine->push(ms[i]);
+    const CorrectResult r = engine->push(ms[i]);
     ++run.measurements;
+    if (const HealthIssue issue = monitor.update<Full3DState>(ms[i].sensor, r, engine->ekf().x(), engine->ekf().P());
+        issue != HealthIssue::kNone) {
+      run.health.events.push_back({engine->time(), issue, monitor.detail(), false});
+    }
     if (jump && engine->time() >= ms[i].t) k = static_cast<long>(std::ceil(engine->time() / period));
   }
   run.final_state = engine->ekf().x();

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "fusion/engine.hpp"
+#include "fusion/health.hpp"
 #include "fusion/extrinsics.hpp"
 #include "io/rosbag.hpp"
 #include "io/trajectory.hpp"
@@ -65,6 +66,9 @@ struct BagFusionConfig {
   std::vector<BagSource> twist;     ///< geometry_msgs/TwistWithCovarianceStamped sources (twist0, ...).
   std::vector<BagSource> ips;       ///< marvelmind_nav/hedge_pos_a or hedge_pos_ang sources.
   std::vector<BagSource> range;     ///< sensor_msgs/Range sources (UWB-style anchors).
+  /// The state checks of fusion/health.hpp (finite, speed, yaw rate) after every measurement and
+  /// on every output. The 3D path has no re-localising reset and no absolute-sensor window yet.
+  HealthConfig health;
 };
 
 BagFusionConfig load_bag_fusion_config(const std::string& path);
@@ -89,6 +93,7 @@ struct BagFusionRun {
   Mat<15> final_covariance = Mat<15>::Identity();
   double final_time = 0.0;
   std::vector<SensorStats> stats;
+  HealthReport health;                 ///< What the state checks found (fusion/health.hpp).
   long covariance_repairs = 0;         ///< Variances below 1e-9 raised to 1e-9 (robot_localization's repair).
   long absent_imu_parts = 0;           ///< IMU orientation / rate / acceleration parts flagged absent (covariance[0] = -1).
   long ips_invalid = 0;                ///< hedge_pos messages flagged "coordinates not valid": skipped.

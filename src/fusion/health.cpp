@@ -67,13 +67,10 @@ HealthIssue HealthMonitor::check_window() {
   return HealthIssue::kNone;
 }
 
-HealthIssue HealthMonitor::state_issue(const Vec<PlanarState::kDim>& x, const Mat<PlanarState::kDim>& P,
+HealthIssue HealthMonitor::check_state(bool finite, double speed, double yaw_rate, double pos_var,
                                        std::string& detail) const {
   if (!cfg_.enabled) return HealthIssue::kNone;
-  using S = PlanarState;
-  const double speed = std::hypot(x[S::kVx], x[S::kVy]);
-  const double pos_std = std::sqrt(std::max(P(S::kX, S::kX), P(S::kY, S::kY)));
-  if (!x.allFinite() || !P.allFinite()) {
+  if (!finite) {
     detail = "state or covariance not finite";
     return HealthIssue::kNotFinite;
   }
@@ -81,10 +78,11 @@ HealthIssue HealthMonitor::state_issue(const Vec<PlanarState::kDim>& x, const Ma
     detail = fmt::format("speed {:.3g} m/s above {} m/s", speed, cfg_.max_speed_mps);
     return HealthIssue::kSpeed;
   }
-  if (std::abs(x[S::kVyaw]) > cfg_.max_yaw_rate_radps) {
-    detail = fmt::format("yaw rate {:.3g} rad/s above {} rad/s", x[S::kVyaw], cfg_.max_yaw_rate_radps);
+  if (std::abs(yaw_rate) > cfg_.max_yaw_rate_radps) {
+    detail = fmt::format("yaw rate {:.3g} rad/s above {} rad/s", yaw_rate, cfg_.max_yaw_rate_radps);
     return HealthIssue::kYawRate;
   }
+  const double pos_std = std::sqrt(std::max(pos_var, 0.0));
   if (bounded_ && pos_std > cfg_.max_position_std_m) {
     detail = fmt::format("position std {:.3g} m above {} m", pos_std, cfg_.max_position_std_m);
     return HealthIssue::kCovariance;
@@ -92,17 +90,14 @@ HealthIssue HealthMonitor::state_issue(const Vec<PlanarState::kDim>& x, const Ma
   return HealthIssue::kNone;
 }
 
-HealthIssue HealthMonitor::update(int sensor, const CorrectResult& r, const Vec<PlanarState::kDim>& x,
-                                  const Mat<PlanarState::kDim>& P, double t) {
-  (void)t;
-  if (!cfg_.enabled) return HealthIssue::kNone;
-  if (sensor == absolute_ && (r.accepted || r.reason == Rejection::kGate)) {
-    window_.push_back({r.reason == Rejection::kGate, r.nis, r.dim, r.accepted});
-    if (static_cast<int>(window_.size()) > cfg_.window) window_.pop_front();
-  }
-  HealthIssue issue = state_issue(x, P, detail_);
-  if (issue == HealthIssue::kNone) issue = check_window();
-  const bool window_full = static_cast<int>(window_.size()) >= cfg_.window;
+void HealthMonitor::observe(int sensor, const CorrectResult& r) {
+  if (absolute_ < 0 || sensor != absolute_ || !(r.accepted || r.reason == Rejection::kGate)) return;
+  window_.push_back({r.reason == Rejection::kGate, r.nis, r.dim, r.accepted});
+  if (static_cast<int>(window_.size()) > cfg_.window) window_.pop_front();
+}
+
+HealthIssue HealthMonitor::settle(HealthIssue issue) {
+  const bool window_full = absolute_ < 0 || static_cast<int>(window_.size()) >= cfg_.window;
   if (issue == HealthIssue::kNone) {
     if (!recovering_ || window_full) {
       recovering_ = false;
@@ -112,7 +107,7 @@ HealthIssue HealthMonitor::update(int sensor, const CorrectResult& r, const Vec<
   }
   // A new failure: the filter was healthy, or a full window has passed since the last one and it
   // still fails (the reset did not bring it back).
-  const bool fresh = healthy_ || window_full;
+  const bool fresh = healthy_ || (absolute_ >= 0 && window_full);
   healthy_ = false;
   recovering_ = true;
   if (!fresh) return HealthIssue::kNone;

@@ -12,6 +12,8 @@
 // On a failure the runner re-localises the filter from the next absolute measurements (a counted
 // MeasKind::kReset) when `reset` is on, and marks the outputs unhealthy until the checks pass
 // again over a fresh window. `fuse` exits non-zero when any output was unhealthy.
+#include <algorithm>
+#include <cmath>
 #include <deque>
 #include <string>
 #include <vector>
@@ -33,20 +35,31 @@ struct HealthEvent {
   bool reset = false;  ///< A reset was scheduled for it.
 };
 
+/// What the health monitor found over a run (fusion/health.hpp).
+struct HealthReport {
+  std::vector<HealthEvent> events;  ///< Each failure, in time order.
+  long unhealthy_outputs = 0;       ///< Outputs written while the filter was not healthy.
+  int resets_scheduled = 0;         ///< Resets pushed into the engine.
+  long resets = 0;                  ///< Resets the final filter applied (FusionEngine::resets()).
+  bool ok() const { return events.empty() && unhealthy_outputs == 0; }
+};
+
 class HealthMonitor {
  public:
-  /// `absolute_sensor`: the sensor whose gating and NIS the window holds. `bounded`: whether an
+  /// `absolute_sensor`: the sensor whose gating (-1: none, the window checks are off) and NIS the window holds. `bounded`: whether an
   /// absolute sensor is fused at all; without one (dead reckoning) the position covariance grows
   /// by design and its bound is not checked.
   HealthMonitor(HealthConfig cfg, int absolute_sensor, bool bounded);
 
-  /// Feeds one push result of the engine (sensor `sensor`) and the filter's state after it at
-  /// time t. Returns the issue found now (kNone when healthy).
-  HealthIssue update(int sensor, const CorrectResult& r, const Vec<PlanarState::kDim>& x,
-                     const Mat<PlanarState::kDim>& P, double t);
+  /// Feeds one push result of the engine (sensor `sensor`) and the filter's state after it.
+  /// Returns the issue found now (kNone when healthy). `S`: the state layout (PlanarState or
+  /// Full3DState), for the indices of x, y, vx, vy and vyaw.
+  template <class S>
+  HealthIssue update(int sensor, const CorrectResult& r, const Vec<S::kDim>& x, const Mat<S::kDim>& P);
   /// The state checks alone (finite, speed, yaw rate, covariance bound) on one estimate, with
   /// `detail` set when one fails: what every output row must pass to be marked healthy.
-  HealthIssue state_issue(const Vec<PlanarState::kDim>& x, const Mat<PlanarState::kDim>& P, std::string& detail) const;
+  template <class S>
+  HealthIssue state_issue(const Vec<S::kDim>& x, const Mat<S::kDim>& P, std::string& detail) const;
   /// After a reset: the window restarts, and the filter is unhealthy until it is full again.
   void restart();
   bool healthy() const { return healthy_; }
@@ -54,6 +67,11 @@ class HealthMonitor {
 
  private:
   HealthIssue check_window();
+  /// The state checks on the values they need (speed, yaw rate, the larger position variance).
+  HealthIssue check_state(bool finite, double speed, double yaw_rate, double pos_var, std::string& detail) const;
+  /// What update() does once the issue of this measurement is known.
+  HealthIssue settle(HealthIssue issue);
+  void observe(int sensor, const CorrectResult& r);
 
   HealthConfig cfg_;
   int absolute_;
@@ -69,5 +87,20 @@ class HealthMonitor {
   bool healthy_ = true;
   std::string detail_;
 };
+
+template <class S>
+HealthIssue HealthMonitor::state_issue(const Vec<S::kDim>& x, const Mat<S::kDim>& P, std::string& detail) const {
+  return check_state(x.allFinite() && P.allFinite(), std::hypot(x[S::kVx], x[S::kVy]), x[S::kVyaw],
+                     std::max(P(S::kX, S::kX), P(S::kY, S::kY)), detail);
+}
+
+template <class S>
+HealthIssue HealthMonitor::update(int sensor, const CorrectResult& r, const Vec<S::kDim>& x, const Mat<S::kDim>& P) {
+  if (!cfg_.enabled) return HealthIssue::kNone;
+  observe(sensor, r);
+  HealthIssue issue = state_issue<S>(x, P, detail_);
+  if (issue == HealthIssue::kNone) issue = check_window();
+  return settle(issue);
+}
 
 }  // namespace fusionmap::fusion

@@ -63,7 +63,7 @@ void add_ranges(const Dataset& d, const FusionConfig& cfg, const Mounts& mounts,
     const double delay = (cfg.ips.delay_from_data ? r.time_since_emission_s : cfg.ips.delay_s) + cfg.ips.host_delay_s;
     Measurement m = make(r.t - delay, r.t, kSensorIps, seq++, MeasKind::kRange, 1);
     m.channel = r.beacon_address;
-    m.z << r.distance_m;
+    m.z << r.distance_m / d.calibration.ips_range_scale;
     m.R(0, 0) = r.variance_m2 > 0 ? r.variance_m2 : var;
     m.lever = mounts.p_hedge_in_base;
     m.anchor = r.anchor_in_map ? *r.anchor_in_map : it->second;

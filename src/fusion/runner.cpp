@@ -320,7 +320,7 @@ FusionRun run_fusion(const Dataset& d, const FusionConfig& given, const RunOptio
     // The row itself must pass the state checks too: it is predicted from the last measurement.
     std::string detail;
     FusedSample& f = run.filtered.back();
-    const HealthIssue row = monitor.state_issue(f.x, f.P, detail);
+    const HealthIssue row = monitor.state_issue<PlanarState>(f.x, f.P, detail);
     if (monitor.healthy() && row != HealthIssue::kNone) {
       run.health.events.push_back({t, row, "the output predicted to this time: " + detail, false});
     }
@@ -342,7 +342,7 @@ FusionRun run_fusion(const Dataset& d, const FusionConfig& given, const RunOptio
     ++run.measurements;
     t_last = std::max(t_last, clock);
     const Engine& e = hyp.best();
-    if (const HealthIssue issue = monitor.update(m.sensor, r, e.ekf().x(), e.ekf().P(), e.time());
+    if (const HealthIssue issue = monitor.update<PlanarState>(m.sensor, r, e.ekf().x(), e.ekf().P());
         issue != HealthIssue::kNone) {
       handle_failure(ms, i + 1, cfg, issue, monitor, hyp, run.health);
     }

@@ -43,15 +43,6 @@ struct FusedSample {
   Eigen::Matrix3d rel_cov = Eigen::Matrix3d::Zero();
 };
 
-/// What the health monitor found over a run (fusion/health.hpp).
-struct HealthReport {
-  std::vector<HealthEvent> events;  ///< Each failure, in time order.
-  long unhealthy_outputs = 0;       ///< Outputs written while the filter was not healthy.
-  int resets_scheduled = 0;         ///< Resets pushed into the engine.
-  long resets = 0;                  ///< Resets the final filter applied (FusionEngine::resets()).
-  bool ok() const { return events.empty() && unhealthy_outputs == 0; }
-};
-
 struct FusionRun {
   std::vector<FusedSample> filtered;   ///< At the output rate (or every measurement).
   std::vector<FusedSample> smoothed;   ///< Same times, when RunOptions::smooth.

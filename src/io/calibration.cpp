@@ -69,6 +69,8 @@ Calibration read_calibration(const std::string& path) {
     ips.read("p_hedge_in_base", c.p_hedge_in_base);
     ips.read("paired_axis_yaw_in_base_rad", c.paired_axis_yaw_in_base_rad);
     if (!std::isfinite(c.paired_axis_yaw_in_base_rad)) throw ips.error("paired_axis_yaw_in_base_rad", "must be finite");
+    ips.read("range_scale", c.ips_range_scale);
+    if (!(c.ips_range_scale > 0.8 && c.ips_range_scale < 1.2)) throw ips.error("range_scale", "must be in (0.8, 1.2)");
     for (YamlReader b : ips.sequence("beacons")) {
       Beacon beacon;
       b.require("address", beacon.address);
@@ -118,6 +120,10 @@ std::string format_calibration(const Calibration& c) {
                    c.p_hedge_in_base.z());
   if (c.paired_axis_yaw_in_base_rad != 0.0) {
     s += fmt::format("  paired_axis_yaw_in_base_rad: {:.6f}\n", c.paired_axis_yaw_in_base_rad);
+  }
+  if (c.ips_range_scale != 1.0) {
+    s += fmt::format("  range_scale: {:.9f}  # measured distance / true distance (fusionmap calibrate-ips)\n",
+                     c.ips_range_scale);
   }
   s += c.beacons.empty() ? "  beacons: []  # none: the ranges carry their anchors (ips_ranges.csv)\n" : "  beacons:\n";
   for (const auto& b : c.beacons) {

@@ -29,6 +29,9 @@ struct Calibration {
   /// Paired mobile beacons: the direction, in base_link, of the axis whose map heading the IPS
   /// reports (ips_heading.csv); base_link's yaw is the reported heading minus this, rad.
   double paired_axis_yaw_in_base_rad = 0.0;
+  /// The IPS's distances read this many times the true ones (the speed of sound's error from the
+  /// air temperature; `fusionmap calibrate-ips` estimates it): ranges are divided by it. 1 = none.
+  double ips_range_scale = 1.0;
   Eigen::Isometry3d T_base_imu = Eigen::Isometry3d::Identity();     ///< IMU (optical axes) in base_link.
   Eigen::Isometry3d T_base_camera = Eigen::Isometry3d::Identity();  ///< Colour camera optical frame in base_link.
   CameraIntrinsics camera;

@@ -45,7 +45,7 @@ TEST(Health, LostWhenMoreThanTheShareOfAWindowIsGatedEvenWithAcceptsBetween) {
   // Two gated, one accepted: never 12 in a row, but 2/3 of the window.
   std::vector<HealthIssue> found;
   for (int i = 0; i < 30; ++i) {
-    const HealthIssue issue = h.update(0, i % 3 == 2 ? accepted(1) : gated(), x, P, i);
+    const HealthIssue issue = h.update<S>(0, i % 3 == 2 ? accepted(1) : gated(), x, P);
     if (issue != HealthIssue::kNone) found.push_back(issue);
   }
   // Once after the first full window, then again after each new full window while still lost.
@@ -59,18 +59,18 @@ TEST(Health, HealthyAgainOnlyAfterAFullWindowPasses) {
   HealthMonitor h(small_window(), 0, true);
   const V x = V::Zero();
   const M P = M::Identity() * 0.01;
-  for (int i = 0; i < 10; ++i) h.update(0, gated(), x, P, i);
+  for (int i = 0; i < 10; ++i) h.update<S>(0, gated(), x, P);
   EXPECT_FALSE(h.healthy());
   h.restart();
   for (int i = 0; i < 9; ++i) {
-    EXPECT_EQ(h.update(0, accepted(1), x, P, 10 + i), HealthIssue::kNone);
+    EXPECT_EQ(h.update<S>(0, accepted(1), x, P), HealthIssue::kNone);
     EXPECT_FALSE(h.healthy()) << i;
   }
-  h.update(0, accepted(1), x, P, 19);
+  h.update<S>(0, accepted(1), x, P);
   EXPECT_TRUE(h.healthy());
   // Measurements of another sensor do not fill the absolute window.
   HealthMonitor other(small_window(), 0, true);
-  for (int i = 0; i < 30; ++i) EXPECT_EQ(other.update(1, gated(), x, P, i), HealthIssue::kNone);
+  for (int i = 0; i < 30; ++i) EXPECT_EQ(other.update<S>(1, gated(), x, P), HealthIssue::kNone);
   EXPECT_TRUE(other.healthy());
 }
 
@@ -79,10 +79,10 @@ TEST(Health, InconsistentWhenTheAcceptedNisIsFarAboveItsDof) {
   const V x = V::Zero();
   const M P = M::Identity() * 0.01;
   HealthIssue first = HealthIssue::kNone;
-  for (int i = 0; i < 10 && first == HealthIssue::kNone; ++i) first = h.update(0, accepted(15), x, P, i);
+  for (int i = 0; i < 10 && first == HealthIssue::kNone; ++i) first = h.update<S>(0, accepted(15), x, P);
   EXPECT_EQ(first, HealthIssue::kInconsistent);
   HealthMonitor ok(small_window(), 0, true);
-  for (int i = 0; i < 50; ++i) EXPECT_EQ(ok.update(0, accepted(3), x, P, i), HealthIssue::kNone);
+  for (int i = 0; i < 50; ++i) EXPECT_EQ(ok.update<S>(0, accepted(3), x, P), HealthIssue::kNone);
 }
 
 TEST(Health, StateChecksFireAtOnce) {
@@ -90,25 +90,25 @@ TEST(Health, StateChecksFireAtOnce) {
   V fast = V::Zero();
   fast[S::kVx] = 6.0;
   HealthMonitor a(HealthConfig{}, 0, true);
-  EXPECT_EQ(a.update(1, accepted(1), fast, P, 0), HealthIssue::kSpeed);
+  EXPECT_EQ(a.update<S>(1, accepted(1), fast, P), HealthIssue::kSpeed);
   V spin = V::Zero();
   spin[S::kVyaw] = -25.0;
   HealthMonitor b(HealthConfig{}, 0, true);
-  EXPECT_EQ(b.update(1, accepted(1), spin, P, 0), HealthIssue::kYawRate);
+  EXPECT_EQ(b.update<S>(1, accepted(1), spin, P), HealthIssue::kYawRate);
   M wide = P;
   wide(S::kY, S::kY) = 16.0;
   HealthMonitor c(HealthConfig{}, 0, true);
-  EXPECT_EQ(c.update(1, accepted(1), V::Zero(), wide, 0), HealthIssue::kCovariance);
+  EXPECT_EQ(c.update<S>(1, accepted(1), V::Zero(), wide), HealthIssue::kCovariance);
   HealthMonitor dead_reckoning(HealthConfig{}, 0, false);  // No absolute sensor: P grows by design.
-  EXPECT_EQ(dead_reckoning.update(1, accepted(1), V::Zero(), wide, 0), HealthIssue::kNone);
+  EXPECT_EQ(dead_reckoning.update<S>(1, accepted(1), V::Zero(), wide), HealthIssue::kNone);
   V nan = V::Zero();
   nan[S::kX] = std::nan("");
   HealthMonitor d(HealthConfig{}, 0, true);
-  EXPECT_EQ(d.update(1, accepted(1), nan, P, 0), HealthIssue::kNotFinite);
+  EXPECT_EQ(d.update<S>(1, accepted(1), nan, P), HealthIssue::kNotFinite);
   HealthConfig off;
   off.enabled = false;
   HealthMonitor e(off, 0, true);
-  EXPECT_EQ(e.update(1, accepted(1), fast, P, 0), HealthIssue::kNone);
+  EXPECT_EQ(e.update<S>(1, accepted(1), fast, P), HealthIssue::kNone);
   EXPECT_TRUE(e.healthy());
 }
 
@@ -271,6 +271,46 @@ TEST(Health, ASpeedBeyondThePhysicalLimitIsAFailure) {
   EXPECT_EQ(run.health.resets, 0) << "nothing absolute to re-localise from";
   EXPECT_GT(run.health.unhealthy_outputs, 0);
   EXPECT_NE(format_diagnostics(run.filtered).find(",0,"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace fusionmap::fusion
+
+namespace fusionmap::fusion {
+namespace {
+
+// The RTS smoother runs through a reset as through any correction (the predict records after it
+// start from the reset state): across one, its output stays finite, and after it no worse than
+// the filter's.
+TEST(Health, TheSmootherRunsThroughAReset) {
+  using namespace fusionmap::test;
+  FusionConfig cfg = default_fusion_config();
+  cfg.initialize_from_ips = false;
+  cfg.initial_state = {1.5 + 0.5, 1.2 - 0.3, 0, 0, 0, 0, 0, 0, 0, 0};
+  cfg.initial_estimate_covariance = {1e-4, 1e-4, 1e-3, 0.01, 0.01, 0.01, 0.1, 0.1, 1e-5, 1e-3};
+  cfg.ips.max_consecutive_rejections = 0;  // Only the health monitor's reset ends the lock-out.
+  RunOptions ro;
+  ro.smooth = true;
+  const FusedResult r = simulate_and_fuse(without_systematic_errors(builtin("paper_v030_w078")), 2, cfg, ro);
+  ASSERT_EQ(r.run.health.resets, 1);
+  const double t_reset = r.run.health.events.front().t;
+  for (const FusedSample& s : r.run.smoothed) {
+    ASSERT_TRUE(s.x.allFinite()) << s.t;
+    ASSERT_TRUE(s.P.allFinite()) << s.t;
+  }
+  const AteResult smoothed = ate_of(r.sim.dataset.groundtruth, to_trajectory(r.run.smoothed));
+  double filter_after = 0, smoother_after = 0;
+  int n = 0;
+  for (std::size_t i = 0; i < r.ate.t.size() && i < smoothed.t.size(); ++i) {
+    if (r.ate.t[i] < t_reset + 5.0) continue;
+    filter_after += r.ate.translation_errors_m[i];
+    smoother_after += smoothed.translation_errors_m[i];
+    ++n;
+  }
+  ASSERT_GT(n, 100);
+  std::printf("reset at %.2f s; from 5 s after it: filter %.2f mm, smoother %.2f mm mean\n", t_reset,
+              1e3 * filter_after / n, 1e3 * smoother_after / n);
+  EXPECT_LE(smoother_after, filter_after);  // Measured: reset at 3.39 s; 3.06 mm filter, 1.76 mm smoother.
 }
 
 }  // namespace

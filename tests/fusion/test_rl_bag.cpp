@@ -44,6 +44,21 @@ TEST(RlBag, FinalPositionWithinRobotLocalizationTolerance) {
   EXPECT_NEAR(run.final_time, 108.78, 0.01);
   EXPECT_GT(run.filtered.size(), 3000u);  // 50 Hz over 61 s.
   EXPECT_TRUE(run.final_state.allFinite());
+  EXPECT_TRUE(run.health.ok()) << run.health.events.size() << " health failures";
+}
+
+// The 3D path runs the state checks (fusion/health.hpp) too: with a speed limit below the
+// Jackal's, test2.bag fails them, once per unhealthy stretch, and the outputs are counted.
+TEST(RlBag, TheStateChecksRunOnTheThreeDimensionalPath) {
+  BagFusionConfig cfg = load_bag_fusion_config(builtin_config_path("robot_localization_test2.yaml"));
+  cfg.health.max_speed_mps = 0.1;
+  const BagFusionRun run = fuse_bag(read_bag(kBag), cfg);
+  ASSERT_FALSE(run.health.events.empty());
+  EXPECT_EQ(run.health.events.front().issue, HealthIssue::kSpeed);
+  EXPECT_GT(run.health.unhealthy_outputs, 0);
+  EXPECT_LT(run.health.events.size(), run.filtered.size() / 10) << "an event per stretch, not per measurement";
+  std::printf("speed limit 0.1 m/s: %zu failures, %ld of %zu outputs unhealthy\n", run.health.events.size(),
+              run.health.unhealthy_outputs, run.filtered.size());
 }
 
 namespace {

@@ -170,6 +170,18 @@ TEST(Calibration, UnknownKeyAndBadValuesNamed) {
             std::string::npos);
 }
 
+TEST(Calibration, TheRangeScaleRoundTripsAndIsChecked) {
+  TempDir dir;
+  Calibration c;
+  EXPECT_EQ(format_calibration(c).find("range_scale"), std::string::npos) << "1 is the default: not written";
+  c.ips_range_scale = 1.0034;
+  write_calibration(dir.file("c.yaml"), c);
+  EXPECT_DOUBLE_EQ(read_calibration(dir.file("c.yaml")).ips_range_scale, 1.0034);
+  write_file(dir.file("bad.yaml"), "ips:\n  range_scale: 1.5\n");
+  EXPECT_NE(error_of<ConfigError>([&] { read_calibration(dir.file("bad.yaml")); }).find("'ips.range_scale': must be in (0.8, 1.2)"),
+            std::string::npos);
+}
+
 TEST(Calibration, OpticalRotationMatchesSensorsDoc) {
   // SENSORS.md: x_b = z_o, y_b = -x_o, z_b = -y_o. Gravity reaction (+z_b) reads -y in the optical frame.
   const Eigen::Matrix3d R = R_body_optical();

@@ -1,0 +1,108 @@
+#include "fusion/ips_calibration.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+#include "core/angles.hpp"
+#include "core/error.hpp"
+#include "fusion/preprocess.hpp"
+#include "fusion/runner.hpp"
+
+namespace fusionmap::fusion {
+
+namespace {
+
+using S = PlanarState;
+
+/// One range, as measured (before any scale), and the distance the smoothed trajectory gives.
+struct RangeObs {
+  double measured = 0.0;
+  double distance = 0.0;
+};
+
+/// The ranges of `d` to calibration.yaml's beacons against the smoothed trajectory of a run that
+/// output every measurement in time order.
+std::vector<RangeObs> observations(const Dataset& d, const FusionConfig& cfg, const FusionRun& run) {
+  std::map<int, Eigen::Vector3d> beacons;
+  for (const Beacon& b : d.calibration.beacons) beacons[b.address] = b.p_in_map;
+  PreprocessReport rep;
+  const std::vector<Measurement> ms = make_measurements(d, cfg, rep);
+  std::vector<double> times;
+  times.reserve(run.smoothed.size());
+  for (const FusedSample& s : run.smoothed) times.push_back(s.t);
+  std::vector<RangeObs> out;
+  for (const Measurement& m : ms) {
+    if (m.kind != MeasKind::kRange) continue;
+    const auto b = beacons.find(m.channel);
+    if (b == beacons.end() || b->second != m.anchor) continue;  // A row with its own anchor.
+    const auto it = std::lower_bound(times.begin(), times.end(), m.t);
+    if (it == times.end() || *it != m.t) continue;  // Before the start: the filter skipped it.
+    const PlanarVec& x = run.smoothed[static_cast<std::size_t>(it - times.begin())].x;
+    const Eigen::Vector2d lever = rotate2(x[S::kYaw], m.lever.head<2>());
+    const Eigen::Vector3d p_hedge(x[S::kX] + lever.x(), x[S::kY] + lever.y(), m.lever.z());
+    out.push_back({m.z[0] * d.calibration.ips_range_scale, (p_hedge - m.anchor).norm()});
+  }
+  return out;
+}
+
+/// Gauss-Newton for the scale against fixed distances: measured = scale x distance.
+void solve(const std::vector<RangeObs>& obs, const IpsCalibrationOptions& opt, double noise_m, double& scale,
+           IpsCalibrationPass& pass) {
+  auto rms = [&] {
+    double sum = 0.0;
+    for (const RangeObs& o : obs) sum += (scale * o.distance - o.measured) * (scale * o.distance - o.measured);
+    return std::sqrt(sum / static_cast<double>(obs.size()));
+  };
+  pass.rms_before_m = rms();
+  const double huber = opt.huber_sigmas * noise_m, cut = opt.cut_sigmas * noise_m;
+  const double w_prior = 1.0 / (opt.scale_prior_std * opt.scale_prior_std);
+  for (int it = 0; it < opt.iterations; ++it) {
+    double a = w_prior, g = w_prior * (scale - 1.0);
+    for (const RangeObs& o : obs) {
+      const double e = scale * o.distance - o.measured;
+      // Multipath only lengthens ranges: a one-sided tail that Huber weights would still pull
+      // the scale up with. Beyond the cut a range counts not at all.
+      if (std::abs(e) > cut) continue;
+      const double w = (std::abs(e) <= huber ? 1.0 : huber / std::abs(e)) / (noise_m * noise_m);
+      a += w * o.distance * o.distance;
+      g += w * o.distance * e;
+    }
+    const double step = -g / a;
+    scale += step;
+    if (std::abs(step) < 1e-12) break;
+  }
+  pass.rms_after_m = rms();
+  pass.range_scale = scale;
+  pass.ranges = static_cast<long>(obs.size());
+}
+
+}  // namespace
+
+IpsCalibrationResult calibrate_ips(const Dataset& d, const FusionConfig& given, const IpsCalibrationOptions& opt) {
+  FusionConfig cfg = given;
+  if (cfg.ips.mode != "ranges" || !cfg.ips.enabled) throw Error("IPS calibration: needs ips.mode: ranges");
+  if (d.calibration.beacons.empty()) throw Error("IPS calibration: calibration.yaml lists no beacon to range to");
+  cfg.frequency = 0.0;  // An output at every measurement: the smoothed state at each range's own time.
+  cfg.finalize();
+  RunOptions ro;
+  ro.smooth = true;
+  ro.arrival_order = false;  // Time order: each output is at its measurement's time.
+  IpsCalibrationResult res;
+  double scale = d.calibration.ips_range_scale;
+  Dataset pass_data = d;
+  for (int p = 0; p < opt.passes; ++p) {
+    pass_data.calibration.ips_range_scale = scale;
+    const FusionRun run = run_fusion(pass_data, cfg, ro);
+    const std::vector<RangeObs> obs = observations(pass_data, cfg, run);
+    constexpr std::size_t kMinRanges = 50;
+    if (obs.size() < kMinRanges) throw Error("IPS calibration: fewer than 50 ranges to the beacons after the start");
+    IpsCalibrationPass pass;
+    solve(obs, opt, cfg.ips.range_noise_m, scale, pass);
+    res.passes.push_back(pass);
+  }
+  res.range_scale = scale;
+  return res;
+}
+
+}  // namespace fusionmap::fusion

@@ -1,0 +1,47 @@
+#pragma once
+// Self-calibration of the IPS's range scale from a recording, in ranges mode: every distance reads
+// (1 + k dT) times the true one when the air is dT warmer than at installation (the speed of
+// sound; 0.34 % at 2 deg C), and no filter that takes the ranges as given can remove that. A pass
+// fuses the recording (filter and RTS smoother, an output at every measurement, in time order),
+// fixes the smoothed trajectory, and solves for the scale that best explains every range to the
+// surveyed beacons (Gauss-Newton with Huber weights against multipath, and a weak prior about 1).
+// The next pass fuses with the ranges divided by it. The wheels and the IMU give the trajectory
+// its shape and length, which keeps the scale observable.
+//
+// The beacon positions stay the survey's. Solving for them as well, in the same alternation,
+// made them worse (13.1 -> 15.8 mm mean xy error on paper_v015_w039) and the scale wrong (0.9975
+// for a true 1.0034): a beacon moving outwards explains a longer range as well as the scale does,
+// and the fixed trajectory has already absorbed part of both (docs/fusion.md).
+#include <vector>
+
+#include "fusion/config.hpp"
+#include "io/dataset.hpp"
+
+namespace fusionmap::fusion {
+
+struct IpsCalibrationOptions {
+  int passes = 3;                 ///< Fuse-and-solve passes.
+  int iterations = 5;             ///< Gauss-Newton iterations in each pass (the trajectory fixed).
+  double scale_prior_std = 0.01;  ///< Prior std of the range scale about 1.
+  double huber_sigmas = 3.0;      ///< Huber threshold, in range-noise sigmas.
+  double cut_sigmas = 5.0;        ///< Ranges further off than this (multipath) are left out, sigmas.
+};
+
+struct IpsCalibrationPass {
+  double range_scale = 1.0;   ///< Measured distance / true distance after this pass.
+  double rms_before_m = 0.0;  ///< RMS range residual against the smoothed trajectory, before the solve, m.
+  double rms_after_m = 0.0;   ///< After it, m.
+  long ranges = 0;            ///< Ranges in the solve.
+};
+
+struct IpsCalibrationResult {
+  double range_scale = 1.0;  ///< The final scale (calibration.yaml's ips.range_scale).
+  std::vector<IpsCalibrationPass> passes;
+};
+
+/// Calibrates from `d` with `cfg`, which must fuse the IPS in ranges mode; only ranges to the
+/// beacons of calibration.yaml count (rows with their own anchors are left as they are). Starts
+/// from d.calibration.ips_range_scale. Throws Error when there is nothing to calibrate.
+IpsCalibrationResult calibrate_ips(const Dataset& d, const FusionConfig& cfg, const IpsCalibrationOptions& opt = {});
+
+}  // namespace fusionmap::fusion
