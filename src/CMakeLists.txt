@@ -70,6 +70,7 @@ target_link_libraries(fusionmap_eval PUBLIC fusionmap_io)
 add_library(fusionmap_fusion STATIC
   fusion/bag_fusion.cpp
   fusion/bag_stream.cpp
+  fusion/beacon_refinement.cpp
   fusion/bag_measurements.cpp
   fusion/config.cpp
   fusion/config_checks.cpp

@@ -102,7 +102,23 @@ IpsCalibrationResult calibrate_ips(const Dataset& d, const FusionConfig& given, 
     res.passes.push_back(pass);
   }
   res.range_scale = scale;
+  res.beacons = d.calibration.beacons;
+  if (opt.refine_beacons) {
+    pass_data.calibration.ips_range_scale = scale;
+    const FusionRun run = run_fusion(pass_data, cfg, ro);
+    PreprocessReport rep;
+    res.refinement = refine_beacons(pass_data, make_measurements(pass_data, cfg, rep), run, cfg.ips.range_noise_m,
+                                    opt.beacons);
+    res.beacons = res.refinement->beacons;
+  }
   return res;
+}
+
+Dataset apply_ips_calibration(Dataset d, const IpsCalibrationResult& c) {
+  // Ranges that named a beacon by its surveyed position (preprocess looks them up by address) follow it.
+  d.calibration.ips_range_scale = c.range_scale;
+  d.calibration.beacons = c.beacons;
+  return d;
 }
 
 }  // namespace fusionmap::fusion

@@ -8,11 +8,15 @@
 // The next pass fuses with the ranges divided by it. The wheels and the IMU give the trajectory
 // its shape and length, which keeps the scale observable.
 //
-// The beacon positions stay the survey's. Solving for them as well, in the same alternation,
-// made them worse (13.1 -> 15.8 mm mean xy error on paper_v015_w039) and the scale wrong (0.9975
-// for a true 1.0034): a beacon moving outwards explains a longer range as well as the scale does,
-// and the fixed trajectory has already absorbed part of both (docs/fusion.md).
+// Then, with `refine_beacons`, the beacon positions: by bundle adjustment over rigid trajectory
+// segments (fusion/beacon_refinement.hpp). Solving for them in the same fixed-trajectory
+// alternation as the scale made them worse (13.1 -> 15.8 mm mean xy error on paper_v015_w039)
+// and the scale wrong (0.9975 for a true 1.0034): a beacon moving outwards explains a longer range
+// as well as the scale does, and a trajectory fused with the surveyed beacons agrees with them.
+#include <optional>
 #include <vector>
+
+#include "fusion/beacon_refinement.hpp"
 
 #include "fusion/config.hpp"
 #include "io/dataset.hpp"
@@ -25,6 +29,8 @@ struct IpsCalibrationOptions {
   double scale_prior_std = 0.01;  ///< Prior std of the range scale about 1.
   double huber_sigmas = 3.0;      ///< Huber threshold, in range-noise sigmas.
   double cut_sigmas = 5.0;        ///< Ranges further off than this (multipath) are left out, sigmas.
+  bool refine_beacons = true;     ///< After the scale, refine the beacon positions.
+  BeaconRefinementOptions beacons;
 };
 
 struct IpsCalibrationPass {
@@ -37,7 +43,12 @@ struct IpsCalibrationPass {
 struct IpsCalibrationResult {
   double range_scale = 1.0;  ///< The final scale (calibration.yaml's ips.range_scale).
   std::vector<IpsCalibrationPass> passes;
+  std::vector<Beacon> beacons;  ///< The beacons (refined with refine_beacons; else the survey's).
+  std::optional<BeaconRefinement> refinement;  ///< What the beacon refinement did, when it ran.
 };
+
+/// The dataset with a calibration applied: its scale and its beacons.
+Dataset apply_ips_calibration(Dataset d, const IpsCalibrationResult& c);
 
 /// Calibrates from `d` with `cfg`, which must fuse the IPS in ranges mode; only ranges to the
 /// beacons of calibration.yaml count (rows with their own anchors are left as they are). Starts

@@ -29,13 +29,15 @@ Dataset with_scale(Dataset d, double scale) {
 
 double true_scale(const Scenario& sc) { return 1.0 + sc.ips.temperature_coeff_per_c * sc.ips.temperature_offset_c; }
 
-// The default scenarios' air is 2 deg C off the installation's: every range 0.34 % long. The
-// scale comes out of each recording to within 0.1 % (the beacon survey's 1 cm errors move it from
-// seed to seed), and with it the ranges-mode filter beats the device's fixes on every paper setting.
+// The default scenarios' air is 2 deg C off the installation's: every range 0.34 % long, and the
+// beacons are surveyed with 1 cm std per axis. The scale comes out of each recording to within
+// 0.1 % (the survey's errors move it from seed to seed), the beacons come a third closer to the
+// truth, and with both the ranges-mode filter is a third better than the device's fixes.
 TEST(IpsCalibration, TheRangeScaleComesOutOfTheRecordingAndLowersTheError) {
   for (const char* name : kPaper) {
     const Scenario sc = builtin(name);
-    double fixes = 0, raw = 0, cal = 0, cal_smooth = 0, worst_scale = 0;
+    double fixes = 0, raw = 0, cal = 0, cal_smooth = 0, worst_scale = 0, full = 0, full_smooth = 0;
+    double survey_err = 0, refined_err = 0;
     for (int seed = 1; seed <= kSeeds; ++seed) {
       const SimulationResult sim = simulate(sc, seed);
       RunOptions ro;
@@ -44,13 +46,22 @@ TEST(IpsCalibration, TheRangeScaleComesOutOfTheRecordingAndLowersTheError) {
       const FusionRun pos = run_fusion(sim.dataset, default_fusion_config());
       const FusionRun rng = run_fusion(sim.dataset, ranges_config());
       const FusionRun after = run_fusion(with_scale(sim.dataset, c.range_scale), ranges_config(), ro);
+      const FusionRun both = run_fusion(apply_ips_calibration(sim.dataset, c), ranges_config(), ro);
       const Trajectory& gt = sim.dataset.groundtruth;
       fixes += ate_of(gt, to_trajectory(pos.filtered)).translation_m.mean / kSeeds;
       raw += ate_of(gt, to_trajectory(rng.filtered)).translation_m.mean / kSeeds;
       cal += ate_of(gt, to_trajectory(after.filtered)).translation_m.mean / kSeeds;
       cal_smooth += ate_of(gt, to_trajectory(after.smoothed)).translation_m.mean / kSeeds;
+      full += ate_of(gt, to_trajectory(both.filtered)).translation_m.mean / kSeeds;
+      full_smooth += ate_of(gt, to_trajectory(both.smoothed)).translation_m.mean / kSeeds;
       worst_scale = std::max(worst_scale, std::abs(c.range_scale - true_scale(sc)));
+      const double per = 1.0 / (kSeeds * static_cast<double>(c.beacons.size()));
+      for (std::size_t i = 0; i < c.beacons.size(); ++i) {
+        survey_err += (sim.dataset.calibration.beacons[i].p_in_map - sim.true_beacons[i].p_in_map).head<2>().norm() * per;
+        refined_err += (c.beacons[i].p_in_map - sim.true_beacons[i].p_in_map).head<2>().norm() * per;
+      }
       EXPECT_TRUE(after.health.ok()) << name << " seed " << seed;
+      EXPECT_TRUE(both.health.ok()) << name << " seed " << seed;
       if (seed == 1) {
         for (const IpsCalibrationPass& p : c.passes) {
           std::printf("  %s seed 1: scale %.5f, rms %.4f -> %.4f m over %ld ranges\n", name, p.range_scale,
@@ -58,14 +69,21 @@ TEST(IpsCalibration, TheRangeScaleComesOutOfTheRecordingAndLowersTheError) {
         }
       }
     }
-    std::printf("%-16s fixes %.2f mm | ranges %.2f mm | ranges, scale calibrated %.2f mm (smoother %.2f) | true "
-                "scale %.4f, worst error %.5f\n",
-                name, fixes * 1e3, raw * 1e3, cal * 1e3, cal_smooth * 1e3, true_scale(sc), worst_scale);
-    // Measured: fixes 15.5-19.0 mm, ranges 17.4-22.5 mm, calibrated 12.7-13.0 mm (smoother
-    // 11.0-11.2), worst scale errors 0.00067-0.00089 against the 0.0034 offset.
+    std::printf("%-16s fixes %.2f mm | ranges %.2f mm | scale calibrated %.2f mm (smoother %.2f) | scale and beacons "
+                "%.2f mm (smoother %.2f) | scale %.4f, worst error %.5f | beacon xy error %.1f -> %.1f mm\n",
+                name, fixes * 1e3, raw * 1e3, cal * 1e3, cal_smooth * 1e3, full * 1e3, full_smooth * 1e3,
+                true_scale(sc), worst_scale, survey_err * 1e3, refined_err * 1e3);
+    // Measured: fixes 15.5-19.0 mm, ranges 17.4-22.5 mm, scale calibrated 12.7-13.0 mm (smoother
+    // 11.0-11.2), worst scale errors 0.00067-0.00089 against the 0.0034 offset; scale and beacons
+    // 9.84-10.44 mm (smoother 7.66-8.51), beacon xy error 13.1 -> 8.1-8.9 mm. (Segments of 15 s
+    // instead of 6: 9.73-10.37 mm, beacons 8.3-9.4 mm; the 6 s default was chosen before.)
     EXPECT_LT(worst_scale, 0.001) << name;
     EXPECT_LT(cal, 0.85 * fixes) << name;
     EXPECT_LT(cal, 0.0135) << name;
+    EXPECT_LT(refined_err, 0.75 * survey_err) << name;
+    EXPECT_LT(full, 0.85 * cal) << name;
+    EXPECT_LT(full, 0.0106) << name;
+    EXPECT_LT(full_smooth, 0.009) << name;
   }
 }
 
@@ -80,13 +98,13 @@ TEST(IpsCalibration, ARightScaleStaysRight) {
   EXPECT_THROW(calibrate_ips(sim.dataset, default_fusion_config()), Error) << "position mode has no ranges to scale";
 }
 
-// What is left once the scale is calibrated: the beacon map, surveyed with 1 cm std per axis.
+// What the scale calibration alone leaves: the beacon map, surveyed with 1 cm std per axis.
 // A noise-free IPS with that error alone (no range noise, multipath, misses, dropouts, host
 // delays or temperature), fused in ranges mode with the true scale, is already more than 1 cm
 // off on average: the error is the same for every range of a beacon, and the wheels and IMU
 // measure motion, not where the map is. So the <= 10 mm goal is below the floor of any filter
-// that takes the surveyed map as given (measured: 10.31 mm); the calibrated default sits 1.25x
-// above it.
+// that takes the surveyed map as given (measured: 10.31 mm); the scale-calibrated default sits
+// 1.25x above it. Refining the beacons goes below it (above: 9.84-10.44 mm).
 TEST(IpsCalibration, TheBeaconSurveySetsAFloorAboveTheGoal) {
   double floor = 0.0;
   for (int seed = 1; seed <= kSeeds; ++seed) {
