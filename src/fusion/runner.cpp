@@ -296,7 +296,7 @@ FusionRun run_fusion(const Dataset& d, const FusionConfig& given, const RunOptio
   if (!opt.arrival_order) std::stable_sort(ms.begin(), ms.end(), process_before);
   run.sensors = sensor_set(cfg, d);
   if (cfg.initialize_from_ips && run.sensors.absolute_position() && !has_ips(ms)) {
-    throw Error("fusion: initialize_from_ips is set but the dataset has no valid IPS fix (nor 3 ranges at once)");
+    throw Error("fusion: initialize_from_ips is set but the dataset has no valid IPS fix or range");
   }
 
   derive_process_noise(ms, cfg, run);
