@@ -16,38 +16,37 @@ using S = PlanarState;
 
 struct RangeObs {
   int segment = 0;
-  int beacon = 0;
-  double r = 0.0;            ///< The range as the filter saw it, m.
-  Eigen::Vector3d p_hedge;   ///< Where the smoothed trajectory puts the mobile beacon, m.
+  SmoothedRange range;
 };
 
-std::vector<RangeObs> observations(const Dataset& d, const std::vector<Measurement>& ms, const FusionRun& run,
-                                   double segment_s) {
+}  // namespace
+
+std::vector<SmoothedRange> smoothed_ranges(const Dataset& d, const std::vector<Measurement>& ms, const FusionRun& run) {
   std::map<int, int> index_of;
   for (std::size_t i = 0; i < d.calibration.beacons.size(); ++i) index_of[d.calibration.beacons[i].address] = static_cast<int>(i);
   std::vector<double> times;
   times.reserve(run.smoothed.size());
   for (const FusedSample& s : run.smoothed) times.push_back(s.t);
-  std::vector<RangeObs> out;
+  std::vector<SmoothedRange> out;
   for (const Measurement& m : ms) {
     if (m.kind != MeasKind::kRange) continue;
     const auto b = index_of.find(m.channel);
     if (b == index_of.end() || d.calibration.beacons[b->second].p_in_map != m.anchor) continue;  // Its own anchor.
     const auto it = std::lower_bound(times.begin(), times.end(), m.t);
-    if (it == times.end() || *it != m.t) continue;
+    if (it == times.end() || *it != m.t) continue;  // Before the start: the filter skipped it.
     const PlanarVec& x = run.smoothed[static_cast<std::size_t>(it - times.begin())].x;
     const Eigen::Vector2d lever = rotate2(x[S::kYaw], m.lever.head<2>());
-    out.push_back({static_cast<int>((m.t - run.t_init) / segment_s), b->second, m.z[0],
-                   Eigen::Vector3d(x[S::kX] + lever.x(), x[S::kY] + lever.y(), m.lever.z())});
+    out.push_back({m.t, b->second, m.z[0], Eigen::Vector3d(x[S::kX] + lever.x(), x[S::kY] + lever.y(), m.lever.z())});
   }
   return out;
 }
 
-}  // namespace
-
 BeaconRefinement refine_beacons(const Dataset& d, const std::vector<Measurement>& ms, const FusionRun& run,
                                 double range_noise_m, const BeaconRefinementOptions& opt) {
-  const std::vector<RangeObs> obs = observations(d, ms, run, opt.segment_s);
+  std::vector<RangeObs> obs;
+  for (const SmoothedRange& r : smoothed_ranges(d, ms, run)) {
+    obs.push_back({static_cast<int>((r.t - run.t_init) / opt.segment_s), r});
+  }
   const int nb = static_cast<int>(d.calibration.beacons.size());
   if (obs.size() < 50 || nb == 0) throw Error("beacon refinement: fewer than 50 ranges to calibration.yaml's beacons");
   int nseg = 0;
@@ -56,7 +55,7 @@ BeaconRefinement refine_beacons(const Dataset& d, const std::vector<Measurement>
   std::vector<Eigen::Vector2d> centroid(nseg, Eigen::Vector2d::Zero());
   std::vector<int> count(nseg, 0);
   for (const RangeObs& o : obs) {
-    centroid[o.segment] += o.p_hedge.head<2>();
+    centroid[o.segment] += o.range.p_hedge.head<2>();
     ++count[o.segment];
   }
   for (int k = 0; k < nseg; ++k)
@@ -70,12 +69,12 @@ BeaconRefinement refine_beacons(const Dataset& d, const std::vector<Measurement>
   BeaconRefinement res;
   auto residual = [&](const RangeObs& o, Eigen::Vector3d& u, Eigen::Vector2d& q, Eigen::Vector3d& dk) {
     dk = th.segment<3>(3 * o.segment);
-    q = o.p_hedge.head<2>() - centroid[o.segment];
+    q = o.range.p_hedge.head<2>() - centroid[o.segment];
     const Eigen::Vector2d p = centroid[o.segment] + rotate2(dk.z(), q) + dk.head<2>();
-    const Eigen::Vector3d v = Eigen::Vector3d(p.x(), p.y(), o.p_hedge.z()) - th.segment<3>(3 * nseg + 3 * o.beacon);
+    const Eigen::Vector3d v = Eigen::Vector3d(p.x(), p.y(), o.range.p_hedge.z()) - th.segment<3>(3 * nseg + 3 * o.range.beacon);
     const double dist = std::max(v.norm(), 1e-9);
     u = v / dist;
-    return dist - o.r;
+    return dist - o.range.r;
   };
   auto rms = [&] {
     double sum = 0.0;
@@ -104,7 +103,7 @@ BeaconRefinement refine_beacons(const Dataset& d, const std::vector<Measurement>
       const Eigen::Vector2d dq = rotate2(dk.z() + kPi / 2, q);  // d(R(yaw) q)/dyaw.
       Eigen::Matrix<double, 6, 1> J;
       J << u.x(), u.y(), u.head<2>().dot(dq), -u;
-      const int s = 3 * o.segment, b = 3 * nseg + 3 * o.beacon;
+      const int s = 3 * o.segment, b = 3 * nseg + 3 * o.range.beacon;
       const int idx[6] = {s, s + 1, s + 2, b, b + 1, b + 2};
       for (int a = 0; a < 6; ++a) {
         g[idx[a]] += w * J[a] * e;

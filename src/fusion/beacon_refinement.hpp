@@ -15,6 +15,20 @@
 
 namespace fusionmap::fusion {
 
+/// A range to one of calibration.yaml's beacons, as the filter saw it (the range scale applied),
+/// and where the smoothed trajectory puts the mobile beacon at its time.
+struct SmoothedRange {
+  double t = 0.0;
+  int beacon = 0;            ///< Index into d.calibration.beacons.
+  double r = 0.0;            ///< m.
+  Eigen::Vector3d p_hedge = Eigen::Vector3d::Zero();  ///< m, in the map.
+};
+
+/// The ranges of `ms` (make_measurements of `d`) to calibration.yaml's beacons, matched to `run`,
+/// a fusion with an output at every measurement in time order and the smoothed trajectory. Rows
+/// with their own anchors, and ranges before the start, are left out.
+std::vector<SmoothedRange> smoothed_ranges(const Dataset& d, const std::vector<Measurement>& ms, const FusionRun& run);
+
 struct BeaconRefinementOptions {
   double segment_s = 6.0;          ///< Length of each rigid trajectory segment, s.
   double survey_std_m = 0.01;      ///< Prior std of each surveyed beacon coordinate, m.

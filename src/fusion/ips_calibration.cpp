@@ -13,35 +13,17 @@ namespace fusionmap::fusion {
 
 namespace {
 
-using S = PlanarState;
-
 /// One range, as measured (before any scale), and the distance the smoothed trajectory gives.
 struct RangeObs {
   double measured = 0.0;
   double distance = 0.0;
 };
 
-/// The ranges of `d` to calibration.yaml's beacons against the smoothed trajectory of a run that
-/// output every measurement in time order.
 std::vector<RangeObs> observations(const Dataset& d, const FusionConfig& cfg, const FusionRun& run) {
-  std::map<int, Eigen::Vector3d> beacons;
-  for (const Beacon& b : d.calibration.beacons) beacons[b.address] = b.p_in_map;
   PreprocessReport rep;
-  const std::vector<Measurement> ms = make_measurements(d, cfg, rep);
-  std::vector<double> times;
-  times.reserve(run.smoothed.size());
-  for (const FusedSample& s : run.smoothed) times.push_back(s.t);
   std::vector<RangeObs> out;
-  for (const Measurement& m : ms) {
-    if (m.kind != MeasKind::kRange) continue;
-    const auto b = beacons.find(m.channel);
-    if (b == beacons.end() || b->second != m.anchor) continue;  // A row with its own anchor.
-    const auto it = std::lower_bound(times.begin(), times.end(), m.t);
-    if (it == times.end() || *it != m.t) continue;  // Before the start: the filter skipped it.
-    const PlanarVec& x = run.smoothed[static_cast<std::size_t>(it - times.begin())].x;
-    const Eigen::Vector2d lever = rotate2(x[S::kYaw], m.lever.head<2>());
-    const Eigen::Vector3d p_hedge(x[S::kX] + lever.x(), x[S::kY] + lever.y(), m.lever.z());
-    out.push_back({m.z[0] * d.calibration.ips_range_scale, (p_hedge - m.anchor).norm()});
+  for (const SmoothedRange& r : smoothed_ranges(d, make_measurements(d, cfg, rep), run)) {
+    out.push_back({r.r * d.calibration.ips_range_scale, (r.p_hedge - d.calibration.beacons[r.beacon].p_in_map).norm()});
   }
   return out;
 }
