@@ -231,17 +231,9 @@ TEST(LibRsf, TheImportedRecordingFusesWithRangesAndWheelSpeeds) {
   EXPECT_TRUE(s.wheels);
   EXPECT_FALSE(s.gyro);
   EXPECT_FALSE(s.accel);
-  std::string refused;
-  fusion::FusionRun run;
-  try {
-    run = fusion::run_fusion(d, cfg);
-  } catch (const Error& e) {
-    refused = e.what();
-  }
-  if (!refused.empty()) {
-    std::printf("fuse refused the imported recording: %s\n", refused.c_str());
-    return;
-  }
+  // One range per stamp: the start multilaterates a window of them (fusion/start_fix.hpp).
+  const fusion::FusionRun run = fusion::run_fusion(d, cfg);
+  EXPECT_NE(run.start.find("ranges to 4 anchors"), std::string::npos) << run.start;
   std::printf("fused %ld measurements into %zu poses\n", run.measurements, run.filtered.size());
   for (const auto& st : run.stats) {
     if (st.accepted + st.rejected_gate + st.rejected_other > 0) {
