@@ -19,6 +19,16 @@ namespace fs = std::filesystem;
 
 namespace {
 
+/// A field as an error message shows it: at most 32 characters, anything unprintable as '?' (a
+/// binary file's bytes would otherwise go to the terminal).
+std::string shown(std::string_view v) {
+  std::string out(v.substr(0, 32));
+  for (char& c : out)
+    if (static_cast<unsigned char>(c) < 0x20 || static_cast<unsigned char>(c) > 0x7e) c = '?';
+  return v.size() > 32 ? out + "..." : out;
+}
+
+
 /// The columns of each line type, the type first (the names used in error messages).
 const std::vector<std::string> kRangeFields{"type", "t_s", "range_m", "variance_m2", "anchor_x_m", "anchor_y_m", "anchor_id", "snr"};
 // The wheel columns as libRSF's own OdometryFactor2DDifferential reads them (its readme names the
@@ -62,8 +72,8 @@ class LineParser {
     const char* e = s.data() + s.size();
     if (b != e && *b == '+') ++b;
     const auto res = std::from_chars(b, e, v);
-    if (b == e || res.ec != std::errc() || res.ptr != e) throw error(k, fmt::format("'{}' is not a number", s));
-    if (!std::isfinite(v)) throw error(k, fmt::format("'{}' is not finite (NaN or Inf)", s));
+    if (b == e || res.ec != std::errc() || res.ptr != e) throw error(k, fmt::format("'{}' is not a number", shown(s)));
+    if (!std::isfinite(v)) throw error(k, fmt::format("'{}' is not finite (NaN or Inf)", shown(s)));
     return v;
   }
 
@@ -72,7 +82,7 @@ class LineParser {
     int v = 0;
     const auto res = std::from_chars(s.data(), s.data() + s.size(), v);
     if (s.empty() || res.ec != std::errc() || res.ptr != s.data() + s.size()) {
-      throw error(k, fmt::format("'{}' is not an integer", s));
+      throw error(k, fmt::format("'{}' is not an integer", shown(s)));
     }
     return v;
   }
@@ -184,7 +194,7 @@ RsfRecording read_librsf(const std::string& path) {
       rec.points.push_back(pt);
     } else {
       throw ParseError(path, line, "type",
-                       fmt::format("unknown measurement type '{}' (expected range2, odom2diff or point2)", f[0]));
+                       fmt::format("unknown measurement type '{}' (expected range2, odom2diff or point2)", shown(f[0])));
     }
   }
   if (in.bad()) throw Error(fmt::format("{}: read failed", path));

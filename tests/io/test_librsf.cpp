@@ -187,6 +187,17 @@ TEST(LibRsf, MalformedLinesNameTheFileAndLine) {
   EXPECT_EQ(parse_error(dir, "range2 0.1 2.0 0.01 -0.02 -0.01 105 0 \r\nodom2diff\t0.1 0 0 0 0.0785 1e-4 1e-4 1e-4\r\n\n"), "");
 }
 
+TEST(LibRsf, ABinaryFileIsRefusedWithoutEchoingItsBytes) {
+  TempDir tmp;
+  std::string bytes(200, '\0');
+  for (std::size_t i = 0; i < bytes.size(); ++i) bytes[i] = static_cast<char>((i * 37 + 11) % 256);
+  write_file(tmp.file("bin.txt"), bytes);
+  const std::string msg = error_of<ParseError>([&] { read_librsf(tmp.file("bin.txt")); });
+  EXPECT_NE(msg.find("bin.txt:1"), std::string::npos) << msg;
+  for (char c : msg) EXPECT_TRUE(c >= 0x20 && c <= 0x7e) << "unprintable byte in: " << msg;
+  EXPECT_LT(msg.size(), 200u + tmp.file("bin.txt").size());
+}
+
 TEST(LibRsf, TheTruthComesOnce) {
   TempDir dir;
   write_file(dir.file("in.txt"), std::string(kRange) + kOdom + "point2 0.1 1 2 0 0 0 0\n");
