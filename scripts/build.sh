@@ -12,7 +12,12 @@ if [ "$ros" = AUTO ]; then
 fi
 # The benchmarks: FUSIONMAP_BENCH=OFF leaves them out (test.sh does: no test needs them).
 bench="${FUSIONMAP_BENCH:-ON}"
-cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DFUSIONMAP_BUILD_TESTS=ON -DFUSIONMAP_BUILD_BENCH="$bench" \
+# Ninja when installed (scripts/setup.sh installs it): it starts a target's files as soon as their
+# headers exist, where make waits for every library the target links. A build/ that make
+# configured stays with make (CMake cannot switch a build folder's generator).
+gen=()
+if [ ! -f build/CMakeCache.txt ] && command -v ninja > /dev/null; then gen=(-G Ninja); fi
+cmake "${gen[@]}" -S . -B build -DCMAKE_BUILD_TYPE=Release -DFUSIONMAP_BUILD_TESTS=ON -DFUSIONMAP_BUILD_BENCH="$bench" \
   -DFUSIONMAP_ROS="$ros" > build.log 2>&1 \
   || { cat build.log; exit 1; }
 cmake --build build -j "$JOBS" "$@" >> build.log 2>&1 || { tail -50 build.log; exit 1; }

@@ -17,7 +17,9 @@ if [ $# -gt 0 ]; then TARGETS=("$@"); fi
 TYPE="${FUZZ_BUILD_TYPE:-RelWithDebInfo}"
 B=build-fuzz
 if [ "$TYPE" != RelWithDebInfo ]; then B="build-fuzz-$TYPE"; fi
-cmake -S . -B "$B" -DCMAKE_BUILD_TYPE="$TYPE" -DCMAKE_CXX_COMPILER=clang++ -DFUSIONMAP_FUZZ=ON \
+gen=()
+if [ ! -f "$B/CMakeCache.txt" ] && command -v ninja > /dev/null; then gen=(-G Ninja); fi
+cmake "${gen[@]}" -S . -B "$B" -DCMAKE_BUILD_TYPE="$TYPE" -DCMAKE_CXX_COMPILER=clang++ -DFUSIONMAP_FUZZ=ON \
   -DFUSIONMAP_BUILD_TESTS=OFF -DFUSIONMAP_BUILD_BENCH=OFF > "$B.log" 2>&1 || { cat "$B.log"; exit 1; }
 extra=()
 for t in "${TARGETS[@]}"; do if [ "$t" = fuzz_bag ]; then extra=(make_bag_seeds); fi; done

@@ -97,6 +97,9 @@ add_library(fusionmap_fusion STATIC
   fusion/yaw_acceleration.cpp
   fusion/wheel_odometry.cpp)
 target_link_libraries(fusionmap_fusion PUBLIC fusionmap_io)
+# The filter core is the longest file to compile (both motion models' fixed-size instances): on
+# its own it compiles beside the other batches instead of lengthening one.
+set_source_files_properties(fusion/ekf.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 # The filter's inner kernels also get an AVX2 + FMA build, chosen at run time when the CPU has
 # it (fusion/simd_kernels.hpp). Only that file is compiled for AVX2.
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64" AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")

@@ -32,6 +32,8 @@ fusionmap_test(test_eval eval/test_align.cpp eval/test_metrics.cpp eval/test_rel
 fusionmap_test(test_report eval/test_report.cpp)
 target_link_libraries(test_report PRIVATE PNG::PNG)
 fusionmap_test(test_fusion_models fusion/test_jacobians.cpp fusion/test_ekf.cpp fusion/test_ekf_robustness.cpp fusion/test_rl_reference.cpp)
+# The longest test file to compile: on its own, beside the other batches (unity builds).
+set_source_files_properties(fusion/test_ekf.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 # The speed benchmark's robot_localization reference is checked against our filter.
 target_include_directories(test_fusion_models PRIVATE ${FUSIONMAP_SOURCE_DIR}/bench)
 fusionmap_test(test_fusion_engine fusion/test_engine.cpp fusion/test_engine_edges.cpp fusion/test_config.cpp)

@@ -1,10 +1,14 @@
 #pragma once
 // Helpers shared by the tests: temporary directories and small files.
+#include <unistd.h>
+
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <random>
 #include <string>
-#include <unistd.h>
+
+#include "core/error.hpp"
 
 namespace fusionmap::test {
 
@@ -45,5 +49,20 @@ std::string error_of(F&& f) {
   }
   return "";
 }
+
+/// Runs f and returns the message of the fusionmap::Error it throws ("(no error)" if none).
+inline std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+#ifdef FUSIONMAP_TEST_DATA_DIR
+/// robot_localization's test2.bag (a real Jackal), carried in tests/data.
+inline const std::string kTest2Bag = std::string(FUSIONMAP_TEST_DATA_DIR) + "/robot_localization/test2.bag";
+#endif
 
 }  // namespace fusionmap::test

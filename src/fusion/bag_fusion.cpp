@@ -16,7 +16,7 @@ namespace fusionmap::fusion {
 
 namespace {
 
-using S = Full3DState;
+using S3 = Full3DState;
 
 void read_source(YamlReader r, BagSource& s, SourceKind kind) {
   r.require("topic", s.topic);
@@ -201,7 +201,7 @@ BagFusionRun fuse_bag(const Bag& bag, const BagFusionConfig& cfg) {
     Vec<15> x;
     Mat<15> P;
     engine->estimate_at(t, x, P);
-    run.filtered.push_back({t, x.segment<3>(S::kX), quat_from_rpy(x[S::kRoll], x[S::kPitch], x[S::kYaw])});
+    run.filtered.push_back({t, x.segment<3>(S3::kX), quat_from_rpy(x[S3::kRoll], x[S3::kPitch], x[S3::kYaw])});
     std::string detail;
     const HealthIssue row = monitor.state_issue<Full3DState>(x, P, detail);
     if (monitor.healthy() && row != HealthIssue::kNone) {

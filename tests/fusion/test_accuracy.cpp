@@ -13,14 +13,14 @@ namespace fusionmap::fusion {
 using namespace fusionmap::test;
 
 namespace {
-constexpr int kSeeds = 5;
+constexpr int kAccuracySeeds = 5;
 }
 
 // Paper Sec. III-A: error std at rest over 60 s <= 5 mm on each axis. Measured 1.3-4.3 mm on the
 // default simulation (1.4-2.5 mm before its systematic errors and host delays): the paper's
 // target is the tighter guard here.
 TEST(Accuracy, ErrorStdAtRestBelow5mm) {
-  for (int seed = 1; seed <= kSeeds; ++seed) {
+  for (int seed = 1; seed <= kAccuracySeeds; ++seed) {
     const FusedResult r = simulate_and_fuse(builtin("stationary"), seed);
     Eigen::Vector2d s = Eigen::Vector2d::Zero(), s2 = Eigen::Vector2d::Zero();
     for (const auto& e : r.ate.error_vectors_m) {
@@ -44,21 +44,21 @@ struct PaperFigures {
   int unhealthy = 0;  ///< Runs with a health failure (fusion/health.hpp): none on these scenarios.
 };
 
-/// The paper table's figures for one scenario over kSeeds seeds, printed.
+/// The paper table's figures for one scenario over kAccuracySeeds seeds, printed.
 PaperFigures paper_figures(const char* label, const Scenario& sc) {
   PaperFigures f;
-  for (int seed = 1; seed <= kSeeds; ++seed) {
+  for (int seed = 1; seed <= kAccuracySeeds; ++seed) {
     RunOptions ro;
     ro.smooth = true;
     const FusedResult r = simulate_and_fuse(sc, seed, default_fusion_config(), ro);
     const Trajectory& gt = r.sim.dataset.groundtruth;
-    f.fused += r.ate.translation_m.mean / kSeeds;
-    f.raw += ate_of(gt, raw_ips_trajectory(r.sim)).translation_m.mean / kSeeds;
-    f.smooth += ate_of(gt, to_trajectory(r.run.smoothed)).translation_m.mean / kSeeds;
+    f.fused += r.ate.translation_m.mean / kAccuracySeeds;
+    f.raw += ate_of(gt, raw_ips_trajectory(r.sim)).translation_m.mean / kAccuracySeeds;
+    f.smooth += ate_of(gt, to_trajectory(r.run.smoothed)).translation_m.mean / kAccuracySeeds;
     const HeadingFigures h = heading_figures(r);
-    f.yaw_rmse_deg += h.yaw_rmse_deg / kSeeds;
+    f.yaw_rmse_deg += h.yaw_rmse_deg / kAccuracySeeds;
     f.yaw_max_deg = std::max(f.yaw_max_deg, h.yaw_max_deg);
-    f.t_heading_s += h.t_std_below_2deg / kSeeds;
+    f.t_heading_s += h.t_std_below_2deg / kAccuracySeeds;
     f.never_acquired += h.t_std_below_2deg < 0;
     f.unhealthy += !r.run.health.ok();
   }
@@ -118,9 +118,9 @@ Scenario systematic_only(Scenario sc) {
 /// Mean raw-IPS ATE over the seeds.
 double raw_ips_ate(const Scenario& sc) {
   double ate = 0.0;
-  for (int seed = 1; seed <= kSeeds; ++seed) {
+  for (int seed = 1; seed <= kAccuracySeeds; ++seed) {
     const SimulationResult sim = simulate(sc, seed);
-    ate += ate_of(sim.dataset.groundtruth, raw_ips_trajectory(sim)).translation_m.mean / kSeeds;
+    ate += ate_of(sim.dataset.groundtruth, raw_ips_trajectory(sim)).translation_m.mean / kAccuracySeeds;
   }
   return ate;
 }
@@ -139,7 +139,7 @@ TEST(Accuracy, IpsSystematicErrorsSetAFloorAboveTheGoal) {
   survey.ips.temperature_offset_c = 0.0;
   const double floor = raw_ips_ate(systematic_only(sc)), floor_t = raw_ips_ate(temperature), floor_s = raw_ips_ate(survey);
   double fused = 0.0;
-  for (int seed = 1; seed <= kSeeds; ++seed) fused += simulate_and_fuse(sc, seed).ate.translation_m.mean / kSeeds;
+  for (int seed = 1; seed <= kAccuracySeeds; ++seed) fused += simulate_and_fuse(sc, seed).ate.translation_m.mean / kAccuracySeeds;
   const double raw = raw_ips_ate(sc);
   std::printf("noise-free IPS with the default's static errors: ATE %.2f mm (temperature alone %.2f, survey alone %.2f); "
               "fused %.2f mm, raw IPS %.2f mm\n",
@@ -198,7 +198,7 @@ TEST(Accuracy, ReconvergesAfterIpsOutage) {
     }
     return std::sqrt(s / n);
   };
-  for (int seed = 1; seed <= kSeeds; ++seed) {
+  for (int seed = 1; seed <= kAccuracySeeds; ++seed) {
     const Scenario with = builtin("ips_outage");
     Scenario without = with;
     without.ips.outages.clear();
@@ -222,7 +222,7 @@ TEST(Accuracy, ReconvergesAfterIpsOutage) {
 // With a large gyro z bias and no rest calibration, estimating the bias state lowers the yaw error.
 TEST(Accuracy, GyroBiasStateHelps) {
   double yaw_with = 0, yaw_without = 0, ate_with = 0, ate_without = 0;
-  for (int seed = 1; seed <= kSeeds; ++seed) {
+  for (int seed = 1; seed <= kAccuracySeeds; ++seed) {
     // Without the systematic errors and the unknown start heading, which would hide the bias' effect.
     Scenario sc = without_systematic_errors(builtin("paper_v015_w039"));
     sc.imu.gyro_bias = Eigen::Vector3d(0.0, -0.01, 0.0);  // +0.01 rad/s about base z (0.57 deg/s).
@@ -231,10 +231,10 @@ TEST(Accuracy, GyroBiasStateHelps) {
     const FusedResult with = simulate_and_fuse(sc, seed, cfg);
     cfg.estimate_gyro_bias = false;
     const FusedResult without = simulate_and_fuse(sc, seed, cfg);
-    yaw_with += with.ate.rotation_deg.rmse / kSeeds;
-    yaw_without += without.ate.rotation_deg.rmse / kSeeds;
-    ate_with += with.ate.translation_m.mean / kSeeds;
-    ate_without += without.ate.translation_m.mean / kSeeds;
+    yaw_with += with.ate.rotation_deg.rmse / kAccuracySeeds;
+    yaw_without += without.ate.rotation_deg.rmse / kAccuracySeeds;
+    ate_with += with.ate.translation_m.mean / kAccuracySeeds;
+    ate_without += without.ate.translation_m.mean / kAccuracySeeds;
   }
   std::printf("gyro bias 0.01 rad/s: yaw rmse %.2f deg with bias state, %.2f deg without; ATE %.2f vs %.2f mm\n",
               yaw_with, yaw_without, ate_with * 1e3, ate_without * 1e3);
@@ -248,15 +248,15 @@ TEST(Accuracy, GyroBiasStateHelps) {
 // coefficient must lower the filter's along-track lead and its ATE at the fastest setting.
 TEST(Accuracy, WheelSlipStateHelps) {
   double ate_with = 0, ate_without = 0, slip = 0;
-  for (int seed = 1; seed <= kSeeds; ++seed) {
+  for (int seed = 1; seed <= kAccuracySeeds; ++seed) {
     const Scenario sc = without_systematic_errors(builtin("paper_v030_w078"));
     FusionConfig cfg = default_fusion_config();
     const FusedResult with = simulate_and_fuse(sc, seed, cfg);
     cfg.estimate_wheel_slip = false;
     const FusedResult without = simulate_and_fuse(sc, seed, cfg);
-    ate_with += with.ate.translation_m.mean / kSeeds;
-    ate_without += without.ate.translation_m.mean / kSeeds;
-    slip += with.run.filtered.back().x[PlanarState::kWheelSlip] / kSeeds;
+    ate_with += with.ate.translation_m.mean / kAccuracySeeds;
+    ate_without += without.ate.translation_m.mean / kAccuracySeeds;
+    slip += with.run.filtered.back().x[PlanarState::kWheelSlip] / kAccuracySeeds;
   }
   std::printf("paper_v030_w078: ATE %.2f mm with the slip state, %.2f mm without; final slip %.4f per rad/s "
               "(simulated %.4f)\n",

@@ -20,7 +20,7 @@ namespace fusionmap::fusion {
 
 namespace {
 
-const std::string kBag = std::string(FUSIONMAP_TEST_DATA_DIR) + "/robot_localization/test2.bag";
+using test::kTest2Bag;
 const std::string kImuTopic = "/imu/data";
 
 Eigen::Isometry3d mount() {
@@ -32,7 +32,7 @@ Eigen::Isometry3d mount() {
 
 /// test2.bag with its IMU as one mounted at T would read it, optionally with /tf_static edges.
 Bag rotated_bag(const Eigen::Isometry3d& T, const std::vector<ros::TransformStamped>& tf_static) {
-  Bag bag = read_bag(kBag);
+  Bag bag = read_bag(kTest2Bag);
   uint32_t imu_conn = 0;
   for (const auto& [id, c] : bag.connections)
     if (c.topic == kImuTopic) imu_conn = id;
@@ -83,7 +83,7 @@ Bag via_file(const Bag& bag) {
 
 TEST(BagExtrinsics, ARotatedImuWithItsTransformLandsWhereTheOriginalDoes) {
   const BagFusionConfig cfg = load_bag_fusion_config(builtin_config_path("robot_localization_test2.yaml"));
-  const BagFusionRun original = fuse_bag(read_bag(kBag), cfg);
+  const BagFusionRun original = fuse_bag(read_bag(kTest2Bag), cfg);
   ASSERT_EQ(original.extrinsics.size(), 2u);
   EXPECT_EQ(original.extrinsics[1].source, "base_link itself");
 

@@ -19,7 +19,7 @@ namespace fusionmap::fusion {
 
 namespace {
 
-const std::string kBag = std::string(FUSIONMAP_TEST_DATA_DIR) + "/robot_localization/test2.bag";
+using test::kTest2Bag;
 const std::string kOdom = "/jackal_velocity_controller/odom";
 
 BagFusionConfig rl_config() { return load_bag_fusion_config(builtin_config_path("robot_localization_test2.yaml")); }
@@ -40,7 +40,7 @@ void insert_sorted(Bag& bag, std::vector<BagMessage> extra) {
 /// test2.bag with its wheel odometry made to over-read speed by 8 %: the drift the absolute
 /// sources must take out.
 Bag biased_bag() {
-  Bag bag = read_bag(kBag);
+  Bag bag = read_bag(kTest2Bag);
   uint32_t odom = 0;
   for (const auto& [id, c] : bag.connections)
     if (c.topic == kOdom) odom = id;
@@ -67,8 +67,8 @@ double final_gap(const Trajectory& truth, const BagFusionRun& run) {
 }  // namespace
 
 TEST(BagSources, TwistMessagesFuseLikeTheOdometryTheyCameFrom) {
-  const BagFusionRun original = fuse_bag(read_bag(kBag), rl_config());
-  Bag bag = read_bag(kBag);
+  const BagFusionRun original = fuse_bag(read_bag(kTest2Bag), rl_config());
+  Bag bag = read_bag(kTest2Bag);
   const uint32_t twist = add_connection(bag, "/wheel_twist", "geometry_msgs/TwistWithCovarianceStamped");
   std::vector<BagMessage> extra;
   for (const BagMessage* m : bag.on_topic(kOdom)) {
@@ -97,7 +97,7 @@ TEST(BagSources, TwistMessagesFuseLikeTheOdometryTheyCameFrom) {
 }
 
 TEST(BagSources, HedgehogFixesAndRangesPullABiasedRunBackOntoTheTrack) {
-  const Trajectory truth = fuse_bag(read_bag(kBag), rl_config()).filtered;
+  const Trajectory truth = fuse_bag(read_bag(kTest2Bag), rl_config()).filtered;
   const BagFusionRun biased = fuse_bag(biased_bag(), rl_config());
   const double gap_biased = final_gap(truth, biased);
 
@@ -184,7 +184,7 @@ TEST(BagSources, HedgehogFixesAndRangesPullABiasedRunBackOntoTheTrack) {
 }
 
 TEST(BagSources, AHedgehogMessageOfAnotherLayoutIsRefused) {
-  Bag bag = read_bag(kBag);
+  Bag bag = read_bag(kTest2Bag);
   const uint32_t hedge = add_connection(bag, "/hedge_pos_ang", "marvelmind_nav/hedge_pos_ang",
                                         "uint8 address\nint32 timestamp_ms\nfloat64 x_m\n");
   ros::HedgePos h;

@@ -13,7 +13,7 @@ namespace fusionmap::fusion {
 
 namespace {
 
-const std::string kBag = std::string(FUSIONMAP_TEST_DATA_DIR) + "/robot_localization/test2.bag";
+using test::kTest2Bag;
 
 struct Arrival {
   double t;               ///< When it arrives, s.
@@ -46,7 +46,7 @@ void play(const Bag& bag, BagFusionStream& s, const std::vector<Arrival>& in) {
 
 TEST(BagStream, AnyArrivalOrderWithinTheHistoryEndsWhereFuseBagDoes) {
   const BagFusionConfig cfg = load_bag_fusion_config(builtin_config_path("robot_localization_test2.yaml"));
-  const Bag bag = read_bag(kBag);
+  const Bag bag = read_bag(kTest2Bag);
   const BagFusionRun batch = fuse_bag(bag, cfg);
   for (uint32_t seed : {1u, 2u, 3u}) {
     BagFusionStream s(cfg);
@@ -73,7 +73,7 @@ TEST(BagStream, AnyArrivalOrderWithinTheHistoryEndsWhereFuseBagDoes) {
 TEST(BagStream, ArrivalsLaterThanTheHistoryAreCountedTooOld) {
   BagFusionConfig cfg = load_bag_fusion_config(builtin_config_path("robot_localization_test2.yaml"));
   cfg.history_length = 0.1;
-  const Bag bag = read_bag(kBag);
+  const Bag bag = read_bag(kTest2Bag);
   BagFusionStream s(cfg);
   // Every tenth message 0.5 s late: beyond the 0.1 s the history keeps.
   int n = 0;
@@ -91,7 +91,7 @@ TEST(BagStream, ArrivalsLaterThanTheHistoryAreCountedTooOld) {
 
 TEST(BagStream, AShortInputStartsTheFilterAtItsEnd) {
   const BagFusionConfig cfg = load_bag_fusion_config(builtin_config_path("robot_localization_test2.yaml"));
-  const Bag bag = read_bag(kBag);
+  const Bag bag = read_bag(kTest2Bag);
   BagFusionStream s(cfg);
   const BagMessage* m = bag.on_topic("/imu/data").front();
   const BagConnection& c = bag.connections.at(m->connection);

@@ -21,7 +21,7 @@ using namespace fusionmap::test;
 
 namespace {
 
-constexpr int kRuns = 50;
+constexpr int kConsistencyRuns = 50;
 
 /// Two-sided 95 % interval of chi-square(dof) / runs, by the Wilson-Hilferty approximation.
 std::pair<double, double> chi2_bounds(double dof, double runs) {
@@ -127,7 +127,7 @@ Consistency monte_carlo(const std::string& scenario, bool matched_models, bool s
   Consistency c;
   c.nis.resize(kSensorCount);
   c.nis_dim.assign(kSensorCount, 0);
-  for (int run = 0; run < kRuns; ++run) {
+  for (int run = 0; run < kConsistencyRuns; ++run) {
     const Scenario sc = matched_models ? matched(scenario, 1000 + run) : builtin(scenario);
     const FusionConfig cfg = matched_models ? matched_config(sc, 1000 + run) : [] {
       FusionConfig f = default_fusion_config();
@@ -153,16 +153,16 @@ Consistency monte_carlo(const std::string& scenario, bool matched_models, bool s
     for (std::size_t k = 0; k < epochs && k < c.nees.size(); ++k) {
       const FusedSample& f = r.run.filtered[k];
       const Eigen::Vector3d e = pose_error(f, gt);
-      c.nees[k] += pose_nees(f, e) / kRuns;
+      c.nees[k] += pose_nees(f, e) / kConsistencyRuns;
       if (!smooth) continue;
       const FusedSample& sm = r.run.smoothed[k];
       const Eigen::Vector3d es = pose_error(sm, gt);
-      c.nees_smoothed[k] += pose_nees(sm, es) / kRuns;
+      c.nees_smoothed[k] += pose_nees(sm, es) / kConsistencyRuns;
       if (k > 0) {
-        c.nees_relative[k] += relative_nees(r.run.filtered[k - 1], f, gt) / kRuns;
-        c.nees_relative_smoothed[k] += relative_nees(r.run.smoothed[k - 1], sm, gt) / kRuns;
+        c.nees_relative[k] += relative_nees(r.run.filtered[k - 1], f, gt) / kConsistencyRuns;
+        c.nees_relative_smoothed[k] += relative_nees(r.run.smoothed[k - 1], sm, gt) / kConsistencyRuns;
       }
-      const double n = static_cast<double>(kRuns * c.nees.size());
+      const double n = static_cast<double>(kConsistencyRuns * c.nees.size());
       c.error_filter += e.head<2>().norm() / n;
       c.error_smoother += es.head<2>().norm() / n;
       c.std_filter += std::sqrt(f.P(0, 0) + f.P(1, 1)) / n;
@@ -172,7 +172,7 @@ Consistency monte_carlo(const std::string& scenario, bool matched_models, bool s
       const auto& d = r.run.decisions[sensor];
       if (c.nis[sensor].empty()) c.nis[sensor].assign(d.size(), 0.0);
       for (std::size_t k = 0; k < d.size() && k < c.nis[sensor].size(); ++k) {
-        c.nis[sensor][k] += d[k].nis / kRuns;
+        c.nis[sensor][k] += d[k].nis / kConsistencyRuns;
         if (d[k].dim > 0) c.nis_dim[sensor] = d[k].dim;
       }
     }
@@ -197,7 +197,7 @@ double mean_of(const std::vector<double>& v, std::size_t skip) {
 TEST(Consistency, PoseNeesAndSensorNisOnMatchedModels) {
   for (const char* name : {"paper_v030_w078", "stationary"}) {
     const Consistency c = monte_carlo(name, true);
-    const auto [lo, hi] = chi2_bounds(3.0 * kRuns, kRuns);
+    const auto [lo, hi] = chi2_bounds(3.0 * kConsistencyRuns, kConsistencyRuns);
     const std::size_t skip = 20;  // 2 s of initial convergence.
     const double inside = fraction_inside(c.nees, lo, hi, skip);
     const double mean = mean_of(c.nees, skip);
@@ -211,7 +211,7 @@ TEST(Consistency, PoseNeesAndSensorNisOnMatchedModels) {
     EXPECT_LT(mean, hi) << name;
     for (int s = 0; s < kSensorCount; ++s) {
       if (c.nis[s].empty()) continue;
-      const auto [nlo, nhi] = chi2_bounds(c.nis_dim[s] * kRuns, kRuns);
+      const auto [nlo, nhi] = chi2_bounds(c.nis_dim[s] * kConsistencyRuns, kConsistencyRuns);
       const double nin = fraction_inside(c.nis[s], nlo, nhi, c.nis[s].size() / 30);
       const double nmean = mean_of(c.nis[s], c.nis[s].size() / 30);
       std::printf("  NIS %-9s dim %d mean %.2f band [%.2f, %.2f], %.0f %% inside\n", kPlanarSensorNames[s].c_str(),
@@ -246,7 +246,7 @@ TEST(Consistency, PoseNeesAndSensorNisOnMatchedModels) {
 // The ratio of the covariances' position stds, next to the measured error ratio, is printed.
 TEST(Consistency, SmootherConsistentOnMatchedModels) {
   const Consistency c = monte_carlo("paper_v030_w078", true, true);
-  const auto [lo, hi] = chi2_bounds(3.0 * kRuns, kRuns);
+  const auto [lo, hi] = chi2_bounds(3.0 * kConsistencyRuns, kConsistencyRuns);
   const std::size_t skip = 20;
   const double inside = fraction_inside(c.nees_smoothed, lo, hi, skip);
   const double mean = mean_of(c.nees_smoothed, skip);
@@ -282,7 +282,7 @@ TEST(Consistency, SmootherConsistentOnMatchedModels) {
 // Measured: NEES mean 12.6 against the band's 3.72 (2.8 before the systematic errors).
 TEST(Consistency, ReportsDefaultScenarioNees) {
   const Consistency c = monte_carlo("paper_v030_w078", false);
-  const auto [lo, hi] = chi2_bounds(3.0 * kRuns, kRuns);
+  const auto [lo, hi] = chi2_bounds(3.0 * kConsistencyRuns, kConsistencyRuns);
   std::printf("default scenario and config: pose NEES mean %.2f, %.0f %% of epochs in [%.2f, %.2f]\n", mean_of(c.nees, 20),
               100 * fraction_inside(c.nees, lo, hi, 20), lo, hi);
   EXPECT_LT(mean_of(c.nees, 20), 19.0) << "more overconfident than measured (12.6)";

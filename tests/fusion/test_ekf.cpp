@@ -40,7 +40,7 @@ Measurement ips(double t, double x, double y, double var = 4e-4) {
 bool symmetric_pd(const Mat<PlanarState::kDim>& P) {
   // Exactly symmetric: the correction ends with symmetrize().
   if ((P - P.transpose()).cwiseAbs().maxCoeff() != 0.0) return false;
-  return Eigen::SelfAdjointEigenSolver<Mat<PlanarState::kDim>>(P).eigenvalues().minCoeff() > 0;
+  return Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(Eigen::MatrixXd(P)).eigenvalues().minCoeff() > 0;
 }
 }  // namespace
 

@@ -25,12 +25,12 @@ constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
 
 template <int N>
 double min_eigenvalue(const Mat<N>& P) {
-  return Eigen::SelfAdjointEigenSolver<Mat<N>>(P).eigenvalues().minCoeff();
+  return Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(Eigen::MatrixXd(P)).eigenvalues().minCoeff();
 }
 
 /// Runs `body` on the portable kernels, then on the AVX2 ones when the CPU has them.
 template <class F>
-void on_both_kernel_paths(F body) {
+void on_each_kernel_path(F body) {
   simd::set_simd_enabled(false);
   body("portable");
   simd::set_simd_enabled(true);
@@ -228,7 +228,7 @@ TEST(EkfRobustness, MeasurementSizeIsCheckedBeforeIndexing) {
 // R's. Written out as P - (K D^T + D K^T) with D = G - K S / 2, the update cancels two numbers of
 // 1e9 and loses R entirely (S = 1e9 + 1e-9 rounds to 1e9), leaving a zero or negative variance.
 TEST(EkfJoseph, KeepsTheMeasurementVarianceUnderExtremeConditioning) {
-  on_both_kernel_paths([](const char* path) {
+  on_each_kernel_path([](const char* path) {
     using S3 = Full3DState;
     Full3D f;
     Mat<15> P = Mat<15>::Identity() * 1e9;
@@ -246,7 +246,7 @@ TEST(EkfJoseph, KeepsTheMeasurementVarianceUnderExtremeConditioning) {
 // and perturbed gains, random P, H and R, both kernel paths and both forms (one step, two steps),
 // compared with the product form in long double. P stays symmetric positive definite every time.
 TEST(EkfJoseph, EqualsTheProductFormForSuboptimalGains) {
-  on_both_kernel_paths([](const char* path) {
+  on_each_kernel_path([](const char* path) {
     Rng rng(17);
     double worst = 0.0;
     for (int trial = 0; trial < 300; ++trial) {

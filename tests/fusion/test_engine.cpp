@@ -3,32 +3,16 @@
 #include <algorithm>
 
 #include "core/rng.hpp"
+#include "engine_test_util.hpp"
 #include "fusion/engine.hpp"
 #include "fusion/preprocess.hpp"
-#include "fusion_test_util.hpp"
 
 namespace fusionmap::fusion {
 
 namespace {
 using Engine = FusionEngine<PlanarMotionModel>;
-
-EngineOptions options(double history = 1.0) {
-  EngineOptions o;
-  o.history_length_s = history;
-  o.sensor_names = kPlanarSensorNames;
-  o.rejection_threshold = {4.0, 6.0, 8.0, 8.0};
-  return o;
-}
-
-std::vector<Measurement> paper_measurements(uint64_t seed) {
-  const SimulationResult sim = simulate(test::builtin("paper_v030_w078"), seed);
-  FusionConfig cfg = default_fusion_config();
-  cfg.finalize();
-  PreprocessReport rep;
-  std::vector<Measurement> ms = make_measurements(sim.dataset, cfg, rep);
-  std::stable_sort(ms.begin(), ms.end(), process_before);
-  return ms;
-}
+using test::engine_options;
+using test::paper_measurements;
 
 void init(Engine& e, const std::vector<Measurement>& ms) {
   FusionConfig cfg = default_fusion_config();
@@ -57,7 +41,7 @@ TEST(Engine, ShuffledArrivalEqualsSortedArrival) {
                    [](const Measurement& a, const Measurement& b) { return a.t_arrival < b.t_arrival; });
   ASSERT_FALSE(std::is_sorted(shuffled.begin(), shuffled.end(), process_before));
 
-  EngineOptions o = options();
+  EngineOptions o = engine_options();
   o.record_decisions = true;
   Engine a(o), b(o);
   init(a, sorted);
@@ -96,7 +80,7 @@ TEST(Engine, ShuffledArrivalEqualsSortedArrival) {
 
 TEST(Engine, TooOldAndDuplicateMeasurementsAreCountedNotApplied) {
   const std::vector<Measurement> ms = paper_measurements(4);
-  Engine e(options(0.5));
+  Engine e(engine_options(0.5));
   init(e, ms);
   std::size_t i = 0;
   for (; ms[i].t < 10.0; ++i) e.push(ms[i]);
@@ -116,7 +100,7 @@ TEST(Engine, TooOldAndDuplicateMeasurementsAreCountedNotApplied) {
 
 TEST(Engine, NanMeasurementIsRejectedAndFilterStaysFinite) {
   const std::vector<Measurement> ms = paper_measurements(5);
-  Engine e(options());
+  Engine e(engine_options());
   init(e, ms);
   for (std::size_t i = 0; i < 2000; ++i) {
     Measurement m = ms[i];
@@ -131,7 +115,7 @@ TEST(Engine, NanMeasurementIsRejectedAndFilterStaysFinite) {
 
 TEST(Engine, EstimateAtDoesNotChangeTheFilter) {
   const std::vector<Measurement> ms = paper_measurements(6);
-  Engine e(options());
+  Engine e(engine_options());
   init(e, ms);
   for (std::size_t i = 0; i < 500; ++i) e.push(ms[i]);
   const Vec<PlanarState::kDim> x = e.ekf().x();

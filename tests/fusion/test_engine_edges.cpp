@@ -6,33 +6,17 @@
 #include <limits>
 
 #include "core/rng.hpp"
+#include "engine_test_util.hpp"
 #include "fusion/engine.hpp"
 #include "fusion/preprocess.hpp"
-#include "fusion_test_util.hpp"
 
 namespace fusionmap::fusion {
 
 namespace {
 using Engine = FusionEngine<PlanarMotionModel>;
+using test::engine_options;
+using test::paper_measurements;
 constexpr double kInf = std::numeric_limits<double>::infinity();
-
-EngineOptions options(double history = 1.0) {
-  EngineOptions o;
-  o.history_length_s = history;
-  o.sensor_names = kPlanarSensorNames;
-  o.rejection_threshold = {4.0, 6.0, 8.0, 8.0};
-  return o;
-}
-
-std::vector<Measurement> paper_measurements(uint64_t seed) {
-  const SimulationResult sim = simulate(test::builtin("paper_v030_w078"), seed);
-  FusionConfig cfg = default_fusion_config();
-  cfg.finalize();
-  PreprocessReport rep;
-  std::vector<Measurement> ms = make_measurements(sim.dataset, cfg, rep);
-  std::stable_sort(ms.begin(), ms.end(), process_before);
-  return ms;
-}
 
 void init(Engine& e, double t0) {
   FusionConfig cfg = default_fusion_config();
@@ -68,7 +52,7 @@ std::size_t last_pruned(const Engine& e, const std::vector<Measurement>& ms) {
 // time kept. It is too old (it is already folded into that state), not applied a second time.
 TEST(EngineEdges, ResentCopyOfTheLastPrunedMeasurementIsTooOld) {
   const std::vector<Measurement> ms = paper_measurements(4);
-  Engine e(options(0.5));
+  Engine e(engine_options(0.5));
   init(e, ms.front().t);
   std::size_t i = 0;
   for (; ms[i].t < 10.0; ++i) e.push(ms[i]);
@@ -86,7 +70,7 @@ TEST(EngineEdges, ResentCopyOfTheLastPrunedMeasurementIsTooOld) {
 // front of it: the duplicate scan looks forwards within the stamp as well as backwards.
 TEST(EngineEdges, DuplicateScanLooksBothWaysWithinTheStamp) {
   const std::vector<Measurement> ms = paper_measurements(4);
-  Engine e(options(0.5));
+  Engine e(engine_options(0.5));
   init(e, ms.front().t);
   std::size_t i = 0;
   for (; ms[i].t < 10.0; ++i) e.push(ms[i]);
@@ -127,7 +111,7 @@ TEST(EngineEdges, LateBeyondTheWindowAndResentCopiesAreRefusedAndCounted) {
   }
   std::stable_sort(arrivals.begin(), arrivals.end(),
                    [](const Measurement& x, const Measurement& y) { return x.t_arrival < y.t_arrival; });
-  Engine a(options()), b(options());
+  Engine a(engine_options()), b(engine_options());
   init(a, sorted.front().t);
   init(b, sorted.front().t);
   for (const Measurement& m : kept) a.push(m);
@@ -145,7 +129,7 @@ TEST(EngineEdges, LateBeyondTheWindowAndResentCopiesAreRefusedAndCounted) {
 
 TEST(EngineEdges, NonFiniteStampIsRefused) {
   const std::vector<Measurement> ms = paper_measurements(5);
-  Engine e(options());
+  Engine e(engine_options());
   init(e, ms.front().t);
   for (std::size_t i = 0; i < 100; ++i) e.push(ms[i]);
   const double t = e.time();
@@ -163,7 +147,7 @@ TEST(EngineEdges, NonFiniteStampIsRefused) {
 // really jumped, and after kTimeJumpConfirmations refusals the next one is taken.
 TEST(EngineEdges, TimeJumpRefusedUnlessConfirmed) {
   const std::vector<Measurement> ms = paper_measurements(5);
-  EngineOptions o = options();
+  EngineOptions o = engine_options();
   o.max_time_jump_s = 10.0;
   Engine e(o);
   init(e, ms.front().t);
@@ -189,7 +173,7 @@ TEST(EngineEdges, TimeJumpRefusedUnlessConfirmed) {
 
 TEST(EngineEdges, InitializeStartsTheCountersAndDecisionsAfresh) {
   const std::vector<Measurement> ms = paper_measurements(6);
-  EngineOptions o = options();
+  EngineOptions o = engine_options();
   o.record_decisions = true;
   Engine e(o);
   init(e, ms.front().t);

@@ -12,7 +12,7 @@ namespace fusionmap::fusion {
 namespace {
 
 using namespace fusionmap::test;
-constexpr int kSeeds = 5;
+constexpr int kCalibrationSeeds = 5;
 const char* const kPaper[] = {"paper_v015_w039", "paper_v015_w078", "paper_v030_w039", "paper_v030_w078"};
 
 FusionConfig ranges_config() {
@@ -38,7 +38,7 @@ TEST(IpsCalibration, TheRangeScaleComesOutOfTheRecordingAndLowersTheError) {
     const Scenario sc = builtin(name);
     double fixes = 0, raw = 0, cal = 0, cal_smooth = 0, worst_scale = 0, full = 0, full_smooth = 0;
     double survey_err = 0, refined_err = 0;
-    for (int seed = 1; seed <= kSeeds; ++seed) {
+    for (int seed = 1; seed <= kCalibrationSeeds; ++seed) {
       const SimulationResult sim = simulate(sc, seed);
       RunOptions ro;
       ro.smooth = true;
@@ -48,14 +48,14 @@ TEST(IpsCalibration, TheRangeScaleComesOutOfTheRecordingAndLowersTheError) {
       const FusionRun after = run_fusion(with_scale(sim.dataset, c.range_scale), ranges_config(), ro);
       const FusionRun both = run_fusion(apply_ips_calibration(sim.dataset, c), ranges_config(), ro);
       const Trajectory& gt = sim.dataset.groundtruth;
-      fixes += ate_of(gt, to_trajectory(pos.filtered)).translation_m.mean / kSeeds;
-      raw += ate_of(gt, to_trajectory(rng.filtered)).translation_m.mean / kSeeds;
-      cal += ate_of(gt, to_trajectory(after.filtered)).translation_m.mean / kSeeds;
-      cal_smooth += ate_of(gt, to_trajectory(after.smoothed)).translation_m.mean / kSeeds;
-      full += ate_of(gt, to_trajectory(both.filtered)).translation_m.mean / kSeeds;
-      full_smooth += ate_of(gt, to_trajectory(both.smoothed)).translation_m.mean / kSeeds;
+      fixes += ate_of(gt, to_trajectory(pos.filtered)).translation_m.mean / kCalibrationSeeds;
+      raw += ate_of(gt, to_trajectory(rng.filtered)).translation_m.mean / kCalibrationSeeds;
+      cal += ate_of(gt, to_trajectory(after.filtered)).translation_m.mean / kCalibrationSeeds;
+      cal_smooth += ate_of(gt, to_trajectory(after.smoothed)).translation_m.mean / kCalibrationSeeds;
+      full += ate_of(gt, to_trajectory(both.filtered)).translation_m.mean / kCalibrationSeeds;
+      full_smooth += ate_of(gt, to_trajectory(both.smoothed)).translation_m.mean / kCalibrationSeeds;
       worst_scale = std::max(worst_scale, std::abs(c.range_scale - true_scale(sc)));
-      const double per = 1.0 / (kSeeds * static_cast<double>(c.beacons.size()));
+      const double per = 1.0 / (kCalibrationSeeds * static_cast<double>(c.beacons.size()));
       for (std::size_t i = 0; i < c.beacons.size(); ++i) {
         survey_err += (sim.dataset.calibration.beacons[i].p_in_map - sim.true_beacons[i].p_in_map).head<2>().norm() * per;
         refined_err += (c.beacons[i].p_in_map - sim.true_beacons[i].p_in_map).head<2>().norm() * per;
@@ -107,12 +107,12 @@ TEST(IpsCalibration, ARightScaleStaysRight) {
 // 1.25x above it. Refining the beacons goes below it (above: 9.84-10.44 mm).
 TEST(IpsCalibration, TheBeaconSurveySetsAFloorAboveTheGoal) {
   double floor = 0.0;
-  for (int seed = 1; seed <= kSeeds; ++seed) {
+  for (int seed = 1; seed <= kCalibrationSeeds; ++seed) {
     Scenario sc = without_systematic_errors(builtin("paper_v030_w078"));
     sc.ips.beacon_survey_std_m = builtin("paper_v030_w078").ips.beacon_survey_std_m;
     sc.ips.range_noise_m = 0.0;
     sc.ips.outlier_prob = sc.ips.beacon_miss_prob = sc.ips.dropout_prob = 0.0;
-    floor += simulate_and_fuse(sc, seed, ranges_config()).ate.translation_m.mean / kSeeds;
+    floor += simulate_and_fuse(sc, seed, ranges_config()).ate.translation_m.mean / kCalibrationSeeds;
   }
   std::printf("noise-free ranges, true scale, surveyed beacons (1 cm): fused ATE %.2f mm\n", floor * 1e3);
   EXPECT_GT(floor, 0.01) << "the <= 1 cm goal is below the floor";

@@ -15,11 +15,11 @@
 namespace fusionmap::fusion {
 
 namespace {
-const std::string kBag = std::string(FUSIONMAP_TEST_DATA_DIR) + "/robot_localization/test2.bag";
+using test::kTest2Bag;
 }
 
 TEST(RlBag, ReadsTopicsAndMessages) {
-  const Bag bag = read_bag(kBag);
+  const Bag bag = read_bag(kTest2Bag);
   EXPECT_EQ(bag.on_topic("/imu/data").size(), 3061u);
   EXPECT_EQ(bag.on_topic("/jackal_velocity_controller/odom").size(), 3060u);
   const ros::Imu imu = ros::decode_imu(bag.on_topic("/imu/data").front()->data);
@@ -35,7 +35,7 @@ TEST(RlBag, ReadsTopicsAndMessages) {
 
 TEST(RlBag, FinalPositionWithinRobotLocalizationTolerance) {
   const BagFusionConfig cfg = load_bag_fusion_config(builtin_config_path("robot_localization_test2.yaml"));
-  const BagFusionRun run = fuse_bag(read_bag(kBag), cfg);
+  const BagFusionRun run = fuse_bag(read_bag(kTest2Bag), cfg);
   const Eigen::Vector3d expected(1.0206, 3.4292, 0.7419);
   const Eigen::Vector3d got = run.final_state.head<3>();
   std::printf("final position (%.4f, %.4f, %.4f), %.4f m from robot_localization's\n", got.x(), got.y(), got.z(),
@@ -52,7 +52,7 @@ TEST(RlBag, FinalPositionWithinRobotLocalizationTolerance) {
 TEST(RlBag, TheStateChecksRunOnTheThreeDimensionalPath) {
   BagFusionConfig cfg = load_bag_fusion_config(builtin_config_path("robot_localization_test2.yaml"));
   cfg.health.max_speed_mps = 0.1;
-  const BagFusionRun run = fuse_bag(read_bag(kBag), cfg);
+  const BagFusionRun run = fuse_bag(read_bag(kTest2Bag), cfg);
   ASSERT_FALSE(run.health.events.empty());
   EXPECT_EQ(run.health.events.front().issue, HealthIssue::kSpeed);
   EXPECT_GT(run.health.unhealthy_outputs, 0);
@@ -75,7 +75,7 @@ std::size_t imu_orientation_offset(const std::vector<uint8_t>& data) {
 // zeros). The orientation is not fused; the rates and the accelerations still are, gravity coming
 // off through the filter's own roll and pitch. test2.bag's IMU, with its orientation taken out.
 TEST(RlBag, ImuWithoutOrientationStillFusesRatesAndAccelerations) {
-  Bag bag = read_bag(kBag);
+  Bag bag = read_bag(kTest2Bag);
   uint32_t imu_connection = 0;
   for (const auto& [id, c] : bag.connections)
     if (c.topic == "/imu/data") imu_connection = id;
@@ -112,7 +112,7 @@ TEST(RlBag, BadFilesGiveNamedErrors) {
   test::TempDir d;
   test::write_file(d.file("not.bag"), "#ROSBAG V1.2\n");
   EXPECT_NE(test::error_of<Error>([&] { read_bag(d.file("not.bag")); }).find("not a ROS bag 2.0 file"), std::string::npos);
-  std::ifstream in(kBag, std::ios::binary);
+  std::ifstream in(kTest2Bag, std::ios::binary);
   std::string bytes((std::istreambuf_iterator<char>(in)), {});
   // A bag cut short is read to its last whole record; the rest is counted (tests/io/test_rosbag_write.cpp
   // has the multi-chunk case).

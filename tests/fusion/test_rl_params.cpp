@@ -12,7 +12,7 @@ namespace fusionmap::fusion {
 
 namespace {
 
-const std::string kBag = std::string(FUSIONMAP_TEST_DATA_DIR) + "/robot_localization/test2.bag";
+using test::kTest2Bag;
 
 RlParams from_text(const std::string& text) { return read_rl_params(YAML::Load(text), "/fusionmap_node"); }
 
@@ -43,7 +43,7 @@ TEST(RlParams, TheTest2ParametersGiveTheSameFilterAsTheBagConfig) {
   EXPECT_EQ(p.fusion.imu.size(), 1u);
   EXPECT_EQ(p.fusion.imu[0].config, ours.imu[0].config);
   EXPECT_EQ(p.node.queue_size, (std::vector<int>{200, 200}));
-  const Bag bag = read_bag(kBag);
+  const Bag bag = read_bag(kTest2Bag);
   const BagFusionRun a = fuse_bag(bag, p.fusion), b = fuse_bag(bag, ours);
   EXPECT_EQ(a.final_state, b.final_state);
   EXPECT_EQ(a.filtered.size(), b.filtered.size());

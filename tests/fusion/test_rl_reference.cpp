@@ -15,7 +15,7 @@ namespace fusionmap::fusion {
 
 namespace {
 using Core = bench::RobotLocalizationCore;
-using S = Full3DState;
+using S3 = Full3DState;
 
 struct Estimate {
   Eigen::VectorXd x;
@@ -54,7 +54,7 @@ Estimate run_reference(Core::Level level, const std::vector<Measurement>& ms, do
 /// (ours into [-pi, pi), rl's into [-pi, pi]), so one may hold yaw = pi where the other has -pi.
 double state_difference(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
   Eigen::VectorXd d = a - b;
-  for (int i : S::kAngles) d(i) = std::remainder(d(i), 2.0 * M_PI);
+  for (int i : S3::kAngles) d(i) = std::remainder(d(i), 2.0 * M_PI);
   return d.cwiseAbs().maxCoeff();
 }
 
@@ -111,7 +111,7 @@ TEST(RobotLocalizationReference, ImuPartsShareTheirMessageStamp) {
 TEST(RobotLocalizationReference, BothLevelsMatchOurFilterOnTheBenchmarkStream) {
   const std::vector<Measurement> ms = bench::full3d_stream(2000);
   // The robot moves (vx near 0.5 m/s for 10 s), so the comparison covers the position rows.
-  EXPECT_GT(run_ours(ms, kNoGate).x[S::kX], 1.0);
+  EXPECT_GT(run_ours(ms, kNoGate).x[S3::kX], 1.0);
   expect_same_estimate(ms, kNoGate);
 }
 

@@ -21,7 +21,7 @@ constexpr int N = S::kDim;
 constexpr double kDt = 0.1;   // 10 Hz fixes, one predict per fix.
 constexpr double kR = 1e-4;   // Fix variance: 1 cm std.
 constexpr int kSteps = 400;
-constexpr int kRuns = 1000;
+constexpr int kSmootherRuns = 1000;
 constexpr int kFrom = 150, kTo = 250;  // Steady state, far from both ends.
 
 struct MonteCarlo {
@@ -36,7 +36,7 @@ struct MonteCarlo {
 /// The filter is given exactly this model (every other state frozen near zero).
 MonteCarlo run(double q_x, double q_v) {
   MonteCarlo mc;
-  for (int run = 0; run < kRuns; ++run) {
+  for (int run = 0; run < kSmootherRuns; ++run) {
     Rng rng(static_cast<uint64_t>(run) + 1, "smoother_test");
     Mat<N> P0 = Mat<N>::Identity() * 1e-12, Q = Mat<N>::Identity() * 1e-12;
     P0(S::kX, S::kX) = 1.0;
@@ -81,14 +81,14 @@ MonteCarlo run(double q_x, double q_v) {
       // The one-pass version keeps only these times; it must give the same states.
       EXPECT_EQ(at[k - kFrom].x, s.x);
       EXPECT_EQ(at[k - kFrom].P, s.P);
-      const double n = static_cast<double>(kRuns * (kTo - kFrom));
+      const double n = static_cast<double>(kSmootherRuns * (kTo - kFrom));
       mc.mse_filter += std::pow(filtered[k] - truth[k], 2) / n;
       mc.mse_smoother += std::pow(s.x[S::kX] - truth[k], 2) / n;
       mc.P_filter += filtered_var[k] / n;
       mc.P_smoother += s.P(S::kX, S::kX) / n;
       if (k == kFrom) continue;
       const std::size_t j = k - kFrom;
-      const double m = static_cast<double>(kRuns * (kTo - kFrom - 1));
+      const double m = static_cast<double>(kSmootherRuns * (kTo - kFrom - 1));
       const double step_f = (filtered[k] - filtered[k - 1]) - (truth[k] - truth[k - 1]);
       const double step_s = (at[j].x[S::kX] - at[j - 1].x[S::kX]) - (truth[k] - truth[k - 1]);
       mc.mse_step_filter += step_f * step_f / m;

@@ -11,6 +11,7 @@
 
 #include "core/angles.hpp"
 #include "core/error.hpp"
+#include "test_util.hpp"
 #include "io/ips_capture.hpp"
 #include "io/marvelmind_dashboard.hpp"
 
@@ -20,15 +21,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct TempDir {
-  fs::path dir;
-  explicit TempDir(const std::string& name) : dir(fs::temp_directory_path() / (name + "_" + std::to_string(::getpid()))) {
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-  }
-  ~TempDir() { fs::remove_all(dir); }
-  std::string file(const std::string& n) const { return (dir / n).string(); }
-};
+using test::error_of;
+using test::TempDir;
 
 CaptureRecord data(double t, const std::vector<uint8_t>& b) { return {CaptureRecordKind::kData, t, b}; }
 CaptureRecord event(CaptureRecordKind k, double t, const std::string& text) { return {k, t, std::vector<uint8_t>(text.begin(), text.end())}; }
@@ -49,19 +43,10 @@ void write_records(const std::string& path, const std::vector<CaptureRecord>& re
 
 void write_text(const std::string& path, const std::string& text) { std::ofstream(path, std::ios::binary) << text; }
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
-
 }  // namespace
 
 TEST(IpsCapture, RoundTripsAndDropsATruncatedLastRecord) {
-  TempDir tmp("fusionmap_capture");
+  TempDir tmp;
   const std::string path = tmp.file("c.bin");
   const std::vector<uint8_t> f = marvelmind::encode(fix(0));
   write_records(path, {event(CaptureRecordKind::kConnected, 10.0, "/dev/ttyACM0"), data(10.5, f),
@@ -83,7 +68,7 @@ TEST(IpsCapture, RoundTripsAndDropsATruncatedLastRecord) {
 }
 
 TEST(IpsCapture, BadFilesAreErrorsThatNameTheFileAndPlace) {
-  TempDir tmp("fusionmap_capture_bad");
+  TempDir tmp;
   const std::string not_capture = tmp.file("n.bin");
   write_text(not_capture, "t_s,x_m\n");
   EXPECT_FALSE(is_capture_file(not_capture));
@@ -174,7 +159,7 @@ TEST(IpsCapture, KeepsOneHedgehogAndCountsTheOthers) {
 }
 
 TEST(IpsCapture, ReadsBothDashboardLayouts) {
-  TempDir tmp("fusionmap_dashboard");
+  TempDir tmp;
   const std::string path = tmp.file("hedgehog.log");
   write_text(path,
              "1765700000100,0,1500,5,1.250,2.500,0.300,1,3.101,2,4.202,3,2.903,4,3.504\r\n"
@@ -200,7 +185,7 @@ TEST(IpsCapture, ReadsBothDashboardLayouts) {
 }
 
 TEST(IpsCapture, DashboardErrorsNameTheLineAndField) {
-  TempDir tmp("fusionmap_dashboard_bad");
+  TempDir tmp;
   const std::string nan = tmp.file("nan.log"), back = tmp.file("back.log");
   write_text(nan, "1765700000100,0,1500,5,1.250,2.500,0.300\n1765700000162,62,1562,5,nan,2.510,0.300\n");
   write_text(back, "1765700000100,0,1500,5,1.250,2.500,0.300\n1765700000000,62,1562,5,1.0,2.510,0.300\n");
@@ -220,7 +205,7 @@ TEST(IpsCapture, DashboardErrorsNameTheLineAndField) {
 
 // A binary file is never read as CSV: a serial dump, control bytes, a NUL further on.
 TEST(IpsCapture, DashboardReaderRefusesBinaryFiles) {
-  TempDir tmp("fusionmap_ips_not_text");
+  TempDir tmp;
   const std::string dump = tmp.file("dump.bin");
   std::string frames;
   for (int i = 0; i < 3; ++i) {

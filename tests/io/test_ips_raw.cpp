@@ -10,6 +10,7 @@
 #include <string>
 
 #include "core/error.hpp"
+#include "test_util.hpp"
 #include "core/rng.hpp"
 #include "io/ips_raw.hpp"
 
@@ -20,15 +21,8 @@ using marvelmind::HedgePosition;
 
 namespace {
 
-struct TempDir {
-  fs::path dir;
-  explicit TempDir(const std::string& name) : dir(fs::temp_directory_path() / (name + "_" + std::to_string(::getpid()))) {
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-  }
-  ~TempDir() { fs::remove_all(dir); }
-  std::string file(const std::string& n) const { return (dir / n).string(); }
-};
+using test::error_of;
+using test::TempDir;
 
 void append(std::vector<uint8_t>& s, const std::vector<uint8_t>& b) { s.insert(s.end(), b.begin(), b.end()); }
 
@@ -36,16 +30,7 @@ void write_bytes(const std::string& path, const std::vector<uint8_t>& b) {
   std::ofstream(path, std::ios::binary).write(reinterpret_cast<const char*>(b.data()), static_cast<std::streamsize>(b.size()));
 }
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
-
-HedgePosition fix(int i, uint16_t code = marvelmind::kPositionMm, uint8_t flags = 0x02) {
+HedgePosition raw_fix(int i, uint16_t code = marvelmind::kPositionMm, uint8_t flags = 0x02) {
   HedgePosition h;
   h.code = code;
   if (code == marvelmind::kPositionMmRealTime) {
@@ -60,7 +45,7 @@ HedgePosition fix(int i, uint16_t code = marvelmind::kPositionMm, uint8_t flags 
   return h;
 }
 
-marvelmind::RawDistances distances(int i) {
+marvelmind::RawDistances raw_distances(int i) {
   marvelmind::RawDistances d;
   d.hedge_address = 7;
   d.entries = {{1, 2.0 + 0.001 * i, true, 0}, {2, 3.0, i % 2 == 0, 0}};
@@ -77,15 +62,15 @@ std::vector<uint8_t> raw_dump() {
   b.beacons = {{1, {0.0, 0.0, 2.5}}, {2, {6.0, 0.0, 2.5}}};
   append(s, marvelmind::encode(b));
   for (int i = 0; i < 30; ++i) {
-    append(s, marvelmind::encode(fix(i)));
-    append(s, marvelmind::encode(distances(i)));
+    append(s, marvelmind::encode(raw_fix(i)));
+    append(s, marvelmind::encode(raw_distances(i)));
     if (i % 5 == 0) {
       append(s, marvelmind::encode(marvelmind::Telemetry{3.9 - 0.01 * i, -50 - i}));
       append(s, marvelmind::encode(marvelmind::Quality{7, static_cast<uint8_t>(60 + i), 1}));
     }
     if (i % 7 == 3) append(s, {0xFF, 0x47, 0x06, 0x00, 0x10, 0xAA, 0x55});  // Garbage with a false header.
   }
-  const std::vector<uint8_t> last = marvelmind::encode(fix(30));
+  const std::vector<uint8_t> last = marvelmind::encode(raw_fix(30));
   s.insert(s.end(), last.begin(), last.begin() + 15);  // The logger stopped mid-frame.
   return s;
 }
@@ -93,7 +78,7 @@ std::vector<uint8_t> raw_dump() {
 }  // namespace
 
 TEST(IpsRaw, DumpIsDetectedAndStampedWithTheDeviceClock) {
-  TempDir tmp("fusionmap_ips_raw");
+  TempDir tmp;
   const std::string path = tmp.file("dump.bin");
   const std::vector<uint8_t> dump = raw_dump();
   write_bytes(path, dump);
@@ -149,7 +134,7 @@ TEST(IpsRaw, DumpIsDetectedAndStampedWithTheDeviceClock) {
 // the real-time codes' Unix time.
 TEST(IpsRaw, EveryDeviceClockIsRead) {
   std::vector<uint8_t> s;
-  for (int i = 0; i < 4; ++i) append(s, marvelmind::encode(fix(i, marvelmind::kPositionMm, 0x00)));
+  for (int i = 0; i < 4; ++i) append(s, marvelmind::encode(raw_fix(i, marvelmind::kPositionMm, 0x00)));
   IpsDecodeResult r = decode_raw_stream(s.data(), s.size(), "sixty_fourths.bin");
   ASSERT_EQ(r.fixes.size(), 4u);
   EXPECT_DOUBLE_EQ(r.fixes[1].t, 5062 / 64.0);
@@ -157,7 +142,7 @@ TEST(IpsRaw, EveryDeviceClockIsRead) {
   s.clear();
   const uint32_t stamps[3] = {0xFFFFFF00u, 0xFFFFFFF0u, 0x00000010u};
   for (uint32_t st : stamps) {
-    HedgePosition h = fix(0);
+    HedgePosition h = raw_fix(0);
     h.device_timestamp = st;
     append(s, marvelmind::encode(h));
   }
@@ -168,8 +153,8 @@ TEST(IpsRaw, EveryDeviceClockIsRead) {
   EXPECT_GT(r.fixes[2].t, r.fixes[1].t);
 
   s.clear();
-  for (int i = 0; i < 3; ++i) append(s, marvelmind::encode(fix(i, marvelmind::kPositionMmRealTime)));
-  marvelmind::RawDistances d = distances(0);
+  for (int i = 0; i < 3; ++i) append(s, marvelmind::encode(raw_fix(i, marvelmind::kPositionMmRealTime)));
+  marvelmind::RawDistances d = raw_distances(0);
   d.code = marvelmind::kRawDistancesRealTime;
   d.unix_time_ms = 1765700000100LL;
   append(s, marvelmind::encode(d));
@@ -183,32 +168,32 @@ TEST(IpsRaw, EveryDeviceClockIsRead) {
 
 // Clocks that cannot be combined, or a device time going back, are errors at the frame's offset.
 TEST(IpsRaw, ClockConflictsAreErrorsNamingTheByteOffset) {
-  std::vector<uint8_t> s = marvelmind::encode(fix(0, marvelmind::kPositionMmRealTime));
+  std::vector<uint8_t> s = marvelmind::encode(raw_fix(0, marvelmind::kPositionMmRealTime));
   const std::size_t second = s.size();
-  append(s, marvelmind::encode(fix(1)));
+  append(s, marvelmind::encode(raw_fix(1)));
   std::string e = error_of([&] { decode_raw_stream(s.data(), s.size(), "mixed.bin"); });
   EXPECT_NE(e.find("mixed.bin: byte " + std::to_string(second) + ": a position packet (code 0x0011)"), std::string::npos) << e;
   EXPECT_NE(e.find("no common clock"), std::string::npos) << e;
 
-  s = marvelmind::encode(fix(5));
+  s = marvelmind::encode(raw_fix(5));
   append(s, {0x01, 0x02, 0x03});
   const std::size_t back = s.size();
-  append(s, marvelmind::encode(fix(2)));
+  append(s, marvelmind::encode(raw_fix(2)));
   e = error_of([&] { decode_raw_stream(s.data(), s.size(), "restart.bin"); });
   EXPECT_NE(e.find("restart.bin: byte " + std::to_string(back) + ": the device time of a position packet of hedgehog 7 goes "
                    "backwards (5.124 s after 5.310 s)"),
             std::string::npos)
       << e;
   // Another hedgehog's clock is its own: no error.
-  s = marvelmind::encode(fix(5));
-  HedgePosition other = fix(2);
+  s = marvelmind::encode(raw_fix(5));
+  HedgePosition other = raw_fix(2);
   other.address = 9;
   append(s, marvelmind::encode(other));
   EXPECT_EQ(decode_raw_stream(s.data(), s.size(), "two.bin").fixes.size(), 2u);
 }
 
 TEST(IpsRaw, InputsWithoutAFixAreNamedErrors) {
-  TempDir tmp("fusionmap_ips_raw_bad");
+  TempDir tmp;
   Rng rng(29, "ips_raw_random");
   std::vector<uint8_t> random(20000);
   for (auto& b : random) b = static_cast<uint8_t>(rng.uniform(0.0, 256.0));
@@ -238,9 +223,9 @@ TEST(IpsRaw, InputsWithoutAFixAreNamedErrors) {
       << e;
 
   // Fixes, but none of the hedgehog asked for.
-  s = marvelmind::encode(fix(0));
-  append(s, marvelmind::encode(fix(1)));
-  append(s, marvelmind::encode(fix(2)));
+  s = marvelmind::encode(raw_fix(0));
+  append(s, marvelmind::encode(raw_fix(1)));
+  append(s, marvelmind::encode(raw_fix(2)));
   const std::string other = tmp.file("other.bin");
   write_bytes(other, s);
   IpsDecodeOptions opt;

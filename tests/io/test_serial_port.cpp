@@ -59,7 +59,7 @@ struct FakeDevice {
   }
 };
 
-HedgePosition fix(int i) {
+HedgePosition serial_fix(int i) {
   HedgePosition h;
   h.device_timestamp = 5000u + 62u * static_cast<uint32_t>(i);
   h.p_m = Eigen::Vector3d(0.8 + 0.01 * i, 1.2 - 0.005 * i, 0.31);
@@ -69,7 +69,7 @@ HedgePosition fix(int i) {
   return h;
 }
 
-marvelmind::RawDistances distances(int i) {
+marvelmind::RawDistances serial_distances(int i) {
   marvelmind::RawDistances d;
   d.hedge_address = 7;
   for (int b = 1; b <= 4; ++b) d.entries.push_back({static_cast<uint8_t>(b), 2.0 + 0.1 * b + 0.001 * i, b != 3 || i % 2 == 0, 0});
@@ -78,7 +78,7 @@ marvelmind::RawDistances distances(int i) {
   return d;
 }
 
-void append(std::vector<uint8_t>& s, const std::vector<uint8_t>& b) { s.insert(s.end(), b.begin(), b.end()); }
+void append_bytes(std::vector<uint8_t>& s, const std::vector<uint8_t>& b) { s.insert(s.end(), b.begin(), b.end()); }
 
 /// Polls until `want` stream bytes have been recorded in total, or fails after 5 s.
 void pump_until(CaptureRecorder& rec, long want, std::vector<SerialPort::Reading>& log) {
@@ -151,11 +151,11 @@ TEST(SerialPort, EveryIntactFrameSurvivesGarbageAndAnUnplug) {
   // Before the unplug: 40 fixes with distances, garbage after every 10th, then half a frame.
   std::vector<uint8_t> first;
   for (int i = 0; i < 40; ++i) {
-    append(first, marvelmind::encode(fix(i)));
-    append(first, marvelmind::encode(distances(i)));
-    if (i % 10 == 9) append(first, {0x00, 0xFF, 0x47, 0x11, 0x00, 0x16, 0xAA, 0x55, 0xFF});
+    append_bytes(first, marvelmind::encode(serial_fix(i)));
+    append_bytes(first, marvelmind::encode(serial_distances(i)));
+    if (i % 10 == 9) append_bytes(first, {0x00, 0xFF, 0x47, 0x11, 0x00, 0x16, 0xAA, 0x55, 0xFF});
   }
-  const std::vector<uint8_t> cut = marvelmind::encode(fix(999));
+  const std::vector<uint8_t> cut = marvelmind::encode(serial_fix(999));
   first.insert(first.end(), cut.begin(), cut.begin() + 11);
   dev->write_all(first);
   pump_until(rec, static_cast<long>(first.size()), log);
@@ -168,7 +168,7 @@ TEST(SerialPort, EveryIntactFrameSurvivesGarbageAndAnUnplug) {
   fs::create_symlink(dev->slave_path, link);
   pump_until_event(rec, SerialPort::Event::kConnected, log);
   std::vector<uint8_t> second;
-  for (int i = 40; i < 60; ++i) append(second, marvelmind::encode(fix(i)));
+  for (int i = 40; i < 60; ++i) append_bytes(second, marvelmind::encode(serial_fix(i)));
   dev->write_all(second);
   pump_until(rec, static_cast<long>(first.size() + second.size()), log);
   EXPECT_EQ(rec.counts().connects, 2);
@@ -189,11 +189,11 @@ TEST(SerialPort, EveryIntactFrameSurvivesGarbageAndAnUnplug) {
   ASSERT_EQ(d.fixes.size(), 60u);
   for (int i = 0; i < 60; ++i) {
     const IpsFix& f = d.fixes[static_cast<std::size_t>(i)];
-    EXPECT_NEAR(f.p_hedge_in_map.x(), fix(i).p_m.x(), 1e-9) << i;
-    EXPECT_NEAR(f.p_hedge_in_map.y(), fix(i).p_m.y(), 1e-9) << i;
-    EXPECT_NEAR(f.time_since_emission_s, fix(i).time_since_emission_s, 1e-9) << i;
+    EXPECT_NEAR(f.p_hedge_in_map.x(), serial_fix(i).p_m.x(), 1e-9) << i;
+    EXPECT_NEAR(f.p_hedge_in_map.y(), serial_fix(i).p_m.y(), 1e-9) << i;
+    EXPECT_NEAR(f.time_since_emission_s, serial_fix(i).time_since_emission_s, 1e-9) << i;
     // The fix is for its arrival minus the device's latency field.
-    EXPECT_DOUBLE_EQ(f.t_measured(), f.t - fix(i).time_since_emission_s);
+    EXPECT_DOUBLE_EQ(f.t_measured(), f.t - serial_fix(i).time_since_emission_s);
     if (i > 0) {
       EXPECT_GE(f.t, d.fixes[static_cast<std::size_t>(i - 1)].t);
     }
@@ -246,8 +246,8 @@ TEST(SerialPort, RecordAndDecodeCommandsReplayByteIdentically) {
   for (int burst = 0; burst < 10; ++burst) {
     std::vector<uint8_t> b;
     for (int i = burst * 5; i < burst * 5 + 5; ++i) {
-      append(b, marvelmind::encode(fix(i)));
-      append(b, marvelmind::encode(distances(i)));
+      append_bytes(b, marvelmind::encode(serial_fix(i)));
+      append_bytes(b, marvelmind::encode(serial_distances(i)));
     }
     dev.write_all(b);
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
@@ -261,7 +261,7 @@ TEST(SerialPort, RecordAndDecodeCommandsReplayByteIdentically) {
   EXPECT_EQ(slurp(ra), slurp(rb));
   const std::vector<IpsFix> fixes = read_ips(a);
   ASSERT_EQ(fixes.size(), 50u) << slurp(log);
-  for (int i = 0; i < 50; ++i) EXPECT_NEAR(fixes[static_cast<std::size_t>(i)].p_hedge_in_map.x(), fix(i).p_m.x(), 1e-9);
+  for (int i = 0; i < 50; ++i) EXPECT_NEAR(fixes[static_cast<std::size_t>(i)].p_hedge_in_map.x(), serial_fix(i).p_m.x(), 1e-9);
   EXPECT_EQ(read_ips_ranges(ra).size(), 200u);
   EXPECT_NE(slurp(log).find("frames: 100 good, 0 bad CRC"), std::string::npos) << slurp(log);
   // A second recording into the same file is refused: a capture is never overwritten by accident.
@@ -280,14 +280,14 @@ TEST(SerialPort, DecodeCommandReadsARawDumpAndFailsOnInputsWithoutFixes) {
   const std::string dump = (dir / "dump.bin").string(), log = (dir / "log.txt").string(), out = (dir / "ips.csv").string();
   std::vector<uint8_t> b = {0x13, 0x37};
   for (int i = 0; i < 20; ++i) {
-    append(b, marvelmind::encode(fix(i)));
-    append(b, marvelmind::encode(distances(i)));
+    append_bytes(b, marvelmind::encode(serial_fix(i)));
+    append_bytes(b, marvelmind::encode(serial_distances(i)));
   }
   std::ofstream(dump, std::ios::binary).write(reinterpret_cast<const char*>(b.data()), static_cast<std::streamsize>(b.size()));
   ASSERT_EQ(wait_exit(spawn_cli({"ips", "decode", dump, "--out", out}, log)), 0) << slurp(log);
   const std::vector<IpsFix> fixes = read_ips(out);
   ASSERT_EQ(fixes.size(), 20u);
-  EXPECT_DOUBLE_EQ(fixes[3].t, fix(3).device_time_s());
+  EXPECT_DOUBLE_EQ(fixes[3].t, serial_fix(3).device_time_s());
   EXPECT_NE(slurp(log).find("read as a raw Marvelmind serial stream"), std::string::npos) << slurp(log);
   EXPECT_NE(slurp(log).find("has no arrival times"), std::string::npos) << slurp(log);
 
@@ -300,7 +300,7 @@ TEST(SerialPort, DecodeCommandReadsARawDumpAndFailsOnInputsWithoutFixes) {
   EXPECT_FALSE(fs::exists(none));
 
   std::vector<uint8_t> imu;
-  for (int i = 0; i < 5; ++i) append(imu, marvelmind::encode(marvelmind::RawImu{}));
+  for (int i = 0; i < 5; ++i) append_bytes(imu, marvelmind::encode(marvelmind::RawImu{}));
   const std::string imu_dump = (dir / "imu.bin").string();
   std::ofstream(imu_dump, std::ios::binary).write(reinterpret_cast<const char*>(imu.data()), static_cast<std::streamsize>(imu.size()));
   EXPECT_NE(wait_exit(spawn_cli({"ips", "decode", imu_dump, "--out", none}, log)), 0);

@@ -29,10 +29,10 @@ namespace {
 namespace fs = std::filesystem;
 
 /// 8 s of the scan scenario at 10 Hz, rendered once per process, with its ground truth as a TUM file.
-struct Scan {
+struct DbScan {
   test::TempDir dir;
   SimulationResult sim;
-  Scan() {
+  DbScan() {
     Scenario sc = load_scenario(resolve_scenario("scan"));
     sc.duration_s = 8.0;
     sc.camera.rate_hz = 10.0;
@@ -43,8 +43,8 @@ struct Scan {
   }
 };
 
-const Scan& scan() {
-  static const Scan s;
+const DbScan& db_scan() {
+  static const DbScan s;
   return s;
 }
 
@@ -56,7 +56,7 @@ MapperOptions every_frame() {
 }
 
 TEST(MapDatabase, StoresNodesAndLinksAndContinuesAMap) {
-  const Scan& s = scan();
+  const DbScan& s = db_scan();
   RgbdSequence seq = read_rgbd_sequence(s.dir.str());
   const OdometrySource odom(s.sim.dataset.groundtruth, "gt");
   test::TempDir out;
@@ -114,7 +114,7 @@ int count_nodes(const std::string& path) {
 std::string fusionmap_binary() { return (fs::read_symlink("/proc/self/exe").parent_path() / "fusionmap").string(); }
 
 TEST(MapDatabase, AKillDuringMappingLosesAtMostTheNodeBeingWritten) {
-  const Scan& s = scan();
+  const DbScan& s = db_scan();
   test::TempDir out;
   test::write_file(out.file("every.yaml"), "mapper:\n  nodes: {detection_rate_hz: 10, linear_update_m: 0, angular_update_rad: 0}\n");
   const std::string db = out.file("map.db");
@@ -156,7 +156,7 @@ TEST(MapDatabase, AKillDuringMappingLosesAtMostTheNodeBeingWritten) {
 // A map written by the schema-1 build (nodes, images, links only) opens, is upgraded to schema 2
 // in place, and continues: its nodes are rebuilt from their images into working memory.
 TEST(MapDatabase, ASchemaOneMapIsUpgradedAndContinued) {
-  const Scan& s = scan();
+  const DbScan& s = db_scan();
   RgbdSequence seq = read_rgbd_sequence(s.dir.str());
   const OdometrySource odom(s.sim.dataset.groundtruth, "gt");
   test::TempDir out;
@@ -303,7 +303,7 @@ TEST(MapDatabase, APowerLossDuringACommitLosesOnlyThatNode) {
 
 // mapper.database.synchronous reaches the node commits, and the map records it for map-info.
 TEST(MapDatabase, TheMapperCommitsWithItsSynchronousSetting) {
-  const Scan& s = scan();
+  const DbScan& s = db_scan();
   RgbdSequence seq = read_rgbd_sequence(s.dir.str());
   seq.frames.resize(5);
   const OdometrySource odom(s.sim.dataset.groundtruth, "gt");
@@ -368,7 +368,7 @@ TEST(MapDatabase, FilesThatAreNotOurMapsAreRefusedWithAReason) {
 }  // namespace
 /// The scan's camera as the D435i's ROS driver records it: bgr8 colour, 16UC1 depth in mm,
 /// CameraInfo, and the camera's mounting in /tf_static.
-Bag scan_as_bag(const Scan& s) {
+Bag scan_as_bag(const DbScan& s) {
   const RgbdSequence seq = read_rgbd_sequence(s.dir.str());
   const Calibration& c = s.sim.dataset.calibration;
   Bag bag;
@@ -424,7 +424,7 @@ int run_cli(const std::vector<std::string>& args) {
 // time threshold is off: with it, a loaded machine moves nodes to long-term memory at other
 // updates, as RTAB-Map does, and two runs differ.)
 TEST(MapFromBag, ARecordedCameraMapsLikeItsDataset) {
-  const Scan& s = scan();
+  const DbScan& s = db_scan();
   test::TempDir out;
   BagWriteOptions o;
   o.compression = "lz4";
