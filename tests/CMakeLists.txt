@@ -16,7 +16,8 @@ function(fusionmap_test name)
   add_executable(${name} ${T_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE fusionmap_sim fusionmap_eval fusionmap_fusion GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_compile_definitions(${name} PRIVATE FUSIONMAP_TEST_DATA_DIR="${FUSIONMAP_TEST_DATA_DIR}")
+  target_compile_definitions(${name} PRIVATE FUSIONMAP_TEST_DATA_DIR="${FUSIONMAP_TEST_DATA_DIR}"
+                                             FUSIONMAP_TEST_CACHE_DIR="${CMAKE_BINARY_DIR}/test-cache")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900 COST ${T_COST})
 endfunction()
 
@@ -48,7 +49,7 @@ fusionmap_test(test_mapping COST 50 mapping/test_mapping_parts.cpp mapping/test_
 target_link_libraries(test_mapping PRIVATE fusionmap_mapping fusionmap_vo SQLite::SQLite3)
 # The crash test runs the fusionmap binary and kills it.
 add_dependencies(test_mapping fusionmap)
-fusionmap_test(test_experiment COST 1000 experiment/test_paper_experiment.cpp experiment/test_mapping_time.cpp)
+fusionmap_test(test_experiment COST 1000 experiment/test_paper_experiment.cpp)
 target_link_libraries(test_experiment PRIVATE fusionmap_experiment nlohmann_json::nlohmann_json)
 fusionmap_test(test_viewer viewer/test_map_viewer.cpp)
 target_link_libraries(test_viewer PRIVATE fusionmap_viewer)

@@ -1,6 +1,7 @@
 // `fusionmap experiment paper --quick` end to end: the three experiments run on one seed, and the
 // report, results.json and results.md are written with every figure; the fused odometry beats the
-// 1 Hz visual odometry at the fastest setting and the 10 Hz map has more points.
+// 1 Hz visual odometry at the fastest setting and the 10 Hz map has more points; experiment 4's
+// interventions and coverage curves are checked on its runs (mapping_time_checks.hpp).
 #include <gtest/gtest.h>
 
 #include <fmt/format.h>
@@ -14,6 +15,7 @@
 #include "eval/stationary.hpp"
 #include "experiment/paper_experiment.hpp"
 #include "io/trajectory_io.hpp"
+#include "mapping_time_checks.hpp"
 #include "mapping/ply.hpp"
 #include "sim/map_truth.hpp"
 #include "sim/scenario.hpp"
@@ -205,6 +207,10 @@ TEST(PaperExperiment, QuickRunWritesEveryFigureAndTheReport) {
   for (const MappingTimeRun& m : r.mapping_time) {
     EXPECT_GT(m.reachable_cells, 10000) << m.method;
     EXPECT_GT(m.mapping_time_s, 0) << m.method;
+  }
+  {
+    SCOPED_TRACE("experiment 4's runs");
+    expect_mapping_time_runs(r.mapping_time, opt.mapping_model);
   }
   EXPECT_NE(md.find("mapping time, map complete"), std::string::npos) << md;
   EXPECT_NE(html.find("The intervention model"), std::string::npos);

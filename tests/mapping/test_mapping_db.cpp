@@ -20,6 +20,7 @@
 #include "mapping/mapper.hpp"
 #include "sim/camera_writer.hpp"
 #include "sim/simulator.hpp"
+#include "rendered_run.hpp"
 #include "test_util.hpp"
 #include "vo/vo_runner.hpp"
 
@@ -28,19 +29,15 @@ namespace {
 
 namespace fs = std::filesystem;
 
-/// 8 s of the scan scenario at 10 Hz, rendered once per process, with its ground truth as a TUM file.
+/// 8 s of the scan scenario at 10 Hz, rendered once per build (rendered_run.hpp: six tests here
+/// share it), with its ground truth as a TUM file of this process.
 struct DbScan {
-  test::TempDir dir;
-  SimulationResult sim;
-  DbScan() {
-    Scenario sc = load_scenario(resolve_scenario("scan"));
-    sc.duration_s = 8.0;
-    sc.camera.rate_hz = 10.0;
-    sim = simulate(sc, 4);
-    write_simulation(dir.str(), sim, "scan", 4);
-    write_camera_stream(sc, 4, dir.str(), 0);
-    write_tum(dir.file("gt.tum"), sim.dataset.groundtruth);
-  }
+  test::RenderedRun run = test::rendered_run("scan", 8.0, 10.0, 4);
+  const std::string& dir = run.dir;  ///< Shared between processes: read only.
+  const SimulationResult& sim = run.sim;
+  test::TempDir own;
+  const std::string gt_tum = own.file("gt.tum");
+  DbScan() { write_tum(gt_tum, sim.dataset.groundtruth); }
 };
 
 const DbScan& db_scan() {
@@ -57,7 +54,7 @@ MapperOptions every_frame() {
 
 TEST(MapDatabase, StoresNodesAndLinksAndContinuesAMap) {
   const DbScan& s = db_scan();
-  RgbdSequence seq = read_rgbd_sequence(s.dir.str());
+  RgbdSequence seq = read_rgbd_sequence(s.dir);
   const OdometrySource odom(s.sim.dataset.groundtruth, "gt");
   test::TempDir out;
   const std::string path = out.file("map.db");
@@ -121,8 +118,8 @@ TEST(MapDatabase, AKillDuringMappingLosesAtMostTheNodeBeingWritten) {
   const pid_t child = fork();
   ASSERT_GE(child, 0);
   if (child == 0) {
-    const std::string bin = fusionmap_binary(), cfg = out.file("every.yaml"), odom = s.dir.file("gt.tum");
-    execl(bin.c_str(), bin.c_str(), "map", s.dir.str().c_str(), "--odom", odom.c_str(), "--config", cfg.c_str(), "--out",
+    const std::string bin = fusionmap_binary(), cfg = out.file("every.yaml"), odom = s.gt_tum;
+    execl(bin.c_str(), bin.c_str(), "map", s.dir.c_str(), "--odom", odom.c_str(), "--config", cfg.c_str(), "--out",
           out.str().c_str(), static_cast<char*>(nullptr));
     _exit(127);
   }
@@ -147,7 +144,7 @@ TEST(MapDatabase, AKillDuringMappingLosesAtMostTheNodeBeingWritten) {
   EXPECT_EQ(reopened.nodes(true).size(), static_cast<std::size_t>(c.nodes));  // Every node has its images.
   EXPECT_EQ(reopened.durability().synchronous, "full");  // As `fusionmap map` wrote it, by default.
   // And the map continues from there.
-  const MapRun more = run_mapper(read_rgbd_sequence(s.dir.str()), s.sim.dataset.calibration,
+  const MapRun more = run_mapper(read_rgbd_sequence(s.dir), s.sim.dataset.calibration,
                                  OdometrySource(s.sim.dataset.groundtruth, "gt"), every_frame(), {}, &reopened);
   EXPECT_EQ(more.resumed_nodes, c.nodes);
   EXPECT_EQ(reopened.counts().nodes, 81);
@@ -157,7 +154,7 @@ TEST(MapDatabase, AKillDuringMappingLosesAtMostTheNodeBeingWritten) {
 // in place, and continues: its nodes are rebuilt from their images into working memory.
 TEST(MapDatabase, ASchemaOneMapIsUpgradedAndContinued) {
   const DbScan& s = db_scan();
-  RgbdSequence seq = read_rgbd_sequence(s.dir.str());
+  RgbdSequence seq = read_rgbd_sequence(s.dir);
   const OdometrySource odom(s.sim.dataset.groundtruth, "gt");
   test::TempDir out;
   const std::string path = out.file("v1.db");
@@ -304,7 +301,7 @@ TEST(MapDatabase, APowerLossDuringACommitLosesOnlyThatNode) {
 // mapper.database.synchronous reaches the node commits, and the map records it for map-info.
 TEST(MapDatabase, TheMapperCommitsWithItsSynchronousSetting) {
   const DbScan& s = db_scan();
-  RgbdSequence seq = read_rgbd_sequence(s.dir.str());
+  RgbdSequence seq = read_rgbd_sequence(s.dir);
   seq.frames.resize(5);
   const OdometrySource odom(s.sim.dataset.groundtruth, "gt");
   test::TempDir out;
@@ -318,7 +315,7 @@ TEST(MapDatabase, TheMapperCommitsWithItsSynchronousSetting) {
   }
   MapDatabase db(out.file("map.db"));
   EXPECT_EQ(db.durability().synchronous, "normal");  // Opening (map-info) does not change it,
-  seq = read_rgbd_sequence(s.dir.str());
+  seq = read_rgbd_sequence(s.dir);
   seq.frames.resize(10);
   run_mapper(seq, s.sim.dataset.calibration, odom, every_frame(), {}, &db);
   EXPECT_EQ(db.durability().synchronous, "full");  // writing a node does.
@@ -369,7 +366,7 @@ TEST(MapDatabase, FilesThatAreNotOurMapsAreRefusedWithAReason) {
 /// The scan's camera as the D435i's ROS driver records it: bgr8 colour, 16UC1 depth in mm,
 /// CameraInfo, and the camera's mounting in /tf_static.
 Bag scan_as_bag(const DbScan& s) {
-  const RgbdSequence seq = read_rgbd_sequence(s.dir.str());
+  const RgbdSequence seq = read_rgbd_sequence(s.dir);
   const Calibration& c = s.sim.dataset.calibration;
   Bag bag;
   bag.connections[1] = {1, "/camera/color/image_raw", "sensor_msgs/Image", "*", ""};
@@ -429,9 +426,9 @@ TEST(MapFromBag, ARecordedCameraMapsLikeItsDataset) {
   BagWriteOptions o;
   o.compression = "lz4";
   write_bag(out.file("camera.bag"), scan_as_bag(s), o);
-  const std::string odom = s.dir.file("gt.tum"), cfg = out.file("no_time.yaml");
+  const std::string odom = s.gt_tum, cfg = out.file("no_time.yaml");
   test::write_file(cfg, "mapper:\n  memory: {time_threshold_ms: 0}\n");
-  ASSERT_EQ(run_cli({"map", s.dir.str(), "--odom", odom, "--config", cfg, "--out", out.file("from_dataset")}), 0);
+  ASSERT_EQ(run_cli({"map", s.dir, "--odom", odom, "--config", cfg, "--out", out.file("from_dataset")}), 0);
   ASSERT_EQ(run_cli({"map", out.file("camera.bag"), "--odom", odom, "--config", cfg, "--out", out.file("from_bag")}), 0);
   const std::string a = test::read_file(out.file("from_dataset/cloud.ply")), b = test::read_file(out.file("from_bag/cloud.ply"));
   EXPECT_GT(a.size(), 10000u);
@@ -439,7 +436,7 @@ TEST(MapFromBag, ARecordedCameraMapsLikeItsDataset) {
   EXPECT_EQ(test::read_file(out.file("from_dataset/optimized.tum")), test::read_file(out.file("from_bag/optimized.tum")));
   const Calibration written = read_calibration(out.file("from_bag/bag_rgbd/calibration.yaml"));
   // As the dataset's calibration.yaml has it (both are written to 6 decimals).
-  EXPECT_TRUE(written.T_base_camera.isApprox(read_calibration(s.dir.file("calibration.yaml")).T_base_camera, 1e-9));
+  EXPECT_TRUE(written.T_base_camera.isApprox(read_calibration(s.dir + "/calibration.yaml").T_base_camera, 1e-9));
 }
 
 }  // namespace fusionmap::mapping

@@ -15,6 +15,7 @@
 #include "mapping/mapper.hpp"
 #include "sim/camera_writer.hpp"
 #include "sim/simulator.hpp"
+#include "rendered_run.hpp"
 #include "test_util.hpp"
 #include "vo/vo_runner.hpp"
 
@@ -39,23 +40,12 @@ double ate(const Trajectory& gt, const Trajectory& est) {
   return compute_ate(gt, est, o).translation_m.mean;
 }
 
-/// 50 s of the v 0.3, w 0.78 path (one lap and a bit) rendered at 10 Hz, once per process.
-struct Lap {
-  Scenario sc;
-  test::TempDir dir;
-  SimulationResult sim;
-  Lap() {
-    sc = load_scenario(resolve_scenario("paper_v030_w078"));
-    sc.duration_s = 50.0;
-    sc.camera.rate_hz = 10.0;
-    sim = simulate(sc, 2);
-    write_simulation(dir.str(), sim, "paper_v030_w078", 2);
-    write_camera_stream(sc, 2, dir.str(), 0);
-  }
-};
+/// 50 s of the v 0.3, w 0.78 path (one lap and a bit) rendered at 10 Hz, once per build
+/// (rendered_run.hpp: the four tests here share it).
+using Lap = test::RenderedRun;
 
 const Lap& lap() {
-  static const Lap l;
+  static const Lap l = test::rendered_run("paper_v030_w078", 50.0, 10.0, 2);
   return l;
 }
 
@@ -73,9 +63,9 @@ Trajectory dead_reckoning(const Lap& l) {
 TEST(MapperLoop, ProximityLinksTakeOutTheDeadReckoningDrift) {
   const Lap& l = lap();
   const SimulationResult& sim = l.sim;
-  const test::TempDir& dir = l.dir;
+  const std::string& dir = l.dir;
   const Trajectory odom = dead_reckoning(l);
-  const RgbdSequence seq = read_rgbd_sequence(dir.str());
+  const RgbdSequence seq = read_rgbd_sequence(dir);
   const MapperOptions opt;
   const MapRun run = run_mapper(seq, sim.dataset.calibration, OdometrySource(odom, "dead reckoning"), opt);
   const Trajectory& gt = sim.dataset.groundtruth;
@@ -110,7 +100,7 @@ TEST(MapperLoop, VisualWordsFindALoopTheOdometryHasDriftedFarFrom) {
   const Lap& l = lap();
   Trajectory odom = dead_reckoning(l);
   for (StampedPose& p : odom) p.p.x() += 0.03 * p.t;
-  const RgbdSequence seq = read_rgbd_sequence(l.dir.str());
+  const RgbdSequence seq = read_rgbd_sequence(l.dir);
   MapperOptions words_only;
   words_only.graph.proximity_radius_m = 0.0;
   const MapRun run = run_mapper(seq, l.sim.dataset.calibration, OdometrySource(odom, "drifting"), words_only);
@@ -139,7 +129,7 @@ TEST(MapperLoop, VisualWordsFindALoopTheOdometryHasDriftedFarFrom) {
 TEST(MapperLoop, LongTermMemoryBoundsWorkingMemoryAndRetrievesAtTheLoop) {
   const Lap& l = lap();
   const Trajectory odom = dead_reckoning(l);
-  const RgbdSequence seq = read_rgbd_sequence(l.dir.str());
+  const RgbdSequence seq = read_rgbd_sequence(l.dir);
   const Calibration& calib = l.sim.dataset.calibration;
   MapperOptions opt;
   opt.memory.time_threshold_ms = 1e-6;
@@ -198,7 +188,7 @@ TEST(MapperLoop, WithFusedOdometryTheOptimisedMapIsNoWorseThanItsOdometry) {
   write_text_file(out.file("fused.csv"), fusion::format_diagnostics(fused.filtered));
   odom.set_covariances(read_odometry_covariance(out.file("fused.csv"), true));
   ASSERT_TRUE(odom.has_relative_covariance());
-  const RgbdSequence seq = read_rgbd_sequence(l.dir.str());
+  const RgbdSequence seq = read_rgbd_sequence(l.dir);
   const MapRun run = run_mapper(seq, l.sim.dataset.calibration, odom, MapperOptions{});
   const Trajectory& gt = l.sim.dataset.groundtruth;
   const double before = ate(gt, as_trajectory(run.nodes, node_poses(run.nodes)));

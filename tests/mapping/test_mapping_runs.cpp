@@ -13,6 +13,7 @@
 #include "sim/camera_writer.hpp"
 #include "sim/scene.hpp"
 #include "sim/simulator.hpp"
+#include "rendered_run.hpp"
 #include "test_util.hpp"
 #include "vo/vo_runner.hpp"
 
@@ -62,25 +63,18 @@ TEST(MapperReal, NeighbouringViewsOfTheOpen3dFramesAgree) {
   }
 }
 
-/// 12 s of the scan scenario (rotating in place at 0.2 rad/s after 2 s), rendered at 10 Hz.
+/// 12 s of the scan scenario (rotating in place at 0.2 rad/s after 2 s), rendered at 10 Hz, once
+/// per build (rendered_run.hpp: two tests here share it).
 class RenderedScan {
  public:
-  RenderedScan() {
-    sc_ = load_scenario(resolve_scenario("scan"));
-    sc_.duration_s = 12.0;
-    sc_.camera.rate_hz = 10.0;
-    sim_ = simulate(sc_, 1);
-    write_simulation(dir_.str(), sim_, "scan", 1);
-    write_camera_stream(sc_, 1, dir_.str(), 0);
-  }
-  const Scenario& scenario() const { return sc_; }
-  const SimulationResult& sim() const { return sim_; }
-  std::string dir() const { return dir_.str(); }
+  RenderedScan() : run_(test::rendered_run("scan", 12.0, 10.0, 1)) {}
+  const Scenario& scenario() const { return run_.sc; }
+  const SimulationResult& sim() const { return run_.sim; }
+  /// Shared between processes: read only.
+  std::string dir() const { return run_.dir; }
 
  private:
-  test::TempDir dir_;
-  Scenario sc_;
-  SimulationResult sim_;
+  test::RenderedRun run_;
 };
 
 const RenderedScan& scan() {

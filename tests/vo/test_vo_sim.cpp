@@ -11,6 +11,7 @@
 #include "fusion/runner.hpp"
 #include "sim/camera_writer.hpp"
 #include "sim/simulator.hpp"
+#include "rendered_run.hpp"
 #include "test_util.hpp"
 #include "vo/vo_runner.hpp"
 #include "io/vo_file.hpp"
@@ -31,15 +32,25 @@ struct Outcome {
 /// stays quick).
 class RenderedScenario {
  public:
-  explicit RenderedScenario(const std::string& name, double camera_hz = 10.0) {
-    Scenario sc = load_scenario(resolve_scenario(name));
-    sc.duration_s = 30.0;
-    sc.camera.rate_hz = camera_hz;
-    const SimulationResult r = simulate(sc, 3);
-    write_simulation(dir_.str(), r, name, 3);
-    write_camera_stream(sc, 3, dir_.str(), 0);
-    dataset_ = r.dataset;
-    seq_ = read_rgbd_sequence(dir_.str());
+  /// `shared`: rendered once per build into the cache several tests read (rendered_run.hpp).
+  explicit RenderedScenario(const std::string& name, double camera_hz = 10.0, bool shared = false) {
+    std::string dir = dir_.str();
+    Dataset dataset;
+    if (shared) {
+      test::RenderedRun run = test::rendered_run(name, 30.0, camera_hz, 3);
+      dir = run.dir;
+      dataset = std::move(run.sim.dataset);
+    } else {
+      Scenario sc = load_scenario(resolve_scenario(name));
+      sc.duration_s = 30.0;
+      sc.camera.rate_hz = camera_hz;
+      const SimulationResult r = simulate(sc, 3);
+      write_simulation(dir, r, name, 3);
+      write_camera_stream(sc, 3, dir, 0);
+      dataset = r.dataset;
+    }
+    dataset_ = std::move(dataset);
+    seq_ = read_rgbd_sequence(dir);
   }
   VoRun vo(double max_rate_hz, bool gyro) const {
     VoOptions opt;
@@ -81,7 +92,8 @@ TEST_P(VoSimSetting, AteAtTheCameraRateAndAt1Hz) {
   // Measured: 10 Hz 17.2, 15.6, 29.6, 18.7 mm (0, 0, 1, 0 losses); 1 Hz 8.7, 49.0, 91.4, 121.4 mm
   // (1, 1, 4, 2 losses).
   const VoBounds& b = GetParam();
-  const RenderedScenario data(b.name);
+  // The fastest setting's render is shared with the tests that use fastest().
+  const RenderedScenario data(b.name, 10.0, b.name == "paper_v030_w078");
   const Outcome full = data.run(0.0, true), slow = data.run(1.0, true);
   std::printf("%s: 10 Hz ATE %.1f mm (%d losses, %d tracked); 1 Hz ATE %.1f mm (%d losses, %d tracked)\n", b.name.c_str(),
               1e3 * full.ate_m, full.losses, full.tracked, 1e3 * slow.ate_m, slow.losses, slow.tracked);
@@ -114,7 +126,7 @@ TEST(VoSim, TheLowRateErrorGrowsWithSpeed) {
 /// The fastest setting, rendered on first use. (ctest runs each test in its own process, so each
 /// test below renders it once; a direct run of test_vo renders it once for both.)
 const RenderedScenario& fastest() {
-  static const RenderedScenario data("paper_v030_w078");
+  static const RenderedScenario data("paper_v030_w078", 10.0, true);
   return data;
 }
 

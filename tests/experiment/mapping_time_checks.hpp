@@ -1,25 +1,23 @@
-// Experiment 4's operator on one seed: the base's 1 Hz visual odometry loses track on the mapping
-// lap, and each loss becomes a simulated intervention (stop at the end of the move, back up, wait
-// until re-localised, drive on); the fused odometry is never lost. Both maps are scored by when
-// they first cover 95 % of the surface the first lap sees from the true poses.
+#pragma once
+// Experiment 4's operator on one seed, checked on the runs `fusionmap experiment paper --quick`
+// made (test_paper_experiment.cpp; a test of its own ran the same seed again): the base's 1 Hz
+// visual odometry loses track on the mapping lap, and each loss becomes a simulated intervention
+// (stop at the end of the move, back up, wait until re-localised, drive on); the fused odometry is
+// never lost. Both maps are scored by when they first cover 95 % of the surface the first lap
+// sees from the true poses.
 #include <gtest/gtest.h>
 
-#include "experiment/paper_experiment.hpp"
 #include <cmath>
+#include <cstdio>
+#include <vector>
 
+#include "experiment/paper_experiment.hpp"
 #include "sim/scenario.hpp"
 #include "sim/trajectory.hpp"
-#include "test_util.hpp"
 
 namespace fusionmap::experiment {
-namespace {
 
-TEST(MappingTime, LossesBecomeInterventionsAndTheMapsAreTimedToCoverage) {
-  test::TempDir work;
-  InterventionModel model;
-  const std::vector<MappingTimeRun> runs = mapping_time_runs(1, model, work.file("scratch"), 0, [](const std::string& m) {
-    std::printf("%s\n", m.c_str());
-  });
+inline void expect_mapping_time_runs(const std::vector<MappingTimeRun>& runs, const InterventionModel& model) {
   ASSERT_EQ(runs.size(), 2u);
   for (const MappingTimeRun& r : runs) {
     std::printf("%s: map %s at %.1f s (%.1f %%), data %s at %.1f s (%.1f %%), %zu interventions, %d passes, %ld cells, "
@@ -83,5 +81,4 @@ TEST(MappingTime, LossesBecomeInterventionsAndTheMapsAreTimedToCoverage) {
   EXPECT_GT(base.data_time_s, proposed.mapping_time_s);
 }
 
-}  // namespace
 }  // namespace fusionmap::experiment
