@@ -64,14 +64,27 @@ class FileLock {
 }  // namespace detail
 
 /// `name`'s built-in scenario shortened to duration_s, its camera at rate_hz, simulated with
-/// `seed` and rendered on every core (once per build and run, see above).
-inline RenderedRun rendered_run(const std::string& name, double duration_s, double rate_hz, uint64_t seed) {
-  namespace fs = std::filesystem;
+/// `seed`; with `dir`, written there with its camera stream rendered on every core.
+inline RenderedRun simulated_run(const std::string& name, double duration_s, double rate_hz, uint64_t seed,
+                                 const std::string& dir = "") {
   RenderedRun r;
   r.sc = load_scenario(resolve_scenario(name));
   r.sc.duration_s = duration_s;
   r.sc.camera.rate_hz = rate_hz;
   r.sim = simulate(r.sc, seed);
+  r.dir = dir;
+  if (!dir.empty()) {
+    write_simulation(dir, r.sim, name, seed);
+    write_camera_stream(r.sc, seed, dir, 0);
+  }
+  return r;
+}
+
+/// simulated_run's scenario and camera stream, rendered once per build and run into the shared
+/// cache (see above).
+inline RenderedRun rendered_run(const std::string& name, double duration_s, double rate_hz, uint64_t seed) {
+  namespace fs = std::filesystem;
+  RenderedRun r = simulated_run(name, duration_s, rate_hz, seed);
 
   const auto [exe, stamp] = detail::executable_stamp();
   const fs::path root = fs::path(FUSIONMAP_TEST_CACHE_DIR) / exe.filename();

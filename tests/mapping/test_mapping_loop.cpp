@@ -231,13 +231,8 @@ TEST(MapperLoop, WithFusedOdometryTheOptimisedMapIsNoWorseThanItsOdometry) {
 // covariances: the optimised map is never worse than the odometry (at most 1.1x its ATE).
 TEST(MapperLoop, OnTheOtherPaperScenariosTheOptimisedMapIsNoWorseThanTheFused) {
   for (const char* name : {"paper_v015_w039", "paper_v015_w078", "paper_v030_w039"}) {
-    Scenario sc = load_scenario(resolve_scenario(name));
-    sc.duration_s = 30.0;
-    sc.camera.rate_hz = 10.0;
     test::TempDir dir;
-    const SimulationResult sim = simulate(sc, 5);
-    write_simulation(dir.str(), sim, name, 5);
-    write_camera_stream(sc, 5, dir.str(), 0);
+    const SimulationResult sim = test::simulated_run(name, 30.0, 10.0, 5, dir.str()).sim;
     fusion::RunOptions ro;
     ro.relative_motion = true;
     const fusion::FusionRun fused = fusion::run_fusion(sim.dataset, fusion::default_fusion_config(), ro);

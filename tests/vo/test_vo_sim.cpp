@@ -34,23 +34,10 @@ class RenderedScenario {
  public:
   /// `shared`: rendered once per build into the cache several tests read (rendered_run.hpp).
   explicit RenderedScenario(const std::string& name, double camera_hz = 10.0, bool shared = false) {
-    std::string dir = dir_.str();
-    Dataset dataset;
-    if (shared) {
-      test::RenderedRun run = test::rendered_run(name, 30.0, camera_hz, 3);
-      dir = run.dir;
-      dataset = std::move(run.sim.dataset);
-    } else {
-      Scenario sc = load_scenario(resolve_scenario(name));
-      sc.duration_s = 30.0;
-      sc.camera.rate_hz = camera_hz;
-      const SimulationResult r = simulate(sc, 3);
-      write_simulation(dir, r, name, 3);
-      write_camera_stream(sc, 3, dir, 0);
-      dataset = r.dataset;
-    }
-    dataset_ = std::move(dataset);
-    seq_ = read_rgbd_sequence(dir);
+    const test::RenderedRun run =
+        shared ? test::rendered_run(name, 30.0, camera_hz, 3) : test::simulated_run(name, 30.0, camera_hz, 3, dir_.str());
+    dataset_ = run.sim.dataset;
+    seq_ = read_rgbd_sequence(run.dir);
   }
   VoRun vo(double max_rate_hz, bool gyro) const {
     VoOptions opt;
@@ -123,8 +110,8 @@ TEST(VoSim, TheLowRateErrorGrowsWithSpeed) {
   EXPECT_GT(fast.ate_m, 2 * slow.ate_m);
 }
 
-/// The fastest setting, rendered on first use. (ctest runs each test in its own process, so each
-/// test below renders it once; a direct run of test_vo renders it once for both.)
+/// The fastest setting, rendered once per build for the tests below and its own setting's test
+/// (ctest runs each in a process of its own: rendered_run.hpp).
 const RenderedScenario& fastest() {
   static const RenderedScenario data("paper_v030_w078", 10.0, true);
   return data;
