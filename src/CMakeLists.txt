@@ -92,6 +92,7 @@ add_library(fusionmap_fusion STATIC
   fusion/smoother.cpp
   fusion/start_fix.cpp
   fusion/relative_motion.cpp
+  fusion/rl_keys.cpp
   fusion/rl_params.cpp
   fusion/stamp_dejitter.cpp
   fusion/yaw_acceleration.cpp

@@ -1,6 +1,7 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include <cmath>
 #include <memory>
 
 #include "app/commands.hpp"
@@ -14,9 +15,47 @@
 
 namespace fusionmap::app {
 
+namespace {
+
+/// ROS-style remappings FROM:=TO on the configured sources' topics.
+void apply_remaps(const std::vector<std::string>& remaps, std::string node, fusion::BagFusionConfig& cfg) {
+  if (node.front() != '/') node = "/" + node;
+  for (const std::string& rule : remaps) {
+    const std::size_t at = rule.find(":=");
+    if (at == std::string::npos || at == 0 || at + 2 == rule.size()) {
+      throw Error(fmt::format("fuse-bag: --remap '{}' is not of the form FROM:=TO", rule));
+    }
+    const std::string from = fusion::resolve_ros_name(rule.substr(0, at), node);
+    const std::string to = fusion::resolve_ros_name(rule.substr(at + 2), node);
+    bool used = false;
+    for (auto* list : {&cfg.odometry, &cfg.imu, &cfg.pose, &cfg.twist, &cfg.ips, &cfg.range}) {
+      for (fusion::BagSource& s : *list) {
+        if (s.topic != from) continue;
+        s.topic = to;
+        used = true;
+      }
+    }
+    if (!used) spdlog::warn("fuse-bag: --remap '{}': no source reads {}", rule, from);
+  }
+}
+
+/// A source's gates for the log: one, or one per part where they differ.
+std::string gates_text(const fusion::BagSource& s) {
+  const char* parts[] = {"pose", "twist", "acceleration"};
+  std::string out;
+  for (int k = 0; k < 3; ++k) {
+    if (std::isnan(s.part_rejection_threshold[k])) continue;
+    out += fmt::format("{}{} gate {}", out.empty() ? "" : ", ", parts[k], s.part_rejection_threshold[k]);
+  }
+  return out.empty() ? fmt::format("gate {}", s.rejection_threshold) : out;
+}
+
+}  // namespace
+
 Runner add_fuse_bag(CLI::App& app) {
   struct Opts {
     std::string bag, config, node_params, node, calibration, out = "fused_bag.tum";
+    std::vector<std::string> remaps;
     bool keep_going = false;
   };
   auto o = std::make_shared<Opts>();
@@ -32,11 +71,22 @@ Runner add_fuse_bag(CLI::App& app) {
                  "calibration.yaml whose imu.T_base_imu places IMU sources that neither the config nor the bag's "
                  "/tf_static does");
   app.add_option("--out", o->out, "Output TUM trajectory")->capture_default_str();
+  app.add_option("--remap", o->remaps,
+                 "FROM:=TO: read the source configured on topic FROM from the bag's topic TO, as a ROS remapping "
+                 "(repeatable; names resolve as the node's would)");
   app.add_flag("--keep-going", o->keep_going, "Exit 0 even when the health checks failed");
   return [o]() {
     if (o->config.empty() == o->node_params.empty()) throw Error("fuse-bag: give --config or --node-params");
-    fusion::BagFusionConfig cfg = o->config.empty() ? fusion::read_rl_params_file(o->node_params, o->node).fusion
-                                                    : fusion::load_bag_fusion_config(o->config);
+    fusion::BagFusionConfig cfg;
+    if (o->config.empty()) {
+      const fusion::RlParams p = fusion::read_rl_params_file(o->node_params, o->node);
+      for (const auto& line : p.defaults) spdlog::info("{}: {}", o->node_params, line);
+      for (const auto& line : p.warnings) spdlog::warn("{}: {}", o->node_params, line);
+      cfg = p.fusion;
+    } else {
+      cfg = fusion::load_bag_fusion_config(o->config);
+    }
+    apply_remaps(o->remaps, o->node.empty() ? "/fusionmap_node" : o->node, cfg);
     if (!o->calibration.empty()) cfg.calibration_T_base_imu = read_calibration(o->calibration).T_base_imu;
     const Bag bag = read_bag(o->bag, fusion::bag_fusion_topics(cfg));
     if (bag.truncated_bytes > 0) {
@@ -84,8 +134,9 @@ Runner add_node_params(CLI::App& app) {
   return [o]() {
     const fusion::RlParams p = fusion::read_rl_params_file(o->file, o->node);
     const fusion::BagFusionConfig& c = p.fusion;
-    spdlog::info("{}: the 3D filter at {} Hz, publishing {} -> {}{}; history {} s", o->file, c.frequency,
-                 p.node.odom_frame, c.base_link_frame, p.node.publish_tf ? " (and on /tf)" : "", c.history_length);
+    spdlog::info("{}: the 3D filter{} at {} Hz, publishing {} -> {}{}; history {} s", o->file,
+                 c.two_d_mode ? " in two_d_mode" : "", c.frequency, p.node.odom_frame, c.base_link_frame,
+                 p.node.publish_tf ? " (and on /tf)" : "", c.history_length);
     const auto sources = fusion::configured_sources(c);
     for (std::size_t i = 0; i < sources.size(); ++i) {
       const fusion::BagSource& s = *sources[i].source;
@@ -93,10 +144,12 @@ Runner add_node_params(CLI::App& app) {
       for (int k = 0; k < fusion::kRlCount; ++k) {
         if (s.config[k]) vars += std::string(vars.empty() ? "" : " ") + std::string(fusion::kRlNames[k]);
       }
-      spdlog::info("  {:<28} {:<42} fuses {}; gate {}; queue {}", s.topic, fusion::source_type_names(sources[i].kind),
-                   vars, s.rejection_threshold, p.node.queue_size[i]);
+      spdlog::info("  {:<28} {:<42} fuses {}{}; {}; queue {}", s.topic, fusion::source_type_names(sources[i].kind),
+                   vars, s.differential ? " (differential)" : s.relative ? " (relative)" : "", gates_text(s),
+                   p.node.queue_size[i]);
     }
-    for (const auto& key : p.ignored) spdlog::warn("  {} has no effect in fusionmap_node", key);
+    for (const auto& line : p.defaults) spdlog::info("  {}", line);
+    for (const auto& line : p.warnings) spdlog::warn("  {}", line);
     return 0;
   };
 }

@@ -18,4 +18,17 @@ ParseError::ParseError(const std::string& file, int line, const std::string& fie
 ConfigError::ConfigError(const std::string& file, const std::string& key, const std::string& why)
     : Error(fmt::format("{}: key '{}': {}", file, key, why)), key_(key) {}
 
+namespace {
+std::string format_problems(const std::string& file, const std::vector<ConfigError>& problems) {
+  std::string out = fmt::format("{}: {} problems:", file, problems.size());
+  for (const ConfigError& e : problems) out += fmt::format("\n  - {}", e.what());
+  return out;
+}
+}  // namespace
+
+ConfigErrors::ConfigErrors(const std::string& file, const std::vector<ConfigError>& problems)
+    : ConfigError(Formatted{}, format_problems(file, problems), problems.empty() ? "" : problems.front().key()) {
+  for (const ConfigError& e : problems) problems_.push_back(e.what());
+}
+
 }  // namespace fusionmap

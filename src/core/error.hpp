@@ -3,6 +3,7 @@
 // it never exits the process. The CLI catches them and prints the message.
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace fusionmap {
 
@@ -32,8 +33,24 @@ class ConfigError : public Error {
   ConfigError(const std::string& file, const std::string& key, const std::string& why);
   const std::string& key() const { return key_; }
 
+ protected:
+  /// A message already formatted (ConfigErrors).
+  struct Formatted {};
+  ConfigError(Formatted, const std::string& message, const std::string& key) : Error(message), key_(key) {}
+
  private:
   std::string key_;
+};
+
+/// Several configuration problems of one file, reported at once. key() is the first one's key;
+/// the message lists every problem, one per line.
+class ConfigErrors : public ConfigError {
+ public:
+  ConfigErrors(const std::string& file, const std::vector<ConfigError>& problems);
+  const std::vector<std::string>& problems() const { return problems_; }
+
+ private:
+  std::vector<std::string> problems_;
 };
 
 }  // namespace fusionmap

@@ -70,6 +70,15 @@ std::vector<std::string> YamlReader::keys() const {
   return out;
 }
 
+std::vector<std::string> YamlReader::unread_keys() const {
+  std::vector<std::string> out;
+  for (const auto& kv : node_) {
+    std::string k = key_text(kv.first);
+    if (!used_.count(k)) out.push_back(std::move(k));
+  }
+  return out;
+}
+
 void YamlReader::finish() const {
   for (const auto& kv : node_) {
     const std::string k = key_text(kv.first);

@@ -39,6 +39,8 @@ class YamlReader {
 
   /// Throws ConfigError for the first key of this map that no read/require/child call asked for.
   void finish() const;
+  /// Every key of this map that no read/require/child call asked for, in file order.
+  std::vector<std::string> unread_keys() const;
 
   const std::string& file() const { return file_; }
   std::string path(const std::string& key) const { return prefix_.empty() ? key : prefix_ + "." + key; }
@@ -58,6 +60,8 @@ class YamlReader {
   void convert(const std::string& key, const YAML::Node& n, std::vector<bool>& out) const;
   void convert(const std::string& key, const YAML::Node& n, Eigen::Vector2d& out) const;
   void convert(const std::string& key, const YAML::Node& n, Eigen::Vector3d& out) const;
+  /// The value as it is, for keys that are accepted whatever their type.
+  void convert(const std::string&, const YAML::Node& n, YAML::Node& out) const { out = n; }
 
   YAML::Node node_;
   std::string file_;

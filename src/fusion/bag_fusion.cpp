@@ -41,6 +41,10 @@ void read_source_options(YamlReader& r, const std::string& prefix, SourceKind ki
   if (kind == SourceKind::kImu) {
     r.read(prefix + "remove_gravitational_acceleration", s.remove_gravitational_acceleration);
   }
+  if (kind == SourceKind::kOdometry || kind == SourceKind::kPose || kind == SourceKind::kImu) {
+    r.read(prefix + "differential", s.differential);
+    r.read(prefix + "relative", s.relative);
+  }
   if (fixed) {
     r.read(prefix + "noise_m", s.noise_m);
     if (!(s.noise_m > 0) || !std::isfinite(s.noise_m)) throw r.error(prefix + "noise_m", "must be > 0 (m)");
@@ -89,8 +93,8 @@ void validate_bag_fusion_config(const std::string& f, const BagFusionConfig& c) 
   if (!(c.gravitational_acceleration > 0) || !std::isfinite(c.gravitational_acceleration)) {
     throw ConfigError(f, "gravitational_acceleration", "must be finite and > 0");
   }
-  check_diagonal(f, "process_noise_covariance", c.process_noise_covariance, 15, true);
-  check_diagonal(f, "initial_estimate_covariance", c.initial_estimate_covariance, 15, false);
+  check_covariance(f, "process_noise_covariance", c.process_noise_covariance, true);
+  check_covariance(f, "initial_estimate_covariance", c.initial_estimate_covariance, false);
   if (c.initial_state.size() != 15) {
     throw ConfigError(f, "initial_state", fmt::format("needs 15 values, got {}", c.initial_state.size()));
   }
@@ -104,9 +108,7 @@ BagFusionConfig load_bag_fusion_config(const std::string& path) {
   YamlReader r = YamlReader::from_file(path);
   BagFusionConfig c;
   c.source = path;
-  bool two_d = false;
-  r.read("two_d_mode", two_d);
-  if (two_d) throw r.error("two_d_mode", "bag fusion runs the 3D filter; set false");
+  r.read("two_d_mode", c.two_d_mode);
   r.read("frequency", c.frequency);
   r.read("sensor_timeout", c.sensor_timeout);
   r.read("history_length", c.history_length);
@@ -146,11 +148,13 @@ std::unique_ptr<BagEngine> start_bag_engine(const BagFusionConfig& cfg, const Me
   // robot_localization initialises from its first measurement: the fused variables take the
   // measured values and covariance; that measurement is not also used as a correction.
   Vec<15> x0;
-  Mat<15> P0 = Mat<15>::Zero(), Q = Mat<15>::Zero();
-  for (int i = 0; i < 15; ++i) {
-    x0[i] = cfg.initial_state[i];
-    P0(i, i) = cfg.initial_estimate_covariance[i];
-    Q(i, i) = cfg.process_noise_covariance[i];
+  for (int i = 0; i < 15; ++i) x0[i] = cfg.initial_state[i];
+  Mat<15> P0 = covariance_matrix(cfg.initial_estimate_covariance);
+  const Mat<15> Q = covariance_matrix(cfg.process_noise_covariance);
+  for (int a = 0; a < first.z.size(); ++a) {
+    // The measured variables' rows and columns come from the measurement alone.
+    P0.row(first.index[a]).setZero();
+    P0.col(first.index[a]).setZero();
   }
   for (int a = 0; a < first.z.size(); ++a) {
     x0[first.index[a]] = first.z[a];

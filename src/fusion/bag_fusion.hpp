@@ -9,6 +9,7 @@
 // anchor its frame_id names). Configured by YAML, e.g. config/robot_localization_test2.yaml.
 #include <Eigen/Geometry>
 #include <array>
+#include <limits>
 #include <map>
 #include <memory>
 #include <optional>
@@ -24,6 +25,9 @@
 
 namespace fusionmap::fusion {
 
+/// A per-part gate that is not set: the source's rejection_threshold applies.
+inline constexpr double kUnsetGate = std::numeric_limits<double>::quiet_NaN();
+
 /// The message type a source reads: its list in the config.
 enum class SourceKind { kOdometry, kImu, kPose, kTwist, kIps, kRange };
 
@@ -31,6 +35,16 @@ struct BagSource {
   std::string topic;                        ///< Bag topic.
   std::array<bool, kRlCount> config{};      ///< Variables to fuse, robot_localization order.
   double rejection_threshold = kNoGate;     ///< Mahalanobis gate, sigmas.
+  /// robot_localization's per-part gates, sigmas (NaN: rejection_threshold): [0] the pose part
+  /// (odometry pose, pose, IMU orientation), [1] the twist part (odometry twist, twist, IMU
+  /// angular velocity), [2] the IMU's linear acceleration.
+  std::array<double, 3> part_rejection_threshold{kUnsetGate, kUnsetGate, kUnsetGate};
+  /// robot_localization's `_differential` (odometry, pose, imu): the pose part is fused as the
+  /// velocity between consecutive messages instead of as a pose.
+  bool differential = false;
+  /// robot_localization's `_relative` (odometry, pose, imu): poses are fused relative to the
+  /// source's first message, which becomes the zero point.
+  bool relative = false;
   bool remove_gravitational_acceleration = false;  ///< IMU only: subtract gravity before fusing accelerations.
   /// The sensor's mounting (key T_base_sensor); without it, from the bag's static transforms,
   /// then calibration.yaml, then the identity (fusion/extrinsics.hpp).
@@ -57,8 +71,14 @@ struct BagFusionConfig {
   /// From `fuse-bag --calibration`: calibration.yaml's T_base_imu, for IMU sources that neither
   /// the config nor the bag's transforms place.
   std::optional<Eigen::Isometry3d> calibration_T_base_imu;
-  std::vector<double> process_noise_covariance;     ///< 15 diagonal values, applied as Q dt.
-  std::vector<double> initial_estimate_covariance;  ///< 15 diagonal values.
+  /// Q, applied as Q dt: 15 diagonal values or the full 15 x 15 matrix (row-major).
+  std::vector<double> process_noise_covariance;
+  /// P0: 15 diagonal values or the full 15 x 15 matrix (row-major).
+  std::vector<double> initial_estimate_covariance;
+  /// robot_localization's two_d_mode: every odometry, imu, pose and twist message also fuses
+  /// z, roll, pitch, vz, vroll, vpitch and az as 0 with variance 1e-6 (its forceTwoD), so the
+  /// 3D filter stays in the plane.
+  bool two_d_mode = false;
   std::vector<double> initial_state;                ///< 15 values.
   std::vector<BagSource> odometry;  ///< nav_msgs/Odometry sources (odom0, odom1, ...).
   std::vector<BagSource> imu;       ///< sensor_msgs/Imu sources (imu0, ...).
@@ -74,7 +94,8 @@ struct BagFusionConfig {
 BagFusionConfig load_bag_fusion_config(const std::string& path);
 
 /// Reads a source's options from keys named `prefix` + config, remove_gravitational_acceleration
-/// (imu), noise_m (ips, range), heading_noise_rad (ips), anchors (range) and T_base_sensor: the
+/// (imu), differential and relative (odometry, pose, imu), noise_m (ips, range),
+/// heading_noise_rad (ips), anchors (range) and T_base_sensor: the
 /// bag config's keys with an empty prefix, fusionmap_node's with "odom0_", "ips0_"...
 /// Not the topic or the gate, which the two name differently.
 void read_source_options(YamlReader& r, const std::string& prefix, SourceKind kind, BagSource& s);
@@ -98,6 +119,9 @@ struct BagFusionRun {
   long absent_imu_parts = 0;           ///< IMU orientation / rate / acceleration parts flagged absent (covariance[0] = -1).
   long ips_invalid = 0;                ///< hedge_pos messages flagged "coordinates not valid": skipped.
   long ranges_out_of_limits = 0;       ///< Range messages outside [min_range, max_range]: skipped.
+  /// _differential sources: messages stamped at or before the previous one (no velocity from
+  /// them): not fused, and the next velocity is taken from them.
+  long differential_skipped = 0;
   long messages = 0;
   /// Measurements given to the engine after the one that started it: each ends in exactly one
   /// of the stats' outcomes (accepted, gated, other, too old, duplicate, time jump, bad stamp).

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <optional>
 
@@ -16,12 +17,12 @@ namespace {
 /// A direct measurement of the selected variables among `first .. first + count` (robot_localization
 /// order), with the matching block of `cov`. Variances below 1e-9 are raised to 1e-9 and counted.
 template <int C>
-bool direct(const BagSource& src, int first, const Eigen::Matrix<double, C, 1>& z,
+bool direct(const std::array<bool, kRlCount>& mask, int first, const Eigen::Matrix<double, C, 1>& z,
             const Eigen::Matrix<double, C, C>& cov, double t, int sensor, int channel, uint64_t seq,
             Measurement& m, long& repairs) {
   int idx[C], n = 0;
   for (int i = 0; i < C; ++i)
-    if (src.config[first + i]) idx[n++] = i;
+    if (mask[first + i]) idx[n++] = i;
   if (n == 0) return false;
   m = Measurement();
   m.t = m.t_arrival = t;
@@ -44,6 +45,34 @@ bool direct(const BagSource& src, int first, const Eigen::Matrix<double, C, 1>& 
   return true;
 }
 
+
+/// two_d_mode: removes the components of z, roll, pitch, vz, vroll, vpitch and az from a
+/// measurement of state variables; false when none is left.
+bool keep_planar_components(Measurement& m) {
+  if (m.kind != MeasKind::kDirect && m.kind != MeasKind::kAccelGravity) return true;
+  const int n = static_cast<int>(m.z.size());
+  int keep[kMaxMeasDim], k = 0;
+  for (int a = 0; a < n; ++a) {
+    const int i = m.index[a];
+    const bool three_d = i == kRlZ || i == kRlRoll || i == kRlPitch || i == kRlVz || i == kRlVroll ||
+                         i == kRlVpitch || i == kRlAz;
+    if (!three_d) keep[k++] = a;
+  }
+  if (k == n) return true;
+  if (k == 0) return false;
+  MeasVec z(k);
+  MeasMat R(k, k);
+  std::array<int, kMaxMeasDim> index{};
+  for (int a = 0; a < k; ++a) {
+    z[a] = m.z[keep[a]];
+    index[a] = m.index[keep[a]];
+    for (int b = 0; b < k; ++b) R(a, b) = m.R(keep[a], keep[b]);
+  }
+  m.z = z;
+  m.R = R;
+  m.index = index;
+  return true;
+}
 
 /// Whether a source's messages need taking into base_link (not for base_link itself or no transform found).
 bool needs(const Extrinsic& e) { return e.source != "base_link itself" && e.source != "identity (not found)"; }
@@ -116,6 +145,7 @@ void SourceConverter::convert(const SourceMessage& msg, BagFusionRun& run, std::
     throw Error(fmt::format("bag fusion: source {} has a message of type {}, not {}", ref_.source->topic, msg.type,
                             source_type_names(ref_.kind)));
   }
+  const std::size_t before = out.size();
   switch (ref_.kind) {
     case SourceKind::kOdometry: odometry(msg, run, out); break;
     case SourceKind::kImu: imu(msg, run, out); break;
@@ -124,7 +154,78 @@ void SourceConverter::convert(const SourceMessage& msg, BagFusionRun& run, std::
     case SourceKind::kIps: hedge(msg, run, out); break;
     case SourceKind::kRange: range(msg, run, out); break;
   }
+  const bool planar_kind = ref_.kind != SourceKind::kIps && ref_.kind != SourceKind::kRange;
+  if (cfg_.two_d_mode && planar_kind && out.size() > before) {
+    // robot_localization's forceTwoD replaces the 3D variables of every measurement by 0 with
+    // variance 1e-6: here they leave the measurement, and the pins measure them.
+    const double t = out.back().t;
+    auto end = std::remove_if(out.begin() + static_cast<std::ptrdiff_t>(before), out.end(),
+                              [](Measurement& m) { return !keep_planar_components(m); });
+    out.erase(end, out.end());
+    pin_to_plane(t, out);
+  }
   ++seq_;
+}
+
+double SourceConverter::part_gate(int part) const {
+  const double g = ref_.source->part_rejection_threshold[part];
+  return std::isnan(g) ? ref_.source->rejection_threshold : g;
+}
+
+void SourceConverter::pin_to_plane(double t, std::vector<Measurement>& out) const {
+  // robot_localization's forceTwoD: the 3D variables measured as 0 with variance 1e-6 beside
+  // every part it fuses. Here once per message, in two measurements, ungated.
+  const std::pair<int, std::vector<int>> pins[] = {{kChannelPlanePose, {kRlZ, kRlRoll, kRlPitch}},
+                                                    {kChannelPlaneTwist, {kRlVz, kRlVroll, kRlVpitch, kRlAz}}};
+  for (const auto& [channel, vars] : pins) {
+    Measurement m = model_measurement(MeasKind::kDirect, t, ref_.sensor, channel, seq_,
+                                      MeasVec::Zero(static_cast<int>(vars.size())), 1e-6);
+    for (std::size_t a = 0; a < vars.size(); ++a) m.index[a] = vars[a];
+    m.rejection_threshold = kNoGate;
+    out.push_back(m);
+  }
+}
+
+void SourceConverter::pose_part(const Eigen::Isometry3d& T_world_base, const Eigen::Matrix<double, 6, 6>& cov,
+                                double t, BagFusionRun& run, std::vector<Measurement>& out) {
+  const BagSource& src = *ref_.source;
+  Measurement m;
+  if (src.differential) {
+    // robot_localization: the motion since the previous message in the previous pose's frame
+    // (base_link), over the time between them; its covariance is the two poses' summed and
+    // multiplied by dt, as robot_localization computes it. The first message only remembers.
+    std::optional<PoseMemory> prev = previous_;
+    previous_ = PoseMemory{T_world_base, cov, t};
+    if (!prev) return;
+    const double dt = t - prev->t;
+    if (!(dt > 0)) {
+      ++run.differential_skipped;
+      return;
+    }
+    const Eigen::Isometry3d delta = prev->T_world_base.inverse() * T_world_base;
+    Eigen::Matrix<double, 6, 1> v;
+    v << delta.translation() / dt, rpy_from_quat(Eigen::Quaterniond(delta.linear())) / dt;
+    std::array<bool, kRlCount> mask{};
+    for (int i = 0; i < 6; ++i) mask[kRlVx + i] = src.config[kRlX + i];
+    const Eigen::Matrix<double, 6, 6> cov_v = (cov + prev->cov) * dt;
+    if (direct<6>(mask, kRlVx, v, cov_v, t, ref_.sensor, kChannelDifferential, seq_, m, run.covariance_repairs)) {
+      m.rejection_threshold = part_gate(0);
+      out.push_back(m);
+    }
+    return;
+  }
+  Eigen::Isometry3d T = T_world_base;
+  if (src.relative) {
+    // robot_localization: the first message is the zero point of all that follow.
+    if (!zero_) zero_ = T_world_base;
+    T = zero_->inverse() * T_world_base;
+  }
+  Eigen::Matrix<double, 6, 1> z;
+  z << T.translation(), rpy_from_quat(Eigen::Quaterniond(T.linear()));
+  if (direct<6>(src.config, kRlX, z, cov, t, ref_.sensor, kChannelPose, seq_, m, run.covariance_repairs)) {
+    m.rejection_threshold = part_gate(0);
+    out.push_back(m);
+  }
 }
 
 void SourceConverter::odometry(const SourceMessage& msg, BagFusionRun& run, std::vector<Measurement>& out) {
@@ -132,15 +233,16 @@ void SourceConverter::odometry(const SourceMessage& msg, BagFusionRun& run, std:
   ros::Odometry o = ros::decode_odometry(msg.data);
   if (needs(extrinsic(run, o.child_frame_id))) o = odometry_in_base(o, ext_->T_base_sensor);
   ++run.messages;
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = o.orientation.normalized().toRotationMatrix();
+  T.translation() = o.position;
+  pose_part(T, o.pose_covariance, o.header.stamp, run, out);
   Measurement m;
-  Eigen::Matrix<double, 6, 1> pose;
-  pose << o.position, rpy_from_quat(o.orientation);
-  if (direct<6>(src, kRlX, pose, o.pose_covariance, o.header.stamp, ref_.sensor, 0, seq_, m, run.covariance_repairs)) {
-    out.push_back(m);
-  }
   Eigen::Matrix<double, 6, 1> twist;
   twist << o.linear, o.angular;
-  if (direct<6>(src, kRlVx, twist, o.twist_covariance, o.header.stamp, ref_.sensor, 1, seq_, m, run.covariance_repairs)) {
+  if (direct<6>(src.config, kRlVx, twist, o.twist_covariance, o.header.stamp, ref_.sensor, kChannelTwist, seq_, m,
+                run.covariance_repairs)) {
+    m.rejection_threshold = part_gate(1);
     out.push_back(m);
   }
 }
@@ -160,12 +262,17 @@ void SourceConverter::imu(const SourceMessage& msg, BagFusionRun& run, std::vect
   const double t = imu.header.stamp;
   const int sensor = ref_.sensor;
   Measurement m;
-  if (has_orientation && direct<3>(src, kRlRoll, rpy_from_quat(imu.orientation.normalized()),
-                                   imu.orientation_covariance, t, sensor, 0, seq_, m, run.covariance_repairs)) {
-    out.push_back(m);
+  if (has_orientation) {
+    // The orientation as a pose part (position unused: an IMU source cannot select x, y, z).
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() = imu.orientation.normalized().toRotationMatrix();
+    Eigen::Matrix<double, 6, 6> cov = Eigen::Matrix<double, 6, 6>::Identity();
+    cov.bottomRightCorner<3, 3>() = imu.orientation_covariance;
+    pose_part(T, cov, t, run, out);
   }
-  if (has_rates && direct<3>(src, kRlVroll, imu.angular_velocity, imu.angular_velocity_covariance, t, sensor, 1, seq_,
-                             m, run.covariance_repairs)) {
+  if (has_rates && direct<3>(src.config, kRlVroll, imu.angular_velocity, imu.angular_velocity_covariance, t, sensor,
+                             kChannelTwist, seq_, m, run.covariance_repairs)) {
+    m.rejection_threshold = part_gate(1);
     out.push_back(m);
   }
   Eigen::Vector3d acc = imu.linear_acceleration;
@@ -173,8 +280,9 @@ void SourceConverter::imu(const SourceMessage& msg, BagFusionRun& run, std::vect
     // Gravity's reaction as the IMU sees it, from the message's own orientation.
     acc -= imu.orientation.normalized().conjugate() * Eigen::Vector3d(0, 0, cfg_.gravitational_acceleration);
   }
-  if (has_accel &&
-      direct<3>(src, kRlAx, acc, imu.linear_acceleration_covariance, t, sensor, 2, seq_, m, run.covariance_repairs)) {
+  if (has_accel && direct<3>(src.config, kRlAx, acc, imu.linear_acceleration_covariance, t, sensor,
+                             kChannelAcceleration, seq_, m, run.covariance_repairs)) {
+    m.rejection_threshold = part_gate(2);
     if (src.remove_gravitational_acceleration && !has_orientation) {
       // No orientation in the message: gravity comes off through the filter's own roll and
       // pitch (robot_localization uses its state's orientation the same way).
@@ -193,12 +301,7 @@ void SourceConverter::pose(const SourceMessage& msg, BagFusionRun& run, std::vec
   T.linear() = p.orientation.normalized().toRotationMatrix();
   T.translation() = p.position;
   T = T * extrinsic(run, "").T_base_sensor.inverse();
-  Eigen::Matrix<double, 6, 1> z;
-  z << T.translation(), rpy_from_quat(Eigen::Quaterniond(T.linear()));
-  Measurement m;
-  if (direct<6>(*ref_.source, kRlX, z, p.covariance, p.header.stamp, ref_.sensor, 0, seq_, m, run.covariance_repairs)) {
-    out.push_back(m);
-  }
+  pose_part(T, p.covariance, p.header.stamp, run, out);
 }
 
 void SourceConverter::twist(const SourceMessage& msg, BagFusionRun& run, std::vector<Measurement>& out) {
@@ -215,8 +318,9 @@ void SourceConverter::twist(const SourceMessage& msg, BagFusionRun& run, std::ve
   Eigen::Matrix<double, 6, 1> z;
   z << o.linear, o.angular;
   Measurement m;
-  if (direct<6>(*ref_.source, kRlVx, z, o.twist_covariance, t.header.stamp, ref_.sensor, 1, seq_, m,
+  if (direct<6>(ref_.source->config, kRlVx, z, o.twist_covariance, t.header.stamp, ref_.sensor, kChannelTwist, seq_, m,
                 run.covariance_repairs)) {
+    m.rejection_threshold = part_gate(1);
     out.push_back(m);
   }
 }

@@ -56,6 +56,21 @@ class SourceConverter {
   void twist(const SourceMessage& msg, BagFusionRun& run, std::vector<Measurement>& out);
   void hedge(const SourceMessage& msg, BagFusionRun& run, std::vector<Measurement>& out);
   void range(const SourceMessage& msg, BagFusionRun& run, std::vector<Measurement>& out);
+  /// The pose part of a message (base_link in the world; covariance in x y z roll pitch yaw):
+  /// as a pose, relative to the first one (`relative`), or as the velocity since the previous
+  /// one (`differential`), as robot_localization's preparePose.
+  void pose_part(const Eigen::Isometry3d& T_world_base, const Eigen::Matrix<double, 6, 6>& cov, double t,
+                 BagFusionRun& run, std::vector<Measurement>& out);
+  /// two_d_mode: z, roll, pitch, vz, vroll, vpitch and az measured as 0 (variance 1e-6).
+  void pin_to_plane(double t, std::vector<Measurement>& out) const;
+  /// The gate of a part (0 pose, 1 twist, 2 acceleration): its own threshold, else the source's.
+  double part_gate(int part) const;
+
+  struct PoseMemory {
+    Eigen::Isometry3d T_world_base;
+    Eigen::Matrix<double, 6, 6> cov;
+    double t;
+  };
 
   SourceRef ref_;
   const BagFusionConfig& cfg_;
@@ -63,6 +78,21 @@ class SourceConverter {
   uint64_t seq_ = 0;                     ///< Per-source message count (the measurements' seq).
   std::optional<Extrinsic> ext_;         ///< Resolved on the first message.
   std::map<std::string, int> channel_of_;  ///< range sources: one channel per anchor frame.
+  std::optional<PoseMemory> previous_;     ///< differential: the last pose part.
+  std::optional<Eigen::Isometry3d> zero_;  ///< relative: the first pose, the zero point.
+};
+
+/// The channels of a source's measurements (process_before orders by them): a message's parts,
+/// then those that fusionmap derives from them.
+enum SourceChannel : int {
+  kChannelPose = 0,          ///< Odometry pose, pose, IMU orientation (and ips position).
+  kChannelTwist = 1,         ///< Odometry twist, twist, IMU angular velocity (and ips heading).
+  kChannelAcceleration = 2,  ///< IMU linear acceleration.
+  kChannelDifferential = 3,  ///< _differential: the pose part as a velocity.
+  /// two_d_mode: z, roll, pitch = 0. After the message's own parts, so that one of those, not a
+  /// pin, starts the filter (robot_localization starts from the first measurement it fuses).
+  kChannelPlanePose = 4,
+  kChannelPlaneTwist = 5,    ///< two_d_mode: vz, vroll, vpitch, az = 0.
 };
 
 }  // namespace fusionmap::fusion

@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 
 namespace fusionmap::fusion {
@@ -16,6 +18,52 @@ void check_diagonal(const std::string& file, const std::string& key, const std::
       throw ConfigError(file, fmt::format("{}[{}]", key, i), allow_zero ? "must be finite and >= 0" : "must be finite and > 0");
     }
   }
+}
+
+void check_covariance(const std::string& file, const std::string& key, const std::vector<double>& v,
+                      bool allow_zero) {
+  if (v.size() != 15 && v.size() != 225) {
+    throw ConfigError(file, key, fmt::format("needs 15 values (the diagonal) or 225 (the 15 x 15 matrix, row-major), "
+                                             "got {}", v.size()));
+  }
+  if (v.size() == 15) {
+    check_diagonal(file, key, v, 15, allow_zero);
+    return;
+  }
+  check_finite(file, key, v);
+  const Mat<15> M = covariance_matrix(v);
+  for (int i = 0; i < 15; ++i) {
+    if (M(i, i) < 0 || (!allow_zero && M(i, i) == 0)) {
+      throw ConfigError(file, fmt::format("{}[{}]", key, 16 * i),
+                        fmt::format("diagonal entry ({0}, {0}) is {1}: it must be {2} 0", i, M(i, i),
+                                    allow_zero ? ">=" : ">"));
+    }
+    for (int j = i + 1; j < 15; ++j) {
+      if (std::abs(M(i, j) - M(j, i)) > 1e-12 * std::max({1.0, std::abs(M(i, j)), std::abs(M(j, i))})) {
+        throw ConfigError(file, fmt::format("{}[{}]", key, 15 * i + j),
+                          fmt::format("entry ({0}, {1}) is {2} but ({1}, {0}) is {3}: a covariance is symmetric", i,
+                                      j, M(i, j), M(j, i)));
+      }
+    }
+  }
+  const double lowest = Eigen::SelfAdjointEigenSolver<Mat<15>>(M, Eigen::EigenvaluesOnly).eigenvalues()(0);
+  const double scale = M.diagonal().maxCoeff();
+  if (lowest < -1e-12 * scale || (!allow_zero && !(lowest > 0))) {
+    throw ConfigError(file, key,
+                      fmt::format("its smallest eigenvalue is {:g}: a covariance must be positive {}", lowest,
+                                  allow_zero ? "semi-definite" : "definite"));
+  }
+}
+
+Mat<15> covariance_matrix(const std::vector<double>& v) {
+  Mat<15> M = Mat<15>::Zero();
+  if (v.size() == 15) {
+    for (int i = 0; i < 15; ++i) M(i, i) = v[i];
+  } else {
+    for (int i = 0; i < 15; ++i)
+      for (int j = 0; j < 15; ++j) M(i, j) = v[15 * i + j];
+  }
+  return M;
 }
 
 void check_finite(const std::string& file, const std::string& key, const std::vector<double>& v) {

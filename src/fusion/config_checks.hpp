@@ -16,6 +16,16 @@ namespace fusionmap::fusion {
 void check_diagonal(const std::string& file, const std::string& key, const std::vector<double>& v, int n,
                     bool allow_zero);
 
+/// A 15-state covariance as robot_localization takes it: 15 values (the diagonal) or the full
+/// 15 x 15 matrix, row-major. Throws ConfigError naming the entry unless every value is finite,
+/// the matrix is symmetric and positive semi-definite (positive definite when !allow_zero), and
+/// each diagonal value is >= 0 (> 0 when !allow_zero).
+void check_covariance(const std::string& file, const std::string& key, const std::vector<double>& v,
+                      bool allow_zero);
+
+/// The 15 x 15 matrix of a covariance that check_covariance accepted.
+Mat<15> covariance_matrix(const std::vector<double>& v);
+
 /// Throws ConfigError naming `key[i]` unless every value is finite.
 void check_finite(const std::string& file, const std::string& key, const std::vector<double>& v);
 

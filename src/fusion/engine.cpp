@@ -91,7 +91,8 @@ CorrectResult FusionEngine<Model>::process(const Measurement& m) {
     ekf_.reset(ekf_.x(), P, ekf_.time());
   }
   double mix_y = std::numeric_limits<double>::quiet_NaN(), mix_s0 = 0.0;
-  const double gate = force ? kNoGate : opt_.rejection_threshold[m.sensor];
+  const double gate =
+      force ? kNoGate : (std::isnan(m.rejection_threshold) ? opt_.rejection_threshold[m.sensor] : m.rejection_threshold);
   const CorrectResult r = mixture_ && m.kind == MeasKind::kRange ? ekf_.correct(through_mixture(m, mix_y, mix_s0), gate)
                                                                  : ekf_.correct(m, gate);
   gated_[m.sensor] = r.reason == Rejection::kGate ? gated_[m.sensor] + 1 : (r.accepted ? 0 : gated_[m.sensor]);

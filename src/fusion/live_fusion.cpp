@@ -14,15 +14,17 @@ struct LiveFusion::Impl {
   BagFusionStream stream;
 };
 
-LiveFusion::LiveFusion(const YAML::Node& params, const std::string& where)
-    : impl_(std::make_unique<Impl>(read_rl_params(params, where))) {
+LiveFusion::LiveFusion(const YAML::Node& params, const std::string& where, const std::string& node)
+    : impl_(std::make_unique<Impl>(read_rl_params(params, where, node))) {
   const NodeOptions& n = impl_->params.node;
   const auto& refs = impl_->stream.sources();
   for (std::size_t i = 0; i < refs.size(); ++i) {
     sources_.push_back({refs[i].source->topic, source_type_names(refs[i].kind), n.queue_size[i], n.nodelay[i]});
   }
-  ignored_ = impl_->params.ignored;
 }
+
+const std::vector<std::string>& LiveFusion::warnings() const { return impl_->params.warnings; }
+const std::vector<std::string>& LiveFusion::defaults() const { return impl_->params.defaults; }
 
 LiveFusion::~LiveFusion() = default;
 

@@ -29,15 +29,18 @@ class LiveFusion {
     std::array<double, 4> q_xyzw{0, 0, 0, 1};  ///< Orientation from roll, pitch, yaw (R = Rz Ry Rx).
   };
 
-  /// Throws ConfigError (fusionmap::Error) naming the key of a bad parameter.
-  LiveFusion(const YAML::Node& params, const std::string& where);
+  /// Throws ConfigError (fusionmap::Error) naming the key of a bad parameter (ConfigErrors for
+  /// several). `node` is the node's full name: relative topics are resolved in its namespace.
+  LiveFusion(const YAML::Node& params, const std::string& where, const std::string& node);
   ~LiveFusion();
   LiveFusion(const LiveFusion&) = delete;
   LiveFusion& operator=(const LiveFusion&) = delete;
 
   const std::vector<Source>& sources() const { return sources_; }
-  /// robot_localization keys that were given and have no effect here.
-  const std::vector<std::string>& ignored_params() const { return ignored_; }
+  /// Keys given with a value fusionmap does not honour as robot_localization does, and the
+  /// robot_localization defaults taken: one line each, for the log.
+  const std::vector<std::string>& warnings() const;
+  const std::vector<std::string>& defaults() const;
   double frequency() const;
   const std::string& odom_frame() const;
   const std::string& base_link_frame() const;
@@ -58,7 +61,6 @@ class LiveFusion {
   struct Impl;
   std::unique_ptr<Impl> impl_;
   std::vector<Source> sources_;
-  std::vector<std::string> ignored_;
 };
 
 }  // namespace fusionmap::fusion

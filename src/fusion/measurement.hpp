@@ -5,6 +5,7 @@
 #include <Eigen/Core>
 #include <array>
 #include <cstdint>
+#include <limits>
 
 #include "fusion/state.hpp"
 
@@ -51,6 +52,10 @@ struct Measurement {
   double gravity_mps2 = 0.0;  ///< kAccelGravity: gravitational acceleration, m/s^2.
   RobustLoss loss = RobustLoss::kNone;
   double loss_scale = 0.0;    ///< The robust loss's k, sigmas.
+  /// This measurement's own Mahalanobis gate, sigmas, in place of its sensor's (NaN: the
+  /// sensor's). robot_localization gates an odometry message's pose and twist parts, and an
+  /// IMU's orientation, rates and acceleration, each with its own threshold.
+  double rejection_threshold = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// The robust loss's weight in (0, 1] at Mahalanobis distance d.

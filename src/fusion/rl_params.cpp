@@ -1,51 +1,77 @@
 #include "fusion/rl_params.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
+#include <cctype>
 #include <cmath>
 
 #include "core/error.hpp"
 #include "core/yaml_reader.hpp"
 #include "fusion/config_checks.hpp"
 #include "fusion/extrinsics.hpp"
+#include "fusion/rl_keys.hpp"
 
 namespace fusionmap::fusion {
 
 namespace {
 
-/// Keys robot_localization has that change nothing here: diagnostics and debugging output, tf
-/// lookup timing (fusionmap reads static mountings only), and lagged-data smoothing, which the
-/// engine always does within history_length.
-const char* const kIgnored[] = {"print_diagnostics", "debug", "debug_out_file", "transform_time_offset",
-                                "transform_timeout", "smooth_lagged_data", "permit_corrected_publication",
-                                "predict_to_current_time", "reset_on_time_jump"};
+/// Collects the problems of one parameter set, so that all of them are reported at once.
+class Problems {
+ public:
+  template <class F>
+  void attempt(F&& f) {
+    try {
+      f();
+    } catch (const ConfigErrors& e) {
+      throw;  // Already a list: not nested.
+    } catch (const ConfigError& e) {
+      list_.push_back(e);
+    }
+  }
+  void add(ConfigError e) { list_.push_back(std::move(e)); }
+  bool empty() const { return list_.empty(); }
+  void throw_if_any(const std::string& where) const {
+    if (list_.size() == 1) throw list_.front();
+    if (!list_.empty()) throw ConfigErrors(where, list_);
+  }
 
-/// Options that only their default value can have here.
-void require_false(YamlReader& r, const std::string& key, const std::string& why) {
-  bool v = false;
-  r.read(key, v);
-  if (v) throw r.error(key, why);
-}
+ private:
+  std::vector<ConfigError> list_;
+};
 
-/// A robot_localization covariance: 15 diagonal values, or the full 15 x 15 matrix with zero
-/// off-diagonal terms (the filter takes a diagonal Q and P0).
-void read_covariance(YamlReader& r, const std::string& key, std::vector<double>& diagonal) {
-  if (!r.has(key)) return;
-  std::vector<double> v;
-  r.read(key, v);
-  if (v.size() == 15) {
-    diagonal = v;
+/// A covariance: given (15 or 225 values, checked later), or robot_localization's default.
+void read_covariance(YamlReader& r, const std::string& key, std::vector<double>& out,
+                     const std::vector<double>& fallback, RlParams& p) {
+  if (r.has(key)) {
+    r.read(key, out);
     return;
   }
-  if (v.size() != 225) throw r.error(key, fmt::format("needs 15 (diagonal) or 225 (15 x 15) values, got {}", v.size()));
-  diagonal.assign(15, 0.0);
-  for (int i = 0; i < 15; ++i) {
-    for (int j = 0; j < 15; ++j) {
-      const double x = v[15 * i + j];
-      if (i == j) diagonal[i] = x;
-      else if (x != 0.0)
-        throw r.error(key, fmt::format("entry ({}, {}) is {}: off-diagonal terms are not supported, the filter takes "
-                                       "the diagonal", i, j, x));
+  r.read(key, out);  // Marks the key as known.
+  out = fallback;
+  p.defaults.push_back(fmt::format("{} not given: robot_localization's default diagonal [{}]", key,
+                                   fmt::join(fallback, ", ")));
+}
+
+/// A key of the unhonoured table: accepted; a warning when its value means something else here.
+void read_unhonoured(YamlReader& r, const std::string& key, const RlKeyInfo& info, RlParams& p) {
+  if (!r.has(key)) return;
+  YAML::Node value;
+  r.read(key, value);
+  if (*info.neutral == '\0' || rl_same_value(value, info.neutral)) return;
+  const std::string shown = value.IsScalar() ? value.Scalar() : "(a list or map)";
+  p.warnings.push_back(fmt::format("{}: {}: {}", key, shown, info.differs));
+}
+
+/// The control keys that hold a value per controlled velocity (vx vy vz vroll vpitch vyaw).
+void check_control_lists(YamlReader& r) {
+  for (const char* key : {"control_config", "acceleration_limits", "deceleration_limits", "acceleration_gains",
+                          "deceleration_gains"}) {
+    if (!r.has(key)) continue;
+    YAML::Node value;
+    r.read(key, value);
+    if (!value.IsSequence() || value.size() != 6) {
+      throw r.error(key, "must list 6 values, one per velocity (vx vy vz vroll vpitch vyaw)");
     }
   }
 }
@@ -56,88 +82,154 @@ struct Prefix {
   std::vector<BagSource> BagFusionConfig::*list;
 };
 
-/// The one gate of a source from robot_localization's per-part thresholds: they must agree.
-void read_gate(YamlReader& r, const std::string& p, SourceKind kind, BagSource& s) {
-  std::vector<std::string> keys;
-  if (kind == SourceKind::kOdometry || kind == SourceKind::kPose || kind == SourceKind::kImu) {
-    keys.push_back(p + "_pose_rejection_threshold");
+/// A source's gates from robot_localization's threshold keys: one per part of the message.
+void read_gates(YamlReader& r, const std::string& p, SourceKind kind, BagSource& s, Problems& problems) {
+  std::vector<std::pair<std::string, int>> keys;  // key, part
+  switch (kind) {
+    case SourceKind::kOdometry:
+      keys = {{p + "_pose_rejection_threshold", 0}, {p + "_twist_rejection_threshold", 1}};
+      break;
+    case SourceKind::kImu:
+      keys = {{p + "_pose_rejection_threshold", 0},
+              {p + "_twist_rejection_threshold", 1},
+              {p + "_linear_acceleration_rejection_threshold", 2}};
+      break;
+    case SourceKind::kPose: keys = {{p + "_rejection_threshold", 0}}; break;
+    case SourceKind::kTwist: keys = {{p + "_rejection_threshold", 1}}; break;
+    case SourceKind::kIps:
+    case SourceKind::kRange: keys = {{p + "_rejection_threshold", -1}}; break;
   }
-  if (kind == SourceKind::kOdometry || kind == SourceKind::kTwist || kind == SourceKind::kImu) {
-    keys.push_back(p + "_twist_rejection_threshold");
-  }
-  if (kind == SourceKind::kImu) keys.push_back(p + "_linear_acceleration_rejection_threshold");
-  if (kind == SourceKind::kIps || kind == SourceKind::kRange) keys.push_back(p + "_rejection_threshold");
-  std::string first;
-  for (const std::string& k : keys) {
-    if (!r.has(k)) continue;
-    double v = kNoGate;
-    read_rejection_threshold(r, v, k);
-    if (first.empty()) {
-      s.rejection_threshold = v;
-      first = k;
-    } else if (v != s.rejection_threshold) {
-      throw r.error(k, fmt::format("differs from {}: fusionmap gates all of a source's parts with one threshold; "
-                                   "give them the same value", first));
-    }
+  for (const auto& [key, part] : keys) {
+    if (!r.has(key)) continue;
+    problems.attempt([&, key = key, part = part] {
+      double v = kNoGate;
+      read_rejection_threshold(r, v, key);
+      if (part < 0) s.rejection_threshold = v;
+      else s.part_rejection_threshold[part] = v;
+    });
   }
 }
 
-void read_source(YamlReader& r, const std::string& p, SourceKind kind, BagSource& s, NodeOptions& node) {
-  r.require(p, s.topic);
-  if (s.topic.empty()) throw r.error(p, "must name a topic");
-  read_gate(r, p, kind, s);
+void read_source(YamlReader& r, const std::string& p, SourceKind kind, BagSource& s, RlParams& out,
+                 const std::string& node, Problems& problems) {
+  problems.attempt([&] {
+    r.require(p, s.topic);
+    if (s.topic.empty()) throw r.error(p, "must name a topic");
+    try {
+      s.topic = resolve_ros_name(s.topic, node);
+    } catch (const Error& e) {
+      throw r.error(p, e.what());
+    }
+  });
+  read_gates(r, p, kind, s, problems);
   int queue = 10;
   bool nodelay = false;
-  r.read(p + "_queue_size", queue);
-  if (queue < 1) throw r.error(p + "_queue_size", "must be >= 1");
-  r.read(p + "_nodelay", nodelay);
-  node.queue_size.push_back(queue);
-  node.nodelay.push_back(nodelay);
-  require_false(r, p + "_differential", "differential mode is not supported: fuse the source's twist instead");
-  require_false(r, p + "_relative", "relative mode is not supported");
-  read_source_options(r, p + "_", kind, s);
+  problems.attempt([&] {
+    r.read(p + "_queue_size", queue);
+    if (queue < 1) throw r.error(p + "_queue_size", "must be >= 1");
+  });
+  problems.attempt([&] { r.read(p + "_nodelay", nodelay); });
+  out.node.queue_size.push_back(queue);
+  out.node.nodelay.push_back(nodelay);
+  if (kind == SourceKind::kTwist) {
+    // Differential and relative apply to poses; robot_localization accepts them on twists, where
+    // they do nothing.
+    problems.attempt([&] {
+      bool unused = false;
+      r.read(p + "_differential", unused);
+      r.read(p + "_relative", unused);
+    });
+  }
+  for (const RlKeyInfo& k : rl_unhonoured_source_keys()) {
+    problems.attempt([&] { read_unhonoured(r, p + "_" + k.key, k, out); });
+  }
+  problems.attempt([&] { read_source_options(r, p + "_", kind, s); });
 }
 
 }  // namespace
 
-RlParams read_rl_params(const YAML::Node& params, const std::string& where) {
+const std::vector<double>& rl_default_process_noise() {
+  static const std::vector<double> q = {0.05, 0.05, 0.06, 0.03, 0.03, 0.06, 0.025, 0.025,
+                                        0.04, 0.01, 0.01, 0.02, 0.01, 0.01,  0.015};
+  return q;
+}
+
+std::string resolve_ros_name(const std::string& name, const std::string& node) {
+  if (name.empty()) throw Error("an empty name");
+  for (std::size_t i = 0; i < name.size(); ++i) {
+    const char c = name[i];
+    const bool ok = std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '/' || (c == '~' && i == 0);
+    if (!ok) throw Error(fmt::format("'{}' is not a valid ROS name (character '{}')", name, c));
+  }
+  std::string full;
+  if (name[0] == '/') {
+    full = name;
+  } else if (name[0] == '~') {
+    full = node + "/" + name.substr(name.size() > 1 && name[1] == '/' ? 2 : 1);
+  } else {
+    const std::size_t slash = node.rfind('/');
+    const std::string ns = slash == std::string::npos || slash == 0 ? "" : node.substr(0, slash);
+    full = ns + "/" + name;
+  }
+  // roscpp's clean(): no repeated or trailing slashes.
+  std::string clean;
+  for (char c : full) {
+    if (c == '/' && !clean.empty() && clean.back() == '/') continue;
+    clean += c;
+  }
+  if (clean.size() > 1 && clean.back() == '/') clean.pop_back();
+  return clean;
+}
+
+RlParams read_rl_params(const YAML::Node& params, const std::string& where, const std::string& node) {
   if (!params.IsMap()) throw ConfigError(where, "", "the node's parameters must be a map of names to values");
   YamlReader r(params, where, "");
   RlParams out;
   BagFusionConfig& c = out.fusion;
   c.source = where;
-  require_false(r, "two_d_mode", "fusionmap_node runs the 3D filter; set false");
-  require_false(r, "use_control", "control input is not supported");
-  require_false(r, "dynamic_process_noise_covariance", "a velocity-scaled Q is not supported");
-  require_false(r, "publish_acceleration", "/accel/filtered is not published");
-  r.read("frequency", c.frequency);
-  r.read("sensor_timeout", c.sensor_timeout);
-  r.read("history_length", c.history_length);
-  r.read("gravitational_acceleration", c.gravitational_acceleration);
-  r.read("max_time_jump", c.max_time_jump);
-  r.read("map_frame", out.node.map_frame);
-  r.read("odom_frame", out.node.odom_frame);
-  r.read("base_link_frame", c.base_link_frame);
+  c.frequency = 30.0;  // robot_localization's defaults where they differ from fuse-bag's.
+  Problems problems;
+  problems.attempt([&] { r.read("two_d_mode", c.two_d_mode); });
+  problems.attempt([&] { r.read("frequency", c.frequency); });
+  c.sensor_timeout = c.frequency > 0 ? 1.0 / c.frequency : c.sensor_timeout;
+  problems.attempt([&] { r.read("sensor_timeout", c.sensor_timeout); });
+  problems.attempt([&] { r.read("history_length", c.history_length); });
+  problems.attempt([&] { r.read("gravitational_acceleration", c.gravitational_acceleration); });
+  problems.attempt([&] { r.read("max_time_jump", c.max_time_jump); });
+  problems.attempt([&] { r.read("map_frame", out.node.map_frame); });
+  problems.attempt([&] { r.read("odom_frame", out.node.odom_frame); });
+  problems.attempt([&] { r.read("base_link_frame", c.base_link_frame); });
+  problems.attempt([&] {
+    std::string output = c.base_link_frame;
+    r.read("base_link_frame_output", output);
+    if (output != c.base_link_frame) {
+      out.warnings.push_back(fmt::format("base_link_frame_output: {}: the output's child frame is base_link_frame ({})",
+                                         output, c.base_link_frame));
+    }
+  });
   c.world_frame = out.node.odom_frame;
-  r.read("world_frame", c.world_frame);
-  if (c.world_frame != out.node.odom_frame) {
-    throw r.error("world_frame", fmt::format("is '{}', but only odom_frame ('{}') is supported: fusionmap_node "
-                                             "publishes odom -> base_link, not map -> odom", c.world_frame,
-                                             out.node.odom_frame));
-  }
-  r.read("publish_tf", out.node.publish_tf);
-  read_covariance(r, "process_noise_covariance", c.process_noise_covariance);
-  read_covariance(r, "initial_estimate_covariance", c.initial_estimate_covariance);
-  if (c.process_noise_covariance.empty()) throw r.error("process_noise_covariance", "is required but missing");
-  if (c.initial_estimate_covariance.empty()) throw r.error("initial_estimate_covariance", "is required but missing");
+  problems.attempt([&] {
+    r.read("world_frame", c.world_frame);
+    if (c.world_frame != out.node.odom_frame) {
+      throw r.error("world_frame", fmt::format("is '{}', but only odom_frame ('{}') is supported: fusionmap_node "
+                                               "publishes odom -> base_link, not map -> odom", c.world_frame,
+                                               out.node.odom_frame));
+    }
+  });
+  problems.attempt([&] { r.read("publish_tf", out.node.publish_tf); });
+  problems.attempt([&] {
+    read_covariance(r, "process_noise_covariance", c.process_noise_covariance, rl_default_process_noise(), out);
+  });
+  problems.attempt([&] {
+    read_covariance(r, "initial_estimate_covariance", c.initial_estimate_covariance, std::vector<double>(15, 1e-9),
+                    out);
+  });
   c.initial_state.assign(15, 0.0);
-  r.read("initial_state", c.initial_state);
-  for (const char* key : kIgnored) {
-    if (!r.has(key)) continue;
-    std::string unused;
-    r.read(key, unused);
-    out.ignored.push_back(key);
+  problems.attempt([&] { r.read("initial_state", c.initial_state); });
+  for (const RlKeyInfo& k : rl_unhonoured_keys()) {
+    problems.attempt([&] { read_unhonoured(r, k.key, k, out); });
   }
+  problems.attempt([&] { check_control_lists(r); });
   const Prefix prefixes[] = {{"odom", SourceKind::kOdometry, &BagFusionConfig::odometry},
                              {"imu", SourceKind::kImu, &BagFusionConfig::imu},
                              {"pose", SourceKind::kPose, &BagFusionConfig::pose},
@@ -150,11 +242,17 @@ RlParams read_rl_params(const YAML::Node& params, const std::string& where) {
     // after a gap is then an unknown key.
     for (int i = 0; r.has(fmt::format("{}{}", p.name, i)); ++i) {
       (c.*p.list).emplace_back();
-      read_source(r, fmt::format("{}{}", p.name, i), p.kind, (c.*p.list).back(), out.node);
+      read_source(r, fmt::format("{}{}", p.name, i), p.kind, (c.*p.list).back(), out, node, problems);
     }
   }
-  r.finish();
-  validate_bag_fusion_config(where, c);
+  problems.attempt([&] {
+    for (const std::string& key : r.unread_keys()) {
+      problems.add(r.error(key, "unknown key (not a parameter of robot_localization's node nor of fusionmap_node; "
+                                "docs/ros_node.md lists them)"));
+    }
+  });
+  if (problems.empty()) problems.attempt([&] { validate_bag_fusion_config(where, c); });
+  problems.throw_if_any(where);
   return out;
 }
 
@@ -171,7 +269,24 @@ RlParams read_rl_params_file(const std::string& path, const std::string& node) {
   } catch (const YAML::Exception& e) {
     throw Error(fmt::format("{}: not a readable YAML file: {}", path, e.what()));
   }
-  if (node.empty()) return read_rl_params(file, path);
+  if (node.empty()) {
+    // A ROS 2 parameter file of one node: take it; of several: the caller must say which.
+    std::vector<std::string> ros2_nodes;
+    if (file.IsMap()) {
+      for (const auto& kv : file) {
+        const bool named = kv.first.IsScalar() && !kv.first.Scalar().empty();
+        if (named && kv.second.IsMap() && kv.second["ros__parameters"]) {
+          ros2_nodes.push_back(kv.first.Scalar());
+        }
+      }
+    }
+    if (ros2_nodes.size() > 1) {
+      throw ConfigError(path, "", fmt::format("a ROS 2 parameter file of several nodes ({}): say which one (--node)",
+                                              fmt::join(ros2_nodes, ", ")));
+    }
+    if (ros2_nodes.size() == 1) return read_rl_params_file(path, ros2_nodes.front());
+    return read_rl_params(file, path);
+  }
   try {
     return read_node_of_dump(file, path, node);
   } catch (const YAML::Exception& e) {
@@ -203,7 +318,8 @@ RlParams read_node_of_dump(const YAML::Node& file, const std::string& path, cons
     if (at[key.substr(from)]) throw ConfigError(path, key, "is given twice");
     at[key.substr(from)] = kv.second;
   }
-  if (mine.size() > 0) return read_rl_params(mine, path + " (" + node + ")");
+  const std::string full_name = ns.substr(0, ns.size() - 1);
+  if (mine.size() > 0) return read_rl_params(mine, path + " (" + node + ")", full_name);
   // rosparam dump: nested by namespace.
   YAML::Node at = file;
   std::size_t from = 1;
@@ -214,7 +330,12 @@ RlParams read_node_of_dump(const YAML::Node& file, const std::string& path, cons
     at.reset(at[part]);
     from = to + 1;
   }
-  return read_rl_params(at, path + " (" + node + ")");
+  // A ROS 2 parameter file: "node: ros__parameters: {...}".
+  if (at.IsMap() && at["ros__parameters"]) {
+    if (at.size() != 1) throw ConfigError(path, node, "holds ros__parameters and other keys beside it");
+    at.reset(at["ros__parameters"]);
+  }
+  return read_rl_params(at, path + " (" + node + ")", full_name);
 }
 
 }  // namespace

@@ -24,20 +24,36 @@ struct NodeOptions {
 struct RlParams {
   BagFusionConfig fusion;
   NodeOptions node;
-  /// robot_localization keys that were given and have no effect here (reported by the node).
-  std::vector<std::string> ignored;
+  /// Keys given with a value that fusionmap does not honour as robot_localization does, one line
+  /// each ("use_control: the control input is not used: ..."), for the node's and fuse-bag's log.
+  std::vector<std::string> warnings;
+  /// robot_localization's defaults taken for keys not given (the covariances), one line each.
+  std::vector<std::string> defaults;
 };
 
-/// Reads robot_localization-named parameters. `where` names their origin in errors (e.g. the
-/// node's namespace). Unknown keys, unsupported options (two_d_mode, differential, relative,
-/// use_control, a non-diagonal covariance, map-frame output) and bad values are ConfigErrors naming
-/// the key.
-RlParams read_rl_params(const YAML::Node& params, const std::string& where);
+/// robot_localization's process_noise_covariance when none is given (its diagonal).
+const std::vector<double>& rl_default_process_noise();
+
+/// A topic name as roscpp resolves it for a node subscribing through its public handle, as
+/// robot_localization's does: "/a/b" stays, "~a" is the node's own ("/ns/node/a"), "a/b" is in the
+/// node's namespace ("/ns/a/b"). `node` is the node's full name ("/ns/node"). Throws Error for a
+/// name roscpp refuses.
+std::string resolve_ros_name(const std::string& name, const std::string& node);
+
+/// Reads robot_localization-named parameters: every key of robot_localization's ekf node is
+/// accepted (two_d_mode, _differential, _relative, per-part rejection thresholds, full covariance
+/// matrices; the keys it cannot honour, such as use_control, with a warning), topics are resolved
+/// for the node `node` (resolve_ros_name), and missing covariances take robot_localization's
+/// defaults. `where` names the parameters' origin in errors. Unknown keys and bad values are
+/// ConfigErrors naming the key; all problems are reported at once (ConfigErrors for several).
+RlParams read_rl_params(const YAML::Node& params, const std::string& where,
+                        const std::string& node = "/fusionmap_node");
 
 /// A parameter file for one node: `path` holds either the node's own keys (as
 /// config/fusionmap_node_test2.yaml does) or, when `node` is given (e.g. "/fusionmap_node"), a dump
 /// of several, with keys named "/fusionmap_node/frequency" (`roslaunch --dump-params`) or nested
-/// by namespace (`rosparam dump /`). Errors name the file and the key.
+/// by namespace (`rosparam dump /`), or a ROS 2 parameter file ("node: ros__parameters: ...",
+/// the layout of robot_localization's own test files). Errors name the file and the key.
 RlParams read_rl_params_file(const std::string& path, const std::string& node = "");
 
 }  // namespace fusionmap::fusion

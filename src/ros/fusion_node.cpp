@@ -21,8 +21,9 @@ boost::array<double, 36> block(const std::array<double, 225>& P, int first) {
 
 }  // namespace
 
-FusionNode::FusionNode(::ros::NodeHandle& nh, const YAML::Node& params, const std::string& where)
-    : fusion_(params, where) {
+FusionNode::FusionNode(::ros::NodeHandle& nh, const YAML::Node& params, const std::string& where,
+                       const std::string& node)
+    : fusion_(params, where, node) {
   const auto& sources = fusion_.sources();
   for (std::size_t i = 0; i < sources.size(); ++i) {
     ::ros::TransportHints hints;
@@ -39,8 +40,9 @@ FusionNode::FusionNode(::ros::NodeHandle& nh, const YAML::Node& params, const st
       "/tf_static", 100, boost::function<void(const Event&)>([this](const Event& ev) { on_tf_static(ev); }));
   odometry_ = nh.advertise<nav_msgs::Odometry>("odometry/filtered", 20);
   timer_ = nh.createTimer(::ros::Duration(1.0 / fusion_.frequency()), &FusionNode::publish, this);
-  for (const std::string& key : fusion_.ignored_params()) {
-    ROS_WARN("fusionmap_node: parameter %s has no effect here (docs/ros_node.md)", key.c_str());
+  for (const std::string& line : fusion_.defaults()) ROS_INFO("fusionmap_node: %s", line.c_str());
+  for (const std::string& line : fusion_.warnings()) {
+    ROS_WARN("fusionmap_node: parameter %s (docs/ros_node.md, migration)", line.c_str());
   }
 }
 

@@ -18,7 +18,8 @@ namespace fusionmap::rosnode {
 class FusionNode {
  public:
   /// Throws fusionmap::Error (a ConfigError naming the key) for bad parameters.
-  FusionNode(::ros::NodeHandle& nh, const YAML::Node& params, const std::string& where);
+  /// `node` is the node's full name (relative topics resolve in its namespace, as roscpp does).
+  FusionNode(::ros::NodeHandle& nh, const YAML::Node& params, const std::string& where, const std::string& node);
   /// Logs the message counts, the mountings and each source's statistics.
   void report() const;
 

@@ -32,7 +32,8 @@ int main(int argc, char** argv) {
     return 1;
   }
   try {
-    fusionmap::rosnode::FusionNode node(nh, fusionmap::rosnode::to_yaml(params, name), name + " (private parameters)");
+    fusionmap::rosnode::FusionNode node(nh, fusionmap::rosnode::to_yaml(params, name), name + " (private parameters)",
+                                        name);
     while (ros::ok() && !g_stop) ros::getGlobalCallbackQueue()->callAvailable(ros::WallDuration(0.05));
     node.report();
   } catch (const fusionmap::Error& e) {

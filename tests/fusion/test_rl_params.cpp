@@ -1,10 +1,14 @@
 // robot_localization's parameter names read into the bag fusion config (the ROS node's input).
 #include <gtest/gtest.h>
 
+#include <fmt/format.h>
+
+#include <cmath>
 #include <fstream>
 
 #include "core/error.hpp"
 #include "fusion/config.hpp"
+#include "fusion/config_checks.hpp"
 #include "fusion/rl_params.hpp"
 #include "test_util.hpp"
 
@@ -60,41 +64,60 @@ TEST(RlParams, DefaultsAndRobotLocalizationLayouts) {
   const RlParams p = from_text(text + "print_diagnostics: true\nimu0: /imu\nimu0_config: [false, false, false, true, "
                                       "true, true, false, false, false, true, true, true, true, true, true]\n"
                                       "imu0_twist_rejection_threshold: 3\nimu0_pose_rejection_threshold: 3\n");
-  EXPECT_EQ(p.fusion.process_noise_covariance, std::vector<double>(15, 0.5));
+  const Mat<15> Q = covariance_matrix(p.fusion.process_noise_covariance);
+  EXPECT_EQ(Q, Mat<15>::Identity() * 0.5);
   EXPECT_EQ(p.node.odom_frame, "odom");
   EXPECT_EQ(p.fusion.world_frame, "odom");
   EXPECT_TRUE(p.node.publish_tf);
   EXPECT_EQ(p.node.queue_size, (std::vector<int>{10, 10}));
-  EXPECT_EQ(p.fusion.imu[0].rejection_threshold, 3.0);
-  EXPECT_EQ(p.ignored, std::vector<std::string>{"print_diagnostics"});
+  ASSERT_EQ(p.warnings.size(), 1u);
+  EXPECT_EQ(p.warnings[0].rfind("print_diagnostics: true: ", 0), 0u) << p.warnings[0];
+  EXPECT_EQ(p.fusion.imu[0].part_rejection_threshold[0], 3.0);
+  EXPECT_EQ(p.fusion.imu[0].part_rejection_threshold[1], 3.0);
+  EXPECT_TRUE(std::isnan(p.fusion.imu[0].part_rejection_threshold[2])) << "not given: the source's (no gate)";
 }
 
 TEST(RlParams, BadParametersAreNamedErrors) {
   EXPECT_NE(error_of("odom0_confg: [true]\n").find("odom0_confg"), std::string::npos);
   EXPECT_NE(error_of("odom2: /gap\n").find("odom2"), std::string::npos) << "odom1 is missing: odom2 is unknown";
-  EXPECT_NE(error_of("two_d_mode: true\n").find("two_d_mode"), std::string::npos);
-  EXPECT_NE(error_of("odom0_differential: true\n").find("odom0_differential"), std::string::npos);
+  EXPECT_NE(error_of("two_d_mode: maybe\n").find("two_d_mode"), std::string::npos);
+  EXPECT_NE(error_of("odom0_differential: 3\n").find("odom0_differential"), std::string::npos);
+  EXPECT_NE(error_of("control_config: [true, false]\n").find("control_config"), std::string::npos);
   EXPECT_NE(error_of("world_frame: map\n").find("world_frame"), std::string::npos);
   EXPECT_NE(error_of("frequency: 0\n").find("frequency"), std::string::npos);
   EXPECT_NE(error_of("odom0_queue_size: 0\n").find("odom0_queue_size"), std::string::npos);
-  EXPECT_NE(error_of("odom0_pose_rejection_threshold: 2\nodom0_twist_rejection_threshold: 3\n")
-                .find("odom0_twist_rejection_threshold"),
+  EXPECT_NE(error_of("odom0_twist_rejection_threshold: -1\n").find("odom0_twist_rejection_threshold"),
             std::string::npos);
   EXPECT_NE(error_of("bogus_key: 1\n").find("bogus_key"), std::string::npos);
   std::string text = std::string(kMinimal);
-  std::string q = "initial_estimate_covariance: [";
-  for (int i = 0; i < 225; ++i) q += (i ? ", " : "") + std::string(i == 1 ? "0.1" : "1");
-  const std::size_t at = text.find("initial_estimate_covariance");
-  const std::string off_diagonal = text.substr(0, at) + q + "]\n" + text.substr(text.find('\n', at) + 1);
+  // A full matrix: symmetric and positive definite is taken as it is; asymmetric is refused.
+  auto with_p0 = [&](double a01, double a10) {
+    std::string q = "initial_estimate_covariance: [";
+    for (int i = 0; i < 225; ++i) {
+      q += (i ? ", " : "") + (i == 1 ? fmt::format("{}", a01) : i == 15 ? fmt::format("{}", a10) : i % 16 ? "0" : "1");
+    }
+    const std::size_t at = text.find("initial_estimate_covariance");
+    return text.substr(0, at) + q + "]\n" + text.substr(text.find('\n', at) + 1);
+  };
+  const RlParams full = read_rl_params(YAML::Load(with_p0(0.1, 0.1)), "/n");
+  EXPECT_EQ(covariance_matrix(full.fusion.initial_estimate_covariance)(1, 0), 0.1);
   try {
-    read_rl_params(YAML::Load(off_diagonal), "/n");
-    ADD_FAILURE() << "a non-diagonal covariance must be refused";
+    read_rl_params(YAML::Load(with_p0(0.1, 0.2)), "/n");
+    ADD_FAILURE() << "an asymmetric covariance must be refused";
   } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("entry (0, 1)"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("initial_estimate_covariance[1]"), std::string::npos) << e.what();
+  }
+  try {
+    read_rl_params(YAML::Load(with_p0(2.0, 2.0)), "/n");
+    ADD_FAILURE() << "a covariance that is not positive definite must be refused";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("positive definite"), std::string::npos) << e.what();
   }
   EXPECT_THROW(read_rl_params(YAML::Load("[1, 2]"), "/n"), ConfigError);
-  EXPECT_THROW(read_rl_params(YAML::Load(text.substr(text.find("odom0:"))), "/n"), ConfigError)
-      << "process_noise_covariance is required";
+  const RlParams defaults = read_rl_params(YAML::Load(text.substr(text.find("odom0:"))), "/n");
+  EXPECT_EQ(defaults.fusion.process_noise_covariance, rl_default_process_noise()) << "robot_localization's default";
+  EXPECT_EQ(defaults.fusion.initial_estimate_covariance, std::vector<double>(15, 1e-9));
+  EXPECT_EQ(defaults.defaults.size(), 2u);
 }
 
 }  // namespace fusionmap::fusion

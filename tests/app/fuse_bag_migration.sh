@@ -1,0 +1,42 @@
+#!/usr/bin/env bash
+# `fusionmap fuse-bag --node-params` with a robot_localization user's file as it is: Clearpath's
+# Husky localization.yaml on test2.bag, its wheel topic remapped as rosbag play would; every
+# problem of a broken file in one run; node-params on robot_localization's own template.
+# Usage: fuse_bag_migration.sh FUSIONMAP SOURCE_DIR WORK_DIR
+set -u
+bin=$1 src=$2 work=$3
+data=$src/tests/data/robot_localization
+rm -rf "$work" && mkdir -p "$work" && cd "$work" || exit 1
+fail() { echo "FAIL: $*"; exit 1; }
+
+"$bin" fuse-bag "$data/test2.bag" --node-params "$data/husky_localization.yaml" \
+  --remap husky_velocity_controller/odom:=/jackal_velocity_controller/odom --out husky.tum > husky.log 2>&1 ||
+  { cat husky.log; fail "the Husky file on test2.bag exited $?"; }
+grep -q "predict_to_current_time: true: not supported yet" husky.log || { cat husky.log; fail "no warning for predict_to_current_time"; }
+grep -q "process_noise_covariance not given: robot_localization's default" husky.log || fail "the default Q is not said"
+grep -q "accepted   9180" husky.log || { cat husky.log; fail "the remapped wheel topic was not fused"; }
+[ "$(wc -l < husky.tum)" -gt 3000 ] || fail "husky.tum has $(wc -l < husky.tum) rows"
+# two_d_mode: z stays 0 in every row (TUM: t x y z qx qy qz qw).
+awk '{ if ($4 > 1e-6 || $4 < -1e-6) bad++ } END { exit bad > 0 }' husky.tum || fail "z left the plane"
+
+"$bin" fuse-bag "$data/test2.bag" --node-params "$data/husky_localization.yaml" --remap nothing > remap.log 2>&1 &&
+  fail "a malformed --remap was accepted"
+grep -q "not of the form FROM:=TO" remap.log || { cat remap.log; fail "no reason for the bad --remap"; }
+
+cat > broken.yaml <<'YAML'
+frequency: fast
+odom0: /odom
+odom0_config: [true]
+odom0_queue_size: 0
+bogus_key: 1
+YAML
+"$bin" node-params broken.yaml > broken.log 2>&1 && fail "a broken file was accepted"
+for key in frequency odom0_config odom0_queue_size bogus_key; do
+  grep -q "'$key'" broken.log || { cat broken.log; fail "problem with $key not reported"; }
+done
+grep -q "4 problems" broken.log || { cat broken.log; fail "the problems are not counted"; }
+
+"$bin" node-params "$data/ekf_template.yaml" > template.log 2>&1 || { cat template.log; fail "the template exited $?"; }
+grep -q "use_control: true: the control input is not used" template.log || fail "no use_control warning"
+grep -q "pose gate 5, twist gate 1" template.log || { cat template.log; fail "per-part gates not shown"; }
+echo "ok: Husky file fused on test2.bag in the plane, broken file's 4 problems at once, template accepted with warnings"
