@@ -2,9 +2,9 @@
 # IPS with one mobile beacon, and a RealSense D435i), in robot_localization's names. Loaded by
 # launch/paper_robot.launch. docs/ros_node.md lists every key. Variable order:
 #   x y z roll pitch yaw vx vy vz vroll vpitch vyaw ax ay az
-# The IPS is an absolute source fused into the odom frame, as robot_localization users fuse GPS in
-# a single-filter setup: the published odom -> base_link is globally accurate but can step by the
-# IPS's few centimetres when a fix corrects it.
+# The IPS is an absolute source, so the node runs two estimates (REP-105): odom -> base_link from
+# the wheels and the IMU, continuous, and map -> odom from every source, the IPS included, which
+# takes the fixes' corrections (docs/ros_node.md, frames).
 frequency: 10              # The paper's fused rate, Hz: the mapper's detection rate follows it.
 sensor_timeout: 0.5
 two_d_mode: false          # The 3D filter; roll and pitch come from the IMU's orientation.

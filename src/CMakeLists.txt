@@ -92,6 +92,7 @@ add_library(fusionmap_fusion STATIC
   fusion/smoother.cpp
   fusion/start_fix.cpp
   fusion/relative_motion.cpp
+  fusion/rep105.cpp
   fusion/rl_keys.cpp
   fusion/rl_params.cpp
   fusion/stamp_dejitter.cpp
@@ -156,6 +157,7 @@ add_executable(fusionmap
   app/cmd_eval.cpp
   app/cmd_fuse.cpp
   app/cmd_fuse_bag.cpp
+  app/cmd_node_params.cpp
   app/cmd_import.cpp
   app/cmd_calibrate.cpp
   app/cmd_ips.cpp

@@ -9,6 +9,7 @@
 #include "core/error.hpp"
 #include "fusion/bag_fusion.hpp"
 #include "fusion/bag_measurements.hpp"
+#include "fusion/rep105.hpp"
 #include "fusion/rl_params.hpp"
 #include "io/calibration.hpp"
 #include "io/trajectory_io.hpp"
@@ -39,22 +40,48 @@ void apply_remaps(const std::vector<std::string>& remaps, std::string node, fusi
   }
 }
 
-/// A source's gates for the log: one, or one per part where they differ.
-std::string gates_text(const fusion::BagSource& s) {
-  const char* parts[] = {"pose", "twist", "acceleration"};
-  std::string out;
-  for (int k = 0; k < 3; ++k) {
-    if (std::isnan(s.part_rejection_threshold[k])) continue;
-    out += fmt::format("{}{} gate {}", out.empty() ? "" : ", ", parts[k], s.part_rejection_threshold[k]);
+/// `path` with `suffix` before its extension ("fused.tum" -> "fused_odom.tum").
+std::string tum_beside(const std::string& path, const std::string& suffix) {
+  const std::size_t dot = path.rfind('.'), slash = path.rfind('/');
+  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return path + suffix;
+  return path.substr(0, dot) + suffix + path.substr(dot);
+}
+
+/// One run's counts, mountings, per-source statistics and final position.
+void log_run(const fusion::BagFusionRun& run, const std::string& frame, const std::string& out) {
+  spdlog::info("fused {} messages; {} variances raised to 1e-9", run.messages, run.covariance_repairs);
+  if (run.ips_invalid > 0) spdlog::info("{} hedge_pos fixes flagged not valid were skipped", run.ips_invalid);
+  if (run.ranges_out_of_limits > 0) {
+    spdlog::info("{} Range readings outside [min_range, max_range] were skipped", run.ranges_out_of_limits);
   }
-  return out.empty() ? fmt::format("gate {}", s.rejection_threshold) : out;
+  if (run.absent_imu_parts > 0) {
+    spdlog::info("{} IMU parts flagged absent (covariance[0] = -1) were not fused", run.absent_imu_parts);
+  }
+  if (run.differential_skipped > 0) {
+    spdlog::info("{} differential messages stamped at or before the previous one were not fused",
+                 run.differential_skipped);
+  }
+  for (const auto& e : run.extrinsics) {
+    const Eigen::Vector3d rpy = rpy_from_quat(Eigen::Quaterniond(e.T_base_sensor.linear()));
+    const Eigen::Vector3d t = e.T_base_sensor.translation();
+    auto log = e.source == "identity (not found)" ? spdlog::level::warn : spdlog::level::info;
+    spdlog::log(log, "  {} (frame '{}'): T_base_sensor xyz [{:.4f}, {:.4f}, {:.4f}] rpy [{:.4f}, {:.4f}, {:.4f}] from {}",
+                e.sensor, e.frame, t.x(), t.y(), t.z(), rpy.x(), rpy.y(), rpy.z(), e.source);
+  }
+  for (const auto& s : run.stats) {
+    spdlog::info("  {:<36} accepted {:>6}  gated {:>4}  other {:>3}  too old {:>3}  duplicate {:>3}  time jump {:>3}",
+                 s.name, s.accepted, s.rejected_gate, s.rejected_other, s.too_old, s.duplicate, s.time_jump);
+  }
+  const auto& x = run.final_state;
+  spdlog::info("final position in {} at t={:.3f} s: ({:.4f}, {:.4f}, {:.4f}); wrote {}", frame, run.final_time, x[0],
+               x[1], x[2], out);
 }
 
 }  // namespace
 
 Runner add_fuse_bag(CLI::App& app) {
   struct Opts {
-    std::string bag, config, node_params, node, calibration, out = "fused_bag.tum";
+    std::string bag, config, node_params, node, calibration, out = "fused_bag.tum", odom_out;
     std::vector<std::string> remaps;
     bool keep_going = false;
   };
@@ -70,7 +97,12 @@ Runner add_fuse_bag(CLI::App& app) {
   app.add_option("--calibration", o->calibration,
                  "calibration.yaml whose imu.T_base_imu places IMU sources that neither the config nor the bag's "
                  "/tf_static does");
-  app.add_option("--out", o->out, "Output TUM trajectory")->capture_default_str();
+  app.add_option("--out", o->out,
+                 "Output TUM trajectory: base_link in the world frame; with absolute sources (ips, range), in "
+                 "map_frame (REP-105's map -> base_link)")
+      ->capture_default_str();
+  app.add_option("--odom-out", o->odom_out,
+                 "With absolute sources: the continuous odom -> base_link trajectory (default: --out's name + _odom)");
   app.add_option("--remap", o->remaps,
                  "FROM:=TO: read the source configured on topic FROM from the bag's topic TO, as a ROS remapping "
                  "(repeatable; names resolve as the node's would)");
@@ -93,64 +125,39 @@ Runner add_fuse_bag(CLI::App& app) {
       spdlog::warn("{}: the bag is cut short: its last {} bytes are not a whole record and were dropped", o->bag,
                    bag.truncated_bytes);
     }
-    const fusion::BagFusionRun run = fusion::fuse_bag(bag, cfg);
-    write_tum(o->out, run.filtered);
-    const auto& x = run.final_state;
-    spdlog::info("fused {} messages from {} ({} chunks); {} variances raised to 1e-9", run.messages, o->bag, bag.chunks,
-                 run.covariance_repairs);
-    if (run.ips_invalid > 0) spdlog::info("{} hedge_pos fixes flagged not valid were skipped", run.ips_invalid);
-    if (run.ranges_out_of_limits > 0) {
-      spdlog::info("{} Range readings outside [min_range, max_range] were skipped", run.ranges_out_of_limits);
+    spdlog::info("read {} ({} chunks)", o->bag, bag.chunks);
+    if (!fusion::has_absolute_sources(cfg)) {
+      const fusion::BagFusionRun run = fusion::fuse_bag(bag, cfg);
+      write_tum(o->out, run.filtered);
+      log_run(run, cfg.world_frame, o->out);
+      if (report_health(run.health) || o->keep_going) return 0;
+      spdlog::error("the filter was not healthy (see above); {} is written. Pass --keep-going to exit 0 anyway", o->out);
+      return 3;
     }
-    if (run.absent_imu_parts > 0) {
-      spdlog::info("{} IMU parts flagged absent (covariance[0] = -1) were not fused", run.absent_imu_parts);
+    // REP-105: the absolute sources correct map -> odom, never odom -> base_link.
+    const fusion::Rep105Run run = fusion::fuse_bag_rep105(bag, cfg, cfg.map_frame);
+    const std::string odom_out = o->odom_out.empty() ? tum_beside(o->out, "_odom") : o->odom_out;
+    write_tum(o->out, run.global.filtered);
+    write_tum(odom_out, run.local.filtered);
+    spdlog::info("local estimate (every source but ips and range; {} -> {}):", cfg.world_frame, cfg.base_link_frame);
+    log_run(run.local, cfg.world_frame, odom_out);
+    spdlog::info("global estimate (every source; {} -> {}):", cfg.map_frame, cfg.base_link_frame);
+    log_run(run.global, cfg.map_frame, o->out);
+    const auto& s = run.odom_steps;
+    spdlog::info("REP-105: {} -> {} continuous: largest step between outputs {:.4f} m (t={:.3f} s), {:.4f} rad; "
+                 "{} -> {} at {} outputs",
+                 cfg.world_frame, cfg.base_link_frame, s.largest_m, s.at_t, s.largest_rad, cfg.map_frame,
+                 cfg.world_frame, run.map_to_odom.size());
+    if (!run.map_to_odom.empty()) {
+      const auto& last = run.map_to_odom.back();
+      spdlog::info("  final {} -> {}: ({:.4f}, {:.4f}) m, yaw {:.4f} rad", cfg.map_frame, cfg.world_frame, last.p.x(),
+                   last.p.y(), yaw_from_quat(last.q));
     }
-    for (const auto& e : run.extrinsics) {
-      const Eigen::Vector3d rpy = rpy_from_quat(Eigen::Quaterniond(e.T_base_sensor.linear()));
-      const Eigen::Vector3d t = e.T_base_sensor.translation();
-      auto log = e.source == "identity (not found)" ? spdlog::level::warn : spdlog::level::info;
-      spdlog::log(log, "  {} (frame '{}'): T_base_sensor xyz [{:.4f}, {:.4f}, {:.4f}] rpy [{:.4f}, {:.4f}, {:.4f}] from {}",
-                  e.sensor, e.frame, t.x(), t.y(), t.z(), rpy.x(), rpy.y(), rpy.z(), e.source);
-    }
-    for (const auto& s : run.stats) {
-      spdlog::info("  {:<36} accepted {:>6}  gated {:>4}  other {:>3}  too old {:>3}  duplicate {:>3}  time jump {:>3}",
-                   s.name, s.accepted, s.rejected_gate, s.rejected_other, s.too_old, s.duplicate, s.time_jump);
-    }
-    spdlog::info("final position at t={:.3f} s: ({:.4f}, {:.4f}, {:.4f}); wrote {}", run.final_time, x[0], x[1], x[2],
-                 o->out);
-    if (report_health(run.health) || o->keep_going) return 0;
-    spdlog::error("the filter was not healthy (see above); {} is written. Pass --keep-going to exit 0 anyway", o->out);
+    const bool healthy_local = report_health(run.local.health), healthy_global = report_health(run.global.health);
+    if ((healthy_local && healthy_global) || o->keep_going) return 0;
+    spdlog::error("a filter was not healthy (see above); {} and {} are written. Pass --keep-going to exit 0 anyway",
+                  o->out, odom_out);
     return 3;
-  };
-}
-
-Runner add_node_params(CLI::App& app) {
-  struct Opts {
-    std::string file, node;
-  };
-  auto o = std::make_shared<Opts>();
-  app.add_option("file", o->file, "Parameter file: the node's keys, or a dump of several nodes with --node")->required();
-  app.add_option("--node", o->node, "The node whose parameters to take from a dump (e.g. /fusionmap_node)");
-  return [o]() {
-    const fusion::RlParams p = fusion::read_rl_params_file(o->file, o->node);
-    const fusion::BagFusionConfig& c = p.fusion;
-    spdlog::info("{}: the 3D filter{} at {} Hz, publishing {} -> {}{}; history {} s", o->file,
-                 c.two_d_mode ? " in two_d_mode" : "", c.frequency, p.node.odom_frame, c.base_link_frame,
-                 p.node.publish_tf ? " (and on /tf)" : "", c.history_length);
-    const auto sources = fusion::configured_sources(c);
-    for (std::size_t i = 0; i < sources.size(); ++i) {
-      const fusion::BagSource& s = *sources[i].source;
-      std::string vars;
-      for (int k = 0; k < fusion::kRlCount; ++k) {
-        if (s.config[k]) vars += std::string(vars.empty() ? "" : " ") + std::string(fusion::kRlNames[k]);
-      }
-      spdlog::info("  {:<28} {:<42} fuses {}{}; {}; queue {}", s.topic, fusion::source_type_names(sources[i].kind),
-                   vars, s.differential ? " (differential)" : s.relative ? " (relative)" : "", gates_text(s),
-                   p.node.queue_size[i]);
-    }
-    for (const auto& line : p.defaults) spdlog::info("  {}", line);
-    for (const auto& line : p.warnings) spdlog::warn("  {}", line);
-    return 0;
   };
 }
 

@@ -18,6 +18,8 @@ namespace {
 
 using S3 = Full3DState;
 
+bool has_absolute_sources_in(const BagFusionConfig& c) { return !c.ips.empty() || !c.range.empty(); }
+
 void read_source(YamlReader r, BagSource& s, SourceKind kind) {
   r.require("topic", s.topic);
   if (s.topic.empty()) throw r.error("topic", "must name a topic");
@@ -99,6 +101,10 @@ void validate_bag_fusion_config(const std::string& f, const BagFusionConfig& c) 
     throw ConfigError(f, "initial_state", fmt::format("needs 15 values, got {}", c.initial_state.size()));
   }
   check_finite(f, "initial_state", c.initial_state);
+  if (has_absolute_sources_in(c) && c.map_frame == c.world_frame) {
+    throw ConfigError(f, "map_frame", fmt::format("is '{}', the world frame too: with absolute sources (ips, range) "
+                                                  "map -> odom needs two frames (REP-105)", c.map_frame));
+  }
   if (c.odometry.empty() && c.imu.empty() && c.pose.empty() && c.twist.empty() && c.ips.empty() && c.range.empty()) {
     throw ConfigError(f, "odometry", "no source configured (odometry, imu, pose, twist, ips or range)");
   }
@@ -120,6 +126,7 @@ BagFusionConfig load_bag_fusion_config(const std::string& path) {
   c.initial_state.assign(15, 0.0);
   r.read("initial_state", c.initial_state);
   r.read("world_frame", c.world_frame);
+  r.read("map_frame", c.map_frame);
   const std::pair<const char*, std::pair<std::vector<BagSource>*, SourceKind>> lists[] = {
       {"odometry", {&c.odometry, SourceKind::kOdometry}}, {"imu", {&c.imu, SourceKind::kImu}},
       {"pose", {&c.pose, SourceKind::kPose}},             {"twist", {&c.twist, SourceKind::kTwist}},
@@ -221,7 +228,7 @@ BagFusionRun fuse_bag(const Bag& bag, const BagFusionConfig& cfg) {
       while (k * period < ms[i].t) emit(static_cast<double>(k++) * period);
     }
     const CorrectResult r = engine->push(ms[i]);
-    ++run.measurements;
+    if (ms[i].kind != MeasKind::kReset) ++run.measurements;  // A reset is no sensor's outcome.
     if (const HealthIssue issue = monitor.update<Full3DState>(ms[i].sensor, r, engine->ekf().x(), engine->ekf().P());
         issue != HealthIssue::kNone) {
       run.health.events.push_back({engine->time(), issue, monitor.detail(), false});

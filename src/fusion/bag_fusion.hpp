@@ -68,6 +68,9 @@ struct BagFusionConfig {
   double gravitational_acceleration = 9.80665;  ///< m/s^2.
   std::string base_link_frame = "base_link";    ///< The robot's body frame, as the bag's transforms name it.
   std::string world_frame = "odom";             ///< The frame the state is in (range anchors are looked up from it).
+  /// REP-105's map frame: with absolute sources (ips, range), `fuse-bag` and the node estimate
+  /// map -> base_link in it beside the continuous odom -> base_link (fusion/rep105.hpp).
+  std::string map_frame = "map";
   /// From `fuse-bag --calibration`: calibration.yaml's T_base_imu, for IMU sources that neither
   /// the config nor the bag's transforms place.
   std::optional<Eigen::Isometry3d> calibration_T_base_imu;
@@ -79,6 +82,10 @@ struct BagFusionConfig {
   /// z, roll, pitch, vz, vroll, vpitch and az as 0 with variance 1e-6 (its forceTwoD), so the
   /// 3D filter stays in the plane.
   bool two_d_mode = false;
+  /// The global estimate of REP-105 fusion (fusion/rep105.hpp): an ips source's first fix
+  /// places the robot, resetting x and y to it (variance noise_m^2 plus the lever arm's), before
+  /// it corrects. Until then the estimate is the local one's.
+  bool place_at_first_fix = false;
   std::vector<double> initial_state;                ///< 15 values.
   std::vector<BagSource> odometry;  ///< nav_msgs/Odometry sources (odom0, odom1, ...).
   std::vector<BagSource> imu;       ///< sensor_msgs/Imu sources (imu0, ...).

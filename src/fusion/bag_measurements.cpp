@@ -339,6 +339,18 @@ void SourceConverter::hedge(const SourceMessage& msg, BagFusionRun& run, std::ve
   // the device's clock.
   const double t = msg.t_receipt;
   const Extrinsic& e = extrinsic(run, "");
+  if ((src.config[kRlX] || src.config[kRlY]) && cfg_.place_at_first_fix && !placed_) {
+    // Placed in the map by its first fix: x, y of base_link, the lever arm's rotation unknown
+    // yet (its length goes into the variance). Channel -1: before the fix itself.
+    const Eigen::Vector3d lever = e.T_base_sensor.translation();
+    Measurement m = model_measurement(MeasKind::kReset, t, ref_.sensor, -1, seq_,
+                                      Eigen::Vector2d(h.x_m - lever.x(), h.y_m - lever.y()),
+                                      src.noise_m * src.noise_m + lever.head<2>().squaredNorm());
+    m.index[0] = kRlX;
+    m.index[1] = kRlY;
+    out.push_back(m);
+    placed_ = true;
+  }
   if (src.config[kRlX] || src.config[kRlY]) {
     Measurement m = model_measurement(MeasKind::kIpsPosition, t, ref_.sensor, 0, seq_, Eigen::Vector2d(h.x_m, h.y_m),
                                       src.noise_m * src.noise_m);

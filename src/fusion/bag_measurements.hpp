@@ -80,6 +80,7 @@ class SourceConverter {
   std::map<std::string, int> channel_of_;  ///< range sources: one channel per anchor frame.
   std::optional<PoseMemory> previous_;     ///< differential: the last pose part.
   std::optional<Eigen::Isometry3d> zero_;  ///< relative: the first pose, the zero point.
+  bool placed_ = false;                    ///< place_at_first_fix: the placing reset is out.
 };
 
 /// The channels of a source's measurements (process_before orders by them): a message's parts,

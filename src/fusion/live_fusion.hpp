@@ -52,8 +52,15 @@ class LiveFusion {
             double t_receipt);
   /// One serialised tf2_msgs/TFMessage from /tf_static.
   void add_static_transforms(const std::vector<uint8_t>& data);
-  /// False until the filter has started.
+  /// The local estimate (odom -> base_link) at its latest measurement; false until it has started.
   bool estimate(Estimate& out) const;
+  /// Whether there are absolute sources (ips, range), and so a global estimate and map -> odom.
+  bool has_map() const;
+  /// The global estimate (map -> base_link) and T_map_odom = T_map_base T_odom_base^-1, both at
+  /// the later of the two estimates' times; T_map_odom is x y z qx qy qz qw. False until both
+  /// have started.
+  bool map_to_odom(Estimate& map_base, std::array<double, 7>& T_map_odom) const;
+  const std::string& map_frame() const;
   /// Lines for the log: counts, mountings, per-source statistics, the final position.
   std::vector<std::string> report() const;
 

@@ -197,6 +197,7 @@ RlParams read_rl_params(const YAML::Node& params, const std::string& where, cons
   problems.attempt([&] { r.read("gravitational_acceleration", c.gravitational_acceleration); });
   problems.attempt([&] { r.read("max_time_jump", c.max_time_jump); });
   problems.attempt([&] { r.read("map_frame", out.node.map_frame); });
+  c.map_frame = out.node.map_frame;
   problems.attempt([&] { r.read("odom_frame", out.node.odom_frame); });
   problems.attempt([&] { r.read("base_link_frame", c.base_link_frame); });
   problems.attempt([&] {

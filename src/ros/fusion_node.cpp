@@ -1,6 +1,11 @@
 #include "ros/fusion_node.hpp"
 
+#include <geometry_msgs/TransformStamped.h>
 #include <nav_msgs/Odometry.h>
+
+#include <array>
+#include <exception>
+#include <string>
 
 #include "core/error.hpp"
 
@@ -39,6 +44,12 @@ FusionNode::FusionNode(::ros::NodeHandle& nh, const YAML::Node& params, const st
   tf_static_ = nh.subscribe<topic_tools::ShapeShifter>(
       "/tf_static", 100, boost::function<void(const Event&)>([this](const Event& ev) { on_tf_static(ev); }));
   odometry_ = nh.advertise<nav_msgs::Odometry>("odometry/filtered", 20);
+  if (fusion_.has_map()) {
+    odometry_map_ = nh.advertise<nav_msgs::Odometry>("odometry/filtered_map", 20);
+    ROS_INFO("fusionmap_node: absolute sources configured: %s -> %s from every source, %s -> %s without the "
+             "absolute ones (REP-105)", fusion_.map_frame().c_str(), fusion_.odom_frame().c_str(),
+             fusion_.odom_frame().c_str(), fusion_.base_link_frame().c_str());
+  }
   timer_ = nh.createTimer(::ros::Duration(1.0 / fusion_.frequency()), &FusionNode::publish, this);
   for (const std::string& line : fusion_.defaults()) ROS_INFO("fusionmap_node: %s", line.c_str());
   for (const std::string& line : fusion_.warnings()) {
@@ -60,6 +71,11 @@ void FusionNode::on_message(int source, const Event& ev) {
   } catch (const Error& e) {
     ++unreadable_;
     ROS_WARN_THROTTLE(5.0, "fusionmap_node: message skipped (%ld so far): %s", unreadable_, e.what());
+  } catch (const std::exception& e) {
+    // Not an input error: a bug or resource failure. Counted and logged; the node carries on.
+    ++unreadable_;
+    ROS_ERROR_THROTTLE(5.0, "fusionmap_node: message skipped on an unexpected error (%ld so far): %s", unreadable_,
+                       e.what());
   }
 }
 
@@ -74,14 +90,15 @@ void FusionNode::on_tf_static(const Event& ev) {
   }
 }
 
-void FusionNode::publish(const ::ros::TimerEvent&) {
-  fusion::LiveFusion::Estimate e;
-  if (!fusion_.estimate(e) || !(e.t > last_published_)) return;
+namespace {
+
+nav_msgs::Odometry odometry_message(const fusion::LiveFusion::Estimate& e, const std::string& frame,
+                                    const std::string& child) {
   const auto& x = e.x;
   nav_msgs::Odometry o;
   o.header.stamp = ::ros::Time(e.t);
-  o.header.frame_id = fusion_.odom_frame();
-  o.child_frame_id = fusion_.base_link_frame();
+  o.header.frame_id = frame;
+  o.child_frame_id = child;
   o.pose.pose.position.x = x[kX];
   o.pose.pose.position.y = x[kY];
   o.pose.pose.position.z = x[kZ];
@@ -98,19 +115,48 @@ void FusionNode::publish(const ::ros::TimerEvent&) {
   o.twist.twist.angular.y = x[kVpitch];
   o.twist.twist.angular.z = x[kVyaw];
   o.twist.covariance = block(e.P, kVx);
-  odometry_.publish(o);
-  if (fusion_.publish_tf()) {
-    geometry_msgs::TransformStamped tf;
-    tf.header = o.header;
-    tf.child_frame_id = o.child_frame_id;
-    tf.transform.translation.x = x[kX];
-    tf.transform.translation.y = x[kY];
-    tf.transform.translation.z = x[kZ];
-    tf.transform.rotation = o.pose.pose.orientation;
-    broadcaster_.sendTransform(tf);
+  return o;
+}
+
+geometry_msgs::TransformStamped transform(double t, const std::string& frame, const std::string& child,
+                                          const std::array<double, 7>& T) {
+  geometry_msgs::TransformStamped tf;
+  tf.header.stamp = ::ros::Time(t);
+  tf.header.frame_id = frame;
+  tf.child_frame_id = child;
+  tf.transform.translation.x = T[0];
+  tf.transform.translation.y = T[1];
+  tf.transform.translation.z = T[2];
+  tf.transform.rotation.x = T[3];
+  tf.transform.rotation.y = T[4];
+  tf.transform.rotation.z = T[5];
+  tf.transform.rotation.w = T[6];
+  return tf;
+}
+
+}  // namespace
+
+void FusionNode::publish(const ::ros::TimerEvent&) {
+  fusion::LiveFusion::Estimate e;
+  if (fusion_.estimate(e) && e.t > last_published_) {
+    odometry_.publish(odometry_message(e, fusion_.odom_frame(), fusion_.base_link_frame()));
+    if (fusion_.publish_tf()) {
+      broadcaster_.sendTransform(transform(e.t, fusion_.odom_frame(), fusion_.base_link_frame(),
+                                           {e.x[kX], e.x[kY], e.x[kZ], e.q_xyzw[0], e.q_xyzw[1], e.q_xyzw[2],
+                                            e.q_xyzw[3]}));
+    }
+    last_published_ = e.t;
+    ++published_;
   }
-  last_published_ = e.t;
-  ++published_;
+  fusion::LiveFusion::Estimate g;
+  std::array<double, 7> T_map_odom{};
+  if (fusion_.has_map() && fusion_.map_to_odom(g, T_map_odom) && g.t > last_published_map_) {
+    odometry_map_.publish(odometry_message(g, fusion_.map_frame(), fusion_.base_link_frame()));
+    if (fusion_.publish_tf()) {
+      broadcaster_.sendTransform(transform(g.t, fusion_.map_frame(), fusion_.odom_frame(), T_map_odom));
+    }
+    last_published_map_ = g.t;
+  }
 }
 
 void FusionNode::report() const {

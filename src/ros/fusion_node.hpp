@@ -3,7 +3,9 @@
 //   - Subscribes to every configured source with any message type, and reads each message with
 //     fusionmap's own decoders, the same code as `fusionmap fuse-bag`; /tf_static gives mountings.
 //   - Publishes nav_msgs/Odometry with covariance on odometry/filtered and odom -> base_link on
-//     /tf (REP-105), at `frequency`, whenever the filter's time has moved on.
+//     /tf (REP-105), at `frequency`, whenever the filter's time has moved on. With absolute
+//     sources (ips, range), odom -> base_link comes from every other source, and the global
+//     estimate is published on odometry/filtered_map with map -> odom on /tf.
 // A message that cannot be read (wrong type, malformed) is counted and logged, never fatal.
 #include <ros/ros.h>
 #include <tf2_ros/transform_broadcaster.h>
@@ -35,10 +37,12 @@ class FusionNode {
   std::vector<::ros::Subscriber> subscribers_;
   ::ros::Subscriber tf_static_;
   ::ros::Publisher odometry_;
+  ::ros::Publisher odometry_map_;  ///< With absolute sources: the global estimate, in map_frame.
   tf2_ros::TransformBroadcaster broadcaster_;
   ::ros::Timer timer_;
   std::vector<uint8_t> buffer_;
   double last_published_ = -1.0;
+  double last_published_map_ = -1.0;
   long published_ = 0;
   long unreadable_ = 0;  ///< Messages refused: wrong type, malformed, or an anchor not found.
 };

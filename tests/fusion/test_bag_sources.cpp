@@ -13,6 +13,7 @@
 #include "fusion/config.hpp"
 #include "io/ros_msgs.hpp"
 #include "io/rosbag_writer.hpp"
+#include "fusion/bag_test_util.hpp"
 #include "test_util.hpp"
 
 namespace fusionmap::fusion {
@@ -20,45 +21,7 @@ namespace fusionmap::fusion {
 namespace {
 
 using test::kTest2Bag;
-const std::string kOdom = "/jackal_velocity_controller/odom";
-
-BagFusionConfig rl_config() { return load_bag_fusion_config(builtin_config_path("robot_localization_test2.yaml")); }
-
-uint32_t add_connection(Bag& bag, const std::string& topic, const std::string& type, const std::string& definition = "") {
-  const uint32_t id = static_cast<uint32_t>(bag.connections.rbegin()->first + 1);
-  bag.connections[id] = BagConnection{id, topic, type, "*", definition};
-  return id;
-}
-
-/// Inserts messages keeping the bag in time order.
-void insert_sorted(Bag& bag, std::vector<BagMessage> extra) {
-  bag.messages.insert(bag.messages.end(), extra.begin(), extra.end());
-  std::stable_sort(bag.messages.begin(), bag.messages.end(),
-                   [](const BagMessage& a, const BagMessage& b) { return a.t_record < b.t_record; });
-}
-
-/// test2.bag with its wheel odometry made to over-read speed by 8 %: the drift the absolute
-/// sources must take out.
-Bag biased_bag() {
-  Bag bag = read_bag(kTest2Bag);
-  uint32_t odom = 0;
-  for (const auto& [id, c] : bag.connections)
-    if (c.topic == kOdom) odom = id;
-  for (BagMessage& m : bag.messages) {
-    if (m.connection != odom) continue;
-    ros::Odometry o = ros::decode_odometry(m.data);
-    o.linear *= 1.08;
-    m.data = ros::encode(o);
-  }
-  return bag;
-}
-
-Eigen::Isometry3d pose_at(const Trajectory& tr, std::size_t k) {
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = tr[k].q.toRotationMatrix();
-  T.translation() = tr[k].p;
-  return T;
-}
+using namespace bag_test;
 
 double final_gap(const Trajectory& truth, const BagFusionRun& run) {
   return (run.filtered.back().p - truth[std::min(truth.size(), run.filtered.size()) - 1].p).head<2>().norm();

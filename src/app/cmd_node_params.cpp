@@ -1,0 +1,60 @@
+// `fusionmap node-params`: what a fusionmap_node (robot_localization-named) parameter file
+// configures, every problem at once, and the keys that do not act as in robot_localization.
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <cmath>
+#include <memory>
+
+#include "app/commands.hpp"
+#include "fusion/bag_measurements.hpp"
+#include "fusion/rl_params.hpp"
+
+namespace fusionmap::app {
+
+namespace {
+
+/// A source's gates for the log: one, or one per part where they differ.
+std::string gates_text(const fusion::BagSource& s) {
+  const char* parts[] = {"pose", "twist", "acceleration"};
+  std::string out;
+  for (int k = 0; k < 3; ++k) {
+    if (std::isnan(s.part_rejection_threshold[k])) continue;
+    out += fmt::format("{}{} gate {}", out.empty() ? "" : ", ", parts[k], s.part_rejection_threshold[k]);
+  }
+  return out.empty() ? fmt::format("gate {}", s.rejection_threshold) : out;
+}
+
+}  // namespace
+
+Runner add_node_params(CLI::App& app) {
+  struct Opts {
+    std::string file, node;
+  };
+  auto o = std::make_shared<Opts>();
+  app.add_option("file", o->file, "Parameter file: the node's keys, or a dump of several nodes with --node")->required();
+  app.add_option("--node", o->node, "The node whose parameters to take from a dump (e.g. /fusionmap_node)");
+  return [o]() {
+    const fusion::RlParams p = fusion::read_rl_params_file(o->file, o->node);
+    const fusion::BagFusionConfig& c = p.fusion;
+    spdlog::info("{}: the 3D filter{} at {} Hz, publishing {} -> {}{}; history {} s", o->file,
+                 c.two_d_mode ? " in two_d_mode" : "", c.frequency, p.node.odom_frame, c.base_link_frame,
+                 p.node.publish_tf ? " (and on /tf)" : "", c.history_length);
+    const auto sources = fusion::configured_sources(c);
+    for (std::size_t i = 0; i < sources.size(); ++i) {
+      const fusion::BagSource& s = *sources[i].source;
+      std::string vars;
+      for (int k = 0; k < fusion::kRlCount; ++k) {
+        if (s.config[k]) vars += std::string(vars.empty() ? "" : " ") + std::string(fusion::kRlNames[k]);
+      }
+      spdlog::info("  {:<28} {:<42} fuses {}{}; {}; queue {}", s.topic, fusion::source_type_names(sources[i].kind),
+                   vars, s.differential ? " (differential)" : s.relative ? " (relative)" : "", gates_text(s),
+                   p.node.queue_size[i]);
+    }
+    for (const auto& line : p.defaults) spdlog::info("  {}", line);
+    for (const auto& line : p.warnings) spdlog::warn("  {}", line);
+    return 0;
+  };
+}
+
+}  // namespace fusionmap::app
