@@ -34,6 +34,7 @@ add_library(fusionmap_io STATIC
   io/rosbag_chunk.cpp
   io/rosbag_writer.cpp
   io/dataset_bag.cpp
+  io/sensor_bag.cpp
   io/ros_msgs.cpp
   io/serial_port.cpp
   io/trajectory_io.cpp

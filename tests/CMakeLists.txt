@@ -42,7 +42,8 @@ fusionmap_test(test_fusion_accuracy fusion/test_accuracy.cpp fusion/test_health.
                fusion/test_yaw_acceleration.cpp)
 fusionmap_test(test_fusion_consistency fusion/test_consistency.cpp fusion/test_smoother.cpp)
 fusionmap_test(test_fusion_bag fusion/test_rl_bag.cpp fusion/test_bag_extrinsics.cpp fusion/test_bag_sources.cpp
-               fusion/test_bag_stream.cpp fusion/test_rl_params.cpp fusion/test_rl_migration.cpp fusion/test_rep105.cpp)
+               fusion/test_bag_stream.cpp fusion/test_rl_params.cpp fusion/test_rl_migration.cpp fusion/test_rep105.cpp
+               fusion/test_sensor_bag.cpp)
 fusionmap_test(test_vo COST 100 vo/test_vo_real.cpp vo/test_vo_sim.cpp)
 target_link_libraries(test_vo PRIVATE fusionmap_vo)
 fusionmap_test(test_mapping COST 50 mapping/test_mapping_parts.cpp mapping/test_mapping_runs.cpp mapping/test_pose_graph.cpp mapping/test_mapping_loop.cpp mapping/test_mapping_db.cpp mapping/test_mapping_scan.cpp mapping/test_rtabmap_params.cpp)
@@ -65,6 +66,11 @@ add_test(NAME Cli.FuseBagTakesRobotLocalizationFiles
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/fuse_bag_migration.sh $<TARGET_FILE:fusionmap> ${FUSIONMAP_SOURCE_DIR}
                  ${CMAKE_CURRENT_BINARY_DIR}/fuse_bag_migration)
 set_tests_properties(Cli.FuseBagTakesRobotLocalizationFiles PROPERTIES TIMEOUT 120)
+# REP-105 through the CLI: a simulated run as the robot's bag, fused with the paper node's parameters.
+add_test(NAME Cli.FuseBagWritesBothRep105Frames
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/fuse_bag_rep105.sh $<TARGET_FILE:fusionmap> ${FUSIONMAP_SOURCE_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR}/fuse_bag_rep105)
+set_tests_properties(Cli.FuseBagWritesBothRep105Frames PROPERTIES TIMEOUT 120)
 
 # test2.bag, rosbag record, then check_node_output against fuse-bag.
 if(FUSIONMAP_ROS)

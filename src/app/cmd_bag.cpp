@@ -1,5 +1,6 @@
-// Bag tools: `bag-info` (what a bag holds, read as a stream: any size) and `dataset-to-bag` (an
-// RGB-D dataset as the camera's ROS driver would have recorded it).
+// Bag tools: `bag-info` (what a bag holds, read as a stream: any size), `dataset-to-bag` (an
+// RGB-D dataset as the camera's ROS driver would have recorded it) and `sensors-to-bag` (its
+// wheels, IMU and IPS as the robot's drivers would have).
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
@@ -9,6 +10,7 @@
 #include "app/commands.hpp"
 #include "core/error.hpp"
 #include "io/dataset_bag.hpp"
+#include "io/sensor_bag.hpp"
 #include "io/rosbag.hpp"
 
 namespace fusionmap::app {
@@ -72,6 +74,27 @@ Runner add_dataset_to_bag(CLI::App& app) {
     spdlog::info("wrote {}: {} frames ({:.1f} MB, {} compression){}", o->out, r.frames, r.bytes / 1e6,
                  o->opt.write.compression, r.skipped ? fmt::format("; {} frames could not be loaded", r.skipped) : "");
     if (r.skipped) spdlog::warn("{} frames of {} were skipped", r.skipped, o->dataset);
+    return 0;
+  };
+}
+
+Runner add_sensors_to_bag(CLI::App& app) {
+  struct Opts {
+    std::string dataset, out;
+    SensorBagOptions opt;
+  };
+  auto o = std::make_shared<Opts>();
+  app.add_option("dataset", o->dataset, "Dataset directory with ips.csv, wheels.csv, imu.csv and calibration.yaml")
+      ->required();
+  app.add_option("--out", o->out, "Bag to write")->required();
+  app.add_option("--compression", o->opt.write.compression, "Chunk compression: none, bz2 or lz4")->capture_default_str();
+  app.add_option("--odom-topic", o->opt.odom_topic, "Wheel odometry's topic")->capture_default_str();
+  app.add_option("--imu-topic", o->opt.imu_topic, "IMU's topic")->capture_default_str();
+  app.add_option("--ips-topic", o->opt.ips_topic, "IPS fixes' topic")->capture_default_str();
+  return [o]() {
+    const SensorBagResult r = write_sensor_bag(o->dataset, o->out, o->opt);
+    spdlog::info("wrote {}: {} odometry, {} imu and {} hedge_pos_a messages ({:.1f} MB, {} compression)", o->out,
+                 r.odometry, r.imu, r.ips, r.bytes / 1e6, o->opt.write.compression);
     return 0;
   };
 }

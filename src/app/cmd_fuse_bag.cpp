@@ -2,6 +2,7 @@
 #include <spdlog/spdlog.h>
 
 #include <cmath>
+#include <filesystem>
 #include <memory>
 
 #include "app/commands.hpp"
@@ -38,6 +39,12 @@ void apply_remaps(const std::vector<std::string>& remaps, std::string node, fusi
     }
     if (!used) spdlog::warn("fuse-bag: --remap '{}': no source reads {}", rule, from);
   }
+}
+
+/// Creates the folder a file is to be written in.
+void make_parent(const std::string& path) {
+  const std::filesystem::path parent = std::filesystem::path(path).parent_path();
+  if (!parent.empty()) std::filesystem::create_directories(parent);
 }
 
 /// `path` with `suffix` before its extension ("fused.tum" -> "fused_odom.tum").
@@ -126,6 +133,7 @@ Runner add_fuse_bag(CLI::App& app) {
                    bag.truncated_bytes);
     }
     spdlog::info("read {} ({} chunks)", o->bag, bag.chunks);
+    make_parent(o->out);
     if (!fusion::has_absolute_sources(cfg)) {
       const fusion::BagFusionRun run = fusion::fuse_bag(bag, cfg);
       write_tum(o->out, run.filtered);
@@ -137,6 +145,7 @@ Runner add_fuse_bag(CLI::App& app) {
     // REP-105: the absolute sources correct map -> odom, never odom -> base_link.
     const fusion::Rep105Run run = fusion::fuse_bag_rep105(bag, cfg, cfg.map_frame);
     const std::string odom_out = o->odom_out.empty() ? tum_beside(o->out, "_odom") : o->odom_out;
+    make_parent(odom_out);
     write_tum(o->out, run.global.filtered);
     write_tum(odom_out, run.local.filtered);
     spdlog::info("local estimate (every source but ips and range; {} -> {}):", cfg.world_frame, cfg.base_link_frame);

@@ -33,5 +33,6 @@ Runner add_ips(CLI::App& app);
 Runner add_rtabmap_params(CLI::App& app);
 Runner add_bag_info(CLI::App& app);
 Runner add_dataset_to_bag(CLI::App& app);
+Runner add_sensors_to_bag(CLI::App& app);
 
 }  // namespace fusionmap::app

@@ -54,6 +54,8 @@ int main(int argc, char** argv) {
       fusionmap::app::add_bag_info);
   add("dataset-to-bag", "Write a dataset's RGB-D frames as a ROS 1 bag (Image, CameraInfo, /tf_static)",
       fusionmap::app::add_dataset_to_bag);
+  add("sensors-to-bag", "Write a dataset's wheels, IMU and IPS fixes as a ROS 1 bag (Odometry, Imu, hedge_pos_a)",
+      fusionmap::app::add_sensors_to_bag);
   add("map-info", "Print a map database's node, link and loop counts, extent and integrity", fusionmap::app::add_map_info);
   add("rgbd-preview", "Write a contact sheet of an RGB-D sequence: colour beside colour-mapped depth",
       fusionmap::app::add_rgbd_preview);
