@@ -1,14 +1,16 @@
-// The second half of the ROS node's integration test (node_integration.sh): reads what
-// fusionmap_node published while test2.bag played into it (recorded by `rosbag record`), and
-// checks it against `fuse-bag` on the same bag with the same parameters.
-//   check_node_output RECORDED.bag INPUT.bag PARAMS.yaml
+// The second half of the ROS node's integration tests (node_integration.sh, node_rep105.sh):
+// reads what fusionmap_node published while a bag played into it (recorded by `rosbag record`),
+// and checks it against `fuse-bag` on the same bag with the same parameters.
+//   check_node_output RECORDED.bag INPUT.bag PARAMS.yaml [rep105]
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/angles.hpp"
 #include "fusion/bag_fusion.hpp"
+#include "fusion/rep105.hpp"
 #include "fusion/rl_params.hpp"
 #include "io/ros_msgs.hpp"
 #include "io/rosbag.hpp"
@@ -17,10 +19,11 @@ namespace fusionmap {
 
 namespace {
 
-std::string g_recorded, g_input, g_params;
+std::string g_recorded, g_input, g_params, g_mode;
 
 struct Published {
   std::vector<ros::Odometry> odometry;
+  std::vector<ros::Odometry> odometry_map;  ///< With absolute sources.
   std::vector<ros::TransformStamped> tf;
 };
 
@@ -28,6 +31,9 @@ Published read_published(const std::string& path) {
   const Bag bag = read_bag(path);
   Published p;
   for (const BagMessage* m : bag.on_topic("/odometry/filtered")) p.odometry.push_back(ros::decode_odometry(m->data));
+  for (const BagMessage* m : bag.on_topic("/odometry/filtered_map")) {
+    p.odometry_map.push_back(ros::decode_odometry(m->data));
+  }
   for (const BagMessage* m : bag.on_topic("/tf")) {
     for (const auto& t : ros::decode_tf_message(m->data).transforms) p.tf.push_back(t);
   }
@@ -45,9 +51,85 @@ Eigen::Vector3d position_at(const Trajectory& traj, double t) {
   return a.p + w * (b.p - a.p);
 }
 
+/// A trajectory of odometry messages.
+Trajectory trajectory_of(const std::vector<ros::Odometry>& v) {
+  Trajectory t;
+  for (const ros::Odometry& o : v) t.push_back({o.header.stamp, o.position, o.orientation});
+  return t;
+}
+
+/// The transforms of one parent -> child pair, by stamp.
+Trajectory transforms(const std::vector<ros::TransformStamped>& tf, const std::string& parent, const std::string& child) {
+  Trajectory t;
+  for (const auto& x : tf)
+    if (x.header.frame_id == parent && x.child_frame_id == child) t.push_back({x.header.stamp, x.translation, x.rotation});
+  return t;
+}
+
+/// The distances of a published trajectory to the batch one at the same stamps, from `after`:
+/// the largest and the median.
+std::pair<double, double> gaps(const Trajectory& published, const Trajectory& batch, double after) {
+  std::vector<double> d;
+  for (const auto& p : published)
+    if (p.t >= after) d.push_back((p.p - position_at(batch, p.t)).norm());
+  if (d.empty()) return {0.0, 0.0};
+  std::sort(d.begin(), d.end());
+  return {d.back(), d[d.size() / 2]};
+}
+
 }  // namespace
 
+TEST(RosNode, Rep105FramesMatchFuseBagsTwoEstimates) {
+  if (g_mode != "rep105") GTEST_SKIP() << "the REP-105 run only";
+  const fusion::RlParams params = fusion::read_rl_params(YAML::LoadFile(g_params), g_params);
+  const std::string map = params.fusion.map_frame, odom = params.node.odom_frame, base = params.fusion.base_link_frame;
+  const fusion::Rep105Run batch = fusion::fuse_bag_rep105(read_bag(g_input), params.fusion, map);
+  const Published out = read_published(g_recorded);
+  ASSERT_GT(out.odometry.size(), 100u);
+  ASSERT_GT(out.odometry_map.size(), 100u);
+  for (const auto& o : out.odometry) ASSERT_TRUE(o.header.frame_id == odom && o.child_frame_id == base);
+  for (const auto& o : out.odometry_map) ASSERT_TRUE(o.header.frame_id == map && o.child_frame_id == base);
+  const Trajectory odom_base = transforms(out.tf, odom, base), map_odom = transforms(out.tf, map, odom);
+  EXPECT_EQ(odom_base.size(), out.odometry.size());
+  EXPECT_EQ(map_odom.size(), out.odometry_map.size());
+
+  // Each estimate near fuse-bag's at its stamp; the map one after its start (the 3D filter turns
+  // onto the path's heading from the fixes over the first seconds).
+  const Trajectory node_odom = trajectory_of(out.odometry), node_map = trajectory_of(out.odometry_map);
+  const auto [gap_odom, median_odom] = gaps(node_odom, batch.local.filtered, 0.0);
+  const auto [gap_map, median_map] = gaps(node_map, batch.global.filtered, 10.0);
+  // map -> odom composed with odom -> base_link (interpolated at the map estimate's stamp, as a
+  // TF lookup would) is the published map estimate.
+  double worst_tree = 0.0;
+  for (std::size_t k = 0; k < map_odom.size() && k < node_map.size(); ++k) {
+    const double t = map_odom[k].t;
+    if (t < odom_base.front().t || t > odom_base.back().t) continue;
+    const Eigen::Vector3d p_odom = position_at(odom_base, t);
+    const Eigen::Vector3d p_map = map_odom[k].q * p_odom + map_odom[k].p;
+    worst_tree = std::max(worst_tree, (p_map - node_map[k].p).norm());
+  }
+  const fusion::StepStats steps = fusion::largest_step(node_odom), map_steps = fusion::largest_step(node_map);
+  std::printf("node (REP-105): %zu odom and %zu map estimates; gap to fuse-bag at their stamps, largest / median: "
+              "odom %.4f / %.4f m, map (after 10 s) %.4f / %.4f m; map -> odom -> base_link vs the map estimate "
+              "%.2e m; largest change of step odom %.4f m, map %.4f m\n",
+              node_odom.size(), node_map.size(), gap_odom, median_odom, gap_map, median_map, worst_tree,
+              steps.largest_jump_m, map_steps.largest_jump_m);
+  EXPECT_LT(gap_odom, 0.1);
+  EXPECT_LT(median_odom, 0.01);
+  // Live, a hedge_pos fix is stamped when the node receives it, offline when it was recorded: a few
+  // ms apart at twice real time. Where the 3D filter's map estimate jumps at a fix (up to 0.15 m
+  // here), the two differ by up to the jump (0.12 m measured).
+  EXPECT_LT(gap_map, 0.2);
+  EXPECT_LT(median_map, 0.01);
+  EXPECT_LT(worst_tree, 0.01);
+  // Motion alone moves a 10 Hz step by millimetres; a fix fused into odom would move it by its
+  // correction (map, above).
+  EXPECT_LT(steps.largest_jump_m, 0.02);
+  EXPECT_LT(steps.largest_jump_m, 0.5 * map_steps.largest_jump_m);
+}
+
 TEST(RosNode, PublishesWhereFuseBagEndsWithItsTransform) {
+  if (g_mode == "rep105") GTEST_SKIP() << "the test2 run only";
   const fusion::RlParams params = fusion::read_rl_params(YAML::LoadFile(g_params), g_params);
   const fusion::BagFusionRun batch = fusion::fuse_bag(read_bag(g_input), params.fusion);
   const Published out = read_published(g_recorded);
@@ -110,10 +192,11 @@ TEST(RosNode, PublishesWhereFuseBagEndsWithItsTransform) {
 
 int main(int argc, char** argv) {
   ::testing::InitGoogleTest(&argc, argv);
-  if (argc != 4) {
-    std::fprintf(stderr, "usage: check_node_output RECORDED.bag INPUT.bag PARAMS.yaml\n");
+  if (argc != 4 && argc != 5) {
+    std::fprintf(stderr, "usage: check_node_output RECORDED.bag INPUT.bag PARAMS.yaml [rep105]\n");
     return 2;
   }
+  if (argc == 5) fusionmap::g_mode = argv[4];
   fusionmap::g_recorded = argv[1];
   fusionmap::g_input = argv[2];
   fusionmap::g_params = argv[3];
