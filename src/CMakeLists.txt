@@ -93,6 +93,7 @@ add_library(fusionmap_fusion STATIC
   fusion/smoother.cpp
   fusion/start_fix.cpp
   fusion/relative_motion.cpp
+  fusion/output_policy.cpp
   fusion/rep105.cpp
   fusion/rl_keys.cpp
   fusion/rl_params.cpp

@@ -58,6 +58,9 @@ std::string tum_beside(const std::string& path, const std::string& suffix) {
 void log_run(const fusion::BagFusionRun& run, const std::string& frame, const std::string& out) {
   spdlog::info("fused {} messages; {} variances raised to 1e-9", run.messages, run.covariance_repairs);
   if (run.ips_invalid > 0) spdlog::info("{} hedge_pos fixes flagged not valid were skipped", run.ips_invalid);
+  if (run.ips_other_address > 0) {
+    spdlog::info("{} hedge_pos fixes of another beacon than the source's address were skipped", run.ips_other_address);
+  }
   if (run.ranges_out_of_limits > 0) {
     spdlog::info("{} Range readings outside [min_range, max_range] were skipped", run.ranges_out_of_limits);
   }

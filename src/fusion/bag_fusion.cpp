@@ -35,8 +35,8 @@ void read_source_options(YamlReader& r, const std::string& prefix, SourceKind ki
   const bool fixed = kind == SourceKind::kIps || kind == SourceKind::kRange;
   if (fixed) {
     s.config = {};
+    // ips: x and y; the paired beacons' heading only when the mask selects yaw.
     s.config[kRlX] = s.config[kRlY] = true;
-    if (kind == SourceKind::kIps) s.config[kRlYaw] = true;
   }
   read_mask(r, prefix + "config", s.config, !fixed);
   check_source_mask(r.file(), r.path(prefix + "config"), s.config, kind);
@@ -52,6 +52,10 @@ void read_source_options(YamlReader& r, const std::string& prefix, SourceKind ki
     if (!(s.noise_m > 0) || !std::isfinite(s.noise_m)) throw r.error(prefix + "noise_m", "must be > 0 (m)");
   }
   if (kind == SourceKind::kIps) {
+    r.read(prefix + "address", s.address);
+    if (s.address < -1 || s.address > 255) throw r.error(prefix + "address", "must be a beacon address 0-255, or -1 (any)");
+    r.read(prefix + "delay", s.delay_s);
+    if (!(s.delay_s >= 0 && s.delay_s < 10)) throw r.error(prefix + "delay", "must be in [0, 10) s");
     r.read(prefix + "heading_noise_rad", s.heading_noise_rad);
     if (!(s.heading_noise_rad > 0) || !std::isfinite(s.heading_noise_rad)) {
       throw r.error(prefix + "heading_noise_rad", "must be > 0 (rad)");

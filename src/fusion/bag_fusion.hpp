@@ -54,6 +54,12 @@ struct BagSource {
   double noise_m = 0.02;
   /// ips (hedge_pos_ang) sources: the std of the paired beacons' heading, rad.
   double heading_noise_rad = 0.05;
+  /// ips sources: the mobile beacon's address; fixes of other beacons on the topic are skipped
+  /// and counted (-1: any).
+  int address = -1;
+  /// ips sources: the fixes' latency, s. hedge_pos messages have no header: a fix is stamped
+  /// when it was recorded or received, minus this.
+  double delay_s = 0.0;
   /// range sources: anchor positions in the world frame by frame name; anchors not listed are
   /// looked up in the bag's /tf_static from world_frame.
   std::map<std::string, Eigen::Vector3d> anchors;
@@ -126,6 +132,7 @@ struct BagFusionRun {
   long absent_imu_parts = 0;           ///< IMU orientation / rate / acceleration parts flagged absent (covariance[0] = -1).
   long ips_invalid = 0;                ///< hedge_pos messages flagged "coordinates not valid": skipped.
   long ranges_out_of_limits = 0;       ///< Range messages outside [min_range, max_range]: skipped.
+  long ips_other_address = 0;          ///< hedge_pos fixes of another beacon than the source's address: skipped.
   /// _differential sources: messages stamped at or before the previous one (no velocity from
   /// them): not fused, and the next velocity is taken from them.
   long differential_skipped = 0;

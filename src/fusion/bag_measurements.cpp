@@ -110,7 +110,12 @@ const Extrinsic& SourceConverter::extrinsic(BagFusionRun& run, const std::string
                                             const std::optional<Eigen::Isometry3d>& from_calibration) {
   if (!ext_) {
     const BagSource& src = *ref_.source;
-    ext_ = resolve_extrinsic(src.topic, frame, cfg_.base_link_frame, src.T_base_sensor, tf_, from_calibration);
+    Extrinsic e = resolve_extrinsic(src.topic, frame, cfg_.base_link_frame, src.T_base_sensor, tf_, from_calibration);
+    if (e.source == "identity (not found)") {
+      if (wait_for_mounting_) throw MountingPending{src.topic, frame};
+      if (gave_up_waiting_) e.source = "identity (not found: /tf_static did not place it in time)";
+    }
+    ext_ = e;
     run.extrinsics.push_back(*ext_);
   }
   return *ext_;
@@ -306,6 +311,7 @@ void SourceConverter::pose(const SourceMessage& msg, BagFusionRun& run, std::vec
 
 void SourceConverter::twist(const SourceMessage& msg, BagFusionRun& run, std::vector<Measurement>& out) {
   const ros::TwistWithCovarianceStamped t = ros::decode_twist_with_covariance(msg.data);
+  extrinsic(run, t.header.frame_id);  // Resolved (or pending) before the message counts.
   ++run.messages;
   // As an odometry message's twist, in its header's frame.
   ros::Odometry o;
@@ -331,13 +337,17 @@ void SourceConverter::hedge(const SourceMessage& msg, BagFusionRun& run, std::ve
   if (seq_ == 0) ros::check_hedge_pos_definition(msg.definition, with_angle, src.topic);
   const ros::HedgePos h = ros::decode_hedge_pos(msg.data, with_angle);
   ++run.messages;
+  if (src.address >= 0 && h.address != src.address) {
+    ++run.ips_other_address;
+    return;
+  }
   if (h.flags & 0x01) {
     ++run.ips_invalid;
     return;
   }
-  // The message has no header: its time is when it was recorded (or received); timestamp_ms is
-  // the device's clock.
-  const double t = msg.t_receipt;
+  // The message has no header: its time is when it was recorded (or received), less the
+  // configured latency; timestamp_ms is the device's clock.
+  const double t = msg.t_receipt - src.delay_s;
   const Extrinsic& e = extrinsic(run, "");
   if ((src.config[kRlX] || src.config[kRlY]) && cfg_.place_at_first_fix && !placed_) {
     // Placed in the map by its first fix: x, y of base_link, the lever arm's rotation unknown

@@ -37,11 +37,28 @@ struct SourceMessage {
   double t_receipt;               ///< When it was recorded or received, s (stamps header-less messages).
 };
 
+/// Thrown by a converter that waits for its mounting (wait_for_mounting) when the message's frame
+/// is neither configured nor in the static transforms yet. Not an Error: the caller holds the
+/// message and tries again when transforms arrive.
+struct MountingPending {
+  std::string topic;
+  std::string frame;
+};
+
 /// One source's messages into measurements, in arrival order: per-source sequence numbers, the
 /// mounting resolved on the first message, one channel per range anchor.
 class SourceConverter {
  public:
   SourceConverter(const SourceRef& ref, const BagFusionConfig& cfg, const StaticTransforms& tf);
+  /// Live input: while on, a message whose mounting cannot be resolved yet throws
+  /// MountingPending (nothing is counted or cached). Turned off, the identity applies and the
+  /// mounting's source says that /tf_static did not place it in time.
+  void wait_for_mounting(bool on) {
+    gave_up_waiting_ = wait_for_mounting_ && !on;
+    wait_for_mounting_ = on;
+  }
+  /// Whether the mounting is resolved (after the first message).
+  bool mounted() const { return ext_.has_value(); }
   /// Appends the message's measurements to `out` and counts it in `run` (messages, repairs,
   /// skips, and the source's mounting on its first message). Throws Error on a message of the
   /// wrong type, one that does not decode, or an anchor it cannot place.
@@ -81,6 +98,8 @@ class SourceConverter {
   std::optional<PoseMemory> previous_;     ///< differential: the last pose part.
   std::optional<Eigen::Isometry3d> zero_;  ///< relative: the first pose, the zero point.
   bool placed_ = false;                    ///< place_at_first_fix: the placing reset is out.
+  bool wait_for_mounting_ = false;
+  bool gave_up_waiting_ = false;
 };
 
 /// The channels of a source's measurements (process_before orders by them): a message's parts,

@@ -2,8 +2,12 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
+
 #include "core/angles.hpp"
+#include "core/error.hpp"
 #include "fusion/bag_stream.hpp"
+#include "fusion/output_policy.hpp"
 #include "fusion/rep105.hpp"
 #include "fusion/rl_params.hpp"
 
@@ -16,13 +20,29 @@ struct LiveFusion::Impl {
   explicit Impl(RlParams p)
       : params(std::move(p)),
         configs(split_rep105(params.fusion, params.fusion.map_frame)),
-        stream(has_absolute_sources(params.fusion) ? configs.local : params.fusion) {
-    if (has_absolute_sources(params.fusion)) global = std::make_unique<BagFusionStream>(configs.global);
+        policy({params.fusion.sensor_timeout, params.node.predict_to_current_time, params.node.max_prediction_s}) {
+    restart();
+  }
+  /// New streams, the static transforms received so far given to them again.
+  void restart() {
+    const bool dual = has_absolute_sources(params.fusion);
+    local = std::make_unique<BagFusionStream>(dual ? configs.local : params.fusion);
+    global = dual ? std::make_unique<BagFusionStream>(configs.global) : nullptr;
+    for (BagFusionStream* s : {local.get(), global.get()}) {
+      if (!s) continue;
+      s->wait_for_mountings(params.node.mounting_wait_s);
+      for (const ros::TfMessage& m : statics) s->add_static_transforms(m);
+    }
+    policy.reset();
   }
   RlParams params;
   Rep105Configs configs;
-  BagFusionStream stream;                   ///< Local: odom -> base_link.
-  std::unique_ptr<BagFusionStream> global;  ///< map -> base_link, with absolute sources.
+  OutputPolicy policy;
+  std::vector<ros::TfMessage> statics;       ///< Every /tf_static message, for a restart.
+  std::unique_ptr<BagFusionStream> local;    ///< odom -> base_link.
+  std::unique_ptr<BagFusionStream> global;   ///< map -> base_link, with absolute sources.
+  double last_clock = -1e300;
+  std::vector<std::string> notices;
 };
 
 namespace {
@@ -45,12 +65,19 @@ Eigen::Isometry3d pose_of(const LiveFusion::Estimate& e) {
          Eigen::Quaterniond(e.q_xyzw[3], e.q_xyzw[0], e.q_xyzw[1], e.q_xyzw[2]);
 }
 
+/// T_map_odom = T_map_base T_odom_base^-1, as x y z qx qy qz qw.
+std::array<double, 7> map_odom_of(const LiveFusion::Estimate& map_base, const LiveFusion::Estimate& odom_base) {
+  const Eigen::Isometry3d T = pose_of(map_base) * pose_of(odom_base).inverse();
+  const Eigen::Quaterniond q(T.linear());
+  return {T.translation().x(), T.translation().y(), T.translation().z(), q.x(), q.y(), q.z(), q.w()};
+}
+
 /// A stream's counts, mountings, statistics and final position, for the log.
 void append_report(const BagFusionStream& stream, std::vector<std::string>& lines) {
   const BagFusionRun r = stream.summary();
-  lines.push_back(fmt::format("{} messages fused; {} variances raised to 1e-9; {} IMU parts absent; {} invalid IPS fixes "
-                              "and {} out-of-limits ranges skipped",
-                              r.messages, r.covariance_repairs, r.absent_imu_parts, r.ips_invalid,
+  lines.push_back(fmt::format("{} messages fused; {} variances raised to 1e-9; {} IMU parts absent; {} invalid IPS fixes, "
+                              "{} of other beacons and {} out-of-limits ranges skipped",
+                              r.messages, r.covariance_repairs, r.absent_imu_parts, r.ips_invalid, r.ips_other_address,
                               r.ranges_out_of_limits));
   for (const auto& e : r.extrinsics) {
     lines.push_back(fmt::format("  {} (frame '{}'): mounting from {}", e.sensor, e.frame, e.source));
@@ -97,17 +124,18 @@ void LiveFusion::push(int source, const std::vector<uint8_t>& data, const std::s
                       const std::string& definition, double t_receipt) {
   const SourceMessage msg{data, type, definition, t_receipt};
   if (impl_->global) impl_->global->push(source, msg);
-  if (source < static_cast<int>(impl_->stream.sources().size())) impl_->stream.push(source, msg);
+  if (source < static_cast<int>(impl_->local->sources().size())) impl_->local->push(source, msg);
 }
 
 void LiveFusion::add_static_transforms(const std::vector<uint8_t>& data) {
   const ros::TfMessage m = ros::decode_tf_message(data);
-  impl_->stream.add_static_transforms(m);
+  impl_->statics.push_back(m);
+  impl_->local->add_static_transforms(m);
   if (impl_->global) impl_->global->add_static_transforms(m);
 }
 
 bool LiveFusion::estimate(Estimate& out) const {
-  const BagFusionStream& s = impl_->stream;
+  const BagFusionStream& s = *impl_->local;
   if (!s.started()) return false;
   fill(s, s.time(), out);
   return true;
@@ -116,17 +144,89 @@ bool LiveFusion::estimate(Estimate& out) const {
 bool LiveFusion::has_map() const { return impl_->global != nullptr; }
 
 bool LiveFusion::map_to_odom(Estimate& map_base, std::array<double, 7>& T_map_odom) const {
-  const BagFusionStream& local = impl_->stream;
+  const BagFusionStream& local = *impl_->local;
   if (!impl_->global || !impl_->global->started() || !local.started()) return false;
   // Both at the later of their times, so that the two poses are of the same instant.
   const double t = std::max(local.time(), impl_->global->time());
   Estimate odom_base;
   fill(local, t, odom_base);
   fill(*impl_->global, t, map_base);
-  const Eigen::Isometry3d T = pose_of(map_base) * pose_of(odom_base).inverse();
-  const Eigen::Quaterniond q(T.linear());
-  T_map_odom = {T.translation().x(), T.translation().y(), T.translation().z(), q.x(), q.y(), q.z(), q.w()};
+  T_map_odom = map_odom_of(map_base, odom_base);
   return true;
+}
+
+bool LiveFusion::output(double now, Output& out) {
+  const BagFusionStream& local = *impl_->local;
+  if (!local.started()) return false;
+  const bool map = impl_->global && impl_->global->started();
+  const double t_filter = map ? std::max(local.time(), impl_->global->time()) : local.time();
+  const std::optional<double> t = impl_->policy.at(t_filter, now);
+  if (auto n = impl_->policy.take_notice()) impl_->notices.push_back(*n);
+  if (!t) return false;
+  fill(local, *t, out.odom_base);
+  out.has_map = map;
+  if (map) {
+    fill(*impl_->global, *t, out.map_base);
+    out.T_map_odom = map_odom_of(out.map_base, out.odom_base);
+  }
+  return true;
+}
+
+bool LiveFusion::check_clock(double now) {
+  const double last = impl_->last_clock;
+  impl_->last_clock = now;
+  if (!(now < last - 1e-3) || !impl_->params.node.reset_on_time_jump) return false;
+  impl_->restart();
+  impl_->notices.push_back(fmt::format("the clock went back by {:.3f} s (to {:.3f} s): both estimates restart "
+                                       "(reset_on_time_jump)",
+                                       last - now, now));
+  return true;
+}
+
+void LiveFusion::set_pose(const std::string& frame, double t, const std::array<double, 7>& pose_q,
+                          const std::array<double, 6>& variances) {
+  for (double v : pose_q)
+    if (!std::isfinite(v)) throw Error("set_pose: a non-finite pose");
+  for (double v : variances)
+    if (!std::isfinite(v) || !(v > 0)) throw Error("set_pose: variances must be finite and > 0");
+  if (!std::isfinite(t)) throw Error("set_pose: a non-finite stamp");
+  const Eigen::Quaterniond q(pose_q[6], pose_q[3], pose_q[4], pose_q[5]);
+  if (!(q.norm() > 1e-6)) throw Error("set_pose: a zero quaternion");
+  const Eigen::Vector3d rpy = rpy_from_quat(q.normalized());
+  const std::array<double, 6> pose{pose_q[0], pose_q[1], pose_q[2], rpy.x(), rpy.y(), rpy.z()};
+  const bool map = frame == impl_->params.fusion.map_frame && impl_->global;
+  if (!map && !frame.empty() && frame != impl_->params.node.odom_frame) {
+    throw Error(fmt::format("set_pose: frame '{}' is neither {} nor {}", frame, impl_->params.node.odom_frame,
+                            impl_->params.fusion.map_frame));
+  }
+  Measurement m;
+  m.t = m.t_arrival = t;
+  m.kind = MeasKind::kReset;
+  m.z.resize(6);
+  m.R = MeasMat::Zero(6, 6);
+  for (int i = 0; i < 6; ++i) {
+    m.index[i] = kRlX + i;
+    m.z[i] = pose[i];
+    m.R(i, i) = variances[i];
+  }
+  (map ? *impl_->global : *impl_->local).apply(m);
+  impl_->policy.reset();
+  impl_->notices.push_back(fmt::format("set_pose: the {} estimate is at ({:.3f}, {:.3f}, {:.3f}), yaw {:.3f} rad, "
+                                       "from t = {:.3f} s",
+                                       map ? "map" : "odom", pose[0], pose[1], pose[2], pose[5], t));
+}
+
+std::vector<std::string> LiveFusion::take_notices() {
+  for (BagFusionStream* s : {impl_->local.get(), impl_->global.get()}) {
+    if (!s) continue;
+    for (std::string& n : s->take_notices()) {
+      impl_->notices.push_back((impl_->global ? (s == impl_->global.get() ? "map estimate: " : "odom estimate: ")
+                                              : "") + n);
+    }
+  }
+  std::vector<std::string> out;
+  out.swap(impl_->notices);
+  return out;
 }
 
 const std::string& LiveFusion::map_frame() const { return impl_->params.fusion.map_frame; }
@@ -137,7 +237,7 @@ std::vector<std::string> LiveFusion::report() const {
     lines.push_back(fmt::format("local estimate ({} -> {}, every source but ips and range):",
                                 impl_->params.node.odom_frame, impl_->params.fusion.base_link_frame));
   }
-  append_report(impl_->stream, lines);
+  append_report(*impl_->local, lines);
   if (impl_->global) {
     lines.push_back(fmt::format("global estimate ({} -> {}, every source):", impl_->params.fusion.map_frame,
                                 impl_->params.fusion.base_link_frame));

@@ -54,6 +54,29 @@ class LiveFusion {
   void add_static_transforms(const std::vector<uint8_t>& data);
   /// The local estimate (odom -> base_link) at its latest measurement; false until it has started.
   bool estimate(Estimate& out) const;
+
+  /// One output at a timer tick at ROS time `now` (fusion/output_policy.hpp decides whether and
+  /// at which time): the local estimate, and with absolute sources the global one and
+  /// T_map_odom (x y z qx qy qz qw), all at that time. False when nothing is to be published.
+  struct Output {
+    Estimate odom_base;
+    bool has_map = false;
+    Estimate map_base;
+    std::array<double, 7> T_map_odom{0, 0, 0, 0, 0, 0, 1};
+  };
+  bool output(double now, Output& out);
+  /// Called at each tick with the ROS clock: when it went back (a bag played with --loop, a
+  /// simulation reset) and reset_on_time_jump is on, both estimates restart from nothing (the
+  /// static transforms are kept). True when it reset.
+  bool check_clock(double now);
+  /// Sets the pose of base_link: in map_frame for the global estimate, otherwise (odom_frame, or
+  /// empty) the local one; x y z qx qy qz qw, with the variances of x y z roll pitch yaw, at time
+  /// t. As robot_localization's set_pose. Throws Error for another frame, a non-finite value or
+  /// a filter not yet started.
+  void set_pose(const std::string& frame, double t, const std::array<double, 7>& pose,
+                const std::array<double, 6>& variances);
+  /// Lines for the log since the last call: held messages, stopped inputs, resets.
+  std::vector<std::string> take_notices();
   /// Whether there are absolute sources (ips, range), and so a global estimate and map -> odom.
   bool has_map() const;
   /// The global estimate (map -> base_link) and T_map_odom = T_map_base T_odom_base^-1, both at

@@ -17,9 +17,6 @@ const std::vector<RlKeyInfo>& rl_unhonoured_keys() {
        "a late measurement is always fused in its place (rolling back and replaying) within history_length; "
        "robot_localization without smoothing drops it"},
       {"permit_corrected_publication", "false", "an estimate is never published again for the same or an earlier time"},
-      {"predict_to_current_time", "false",
-       "not supported yet: the estimate is published at the latest measurement's time, not predicted to now"},
-      {"reset_on_time_jump", "false", "not supported yet: after a backward time jump, messages are refused as too old"},
       {"disabled_at_startup", "false", "the node always starts enabled; there is no enable service"},
       {"publish_acceleration", "false", "/accel/filtered is not published"},
       {"dynamic_process_noise_covariance", "false", "the process noise is not scaled with the velocity"},

@@ -5,6 +5,7 @@
 
 #include <cctype>
 #include <cmath>
+#include <limits>
 
 #include "core/error.hpp"
 #include "core/yaml_reader.hpp"
@@ -218,6 +219,24 @@ RlParams read_rl_params(const YAML::Node& params, const std::string& where, cons
     }
   });
   problems.attempt([&] { r.read("publish_tf", out.node.publish_tf); });
+  problems.attempt([&] { r.read("predict_to_current_time", out.node.predict_to_current_time); });
+  problems.attempt([&] { r.read("reset_on_time_jump", out.node.reset_on_time_jump); });
+  problems.attempt([&] {
+    std::string text;
+    r.read("max_prediction_time", text);
+    if (text == ".inf" || text == "inf") {
+      out.node.max_prediction_s = std::numeric_limits<double>::infinity();
+    } else {
+      r.read("max_prediction_time", out.node.max_prediction_s);
+      if (!(out.node.max_prediction_s > 0)) throw r.error("max_prediction_time", "must be > 0 s (or .inf)");
+    }
+  });
+  problems.attempt([&] {
+    r.read("mounting_wait", out.node.mounting_wait_s);
+    if (!(out.node.mounting_wait_s >= 0 && out.node.mounting_wait_s <= 60)) {
+      throw r.error("mounting_wait", "must be in [0, 60] s");
+    }
+  });
   problems.attempt([&] {
     read_covariance(r, "process_noise_covariance", c.process_noise_covariance, rl_default_process_noise(), out);
   });

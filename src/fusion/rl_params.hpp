@@ -19,6 +19,17 @@ struct NodeOptions {
   bool publish_tf = true;           ///< Broadcast odom_frame -> base_link_frame with every published estimate.
   std::vector<int> queue_size;      ///< Per source (sensor order): the subscriber's queue length (default 10).
   std::vector<bool> nodelay;        ///< Per source: ask the publisher for TCP_NODELAY.
+  /// robot_localization's predict_to_current_time: outputs predicted to the clock's time.
+  bool predict_to_current_time = false;
+  /// robot_localization's reset_on_time_jump (its default: false): restart both estimates when
+  /// the clock goes back. On by default here: after a jump back every message is too old.
+  bool reset_on_time_jump = true;
+  /// fusionmap's: the furthest an output is predicted past the last measurement, s; beyond it the
+  /// inputs are taken as stopped and nothing is published until they resume (.inf: for ever).
+  double max_prediction_s = 2.0;
+  /// fusionmap's: how long the input is held for a sensor that /tf_static has not placed yet,
+  /// s of receipt time; then the identity applies, with a warning (0: do not wait).
+  double mounting_wait_s = 1.0;
 };
 
 struct RlParams {

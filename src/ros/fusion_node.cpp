@@ -3,6 +3,7 @@
 #include <geometry_msgs/TransformStamped.h>
 #include <nav_msgs/Odometry.h>
 
+#include <algorithm>
 #include <array>
 #include <exception>
 #include <string>
@@ -50,6 +51,8 @@ FusionNode::FusionNode(::ros::NodeHandle& nh, const YAML::Node& params, const st
              "absolute ones (REP-105)", fusion_.map_frame().c_str(), fusion_.odom_frame().c_str(),
              fusion_.odom_frame().c_str(), fusion_.base_link_frame().c_str());
   }
+  // robot_localization's set_pose topic (its service needs robot_localization's srv package).
+  set_pose_ = nh.subscribe("set_pose", 10, &FusionNode::on_set_pose, this);
   timer_ = nh.createTimer(::ros::Duration(1.0 / fusion_.frequency()), &FusionNode::publish, this);
   for (const std::string& line : fusion_.defaults()) ROS_INFO("fusionmap_node: %s", line.c_str());
   for (const std::string& line : fusion_.warnings()) {
@@ -137,26 +140,46 @@ geometry_msgs::TransformStamped transform(double t, const std::string& frame, co
 }  // namespace
 
 void FusionNode::publish(const ::ros::TimerEvent&) {
-  fusion::LiveFusion::Estimate e;
-  if (fusion_.estimate(e) && e.t > last_published_) {
-    odometry_.publish(odometry_message(e, fusion_.odom_frame(), fusion_.base_link_frame()));
-    if (fusion_.publish_tf()) {
-      broadcaster_.sendTransform(transform(e.t, fusion_.odom_frame(), fusion_.base_link_frame(),
-                                           {e.x[kX], e.x[kY], e.x[kZ], e.q_xyzw[0], e.q_xyzw[1], e.q_xyzw[2],
-                                            e.q_xyzw[3]}));
-    }
-    last_published_ = e.t;
-    ++published_;
+  const double now = ::ros::Time::now().toSec();
+  if (fusion_.check_clock(now)) {
+    last_published_ = last_published_map_ = -1.0;
   }
-  fusion::LiveFusion::Estimate g;
-  std::array<double, 7> T_map_odom{};
-  if (fusion_.has_map() && fusion_.map_to_odom(g, T_map_odom) && g.t > last_published_map_) {
-    odometry_map_.publish(odometry_message(g, fusion_.map_frame(), fusion_.base_link_frame()));
-    if (fusion_.publish_tf()) {
-      broadcaster_.sendTransform(transform(g.t, fusion_.map_frame(), fusion_.odom_frame(), T_map_odom));
-    }
-    last_published_map_ = g.t;
+  fusion::LiveFusion::Output out;
+  const bool any = fusion_.output(now, out);
+  for (const std::string& line : fusion_.take_notices()) ROS_WARN("fusionmap_node: %s", line.c_str());
+  if (!any) return;
+  const auto& e = out.odom_base;
+  odometry_.publish(odometry_message(e, fusion_.odom_frame(), fusion_.base_link_frame()));
+  if (fusion_.publish_tf()) {
+    broadcaster_.sendTransform(transform(e.t, fusion_.odom_frame(), fusion_.base_link_frame(),
+                                         {e.x[kX], e.x[kY], e.x[kZ], e.q_xyzw[0], e.q_xyzw[1], e.q_xyzw[2],
+                                          e.q_xyzw[3]}));
   }
+  last_published_ = e.t;
+  ++published_;
+  if (!out.has_map) return;
+  odometry_map_.publish(odometry_message(out.map_base, fusion_.map_frame(), fusion_.base_link_frame()));
+  if (fusion_.publish_tf()) {
+    broadcaster_.sendTransform(transform(out.map_base.t, fusion_.map_frame(), fusion_.odom_frame(), out.T_map_odom));
+  }
+  last_published_map_ = out.map_base.t;
+}
+
+void FusionNode::on_set_pose(const geometry_msgs::PoseWithCovarianceStamped::ConstPtr& m) {
+  const auto& p = m->pose.pose;
+  std::array<double, 6> var{};
+  for (int i = 0; i < 6; ++i) var[i] = std::max(m->pose.covariance[7 * i], 1e-9);
+  try {
+    // robot_localization takes an unstamped pose (rostopic pub) as of now.
+    const double t = m->header.stamp.isZero() ? ::ros::Time::now().toSec() : m->header.stamp.toSec();
+    fusion_.set_pose(m->header.frame_id, t,
+                     {p.position.x, p.position.y, p.position.z, p.orientation.x, p.orientation.y, p.orientation.z,
+                      p.orientation.w},
+                     var);
+  } catch (const std::exception& e) {
+    ROS_WARN("fusionmap_node: set_pose refused: %s", e.what());
+  }
+  for (const std::string& line : fusion_.take_notices()) ROS_WARN("fusionmap_node: %s", line.c_str());
 }
 
 void FusionNode::report() const {

@@ -7,6 +7,7 @@
 //     sources (ips, range), odom -> base_link comes from every other source, and the global
 //     estimate is published on odometry/filtered_map with map -> odom on /tf.
 // A message that cannot be read (wrong type, malformed) is counted and logged, never fatal.
+#include <geometry_msgs/PoseWithCovarianceStamped.h>
 #include <ros/ros.h>
 #include <tf2_ros/transform_broadcaster.h>
 #include <topic_tools/shape_shifter.h>
@@ -30,12 +31,14 @@ class FusionNode {
   void on_message(int source, const Event& ev);
   void on_tf_static(const Event& ev);
   void publish(const ::ros::TimerEvent&);
+  void on_set_pose(const geometry_msgs::PoseWithCovarianceStamped::ConstPtr& m);
   /// The message's bytes, as a bag stores them.
   const std::vector<uint8_t>& bytes(const topic_tools::ShapeShifter& m);
 
   fusion::LiveFusion fusion_;
   std::vector<::ros::Subscriber> subscribers_;
   ::ros::Subscriber tf_static_;
+  ::ros::Subscriber set_pose_;
   ::ros::Publisher odometry_;
   ::ros::Publisher odometry_map_;  ///< With absolute sources: the global estimate, in map_frame.
   tf2_ros::TransformBroadcaster broadcaster_;

@@ -12,7 +12,7 @@ fail() { echo "FAIL: $*"; exit 1; }
 "$bin" fuse-bag "$data/test2.bag" --node-params "$data/husky_localization.yaml" \
   --remap husky_velocity_controller/odom:=/jackal_velocity_controller/odom --out husky.tum > husky.log 2>&1 ||
   { cat husky.log; fail "the Husky file on test2.bag exited $?"; }
-grep -q "predict_to_current_time: true: not supported yet" husky.log || { cat husky.log; fail "no warning for predict_to_current_time"; }
+grep -q "warning" husky.log && { cat husky.log; fail "a warning for a key the Husky file sets"; }
 grep -q "process_noise_covariance not given: robot_localization's default" husky.log || fail "the default Q is not said"
 grep -q "accepted   9180" husky.log || { cat husky.log; fail "the remapped wheel topic was not fused"; }
 [ "$(wc -l < husky.tum)" -gt 3000 ] || fail "husky.tum has $(wc -l < husky.tum) rows"

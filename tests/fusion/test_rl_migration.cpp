@@ -146,8 +146,8 @@ TEST(RlMigration, HuskyLocalizationLoadsUnchangedAndStaysInThePlane) {
   EXPECT_EQ(c.imu[0].topic, "/imu/data");
   EXPECT_TRUE(c.imu[0].differential);
   EXPECT_EQ(p.defaults.size(), 2u) << "no covariances given: robot_localization's";
-  EXPECT_TRUE(has_warning(p, "predict_to_current_time"));
-  EXPECT_EQ(p.warnings.size(), 1u) << fmt::format("{}", fmt::join(p.warnings, "\n"));
+  EXPECT_TRUE(p.node.predict_to_current_time);
+  EXPECT_TRUE(p.warnings.empty()) << fmt::format("{}", fmt::join(p.warnings, "\n"));
   // On the Jackal's test2.bag, its wheel topic remapped (the bag climbs 0.74 m on a ramp).
   c.odometry[0].topic = "/jackal_velocity_controller/odom";
   const BagFusionRun run = fuse_bag(read_bag(kTest2Bag, bag_fusion_topics(c)), c);
