@@ -81,10 +81,12 @@ if(FUSIONMAP_ROS)
                    $<TARGET_FILE:check_node_output> ${FUSIONMAP_SOURCE_DIR}/config/fusionmap_node_test2.yaml
                    ${FUSIONMAP_TEST_DATA_DIR}/robot_localization/test2.bag ${CMAKE_CURRENT_BINARY_DIR}/ros_node_integration)
   set_tests_properties(RosNode.PlaysTest2IntoTheNodeAndMatchesFuseBag PROPERTIES TIMEOUT 300 COST 100)
+  add_executable(decoy_hedgehog ros/decoy_hedgehog.cpp)
+  target_link_libraries(decoy_hedgehog PRIVATE fusionmap_io)
   add_test(NAME RosNode.Rep105FramesFromTheRobotsBag
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ros/node_rep105.sh $<TARGET_FILE:fusionmap_node>
-                   $<TARGET_FILE:check_node_output> $<TARGET_FILE:fusionmap> ${FUSIONMAP_SOURCE_DIR}/config/fusionmap_node_paper.yaml
-                   ${CMAKE_CURRENT_BINARY_DIR}/ros_node_rep105)
+                   $<TARGET_FILE:check_node_output> $<TARGET_FILE:fusionmap> $<TARGET_FILE:decoy_hedgehog>
+                   ${FUSIONMAP_SOURCE_DIR}/config/fusionmap_node_paper.yaml ${CMAKE_CURRENT_BINARY_DIR}/ros_node_rep105)
   set_tests_properties(RosNode.Rep105FramesFromTheRobotsBag PROPERTIES TIMEOUT 300 COST 100)
 endif()
 if(FUSIONMAP_ROS)

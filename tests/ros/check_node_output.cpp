@@ -79,53 +79,95 @@ std::pair<double, double> gaps(const Trajectory& published, const Trajectory& ba
 
 }  // namespace
 
+/// A recording cut where its stamps go back (the bag played again): each part in time order.
+std::vector<Trajectory> by_play(const Trajectory& t) {
+  std::vector<Trajectory> parts(1);
+  for (const auto& p : t) {
+    if (!parts.back().empty() && p.t < parts.back().back().t) parts.emplace_back();
+    parts.back().push_back(p);
+  }
+  return parts;
+}
+
+/// The poses up to `t_end`, and the count after it.
+Trajectory until(const Trajectory& t, double t_end) {
+  Trajectory out;
+  for (const auto& p : t)
+    if (p.t <= t_end) out.push_back(p);
+  return out;
+}
+
 TEST(RosNode, Rep105FramesMatchFuseBagsTwoEstimates) {
   if (g_mode != "rep105") GTEST_SKIP() << "the REP-105 run only";
   const fusion::RlParams params = fusion::read_rl_params(YAML::LoadFile(g_params), g_params);
   const std::string map = params.fusion.map_frame, odom = params.node.odom_frame, base = params.fusion.base_link_frame;
   const fusion::Rep105Run batch = fusion::fuse_bag_rep105(read_bag(g_input), params.fusion, map);
   const Published out = read_published(g_recorded);
-  ASSERT_GT(out.odometry.size(), 100u);
-  ASSERT_GT(out.odometry_map.size(), 100u);
   for (const auto& o : out.odometry) ASSERT_TRUE(o.header.frame_id == odom && o.child_frame_id == base);
   for (const auto& o : out.odometry_map) ASSERT_TRUE(o.header.frame_id == map && o.child_frame_id == base);
-  const Trajectory odom_base = transforms(out.tf, odom, base), map_odom = transforms(out.tf, map, odom);
-  EXPECT_EQ(odom_base.size(), out.odometry.size());
-  EXPECT_EQ(map_odom.size(), out.odometry_map.size());
+  EXPECT_EQ(transforms(out.tf, odom, base).size(), out.odometry.size());
+  EXPECT_EQ(transforms(out.tf, map, odom).size(), out.odometry_map.size());
 
-  // Each estimate near fuse-bag's at its stamp; the map one after its start (the 3D filter turns
-  // onto the path's heading from the fixes over the first seconds).
-  const Trajectory node_odom = trajectory_of(out.odometry), node_map = trajectory_of(out.odometry_map);
-  const auto [gap_odom, median_odom] = gaps(node_odom, batch.local.filtered, 0.0);
-  const auto [gap_map, median_map] = gaps(node_map, batch.global.filtered, 10.0);
-  // map -> odom composed with odom -> base_link (interpolated at the map estimate's stamp, as a
-  // TF lookup would) is the published map estimate.
-  double worst_tree = 0.0;
-  for (std::size_t k = 0; k < map_odom.size() && k < node_map.size(); ++k) {
-    const double t = map_odom[k].t;
-    if (t < odom_base.front().t || t > odom_base.back().t) continue;
-    const Eigen::Vector3d p_odom = position_at(odom_base, t);
-    const Eigen::Vector3d p_map = map_odom[k].q * p_odom + map_odom[k].p;
-    worst_tree = std::max(worst_tree, (p_map - node_map[k].p).norm());
+  // The bag was played twice: two parts, the second with the 4 s of clock after it.
+  const std::vector<Trajectory> odom_plays = by_play(trajectory_of(out.odometry));
+  const std::vector<Trajectory> map_plays = by_play(trajectory_of(out.odometry_map));
+  const std::vector<Trajectory> odom_tf = by_play(transforms(out.tf, odom, base));
+  const std::vector<Trajectory> map_tf = by_play(transforms(out.tf, map, odom));
+  ASSERT_EQ(odom_plays.size(), 2u) << "the clock went back once";
+  ASSERT_EQ(map_plays.size(), 2u);
+  ASSERT_EQ(odom_tf.size(), 2u);
+  ASSERT_EQ(map_tf.size(), 2u);
+  const double t_end = batch.local.final_time;
+  for (int play = 0; play < 2; ++play) {
+    // Each estimate near fuse-bag's at its stamp; the map one after its start (the 3D filter
+    // turns onto the path's heading from the fixes over the first seconds).
+    const Trajectory node_odom = until(odom_plays[play], t_end), node_map = until(map_plays[play], t_end);
+    ASSERT_GT(node_odom.size(), 100u);
+    ASSERT_GT(node_map.size(), 100u);
+    const auto [gap_odom, median_odom] = gaps(node_odom, batch.local.filtered, 0.0);
+    const auto [gap_map, median_map] = gaps(node_map, batch.global.filtered, 10.0);
+    // map -> odom composed with odom -> base_link (interpolated at the map estimate's stamp, as
+    // a TF lookup would) is the published map estimate.
+    double worst_tree = 0.0;
+    const Trajectory &T_map_odom = map_tf[play], &T_odom_base = odom_tf[play];
+    for (std::size_t k = 0; k < T_map_odom.size() && k < map_plays[play].size(); ++k) {
+      const double t = T_map_odom[k].t;
+      if (t < T_odom_base.front().t || t > T_odom_base.back().t) continue;
+      const Eigen::Vector3d p_map = T_map_odom[k].q * position_at(T_odom_base, t) + T_map_odom[k].p;
+      worst_tree = std::max(worst_tree, (p_map - map_plays[play][k].p).norm());
+    }
+    const fusion::StepStats steps = fusion::largest_step(node_odom), map_steps = fusion::largest_step(node_map);
+    std::printf("node (REP-105), play %d: %zu odom and %zu map estimates; gap to fuse-bag at their stamps, largest / "
+                "median: odom %.4f / %.4f m, map (after 10 s) %.4f / %.4f m; map -> odom -> base_link vs the map "
+                "estimate %.2e m; largest change of step odom %.4f m, map %.4f m\n",
+                play + 1, node_odom.size(), node_map.size(), gap_odom, median_odom, gap_map, median_map, worst_tree,
+                steps.largest_jump_m, map_steps.largest_jump_m);
+    EXPECT_LT(gap_odom, 0.1);
+    EXPECT_LT(median_odom, 0.01);
+    // Live, a hedge_pos fix is stamped when the node receives it, offline when it was recorded:
+    // a few ms apart at twice real time. Where the 3D filter's map estimate jumps at a fix (up
+    // to 0.15 m here), the two differ by up to the jump (0.12 m measured).
+    EXPECT_LT(gap_map, 0.2);
+    EXPECT_LT(median_map, 0.01);
+    EXPECT_LT(worst_tree, 0.01);
+    // Motion alone moves a 10 Hz step by millimetres; a fix fused into odom would move it by its
+    // correction (map, above).
+    EXPECT_LT(steps.largest_jump_m, 0.02);
+    EXPECT_LT(steps.largest_jump_m, 0.5 * map_steps.largest_jump_m);
   }
-  const fusion::StepStats steps = fusion::largest_step(node_odom), map_steps = fusion::largest_step(node_map);
-  std::printf("node (REP-105): %zu odom and %zu map estimates; gap to fuse-bag at their stamps, largest / median: "
-              "odom %.4f / %.4f m, map (after 10 s) %.4f / %.4f m; map -> odom -> base_link vs the map estimate "
-              "%.2e m; largest change of step odom %.4f m, map %.4f m\n",
-              node_odom.size(), node_map.size(), gap_odom, median_odom, gap_map, median_map, worst_tree,
-              steps.largest_jump_m, map_steps.largest_jump_m);
-  EXPECT_LT(gap_odom, 0.1);
-  EXPECT_LT(median_odom, 0.01);
-  // Live, a hedge_pos fix is stamped when the node receives it, offline when it was recorded: a few
-  // ms apart at twice real time. Where the 3D filter's map estimate jumps at a fix (up to 0.15 m
-  // here), the two differ by up to the jump (0.12 m measured).
-  EXPECT_LT(gap_map, 0.2);
-  EXPECT_LT(median_map, 0.01);
-  EXPECT_LT(worst_tree, 0.01);
-  // Motion alone moves a 10 Hz step by millimetres; a fix fused into odom would move it by its
-  // correction (map, above).
-  EXPECT_LT(steps.largest_jump_m, 0.02);
-  EXPECT_LT(steps.largest_jump_m, 0.5 * map_steps.largest_jump_m);
+  // After the second play the inputs stop while the clock goes on: outputs, predicted on from the
+  // last measurement, for max_prediction_time, then none.
+  Trajectory tail;
+  for (const auto& p : odom_plays[1])
+    if (p.t > t_end) tail.push_back(p);
+  const double reach = tail.empty() ? 0.0 : tail.back().t - t_end;
+  const double moved = tail.empty() ? 0.0 : (tail.back().p - until(odom_plays[1], t_end).back().p).norm();
+  std::printf("after the inputs stopped: %zu outputs, the last %.2f s after the last measurement, %.3f m on\n",
+              tail.size(), reach, moved);
+  EXPECT_GT(tail.size(), 5u);
+  EXPECT_GT(reach, 1.5);
+  EXPECT_LE(reach, params.node.max_prediction_s + 1e-6);
+  EXPECT_GT(moved, 0.1) << "predicted with the robot's speed (0.3 m/s)";
 }
 
 TEST(RosNode, PublishesWhereFuseBagEndsWithItsTransform) {

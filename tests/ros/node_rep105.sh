@@ -1,16 +1,27 @@
 #!/usr/bin/env bash
-# REP-105 live: a simulated run of the paper robot as its drivers' bag (sensors-to-bag) played
-# into fusionmap_node with the paper robot's parameters; `rosbag record` of odometry/filtered,
-# odometry/filtered_map and /tf; then check_node_output (rep105) compares them with fuse-bag's two
-# estimates on the same bag and checks the TF tree map -> odom -> base_link.
-#   node_rep105.sh NODE CHECKER FUSIONMAP PARAMS.yaml WORKDIR
+# REP-105 live: a simulated run of the paper robot as its drivers' bag (sensors-to-bag), with a
+# second hedgehog of another address on its IPS topic, played twice into fusionmap_node with the
+# paper robot's parameters; `rosbag record` of odometry/filtered, odometry/filtered_map and /tf;
+# then check_node_output (rep105) compares them with fuse-bag's two estimates on the same bag and
+# checks the TF tree map -> odom -> base_link. On the way:
+#   - /tf_static comes after the sensors have started (the node holds them for the IMU's mounting);
+#   - the second play sends the clock back (the node restarts, reset_on_time_jump);
+#   - after it the clock goes on 4 s with no input: outputs come, predicted, for max_prediction_time
+#     (2 s), then stop.
+#   node_rep105.sh NODE CHECKER FUSIONMAP DECOY PARAMS.yaml WORKDIR
 set -euo pipefail
-node=$1 checker=$2 fusionmap=$3 params=$4 work=$5
+node=$1 checker=$2 fusionmap=$3 decoy=$4 params=$5 work=$6
 py=/usr/bin/python3   # Debian's, which has the ROS modules.
 rm -rf "$work" && mkdir -p "$work"
 cd "$work"
 "$fusionmap" simulate --scenario paper_v030_w078 --seed 4 --duration 30 --out sim > sim.log 2>&1
-"$fusionmap" sensors-to-bag sim --out sensors.bag > bag.log 2>&1
+"$fusionmap" sensors-to-bag sim --out robot.bag > bag.log 2>&1
+"$decoy" robot.bag sensors.bag 9
+# The parameters under test: the paper robot's, with its hedgehog's address (5) and a mounting
+# wait long enough for a loaded machine.
+cp "$params" params.yaml
+printf 'ips0_address: 5\nmounting_wait: 5.0\n' >> params.yaml
+params=$work/params.yaml
 port=$($py -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
 export ROS_MASTER_URI=http://127.0.0.1:$port ROS_HOSTNAME=127.0.0.1 ROS_HOME=$work/home ROS_LOG_DIR=$work/log
 pids=()
@@ -52,14 +63,32 @@ record_pid=$!
 pids+=($record_pid)
 for t in /odom /imu/data /hedge_pos_a /tf_static; do wait_subscribed $t fusionmap_node; done
 wait_subscribed /odometry/filtered_map record
-# The IMU's mounting first (the node takes a source's mounting at its first message), then the
-# sensors at twice real time, with the bag's clock.
-rosbag play -q -d 2 sensors.bag --topics /tf_static > play_tf.log 2>&1
-sleep 1
+# The sensors at twice real time with the bag's clock; the IMU's mounting (/tf_static) half a
+# second after they start.
 start=$SECONDS
+rosbag play -q -d 3.5 sensors.bag --topics /tf_static > play_tf.log 2>&1 &
+tf_pid=$!
 rosbag play -q -r 2 -d 3 --clock sensors.bag --topics /odom /imu/data /hedge_pos_a > play.log 2>&1
+wait $tf_pid
 echo "played sensors.bag in $((SECONDS - start)) s"
-sleep 2
+sleep 1
+# Again: the clock goes back to the bag's start.
+rosbag play -q -r 2 -d 1 --clock sensors.bag --topics /odom /imu/data /hedge_pos_a > play2.log 2>&1
+# The inputs stop; the clock goes on for 4 s from the bag's end, at twice real time.
+end=$($py -c 'import rosbag, sys; b = rosbag.Bag(sys.argv[1]); print(b.get_end_time())' sensors.bag)
+$py - "$end" << 'PYEOF'
+import sys, rospy
+from rosgraph_msgs.msg import Clock
+rospy.init_node('clock_after_the_bag', anonymous=True, disable_signals=True)
+pub = rospy.Publisher('/clock', Clock, queue_size=10)
+t = float(sys.argv[1])
+import time
+for _ in range(80):
+    t += 0.05
+    pub.publish(Clock(clock=rospy.Time.from_sec(t)))
+    time.sleep(0.025)
+PYEOF
+sleep 1
 kill -INT "$record_pid"
 wait "$record_pid" || true
 kill -INT "$node_pid"
@@ -67,4 +96,11 @@ wait "$node_pid" || true
 sed 's/\x1b\[[0-9;]*m//g' node.log
 grep -q "absolute sources configured: map -> odom" node.log || { echo "the node did not say it runs both frames" >&2; exit 1; }
 grep -q "camera_imu_optical_frame'): mounting from /tf_static" node.log || { echo "the IMU was not placed by /tf_static" >&2; exit 1; }
+grep -q "holding the input" node.log || { echo "the node did not hold the input for the IMU's mounting" >&2; exit 1; }
+grep -q "once /tf_static placed their sensors" node.log || { echo "the held messages were not fused" >&2; exit 1; }
+grep -q "the clock went back" node.log || { echo "the node did not restart when the clock went back" >&2; exit 1; }
+grep -q "is not published until the inputs resume" node.log || { echo "no warning when the inputs stopped" >&2; exit 1; }
+others=$(sed -n 's/.* invalid IPS fixes, \([0-9]*\) of other beacons.*/\1/p' node.log | tail -1)
+echo "fixes of the other hedgehog skipped (map estimate, second play): ${others:-none}"
+[ "${others:-0}" -gt 50 ] || { echo "the other hedgehog's fixes were not skipped" >&2; exit 1; }
 "$checker" published.bag sensors.bag "$params" rep105
