@@ -88,6 +88,11 @@ if(FUSIONMAP_ROS)
                    $<TARGET_FILE:check_node_output> $<TARGET_FILE:fusionmap> $<TARGET_FILE:decoy_hedgehog>
                    ${FUSIONMAP_SOURCE_DIR}/config/fusionmap_node_paper.yaml ${CMAKE_CURRENT_BINARY_DIR}/ros_node_rep105)
   set_tests_properties(RosNode.Rep105FramesFromTheRobotsBag PROPERTIES TIMEOUT 300 COST 100)
+  add_test(NAME RosNode.TwoNodesAsRobotLocalizationsSetup
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ros/node_two_nodes.sh $<TARGET_FILE:fusionmap_node>
+                   $<TARGET_FILE:check_node_output> $<TARGET_FILE:fusionmap> $<TARGET_FILE:decoy_hedgehog>
+                   ${FUSIONMAP_SOURCE_DIR}/config/fusionmap_node_paper.yaml ${CMAKE_CURRENT_BINARY_DIR}/ros_node_two_nodes)
+  set_tests_properties(RosNode.TwoNodesAsRobotLocalizationsSetup PROPERTIES TIMEOUT 300 COST 100)
 endif()
 if(FUSIONMAP_ROS)
   add_test(NAME LaunchFiles.ParseAndConfigureTheNode

@@ -137,7 +137,7 @@ Runner add_fuse_bag(CLI::App& app) {
     }
     spdlog::info("read {} ({} chunks)", o->bag, bag.chunks);
     make_parent(o->out);
-    if (!fusion::has_absolute_sources(cfg)) {
+    if (!fusion::splits_rep105(cfg)) {
       const fusion::BagFusionRun run = fusion::fuse_bag(bag, cfg);
       write_tum(o->out, run.filtered);
       log_run(run, cfg.world_frame, o->out);

@@ -18,8 +18,6 @@ namespace {
 
 using S3 = Full3DState;
 
-bool has_absolute_sources_in(const BagFusionConfig& c) { return !c.ips.empty() || !c.range.empty(); }
-
 void read_source(YamlReader r, BagSource& s, SourceKind kind) {
   r.require("topic", s.topic);
   if (s.topic.empty()) throw r.error("topic", "must name a topic");
@@ -105,10 +103,6 @@ void validate_bag_fusion_config(const std::string& f, const BagFusionConfig& c) 
     throw ConfigError(f, "initial_state", fmt::format("needs 15 values, got {}", c.initial_state.size()));
   }
   check_finite(f, "initial_state", c.initial_state);
-  if (has_absolute_sources_in(c) && c.map_frame == c.world_frame) {
-    throw ConfigError(f, "map_frame", fmt::format("is '{}', the world frame too: with absolute sources (ips, range) "
-                                                  "map -> odom needs two frames (REP-105)", c.map_frame));
-  }
   if (c.odometry.empty() && c.imu.empty() && c.pose.empty() && c.twist.empty() && c.ips.empty() && c.range.empty()) {
     throw ConfigError(f, "odometry", "no source configured (odometry, imu, pose, twist, ips or range)");
   }

@@ -25,7 +25,7 @@ struct LiveFusion::Impl {
   }
   /// New streams, the static transforms received so far given to them again.
   void restart() {
-    const bool dual = has_absolute_sources(params.fusion);
+    const bool dual = splits_rep105(params.fusion);
     local = std::make_unique<BagFusionStream>(dual ? configs.local : params.fusion);
     global = dual ? std::make_unique<BagFusionStream>(configs.global) : nullptr;
     for (BagFusionStream* s : {local.get(), global.get()}) {
@@ -195,9 +195,9 @@ void LiveFusion::set_pose(const std::string& frame, double t, const std::array<d
   const Eigen::Vector3d rpy = rpy_from_quat(q.normalized());
   const std::array<double, 6> pose{pose_q[0], pose_q[1], pose_q[2], rpy.x(), rpy.y(), rpy.z()};
   const bool map = frame == impl_->params.fusion.map_frame && impl_->global;
-  if (!map && !frame.empty() && frame != impl_->params.node.odom_frame) {
-    throw Error(fmt::format("set_pose: frame '{}' is neither {} nor {}", frame, impl_->params.node.odom_frame,
-                            impl_->params.fusion.map_frame));
+  if (!map && !frame.empty() && frame != impl_->params.fusion.world_frame) {
+    throw Error(fmt::format("set_pose: frame '{}' is not the frame of an estimate here ({}{})", frame,
+                            impl_->params.fusion.world_frame, impl_->global ? ", " + impl_->params.fusion.map_frame : ""));
   }
   Measurement m;
   m.t = m.t_arrival = t;
@@ -230,6 +230,7 @@ std::vector<std::string> LiveFusion::take_notices() {
 }
 
 const std::string& LiveFusion::map_frame() const { return impl_->params.fusion.map_frame; }
+const std::string& LiveFusion::world_frame() const { return impl_->params.fusion.world_frame; }
 
 std::vector<std::string> LiveFusion::report() const {
   std::vector<std::string> lines;

@@ -84,6 +84,9 @@ class LiveFusion {
   /// have started.
   bool map_to_odom(Estimate& map_base, std::array<double, 7>& T_map_odom) const;
   const std::string& map_frame() const;
+  /// The frame of the (local) estimate: odom_frame, or map_frame for robot_localization's
+  /// map-frame node (world_frame map), whose map -> odom another node's odom -> base_link completes.
+  const std::string& world_frame() const;
   /// Lines for the log: counts, mountings, per-source statistics, the final position.
   std::vector<std::string> report() const;
 

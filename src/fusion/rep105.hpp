@@ -12,8 +12,11 @@
 
 namespace fusionmap::fusion {
 
-/// Whether the config has absolute sources (ips, range): only then is there a map -> odom.
+/// Whether the config has absolute sources (ips, range).
 bool has_absolute_sources(const BagFusionConfig& cfg);
+/// Whether one config gives both REP-105 estimates: it has absolute sources and its world frame
+/// is not the map (world_frame map is robot_localization's map-frame node: one estimate, in map).
+bool splits_rep105(const BagFusionConfig& cfg);
 
 struct Rep105Configs {
   BagFusionConfig local;   ///< cfg without its ips and range sources, in cfg.world_frame (odom).

@@ -212,11 +212,16 @@ RlParams read_rl_params(const YAML::Node& params, const std::string& where, cons
   c.world_frame = out.node.odom_frame;
   problems.attempt([&] {
     r.read("world_frame", c.world_frame);
-    if (c.world_frame != out.node.odom_frame) {
-      throw r.error("world_frame", fmt::format("is '{}', but only odom_frame ('{}') is supported: fusionmap_node "
-                                               "publishes odom -> base_link, not map -> odom", c.world_frame,
-                                               out.node.odom_frame));
+    if (c.world_frame != out.node.odom_frame && c.world_frame != out.node.map_frame) {
+      throw r.error("world_frame", fmt::format("is '{}': it must be odom_frame ('{}') or map_frame ('{}')",
+                                               c.world_frame, out.node.odom_frame, out.node.map_frame));
     }
+    if (c.world_frame == out.node.odom_frame && out.node.odom_frame == out.node.map_frame) {
+      throw r.error("map_frame", fmt::format("is odom_frame too ('{}'): they must differ (REP-105)", c.world_frame));
+    }
+    // world_frame map: robot_localization's map-frame node, which another node's odom -> base_link
+    // completes; an ips source's first fix places the robot.
+    c.place_at_first_fix = c.world_frame == out.node.map_frame;
   });
   problems.attempt([&] { r.read("publish_tf", out.node.publish_tf); });
   problems.attempt([&] { r.read("predict_to_current_time", out.node.predict_to_current_time); });

@@ -1,6 +1,8 @@
 #include "ros/fusion_node.hpp"
 
 #include <geometry_msgs/TransformStamped.h>
+#include <tf2/LinearMath/Transform.h>
+#include <tf2/exceptions.h>
 #include <nav_msgs/Odometry.h>
 
 #include <algorithm>
@@ -29,7 +31,7 @@ boost::array<double, 36> block(const std::array<double, 225>& P, int first) {
 
 FusionNode::FusionNode(::ros::NodeHandle& nh, const YAML::Node& params, const std::string& where,
                        const std::string& node)
-    : fusion_(params, where, node) {
+    : fusion_(params, where, node), tf_listener_(tf_buffer_) {
   const auto& sources = fusion_.sources();
   for (std::size_t i = 0; i < sources.size(); ++i) {
     ::ros::TransportHints hints;
@@ -149,11 +151,15 @@ void FusionNode::publish(const ::ros::TimerEvent&) {
   for (const std::string& line : fusion_.take_notices()) ROS_WARN("fusionmap_node: %s", line.c_str());
   if (!any) return;
   const auto& e = out.odom_base;
-  odometry_.publish(odometry_message(e, fusion_.odom_frame(), fusion_.base_link_frame()));
+  const std::array<double, 7> T_world_base{e.x[kX], e.x[kY], e.x[kZ], e.q_xyzw[0], e.q_xyzw[1], e.q_xyzw[2], e.q_xyzw[3]};
+  odometry_.publish(odometry_message(e, fusion_.world_frame(), fusion_.base_link_frame()));
   if (fusion_.publish_tf()) {
-    broadcaster_.sendTransform(transform(e.t, fusion_.odom_frame(), fusion_.base_link_frame(),
-                                         {e.x[kX], e.x[kY], e.x[kZ], e.q_xyzw[0], e.q_xyzw[1], e.q_xyzw[2],
-                                          e.q_xyzw[3]}));
+    if (fusion_.world_frame() == fusion_.odom_frame()) {
+      broadcaster_.sendTransform(transform(e.t, fusion_.odom_frame(), fusion_.base_link_frame(), T_world_base));
+    } else {
+      pending_map_.push_back({e.t, T_world_base});
+      publish_map_to_odom();
+    }
   }
   last_published_ = e.t;
   ++published_;
@@ -163,6 +169,37 @@ void FusionNode::publish(const ::ros::TimerEvent&) {
     broadcaster_.sendTransform(transform(out.map_base.t, fusion_.map_frame(), fusion_.odom_frame(), out.T_map_odom));
   }
   last_published_map_ = out.map_base.t;
+}
+
+void FusionNode::publish_map_to_odom() {
+  // robot_localization's map-frame node: map -> odom = T_map_base T_odom_base^-1, with odom ->
+  // base_link from the node that publishes it, at the estimate's time. That transform comes a
+  // tick later than the estimate (the other node publishes at its own rate): the estimates wait,
+  // up to a second, until /tf has odom -> base_link at their time.
+  const std::string &map = fusion_.map_frame(), &odom = fusion_.odom_frame(), &base = fusion_.base_link_frame();
+  while (!pending_map_.empty()) {
+    const auto& [t, T_map_base] = pending_map_.front();
+    if (!tf_buffer_.canTransform(odom, base, ::ros::Time(t))) {
+      if (pending_map_.back().first - t <= 1.0) return;
+      ++map_to_odom_missed_;
+      ROS_WARN_THROTTLE(5.0, "fusionmap_node: no %s -> %s at t = %.3f s within 1 s: no %s -> %s for it (%ld so far)",
+                        odom.c_str(), base.c_str(), t, map.c_str(), odom.c_str(), map_to_odom_missed_);
+      pending_map_.pop_front();
+      continue;
+    }
+    const geometry_msgs::TransformStamped odom_base = tf_buffer_.lookupTransform(odom, base, ::ros::Time(t));
+    tf2::Transform map_base, odom_to_base;
+    map_base.setOrigin(tf2::Vector3(T_map_base[0], T_map_base[1], T_map_base[2]));
+    map_base.setRotation(tf2::Quaternion(T_map_base[3], T_map_base[4], T_map_base[5], T_map_base[6]));
+    const auto& tr = odom_base.transform;
+    odom_to_base.setOrigin(tf2::Vector3(tr.translation.x, tr.translation.y, tr.translation.z));
+    odom_to_base.setRotation(tf2::Quaternion(tr.rotation.x, tr.rotation.y, tr.rotation.z, tr.rotation.w));
+    const tf2::Transform map_odom = map_base * odom_to_base.inverse();
+    const tf2::Vector3 p = map_odom.getOrigin();
+    const tf2::Quaternion q = map_odom.getRotation();
+    broadcaster_.sendTransform(transform(t, map, odom, {p.x(), p.y(), p.z(), q.x(), q.y(), q.z(), q.w()}));
+    pending_map_.pop_front();
+  }
 }
 
 void FusionNode::on_set_pose(const geometry_msgs::PoseWithCovarianceStamped::ConstPtr& m) {

@@ -9,9 +9,14 @@
 // A message that cannot be read (wrong type, malformed) is counted and logged, never fatal.
 #include <geometry_msgs/PoseWithCovarianceStamped.h>
 #include <ros/ros.h>
+#include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_broadcaster.h>
+#include <tf2_ros/transform_listener.h>
 #include <topic_tools/shape_shifter.h>
 
+#include <array>
+#include <deque>
+#include <utility>
 #include <vector>
 
 #include "fusion/live_fusion.hpp"
@@ -32,6 +37,8 @@ class FusionNode {
   void on_tf_static(const Event& ev);
   void publish(const ::ros::TimerEvent&);
   void on_set_pose(const geometry_msgs::PoseWithCovarianceStamped::ConstPtr& m);
+  /// world_frame map: map -> odom for the estimates whose time /tf's odom -> base_link covers.
+  void publish_map_to_odom();
   /// The message's bytes, as a bag stores them.
   const std::vector<uint8_t>& bytes(const topic_tools::ShapeShifter& m);
 
@@ -42,6 +49,10 @@ class FusionNode {
   ::ros::Publisher odometry_;
   ::ros::Publisher odometry_map_;  ///< With absolute sources: the global estimate, in map_frame.
   tf2_ros::TransformBroadcaster broadcaster_;
+  tf2_ros::Buffer tf_buffer_;
+  tf2_ros::TransformListener tf_listener_;
+  std::deque<std::pair<double, std::array<double, 7>>> pending_map_;  ///< world_frame map: (t, T_map_base).
+  long map_to_odom_missed_ = 0;
   ::ros::Timer timer_;
   std::vector<uint8_t> buffer_;
   double last_published_ = -1.0;

@@ -83,7 +83,9 @@ TEST(RlParams, BadParametersAreNamedErrors) {
   EXPECT_NE(error_of("two_d_mode: maybe\n").find("two_d_mode"), std::string::npos);
   EXPECT_NE(error_of("odom0_differential: 3\n").find("odom0_differential"), std::string::npos);
   EXPECT_NE(error_of("control_config: [true, false]\n").find("control_config"), std::string::npos);
-  EXPECT_NE(error_of("world_frame: map\n").find("world_frame"), std::string::npos);
+  EXPECT_NE(error_of("world_frame: elsewhere\n").find("world_frame"), std::string::npos);
+  EXPECT_NE(error_of("map_frame: odom\n").find("map_frame"), std::string::npos) << "map and odom must differ";
+  EXPECT_EQ(error_of("world_frame: map\n"), "no error") << "robot_localization's map-frame node";
   EXPECT_NE(error_of("frequency: 0\n").find("frequency"), std::string::npos);
   EXPECT_NE(error_of("odom0_queue_size: 0\n").find("odom0_queue_size"), std::string::npos);
   EXPECT_NE(error_of("odom0_twist_rejection_threshold: -1\n").find("odom0_twist_rejection_threshold"),

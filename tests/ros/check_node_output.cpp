@@ -19,7 +19,7 @@ namespace fusionmap {
 
 namespace {
 
-std::string g_recorded, g_input, g_params, g_mode;
+std::string g_recorded, g_input, g_params, g_mode, g_global_params;
 
 struct Published {
   std::vector<ros::Odometry> odometry;
@@ -170,8 +170,57 @@ TEST(RosNode, Rep105FramesMatchFuseBagsTwoEstimates) {
   EXPECT_GT(moved, 0.1) << "predicted with the robot's speed (0.3 m/s)";
 }
 
+TEST(RosNode, TwoNodesMakeTheTreeAsRobotLocalizationsSetup) {
+  if (g_mode != "two_nodes") GTEST_SKIP() << "the two-node run only";
+  const fusion::RlParams local = fusion::read_rl_params(YAML::LoadFile(g_params), g_params);
+  const fusion::RlParams global = fusion::read_rl_params(YAML::LoadFile(g_global_params), g_global_params);
+  const Bag input = read_bag(g_input);
+  const fusion::BagFusionRun batch_local = fusion::fuse_bag(input, local.fusion);
+  const fusion::BagFusionRun batch_global = fusion::fuse_bag(input, global.fusion);
+  const Bag bag = read_bag(g_recorded);
+  std::vector<ros::Odometry> lo, gl;
+  for (const BagMessage* m : bag.on_topic("/local/odometry/filtered")) lo.push_back(ros::decode_odometry(m->data));
+  for (const BagMessage* m : bag.on_topic("/global/odometry/filtered")) gl.push_back(ros::decode_odometry(m->data));
+  std::vector<ros::TransformStamped> tf;
+  for (const BagMessage* m : bag.on_topic("/tf")) {
+    for (const auto& t : ros::decode_tf_message(m->data).transforms) tf.push_back(t);
+  }
+  ASSERT_GT(lo.size(), 100u);
+  ASSERT_GT(gl.size(), 100u);
+  for (const auto& o : lo) ASSERT_EQ(o.header.frame_id, "odom");
+  for (const auto& o : gl) ASSERT_EQ(o.header.frame_id, "map") << "world_frame map: the estimate is in map";
+  const Trajectory odom_base = transforms(tf, "odom", "base_link"), map_odom = transforms(tf, "map", "odom");
+  ASSERT_GT(map_odom.size(), 100u) << "the global node publishes map -> odom";
+  EXPECT_EQ(transforms(tf, "map", "base_link").size(), 0u) << "never map -> base_link (REP-105)";
+  const auto [gap_local, median_local] = gaps(trajectory_of(lo), batch_local.filtered, 0.0);
+  const auto [gap_global, median_global] = gaps(trajectory_of(gl), batch_global.filtered, 10.0);
+  // map -> odom (global) composed with odom -> base_link (local) is the global estimate.
+  const Trajectory global_traj = trajectory_of(gl);
+  double worst_tree = 0.0;
+  long composed = 0;
+  for (const auto& T : map_odom) {
+    if (T.t < odom_base.front().t || T.t > odom_base.back().t) continue;
+    const Eigen::Vector3d p_map = T.q * position_at(odom_base, T.t) + T.p;
+    auto it = std::find_if(global_traj.begin(), global_traj.end(), [&](const StampedPose& p) { return p.t == T.t; });
+    if (it == global_traj.end()) continue;
+    worst_tree = std::max(worst_tree, (p_map - it->p).norm());
+    ++composed;
+  }
+  std::printf("two nodes: %zu local and %zu global estimates, %zu map -> odom; gap to fuse-bag, largest / median: local "
+              "%.4f / %.4f m, global (after 10 s) %.4f / %.4f m; map -> odom -> base_link vs the global estimate at "
+              "%ld stamps: %.2e m\n",
+              lo.size(), gl.size(), map_odom.size(), gap_local, median_local, gap_global, median_global, composed,
+              worst_tree);
+  EXPECT_LT(gap_local, 0.1);
+  EXPECT_LT(median_local, 0.01);
+  EXPECT_LT(gap_global, 0.2);  // As in the REP-105 run: fixes stamped on receipt live.
+  EXPECT_LT(median_global, 0.01);
+  EXPECT_GT(composed, 100);
+  EXPECT_LT(worst_tree, 0.01);
+}
+
 TEST(RosNode, PublishesWhereFuseBagEndsWithItsTransform) {
-  if (g_mode == "rep105") GTEST_SKIP() << "the test2 run only";
+  if (!g_mode.empty()) GTEST_SKIP() << "the test2 run only";
   const fusion::RlParams params = fusion::read_rl_params(YAML::LoadFile(g_params), g_params);
   const fusion::BagFusionRun batch = fusion::fuse_bag(read_bag(g_input), params.fusion);
   const Published out = read_published(g_recorded);
@@ -234,11 +283,12 @@ TEST(RosNode, PublishesWhereFuseBagEndsWithItsTransform) {
 
 int main(int argc, char** argv) {
   ::testing::InitGoogleTest(&argc, argv);
-  if (argc != 4 && argc != 5) {
-    std::fprintf(stderr, "usage: check_node_output RECORDED.bag INPUT.bag PARAMS.yaml [rep105]\n");
+  if (argc < 4 || argc > 6) {
+    std::fprintf(stderr, "usage: check_node_output RECORDED.bag INPUT.bag PARAMS.yaml [rep105 | two_nodes GLOBAL.yaml]\n");
     return 2;
   }
-  if (argc == 5) fusionmap::g_mode = argv[4];
+  if (argc >= 5) fusionmap::g_mode = argv[4];
+  if (argc == 6) fusionmap::g_global_params = argv[5];
   fusionmap::g_recorded = argv[1];
   fusionmap::g_input = argv[2];
   fusionmap::g_params = argv[3];

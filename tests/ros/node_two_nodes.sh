@@ -1,0 +1,81 @@
+#!/usr/bin/env bash
+# robot_localization's two-node REP-105 setup, with fusionmap_node as both nodes: /local (wheels
+# and IMU, world_frame odom) publishes odom -> base_link; /global (every source, the IPS too,
+# world_frame map) publishes map -> odom from its estimate and /local's odom -> base_link. The
+# paper robot's simulated bag is played once; check_node_output (two_nodes) compares each node's
+# estimate with fuse-bag's on the same bag and checks the TF tree map -> odom -> base_link.
+#   node_two_nodes.sh NODE CHECKER FUSIONMAP DECOY PARAMS.yaml WORKDIR
+set -euo pipefail
+node=$1 checker=$2 fusionmap=$3 decoy=$4 params=$5 work=$6
+py=/usr/bin/python3   # Debian's, which has the ROS modules.
+rm -rf "$work" && mkdir -p "$work"
+cd "$work"
+"$fusionmap" simulate --scenario paper_v030_w078 --seed 4 --duration 30 --out sim > sim.log 2>&1
+"$fusionmap" sensors-to-bag sim --out robot.bag > bag.log 2>&1
+"$decoy" robot.bag sensors.bag 9
+# The parameters under test: the paper robot's, with its hedgehog's address (5) and a mounting
+# wait long enough for a loaded machine.
+# /global: the paper robot's parameters in the map frame. /local: the same without the IPS.
+cp "$params" global.yaml
+printf 'ips0_address: 5\nworld_frame: map\n' >> global.yaml
+grep -v '^ips0' "$params" > local.yaml
+port=$($py -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
+export ROS_MASTER_URI=http://127.0.0.1:$port ROS_HOSTNAME=127.0.0.1 ROS_HOME=$work/home ROS_LOG_DIR=$work/log
+pids=()
+cleanup() {
+  for p in "${pids[@]}"; do kill -INT "$p" 2> /dev/null || true; done
+  sleep 1
+  for p in "${pids[@]}"; do kill -KILL "$p" 2> /dev/null || true; done
+}
+trap cleanup EXIT
+wait_subscribed() {
+  for _ in $(seq 200); do
+    if $py - "$1" "$2" << 'PYEOF'
+import sys, rosgraph
+state = rosgraph.Master('/node_two_nodes').getSystemState()
+subs = dict((t, n) for t, n in state[1])
+sys.exit(0 if any(sys.argv[2] in n for n in subs.get(sys.argv[1], [])) else 1)
+PYEOF
+    then return 0; fi
+    sleep 0.1
+  done
+  echo "timed out waiting for $2 to subscribe to $1" >&2
+  return 1
+}
+rosmaster --core -p "$port" > master.log 2>&1 &
+pids+=($!)
+for _ in $(seq 100); do
+  $py -c 'import rosgraph; rosgraph.Master("/n").getPid()' 2> /dev/null && break
+  sleep 0.1
+done
+rosparam load global.yaml /global/fusionmap_node
+rosparam load local.yaml /local/fusionmap_node
+rosparam set /use_sim_time true
+"$node" __ns:=/global > global.log 2>&1 &
+global_pid=$!
+pids+=($global_pid)
+"$node" __ns:=/local > local.log 2>&1 &
+local_pid=$!
+pids+=($local_pid)
+rosbag record -O published.bag /local/odometry/filtered /global/odometry/filtered /tf > record.log 2>&1 &
+record_pid=$!
+pids+=($record_pid)
+for t in /odom /imu/data /tf_static; do
+  wait_subscribed $t /global/fusionmap_node
+  wait_subscribed $t /local/fusionmap_node
+done
+wait_subscribed /hedge_pos_a /global/fusionmap_node
+wait_subscribed /global/odometry/filtered record
+rosbag play -q -d 2 sensors.bag --topics /tf_static > play_tf.log 2>&1
+start=$SECONDS
+rosbag play -q -r 2 -d 1 --clock sensors.bag --topics /odom /imu/data /hedge_pos_a > play.log 2>&1
+echo "played sensors.bag in $((SECONDS - start)) s"
+sleep 1
+kill -INT "$record_pid"
+wait "$record_pid" || true
+kill -INT "$global_pid" "$local_pid"
+wait "$global_pid" || true
+wait "$local_pid" || true
+sed 's/\x1b\[[0-9;]*m//g' global.log | grep -v "accepted\|mounting from"
+if grep -q "no odom -> base_link" global.log; then echo "the global node missed /local's odom -> base_link" >&2; exit 1; fi
+"$checker" published.bag sensors.bag local.yaml two_nodes global.yaml
