@@ -15,7 +15,8 @@ namespace fusionmap {
 
 namespace {
 
-enum Connection : uint32_t { kOdom = 1, kImu = 2, kIps = 3, kTfStatic = 4 };
+/// The bag's connection ids.
+enum SensorConnection : uint32_t { kOdomConn = 1, kImuConn = 2, kIpsConn = 3, kTfStaticConn = 4 };
 
 struct Record {
   double t;
@@ -49,7 +50,7 @@ void add_odometry(const Dataset& d, const SensorBagOptions& opt, std::vector<Rec
     o.linear = Eigen::Vector3d(ds / dt, 0, 0);
     o.angular = Eigen::Vector3d(0, 0, dyaw / dt);
     o.twist_covariance.diagonal() << opt.wheel_speed_var, opt.wheel_speed_var, 1e6, 1e6, 1e6, opt.wheel_yaw_rate_var;
-    out.push_back({b.t, kOdom, ros::encode(o)});
+    out.push_back({b.t, kOdomConn, ros::encode(o)});
     ++n;
   }
 }
@@ -74,7 +75,7 @@ void add_imu(const Dataset& d, const SensorBagOptions& opt, std::vector<Record>&
     m.angular_velocity_covariance = Eigen::Matrix3d::Identity() * opt.gyro_var;
     m.linear_acceleration = (1.0 - w) * a0.v + w * a1.v;
     m.linear_acceleration_covariance = Eigen::Matrix3d::Identity() * opt.accel_var;
-    out.push_back({g->t, kImu, ros::encode(m)});
+    out.push_back({g->t, kImuConn, ros::encode(m)});
     ++n;
   }
 }
@@ -88,7 +89,7 @@ void add_ips(const Dataset& d, std::vector<Record>& out, long& n) {
     h.y_m = f.p_hedge_in_map.y();
     h.z_m = f.p_hedge_in_map.z();
     h.flags = f.flags;  // Marvelmind's byte as the device sent it: bit 0 = not valid.
-    out.push_back({f.t, kIps, ros::encode(h)});
+    out.push_back({f.t, kIpsConn, ros::encode(h)});
     ++n;
   }
 }
@@ -122,12 +123,12 @@ SensorBagResult write_sensor_bag(const std::string& dataset_dir, const std::stri
   std::stable_sort(records.begin(), records.end(), [](const Record& a, const Record& b) { return a.t < b.t; });
 
   BagWriter w(bag_path, opt.write);
-  w.add_connection({kOdom, opt.odom_topic, "nav_msgs/Odometry", "cd5e73d190d741a2f92e81eda573aca7", ""});
-  w.add_connection({kImu, opt.imu_topic, "sensor_msgs/Imu", "6a62c6daae103f4ff57a132d6f95cec2", ""});
-  w.add_connection({kIps, opt.ips_topic, "marvelmind_nav/hedge_pos_a", "674512ab330b329e8180ed5adabac64b",
+  w.add_connection({kOdomConn, opt.odom_topic, "nav_msgs/Odometry", "cd5e73d190d741a2f92e81eda573aca7", ""});
+  w.add_connection({kImuConn, opt.imu_topic, "sensor_msgs/Imu", "6a62c6daae103f4ff57a132d6f95cec2", ""});
+  w.add_connection({kIpsConn, opt.ips_topic, "marvelmind_nav/hedge_pos_a", "674512ab330b329e8180ed5adabac64b",
                     ros::hedge_pos_definition(false)});
-  w.add_connection({kTfStatic, "/tf_static", "tf2_msgs/TFMessage", "94810edda583a504dfda3829e70d7eec", ""});
-  w.write(kTfStatic, records.front().t, ros::encode(imu_mounting(d.calibration, records.front().t, opt)));
+  w.add_connection({kTfStaticConn, "/tf_static", "tf2_msgs/TFMessage", "94810edda583a504dfda3829e70d7eec", ""});
+  w.write(kTfStaticConn, records.front().t, ros::encode(imu_mounting(d.calibration, records.front().t, opt)));
   for (const Record& r : records) w.write(r.connection, r.t, r.data);
   w.close();
   res.bytes = std::filesystem::file_size(bag_path);

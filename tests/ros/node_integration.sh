@@ -4,42 +4,11 @@
 # check_node_output compares that with fuse-bag's result on the same bag.
 #   node_integration.sh NODE CHECKER PARAMS.yaml INPUT.bag WORKDIR
 set -euo pipefail
+source "$(dirname "$0")/ros_test_env.sh"
 node=$1 checker=$2 params=$3 input=$4 work=$5
-py=/usr/bin/python3   # Debian's, which has the ROS modules (another python3 may come first on PATH).
 rm -rf "$work" && mkdir -p "$work"
 cd "$work"
-port=$($py -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
-export ROS_MASTER_URI=http://127.0.0.1:$port ROS_HOSTNAME=127.0.0.1 ROS_HOME=$work/home ROS_LOG_DIR=$work/log
-pids=()
-cleanup() {
-  for p in "${pids[@]}"; do kill -INT "$p" 2> /dev/null || true; done
-  sleep 1
-  for p in "${pids[@]}"; do kill -KILL "$p" 2> /dev/null || true; done
-}
-trap cleanup EXIT
-
-# Waits until `node_pattern` subscribes to `topic` (the master's system state).
-wait_subscribed() {
-  for _ in $(seq 200); do
-    if $py - "$1" "$2" << 'PYEOF'
-import sys, rosgraph
-state = rosgraph.Master('/node_integration').getSystemState()
-subs = dict((t, n) for t, n in state[1])
-sys.exit(0 if any(sys.argv[2] in n for n in subs.get(sys.argv[1], [])) else 1)
-PYEOF
-    then return 0; fi
-    sleep 0.1
-  done
-  echo "timed out waiting for $2 to subscribe to $1" >&2
-  return 1
-}
-
-rosmaster --core -p "$port" > master.log 2>&1 &
-pids+=($!)
-for _ in $(seq 100); do
-  $py -c 'import rosgraph; rosgraph.Master("/n").getPid()' 2> /dev/null && break
-  sleep 0.1
-done
+start_master
 rosparam load "$params" /fusionmap_node
 # One more source, which gets only messages of the wrong type (below).
 rosparam set /fusionmap_node/pose0 /wrong_type

@@ -6,48 +6,18 @@
 # estimate with fuse-bag's on the same bag and checks the TF tree map -> odom -> base_link.
 #   node_two_nodes.sh NODE CHECKER FUSIONMAP DECOY PARAMS.yaml WORKDIR
 set -euo pipefail
+source "$(dirname "$0")/ros_test_env.sh"
 node=$1 checker=$2 fusionmap=$3 decoy=$4 params=$5 work=$6
-py=/usr/bin/python3   # Debian's, which has the ROS modules.
 rm -rf "$work" && mkdir -p "$work"
 cd "$work"
 "$fusionmap" simulate --scenario paper_v030_w078 --seed 4 --duration 30 --out sim > sim.log 2>&1
 "$fusionmap" sensors-to-bag sim --out robot.bag > bag.log 2>&1
 "$decoy" robot.bag sensors.bag 9
-# The parameters under test: the paper robot's, with its hedgehog's address (5) and a mounting
-# wait long enough for a loaded machine.
 # /global: the paper robot's parameters in the map frame. /local: the same without the IPS.
 cp "$params" global.yaml
 printf 'ips0_address: 5\nworld_frame: map\n' >> global.yaml
 grep -v '^ips0' "$params" > local.yaml
-port=$($py -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
-export ROS_MASTER_URI=http://127.0.0.1:$port ROS_HOSTNAME=127.0.0.1 ROS_HOME=$work/home ROS_LOG_DIR=$work/log
-pids=()
-cleanup() {
-  for p in "${pids[@]}"; do kill -INT "$p" 2> /dev/null || true; done
-  sleep 1
-  for p in "${pids[@]}"; do kill -KILL "$p" 2> /dev/null || true; done
-}
-trap cleanup EXIT
-wait_subscribed() {
-  for _ in $(seq 200); do
-    if $py - "$1" "$2" << 'PYEOF'
-import sys, rosgraph
-state = rosgraph.Master('/node_two_nodes').getSystemState()
-subs = dict((t, n) for t, n in state[1])
-sys.exit(0 if any(sys.argv[2] in n for n in subs.get(sys.argv[1], [])) else 1)
-PYEOF
-    then return 0; fi
-    sleep 0.1
-  done
-  echo "timed out waiting for $2 to subscribe to $1" >&2
-  return 1
-}
-rosmaster --core -p "$port" > master.log 2>&1 &
-pids+=($!)
-for _ in $(seq 100); do
-  $py -c 'import rosgraph; rosgraph.Master("/n").getPid()' 2> /dev/null && break
-  sleep 0.1
-done
+start_master
 rosparam load global.yaml /global/fusionmap_node
 rosparam load local.yaml /local/fusionmap_node
 rosparam set /use_sim_time true

@@ -1,0 +1,41 @@
+# Sourced by the ROS integration tests: a rosmaster of their own on a free port, the processes
+# they start stopped at exit, and a wait for a subscription. Call start_master after cd-ing into
+# the work directory.
+py=/usr/bin/python3   # Debian's, which has the ROS modules (another python3 may come first on PATH).
+pids=()
+cleanup() {
+  for p in "${pids[@]}"; do kill -INT "$p" 2> /dev/null || true; done
+  sleep 1
+  for p in "${pids[@]}"; do kill -KILL "$p" 2> /dev/null || true; done
+}
+trap cleanup EXIT
+
+start_master() {
+  local port
+  port=$($py -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
+  export ROS_MASTER_URI=http://127.0.0.1:$port ROS_HOSTNAME=127.0.0.1 ROS_HOME=$PWD/home ROS_LOG_DIR=$PWD/log
+  rosmaster --core -p "$port" > master.log 2>&1 &
+  pids+=($!)
+  for _ in $(seq 100); do
+    $py -c 'import rosgraph; rosgraph.Master("/n").getPid()' 2> /dev/null && return 0
+    sleep 0.1
+  done
+  echo "rosmaster did not start" >&2
+  return 1
+}
+
+# Waits until a node whose name contains $2 subscribes to topic $1 (the master's system state).
+wait_subscribed() {
+  for _ in $(seq 200); do
+    if $py - "$1" "$2" << 'PYEOF'
+import sys, rosgraph
+state = rosgraph.Master('/ros_test_env').getSystemState()
+subs = dict((t, n) for t, n in state[1])
+sys.exit(0 if any(sys.argv[2] in n for n in subs.get(sys.argv[1], [])) else 1)
+PYEOF
+    then return 0; fi
+    sleep 0.1
+  done
+  echo "timed out waiting for $2 to subscribe to $1" >&2
+  return 1
+}
