@@ -94,6 +94,7 @@ add_library(fusionmap_fusion STATIC
   fusion/start_fix.cpp
   fusion/relative_motion.cpp
   fusion/output_policy.cpp
+  fusion/source_health.cpp
   fusion/rep105.cpp
   fusion/rl_keys.cpp
   fusion/rl_params.cpp

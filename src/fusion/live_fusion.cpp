@@ -8,6 +8,7 @@
 #include "core/error.hpp"
 #include "fusion/bag_stream.hpp"
 #include "fusion/output_policy.hpp"
+#include "fusion/source_health.hpp"
 #include "fusion/rep105.hpp"
 #include "fusion/rl_params.hpp"
 
@@ -43,6 +44,7 @@ struct LiveFusion::Impl {
   std::unique_ptr<BagFusionStream> global;   ///< map -> base_link, with absolute sources.
   double last_clock = -1e300;
   std::vector<std::string> notices;
+  std::unique_ptr<SourceHealthMonitor> health;  ///< Every configured source, in sensor order.
 };
 
 namespace {
@@ -105,9 +107,14 @@ LiveFusion::LiveFusion(const YAML::Node& params, const std::string& where, const
   // Every configured source, in sensor order: the local stream's first, then the absolute ones
   // (configured_sources puts ips and range last).
   const auto refs = configured_sources(impl_->params.fusion);
+  std::vector<std::string> topics;
   for (std::size_t i = 0; i < refs.size(); ++i) {
     sources_.push_back({refs[i].source->topic, source_type_names(refs[i].kind), n.queue_size[i], n.nodelay[i]});
+    topics.push_back(refs[i].source->topic);
   }
+  SourceHealthOptions ho;
+  ho.silent_after_s = n.max_prediction_s;
+  impl_->health = std::make_unique<SourceHealthMonitor>(topics, ho);
 }
 
 const std::vector<std::string>& LiveFusion::warnings() const { return impl_->params.warnings; }
@@ -123,6 +130,7 @@ bool LiveFusion::publish_tf() const { return impl_->params.node.publish_tf; }
 void LiveFusion::push(int source, const std::vector<uint8_t>& data, const std::string& type,
                       const std::string& definition, double t_receipt) {
   const SourceMessage msg{data, type, definition, t_receipt};
+  impl_->health->received(source, t_receipt);
   if (impl_->global) impl_->global->push(source, msg);
   if (source < static_cast<int>(impl_->local->sources().size())) impl_->local->push(source, msg);
 }
@@ -177,6 +185,7 @@ bool LiveFusion::check_clock(double now) {
   impl_->last_clock = now;
   if (!(now < last - 1e-3) || !impl_->params.node.reset_on_time_jump) return false;
   impl_->restart();
+  impl_->health->reset();
   impl_->notices.push_back(fmt::format("the clock went back by {:.3f} s (to {:.3f} s): both estimates restart "
                                        "(reset_on_time_jump)",
                                        last - now, now));
@@ -214,6 +223,47 @@ void LiveFusion::set_pose(const std::string& frame, double t, const std::array<d
   impl_->notices.push_back(fmt::format("set_pose: the {} estimate is at ({:.3f}, {:.3f}, {:.3f}), yaw {:.3f} rad, "
                                        "from t = {:.3f} s",
                                        map ? "map" : "odom", pose[0], pose[1], pose[2], pose[5], t));
+}
+
+std::vector<LiveFusion::Status> LiveFusion::status(double now) const {
+  // The local estimate's statistics for its sources; the global one's for the absolute ones.
+  std::vector<SensorStats> stats = impl_->local->summary().stats;
+  if (impl_->global) {
+    const std::vector<SensorStats> g = impl_->global->summary().stats;
+    for (std::size_t i = stats.size(); i < g.size(); ++i) stats.push_back(g[i]);
+  }
+  std::vector<Status> out;
+  for (const SourceHealth& h : impl_->health->report(now, stats)) {
+    Status s;
+    s.level = static_cast<int>(h.level);
+    s.name = "fusionmap_node: " + h.topic;
+    s.message = h.message;
+    const SensorStats& st = h.stats;
+    s.values = {{"rate (Hz)", fmt::format("{:.2f}", h.rate_hz)},
+                {"messages", std::to_string(h.messages)},
+                {"since the last (s)", h.silent_s < 0 ? "none yet" : fmt::format("{:.3f}", h.silent_s)},
+                {"accepted", std::to_string(st.accepted)},
+                {"gated", std::to_string(st.rejected_gate)},
+                {"too old", std::to_string(st.too_old)},
+                {"other", std::to_string(st.rejected_other + st.duplicate + st.time_jump + st.bad_stamp)}};
+    out.push_back(std::move(s));
+  }
+  for (const BagFusionStream* st : {impl_->local.get(), impl_->global.get()}) {
+    if (!st) continue;
+    Status s;
+    const bool map = st == impl_->global.get() || impl_->params.fusion.world_frame == impl_->params.fusion.map_frame;
+    s.name = fmt::format("fusionmap_node: {} estimate", map ? "map" : "odom");
+    if (st->started()) {
+      s.message = fmt::format("at t = {:.3f} s", st->time());
+      s.values = {{"time (s)", fmt::format("{:.3f}", st->time())},
+                  {"behind the clock (s)", fmt::format("{:.3f}", now - st->time())}};
+    } else {
+      s.level = 1;
+      s.message = fmt::format("not started: {} measurements held", st->held());
+    }
+    out.push_back(std::move(s));
+  }
+  return out;
 }
 
 std::vector<std::string> LiveFusion::take_notices() {

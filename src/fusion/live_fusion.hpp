@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace fusionmap::fusion {
@@ -77,6 +78,17 @@ class LiveFusion {
                 const std::array<double, 6>& variances);
   /// Lines for the log since the last call: held messages, stopped inputs, resets.
   std::vector<std::string> take_notices();
+
+  /// One entry of /diagnostics (diagnostic_msgs/DiagnosticStatus's fields).
+  struct Status {
+    int level = 0;  ///< 0 OK, 1 WARN, 2 ERROR.
+    std::string name;
+    std::string message;
+    std::vector<std::pair<std::string, std::string>> values;
+  };
+  /// Each source's state at clock time `now` (fusion/source_health.hpp: rate, outcomes, and a
+  /// warning when it is silent or mostly gated or late) and the estimates' own.
+  std::vector<Status> status(double now) const;
   /// Whether there are absolute sources (ips, range), and so a global estimate and map -> odom.
   bool has_map() const;
   /// The global estimate (map -> base_link) and T_map_odom = T_map_base T_odom_base^-1, both at

@@ -6,9 +6,7 @@ namespace fusionmap::fusion {
 
 const std::vector<RlKeyInfo>& rl_unhonoured_keys() {
   static const std::vector<RlKeyInfo> keys = {
-      {"print_diagnostics", "false",
-       "/diagnostics is not published yet; each source's accepted, gated and too-old counts are logged when the node "
-       "stops"},
+      {"print_diagnostics", "", ""},  // /diagnostics is always published (docs/ros_node.md).
       {"debug", "false", "no debug file is written"},
       {"debug_out_file", "", ""},
       {"transform_time_offset", "0", "the TF is stamped at the estimate's time, not future-dated"},

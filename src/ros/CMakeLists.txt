@@ -4,9 +4,10 @@ find_package(roscpp REQUIRED)
 find_package(tf2_ros REQUIRED)
 find_package(topic_tools REQUIRED)
 find_package(nav_msgs REQUIRED)
+find_package(diagnostic_msgs REQUIRED)
 add_executable(fusionmap_node fusionmap_node.cpp fusion_node.cpp param_tree.cpp)
 target_include_directories(fusionmap_node SYSTEM PRIVATE ${roscpp_INCLUDE_DIRS} ${tf2_ros_INCLUDE_DIRS}
-                           ${topic_tools_INCLUDE_DIRS} ${nav_msgs_INCLUDE_DIRS})
+                           ${topic_tools_INCLUDE_DIRS} ${nav_msgs_INCLUDE_DIRS} ${diagnostic_msgs_INCLUDE_DIRS})
 target_link_libraries(fusionmap_node PRIVATE fusionmap_fusion ${roscpp_LIBRARIES} ${tf2_ros_LIBRARIES}
                       ${topic_tools_LIBRARIES})
 # ROS 1's generated messages use std::allocator<void>::rebind, removed in C++20.

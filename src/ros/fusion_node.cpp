@@ -1,5 +1,6 @@
 #include "ros/fusion_node.hpp"
 
+#include <diagnostic_msgs/DiagnosticArray.h>
 #include <geometry_msgs/TransformStamped.h>
 #include <tf2/LinearMath/Transform.h>
 #include <tf2/exceptions.h>
@@ -55,6 +56,8 @@ FusionNode::FusionNode(::ros::NodeHandle& nh, const YAML::Node& params, const st
   }
   // robot_localization's set_pose topic (its service needs robot_localization's srv package).
   set_pose_ = nh.subscribe("set_pose", 10, &FusionNode::on_set_pose, this);
+  diagnostics_ = nh.advertise<diagnostic_msgs::DiagnosticArray>("/diagnostics", 10);
+  diagnostics_timer_ = nh.createTimer(::ros::Duration(1.0), &FusionNode::publish_diagnostics, this);
   timer_ = nh.createTimer(::ros::Duration(1.0 / fusion_.frequency()), &FusionNode::publish, this);
   for (const std::string& line : fusion_.defaults()) ROS_INFO("fusionmap_node: %s", line.c_str());
   for (const std::string& line : fusion_.warnings()) {
@@ -200,6 +203,27 @@ void FusionNode::publish_map_to_odom() {
     broadcaster_.sendTransform(transform(t, map, odom, {p.x(), p.y(), p.z(), q.x(), q.y(), q.z(), q.w()}));
     pending_map_.pop_front();
   }
+}
+
+void FusionNode::publish_diagnostics(const ::ros::TimerEvent&) {
+  const ::ros::Time now = ::ros::Time::now();
+  diagnostic_msgs::DiagnosticArray a;
+  a.header.stamp = now;
+  for (const fusion::LiveFusion::Status& s : fusion_.status(now.toSec())) {
+    diagnostic_msgs::DiagnosticStatus d;
+    d.level = static_cast<int8_t>(s.level);
+    d.name = s.name;
+    d.message = s.message;
+    d.hardware_id = ::ros::this_node::getName();
+    for (const auto& [key, value] : s.values) {
+      diagnostic_msgs::KeyValue kv;
+      kv.key = key;
+      kv.value = value;
+      d.values.push_back(kv);
+    }
+    a.status.push_back(d);
+  }
+  diagnostics_.publish(a);
 }
 
 void FusionNode::on_set_pose(const geometry_msgs::PoseWithCovarianceStamped::ConstPtr& m) {

@@ -36,6 +36,8 @@ class FusionNode {
   void on_message(int source, const Event& ev);
   void on_tf_static(const Event& ev);
   void publish(const ::ros::TimerEvent&);
+  /// Each source's rate and outcomes, and the estimates' state, on /diagnostics at 1 Hz.
+  void publish_diagnostics(const ::ros::TimerEvent&);
   void on_set_pose(const geometry_msgs::PoseWithCovarianceStamped::ConstPtr& m);
   /// world_frame map: map -> odom for the estimates whose time /tf's odom -> base_link covers.
   void publish_map_to_odom();
@@ -54,6 +56,8 @@ class FusionNode {
   std::deque<std::pair<double, std::array<double, 7>>> pending_map_;  ///< world_frame map: (t, T_map_base).
   long map_to_odom_missed_ = 0;
   ::ros::Timer timer_;
+  ::ros::Publisher diagnostics_;
+  ::ros::Timer diagnostics_timer_;
   std::vector<uint8_t> buffer_;
   double last_published_ = -1.0;
   double last_published_map_ = -1.0;

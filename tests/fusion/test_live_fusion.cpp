@@ -11,6 +11,7 @@
 #include "fusion/live_fusion.hpp"
 #include "fusion/output_policy.hpp"
 #include "fusion/rl_params.hpp"
+#include "fusion/source_health.hpp"
 #include "fusion_test_util.hpp"
 #include "io/ros_msgs.hpp"
 #include "io/sensor_bag.hpp"
@@ -86,6 +87,30 @@ TEST(OutputPolicy, PredictsThroughAGapAndStopsWhenTheInputsDo) {
   EXPECT_EQ(now.at(10.0, 10.04), std::optional<double>(10.04)) << "predict_to_current_time";
 }
 
+TEST(SourceHealth, RatesAndWarnings) {
+  SourceHealthMonitor m({"/odom", "/imu", "/ips"}, {5.0, 2.0, 0.2, 0.1});
+  for (int k = 0; k < 500; ++k) m.received(0, 0.02 * k);  // 50 Hz for 10 s.
+  for (int k = 0; k < 100; ++k) m.received(1, 0.01 * k);  // 100 Hz, stopped at 1 s.
+  std::vector<SensorStats> stats(3);
+  stats[0].accepted = 500;
+  stats[1].accepted = 60;
+  stats[1].rejected_gate = 40;
+  const std::vector<SourceHealth> h = m.report(10.0, stats);
+  ASSERT_EQ(h.size(), 3u);
+  EXPECT_EQ(h[0].level, HealthLevel::kOk);
+  EXPECT_NEAR(h[0].rate_hz, 50.0, 0.5);
+  EXPECT_EQ(h[0].message, "50.0 Hz");
+  EXPECT_EQ(h[1].level, HealthLevel::kWarn);
+  EXPECT_NE(h[1].message.find("no message for 9.0 s"), std::string::npos) << h[1].message;
+  EXPECT_EQ(h[1].rate_hz, 0.0);
+  EXPECT_EQ(h[2].message, "no message yet");
+  // Mostly gated, while still arriving.
+  const std::vector<SourceHealth> early = m.report(1.0, stats);
+  EXPECT_NE(early[1].message.find("40 % of its measurements gated"), std::string::npos) << early[1].message;
+  m.reset();
+  EXPECT_EQ(m.report(10.0, stats)[0].message, "no message yet");
+}
+
 TEST(LiveFusion, ALateTfStaticChangesNothing) {
   const RobotBag r = robot_bag();
   LiveFusion early(r.params, "paper", "/fusionmap_node"), late(r.params, "paper", "/fusionmap_node");
@@ -105,6 +130,14 @@ TEST(LiveFusion, ALateTfStaticChangesNothing) {
   play(r.bag, never, -1);
   EXPECT_TRUE(contains(never.take_notices(), "did not arrive in time"));
   EXPECT_TRUE(contains(never.report(), "/tf_static did not place it in time"));
+  // /diagnostics: each source, then the estimates.
+  const std::vector<LiveFusion::Status> st = early.status(15.1);
+  ASSERT_EQ(st.size(), 5u) << "3 sources, the odom and the map estimates";
+  EXPECT_EQ(st[0].name, "fusionmap_node: /odom");
+  EXPECT_EQ(st[0].level, 0) << st[0].message;
+  EXPECT_EQ(st[3].name, "fusionmap_node: odom estimate");
+  EXPECT_EQ(st[4].name, "fusionmap_node: map estimate");
+  EXPECT_EQ(early.status(20.0)[0].level, 1) << "silent for 5 s";
 }
 
 TEST(LiveFusion, TheClockGoingBackRestartsAndSetPoseMoves) {

@@ -112,10 +112,9 @@ TEST(RlMigration, RobotLocalizationsTemplateLoadsUnchanged) {
   EXPECT_EQ(covariance_matrix(c.process_noise_covariance).diagonal(),
             covariance_matrix(rl_default_process_noise()).diagonal());
   EXPECT_TRUE(p.defaults.empty());
-  // Accepted, with what differs said once: diagnostics and the control input.
-  EXPECT_TRUE(has_warning(p, "print_diagnostics"));
+  // Accepted, with what differs said once: the control input.
   EXPECT_TRUE(has_warning(p, "use_control"));
-  EXPECT_EQ(p.warnings.size(), 2u) << fmt::format("{}", fmt::join(p.warnings, "\n"));
+  EXPECT_EQ(p.warnings.size(), 1u) << fmt::format("{}", fmt::join(p.warnings, "\n"));
 }
 
 TEST(RlMigration, RobotLocalizationsOwnBagTestPassesOnItsCriterion) {

@@ -61,7 +61,7 @@ TEST(RlParams, DefaultsAndRobotLocalizationLayouts) {
   std::string text = kMinimal;
   text.replace(text.find("process_noise_covariance"), text.find('\n', text.find("process_noise")) + 1 -
                                                           text.find("process_noise_covariance"), full);
-  const RlParams p = from_text(text + "print_diagnostics: true\nimu0: /imu\nimu0_config: [false, false, false, true, "
+  const RlParams p = from_text(text + "publish_acceleration: true\nimu0: /imu\nimu0_config: [false, false, false, true, "
                                       "true, true, false, false, false, true, true, true, true, true, true]\n"
                                       "imu0_twist_rejection_threshold: 3\nimu0_pose_rejection_threshold: 3\n");
   const Mat<15> Q = covariance_matrix(p.fusion.process_noise_covariance);
@@ -71,7 +71,7 @@ TEST(RlParams, DefaultsAndRobotLocalizationLayouts) {
   EXPECT_TRUE(p.node.publish_tf);
   EXPECT_EQ(p.node.queue_size, (std::vector<int>{10, 10}));
   ASSERT_EQ(p.warnings.size(), 1u);
-  EXPECT_EQ(p.warnings[0].rfind("print_diagnostics: true: ", 0), 0u) << p.warnings[0];
+  EXPECT_EQ(p.warnings[0].rfind("publish_acceleration: true: ", 0), 0u) << p.warnings[0];
   EXPECT_EQ(p.fusion.imu[0].part_rejection_threshold[0], 3.0);
   EXPECT_EQ(p.fusion.imu[0].part_rejection_threshold[1], 3.0);
   EXPECT_TRUE(std::isnan(p.fusion.imu[0].part_rejection_threshold[2])) << "not given: the source's (no gate)";

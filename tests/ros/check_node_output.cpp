@@ -7,8 +7,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
+#include <map>
+#include <set>
 
 #include "core/angles.hpp"
+#include "core/error.hpp"
 #include "fusion/bag_fusion.hpp"
 #include "fusion/rep105.hpp"
 #include "fusion/rl_params.hpp"
@@ -78,6 +82,50 @@ std::pair<double, double> gaps(const Trajectory& published, const Trajectory& ba
 }
 
 }  // namespace
+
+/// diagnostic_msgs/DiagnosticArray, decoded here (the node's only message that fusionmap does not
+/// read elsewhere).
+struct Diagnostic {
+  double t = 0.0;
+  int level = 0;
+  std::string name, message;
+  std::map<std::string, std::string> values;
+};
+
+std::vector<Diagnostic> decode_diagnostics(const std::vector<uint8_t>& d) {
+  std::size_t at = 0;
+  auto u32 = [&] {
+    if (at + 4 > d.size()) throw Error("diagnostics: cut short");
+    uint32_t v = 0;
+    std::memcpy(&v, d.data() + at, 4);
+    at += 4;
+    return v;
+  };
+  auto str = [&] {
+    const uint32_t n = u32();
+    if (at + n > d.size()) throw Error("diagnostics: cut short");
+    std::string s(reinterpret_cast<const char*>(d.data()) + at, n);
+    at += n;
+    return s;
+  };
+  u32();  // seq
+  const double t = u32() + 1e-9 * u32();
+  str();  // frame_id
+  std::vector<Diagnostic> out(u32());
+  for (Diagnostic& s : out) {
+    if (at >= d.size()) throw Error("diagnostics: cut short");
+    s.t = t;
+    s.level = static_cast<int8_t>(d[at++]);
+    s.name = str();
+    s.message = str();
+    str();  // hardware_id
+    for (uint32_t n = u32(); n > 0; --n) {
+      const std::string key = str();
+      s.values[key] = str();
+    }
+  }
+  return out;
+}
 
 /// A recording cut where its stamps go back (the bag played again): each part in time order.
 std::vector<Trajectory> by_play(const Trajectory& t) {
@@ -168,6 +216,33 @@ TEST(RosNode, Rep105FramesMatchFuseBagsTwoEstimates) {
   EXPECT_GT(reach, 1.5);
   EXPECT_LE(reach, params.node.max_prediction_s + 1e-6);
   EXPECT_GT(moved, 0.1) << "predicted with the robot's speed (0.3 m/s)";
+
+  // /diagnostics: each source's rate while the bag plays, a warning once it is silent.
+  const Bag recorded = read_bag(g_recorded);
+  std::vector<Diagnostic> odom_diag;
+  std::set<std::string> names;
+  for (const BagMessage* m : recorded.on_topic("/diagnostics")) {
+    for (const Diagnostic& s : decode_diagnostics(m->data)) {
+      names.insert(s.name);
+      if (s.name == "fusionmap_node: /odom") odom_diag.push_back(s);
+    }
+  }
+  for (const char* n : {"fusionmap_node: /odom", "fusionmap_node: /imu/data", "fusionmap_node: /hedge_pos_a",
+                        "fusionmap_node: odom estimate", "fusionmap_node: map estimate"}) {
+    EXPECT_TRUE(names.count(n)) << n;
+  }
+  ASSERT_GT(odom_diag.size(), 5u);
+  long ok_at_rate = 0;
+  for (const Diagnostic& s : odom_diag) {
+    if (s.level == 0 && std::stod(s.values.at("rate (Hz)")) > 40 && std::stod(s.values.at("rate (Hz)")) < 60) ++ok_at_rate;
+  }
+  const Diagnostic& last = odom_diag.back();
+  std::printf("/diagnostics: %zu arrays for /odom, %ld of them OK at 40-60 Hz (it is 50 Hz); the last: level %d, "
+              "'%s'\n",
+              odom_diag.size(), ok_at_rate, last.level, last.message.c_str());
+  EXPECT_GT(ok_at_rate, static_cast<long>(odom_diag.size()) / 2);
+  EXPECT_EQ(last.level, 1) << "silent after the bag";
+  EXPECT_NE(last.message.find("no message for"), std::string::npos) << last.message;
 }
 
 TEST(RosNode, TwoNodesMakeTheTreeAsRobotLocalizationsSetup) {

@@ -30,7 +30,7 @@ rosparam set /use_sim_time true
 "$node" > node.log 2>&1 &
 node_pid=$!
 pids+=($node_pid)
-rosbag record -O published.bag /odometry/filtered /odometry/filtered_map /tf > record.log 2>&1 &
+rosbag record -O published.bag /odometry/filtered /odometry/filtered_map /tf /diagnostics > record.log 2>&1 &
 record_pid=$!
 pids+=($record_pid)
 for t in /odom /imu/data /hedge_pos_a /tf_static; do wait_subscribed $t fusionmap_node; done
