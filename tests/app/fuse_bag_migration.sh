@@ -39,4 +39,10 @@ grep -q "4 problems" broken.log || { cat broken.log; fail "the problems are not 
 "$bin" node-params "$data/ekf_template.yaml" > template.log 2>&1 || { cat template.log; fail "the template exited $?"; }
 grep -q "use_control: true: the control input is not used" template.log || fail "no use_control warning"
 grep -q "pose gate 5, twist gate 1" template.log || { cat template.log; fail "per-part gates not shown"; }
-echo "ok: Husky file fused on test2.bag in the plane, broken file's 4 problems at once, template accepted with warnings"
+# The template on test2.bag, its example topics remapped to the Jackal's: it runs, and its tight
+# gates (0.8 sigma on the IMU) act. Nothing in it observes z, so z drifts, as robot_localization's.
+"$bin" fuse-bag "$data/test2.bag" --node-params "$data/ekf_template.yaml" --remap example/odom:=/jackal_velocity_controller/odom \
+  --remap example/imu:=/imu/data --out template.tum > template_run.log 2>&1 || { cat template_run.log; fail "the template on test2.bag exited $?"; }
+imu_gated=$(awk '$2 == "/imu/data" && $3 == "accepted" { print $6 }' template_run.log | head -1)
+[ -n "$imu_gated" ] && [ "$imu_gated" -gt 0 ] || { cat template_run.log; fail "the template's IMU gates did not act"; }
+echo "ok: Husky file fused on test2.bag in the plane, broken file's 4 problems at once, template accepted with warnings and run ($imu_gated IMU measurements gated)"

@@ -14,9 +14,7 @@ source "$(dirname "$0")/ros_test_env.sh"
 node=$1 checker=$2 fusionmap=$3 decoy=$4 params=$5 work=$6
 rm -rf "$work" && mkdir -p "$work"
 cd "$work"
-"$fusionmap" simulate --scenario paper_v030_w078 --seed 4 --duration 30 --out sim > sim.log 2>&1
-"$fusionmap" sensors-to-bag sim --out robot.bag > bag.log 2>&1
-"$decoy" robot.bag sensors.bag 9
+robot_bag "$fusionmap" "$decoy"
 # The parameters under test: the paper robot's, with its hedgehog's address (5) and a mounting
 # wait long enough for a loaded machine.
 cp "$params" params.yaml
@@ -61,10 +59,8 @@ for _ in range(80):
     time.sleep(0.025)
 PYEOF
 sleep 1
-kill -INT "$record_pid"
-wait "$record_pid" || true
-kill -INT "$node_pid"
-wait "$node_pid" || true
+stop "$record_pid"
+stop "$node_pid"
 sed 's/\x1b\[[0-9;]*m//g' node.log
 grep -q "absolute sources configured: map -> odom" node.log || { echo "the node did not say it runs both frames" >&2; exit 1; }
 grep -q "camera_imu_optical_frame'): mounting from /tf_static" node.log || { echo "the IMU was not placed by /tf_static" >&2; exit 1; }

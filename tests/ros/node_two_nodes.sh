@@ -10,9 +10,7 @@ source "$(dirname "$0")/ros_test_env.sh"
 node=$1 checker=$2 fusionmap=$3 decoy=$4 params=$5 work=$6
 rm -rf "$work" && mkdir -p "$work"
 cd "$work"
-"$fusionmap" simulate --scenario paper_v030_w078 --seed 4 --duration 30 --out sim > sim.log 2>&1
-"$fusionmap" sensors-to-bag sim --out robot.bag > bag.log 2>&1
-"$decoy" robot.bag sensors.bag 9
+robot_bag "$fusionmap" "$decoy"
 # /global: the paper robot's parameters in the map frame. /local: the same without the IPS.
 cp "$params" global.yaml
 printf 'ips0_address: 5\nworld_frame: map\n' >> global.yaml
@@ -41,11 +39,8 @@ start=$SECONDS
 rosbag play -q -r 2 -d 1 --clock sensors.bag --topics /odom /imu/data /hedge_pos_a > play.log 2>&1
 echo "played sensors.bag in $((SECONDS - start)) s"
 sleep 1
-kill -INT "$record_pid"
-wait "$record_pid" || true
-kill -INT "$global_pid" "$local_pid"
-wait "$global_pid" || true
-wait "$local_pid" || true
+stop "$record_pid"
+stop "$global_pid" "$local_pid"
 sed 's/\x1b\[[0-9;]*m//g' global.log | grep -v "accepted\|mounting from"
 if grep -q "no odom -> base_link" global.log; then echo "the global node missed /local's odom -> base_link" >&2; exit 1; fi
 "$checker" published.bag sensors.bag local.yaml two_nodes global.yaml

@@ -39,3 +39,17 @@ PYEOF
   echo "timed out waiting for $2 to subscribe to $1" >&2
   return 1
 }
+
+# The paper robot's simulated 30 s run as its drivers' bag, with a second, standing hedgehog of
+# address 9 on its IPS topic: sensors.bag in the work directory. Usage: robot_bag FUSIONMAP DECOY
+robot_bag() {
+  "$1" simulate --scenario paper_v030_w078 --seed 4 --duration 30 --out sim > sim.log 2>&1
+  "$1" sensors-to-bag sim --out robot.bag > bag.log 2>&1
+  "$2" robot.bag sensors.bag 9
+}
+
+# Stops a process started in the background (SIGINT, as Ctrl-C) and waits for it to end.
+stop() {
+  for p in "$@"; do kill -INT "$p" 2> /dev/null || true; done
+  for p in "$@"; do wait "$p" || true; done
+}
