@@ -146,7 +146,7 @@ Runner add_fuse_bag(CLI::App& app) {
       return 3;
     }
     // REP-105: the absolute sources correct map -> odom, never odom -> base_link.
-    const fusion::Rep105Run run = fusion::fuse_bag_rep105(bag, cfg, cfg.map_frame);
+    const fusion::Rep105Run run = fusion::fuse_bag_rep105(bag, cfg);
     const std::string odom_out = o->odom_out.empty() ? tum_beside(o->out, "_odom") : o->odom_out;
     make_parent(odom_out);
     write_tum(o->out, run.global.filtered);

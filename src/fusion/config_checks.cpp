@@ -5,6 +5,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace fusionmap::fusion {
 
@@ -85,16 +86,20 @@ void check_mask(const std::string& file, const std::string& key, const std::arra
   if (!any) throw ConfigError(file, key, "selects no variable: set enabled: false to leave the sensor out");
 }
 
-void read_rejection_threshold(YamlReader& r, double& value, const std::string& key) {
+void read_positive_or_inf(YamlReader& r, const std::string& key, double& value, const std::string& unit) {
   if (!r.has(key)) return;
   std::string text;
   r.read(key, text);
   if (text == ".inf" || text == "inf" || text == ".Inf") {
-    value = kNoGate;
+    value = std::numeric_limits<double>::infinity();
     return;
   }
   r.read(key, value);
-  if (!(value > 0) || !std::isfinite(value)) throw r.error(key, "must be > 0 (sigmas) or .inf");
+  if (!(value > 0) || !std::isfinite(value)) throw r.error(key, fmt::format("must be > 0 ({}) or .inf", unit));
+}
+
+void read_rejection_threshold(YamlReader& r, double& value, const std::string& key) {
+  read_positive_or_inf(r, key, value, "sigmas");
 }
 
 void read_mask(YamlReader& r, const std::string& key, std::array<bool, kRlCount>& mask, bool required) {

@@ -34,6 +34,9 @@ void check_finite(const std::string& file, const std::string& key, const std::ve
 void check_mask(const std::string& file, const std::string& key, const std::array<bool, kRlCount>& mask,
                 std::initializer_list<int> allowed);
 
+/// Reads `key` if present into `value`: a number > 0 in `unit`, or .inf.
+void read_positive_or_inf(YamlReader& r, const std::string& key, double& value, const std::string& unit);
+
 /// Reads `key` if present into `value`: a number of sigmas > 0, or .inf (robot_localization's
 /// default: no gate).
 void read_rejection_threshold(YamlReader& r, double& value, const std::string& key = "rejection_threshold");

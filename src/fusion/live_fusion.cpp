@@ -8,9 +8,9 @@
 #include "core/error.hpp"
 #include "fusion/bag_stream.hpp"
 #include "fusion/output_policy.hpp"
-#include "fusion/source_health.hpp"
 #include "fusion/rep105.hpp"
 #include "fusion/rl_params.hpp"
+#include "fusion/source_health.hpp"
 
 namespace fusionmap::fusion {
 
@@ -20,7 +20,7 @@ namespace fusionmap::fusion {
 struct LiveFusion::Impl {
   explicit Impl(RlParams p)
       : params(std::move(p)),
-        configs(split_rep105(params.fusion, params.fusion.map_frame)),
+        configs(split_rep105(params.fusion)),
         policy({params.fusion.sensor_timeout, params.node.predict_to_current_time, params.node.max_prediction_s}) {
     restart();
   }
@@ -151,22 +151,11 @@ bool LiveFusion::estimate(Estimate& out) const {
 
 bool LiveFusion::has_map() const { return impl_->global != nullptr; }
 
-bool LiveFusion::map_to_odom(Estimate& map_base, std::array<double, 7>& T_map_odom) const {
-  const BagFusionStream& local = *impl_->local;
-  if (!impl_->global || !impl_->global->started() || !local.started()) return false;
-  // Both at the later of their times, so that the two poses are of the same instant.
-  const double t = std::max(local.time(), impl_->global->time());
-  Estimate odom_base;
-  fill(local, t, odom_base);
-  fill(*impl_->global, t, map_base);
-  T_map_odom = map_odom_of(map_base, odom_base);
-  return true;
-}
-
 bool LiveFusion::output(double now, Output& out) {
   const BagFusionStream& local = *impl_->local;
   if (!local.started()) return false;
   const bool map = impl_->global && impl_->global->started();
+  // Both estimates at the later of their times, so that the two poses are of the same instant.
   const double t_filter = map ? std::max(local.time(), impl_->global->time()) : local.time();
   const std::optional<double> t = impl_->policy.at(t_filter, now);
   if (auto n = impl_->policy.take_notice()) impl_->notices.push_back(*n);

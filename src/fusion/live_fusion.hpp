@@ -91,10 +91,6 @@ class LiveFusion {
   std::vector<Status> status(double now) const;
   /// Whether there are absolute sources (ips, range), and so a global estimate and map -> odom.
   bool has_map() const;
-  /// The global estimate (map -> base_link) and T_map_odom = T_map_base T_odom_base^-1, both at
-  /// the later of the two estimates' times; T_map_odom is x y z qx qy qz qw. False until both
-  /// have started.
-  bool map_to_odom(Estimate& map_base, std::array<double, 7>& T_map_odom) const;
   const std::string& map_frame() const;
   /// The frame of the (local) estimate: odom_frame, or map_frame for robot_localization's
   /// map-frame node (world_frame map), whose map -> odom another node's odom -> base_link completes.

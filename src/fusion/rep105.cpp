@@ -12,11 +12,11 @@ bool has_absolute_sources(const BagFusionConfig& cfg) { return !cfg.ips.empty() 
 
 bool splits_rep105(const BagFusionConfig& cfg) { return has_absolute_sources(cfg) && cfg.world_frame != cfg.map_frame; }
 
-Rep105Configs split_rep105(const BagFusionConfig& cfg, const std::string& map_frame) {
+Rep105Configs split_rep105(const BagFusionConfig& cfg) {
   Rep105Configs out{cfg, cfg};
   out.local.ips.clear();
   out.local.range.clear();
-  out.global.world_frame = map_frame;
+  out.global.world_frame = cfg.map_frame;
   out.global.place_at_first_fix = true;
   return out;
 }
@@ -55,12 +55,14 @@ Trajectory map_to_odom(const Trajectory& map_base, const Trajectory& odom_base) 
   return out;
 }
 
-Rep105Run fuse_bag_rep105(const Bag& bag, const BagFusionConfig& cfg, const std::string& map_frame) {
+Rep105Run fuse_bag_rep105(const Bag& bag, const BagFusionConfig& cfg) {
   if (!has_absolute_sources(cfg)) {
     throw Error("REP-105 fusion: the config has no absolute source (ips, range): odom -> base_link is the only frame");
   }
-  if (cfg.world_frame == map_frame) throw Error("REP-105 fusion: the world frame is the map already: one estimate");
-  const Rep105Configs c = split_rep105(cfg, map_frame);
+  if (cfg.world_frame == cfg.map_frame) {
+    throw Error("REP-105 fusion: the world frame is the map already: one estimate");
+  }
+  const Rep105Configs c = split_rep105(cfg);
   if (configured_sources(c.local).empty()) {
     throw Error("REP-105 fusion: every source is absolute (ips, range): nothing gives a continuous odom -> base_link");
   }

@@ -20,9 +20,9 @@ bool splits_rep105(const BagFusionConfig& cfg);
 
 struct Rep105Configs {
   BagFusionConfig local;   ///< cfg without its ips and range sources, in cfg.world_frame (odom).
-  BagFusionConfig global;  ///< All of cfg, in map_frame (range anchors are looked up from it).
+  BagFusionConfig global;  ///< All of cfg, in cfg.map_frame (range anchors are looked up from it).
 };
-Rep105Configs split_rep105(const BagFusionConfig& cfg, const std::string& map_frame);
+Rep105Configs split_rep105(const BagFusionConfig& cfg);
 
 /// The largest steps between consecutive poses of a trajectory.
 struct StepStats {
@@ -46,7 +46,7 @@ struct Rep105Run {
 
 /// Both estimates on a bag. Throws Error as fuse_bag does, and when the config has no absolute
 /// source (then fuse_bag alone is the answer).
-Rep105Run fuse_bag_rep105(const Bag& bag, const BagFusionConfig& cfg, const std::string& map_frame);
+Rep105Run fuse_bag_rep105(const Bag& bag, const BagFusionConfig& cfg);
 
 /// T_map_odom = T_map_base * T_odom_base^-1 at each time both trajectories have (they share the
 /// output grid k / frequency).

@@ -5,7 +5,6 @@
 
 #include <cctype>
 #include <cmath>
-#include <limits>
 
 #include "core/error.hpp"
 #include "core/yaml_reader.hpp"
@@ -197,8 +196,7 @@ RlParams read_rl_params(const YAML::Node& params, const std::string& where, cons
   problems.attempt([&] { r.read("history_length", c.history_length); });
   problems.attempt([&] { r.read("gravitational_acceleration", c.gravitational_acceleration); });
   problems.attempt([&] { r.read("max_time_jump", c.max_time_jump); });
-  problems.attempt([&] { r.read("map_frame", out.node.map_frame); });
-  c.map_frame = out.node.map_frame;
+  problems.attempt([&] { r.read("map_frame", c.map_frame); });
   problems.attempt([&] { r.read("odom_frame", out.node.odom_frame); });
   problems.attempt([&] { r.read("base_link_frame", c.base_link_frame); });
   problems.attempt([&] {
@@ -212,30 +210,21 @@ RlParams read_rl_params(const YAML::Node& params, const std::string& where, cons
   c.world_frame = out.node.odom_frame;
   problems.attempt([&] {
     r.read("world_frame", c.world_frame);
-    if (c.world_frame != out.node.odom_frame && c.world_frame != out.node.map_frame) {
+    if (c.world_frame != out.node.odom_frame && c.world_frame != c.map_frame) {
       throw r.error("world_frame", fmt::format("is '{}': it must be odom_frame ('{}') or map_frame ('{}')",
-                                               c.world_frame, out.node.odom_frame, out.node.map_frame));
+                                               c.world_frame, out.node.odom_frame, c.map_frame));
     }
-    if (c.world_frame == out.node.odom_frame && out.node.odom_frame == out.node.map_frame) {
+    if (c.world_frame == out.node.odom_frame && out.node.odom_frame == c.map_frame) {
       throw r.error("map_frame", fmt::format("is odom_frame too ('{}'): they must differ (REP-105)", c.world_frame));
     }
     // world_frame map: robot_localization's map-frame node, which another node's odom -> base_link
     // completes; an ips source's first fix places the robot.
-    c.place_at_first_fix = c.world_frame == out.node.map_frame;
+    c.place_at_first_fix = c.world_frame == c.map_frame;
   });
   problems.attempt([&] { r.read("publish_tf", out.node.publish_tf); });
   problems.attempt([&] { r.read("predict_to_current_time", out.node.predict_to_current_time); });
   problems.attempt([&] { r.read("reset_on_time_jump", out.node.reset_on_time_jump); });
-  problems.attempt([&] {
-    std::string text;
-    r.read("max_prediction_time", text);
-    if (text == ".inf" || text == "inf") {
-      out.node.max_prediction_s = std::numeric_limits<double>::infinity();
-    } else {
-      r.read("max_prediction_time", out.node.max_prediction_s);
-      if (!(out.node.max_prediction_s > 0)) throw r.error("max_prediction_time", "must be > 0 s (or .inf)");
-    }
-  });
+  problems.attempt([&] { read_positive_or_inf(r, "max_prediction_time", out.node.max_prediction_s, "s"); });
   problems.attempt([&] {
     r.read("mounting_wait", out.node.mounting_wait_s);
     if (!(out.node.mounting_wait_s >= 0 && out.node.mounting_wait_s <= 60)) {

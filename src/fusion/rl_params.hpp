@@ -15,7 +15,6 @@ namespace fusionmap::fusion {
 /// What the node needs besides the filter: frames, publishing and subscriptions.
 struct NodeOptions {
   std::string odom_frame = "odom";  ///< The published pose's frame, the parent of base_link (REP-105).
-  std::string map_frame = "map";    ///< REP-105's map frame: of the global estimate, or the world frame (world_frame map).
   bool publish_tf = true;           ///< Broadcast odom_frame -> base_link_frame with every published estimate.
   std::vector<int> queue_size;      ///< Per source (sensor order): the subscriber's queue length (default 10).
   std::vector<bool> nodelay;        ///< Per source: ask the publisher for TCP_NODELAY.

@@ -146,9 +146,7 @@ geometry_msgs::TransformStamped transform(double t, const std::string& frame, co
 
 void FusionNode::publish(const ::ros::TimerEvent&) {
   const double now = ::ros::Time::now().toSec();
-  if (fusion_.check_clock(now)) {
-    last_published_ = last_published_map_ = -1.0;
-  }
+  fusion_.check_clock(now);
   fusion::LiveFusion::Output out;
   const bool any = fusion_.output(now, out);
   for (const std::string& line : fusion_.take_notices()) ROS_WARN("fusionmap_node: %s", line.c_str());
@@ -164,14 +162,12 @@ void FusionNode::publish(const ::ros::TimerEvent&) {
       publish_map_to_odom();
     }
   }
-  last_published_ = e.t;
   ++published_;
   if (!out.has_map) return;
   odometry_map_.publish(odometry_message(out.map_base, fusion_.map_frame(), fusion_.base_link_frame()));
   if (fusion_.publish_tf()) {
     broadcaster_.sendTransform(transform(out.map_base.t, fusion_.map_frame(), fusion_.odom_frame(), out.T_map_odom));
   }
-  last_published_map_ = out.map_base.t;
 }
 
 void FusionNode::publish_map_to_odom() {

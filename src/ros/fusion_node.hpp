@@ -59,8 +59,6 @@ class FusionNode {
   ::ros::Publisher diagnostics_;
   ::ros::Timer diagnostics_timer_;
   std::vector<uint8_t> buffer_;
-  double last_published_ = -1.0;
-  double last_published_map_ = -1.0;
   long published_ = 0;
   long unreadable_ = 0;  ///< Messages refused: wrong type, malformed, or an anchor not found.
 };

@@ -73,12 +73,12 @@ Eigen::Isometry3d iso(const StampedPose& p) { return Eigen::Translation3d(p.p) *
 
 TEST(Rep105, OdomStaysContinuousWhileMapFollowsTheFixes) {
   const FixBag f = fix_bag();
-  const Rep105Run run = fuse_bag_rep105(f.bag, f.cfg, "map");
+  const Rep105Run run = fuse_bag_rep105(f.bag, f.cfg);
   ASSERT_TRUE(run.local.health.ok());
   ASSERT_TRUE(run.global.health.ok());
 
   // The local estimate is the filter without the fixes, exactly.
-  const Rep105Configs c = split_rep105(f.cfg, "map");
+  const Rep105Configs c = split_rep105(f.cfg);
   EXPECT_EQ(run.local.final_state, fuse_bag(f.bag, c.local).final_state);
   // One filter with the fixes fused into odom (the old single-filter setup, started where the map
   // puts the robot so that the fixes are accepted) steps at the fixes; the local one does not.
@@ -127,7 +127,7 @@ TEST(Rep105, OdomStaysContinuousWhileMapFollowsTheFixes) {
 TEST(Rep105, NeedsAbsoluteAndContinuousSources) {
   BagFusionConfig cfg = rl_config();
   EXPECT_FALSE(has_absolute_sources(cfg));
-  EXPECT_THROW(fuse_bag_rep105(read_bag(test::kTest2Bag), cfg, "map"), Error);
+  EXPECT_THROW(fuse_bag_rep105(read_bag(test::kTest2Bag), cfg), Error);
   BagSource ips;
   ips.topic = "/hedge_pos_a";
   ips.config[kRlX] = ips.config[kRlY] = true;
@@ -135,7 +135,7 @@ TEST(Rep105, NeedsAbsoluteAndContinuousSources) {
   only_ips.odometry.clear();
   only_ips.imu.clear();
   only_ips.ips.push_back(ips);
-  EXPECT_THROW(fuse_bag_rep105(read_bag(test::kTest2Bag), only_ips, "map"), Error);
+  EXPECT_THROW(fuse_bag_rep105(read_bag(test::kTest2Bag), only_ips), Error);
 }
 
 }  // namespace fusionmap::fusion

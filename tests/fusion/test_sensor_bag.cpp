@@ -90,7 +90,7 @@ TEST(SensorBag, TheStreamsComeBackAsWritten) {
 TEST(SensorBag, ThePaperNodeParametersGiveRep105FramesOnIt) {
   const SensorBagRun r = sensor_bag(2, 40.0);
   const RlParams p = read_rl_params_file(builtin_config_path("fusionmap_node_paper.yaml"));
-  const Rep105Run run = fuse_bag_rep105(r.bag, p.fusion, p.fusion.map_frame);
+  const Rep105Run run = fuse_bag_rep105(r.bag, p.fusion);
   EXPECT_TRUE(run.local.health.ok());
   EXPECT_TRUE(run.global.health.ok());
   const AteResult global = test::ate_of(r.sim.dataset.groundtruth, run.global.filtered);

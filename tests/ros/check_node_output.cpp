@@ -149,7 +149,7 @@ TEST(RosNode, Rep105FramesMatchFuseBagsTwoEstimates) {
   if (g_mode != "rep105") GTEST_SKIP() << "the REP-105 run only";
   const fusion::RlParams params = fusion::read_rl_params(YAML::LoadFile(g_params), g_params);
   const std::string map = params.fusion.map_frame, odom = params.node.odom_frame, base = params.fusion.base_link_frame;
-  const fusion::Rep105Run batch = fusion::fuse_bag_rep105(read_bag(g_input), params.fusion, map);
+  const fusion::Rep105Run batch = fusion::fuse_bag_rep105(read_bag(g_input), params.fusion);
   const Published out = read_published(g_recorded);
   for (const auto& o : out.odometry) ASSERT_TRUE(o.header.frame_id == odom && o.child_frame_id == base);
   for (const auto& o : out.odometry_map) ASSERT_TRUE(o.header.frame_id == map && o.child_frame_id == base);
