@@ -146,7 +146,9 @@ geometry_msgs::TransformStamped transform(double t, const std::string& frame, co
 
 void FusionNode::publish(const ::ros::TimerEvent&) {
   const double now = ::ros::Time::now().toSec();
-  fusion_.check_clock(now);
+  // After the clock went back, estimates waiting for their odom -> base_link are of the old
+  // timeline: they would never be covered, and would hold up every later one.
+  if (fusion_.check_clock(now)) pending_map_.clear();
   fusion::LiveFusion::Output out;
   const bool any = fusion_.output(now, out);
   for (const std::string& line : fusion_.take_notices()) ROS_WARN("fusionmap_node: %s", line.c_str());

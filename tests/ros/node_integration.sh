@@ -34,7 +34,7 @@ sleep 2
 # one (wrong type), say so, and carry on; the checker then sees the estimate unchanged.
 rosbag play -q -d 3 -u 0.5 "$input" --topics /imu/data /imu/data:=/wrong_type > play_bad.log 2>&1
 sleep 1
-stop "$record_pid"
+stop_recorder "$record_pid" published.bag
 stop "$node_pid"
 sed 's/\x1b\[[0-9;]*m//g' node.log
 grep -q "/wrong_type has a message of type sensor_msgs/Imu, not geometry_msgs/PoseWithCovarianceStamped" node.log \

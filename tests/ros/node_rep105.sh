@@ -59,7 +59,7 @@ for _ in range(80):
     time.sleep(0.025)
 PYEOF
 sleep 1
-stop "$record_pid"
+stop_recorder "$record_pid" published.bag
 stop "$node_pid"
 sed 's/\x1b\[[0-9;]*m//g' node.log
 grep -q "absolute sources configured: map -> odom" node.log || { echo "the node did not say it runs both frames" >&2; exit 1; }

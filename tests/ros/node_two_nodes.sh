@@ -39,7 +39,7 @@ start=$SECONDS
 rosbag play -q -r 2 -d 1 --clock sensors.bag --topics /odom /imu/data /hedge_pos_a > play.log 2>&1
 echo "played sensors.bag in $((SECONDS - start)) s"
 sleep 1
-stop "$record_pid"
+stop_recorder "$record_pid" published.bag
 stop "$global_pid" "$local_pid"
 sed 's/\x1b\[[0-9;]*m//g' global.log | grep -v "accepted\|mounting from"
 if grep -q "no odom -> base_link" global.log; then echo "the global node missed /local's odom -> base_link" >&2; exit 1; fi

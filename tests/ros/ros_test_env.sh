@@ -48,6 +48,20 @@ robot_bag() {
   "$2" robot.bag sensors.bag 9
 }
 
+# Stops `rosbag record` (pid $1) and waits for its bag ($2) to be closed. Debian's rosbag
+# wrapper (Python 3.11) can die of its own SIGINT handler ("'Handlers' object is not callable")
+# after passing the signal on: its recorder child then still closes and renames the bag, after
+# the wrapper has gone.
+stop_recorder() {
+  stop "$1"
+  for _ in $(seq 100); do
+    [ -f "$2" ] && [ ! -e "$2.active" ] && return 0
+    sleep 0.1
+  done
+  echo "rosbag record left no $2" >&2
+  return 1
+}
+
 # Stops a process started in the background (SIGINT, as Ctrl-C) and waits for it to end.
 stop() {
   for p in "$@"; do kill -INT "$p" 2> /dev/null || true; done
