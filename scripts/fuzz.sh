@@ -19,8 +19,11 @@ B=build-fuzz
 if [ "$TYPE" != RelWithDebInfo ]; then B="build-fuzz-$TYPE"; fi
 gen=()
 if [ ! -f "$B/CMakeCache.txt" ] && command -v ninja > /dev/null; then gen=(-G Ninja); fi
+# LLVM's linker (the lld package) links each instrumented target in about 2 s where ld takes 10.
+ld=()
+if command -v ld.lld > /dev/null; then ld=(-DCMAKE_EXE_LINKER_FLAGS=-fuse-ld=lld); fi
 cmake "${gen[@]}" -S . -B "$B" -DCMAKE_BUILD_TYPE="$TYPE" -DCMAKE_CXX_COMPILER=clang++ -DFUSIONMAP_FUZZ=ON \
-  -DFUSIONMAP_BUILD_TESTS=OFF -DFUSIONMAP_BUILD_BENCH=OFF > "$B.log" 2>&1 || { cat "$B.log"; exit 1; }
+  -DFUSIONMAP_BUILD_TESTS=OFF -DFUSIONMAP_BUILD_BENCH=OFF "${ld[@]}" > "$B.log" 2>&1 || { cat "$B.log"; exit 1; }
 extra=()
 for t in "${TARGETS[@]}"; do if [ "$t" = fuzz_bag ]; then extra=(make_bag_seeds); fi; done
 cmake --build "$B" -j "$JOBS" --target "${TARGETS[@]}" "${extra[@]}" >> "$B.log" 2>&1 || { tail -50 "$B.log"; exit 1; }

@@ -10,7 +10,7 @@ PACKAGES=(
   libbz2-dev liblz4-dev libpng-dev
   libopencv-dev libceres-dev libsqlite3-dev
   gnuplot-nox chromium fonts-dejavu-core libjs-three
-  clang libclang-rt-14-dev
+  clang libclang-rt-14-dev lld
 )
 # The ROS 1 node fusionmap_node and its integration test (Debian's ROS 1: roscpp, a master,
 # rosbag, rosparam; about 110 packages, 220 MB). FUSIONMAP_ROS=OFF skips them, and build.sh then
