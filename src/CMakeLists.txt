@@ -62,6 +62,7 @@ add_library(fusionmap_eval STATIC
   eval/align.cpp
   eval/allan.cpp
   eval/associate.cpp
+  eval/bootstrap.cpp
   eval/metrics.cpp
   eval/rpe.cpp
   eval/report.cpp
