@@ -147,7 +147,9 @@ add_library(fusionmap_experiment STATIC
   experiment/mapping_time.cpp
   experiment/mapping_time_report.cpp
   experiment/beyond_paper_report.cpp
-  experiment/paper_report.cpp)
+  experiment/paper_report.cpp
+  experiment/report_stats.cpp
+  experiment/verdicts.cpp)
 target_link_libraries(fusionmap_experiment PUBLIC fusionmap_sim fusionmap_eval fusionmap_fusion fusionmap_mapping fusionmap_viewer
                       PRIVATE nlohmann_json::nlohmann_json)
 target_compile_definitions(fusionmap_experiment PRIVATE FUSIONMAP_VERSION="${PROJECT_VERSION}")

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <vector>
 
+#include "experiment/report_stats.hpp"
 #include "sim/scenario.hpp"
 
 namespace fusionmap::experiment {
@@ -71,20 +72,26 @@ nlohmann::json stress_json(const PaperResults& r) {
 
 std::string beyond_paper_rows(const PaperResults& r) {
   std::string s;
-  const MeanRange filtered = mean_range(r.trajectory, [](const TrajectoryRun& t) { return t.proposed_ate_m; });
   const MeanRange smooth = mean_range(r.trajectory, [](const TrajectoryRun& t) { return t.proposed_smoothed_ate_m; });
   const MeanRange ranges = mean_range(r.trajectory, [](const TrajectoryRun& t) { return t.proposed_ranges_ate_m; });
-  s += fmt::format("| beyond: proposed, offline smoother, ATE over the four settings | | {} | {:.2f}x of filtered | - |\n",
-                   mm(smooth), smooth.mean / filtered.mean);
-  s += fmt::format("| beyond: proposed, raw beacon ranges (tightly coupled), ATE over the four settings | | {} | {:.2f}x of fixes | - |\n",
-                   mm(ranges), ranges.mean / filtered.mean);
+  const auto all = [](const TrajectoryRun&) { return true; };
+  const auto filt = [](const TrajectoryRun& t) { return t.proposed_ate_m; };
+  const Paired sm = paired(r.trajectory, all, [](const TrajectoryRun& t) { return t.proposed_smoothed_ate_m; }, filt);
+  const Paired rg = paired(r.trajectory, all, [](const TrajectoryRun& t) { return t.proposed_ranges_ate_m; }, filt);
+  s += fmt::format("| beyond: proposed, offline smoother, ATE over the four settings | | {} | {} of filtered | - |\n",
+                   mm(smooth), ratio_text(sm, 2));
+  s += fmt::format("| beyond: proposed, raw beacon ranges (tightly coupled), ATE over the four settings | | {} | {} of fixes | - |\n",
+                   mm(ranges), ratio_text(rg, 2));
   for (const std::string& name : stress_names(r)) {
     const MeanRange b = stress_of(r, name, [](const StressRun& x) { return x.base_ate_m; });
     const MeanRange p = stress_of(r, name, [](const StressRun& x) { return x.proposed_ate_m; });
     const MeanRange ps = stress_of(r, name, [](const StressRun& x) { return x.proposed_smoothed_ate_m; });
     const MeanRange pr = stress_of(r, name, [](const StressRun& x) { return x.proposed_ranges_ate_m; });
-    s += fmt::format("| beyond: stress `{}`, ATE (proposed: filtered; smoothed; ranges) | {} | {}; {}; {} | {:.1f}x | - |\n",
-                     name, mm(b), mm(p), mm(ps), mm(pr), b.mean / p.mean);
+    const Paired q = paired(
+        r.stress, [&](const StressRun& x) { return x.name == name; }, [](const StressRun& x) { return x.base_ate_m; },
+        [](const StressRun& x) { return x.proposed_ate_m; });
+    s += fmt::format("| beyond: stress `{}`, ATE (proposed: filtered; smoothed; ranges) | {} | {}; {}; {} | {} | - |\n",
+                     name, mm(b), mm(p), mm(ps), mm(pr), ratio_text(q));
   }
   return s;
 }

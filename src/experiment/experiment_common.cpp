@@ -78,6 +78,18 @@ AteResult ate(const Trajectory& gt, const Trajectory& est, AlignMode mode) {
   return compute_ate(gt, est, o);
 }
 
+Trajectory node_odometry(const mapping::MapRun& run) {
+  Trajectory t;
+  for (const mapping::MapNode& n : run.nodes) {
+    StampedPose p;
+    p.t = n.t;
+    p.p = n.T_map_base.translation();
+    p.q = Eigen::Quaterniond(n.T_map_base.linear()).normalized();
+    t.push_back(p);
+  }
+  return t;
+}
+
 Trajectory node_trajectory(const mapping::MapRun& run) {
   Trajectory t;
   for (std::size_t i = 0; i < run.nodes.size(); ++i) {

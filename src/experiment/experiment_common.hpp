@@ -58,5 +58,7 @@ AteResult ate(const Trajectory& gt, const Trajectory& est, AlignMode mode);
 
 /// The mapper's optimised node poses as a trajectory.
 Trajectory node_trajectory(const mapping::MapRun& run);
+/// The odometry poses the mapper was given for its nodes (MapNode::T_map_base), at the same stamps.
+Trajectory node_odometry(const mapping::MapRun& run);
 
 }  // namespace fusionmap::experiment

@@ -64,6 +64,19 @@ viewer::MapView map_view(const std::string& name, const mapping::MapRun& run, co
                           &grid, points);
 }
 
+namespace {
+/// The ATE after SE(3) alignment, or -1 where the path is a straight line (a short run's first
+/// move): the rotation about it is then undetermined.
+double ate_se3_or_none(const Trajectory& gt, const Trajectory& est) {
+  try {
+    return ate(gt, est, AlignMode::kSE3).translation_m.mean;
+  } catch (const Error& e) {
+    if (std::string(e.what()).find("collinear") == std::string::npos) throw;
+    return -1.0;
+  }
+}
+}  // namespace
+
 TrajectoryRun trajectory_run(const std::string& setting, uint64_t seed, double duration_s, const std::string& work,
                              int threads, std::vector<viewer::MapView>* views, std::size_t view_points) {
   // The camera runs at 10 Hz, the proposed mapper's rate. The 1 Hz frames (the base's VO) are
@@ -96,6 +109,13 @@ TrajectoryRun trajectory_run(const std::string& setting, uint64_t seed, double d
   out.proposed_map = node_trajectory(mp);
   out.base_map_ate_m = ate(gt, out.base_map, AlignMode::kNone).translation_m.mean;
   out.proposed_map_ate_m = ate(gt, out.proposed_map, AlignMode::kNone).translation_m.mean;
+  out.base_ate_se3_m = ate_se3_or_none(gt, base);
+  out.proposed_ate_se3_m = ate_se3_or_none(gt, proposed);
+  // At the nodes: the odometry each mapper was given there against where its final graph put them.
+  out.base_map_odometry = node_odometry(mb);
+  out.proposed_map_odometry = node_odometry(mp);
+  out.base_vs_own_map_m = ate(out.base_map, out.base_map_odometry, AlignMode::kNone).translation_m.mean;
+  out.proposed_vs_own_map_m = ate(out.proposed_map, out.proposed_map_odometry, AlignMode::kNone).translation_m.mean;
   if (views) views->push_back(map_view(fmt::format("{}, proposed (seed {})", setting, seed), mp, opt, gt, view_points));
   return out;
 }
@@ -132,19 +152,29 @@ DensityMethod density_of(const mapping::MapRun& run, const mapping::MapperOption
 }
 }  // namespace
 
-DensityRun density_run(uint64_t seed, double t0, double t1, const std::string& work, int threads,
+namespace {
+/// The scan's frames within [t0, t1].
+RgbdSequence window(const RgbdSequence& all, double t0, double t1) {
+  RgbdSequence seq = all;
+  std::erase_if(seq.frames, [&](const RgbdEntry& e) { return e.t < t0 - 1e-6 || e.t > t1 + 1e-6; });
+  return seq;
+}
+}  // namespace
+
+DensityRun density_run(uint64_t seed, double t0, double t1, double t2, double t3, const std::string& work, int threads,
                        std::vector<viewer::MapView>* views, std::size_t view_points) {
-  Rendered r(work, scenario("scan", t1 + 1.0), seed, 10.0, threads, 1.0);
+  Rendered r(work, scenario("scan", std::max(t1, t3) + 1.0), seed, 10.0, threads, 1.0);
   const Scene scene(r.sc.world);
   const Calibration& calib = r.sim.dataset.calibration;
   const mapping::OdometrySource base(started_at_truth(vo_trajectory(base_vo(r.seq, r.sim.dataset)), r.sim.dataset.groundtruth), "vo");
-  const mapping::OdometrySource proposed = fused_odometry(fuse(r.sim.dataset), (fs::path(work) / "fused.csv").string());
-  RgbdSequence seq = r.seq;
-  std::erase_if(seq.frames, [&](const RgbdEntry& e) { return e.t < t0 - 1e-6 || e.t > t1 + 1e-6; });
+  const fusion::FusionRun fused = fuse(r.sim.dataset);
+  const mapping::OdometrySource proposed = fused_odometry(fused, (fs::path(work) / "fused.csv").string());
+  const RgbdSequence seq = window(r.seq, t0, t1), late = window(r.seq, t2, t3);
   mapping::MapperOptions defaults, every;
   every.nodes.linear_update_m = every.nodes.angular_update_rad = 0.0;
   DensityRun out;
   out.seed = seed;
+  out.heading_decided_s = fused.heading_hypotheses_left == 1 ? fused.heading_decided_at : -1.0;
   const mapping::MapRun mb = mapping::run_mapper(seq, calib, base, defaults);
   const mapping::MapRun mp = mapping::run_mapper(seq, calib, proposed, defaults);
   out.base = density_of(mb, defaults, scene, out.base_cloud);
@@ -156,6 +186,10 @@ DensityRun density_run(uint64_t seed, double t0, double t1, const std::string& w
   }
   out.proposed_no_thresholds =
       density_of(mapping::run_mapper(seq, calib, proposed, every), every, scene, out.proposed_no_thresholds_cloud);
+  mapping::Cloud unused;
+  out.base_no_thresholds = density_of(mapping::run_mapper(seq, calib, base, every), every, scene, unused);
+  out.late_base = density_of(mapping::run_mapper(late, calib, base, defaults), defaults, scene, unused);
+  out.late_proposed = density_of(mapping::run_mapper(late, calib, proposed, defaults), defaults, scene, unused);
   return out;
 }
 
@@ -285,11 +319,11 @@ void add_density_runs(const PaperOptions& opt, int seeds, PaperResults& res, Out
   for (int k = 0; k < seeds; ++k) {
     const uint64_t seed = opt.first_seed + static_cast<uint64_t>(k);
     std::vector<viewer::MapView>* views = k == 0 ? &out.density_views : nullptr;
-    jobs.push_back({fmt::format("experiment 3 (map density, the scan from {:.0f} to {:.0f} s): seed {}", res.scan_start_s,
-                                res.scan_end_s, seed),
-                    3.0, [&res, &opt, k, seed, views](const std::string& work, int threads) {
-                      res.density[k] = density_run(seed, res.scan_start_s, res.scan_end_s, work, threads, views,
-                                                   opt.view_points);
+    jobs.push_back({fmt::format("experiment 3 (map density, the scan from {:.0f} to {:.0f} s and from {:.0f} to {:.0f} s): seed {}",
+                                res.scan_start_s, res.scan_end_s, res.late_scan_start_s, res.late_scan_end_s, seed),
+                    6.0, [&res, &opt, k, seed, views](const std::string& work, int threads) {
+                      res.density[k] = density_run(seed, res.scan_start_s, res.scan_end_s, res.late_scan_start_s,
+                                                   res.late_scan_end_s, work, threads, views, opt.view_points);
                     }});
   }
 }
@@ -355,6 +389,10 @@ PaperResults run_paper_experiments(const PaperOptions& opt, const std::function<
   res.trajectory_duration_s = opt.quick ? 20.0 : 60.0;
   res.scan_start_s = 2.0;
   res.scan_end_s = 4.0;
+  // After the fused heading is acquired: its hypotheses are decided 12.8-19.3 s into the scan on
+  // seeds 1-5 (the runs record when, DensityRun::heading_decided_s).
+  res.late_scan_start_s = 22.0;
+  res.late_scan_end_s = 24.0;
   res.stress_duration_s = opt.quick ? 35.0 : 60.0;
   res.mapping_model = opt.mapping_model;
   {
@@ -376,7 +414,7 @@ PaperResults run_paper_experiments(const PaperOptions& opt, const std::function<
   const auto wanted = [&](const char* g) { return opt.only.empty() || opt.only.count(g) > 0; };
   if (wanted("rest")) add_rest_runs(opt, seeds, res, jobs);
   if (wanted("trajectory")) add_trajectory_runs(opt, seeds, res, out, jobs);
-  if (wanted("density")) add_density_runs(opt, seeds, res, out, jobs);
+  if (wanted("density")) add_density_runs(opt, opt.quick ? 1 : std::max(seeds, opt.density_seeds), res, out, jobs);
   if (wanted("stress")) add_stress_runs(opt, seeds, res, jobs);
   if (wanted("mapping_time")) add_mapping_time_runs(opt, opt.quick ? 1 : std::max(seeds, 5), res, out, say, jobs);
   const std::string scratch = (fs::path(opt.work_dir) / "dataset").string();

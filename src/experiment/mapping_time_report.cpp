@@ -4,6 +4,9 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+
+#include "experiment/report_stats.hpp"
 #include "io/csv.hpp"
 
 namespace fusionmap::experiment {
@@ -18,25 +21,55 @@ std::vector<const MappingTimeRun*> runs_of(const PaperResults& r, const std::str
   return out;
 }
 
-/// "mean (min-max) s, k of n complete" of one of a run's times.
-template <class Time, class Done>
-std::string times(const std::vector<const MappingTimeRun*>& runs, Time time, Done done) {
+/// The runs' time to a share of the surface: "mean (min-max) s" over the runs that reached it;
+/// a run that never did is reported as such ("not within N laps", with its share at the end),
+/// never as a time.
+template <class Time, class Done, class End>
+std::string times(const std::vector<const MappingTimeRun*>& runs, Time time, Done done, End end, int laps) {
   if (runs.empty()) return "-";
-  double mean = 0, lo = 1e300, hi = 0;
-  int complete = 0;
+  std::vector<double> t;
+  double end_lo = 1e300, end_hi = 0;
   for (const MappingTimeRun* m : runs) {
-    const double t = time(*m);
-    mean += t / static_cast<double>(runs.size());
-    lo = std::min(lo, t);
-    hi = std::max(hi, t);
-    complete += done(*m) ? 1 : 0;
+    if (done(*m)) {
+      t.push_back(time(*m));
+    } else {
+      end_lo = std::min(end_lo, end(*m));
+      end_hi = std::max(end_hi, end(*m));
+    }
   }
-  std::string s = runs.size() > 1 ? fmt::format("{:.1f} s ({:.1f}-{:.1f})", mean, lo, hi) : fmt::format("{:.1f} s", mean);
-  if (complete < static_cast<int>(runs.size())) {
-    s += runs.size() == 1 ? std::string(", not complete: the time driven")
-                          : fmt::format(", {} of {} complete; the others count the time driven", complete, runs.size());
+  const auto share = [&] {
+    return end_lo == end_hi ? fmt::format("{:.1f} %", 100 * end_lo) : fmt::format("{:.1f}-{:.1f} %", 100 * end_lo, 100 * end_hi);
+  };
+  if (t.empty()) return fmt::format("not within {} laps ({} at the end)", laps, share());
+  const double lo = *std::min_element(t.begin(), t.end()), hi = *std::max_element(t.begin(), t.end());
+  double mean = 0;
+  for (double x : t) mean += x / static_cast<double>(t.size());
+  std::string s = t.size() > 1 ? fmt::format("{:.1f} s ({:.1f}-{:.1f})", mean, lo, hi) : fmt::format("{:.1f} s", mean);
+  if (t.size() < runs.size()) {
+    s += fmt::format(" on {} of {} seeds; not within {} laps on the others ({} at the end)", t.size(), runs.size(), laps, share());
   }
   return s;
+}
+
+/// Base over proposed time, by seed: the ratio of means with its interval when every run of both
+/// reached it; "over X" (the base's time driven as a lower bound) when only the proposed did.
+template <class Time, class Done>
+std::string time_ratio(const std::vector<const MappingTimeRun*>& base, const std::vector<const MappingTimeRun*>& proposed,
+                       Time time, Done done) {
+  Paired p;
+  bool base_all = true;
+  for (const MappingTimeRun* b : base) {
+    for (const MappingTimeRun* q : proposed) {
+      if (q->seed != b->seed) continue;
+      if (!done(*q)) return "-";
+      base_all = base_all && done(*b);
+      p.num.push_back(done(*b) ? time(*b) : b->simulated_s);
+      p.den.push_back(time(*q));
+    }
+  }
+  if (p.size() == 0) return "-";
+  const std::string r = format_ratio(ratio_of(p), 2);
+  return base_all ? r : "over " + r;
 }
 
 double mean_interventions(const std::vector<const MappingTimeRun*>& runs) {
@@ -79,20 +112,26 @@ std::string mapping_time_rows(const PaperResults& r) {
   if (base.empty()) return "";
   const auto map_t = [](const MappingTimeRun& m) { return m.mapping_time_s; };
   const auto map_done = [](const MappingTimeRun& m) { return m.done; };
+  const auto map_end = [](const MappingTimeRun& m) { return m.final_coverage; };
   const auto data_t = [](const MappingTimeRun& m) { return m.data_time_s; };
   const auto data_done = [](const MappingTimeRun& m) { return m.data_done; };
+  const auto data_end = [](const MappingTimeRun& m) { return m.final_data_coverage; };
+  const int laps = r.mapping_model.max_laps;
   std::string s;
-  s += fmt::format("| mapping time, map complete (95 % of the surface within {:.0f} cm) | {} | {} | | {:.0f} s vs {:.1f} s |\n",
-                   100 * r.mapping_model.cell_m, times(base, map_t, map_done), times(proposed, map_t, map_done),
+  s += fmt::format("| mapping time, map complete (95 % of the surface within {:.0f} cm) | {} | {} | {} | {:.0f} s vs {:.1f} s |\n",
+                   100 * r.mapping_model.cell_m, times(base, map_t, map_done, map_end, laps),
+                   times(proposed, map_t, map_done, map_end, laps), time_ratio(base, proposed, map_t, map_done),
                    kPaperBaseMappingS, kPaperProposedMappingS);
-  s += fmt::format("| mapping time, data complete (the same at the true poses) | {} | {} | | |\n",
-                   times(base, data_t, data_done), times(proposed, data_t, data_done));
+  s += fmt::format("| mapping time, data complete (the same at the true poses) | {} | {} | {} | {:.2f}x |\n",
+                   times(base, data_t, data_done, data_end, laps), times(proposed, data_t, data_done, data_end, laps),
+                   time_ratio(base, proposed, data_t, data_done), kPaperMappingRatio);
   for (std::size_t k = 0; k < base.front()->data_time_to.size(); ++k) {
     const double share = base.front()->data_time_to[k].first;
-    const auto t_k = [k](const MappingTimeRun& m) { return m.data_time_to[k].second >= 0 ? m.data_time_to[k].second : m.simulated_s; };
+    const auto t_k = [k](const MappingTimeRun& m) { return m.data_time_to[k].second; };
     const auto done_k = [k](const MappingTimeRun& m) { return m.data_time_to[k].second >= 0; };
-    s += fmt::format("| mapping time, data {:.0f} % complete | {} | {} | | |\n", 100 * share, times(base, t_k, done_k),
-                     times(proposed, t_k, done_k));
+    s += fmt::format("| mapping time, data {:.0f} % complete | {} | {} | {} | |\n", 100 * share,
+                     times(base, t_k, done_k, data_end, laps), times(proposed, t_k, done_k, data_end, laps),
+                     time_ratio(base, proposed, t_k, done_k));
   }
   s += fmt::format("| operator interventions per run | {:.1f} | {:.1f} | | |\n", mean_interventions(base),
                    mean_interventions(proposed));
@@ -114,7 +153,7 @@ std::string mapping_time_html(const PaperResults& r) {
       "complete</b> counts the map's points at the mapper's final optimised poses, each covering the cell of the true "
       "surface nearest to it when within {:.0f} cm; <b>data complete</b> counts the same nodes at their true poses (enough "
       "has been driven and taken, however wrong the poses), which is what the operator can see: the robot drives on until the "
-      "data is complete or the laps run out. A run not complete is reported at the time it drove. The paper's operator judged completeness by eye; its runs took {:.0f} s (base) and {:.1f} s (proposed).</p>\n",
+      "data is complete or the laps run out. A run not complete is reported as such, with its coverage at the end. The paper's operator judged completeness by eye; its runs took {:.0f} s (base) and {:.1f} s (proposed).</p>\n",
       m.scenario, r.lap_s, m.max_laps, m.proposed_lost_std_m, m.backup_m, m.min_wait_s, m.wait_step_s,
       m.relocalised_samples, m.max_wait_s, m.backup_m, 100 * m.coverage, 100 * m.cell_m, 100 * m.cell_m,
       kPaperBaseMappingS, kPaperProposedMappingS);

@@ -8,10 +8,9 @@
 #include <vector>
 
 #include "experiment/paper_experiment.hpp"
+#include "experiment/paper_figures.hpp"
 
 namespace fusionmap::experiment {
-
-constexpr double kPaperBaseMappingS = 158.0, kPaperProposedMappingS = 110.4;
 
 nlohmann::json mapping_time_json(const PaperResults& r);
 /// The summary table's rows (markdown, five columns).

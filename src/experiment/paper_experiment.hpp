@@ -51,6 +51,8 @@ struct InterventionModel {
 
 struct PaperOptions {
   int seeds = 5;             ///< Seeds per experiment and setting: first_seed, first_seed + 1, ...
+  /// Seeds of experiment 3, which is cheap: enough to see the spread over seeds (1 with quick).
+  int density_seeds = 10;
   uint64_t first_seed = 1;
   bool quick = false;        ///< 1 seed and short runs, for CI.
   int threads = 0;           ///< Runs at once, each rendering on one thread (1: one run at a time, rendering on one thread; 0: every core).
@@ -79,6 +81,17 @@ struct TrajectoryRun {
   uint64_t seed = 0;
   double base_ate_m = 0, proposed_ate_m = 0;          ///< Raw odometry, mean ATE.
   double base_map_ate_m = -1, proposed_map_ate_m = -1;  ///< The mapper's optimised trajectory (-1: not run).
+  /// The same odometry's ATE after an SE(3) alignment to the truth (evo's `-a`), which takes out
+  /// a constant offset of the start (the base starts at the true pose, the proposed in the map frame).
+  /// -1 where the run's path is a straight line, about which the rotation is undetermined.
+  double base_ate_se3_m = -1, proposed_ate_se3_m = -1;
+  /// The paper's metric: "the ground truth taken from the 3D map after the mapping process was
+  /// completed", i.e. each method's odometry against its own mapper's final optimised node poses,
+  /// at the nodes (no alignment; -1: the mapper did not run). A mapper that never corrects its
+  /// odometry scores 0 here, however far off it is: the metric measures the map's corrections,
+  /// not the truth.
+  double base_vs_own_map_m = -1, proposed_vs_own_map_m = -1;
+  Trajectory base_map_odometry, proposed_map_odometry;  ///< The odometry at the mappers' nodes, as scored.
   Trajectory base_map, proposed_map;                    ///< The mappers' optimised node poses (empty: not run).
   int base_losses = 0;       ///< Visual-odometry tracking losses.
   /// The base's visual odometry at the camera's full 30 Hz, which our VO keeps up with here: no
@@ -119,6 +132,12 @@ struct DensityMethod {
 struct DensityRun {
   uint64_t seed = 0;
   DensityMethod base, proposed, proposed_no_thresholds;
+  /// The base with the update thresholds off too: at its 1 Hz it still makes few nodes.
+  DensityMethod base_no_thresholds;
+  /// The same scan over a second window, after the fused heading has been acquired (the first
+  /// is the first motion after power-on).
+  DensityMethod late_base, late_proposed;
+  double heading_decided_s = -1;  ///< When the fused run's heading hypotheses were decided (-1: never).
   /// The assembled clouds scored, written to DIR/runs/ (cloud.ply as `fusionmap map` writes it).
   mapping::Cloud base_cloud, proposed_cloud, proposed_no_thresholds_cloud;
 };
@@ -160,6 +179,7 @@ struct MappingTimeRun {
 struct PaperResults {
   PaperOptions options;
   double rest_duration_s = 0, trajectory_duration_s = 0, scan_start_s = 0, scan_end_s = 0;
+  double late_scan_start_s = 0, late_scan_end_s = 0;  ///< Experiment 3's second window.
   std::vector<RestRun> rest;
   std::vector<TrajectoryRun> trajectory;
   std::vector<DensityRun> density;

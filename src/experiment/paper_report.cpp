@@ -15,6 +15,9 @@
 #include "experiment/beyond_paper_report.hpp"
 #include "experiment/mapping_time_report.hpp"
 #include "experiment/paper_experiment.hpp"
+#include "experiment/paper_figures.hpp"
+#include "experiment/report_stats.hpp"
+#include "experiment/verdicts.hpp"
 #include "io/csv.hpp"
 #include "io/trajectory_io.hpp"
 #include "mapping/ply.hpp"
@@ -24,11 +27,6 @@ namespace fusionmap::experiment {
 namespace fs = std::filesystem;
 
 namespace {
-
-// The paper's figures (Section III).
-constexpr double kPaperRatioMin = 9.0, kPaperRatioMax = 36.0;
-constexpr double kPaperFastestBaseM = 0.1, kPaperFastestProposedM = 0.01;
-constexpr long kPaperBasePoints = 83902, kPaperProposedPoints = 188190;
 
 struct Spread {
   double mean = 0, min = 0, max = 0;
@@ -43,21 +41,15 @@ Spread spread(const std::vector<double>& v) {
   for (double x : v) s.mean += x / v.size();
   return s;
 }
-std::string mm(const Spread& s) {
-  return s.n > 1 ? fmt::format("{:.1f} mm ({:.1f}-{:.1f})", 1e3 * s.mean, 1e3 * s.min, 1e3 * s.max)
-                 : fmt::format("{:.1f} mm", 1e3 * s.mean);
+std::string mm(const Spread& s, int digits = 1) {
+  return s.n > 1 ? fmt::format("{:.{}f} mm ({:.{}f}-{:.{}f})", 1e3 * s.mean, digits, 1e3 * s.min, digits, 1e3 * s.max, digits)
+                 : fmt::format("{:.{}f} mm", 1e3 * s.mean, digits);
 }
 std::string count(const Spread& s) {
   return s.n > 1 ? fmt::format("{:.0f} ({:.0f}-{:.0f})", s.mean, s.min, s.max) : fmt::format("{:.0f}", s.mean);
 }
 
-std::vector<std::string> settings(const PaperResults& r) {
-  std::vector<std::string> out;
-  for (const TrajectoryRun& t : r.trajectory) {
-    if (std::find(out.begin(), out.end(), t.setting) == out.end()) out.push_back(t.setting);
-  }
-  return out;
-}
+std::vector<std::string> settings(const PaperResults& r) { return trajectory_settings(r); }
 
 template <class F>
 Spread over(const PaperResults& r, const std::string& setting, F f) {
@@ -108,14 +100,21 @@ nlohmann::json to_json(const PaperResults& r, const std::string& command) {
     }
     e["proposed_smoothed_ate_m"] = t.proposed_smoothed_ate_m;
     e["proposed_ranges_ate_m"] = t.proposed_ranges_ate_m;
+    if (t.base_ate_se3_m >= 0 && t.proposed_ate_se3_m >= 0) {
+      e["base_ate_se3_aligned_m"] = t.base_ate_se3_m;
+      e["proposed_ate_se3_aligned_m"] = t.proposed_ate_se3_m;
+    }
     if (t.base_map_ate_m >= 0) {
       e["base_mapper_ate_m"] = t.base_map_ate_m;
       e["proposed_mapper_ate_m"] = t.proposed_map_ate_m;
+      e["base_vs_own_mapper_m"] = t.base_vs_own_map_m;
+      e["proposed_vs_own_mapper_m"] = t.proposed_vs_own_map_m;
     }
     tr["runs"].push_back(e);
   }
   nlohmann::json& de = j["experiment_3_density"];
   de["scan_s"] = {r.scan_start_s, r.scan_end_s};
+  de["late_scan_s"] = {r.late_scan_start_s, r.late_scan_end_s};
   de["paper_points"] = {{"base", kPaperBasePoints}, {"proposed", kPaperProposedPoints}};
   const auto method_json = [](const DensityMethod& m) {
     return nlohmann::json{{"nodes", m.nodes}, {"raw_points", m.raw_points}, {"points", m.points},
@@ -124,64 +123,110 @@ nlohmann::json to_json(const PaperResults& r, const std::string& command) {
   };
   for (const DensityRun& d : r.density) {
     de["runs"].push_back({{"seed", d.seed}, {"base", method_json(d.base)}, {"proposed", method_json(d.proposed)},
-                          {"proposed_thresholds_off", method_json(d.proposed_no_thresholds)}});
+                          {"proposed_thresholds_off", method_json(d.proposed_no_thresholds)},
+                          {"base_thresholds_off", method_json(d.base_no_thresholds)},
+                          {"late_window", {{"base", method_json(d.late_base)}, {"proposed", method_json(d.late_proposed)}}},
+                          {"fused_heading_decided_s", d.heading_decided_s}});
   }
   j["experiment_4_mapping_time"] = mapping_time_json(r);
+  for (const std::string& s : settings(r)) {
+    const Interval i = ratio_of(ate_pairs(r, s));
+    tr["ratio_of_means"][s] = {{"estimate", i.estimate}, {"lo", i.lo}, {"hi", i.hi}, {"seeds", i.n}};
+  }
+  j["verdicts"] = verdicts_json(paper_verdicts(r));
+  j["statistics"] = "ratio of the methods' means over the seeds; 95 % percentile bootstrap interval, 10,000 paired "
+                    "resamples of the seeds, seed 1";
   j["beyond_the_paper_stress"] = stress_json(r);
   j["wall_s"] = r.wall_s;
   return j;
 }
 
-std::string markdown(const PaperResults& r) {
-  std::string m = fmt::format("| experiment | base (VO 1 Hz) | proposed (EKF 10 Hz) | ratio | paper |\n|---|---|---|---|---|\n");
+/// "v 0.15 w 0.39" of a setting.
+std::string setting_label(const PaperResults& r, const std::string& s) {
+  const TrajectoryRun& t = *std::find_if(r.trajectory.begin(), r.trajectory.end(),
+                                         [&](const TrajectoryRun& x) { return x.setting == s; });
+  return fmt::format("v {:.2f} w {:.2f}", t.v_mps, t.w_radps);
+}
+
+/// One ATE row per setting for the runs where keep(t): base = fb(t), proposed = fp(t), their
+/// ratio of means with its interval; `extra` adds to the base cell.
+template <class Keep, class B, class P>
+std::string ate_rows(const PaperResults& r, const std::string& what, Keep keep, B fb, P fp, const std::string& paper = "-") {
+  std::string m;
   for (const std::string& s : settings(r)) {
-    const Spread b = over(r, s, [](const TrajectoryRun& t) { return t.base_ate_m; });
-    const Spread p = over(r, s, [](const TrajectoryRun& t) { return t.proposed_ate_m; });
-    const Spread q = over(r, s, [](const TrajectoryRun& t) { return t.base_ate_m / t.proposed_ate_m; });
-    m += fmt::format("| ATE, {} | {} | {} | {:.1f}x ({:.1f}-{:.1f}) | ratio {:.0f}-{:.0f}x |\n", s, mm(b), mm(p), q.mean, q.min,
-                     q.max, kPaperRatioMin, kPaperRatioMax);
+    const Paired p = paired(r.trajectory, [&](const TrajectoryRun& t) { return t.setting == s && keep(t); }, fb, fp);
+    if (p.size() == 0) continue;
+    m += fmt::format("| ATE, {}{} | {} | {} | {} | {} |\n", setting_label(r, s), what, mm(spread(p.num)), mm(spread(p.den)),
+                     ratio_text(p), paper);
   }
-  for (const std::string& s : settings(r)) {
-    // The mapper's optimised trajectory, over the seeds it ran on.
-    std::vector<double> b, p, q;
-    for (const TrajectoryRun& t : r.trajectory) {
-      if (t.setting != s || t.base_map_ate_m < 0) continue;
-      b.push_back(t.base_map_ate_m);
-      p.push_back(t.proposed_map_ate_m);
-      q.push_back(t.base_map_ate_m / t.proposed_map_ate_m);
-    }
-    if (b.empty()) continue;
-    const Spread sb = spread(b), sp = spread(p), sq = spread(q);
-    m += fmt::format("| ATE, {}, mapper's optimised trajectory | {} | {} | {:.1f}x ({:.1f}-{:.1f}) | - |\n", s, mm(sb),
-                     mm(sp), sq.mean, sq.min, sq.max);
+  return m;
+}
+
+/// The figures table: each figure of both methods over the seeds (mean, min-max) and their ratio
+/// (ratio of means, 95 % bootstrap interval over seeds), beside the paper's.
+std::string figures_table(const PaperResults& r) {
+  std::string m = "| experiment | base (VO 1 Hz) | proposed (EKF 10 Hz) | ratio [95 % interval] | paper |\n|---|---|---|---|---|\n";
+  const auto all = [](const TrajectoryRun&) { return true; };
+  const auto mapped = [](const TrajectoryRun& t) { return t.base_map_ate_m >= 0; };
+  m += ate_rows(r, "", all, [](const TrajectoryRun& t) { return t.base_ate_m; },
+                [](const TrajectoryRun& t) { return t.proposed_ate_m; },
+                fmt::format("ratio {:.0f}-{:.0f}x", kPaperRatioMin, kPaperRatioMax));
+  m += ate_rows(r, ", SE(3)-aligned", [](const TrajectoryRun& t) { return t.base_ate_se3_m >= 0 && t.proposed_ate_se3_m >= 0; }, [](const TrajectoryRun& t) { return t.base_ate_se3_m; },
+                [](const TrajectoryRun& t) { return t.proposed_ate_se3_m; });
+  m += ate_rows(r, ", the paper's metric (odometry against its own mapper's final trajectory)", mapped,
+                [](const TrajectoryRun& t) { return t.base_vs_own_map_m; },
+                [](const TrajectoryRun& t) { return t.proposed_vs_own_map_m; });
+  m += ate_rows(r, ", mapper's optimised trajectory", mapped, [](const TrajectoryRun& t) { return t.base_map_ate_m; },
+                [](const TrajectoryRun& t) { return t.proposed_map_ate_m; });
+  m += ate_rows(r, ", base VO at 30 Hz", [](const TrajectoryRun& t) { return t.base_30hz_ate_m >= 0; },
+                [](const TrajectoryRun& t) { return t.base_30hz_ate_m; }, [](const TrajectoryRun& t) { return t.proposed_ate_m; });
+  // Experiment 1.
+  const Paired rest = rest_std_pairs(r);
+  if (rest.size() > 0) {
+    std::vector<double> bj, pj;
+    for (const RestRun& x : r.rest) (x.method == "base" ? bj : pj).push_back(x.stats.max_jump_m);
+    m += fmt::format("| at rest, position std (x and y) | {} | {} | {} | the proposed steadier (Fig. 2) |\n",
+                     mm(spread(rest.num), 2), mm(spread(rest.den), 2), ratio_text(rest, 2));
+    m += fmt::format("| at rest, largest jump between estimates | {} | {} | {} | - |\n", mm(spread(bj), 1), mm(spread(pj), 1),
+                     ratio_text(Paired{bj, pj}, 2));
   }
-  for (const std::string& s : settings(r)) {
-    // The base at the camera's full 30 Hz, over the seeds it ran on.
-    std::vector<double> b, p, q;
-    int losses = 0;
-    for (const TrajectoryRun& t : r.trajectory) {
-      if (t.setting != s || t.base_30hz_ate_m < 0) continue;
-      b.push_back(t.base_30hz_ate_m);
-      p.push_back(t.proposed_ate_m);
-      q.push_back(t.base_30hz_ate_m / t.proposed_ate_m);
-      losses += t.base_30hz_losses;
-    }
-    if (b.empty()) continue;
-    const Spread sb = spread(b), sp = spread(p), sq = spread(q);
-    m += fmt::format("| ATE, {}, base VO at 30 Hz | {} ({} losses in {} runs) | {} | {:.1f}x ({:.1f}-{:.1f}) | - |\n", s,
-                     mm(sb), losses, sb.n, mm(sp), sq.mean, sq.min, sq.max);
+  // Experiment 3: proposed over base.
+  const auto density_row = [&](const std::string& what, auto f, const std::string& paper) {
+    const Paired p = paired(r.density, [](const DensityRun&) { return true; }, [&](const DensityRun& d) { return f(d.proposed); },
+                            [&](const DensityRun& d) { return f(d.base); });
+    m += fmt::format("| {} | {} | {} | {} | {} |\n", what, count(spread(p.den)), count(spread(p.num)),
+                     ratio_text(p, 2), paper);
+  };
+  if (!r.density.empty()) {
+    density_row("map points, 2 s scan (1 cm voxels)", [](const DensityMethod& d) { return static_cast<double>(d.points); },
+                fmt::format("{} vs {} ({:.2f}x)", kPaperBasePoints, kPaperProposedPoints, kPaperDensityRatio));
+    density_row("map points before the voxel filter", [](const DensityMethod& d) { return static_cast<double>(d.raw_points); }, "-");
+    density_row("map nodes", [](const DensityMethod& d) { return static_cast<double>(d.nodes); }, "-");
+    density_row("covered 1 cm surface cells", [](const DensityMethod& d) { return static_cast<double>(d.covered_cells); }, "-");
+    const auto pts = [](const DensityMethod& d) { return static_cast<double>(d.points); };
+    const Paired off = paired(r.density, [](const DensityRun&) { return true; },
+                              [&](const DensityRun& d) { return pts(d.proposed_no_thresholds); },
+                              [&](const DensityRun& d) { return pts(d.base_no_thresholds); });
+    m += fmt::format("| map points, both with the update thresholds off | {} | {} | {} | - |\n", count(spread(off.den)),
+                     count(spread(off.num)), ratio_text(off, 2));
+    const Paired late = paired(r.density, [](const DensityRun&) { return true; },
+                               [&](const DensityRun& d) { return pts(d.late_proposed); },
+                               [&](const DensityRun& d) { return pts(d.late_base); });
+    m += fmt::format("| map points, the scan from {:.0f} to {:.0f} s (fused heading acquired) | {} | {} | {} | - |\n",
+                     r.late_scan_start_s, r.late_scan_end_s, count(spread(late.den)), count(spread(late.num)),
+                     ratio_text(late, 2));
   }
-  const Spread bp = over_density(r, [](const DensityRun& d) { return static_cast<double>(d.base.points); });
-  const Spread pp = over_density(r, [](const DensityRun& d) { return static_cast<double>(d.proposed.points); });
-  const Spread bc = over_density(r, [](const DensityRun& d) { return static_cast<double>(d.base.covered_cells); });
-  const Spread pc = over_density(r, [](const DensityRun& d) { return static_cast<double>(d.proposed.covered_cells); });
-  m += fmt::format("| map points, 2 s scan | {} | {} | {:.2f}x | {} vs {} ({:.2f}x) |\n", count(bp), count(pp),
-                   pp.mean / bp.mean, kPaperBasePoints, kPaperProposedPoints,
-                   static_cast<double>(kPaperProposedPoints) / kPaperBasePoints);
-  m += fmt::format("| covered 1 cm surface cells | {} | {} | {:.2f}x | - |\n", count(bc), count(pc), pc.mean / bc.mean);
   m += mapping_time_rows(r);
   m += beyond_paper_rows(r);
   return m;
+}
+
+std::string results_markdown(const PaperResults& r) {
+  return "# The paper's experiments, simulated\n\n## Verdicts\n\n" + verdicts_markdown(paper_verdicts(r)) +
+         "\n## Figures\n\nEach figure: mean over the seeds (min-max). Each ratio: the ratio of the two means, with its 95 % "
+         "percentile bootstrap interval over the seeds (10,000 paired resamples, seeded; with 5 seeds such an interval is "
+         "known to run narrower than its level).\n\n" +
+         figures_table(r);
 }
 
 /// Writes a gnuplot data file.
@@ -281,6 +326,9 @@ void write_runs(const PaperResults& r, const fs::path& out) {
     if (!t.base_map.empty()) {
       write_tum((runs / fmt::format("{}_seed{}_base_mapper.tum", t.setting, t.seed)).string(), t.base_map);
       write_tum((runs / fmt::format("{}_seed{}_proposed_mapper.tum", t.setting, t.seed)).string(), t.proposed_map);
+      write_tum((runs / fmt::format("{}_seed{}_base_mapper_odometry.tum", t.setting, t.seed)).string(), t.base_map_odometry);
+      write_tum((runs / fmt::format("{}_seed{}_proposed_mapper_odometry.tum", t.setting, t.seed)).string(),
+                t.proposed_map_odometry);
     }
     if (!t.base_30hz.empty()) write_tum((runs / fmt::format("{}_seed{}_base_30hz.tum", t.setting, t.seed)).string(), t.base_30hz);
   }
@@ -300,8 +348,8 @@ void write_paper_report(const PaperResults& r, const std::string& out_dir, const
   fs::create_directories(dir);
   write_runs(r, out);
   write_text_file((out / "results.json").string(), to_json(r, command).dump(2) + "\n");
-  const std::string md = markdown(r);
-  write_text_file((out / "results.md").string(), md);
+  const std::string md = figures_table(r);
+  write_text_file((out / "results.md").string(), results_markdown(r));
   const std::vector<std::string> png = plots(r, dir);
   std::string h =
       "<!DOCTYPE html>\n<html><head><meta charset='utf-8'><title>fusionmap: the paper's experiments</title>\n<style>"
@@ -314,6 +362,13 @@ void write_paper_report(const PaperResults& r, const std::string& out_dir, const
                    "{:.0f} s.</p>\n",
                    r.options.quick ? 1 : r.options.seeds, r.options.first_seed, r.trajectory_duration_s,
                    r.rest_duration_s, command, r.wall_s);
+  h += "<h2>Verdicts</h2>\n<table><tr><th>experiment: the paper's claim</th><th>verdict</th><th>the figure that decides it "
+       "(95 % bootstrap interval over seeds)</th><th>why</th></tr>\n";
+  for (const Verdict& v : paper_verdicts(r)) {
+    h += fmt::format("<tr><td>{}: {}</td><td><b>{}</b></td><td>{}</td><td>{}</td></tr>\n", v.experiment, v.claim,
+                     to_string(v.outcome), v.figure, v.why);
+  }
+  h += "</table>\n";
   h += assumptions_html();
   h += "<h2>Summary</h2>\n<table><tr><th>experiment</th><th>base</th><th>proposed</th><th>ratio</th><th>paper</th></tr>\n";
   std::size_t pos = md.find('\n', md.find('\n') + 1) + 1;  // Past the header and rule.
@@ -335,12 +390,19 @@ void write_paper_report(const PaperResults& r, const std::string& out_dir, const
                      1e3 * x.stats.peak_to_peak_m.y(), 1e3 * x.stats.max_jump_m, x.stats.max_jump_t);
   }
   h += "</table>\n<h2>Experiment 2: trajectory error</h2>\n<table><tr><th>setting</th><th>seed</th><th>base ATE</th>"
-       "<th>proposed ATE</th><th>ratio</th><th>base VO losses</th><th>base VO at 30 Hz</th><th>base, mapper</th>"
+       "<th>proposed ATE</th><th>ratio</th><th>SE(3)-aligned, base / proposed</th><th>against its own map (the paper's "
+       "metric), base / proposed</th><th>base VO losses</th><th>base VO at 30 Hz</th><th>base, mapper</th>"
        "<th>proposed, mapper</th></tr>\n";
   for (const TrajectoryRun& t : r.trajectory) {
-    h += fmt::format("<tr><td>{}</td><td>{}</td><td>{:.1f} mm</td><td>{:.1f} mm</td><td>{:.1f}x</td><td>{}</td><td>{}</td>"
-                     "<td>{}</td><td>{}</td></tr>\n",
+    h += fmt::format("<tr><td>{}</td><td>{}</td><td>{:.1f} mm</td><td>{:.1f} mm</td><td>{:.1f}x</td><td>{}</td>"
+                     "<td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
                      t.setting, t.seed, 1e3 * t.base_ate_m, 1e3 * t.proposed_ate_m, t.base_ate_m / t.proposed_ate_m,
+                     t.base_ate_se3_m >= 0 && t.proposed_ate_se3_m >= 0
+                         ? fmt::format("{:.1f} / {:.1f} mm", 1e3 * t.base_ate_se3_m, 1e3 * t.proposed_ate_se3_m)
+                         : "- (a straight path)",
+                     t.base_vs_own_map_m >= 0
+                         ? fmt::format("{:.1f} / {:.1f} mm", 1e3 * t.base_vs_own_map_m, 1e3 * t.proposed_vs_own_map_m)
+                         : "-",
                      t.base_losses,
                      t.base_30hz_ate_m >= 0 ? fmt::format("{:.1f} mm ({} losses)", 1e3 * t.base_30hz_ate_m, t.base_30hz_losses)
                                             : "-",
@@ -354,8 +416,11 @@ void write_paper_report(const PaperResults& r, const std::string& out_dir, const
        "</th><th>points (decimated, 1 cm voxel)</th><th>covered 1 cm cells</th><th>distance to the truth, mean / p95"
        "</th></tr>\n";
   for (const DensityRun& d : r.density) {
-    for (const auto& [name, m] : {std::pair{"base", &d.base}, std::pair{"proposed", &d.proposed},
-                                  std::pair{"proposed, thresholds 0", &d.proposed_no_thresholds}}) {
+    const std::string late = fmt::format("{:.0f}-{:.0f} s", r.late_scan_start_s, r.late_scan_end_s);
+    for (const auto& [name, m] : {std::pair{std::string("base"), &d.base}, std::pair{std::string("proposed"), &d.proposed},
+                                  std::pair{std::string("base, thresholds 0"), &d.base_no_thresholds},
+                                  std::pair{std::string("proposed, thresholds 0"), &d.proposed_no_thresholds},
+                                  std::pair{"base, " + late, &d.late_base}, std::pair{"proposed, " + late, &d.late_proposed}}) {
       h += fmt::format("<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{:.1f} / {:.1f} mm</td></tr>\n",
                        d.seed, name, m->nodes, m->points, m->covered_cells, 1e3 * m->mean_m, 1e3 * m->p95_m);
     }

@@ -25,9 +25,9 @@
 namespace fusionmap::experiment {
 namespace {
 
-double mean_ate(const std::string& gt, const std::string& est) {
+double mean_ate(const std::string& gt, const std::string& est, AlignMode align = AlignMode::kNone) {
   AteOptions o;
-  o.align = AlignMode::kNone;
+  o.align = align;
   return compute_ate(read_tum(gt), read_tum(est), o).translation_m.mean;
 }
 
@@ -55,6 +55,17 @@ void expect_figures_recomputed(const std::string& out, const nlohmann::json& j) 
     EXPECT_NEAR(mean_ate(stem + "_gt.tum", stem + "_base_mapper.tum"), t["base_mapper_ate_m"].get<double>(), 1e-7) << stem;
     EXPECT_NEAR(mean_ate(stem + "_gt.tum", stem + "_proposed_mapper.tum"), t["proposed_mapper_ate_m"].get<double>(), 1e-7)
         << stem;
+    // The paper's metric: each mapper's input odometry at its nodes against its final graph.
+    EXPECT_NEAR(mean_ate(stem + "_base_mapper.tum", stem + "_base_mapper_odometry.tum"), t["base_vs_own_mapper_m"].get<double>(),
+                1e-7) << stem;
+    EXPECT_NEAR(mean_ate(stem + "_proposed_mapper.tum", stem + "_proposed_mapper_odometry.tum"),
+                t["proposed_vs_own_mapper_m"].get<double>(), 1e-7) << stem;
+    if (t.contains("base_ate_se3_aligned_m")) {
+      EXPECT_NEAR(mean_ate(stem + "_gt.tum", stem + "_base.tum", AlignMode::kSE3), t["base_ate_se3_aligned_m"].get<double>(), 1e-7)
+          << stem;
+      EXPECT_NEAR(mean_ate(stem + "_gt.tum", stem + "_proposed.tum", AlignMode::kSE3),
+                  t["proposed_ate_se3_aligned_m"].get<double>(), 1e-7) << stem;
+    }
     if (t.contains("base_30hz_ate_m")) {
       EXPECT_NEAR(mean_ate(stem + "_gt.tum", stem + "_base_30hz.tum"), t["base_30hz_ate_m"].get<double>(), 1e-7) << stem;
     }
@@ -194,6 +205,29 @@ TEST(PaperExperiment, QuickRunWritesEveryFigureAndTheReport) {
   EXPECT_GT(r.stress[1].ips_dropped, r.stress[0].ips_dropped);
   const std::string md = test::read_file(out.file("results.md"));
   EXPECT_NE(md.find("83902 vs 188190"), std::string::npos) << md;
+  // The verdicts: one per claim, the same in results.md and results.json, read from these runs.
+  ASSERT_EQ(j["verdicts"].size(), 4u);
+  EXPECT_NE(md.find("## Verdicts"), std::string::npos) << md;
+  for (const nlohmann::json& v : j["verdicts"]) {
+    EXPECT_NE(md.find("**" + v["verdict"].get<std::string>() + "**"), std::string::npos) << v.dump();
+    EXPECT_NE(md.find(v["figure"].get<std::string>()), std::string::npos) << v.dump();
+  }
+  // Measured (seed 1, 20 s): the fused position std at rest 2.92 mm against the base's 0.90 mm.
+  EXPECT_EQ(j["verdicts"][0]["verdict"], "not reproduced");
+  EXPECT_EQ(j["verdicts"][1]["verdict"], "partly");  // Better on every setting, 3.0-9.1x against 9-36x.
+  EXPECT_NE(md.find("at rest, position std"), std::string::npos) << md;
+  EXPECT_NE(md.find("SE(3)-aligned"), std::string::npos) << md;
+  EXPECT_NE(md.find("the paper's metric"), std::string::npos) << md;
+  EXPECT_EQ(md.find("not complete: the time driven"), std::string::npos) << "an incomplete run is never given a time";
+  // Experiment 3's second window comes after the fused heading was decided, and the base with the
+  // thresholds off still makes few nodes at its 1 Hz.
+  const DensityRun& d = r.density[0];
+  EXPECT_GE(d.heading_decided_s, 0);
+  EXPECT_LT(d.heading_decided_s, r.late_scan_start_s);
+  EXPECT_GT(d.late_base.points, 0);
+  EXPECT_GT(d.late_proposed.points, 0);
+  EXPECT_LE(d.base_no_thresholds.nodes, 3u);
+  EXPECT_GT(d.proposed_no_thresholds.nodes, 3 * d.base_no_thresholds.nodes);
   const std::string html = test::read_file(out.file("report.html"));
   int images = 0;
   for (std::size_t p = 0; (p = html.find("data:image/png;base64,", p)) != std::string::npos; ++p) ++images;
