@@ -14,13 +14,15 @@ namespace fs = std::filesystem;
 Runner add_experiment(CLI::App& app) {
   struct Opts {
     std::string which, out;
-    int seeds = 5, threads = 0;
+    int seeds = 5, density_seeds = 10, threads = 0;
     uint64_t first_seed = 1;
     bool quick = false;
   };
   auto o = std::make_shared<Opts>();
   app.add_option("EXPERIMENT", o->which, "Which: paper (the paper's experiments 1-4, and the rows beyond it)")->required();
   app.add_option("--seeds", o->seeds, "Seeds per experiment and setting")->capture_default_str();
+  app.add_option("--density-seeds", o->density_seeds, "Seeds of experiment 3 (map density; cheap), at least --seeds")
+      ->capture_default_str();
   app.add_option("--first-seed", o->first_seed, "The first seed")->capture_default_str();
   app.add_flag("--quick", o->quick, "1 seed and short runs (CI)");
   app.add_option("--threads", o->threads, "Runs at once (0: every core); the results do not depend on it")
@@ -29,9 +31,11 @@ Runner add_experiment(CLI::App& app) {
   return [o]() {
     if (o->which != "paper") throw Error(fmt::format("experiment: unknown experiment '{}' (there is: paper)", o->which));
     if (o->seeds < 1) throw Error(fmt::format("--seeds: {} is not a number of seeds >= 1", o->seeds));
+    if (o->density_seeds < 1) throw Error(fmt::format("--density-seeds: {} is not a number of seeds >= 1", o->density_seeds));
     fs::create_directories(o->out);
     experiment::PaperOptions opt;
     opt.seeds = o->seeds;
+    opt.density_seeds = o->density_seeds;
     opt.first_seed = o->first_seed;
     opt.quick = o->quick;
     opt.threads = o->threads;
@@ -39,8 +43,8 @@ Runner add_experiment(CLI::App& app) {
     const experiment::PaperResults r =
         experiment::run_paper_experiments(opt, [](const std::string& m) { spdlog::info("{}", m); });
     fs::remove_all(opt.work_dir);
-    std::string command = fmt::format("fusionmap experiment paper --seeds {} --first-seed {}{} --out {}", o->seeds,
-                                      o->first_seed, o->quick ? " --quick" : "", o->out);
+    std::string command = fmt::format("fusionmap experiment paper --seeds {} --density-seeds {} --first-seed {}{} --out {}",
+                                      o->seeds, o->density_seeds, o->first_seed, o->quick ? " --quick" : "", o->out);
     experiment::write_paper_report(r, o->out, command);
     spdlog::info("wrote {0}/report.html, {0}/results.json and {0}/results.md in {1:.0f} s", o->out, r.wall_s);
     return 0;

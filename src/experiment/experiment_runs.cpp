@@ -389,8 +389,8 @@ PaperResults run_paper_experiments(const PaperOptions& opt, const std::function<
   res.trajectory_duration_s = opt.quick ? 20.0 : 60.0;
   res.scan_start_s = 2.0;
   res.scan_end_s = 4.0;
-  // After the fused heading is acquired: its hypotheses are decided 12.8-19.3 s into the scan on
-  // seeds 1-5 (the runs record when, DensityRun::heading_decided_s).
+  // After the fused heading is acquired: its hypotheses are decided 12.6-19.3 s into the scan on
+  // seeds 1-10 (the runs record when, DensityRun::heading_decided_s).
   res.late_scan_start_s = 22.0;
   res.late_scan_end_s = 24.0;
   res.stress_duration_s = opt.quick ? 35.0 : 60.0;

@@ -71,7 +71,8 @@ nlohmann::json to_json(const PaperResults& r, const std::string& command) {
   nlohmann::json j;
   j["software"] = {{"name", "fusionmap"}, {"version", FUSIONMAP_VERSION}};
   j["command"] = command;
-  j["options"] = {{"seeds", r.options.quick ? 1 : r.options.seeds}, {"first_seed", r.options.first_seed},
+  j["options"] = {{"seeds", r.options.quick ? 1 : r.options.seeds}, {"density_seeds", r.density.size()},
+                  {"first_seed", r.options.first_seed},
                   {"quick", r.options.quick}};
   j["methods"] = {{"base", "visual odometry with the gyro prior at 1 Hz; the mapper at its auto rate (1 Hz)"},
                   {"proposed", "EKF of IPS + wheels + IMU at 10 Hz; the mapper at its auto rate (10 Hz)"}};
