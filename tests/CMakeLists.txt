@@ -28,7 +28,7 @@ fusionmap_test(test_io io/test_csv.cpp io/test_trajectory_io.cpp io/test_dataset
 # The serial test drives a pseudo-terminal (openpty, in libutil) and runs the fusionmap binary.
 target_link_libraries(test_io PRIVATE util)
 add_dependencies(test_io fusionmap)
-fusionmap_test(test_sim sim/test_motion.cpp sim/test_ips.cpp sim/test_wheels.cpp sim/test_imu.cpp sim/test_simulator.cpp sim/test_camera.cpp sim/test_map_truth.cpp)
+fusionmap_test(test_sim sim/test_motion.cpp sim/test_ips.cpp sim/test_wheels.cpp sim/test_imu.cpp sim/test_simulator.cpp sim/test_camera.cpp sim/test_camera_effects.cpp sim/test_map_truth.cpp)
 fusionmap_test(test_eval eval/test_align.cpp eval/test_bootstrap.cpp eval/test_metrics.cpp eval/test_relative.cpp)
 fusionmap_test(test_report eval/test_report.cpp)
 target_link_libraries(test_report PRIVATE PNG::PNG)

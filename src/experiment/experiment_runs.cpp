@@ -28,11 +28,21 @@ namespace fusionmap::experiment {
 
 namespace fs = std::filesystem;
 
+/// Experiment 1's camera with the effects of a real one (docs/camera.md): 3 % gain steps every
+/// 2 s, 10 % mains flicker, correlated depth error as large as the per-pixel one.
+void with_camera_effects(Scenario& sc) {
+  sc.camera.gain_step_std = 0.03;
+  sc.camera.flicker_amplitude = 0.1;
+  sc.camera.depth_correlated_ratio = 1.0;
+}
+
 RestRun rest_run(const std::string& method, uint64_t seed, double duration_s, const std::string& work, int threads) {
-  Rendered r(work, scenario("stationary", duration_s), seed, 1.0, threads);
+  Scenario sc = scenario("stationary", duration_s);
+  if (method == kBaseCameraEffects) with_camera_effects(sc);
+  Rendered r(work, sc, seed, 1.0, threads);
   const Trajectory& gt = r.sim.dataset.groundtruth;
   Trajectory est;
-  if (method == "base") {
+  if (method != "proposed") {
     est = started_at_truth(vo_trajectory(base_vo(r.seq, r.sim.dataset)), gt);
   } else {
     est = fusion::to_trajectory(fuse(r.sim.dataset).filtered);
@@ -272,13 +282,15 @@ using Say = std::function<void(const std::string&)>;
 // to res, opt and out (which outlive the runs) and copies of everything else.
 
 void add_rest_runs(const PaperOptions& opt, int seeds, PaperResults& res, std::vector<Job>& jobs) {
-  res.rest.resize(2 * seeds);
+  const std::vector<std::string> methods{"base", "proposed", kBaseCameraEffects};
+  const int n = static_cast<int>(methods.size());
+  res.rest.resize(n * seeds);
   for (int k = 0; k < seeds; ++k) {
     const uint64_t seed = opt.first_seed + static_cast<uint64_t>(k);
-    for (int m = 0; m < 2; ++m) {
-      const std::string method = m == 0 ? "base" : "proposed";
+    for (int m = 0; m < n; ++m) {
+      const std::string method = methods[m];
       jobs.push_back({fmt::format("experiment 1 (at rest, {:.0f} s): {} seed {}", res.rest_duration_s, method, seed), 4.0,
-                      [&res, slot = 2 * k + m, method, seed](const std::string& work, int threads) {
+                      [&res, slot = n * k + m, method, seed](const std::string& work, int threads) {
                         res.rest[slot] = rest_run(method, seed, res.rest_duration_s, work, threads);
                       }});
     }

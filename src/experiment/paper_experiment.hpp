@@ -64,9 +64,13 @@ struct PaperOptions {
   std::set<std::string> only;
 };
 
+/// Experiment 1's third method: the base with a real camera's effects on (gain steps, flicker,
+/// correlated depth error; sim/camera_sim.hpp), to measure what they do to the VO at rest.
+inline const std::string kBaseCameraEffects = "base_camera_effects";
+
 /// Experiment 1: 60 s at rest.
 struct RestRun {
-  std::string method;
+  std::string method;  ///< "base", "proposed" or kBaseCameraEffects.
   uint64_t seed = 0;
   StationaryStats stats;
   std::vector<double> t;                   ///< For the plot (first seed only).

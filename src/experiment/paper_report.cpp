@@ -184,12 +184,17 @@ std::string figures_table(const PaperResults& r) {
   // Experiment 1.
   const Paired rest = rest_std_pairs(r);
   if (rest.size() > 0) {
-    std::vector<double> bj, pj;
-    for (const RestRun& x : r.rest) (x.method == "base" ? bj : pj).push_back(x.stats.max_jump_m);
+    const Paired jumps = rest_jump_pairs(r), fx = rest_std_pairs(r, kBaseCameraEffects), fj = rest_jump_pairs(r, kBaseCameraEffects);
     m += fmt::format("| at rest, position std (x and y) | {} | {} | {} | the proposed steadier (Fig. 2) |\n",
                      mm(spread(rest.num), 2), mm(spread(rest.den), 2), ratio_text(rest, 2));
-    m += fmt::format("| at rest, largest jump between estimates | {} | {} | {} | - |\n", mm(spread(bj), 1), mm(spread(pj), 1),
-                     ratio_text(Paired{bj, pj}, 2));
+    m += fmt::format("| at rest, largest jump between estimates | {} | {} | {} | - |\n", mm(spread(jumps.num), 1),
+                     mm(spread(jumps.den), 1), ratio_text(jumps, 2));
+    if (fx.size() > 0) {
+      m += fmt::format("| at rest, position std, the base's camera with gain steps, flicker and correlated depth error | {} | {} | {} | - |\n",
+                       mm(spread(fx.num), 2), mm(spread(fx.den), 2), ratio_text(fx, 2));
+      m += fmt::format("| at rest, largest jump, the same | {} | {} | {} | - |\n", mm(spread(fj.num), 1), mm(spread(fj.den), 1),
+                       ratio_text(fj, 2));
+    }
   }
   // Experiment 3: proposed over base.
   const auto density_row = [&](const std::string& what, auto f, const std::string& paper) {

@@ -15,20 +15,31 @@ std::string ratio_text(const Paired& p, int digits) {
 
 Interval mean_of(const std::vector<double>& v) { return bootstrap_mean(v, BootstrapOptions{}); }
 
-Paired rest_std_pairs(const PaperResults& r) {
-  std::map<uint64_t, double> base, proposed;
+namespace {
+template <class F>
+Paired rest_pairs(const PaperResults& r, const std::string& method, F f) {
+  std::map<uint64_t, double> num, den;
   for (const RestRun& x : r.rest) {
-    const double s = std::hypot(x.stats.std_m.x(), x.stats.std_m.y());
-    (x.method == "base" ? base : proposed)[x.seed] = s;
+    if (x.method == method) num[x.seed] = f(x);
+    if (x.method == "proposed") den[x.seed] = f(x);
   }
   Paired p;
-  for (const auto& [seed, b] : base) {
-    const auto it = proposed.find(seed);
-    if (it == proposed.end()) continue;
-    p.num.push_back(b);
+  for (const auto& [seed, a] : num) {
+    const auto it = den.find(seed);
+    if (it == den.end()) continue;
+    p.num.push_back(a);
     p.den.push_back(it->second);
   }
   return p;
+}
+}  // namespace
+
+Paired rest_std_pairs(const PaperResults& r, const std::string& method) {
+  return rest_pairs(r, method, [](const RestRun& x) { return std::hypot(x.stats.std_m.x(), x.stats.std_m.y()); });
+}
+
+Paired rest_jump_pairs(const PaperResults& r, const std::string& method) {
+  return rest_pairs(r, method, [](const RestRun& x) { return x.stats.max_jump_m; });
 }
 
 std::vector<std::string> trajectory_settings(const PaperResults& r) {

@@ -37,8 +37,10 @@ std::string ratio_text(const Paired& p, int digits = 1);
 Interval mean_of(const std::vector<double>& v);
 
 /// Experiment 1 paired by seed: the position's standard deviation at rest, sqrt(std_x^2 +
-/// std_y^2), base (num) against proposed (den).
-Paired rest_std_pairs(const PaperResults& r);
+/// std_y^2), of `method` (num: "base" or kBaseCameraEffects) against proposed (den).
+Paired rest_std_pairs(const PaperResults& r, const std::string& method = "base");
+/// The same of the largest jump between consecutive estimates.
+Paired rest_jump_pairs(const PaperResults& r, const std::string& method = "base");
 /// Experiment 2's settings in run order.
 std::vector<std::string> trajectory_settings(const PaperResults& r);
 /// Experiment 2 on one setting: base (num) against proposed (den) ATE.

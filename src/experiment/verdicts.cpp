@@ -42,9 +42,16 @@ Verdict at_rest(const PaperResults& r) {
     v.why = "the visual odometry moves more at rest than the fused estimate.";
   } else if (below(i, 1.0)) {
     v.outcome = Outcome::kNot;
+    const Paired fx = rest_std_pairs(r, kBaseCameraEffects);
+    double e = 0;
+    for (double x : fx.num) e += x / fx.size();
     v.why = "our VO matches each frame against its keyframe's 3D points, so the per-frame colour and depth noise the "
-            "renderer draws hardly moves it, while the fused estimate follows the IPS's noise; what would move a real "
-            "camera at rest (exposure and gain steps, flicker, spatially correlated depth noise) is not simulated.";
+            "renderer draws hardly moves it, while the fused estimate follows the IPS's noise" +
+            (fx.size() > 0 ? fmt::format("; with gain steps, flicker and correlated depth error on, the base's std is "
+                                         "{:.2f} mm ({} of the proposed's)",
+                                         1e3 * e, format_ratio(ratio_of(fx), 2))
+                           : std::string()) +
+            ".";
   } else {
     v.outcome = Outcome::kPartly;
     v.why = "the interval holds 1: at the 95 % level neither method is the steadier.";

@@ -41,6 +41,30 @@ void CameraSimOptions::validate(const std::string& where) const {
   small(calib_principal_error, 0.1, "calib_principal_error");
   small(calib_rotation_error_deg, 10.0, "calib_rotation_error_deg");
   small(calib_translation_error_m, 0.1, "calib_translation_error_m");
+  small(gain_step_std, 0.5, "gain_step_std");
+  positive(gain_period_s, "gain_period_s");
+  small(flicker_amplitude, 1.0, "flicker_amplitude");
+  positive(flicker_hz, "flicker_hz");
+  small(depth_correlated_ratio, 10.0, "depth_correlated_ratio");
+  if (depth_correlated_cell_px < 2) throw ConfigError(where, "sensors.camera.depth_correlated_cell_px", "must be >= 2");
+}
+
+double CameraSimOptions::brightness(uint64_t seed, int frame_index) const {
+  const double t0 = frame_index / rate_hz;  // The exposure starts at the frame's stamp.
+  double b = 1.0;
+  if (gain_step_std > 0) {
+    Rng rng(seed, fmt::format("camera/gain/{}", static_cast<long>(std::floor(t0 / gain_period_s))));
+    b *= std::clamp(1.0 + gain_step_std * rng.normal(), 0.5, 1.5);
+  }
+  if (flicker_amplitude > 0) {
+    Rng rng(seed, "camera/flicker");
+    const double phase = 2 * M_PI * rng.uniform(), w = 2 * M_PI * flicker_hz;
+    // The mean of 1 + a sin(w t + phase) over [t0, t0 + exposure] (its value at t0 without one).
+    const double mean = exposure_s > 0 ? (std::cos(w * t0 + phase) - std::cos(w * (t0 + exposure_s) + phase)) / (w * exposure_s)
+                                       : std::sin(w * t0 + phase);
+    b *= 1.0 + flicker_amplitude * mean;
+  }
+  return b;
 }
 
 CleanRender render_clean(const Scene& scene, const CameraIntrinsics& K, const Eigen::Isometry3d& T_map_camera,
@@ -173,9 +197,40 @@ void apply_factory_calibration_errors(const CameraSimOptions& opt, Rng& rng, Cam
   T_base_camera.translation() += opt.calib_translation_error_m * direction();
 }
 
+namespace {
+/// The frame's correlated depth error in units of depth_sigma (empty when off): N(0, 1) on a grid
+/// every cell pixels, interpolated bilinearly.
+cv::Mat correlated_depth_field(const CameraIntrinsics& K, const CameraSimOptions& opt, uint64_t seed, int frame_index) {
+  if (!(opt.depth_correlated_ratio > 0)) return {};
+  const int cell = opt.depth_correlated_cell_px;
+  const int gw = (K.width + cell - 1) / cell + 1, gh = (K.height + cell - 1) / cell + 1;
+  cv::Mat grid(gh, gw, CV_64FC1);
+  Rng rng(seed, fmt::format("camera/{}/depth_field", frame_index));
+  for (int j = 0; j < gh; ++j) {
+    for (int i = 0; i < gw; ++i) grid.at<double>(j, i) = rng.normal();
+  }
+  cv::Mat field(K.height, K.width, CV_64FC1);
+  for (int v = 0; v < K.height; ++v) {
+    const double gy = static_cast<double>(v) / cell;
+    const int j = static_cast<int>(gy);
+    const double fy = gy - j;
+    for (int u = 0; u < K.width; ++u) {
+      const double gx = static_cast<double>(u) / cell;
+      const int i = static_cast<int>(gx);
+      const double fx = gx - i;
+      field.at<double>(v, u) = (1 - fy) * ((1 - fx) * grid.at<double>(j, i) + fx * grid.at<double>(j, i + 1)) +
+                               fy * ((1 - fx) * grid.at<double>(j + 1, i) + fx * grid.at<double>(j + 1, i + 1));
+    }
+  }
+  return field;
+}
+}  // namespace
+
 CameraFrame make_sensor_frame(const CleanRender& clean, const CameraIntrinsics& K, const CameraSimOptions& opt,
                               const CameraTwist& twist, uint64_t seed, int frame_index) {
-  const cv::Mat radiance = motion_blur(clean, K, twist, opt.exposure_s);
+  cv::Mat radiance = motion_blur(clean, K, twist, opt.exposure_s);
+  if (const double b = opt.brightness(seed, frame_index); b != 1.0) radiance *= b;
+  const cv::Mat field = correlated_depth_field(K, opt, seed, frame_index);
 
   CameraFrame f;
   f.bgr.create(K.height, K.width, CV_8UC3);
@@ -196,7 +251,8 @@ CameraFrame make_sensor_frame(const CleanRender& clean, const CameraIntrinsics& 
       const double noise = rng.normal();
       const bool dropout = rng.uniform() < opt.depth_dropout_prob;
       const bool edge = far_side_of_edge(clean.depth_m, v, u, opt.edge_jump_ratio) && rng.uniform() < opt.edge_invalid_prob;
-      const double zm = zt + opt.depth_sigma(zt) * noise;
+      const double shared = field.empty() ? 0.0 : opt.depth_correlated_ratio * field.at<double>(v, u);
+      const double zm = zt + opt.depth_sigma(zt) * (noise + shared);
       const double units = std::floor(zm * K.depth_scale + 0.5);
       const bool valid = zt >= opt.depth_min_m && zt <= opt.depth_max_m && !dropout && !edge && units >= 1 && units <= max_units;
       dep[u] = valid ? static_cast<uint16_t>(units) : 0;

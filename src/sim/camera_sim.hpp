@@ -36,6 +36,21 @@ struct CameraSimOptions {
   double diffuse = 0.65;             ///< Share of the ceiling light, times the cosine of incidence.
   std::string rgb_format = "png";    ///< Colour file format: png (lossless, as TUM) or jpg (smaller).
   int jpeg_quality = 95;             ///< Quality when rgb_format is jpg.
+  /// What moves a real camera's VO at rest (docs/camera.md, "Effects of a real camera"); each is
+  /// off at 0 and seeded per run and frame, so a frame does not depend on the others rendered.
+  /// Auto-exposure and gain: the image's brightness is held for gain_period_s at a time, each
+  /// period at a level 1 + gain_step_std * N(0, 1) (clamped to [0.5, 1.5]): a step at each change.
+  double gain_step_std = 0.0;
+  double gain_period_s = 2.0;        ///< How long the auto-exposure holds one level, s.
+  /// Mains flicker: the light's intensity 1 + flicker_amplitude * sin(2 pi flicker_hz t + phase)
+  /// (phase seeded), integrated over each frame's exposure. 0 = off.
+  double flicker_amplitude = 0.0;
+  double flicker_hz = 100.0;         ///< Twice the mains frequency (50 Hz mains), Hz.
+  /// Spatially correlated depth error (a stereo matcher's wavy error): per frame, a field of
+  /// N(0, 1) values on a grid every depth_correlated_cell_px pixels, interpolated bilinearly and
+  /// scaled by this times depth_sigma(z), added to the per-pixel noise. 0 = off.
+  double depth_correlated_ratio = 0.0;
+  int depth_correlated_cell_px = 32;
   /// Factory-calibration errors written to calibration.yaml (the renderer stays exact). Each is a
   /// fixed magnitude with a seeded random sign or direction.
   double calib_focal_error = 0.005;           ///< fx and fy each off by this fraction (0.5 %).
@@ -44,6 +59,8 @@ struct CameraSimOptions {
   double calib_translation_error_m = 0.005;   ///< T_base_camera moved by this distance in a random direction, m.
 
   void validate(const std::string& where) const;
+  /// The image's brightness factor of frame k, from gain and flicker (1 when both are off).
+  double brightness(uint64_t seed, int frame_index) const;
   /// RMS depth error at depth z, m.
   double depth_sigma(double z_m) const { return z_m * z_m * depth_subpixel / (depth_focal_px * stereo_baseline_m); }
 };

@@ -157,6 +157,12 @@ void read_camera(YamlReader r, CameraSimOptions& o) {
   r.read("calib_principal_error", o.calib_principal_error);
   r.read("calib_rotation_error_deg", o.calib_rotation_error_deg);
   r.read("calib_translation_error_m", o.calib_translation_error_m);
+  r.read("gain_step_std", o.gain_step_std);
+  r.read("gain_period_s", o.gain_period_s);
+  r.read("flicker_amplitude", o.flicker_amplitude);
+  r.read("flicker_hz", o.flicker_hz);
+  r.read("depth_correlated_ratio", o.depth_correlated_ratio);
+  r.read("depth_correlated_cell_px", o.depth_correlated_cell_px);
   r.finish();
 }
 

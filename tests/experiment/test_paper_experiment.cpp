@@ -154,7 +154,7 @@ TEST(PaperExperiment, QuickRunWritesEveryFigureAndTheReport) {
   opt.work_dir = out.file("work");
   const PaperResults r = run_paper_experiments(opt, {});
   write_paper_report(r, out.str(), "fusionmap experiment paper --quick --out OUT");
-  ASSERT_EQ(r.rest.size(), 2u);
+  ASSERT_EQ(r.rest.size(), 3u);  // Base, proposed, and the base with a real camera's effects.
   ASSERT_EQ(r.trajectory.size(), 4u);
   ASSERT_EQ(r.density.size(), 1u);
   for (const RestRun& x : r.rest) {
