@@ -3,7 +3,7 @@
 // (320x240, the intrinsics halved) along the 12-minute coverage scenario, one node per 10 Hz
 // frame (update thresholds 0), the ground truth as odometry, with the map database (a temporary
 // file: every node committed, as `fusionmap map` does) and the default memory management
-// (time_threshold_ms 50). Prints one row per 500 nodes: update time median / p95 / max (add_node:
+// with time_threshold_ms 50 (the default is 0, off). Prints one row per 500 nodes: update time median / p95 / max (add_node:
 // cloud, grid, features, proximity search, visual words, PnP verification, the database write and
 // the memory management), the resident memory, and working / long-term memory. Rendering is not
 // timed. Args: nodes, database on/off, memory.max_working_memory: /5000/1/1000 is the default,
@@ -60,6 +60,7 @@ static void BM_MapperGrowth(benchmark::State& state) {
   opt.nodes.linear_update_m = opt.nodes.angular_update_rad = 0.0;
   const bool with_db = state.range(1) != 0;
   opt.memory.max_working_memory = static_cast<int>(state.range(2));
+  opt.memory.time_threshold_ms = 50.0;  // The bounded-time setting this benchmark measures (the default is off).
   const std::string db_path =
       (std::filesystem::temp_directory_path() / ("fusionmap_bench_" + std::to_string(::getpid()) + ".db")).string();
   for (auto _ : state) {

@@ -49,8 +49,9 @@ mapper:
     absolute_priors: true     # With the odometry's covariance: each node's fused pose is an absolute prior
                               # weighted by the filter's covariance (the IPS anchors the map frame).
   memory:                     # RTAB-Map's STM / WM / LTM (needs the database, which is LTM).
-    time_threshold_ms: 50.0   # An update slower than this moves nodes from working memory to long-term
-                              # memory (Rtabmap/TimeThr), ms; 0 = never for time.
+    time_threshold_ms: 0.0    # An update slower than this moves nodes from working memory to long-term
+                              # memory (Rtabmap/TimeThr), ms; 0 = never for time (the default, as
+                              # RTAB-Map's: with a threshold the machine's load decides the map).
     max_working_memory: 1000  # Working memory keeps at most this many nodes beyond STM (Rtabmap/MemoryThr);
                               # 0 = no limit (RTAB-Map's default; a path revisiting everything then keeps
                               # bringing nodes back, and memory and update time grow).

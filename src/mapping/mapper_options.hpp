@@ -67,8 +67,9 @@ struct GraphLinkOptions {
 /// working memory keep only their pose, links and local grid in RAM). Needs a database.
 struct MemoryOptions {
   /// An update slower than this moves nodes from working to long-term memory (Rtabmap/TimeThr),
-  /// ms; 0 = never for time.
-  double time_threshold_ms = 50.0;
+  /// ms; 0 = never for time. Off by default, as RTAB-Map's: with it the machine's load decides
+  /// the map (which nodes are searched, which loops are found).
+  double time_threshold_ms = 0.0;
   /// Working memory holds at most this many nodes beyond short-term memory (Rtabmap/MemoryThr);
   /// 0 = no limit. RTAB-Map's default is no limit; with the time threshold alone a path that
   /// revisits everything keeps bringing nodes back, and memory and update time keep growing.
