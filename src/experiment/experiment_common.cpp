@@ -80,26 +80,13 @@ AteResult ate(const Trajectory& gt, const Trajectory& est, AlignMode mode) {
 
 Trajectory node_odometry(const mapping::MapRun& run) {
   Trajectory t;
-  for (const mapping::MapNode& n : run.nodes) {
-    StampedPose p;
-    p.t = n.t;
-    p.p = n.T_map_base.translation();
-    p.q = Eigen::Quaterniond(n.T_map_base.linear()).normalized();
-    t.push_back(p);
-  }
+  for (const mapping::MapNode& n : run.nodes) t.push_back(StampedPose::at(n.t, n.T_map_base));
   return t;
 }
 
 Trajectory node_trajectory(const mapping::MapRun& run) {
   Trajectory t;
-  for (std::size_t i = 0; i < run.nodes.size(); ++i) {
-    const Eigen::Isometry3d T = run.optimized_pose(i);
-    StampedPose p;
-    p.t = run.nodes[i].t;
-    p.p = T.translation();
-    p.q = Eigen::Quaterniond(T.linear()).normalized();
-    t.push_back(p);
-  }
+  for (std::size_t i = 0; i < run.nodes.size(); ++i) t.push_back(StampedPose::at(run.nodes[i].t, run.optimized_pose(i)));
   return t;
 }
 

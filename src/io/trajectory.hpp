@@ -18,6 +18,14 @@ struct StampedPose {
     T.translation() = p;
     return T;
   }
+  /// The pose T at time t (its rotation as a normalised quaternion).
+  static StampedPose at(double t, const Eigen::Isometry3d& T) {
+    StampedPose s;
+    s.t = t;
+    s.p = T.translation();
+    s.q = Eigen::Quaterniond(T.linear()).normalized();
+    return s;
+  }
 };
 
 using Trajectory = std::vector<StampedPose>;

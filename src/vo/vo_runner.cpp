@@ -92,11 +92,7 @@ Trajectory vo_trajectory(const VoRun& run) {
   Trajectory traj;
   for (const VoStep& s : run.steps) {
     if (s.status == VoStatus::kLost) continue;
-    StampedPose p;
-    p.t = s.t;
-    p.p = s.T_odom_base.translation();
-    p.q = Eigen::Quaterniond(s.T_odom_base.linear()).normalized();
-    traj.push_back(p);
+    traj.push_back(StampedPose::at(s.t, s.T_odom_base));
   }
   return traj;
 }
