@@ -62,6 +62,27 @@ static void BM_CameraEncodePng(benchmark::State& state) {
 /// Colour + depth PNG of one frame: arg 0 = our writer, 1 = OpenCV's.
 BENCHMARK(BM_CameraEncodePng)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
+/// Frames of the 60 s paper_v030_w078 stream at 30 Hz, in memory as the experiments' full-rate VO
+/// reads them: one frame a second (straights, arcs and the start's turn), one thread. The figure
+/// that decides the experiments' time (docs/experiments.md).
+static void BM_CameraStreamFrames(benchmark::State& state) {
+  Scenario sc = load_scenario(resolve_scenario("paper_v030_w078"));
+  sc.camera.rate_hz = 30.0;
+  const std::string dir = (std::filesystem::temp_directory_path() / "fusionmap_bench_stream").string();
+  const CameraStream stream(sc, 1, dir, true);
+  int frames = 0;
+  for (auto _ : state) {
+    for (int k = 0; k < stream.size(); k += 30, ++frames) {
+      CameraFrame f = stream.render_frame(k);
+      benchmark::DoNotOptimize(f.depth.data);
+    }
+  }
+  state.counters["frames"] = frames;
+  state.counters["s_per_frame"] = benchmark::Counter(frames, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  std::filesystem::remove_all(dir);
+}
+BENCHMARK(BM_CameraStreamFrames)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+
 /// The whole 60 s scenario at 30 Hz, on every core, files written (arg: scenario duration, s).
 static void BM_CameraWriteScenario(benchmark::State& state) {
   Scenario sc = load_scenario(resolve_scenario("paper_v030_w078"));

@@ -70,14 +70,21 @@ double CameraSimOptions::brightness(uint64_t seed, int frame_index) const {
 CleanRender render_clean(const Scene& scene, const CameraIntrinsics& K, const Eigen::Isometry3d& T_map_camera,
                          const CameraSimOptions& opt) {
   CleanRender out;
-  out.radiance.create(K.height, K.width, CV_32FC3);
+  out.radiance.create(K.height, K.width, CV_32FC4);
   out.depth_m.create(K.height, K.width, CV_32FC1);
   const Eigen::Matrix3d R = T_map_camera.linear();
   const Eigen::Vector3d o = T_map_camera.translation();
   const std::vector<TextureSampler>& tex = scene.textures();
-  const Scene::Eye eye = scene.eye(o);
+  // The frame's rays, a pixel's margin around the image.
+  Scene::Frustum frustum;
+  frustum.R_map_camera = R;
+  frustum.x_min = (-1.0 - K.cx) / K.fx;
+  frustum.x_max = (K.width - K.cx) / K.fx;
+  frustum.y_min = (-1.0 - K.cy) / K.fy;
+  frustum.y_max = (K.height - K.cy) / K.fy;
+  const Scene::Eye eye = scene.eye(o, frustum);
   for (int v = 0; v < K.height; ++v) {
-    auto* rad = out.radiance.ptr<cv::Vec3f>(v);
+    auto* rad = out.radiance.ptr<cv::Vec4f>(v);
     auto* dep = out.depth_m.ptr<float>(v);
     for (int u = 0; u < K.width; ++u) {
       // A ray with unit z in the optical frame: its parameter t at the hit is the depth Z.
@@ -85,7 +92,7 @@ CleanRender render_clean(const Scene& scene, const CameraIntrinsics& K, const Ei
       const Eigen::Vector3d d = R * ray_cam;
       SurfaceHit hit;
       if (!scene.intersect(eye, d, hit)) {
-        rad[u] = cv::Vec3f(0, 0, 0);
+        rad[u] = cv::Vec4f(0, 0, 0, 0);
         dep[u] = 0.0f;
         continue;
       }
@@ -98,7 +105,7 @@ CleanRender render_clean(const Scene& scene, const CameraIntrinsics& K, const Ei
       const Eigen::Vector3d to_light = scene.light_in_map() - p;
       const double cos_light = std::max(0.0, hit.n_in_map.dot(to_light) / to_light.norm());
       const auto light = static_cast<float>(opt.ambient + opt.diffuse * cos_light);
-      rad[u] = cv::Vec3f(a.x() * light, a.y() * light, a.z() * light);
+      rad[u] = cv::Vec4f(a.x() * light, a.y() * light, a.z() * light, 0.0f);
       dep[u] = static_cast<float>(hit.t);
     }
   }
@@ -107,26 +114,26 @@ CleanRender render_clean(const Scene& scene, const CameraIntrinsics& K, const Ei
 
 namespace {
 
-/// Adds the bilinear sample of a CV_32FC3 image at (x, y) to sum[3]; (x, y) must lie in
-/// [0, cols - 1] x [0, rows - 1].
+/// Adds the bilinear sample of a CV_32FC4 image at (x, y) to sum[4]; (x, y) must lie in
+/// [0, cols - 1] x [0, rows - 1]. Four lanes (the fourth is padding), so that it vectorises.
 inline void add_bilinear(const cv::Mat& img, float x, float y, float* sum) {
   const int x0 = std::min(static_cast<int>(x), img.cols - 2), y0 = std::min(static_cast<int>(y), img.rows - 2);
   const float fx = x - static_cast<float>(x0), fy = y - static_cast<float>(y0);
-  const float* r0 = img.ptr<float>(y0) + 3 * x0;
-  const float* r1 = img.ptr<float>(y0 + 1) + 3 * x0;
+  const float* r0 = img.ptr<float>(y0) + 4 * x0;
+  const float* r1 = img.ptr<float>(y0 + 1) + 4 * x0;
   const float w00 = (1 - fx) * (1 - fy), w01 = fx * (1 - fy), w10 = (1 - fx) * fy, w11 = fx * fy;
-  for (int c = 0; c < 3; ++c) sum[c] += w00 * r0[c] + w01 * r0[3 + c] + w10 * r1[c] + w11 * r1[3 + c];
+  for (int c = 0; c < 4; ++c) sum[c] += w00 * r0[c] + w01 * r0[4 + c] + w10 * r1[c] + w11 * r1[4 + c];
 }
 
 /// Motion blur: each pixel averages the clean radiance along the segment its scene point sweeps
 /// during the exposure (centred on the pixel), sampled at least once per pixel of length.
 cv::Mat motion_blur(const CleanRender& clean, const CameraIntrinsics& K, const CameraTwist& twist, double exposure_s) {
-  cv::Mat out(clean.radiance.size(), CV_32FC3);
+  cv::Mat out(clean.radiance.size(), CV_32FC4);
   const float x_max = static_cast<float>(out.cols - 1), y_max = static_cast<float>(out.rows - 1);
   for (int v = 0; v < out.rows; ++v) {
     const auto* z = clean.depth_m.ptr<float>(v);
-    const auto* src = clean.radiance.ptr<cv::Vec3f>(v);
-    auto* dst = out.ptr<cv::Vec3f>(v);
+    const auto* src = clean.radiance.ptr<cv::Vec4f>(v);
+    auto* dst = out.ptr<cv::Vec4f>(v);
     for (int u = 0; u < out.cols; ++u) {
       const Eigen::Vector2d d = image_velocity(K, twist, u, v, z[u]) * exposure_s;
       const double len = d.norm();
@@ -137,13 +144,18 @@ cv::Mat motion_blur(const CleanRender& clean, const CameraIntrinsics& K, const C
       const int n = static_cast<int>(std::ceil(len)) + 1;
       const auto dx = static_cast<float>(d.x() / (n - 1)), dy = static_cast<float>(d.y() / (n - 1));
       const float x0 = u - 0.5f * static_cast<float>(d.x()), y0 = v - 0.5f * static_cast<float>(d.y());
-      float sum[3] = {0, 0, 0};
-      for (int i = 0; i < n; ++i) {
-        const float x = std::clamp(x0 + i * dx, 0.0f, x_max), y = std::clamp(y0 + i * dy, 0.0f, y_max);
-        add_bilinear(clean.radiance, x, y, sum);
+      alignas(16) float sum[4] = {0, 0, 0, 0};
+      const float x1 = x0 + (n - 1) * dx, y1 = y0 + (n - 1) * dy;
+      if (std::min(x0, x1) >= 0 && std::max(x0, x1) <= x_max && std::min(y0, y1) >= 0 && std::max(y0, y1) <= y_max) {
+        for (int i = 0; i < n; ++i) add_bilinear(clean.radiance, x0 + i * dx, y0 + i * dy, sum);  // Inside: no clamps.
+      } else {
+        for (int i = 0; i < n; ++i) {
+          const float x = std::clamp(x0 + i * dx, 0.0f, x_max), y = std::clamp(y0 + i * dy, 0.0f, y_max);
+          add_bilinear(clean.radiance, x, y, sum);
+        }
       }
       const float inv = 1.0f / static_cast<float>(n);
-      dst[u] = cv::Vec3f(sum[0] * inv, sum[1] * inv, sum[2] * inv);
+      dst[u] = cv::Vec4f(sum[0] * inv, sum[1] * inv, sum[2] * inv, 0.0f);
     }
   }
   return out;
@@ -162,23 +174,7 @@ bool far_side_of_edge(const cv::Mat& z, int v, int u, double ratio) {
   return false;
 }
 
-/// Approximately standard normal from 16 random bits x 4 (Irwin-Hall sum of four uniforms,
-/// rescaled to unit variance): cheap enough for 10^6 colour samples per frame.
-double approx_normal(uint64_t bits) {
-  const double sum = static_cast<double>(bits & 0xffff) + static_cast<double>((bits >> 16) & 0xffff) +
-                     static_cast<double>((bits >> 32) & 0xffff) + static_cast<double>(bits >> 48);
-  return (sum / 65536.0 - 2.0) * 1.7320508075688772;
-}
-
 }  // namespace
-
-Eigen::Vector2d image_velocity(const CameraIntrinsics& K, const CameraTwist& twist, double u, double v, double z_m) {
-  // The point, static in the world, moves in the camera frame at -v - omega x P; project that.
-  const double x = (u - K.cx) / K.fx, y = (v - K.cy) / K.fy;
-  const Eigen::Vector3d P(x * z_m, y * z_m, z_m);
-  const Eigen::Vector3d dP = -twist.v_mps - twist.omega_radps.cross(P);
-  return {K.fx * (dP.x() - x * dP.z()) / z_m, K.fy * (dP.y() - y * dP.z()) / z_m};
-}
 
 void apply_factory_calibration_errors(const CameraSimOptions& opt, Rng& rng, CameraIntrinsics& K,
                                       Eigen::Isometry3d& T_base_camera) {
@@ -236,23 +232,30 @@ CameraFrame make_sensor_frame(const CleanRender& clean, const CameraIntrinsics& 
   f.bgr.create(K.height, K.width, CV_8UC3);
   f.depth.create(K.height, K.width, CV_16UC1);
   const double max_units = 65535.0;
+  // Per pixel two 64-bit draws: four normals (three colour channels, depth) from 16 bits each,
+  // by table, and two 32-bit uniforms (dropout, edge).
+  const std::array<float, 65536>& normal = normal_table_u16();
+  const double depth_k = opt.depth_subpixel / (opt.depth_focal_px * opt.stereo_baseline_m);  // depth_sigma = k z^2.
+  const auto to_unit = [](uint64_t bits32) { return static_cast<double>(bits32) * 0x1.0p-32; };
   for (int v = 0; v < K.height; ++v) {
     Rng rng(seed, fmt::format("camera/{}/{}", frame_index, v));
-    const auto* rad = radiance.ptr<cv::Vec3f>(v);
+    const auto* rad = radiance.ptr<cv::Vec4f>(v);
     const auto* z = clean.depth_m.ptr<float>(v);
     auto* bgr = f.bgr.ptr<cv::Vec3b>(v);
     auto* dep = f.depth.ptr<uint16_t>(v);
     for (int u = 0; u < K.width; ++u) {
+      const uint64_t normals = rng.next_u64(), uniforms = rng.next_u64();
       for (int c = 0; c < 3; ++c) {
-        const double x = rad[u][2 - c] + opt.rgb_noise_sigma * approx_normal(rng.next_u64());
+        const double x = rad[u][2 - c] + opt.rgb_noise_sigma * normal[(normals >> (16 * c)) & 0xffff];
         bgr[u][c] = static_cast<uint8_t>(std::clamp(x, 0.0, 1.0) * 255.0 + 0.5);  // Rounded: x >= 0.
       }
       const double zt = z[u];
-      const double noise = rng.normal();
-      const bool dropout = rng.uniform() < opt.depth_dropout_prob;
-      const bool edge = far_side_of_edge(clean.depth_m, v, u, opt.edge_jump_ratio) && rng.uniform() < opt.edge_invalid_prob;
+      const double noise = normal[normals >> 48];
+      const bool dropout = to_unit(uniforms >> 32) < opt.depth_dropout_prob;
+      const bool edge =
+          far_side_of_edge(clean.depth_m, v, u, opt.edge_jump_ratio) && to_unit(uniforms & 0xffffffffULL) < opt.edge_invalid_prob;
       const double shared = field.empty() ? 0.0 : opt.depth_correlated_ratio * field.at<double>(v, u);
-      const double zm = zt + opt.depth_sigma(zt) * (noise + shared);
+      const double zm = zt + depth_k * zt * zt * (noise + shared);
       const double units = std::floor(zm * K.depth_scale + 0.5);
       const bool valid = zt >= opt.depth_min_m && zt <= opt.depth_max_m && !dropout && !edge && units >= 1 && units <= max_units;
       dep[u] = valid ? static_cast<uint16_t>(units) : 0;

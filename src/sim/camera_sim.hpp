@@ -65,7 +65,7 @@ struct CameraSimOptions {
   double depth_sigma(double z_m) const { return z_m * z_m * depth_subpixel / (depth_focal_px * stereo_baseline_m); }
 };
 
-/// The exact scene as the camera sees it: radiance (CV_32FC3, RGB, 0..1) and depth along the
+/// The exact scene as the camera sees it: radiance (CV_32FC4: RGB, 0..1, and a fourth channel of 0 that lets the blur vectorise) and depth along the
 /// optical axis (CV_32FC1, m, no invalid pixels).
 struct CleanRender {
   cv::Mat radiance;
@@ -90,7 +90,13 @@ struct CameraTwist {
 
 /// Image velocity (du/dt, dv/dt) in px/s of a static point seen at pixel (u, v) with depth z_m,
 /// while the camera moves with `twist`.
-Eigen::Vector2d image_velocity(const CameraIntrinsics& K, const CameraTwist& twist, double u, double v, double z_m);
+inline Eigen::Vector2d image_velocity(const CameraIntrinsics& K, const CameraTwist& twist, double u, double v, double z_m) {
+  // The point, static in the world, moves in the camera frame at -v - omega x P; project that.
+  const double x = (u - K.cx) / K.fx, y = (v - K.cy) / K.fy;
+  const Eigen::Vector3d P(x * z_m, y * z_m, z_m);
+  const Eigen::Vector3d dP = -twist.v_mps - twist.omega_radps.cross(P);
+  return {K.fx * (dP.x() - x * dP.z()) / z_m, K.fy * (dP.y() - y * dP.z()) / z_m};
+}
 
 /// Applies blur, noise, quantisation and invalid depth to a clean render. Random numbers come from
 /// streams keyed by (seed, frame_index, row), so a frame does not depend on which thread rendered it.

@@ -69,13 +69,50 @@ Scene::Eye Scene::eye(const Eigen::Vector3d& o) const {
   Eye e;
   e.p_in_map = o;
   e.p_in_box.push_back(o - room_.center);
-  for (const Box& b : furniture_) e.p_in_box.push_back(to_box(b, o - b.center));
+  for (std::size_t i = 0; i < furniture_.size(); ++i) {
+    e.p_in_box.push_back(to_box(furniture_[i], o - furniture_[i].center));
+    e.boxes.push_back(static_cast<int>(i));
+  }
+  return e;
+}
+
+Scene::Eye Scene::eye(const Eigen::Vector3d& o, const Frustum& f) const {
+  Eye e = eye(o);
+  // A box is left out when its corners all lie strictly outside one of the frustum's five
+  // half-spaces (z >= 0 and the four side planes through the eye, in the camera frame): a box is
+  // convex, and every point of a ray lies inside all five.
+  const Eigen::Matrix3d R_camera_map = f.R_map_camera.transpose();
+  std::erase_if(e.boxes, [&](int i) {
+    const Box& b = furniture_[i];
+    std::array<int, 5> outside{};
+    for (int c = 0; c < 8; ++c) {
+      const Eigen::Vector3d corner_in_box((c & 1 ? 1 : -1) * b.half.x(), (c & 2 ? 1 : -1) * b.half.y(),
+                                          (c & 4 ? 1 : -1) * b.half.z());
+      const Eigen::Vector3d p = R_camera_map * (b.center + to_map(b, corner_in_box) - o);
+      const double margin = 1e-9 * (1.0 + p.norm());
+      outside[0] += p.z() < -margin;
+      outside[1] += p.x() - f.x_min * p.z() < -margin;
+      outside[2] += f.x_max * p.z() - p.x() < -margin;
+      outside[3] += p.y() - f.y_min * p.z() < -margin;
+      outside[4] += f.y_max * p.z() - p.y() < -margin;
+    }
+    return std::find(outside.begin(), outside.end(), 8) != outside.end();
+  });
   return e;
 }
 
 bool Scene::intersect(const Eye& e, const Eigen::Vector3d& d, SurfaceHit& hit) const {
-  if (!hit_room(e.p_in_box[0], d, hit)) return false;
-  for (std::size_t i = 0; i < furniture_.size(); ++i) hit_box(furniture_[i], e.p_in_box[i + 1], d, hit.t, hit);
+  FaceHit f;
+  if (!hit_room(e.p_in_box[0], d, f)) return false;
+  for (int i : e.boxes) hit_box(i, e.p_in_box[i + 1], d, f);
+  // The texture coordinates and normal of the nearest face only.
+  hit.t = f.t;
+  if (f.box < 0) {
+    fill_face(room_, e.p_in_box[0] + f.t * d, f.axis, f.positive, true, hit);
+  } else {
+    const Box& b = furniture_[f.box];
+    fill_face(b, e.p_in_box[f.box + 1] + f.t * to_box(b, d), f.axis, f.positive, false, hit);
+  }
   return true;
 }
 
@@ -90,7 +127,7 @@ void Scene::fill_face(const Box& b, const Eigen::Vector3d& p_local, int axis, bo
   hit.n_in_map = to_map(b, n_local);
 }
 
-bool Scene::hit_room(const Eigen::Vector3d& p, const Eigen::Vector3d& d, SurfaceHit& hit) const {
+bool Scene::hit_room(const Eigen::Vector3d& p, const Eigen::Vector3d& d, FaceHit& hit) const {
   double t_exit = std::numeric_limits<double>::infinity();
   int axis = -1;
   for (int i = 0; i < 3; ++i) {
@@ -103,23 +140,23 @@ bool Scene::hit_room(const Eigen::Vector3d& p, const Eigen::Vector3d& d, Surface
     }
   }
   if (axis < 0) return false;
-  hit.t = t_exit;
-  fill_face(room_, p + t_exit * d, axis, d[axis] > 0, true, hit);
+  hit = {t_exit, -1, axis, d[axis] > 0};
   return true;
 }
 
-bool Scene::hit_box(const Box& b, const Eigen::Vector3d& p, const Eigen::Vector3d& d, double t_max,
-                    SurfaceHit& hit) const {
+bool Scene::hit_box(int index, const Eigen::Vector3d& p, const Eigen::Vector3d& d, FaceHit& hit) const {
+  const Box& b = furniture_[index];
   const Eigen::Vector3d q = to_box(b, d);
-  double t_near = 0.0, t_far = t_max;
+  double t_near = 0.0, t_far = hit.t;
   int axis = -1;
   for (int i = 0; i < 3; ++i) {
     if (q[i] == 0.0) {
       if (std::abs(p[i]) > b.half[i]) return false;
       continue;
     }
-    double t0 = (-b.half[i] - p[i]) / q[i];
-    double t1 = (b.half[i] - p[i]) / q[i];
+    const double inv = 1.0 / q[i];
+    double t0 = (-b.half[i] - p[i]) * inv;
+    double t1 = (b.half[i] - p[i]) * inv;
     if (t0 > t1) std::swap(t0, t1);
     if (t0 > t_near) {
       t_near = t0;
@@ -128,9 +165,8 @@ bool Scene::hit_box(const Box& b, const Eigen::Vector3d& p, const Eigen::Vector3
     t_far = std::min(t_far, t1);
     if (t_near > t_far) return false;
   }
-  if (axis < 0) return false;  // The origin is inside the box, or it is beyond t_max.
-  hit.t = t_near;
-  fill_face(b, p + t_near * q, axis, q[axis] < 0, false, hit);
+  if (axis < 0) return false;  // The origin is inside the box, or it is beyond hit.t.
+  hit = {t_near, index, axis, q[axis] < 0};
   return true;
 }
 

@@ -37,8 +37,18 @@ class Scene {
   struct Eye {
     Eigen::Vector3d p_in_map;
     std::vector<Eigen::Vector3d> p_in_box;  ///< [0] the room, then each piece of furniture.
+    std::vector<int> boxes;                 ///< The furniture a ray of this eye may hit, in order.
   };
   Eye eye(const Eigen::Vector3d& origin_in_map) const;
+  /// The rays of a pinhole camera: directions R_map_camera * (x, y, 1) with x in [x_min, x_max]
+  /// and y in [y_min, y_max].
+  struct Frustum {
+    Eigen::Matrix3d R_map_camera = Eigen::Matrix3d::Identity();
+    double x_min = -1, x_max = 1, y_min = -1, y_max = 1;
+  };
+  /// An eye for the rays of `frustum` only: the furniture wholly outside it is left out (exactly:
+  /// no ray of the frustum can hit it), which makes a frame's rays cheaper.
+  Eye eye(const Eigen::Vector3d& origin_in_map, const Frustum& frustum) const;
 
   /// The nearest hit along origin + t * dir (t > 0; dir need not be unit length). A ray from
   /// inside the room always hits something; returns false only for a ray starting outside it.
@@ -65,9 +75,16 @@ class Scene {
     Eigen::Vector3d uv_offset;  ///< Added to local coordinates to give face uv (the room: map coordinates).
     std::array<int, 6> face_texture;  ///< Faces -x, +x, -y, +y, -z, +z.
   };
-  bool hit_room(const Eigen::Vector3d& p, const Eigen::Vector3d& d, SurfaceHit& hit) const;
-  /// p: ray origin in the box's frame.
-  bool hit_box(const Box& b, const Eigen::Vector3d& p, const Eigen::Vector3d& d, double t_max, SurfaceHit& hit) const;
+  /// A ray's nearest face so far: its parameter, which box (-1: the room) and which face.
+  struct FaceHit {
+    double t = 0.0;
+    int box = -1;
+    int axis = -1;
+    bool positive = false;
+  };
+  bool hit_room(const Eigen::Vector3d& p, const Eigen::Vector3d& d, FaceHit& hit) const;
+  /// p: ray origin in the box's frame. Replaces hit when the box is hit nearer than hit.t.
+  bool hit_box(int index, const Eigen::Vector3d& p, const Eigen::Vector3d& d, FaceHit& hit) const;
   static Eigen::Vector3d to_box(const Box& b, const Eigen::Vector3d& v_in_map) {
     return {b.cos_yaw * v_in_map.x() + b.sin_yaw * v_in_map.y(), -b.sin_yaw * v_in_map.x() + b.cos_yaw * v_in_map.y(),
             v_in_map.z()};

@@ -37,13 +37,15 @@ float smooth(float x) { return x * x * (3.0f - 2.0f * x); }
 /// Contrast stretch of a noise value around its mean 0.5, kept in [0, 1]: blotches with edges.
 float detail(float n) { return std::clamp(0.5f + 2.0f * (n - 0.5f), 0.0f, 1.0f); }
 
-/// 1 while `footprint` is well below `wavelength`, fading to 0 as they meet.
-float detail_weight(double wavelength, double footprint) {
-  const double r = footprint / wavelength;
+/// 1 while `footprint` is well below the wavelength, fading to 0 as they meet (`inv_wavelength`:
+/// its reciprocal, as the callers have it).
+float detail_weight_inv(double inv_wavelength, double footprint) {
+  const double r = footprint * inv_wavelength;
   if (r <= 0.25) return 1.0f;
   if (r >= 0.5) return 0.0f;
-  return smooth(static_cast<float>((0.5 - r) / 0.25));
+  return smooth(static_cast<float>((0.5 - r) * 4.0));
 }
+float detail_weight(double wavelength, double footprint) { return detail_weight_inv(1.0 / wavelength, footprint); }
 
 }  // namespace
 
@@ -68,14 +70,16 @@ float TextureSampler::value_noise(double u, double v, uint64_t salt) const {
 float TextureSampler::fractal_noise(double u, double v, double scale, int octaves, double footprint,
                                     uint64_t salt) const {
   float sum = 0.0f, norm = 0.0f, amp = 1.0f;
-  for (int k = 0; k < octaves; ++k, scale *= 0.5, amp *= 0.7f) {
-    const float w = detail_weight(scale, footprint);
+  // The octaves' wavelengths halve: their reciprocals double (exactly), one division in all.
+  double inv_scale = 1.0 / scale;
+  for (int k = 0; k < octaves; ++k, inv_scale *= 2.0, amp *= 0.7f) {
+    const float w = detail_weight_inv(inv_scale, footprint);
     norm += amp;
     if (w == 0.0f) {
       sum += amp * 0.5f;
       continue;
     }
-    const float n = value_noise(u / scale, v / scale, salt + 0x1000 * static_cast<uint64_t>(k));
+    const float n = value_noise(u * inv_scale, v * inv_scale, salt + 0x1000 * static_cast<uint64_t>(k));
     sum += amp * (0.5f + w * (n - 0.5f));
   }
   return sum / norm;

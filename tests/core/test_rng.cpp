@@ -64,4 +64,23 @@ TEST(Rng, UniformInUnitInterval) {
   EXPECT_NEAR(s / 100000, 0.5, 0.005);
 }
 
+TEST(Rng, NormalFromSixteenBitsIsTheQuantileTable) {
+  // Known quantiles: the table's middle entries, its last one (p = 1 - 0.5 / 65536) and symmetry.
+  // Values from Python's statistics.NormalDist().inv_cdf.
+  EXPECT_NEAR(normal_from_u16(32768), 1.9124056e-5, 1e-11);  // Phi^-1(0.5 + 0.5 / 65536).
+  EXPECT_NEAR(normal_from_u16(65535), 4.3249190, 1e-6);
+  for (int i = 0; i < 65536; i += 97) EXPECT_EQ(normal_from_u16(i), -normal_from_u16(65535 - i));
+  for (int i = 1; i < 65536; ++i) ASSERT_LT(normal_from_u16(i - 1), normal_from_u16(i)) << i;
+  // Over all 2^16 entries (each equally likely): mean 0, variance and kurtosis of a standard
+  // normal's quantiles (variance 0.999980, kurtosis 2.999125 by Python).
+  double s2 = 0, s4 = 0;
+  for (int i = 0; i < 65536; ++i) {
+    const double x = normal_from_u16(i);
+    s2 += x * x;
+    s4 += x * x * x * x;
+  }
+  EXPECT_NEAR(s2 / 65536, 0.999980, 1e-5);
+  EXPECT_NEAR(s4 / 65536, 2.999125, 1e-4);
+}
+
 }  // namespace fusionmap

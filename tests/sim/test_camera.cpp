@@ -61,6 +61,40 @@ TEST(Scene, RaysHitTheWallsFloorAndFurnitureWhereGeometrySays) {
   EXPECT_FALSE(scene.intersect(Eigen::Vector3d(-1, 2, 1), Eigen::Vector3d(1, 0, 0), hit));
 }
 
+TEST(Scene, AFrustumsEyeLeavesOutFurnitureNoRayOfItCanHit) {
+  // Camera poses all over the room, every 8th pixel of the image and its border: the eye with the
+  // frustum gives the same hit as the eye with every box, and it does leave boxes out.
+  const Scenario sc = paper_scenario();
+  const Scene scene(sc.world);
+  const CameraIntrinsics& K = sc.robot.camera;
+  Rng rng(5, "frustum");
+  int left_out = 0, rays = 0;
+  for (int pose = 0; pose < 40; ++pose) {
+    const Eigen::Isometry3d T = camera_pose(sc, rng.uniform(0.3, 5.7), rng.uniform(0.3, 4.7), rng.uniform(-M_PI, M_PI));
+    Scene::Frustum f;
+    f.R_map_camera = T.linear();
+    f.x_min = (-1.0 - K.cx) / K.fx;
+    f.x_max = (K.width - K.cx) / K.fx;
+    f.y_min = (-1.0 - K.cy) / K.fy;
+    f.y_max = (K.height - K.cy) / K.fy;
+    const Scene::Eye all = scene.eye(T.translation()), culled = scene.eye(T.translation(), f);
+    left_out += static_cast<int>(all.boxes.size() - culled.boxes.size());
+    for (int v = 0; v < K.height; v += (v == 0 || v + 8 >= K.height ? 1 : 8)) {
+      for (int u = 0; u < K.width; u += 8) {
+        const Eigen::Vector3d d = T.linear() * Eigen::Vector3d((u - K.cx) / K.fx, (v - K.cy) / K.fy, 1.0);
+        SurfaceHit a, b;
+        ASSERT_EQ(scene.intersect(all, d, a), scene.intersect(culled, d, b));
+        ASSERT_EQ(a.t, b.t) << "pose " << pose << " pixel " << u << ", " << v;
+        ASSERT_EQ(a.texture, b.texture);
+        ASSERT_EQ(a.uv_m, b.uv_m);
+        ++rays;
+      }
+    }
+  }
+  EXPECT_GT(rays, 100000);
+  EXPECT_GT(left_out, 40);  // More than one box a view, on average.
+}
+
 TEST(Camera, CleanDepthIsTheOpticalAxisDistance) {
   const Scenario sc = paper_scenario();
   const Scene scene(sc.world);
@@ -270,7 +304,7 @@ TEST(Camera, ColourNoiseHasTheConfiguredSpread) {
   int n = 0;
   for (int v = 0; v < f.bgr.rows; ++v) {
     for (int u = 0; u < f.bgr.cols; ++u) {
-      const double truth = clean.radiance.at<cv::Vec3f>(v, u)[0] * 255.0;  // Red, stored last in BGR.
+      const double truth = clean.radiance.at<cv::Vec4f>(v, u)[0] * 255.0;  // Red, stored last in BGR.
       if (truth < 20 || truth > 235) continue;  // Away from clipping.
       const double e = f.bgr.at<cv::Vec3b>(v, u)[2] - truth;
       sum += e;

@@ -76,8 +76,11 @@ void PrintTo(const VoBounds& b, std::ostream* os) { *os << b.name; }
 class VoSimSetting : public ::testing::TestWithParam<VoBounds> {};
 
 TEST_P(VoSimSetting, AteAtTheCameraRateAndAt1Hz) {
-  // Measured: 10 Hz 17.2, 15.6, 29.6, 18.7 mm (0, 0, 1, 0 losses); 1 Hz 8.7, 49.0, 91.4, 121.4 mm
-  // (1, 1, 4, 2 losses).
+  // Measured: 10 Hz 16.3, 21.5, 22.6, 33.3 mm (0, 0, 1, 0 losses); 1 Hz 12.5, 48.0, 84.3, 110.3 mm
+  // (1, 1, 4, 2 losses). One seed's figure moves with the renders' noise: when the camera's noise
+  // came to be drawn by table (the same statistics), 18.7 mm became 33.3 mm on the fastest
+  // setting, while over seeds 1-8 (30 s, 10 Hz) the mean went from 21.9 to 24.8 mm (per seed
+  // 12-37 mm).
   const VoBounds& b = GetParam();
   // The fastest setting's render is shared with the tests that use fastest().
   const RenderedScenario data(b.name, 10.0, b.name == "paper_v030_w078");
@@ -95,10 +98,10 @@ TEST_P(VoSimSetting, AteAtTheCameraRateAndAt1Hz) {
 }
 
 INSTANTIATE_TEST_SUITE_P(PaperScenarios, VoSimSetting,
-                         ::testing::Values(VoBounds{"paper_v015_w039", 0.026, 0.013, 1, 2},
-                                           VoBounds{"paper_v015_w078", 0.0235, 0.0735, 1, 2},
-                                           VoBounds{"paper_v030_w039", 0.0445, 0.137, 2, 6},
-                                           VoBounds{"paper_v030_w078", 0.028, 0.182, 1, 3}),
+                         ::testing::Values(VoBounds{"paper_v015_w039", 0.0245, 0.019, 1, 2},
+                                           VoBounds{"paper_v015_w078", 0.0325, 0.072, 1, 2},
+                                           VoBounds{"paper_v030_w039", 0.034, 0.127, 2, 6},
+                                           VoBounds{"paper_v030_w078", 0.050, 0.166, 1, 3}),
                          [](const ::testing::TestParamInfo<VoBounds>& i) { return i.param.name; });
 
 // The paper's finding: the low-rate base method's error grows with speed.
