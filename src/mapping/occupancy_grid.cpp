@@ -102,10 +102,15 @@ GlobalGrid assemble_grid(const std::vector<LocalGrid>& locals, const std::vector
   GlobalGrid g;
   g.cell_size_m = opt.cell_size_m;
   if (locals.empty()) return g;
+  // Cells aligned to the map frame (their edges at multiples of the cell size, as RTAB-Map's
+  // grid): the same place falls in the same cell whatever the data's extent, so that two maps of
+  // one room share their cells. Two cells of margin on each side.
   const double margin = 2 * opt.cell_size_m;
-  g.origin_m = (lo.array() - margin).matrix();
-  g.width = static_cast<int>(std::ceil((hi.x() - lo.x() + 2 * margin) / opt.cell_size_m)) + 1;
-  g.height = static_cast<int>(std::ceil((hi.y() - lo.y() + 2 * margin) / opt.cell_size_m)) + 1;
+  const Eigen::Vector2d first = ((lo.array() - margin) / opt.cell_size_m).floor().matrix();
+  const Eigen::Vector2d last = ((hi.array() + margin) / opt.cell_size_m).floor().matrix();
+  g.origin_m = first * opt.cell_size_m;
+  g.width = static_cast<int>(last.x() - first.x()) + 1;
+  g.height = static_cast<int>(last.y() - first.y()) + 1;
   g.log_odds.assign(static_cast<std::size_t>(g.width) * g.height, 0.0f);
   const auto clamp = static_cast<float>(opt.clamp_log_odds);
   auto add = [&](int ix, int iy, double v) {

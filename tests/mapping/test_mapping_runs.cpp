@@ -141,8 +141,33 @@ TEST(MapperSim, TheScanMapLiesOnTheTrueSurfaces) {
   std::printf("grid: %d x %d cells, %d occupied (%.1f %% within 0.1 m of a true surface), %d free\n", grid.width,
               grid.height, occupied, 100.0 * near_surface / std::max(occupied, 1), grid.free());
   EXPECT_GT(occupied, 100);
-  EXPECT_GT(static_cast<double>(near_surface) / occupied, 0.9) << "measured 96.2 %";
+  EXPECT_GT(static_cast<double>(near_surface) / occupied, 0.9) << "measured 95.4 %";
   EXPECT_GT(grid.free(), 10 * occupied);
+}
+
+// The grid's cells are aligned to the map frame: the same map point falls in the same cell (same
+// map coordinates) whatever else the map holds, so the cells of two maps of a room coincide.
+TEST(MapperGrid, CellsAreAlignedToTheMapFrameWhateverTheExtent) {
+  GridOptions opt;
+  const Eigen::Vector2d wall(1.02, 2.03);
+  auto cell_of_wall = [&](const Eigen::Vector2f& other) {
+    LocalGrid g;
+    g.sensor = Eigen::Vector2f(0.0f, 0.0f);
+    g.obstacles = {Eigen::Vector2f(0.52f, 0.03f), other};
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.translation() = Eigen::Vector3d(0.5, 2.0, 0.0);
+    const GlobalGrid grid = assemble_grid({g}, {T}, opt);
+    const Eigen::Vector2d k = grid.origin_m / grid.cell_size_m;
+    EXPECT_NEAR(k.x(), std::round(k.x()), 1e-9);
+    EXPECT_NEAR(k.y(), std::round(k.y()), 1e-9);
+    const Eigen::Vector2d idx = ((wall - grid.origin_m) / grid.cell_size_m).array().floor().matrix();
+    EXPECT_GT(grid.at(static_cast<int>(idx.x()), static_cast<int>(idx.y())), 0.5f);  // The wall's cell is occupied.
+    return Eigen::Vector2d(grid.origin_m + grid.cell_size_m * idx);
+  };
+  const Eigen::Vector2d a = cell_of_wall(Eigen::Vector2f(-0.313f, 0.77f)), b = cell_of_wall(Eigen::Vector2f(-1.9871f, -0.4429f));
+  EXPECT_NEAR((a - b).norm(), 0.0, 1e-9);
+  EXPECT_NEAR(a.x(), 1.0, 1e-9);  // The cell [1.00, 1.05) x [2.00, 2.05).
+  EXPECT_NEAR(a.y(), 2.0, 1e-9);
 }
 
 // A corrupt image is counted and skipped; frames with no odometry pose make no node and are
