@@ -1,6 +1,8 @@
 // fusionmap experiment paper: the paper's experiments on the simulated robot and room.
 #include <spdlog/spdlog.h>
 
+#include <fmt/ranges.h>
+
 #include <filesystem>
 
 #include "app/commands.hpp"
@@ -17,6 +19,7 @@ Runner add_experiment(CLI::App& app) {
     int seeds = 5, density_seeds = 10, threads = 0;
     uint64_t first_seed = 1;
     bool quick = false;
+    std::vector<std::string> only;
   };
   auto o = std::make_shared<Opts>();
   app.add_option("EXPERIMENT", o->which, "Which: paper (the paper's experiments 1-4, and the rows beyond it)")->required();
@@ -27,6 +30,9 @@ Runner add_experiment(CLI::App& app) {
   app.add_flag("--quick", o->quick, "1 seed and short runs (CI)");
   app.add_option("--threads", o->threads, "Runs at once (0: every core); the results do not depend on it")
       ->capture_default_str();
+  app.add_option("--only", o->only,
+                 "Run only these groups of runs (rest, trajectory, density, stress, mapping_time), to time or check a part: "
+                 "their progress is logged, no report is written");
   app.add_option("--out", o->out, "Output directory: report.html, results.json, results.md, plots/, runs/ (the trajectories and clouds scored)")->required();
   return [o]() {
     if (o->which != "paper") throw Error(fmt::format("experiment: unknown experiment '{}' (there is: paper)", o->which));
@@ -39,10 +45,15 @@ Runner add_experiment(CLI::App& app) {
     opt.first_seed = o->first_seed;
     opt.quick = o->quick;
     opt.threads = o->threads;
+    opt.only = {o->only.begin(), o->only.end()};
     opt.work_dir = (fs::path(o->out) / "scratch").string();
     const experiment::PaperResults r =
         experiment::run_paper_experiments(opt, [](const std::string& m) { spdlog::info("{}", m); });
     fs::remove_all(opt.work_dir);
+    if (!opt.only.empty()) {
+      spdlog::info("ran only {} in {:.0f} s: no report written (it needs every group)", fmt::join(o->only, ", "), r.wall_s);
+      return 0;
+    }
     std::string command = fmt::format("fusionmap experiment paper --seeds {} --density-seeds {} --first-seed {}{} --out {}",
                                       o->seeds, o->density_seeds, o->first_seed, o->quick ? " --quick" : "", o->out);
     experiment::write_paper_report(r, o->out, command);
