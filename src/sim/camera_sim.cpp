@@ -83,6 +83,7 @@ CleanRender render_clean(const Scene& scene, const CameraIntrinsics& K, const Ei
   frustum.y_min = (-1.0 - K.cy) / K.fy;
   frustum.y_max = (K.height - K.cy) / K.fy;
   const Scene::Eye eye = scene.eye(o, frustum);
+  TextureSampler::LatticeCache lattice;
   for (int v = 0; v < K.height; ++v) {
     auto* rad = out.radiance.ptr<cv::Vec4f>(v);
     auto* dep = out.depth_m.ptr<float>(v);
@@ -101,7 +102,7 @@ CleanRender render_clean(const Scene& scene, const CameraIntrinsics& K, const Ei
       const double range = hit.t * d_norm;
       const double cos_view = std::max(0.05, std::abs(hit.n_in_map.dot(d)) / d_norm);
       const double footprint = range / (K.fx * cos_view);
-      const Eigen::Vector3f a = tex[hit.texture].albedo(hit.uv_m.x(), hit.uv_m.y(), footprint);
+      const Eigen::Vector3f a = tex[hit.texture].albedo(hit.uv_m.x(), hit.uv_m.y(), footprint, &lattice);
       const Eigen::Vector3d to_light = scene.light_in_map() - p;
       const double cos_light = std::max(0.0, hit.n_in_map.dot(to_light) / to_light.norm());
       const auto light = static_cast<float>(opt.ambient + opt.diffuse * cos_light);

@@ -58,17 +58,20 @@ TextureSampler::TextureSampler(const Texture& t) : seed_(mix(t.seed)), scale_m_(
   if (!(t.scale_m > 0)) throw Error("texture scale_m must be > 0");
 }
 
-float TextureSampler::value_noise(double u, double v, uint64_t salt) const {
+float TextureSampler::value_noise(double u, double v, uint64_t salt, LatticeCache::Entry* c) const {
   const int64_t i = fast_floor(u), j = fast_floor(v);
   const auto fu = static_cast<double>(i), fv = static_cast<double>(j);
   const float a = smooth(static_cast<float>(u - fu)), b = smooth(static_cast<float>(v - fv));
-  const float v00 = lattice(i, j, salt), v10 = lattice(i + 1, j, salt);
-  const float v01 = lattice(i, j + 1, salt), v11 = lattice(i + 1, j + 1, salt);
+  if (c && !(c->i == i && c->j == j && c->salt == salt)) {
+    *c = {i, j, salt, lattice(i, j, salt), lattice(i + 1, j, salt), lattice(i, j + 1, salt), lattice(i + 1, j + 1, salt)};
+  }
+  const float v00 = c ? c->v00 : lattice(i, j, salt), v10 = c ? c->v10 : lattice(i + 1, j, salt);
+  const float v01 = c ? c->v01 : lattice(i, j + 1, salt), v11 = c ? c->v11 : lattice(i + 1, j + 1, salt);
   return (v00 + a * (v10 - v00)) + b * ((v01 + a * (v11 - v01)) - (v00 + a * (v10 - v00)));
 }
 
-float TextureSampler::fractal_noise(double u, double v, double scale, int octaves, double footprint,
-                                    uint64_t salt) const {
+float TextureSampler::fractal_noise(double u, double v, double scale, int octaves, double footprint, uint64_t salt,
+                                    LatticeCache* cache, int first_entry) const {
   float sum = 0.0f, norm = 0.0f, amp = 1.0f;
   // The octaves' wavelengths halve: their reciprocals double (exactly), one division in all.
   double inv_scale = 1.0 / scale;
@@ -79,23 +82,24 @@ float TextureSampler::fractal_noise(double u, double v, double scale, int octave
       sum += amp * 0.5f;
       continue;
     }
-    const float n = value_noise(u * inv_scale, v * inv_scale, salt + 0x1000 * static_cast<uint64_t>(k));
+    const float n = value_noise(u * inv_scale, v * inv_scale, salt + 0x1000 * static_cast<uint64_t>(k),
+                                cache ? &cache->entries[first_entry + k] : nullptr);
     sum += amp * (0.5f + w * (n - 0.5f));
   }
   return sum / norm;
 }
 
-Eigen::Vector3f TextureSampler::albedo(double u, double v, double footprint) const {
+Eigen::Vector3f TextureSampler::albedo(double u, double v, double footprint, LatticeCache* cache) const {
   float shade = 1.0f;
   Eigen::Vector3f tint = Eigen::Vector3f::Ones();
   switch (kind_) {
     case Kind::kPlain:
       break;
     case Kind::kNoise: {
-      const float n = fractal_noise(u, v, scale_m_, 5, footprint, seed_);
+      const float n = fractal_noise(u, v, scale_m_, 5, footprint, seed_, cache, 0);
       // Strong contrast, stretched around the mean so blobs have corners ORB can find.
       shade = std::clamp(0.5f + 2.2f * (n - 0.5f), 0.05f, 1.0f) * 1.3f;
-      const float h = fractal_noise(u, v, 2.0 * scale_m_, 2, footprint, seed_ ^ 0xabcdefULL);
+      const float h = fractal_noise(u, v, 2.0 * scale_m_, 2, footprint, seed_ ^ 0xabcdefULL, cache, 8);
       tint = Eigen::Vector3f(0.8f + 0.4f * h, 1.0f, 1.2f - 0.4f * h);
       break;
     }
@@ -103,14 +107,14 @@ Eigen::Vector3f TextureSampler::albedo(double u, double v, double footprint) con
       const bool odd = (fast_floor(u / scale_m_) + fast_floor(v / scale_m_)) & 1;
       const float w = detail_weight(2.0 * scale_m_, footprint);
       shade = 0.75f + w * (odd ? 0.3f : -0.3f);
-      shade *= 0.45f + 1.1f * detail(fractal_noise(u, v, scale_m_ / 3.0, 4, footprint, seed_));
+      shade *= 0.45f + 1.1f * detail(fractal_noise(u, v, scale_m_ / 3.0, 4, footprint, seed_, cache, 0));
       break;
     }
     case Kind::kStripes: {
       const bool band = fast_floor(u / scale_m_) & 1;
       const float w = detail_weight(2.0 * scale_m_, footprint);
       shade = 0.8f + w * (band ? 0.25f : -0.25f);
-      shade *= 0.5f + 1.0f * detail(fractal_noise(u, v, scale_m_ / 3.0, 4, footprint, seed_));
+      shade *= 0.5f + 1.0f * detail(fractal_noise(u, v, scale_m_ / 3.0, 4, footprint, seed_, cache, 0));
       break;
     }
   }
