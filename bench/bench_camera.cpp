@@ -49,18 +49,39 @@ static void BM_CameraEncodePng(benchmark::State& state) {
   const CameraFrame f = make_sensor_frame(r, s.sc.robot.camera, s.sc.camera, kTurning, 1, 0);
   const auto dir = std::filesystem::temp_directory_path();
   for (auto _ : state) {
-    if (state.range(0) == 0) {
-      write_png_fast((dir / "fusionmap_bench_rgb.png").string(), f.bgr);
-      write_png_fast((dir / "fusionmap_bench_depth.png").string(), f.depth);
+    if (state.range(0) != 1) {
+      const PngCompression c = state.range(0) == 0 ? PngCompression::kHuffman : PngCompression::kStored;
+      write_png_fast((dir / "fusionmap_bench_rgb.png").string(), f.bgr, c);
+      write_png_fast((dir / "fusionmap_bench_depth.png").string(), f.depth, c);
     } else {
       cv::imwrite((dir / "fusionmap_bench_rgb.png").string(), f.bgr, {cv::IMWRITE_PNG_COMPRESSION, 1});
       cv::imwrite((dir / "fusionmap_bench_depth.png").string(), f.depth, {cv::IMWRITE_PNG_COMPRESSION, 1});
     }
   }
-  state.SetLabel(state.range(0) == 0 ? "libpng Sub + Huffman (ours)" : "cv::imwrite level 1");
+  state.SetLabel(state.range(0) == 0 ? "libpng Sub + Huffman (ours)" : state.range(0) == 1 ? "cv::imwrite level 1" : "libpng stored (ours, scratch)");
 }
-/// Colour + depth PNG of one frame: arg 0 = our writer, 1 = OpenCV's.
-BENCHMARK(BM_CameraEncodePng)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+/// Colour + depth PNG of one frame: arg 0 = our writer, 1 = OpenCV's, 2 = ours uncompressed.
+BENCHMARK(BM_CameraEncodePng)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+
+/// Reading the frame's two PNGs back (cv::imread, as the RGB-D reader does): arg 0 = written
+/// Huffman-only, 2 = stored.
+static void BM_CameraDecodePng(benchmark::State& state) {
+  FrameSetup s;
+  const CleanRender r = render_clean(s.scene, s.sc.robot.camera, s.T_map_camera, s.sc.camera);
+  const CameraFrame f = make_sensor_frame(r, s.sc.robot.camera, s.sc.camera, kTurning, 1, 0);
+  const auto dir = std::filesystem::temp_directory_path();
+  const PngCompression c = state.range(0) == 0 ? PngCompression::kHuffman : PngCompression::kStored;
+  write_png_fast((dir / "fusionmap_bench_rgb.png").string(), f.bgr, c);
+  write_png_fast((dir / "fusionmap_bench_depth.png").string(), f.depth, c);
+  for (auto _ : state) {
+    cv::Mat bgr = cv::imread((dir / "fusionmap_bench_rgb.png").string(), cv::IMREAD_COLOR);
+    cv::Mat depth = cv::imread((dir / "fusionmap_bench_depth.png").string(), cv::IMREAD_UNCHANGED);
+    benchmark::DoNotOptimize(depth.data);
+  }
+  state.counters["bytes"] = static_cast<double>(std::filesystem::file_size(dir / "fusionmap_bench_rgb.png") +
+                                                std::filesystem::file_size(dir / "fusionmap_bench_depth.png"));
+}
+BENCHMARK(BM_CameraDecodePng)->Arg(0)->Arg(2)->Unit(benchmark::kMillisecond);
 
 /// Frames of the 60 s paper_v030_w078 stream at 30 Hz, in memory as the experiments' full-rate VO
 /// reads them: one frame a second (straights, arcs and the start's turn), one thread. The figure

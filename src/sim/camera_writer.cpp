@@ -28,8 +28,8 @@ std::vector<double> camera_stamps(const Scenario& sc) {
 
 namespace {
 
-void write_image(const fs::path& path, const cv::Mat& img, const std::vector<int>& jpeg_params) {
-  if (jpeg_params.empty()) return write_png_fast(path.string(), img);
+void write_image(const fs::path& path, const cv::Mat& img, const std::vector<int>& jpeg_params, PngCompression png) {
+  if (jpeg_params.empty()) return write_png_fast(path.string(), img, png);
   if (!cv::imwrite(path.string(), img, jpeg_params)) throw Error(fmt::format("{}: could not write the image", path.string()));
 }
 
@@ -42,9 +42,9 @@ std::string list_file(const char* what, const std::vector<double>& t, const std:
 
 }  // namespace
 
-CameraStream::CameraStream(const Scenario& sc, uint64_t seed, const std::string& dir, bool in_memory)
+CameraStream::CameraStream(const Scenario& sc, uint64_t seed, const std::string& dir, bool in_memory, PngCompression png)
     : sc_(sc), seed_(seed), root_(dir), gt_(scenario_ground_truth(sc, seed)), scene_(sc.world),
-      stamps_(camera_stamps(sc)), in_memory_(in_memory) {
+      stamps_(camera_stamps(sc)), in_memory_(in_memory), png_(png) {
   fs::create_directories(root_ / "rgb");
   fs::create_directories(root_ / "depth");
   const CameraSimOptions& opt = sc_.camera;
@@ -71,8 +71,8 @@ CameraFrame CameraStream::render_frame(int k) const {
 
 double CameraStream::render(int k) const {
   const CameraFrame f = render_frame(k);
-  write_image(rgb_path(k), f.bgr, rgb_params_);
-  write_image(depth_path(k), f.depth, {});
+  write_image(rgb_path(k), f.bgr, rgb_params_, png_);
+  write_image(depth_path(k), f.depth, {}, png_);
   return static_cast<double>(cv::countNonZero(f.depth)) / (f.depth.rows * f.depth.cols);
 }
 
@@ -140,8 +140,8 @@ std::vector<double> render_frames(const CameraStream& stream, const std::vector<
 }
 
 CameraWriteStats write_camera_stream(const Scenario& sc, uint64_t seed, const std::string& dir, int threads,
-                                     const ProgressFn& progress, double render_from_s) {
-  const CameraStream stream(sc, seed, dir);
+                                     const ProgressFn& progress, double render_from_s, PngCompression png) {
+  const CameraStream stream(sc, seed, dir, false, png);
   const int n = stream.size();
   int first = 0;
   while (first < n && stream.stamp(first) < render_from_s - 1e-9) ++first;

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "io/png_writer.hpp"
 #include "io/rgbd.hpp"
 #include "sim/scenario.hpp"
 #include "sim/scene.hpp"
@@ -33,8 +34,10 @@ using ProgressFn = std::function<void(int, int)>;
 /// end), and are listed but not rendered again (each frame's noise depends only on the seed and
 /// its index, so the result is the same as rendering everything). CameraWriteStats then counts
 /// the frames rendered.
+/// `png`: how the PNGs are deflated (io/png_writer.hpp; kStored for scratch datasets).
 CameraWriteStats write_camera_stream(const Scenario& sc, uint64_t seed, const std::string& dir, int threads,
-                                     const ProgressFn& progress = {}, double render_from_s = 0.0);
+                                     const ProgressFn& progress = {}, double render_from_s = 0.0,
+                                     PngCompression png = PngCompression::kHuffman);
 
 /// Stamps of the camera frames of a scenario: k / rate_hz up to its duration.
 std::vector<double> camera_stamps(const Scenario& sc);
@@ -49,7 +52,10 @@ class CameraStream : public FrameProvider {
   /// Creates dir/rgb and dir/depth. The lists are written by write_lists(). `in_memory`: as a
   /// FrameProvider, hand each frame over rendered in memory and write no files (a method that
   /// reads every frame once, as the full-rate visual odometry does, then pays no image coding).
-  CameraStream(const Scenario& sc, uint64_t seed, const std::string& dir, bool in_memory = false);
+  /// `png`: how its PNG files are deflated (kStored: larger, several times faster to write and
+  /// read, for a scratch dataset that is read back and removed).
+  CameraStream(const Scenario& sc, uint64_t seed, const std::string& dir, bool in_memory = false,
+               PngCompression png = PngCompression::kHuffman);
   int size() const { return static_cast<int>(stamps_.size()); }
   double stamp(int k) const { return stamps_[k]; }
   std::filesystem::path rgb_path(int k) const { return root_ / rgb_names_[k]; }
@@ -82,6 +88,7 @@ class CameraStream : public FrameProvider {
   std::vector<std::string> rgb_names_, depth_names_;
   std::vector<int> rgb_params_;
   bool in_memory_ = false;
+  PngCompression png_ = PngCompression::kHuffman;
   mutable std::mutex mutex_;
   mutable std::atomic<long> on_demand_{0};
 };
