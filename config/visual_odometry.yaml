@@ -23,8 +23,9 @@ visual_odometry:
   ransac_reprojection_px: 2.0 # PnP RANSAC inlier threshold, pixels.
   ransac_iterations: 200      # PnP RANSAC iterations.
   ransac_confidence: 0.999    # PnP RANSAC confidence.
-  min_inliers: 20             # Fewer inliers than this is a tracking loss (counted; tracking restarts on that frame).
+  min_inliers: 20             # Fewer inliers than this is a tracking loss (counted; see reset_when_lost).
   keyframe_inlier_ratio: 0.4  # The frame becomes the new keyframe when its inliers fall below this share of the keyframe's points.
+  reset_when_lost: true       # A lost frame with enough features restarts tracking from itself at the predicted pose; false: stay lost until a frame registers with the last keyframe again (RTAB-Map's Odom/ResetCountdown 0).
 
   # Rate
   max_rate_hz: 0              # Process at most this many frames per second of data; 0 = every frame. 1 = the paper's computer.

@@ -82,14 +82,15 @@ VoStep RgbdOdometry::track(const RgbdFrame& frame, const Eigen::Matrix3d* R_prev
   }
   if (!ok) {
     // Lost: coast on the predicted pose (gyro rotation, constant velocity; after a few losses in a
-    // row the velocity is no longer trusted). A frame with enough features becomes the keyframe
-    // there, which breaks the chain of measured poses; a blank one (dark, a bare wall) does not,
-    // so the next good frame can still be measured from the old keyframe.
+    // row the velocity is no longer trusted). With reset_when_lost a frame with enough features
+    // becomes the keyframe there, which breaks the chain of measured poses; a blank one (dark, a
+    // bare wall) does not, so the next good frame can still be measured from the old keyframe.
+    // Without it the old keyframe stays until a frame registers with it again.
     T_odom_cur = T_odom_kf_ * T_kf_cur_pred;
     if (++consecutive_losses_ > kMaxCoastFrames) velocity_in_prev_.setZero();
     s.status = VoStatus::kLost;
     s.T_odom_base = to_base(T_odom_cur);
-    if (cur.with_depth >= opt_.min_inliers) {
+    if (opt_.reset_when_lost && cur.with_depth >= opt_.min_inliers) {
       set_keyframe(std::move(cur), T_odom_cur);
       s.new_keyframe = true;
       s.keyframe_id = keyframe_id_;

@@ -47,6 +47,7 @@ VoOptions load_vo_options(const std::string& path) {
   r.read("ransac_confidence", o.ransac_confidence);
   r.read("min_inliers", o.min_inliers);
   r.read("keyframe_inlier_ratio", o.keyframe_inlier_ratio);
+  r.read("reset_when_lost", o.reset_when_lost);
   r.read("max_rate_hz", o.max_rate_hz);
   r.finish();
   root.finish();

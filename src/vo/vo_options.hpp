@@ -24,6 +24,10 @@ struct VoOptions {
   double ransac_confidence = 0.999; ///< PnP RANSAC confidence.
   int min_inliers = 20;             ///< Fewer inliers than this is a tracking loss.
   double keyframe_inlier_ratio = 0.4;  ///< A new keyframe when inliers fall below this share of the keyframe's points.
+  /// On a lost frame with enough features: restart from it at the predicted pose (true), or stay
+  /// lost, keeping the keyframe, until a frame registers with it again (false, as RTAB-Map's
+  /// default Odom/ResetCountdown 0).
+  bool reset_when_lost = true;
   // Rate.
   double max_rate_hz = 0.0;         ///< Process at most this many frames per second of data (0: every frame).
 
