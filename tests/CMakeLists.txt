@@ -50,7 +50,7 @@ fusionmap_test(test_mapping COST 50 mapping/test_mapping_parts.cpp mapping/test_
 target_link_libraries(test_mapping PRIVATE fusionmap_mapping fusionmap_vo SQLite::SQLite3)
 # The crash test runs the fusionmap binary and kills it.
 add_dependencies(test_mapping fusionmap)
-fusionmap_test(test_experiment COST 1000 experiment/test_paper_experiment.cpp experiment/test_verdicts.cpp)
+fusionmap_test(test_experiment COST 1000 experiment/test_paper_experiment.cpp experiment/test_verdicts.cpp experiment/test_mapping_time.cpp)
 target_link_libraries(test_experiment PRIVATE fusionmap_experiment nlohmann_json::nlohmann_json)
 fusionmap_test(test_viewer viewer/test_map_viewer.cpp)
 target_link_libraries(test_viewer PRIVATE fusionmap_viewer)

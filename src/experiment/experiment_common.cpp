@@ -20,7 +20,8 @@ Rendered::Rendered(const std::string& d, Scenario s, uint64_t seed, double camer
   sc.camera.rate_hz = camera_hz;
   sim = simulate(sc, seed);
   write_simulation(dir, sim, "experiment", seed);
-  camera = std::make_shared<const CameraStream>(sc, seed, dir, in_memory);
+  // A scratch dataset: its PNGs stored uncompressed (read back once or twice, then removed).
+  camera = std::make_shared<const CameraStream>(sc, seed, dir, in_memory, PngCompression::kStored);
   if (in_memory) prefetch_hz = 0;
   if (prefetch_hz < 0) prefetch_hz = camera_hz;
   if (prefetch_hz > 0) {

@@ -10,6 +10,8 @@
 #include <mutex>
 #include <numeric>
 
+#include <opencv2/core/utility.hpp>
+
 #include "core/error.hpp"
 #include "core/parallel.hpp"
 #include "eval/align.hpp"
@@ -135,11 +137,20 @@ FullRateRun full_rate_run(const std::string& setting, uint64_t seed, double dura
   // Every 30 Hz frame is rendered, in memory as the VO loads it (the same scenario and seed as the
   // trajectory run: the other sensors' data does not depend on the camera's rate).
   Rendered r(work, scenario(setting, duration_s), seed, 30.0, threads, 0.0, true);
+  const Trajectory& gt = r.sim.dataset.groundtruth;
   const VoRun vo = base_vo(r.seq, r.sim.dataset, 30.0);
   FullRateRun out;
   out.losses = vo.losses;
-  out.base = started_at_truth(vo_trajectory(vo), r.sim.dataset.groundtruth);
-  out.ate_m = ate(r.sim.dataset.groundtruth, out.base, AlignMode::kNone).translation_m.mean;
+  out.base = started_at_truth(vo_trajectory(vo), gt);
+  out.ate_m = ate(gt, out.base, AlignMode::kNone).translation_m.mean;
+  // Its mapper at 1 Hz, the paper's base's map-update rate (its nodes' frames rendered again).
+  mapping::MapperOptions opt;
+  opt.nodes.detection_rate_hz = 1.0;
+  const mapping::MapRun m = mapping::run_mapper(r.seq, r.sim.dataset.calibration, mapping::OdometrySource(out.base, "vo"), opt);
+  out.map = node_trajectory(m);
+  out.map_ate_m = ate(gt, out.map, AlignMode::kNone).translation_m.mean;
+  out.map_odometry = node_odometry(m);
+  out.vs_own_map_m = ate(out.map, out.map_odometry, AlignMode::kNone).translation_m.mean;
   return out;
 }
 
@@ -253,6 +264,14 @@ void run_jobs(const std::vector<Job>& jobs, int threads, const std::string& scra
   // The runs share the cores: each renders on one thread when several run at once.
   const int workers = resolve_threads(threads);
   const int inner_threads = workers > 1 ? 1 : threads;
+  // Each run on one core when several run at once: OpenCV's own worker threads would only
+  // compete with the other runs (measured: 13 % less CPU for the same work on 2 cores).
+  struct OpenCvThreads {
+    int before = cv::getNumThreads();
+    explicit OpenCvThreads(int n) { cv::setNumThreads(n); }
+    ~OpenCvThreads() { cv::setNumThreads(before); }
+  };
+  const OpenCvThreads cv_threads(workers > 1 ? 1 : cv::getNumThreads());
   std::vector<int> order(jobs.size());
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return jobs[a].cost > jobs[b].cost; });
@@ -272,7 +291,7 @@ void run_jobs(const std::vector<Job>& jobs, int threads, const std::string& scra
 struct Outputs {
   std::vector<FullRateRun> full_rate;  ///< Per trajectory run (ate_m < 0: not run).
   std::vector<viewer::MapView> trajectory_views, density_views;
-  std::vector<std::vector<MappingTimeRun>> mapping;  ///< Per seed: proposed, then base.
+  std::vector<std::vector<MappingTimeRun>> mapping;  ///< Per seed: proposed, base, truth at 1 Hz, base staying lost.
 };
 
 using Say = std::function<void(const std::string&)>;
@@ -303,7 +322,7 @@ void add_trajectory_runs(const PaperOptions& opt, int seeds, PaperResults& res, 
   out.full_rate.resize(settings.size() * seeds);
   for (std::size_t s = 0; s < settings.size(); ++s) {
     const std::string setting = settings[s];
-    const bool fastest = setting == "paper_v030_w078";
+    const bool fastest = setting == "paper_v030_w078";  // Its first seed's proposed map is a view of the report.
     for (int k = 0; k < seeds; ++k) {
       const uint64_t seed = opt.first_seed + static_cast<uint64_t>(k);
       const std::size_t slot = s * seeds + k;
@@ -315,8 +334,8 @@ void add_trajectory_runs(const PaperOptions& opt, int seeds, PaperResults& res, 
                         res.trajectory[slot] = trajectory_run(setting, seed, res.trajectory_duration_s, work, threads,
                                                               views, opt.view_points);
                       }});
-      // The fastest setting's runs also run the base at the camera's full 30 Hz.
-      if (!fastest) continue;
+      // The base at the camera's full 30 Hz as well, its mapper at 1 Hz (quick: the fastest setting only).
+      if (opt.quick && !fastest) continue;
       jobs.push_back({fmt::format("experiment 2 (trajectory, {:.0f} s): {} seed {}, the base at 30 Hz",
                                   res.trajectory_duration_s, setting, seed),
                       100.0, [&res, &out, slot, setting, seed](const std::string& work, int threads) {
@@ -374,6 +393,23 @@ void add_mapping_time_runs(const PaperOptions& opt, int seeds, PaperResults& res
   }
 }
 
+/// Experiment 4's stress run: the proposed on the lap with a 45 s IPS outage, the first seed.
+void add_mapping_stress_run(const PaperOptions& opt, PaperResults& res, const Say& say, std::vector<Job>& jobs) {
+  res.mapping_stress.resize(1);
+  InterventionModel model = res.mapping_model;
+  model.scenario = kMappingOutageScenario;
+  const uint64_t seed = opt.first_seed;
+  jobs.push_back({fmt::format("experiment 4, stress: the proposed with a 45 s IPS outage on the lap, seed {}", seed), 40.0,
+                  [&res, &say, model, seed](const std::string& work, int threads) {
+                    std::vector<std::uint64_t> reachable;
+                    res.mapping_stress[0] = mapping_run("proposed", seed, model, work, threads, reachable, say);
+                    const MappingTimeRun& m = res.mapping_stress[0];
+                    say(fmt::format("  proposed with the IPS outage, seed {}: data {} ({:.1f} %), {} interventions", seed,
+                                    m.data_done ? fmt::format("complete at {:.1f} s", m.data_time_s) : "not complete",
+                                    100 * m.final_data_coverage, m.interventions.size()));
+                  }});
+}
+
 /// The runs' other outputs into res: the 30 Hz base into its trajectory runs, the views in
 /// report order, the mapping-time runs per seed.
 void merge(Outputs& out, PaperResults& res) {
@@ -382,6 +418,10 @@ void merge(Outputs& out, PaperResults& res) {
     res.trajectory[i].base_30hz_ate_m = out.full_rate[i].ate_m;
     res.trajectory[i].base_30hz_losses = out.full_rate[i].losses;
     res.trajectory[i].base_30hz = std::move(out.full_rate[i].base);
+    res.trajectory[i].base_30hz_map_ate_m = out.full_rate[i].map_ate_m;
+    res.trajectory[i].base_30hz_vs_own_map_m = out.full_rate[i].vs_own_map_m;
+    res.trajectory[i].base_30hz_map = std::move(out.full_rate[i].map);
+    res.trajectory[i].base_30hz_map_odometry = std::move(out.full_rate[i].map_odometry);
   }
   res.views = std::move(out.trajectory_views);
   for (viewer::MapView& v : out.density_views) res.views.push_back(std::move(v));
@@ -429,6 +469,7 @@ PaperResults run_paper_experiments(const PaperOptions& opt, const std::function<
   if (wanted("density")) add_density_runs(opt, opt.quick ? 1 : std::max(seeds, opt.density_seeds), res, out, jobs);
   if (wanted("stress")) add_stress_runs(opt, seeds, res, jobs);
   if (wanted("mapping_time")) add_mapping_time_runs(opt, opt.quick ? 1 : std::max(seeds, 5), res, out, say, jobs);
+  if (wanted("mapping_time") && !opt.quick) add_mapping_stress_run(opt, res, say, jobs);
   const std::string scratch = (fs::path(opt.work_dir) / "dataset").string();
   run_jobs(jobs, opt.threads, scratch, say);
   fs::remove_all(scratch);

@@ -24,12 +24,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-/// Odometry samples, lost or not, in time order.
-struct OdometryStatus {
-  std::vector<double> t;
-  std::vector<bool> ok;
-};
-
 OdometryStatus vo_status(const VoRun& vo) {
   OdometryStatus s;
   for (const VoStep& step : vo.steps) {
@@ -38,6 +32,8 @@ OdometryStatus vo_status(const VoRun& vo) {
   }
   return s;
 }
+
+}  // namespace
 
 OdometryStatus fused_status(const fusion::FusionRun& f, double lost_std_m) {
   OdometryStatus s;
@@ -49,14 +45,19 @@ OdometryStatus fused_status(const fusion::FusionRun& f, double lost_std_m) {
   return s;
 }
 
+namespace {
+
 /// The base's VO over a run that changes between passes: the stream after each frame is kept, and
 /// a pass resumes from the last frame before the change instead of starting again.
 class ResumableVo {
  public:
+  /// reset_when_lost: VoOptions::reset_when_lost (false: stays lost until it re-registers).
+  explicit ResumableVo(bool reset_when_lost) : reset_when_lost_(reset_when_lost) {}
   VoRun run(const RgbdSequence& seq, const Dataset& d, double changed_from_s) {
     VoOptions opt;
     opt.max_rate_hz = 1.0;
     opt.use_gyro_prior = true;
+    opt.reset_when_lost = reset_when_lost_;
     const GyroPrior gyro = camera_gyro_prior(d.calibration, d.imu, opt);
     std::size_t k = 0;
     while (k < seq.frames.size() && k < after_.size() && seq.frames[k].t < changed_from_s - 1e-9) ++k;
@@ -72,6 +73,7 @@ class ResumableVo {
   }
 
  private:
+  bool reset_when_lost_ = true;
   std::vector<VoStream> after_;  ///< The stream after frame k.
 };
 
@@ -144,12 +146,14 @@ std::vector<std::uint64_t> reachable_cells(const RgbdSequence& seq, const Datase
   return cells;
 }
 
-/// One method's mapping run. `reachable` is filled on the first pass when empty (the proposed
-/// method runs first; its first pass drives the lap without interventions).
+}  // namespace
+
+// `reachable` is filled on the first pass when empty (the proposed method runs first; its first
+// pass drives the lap without interventions).
 MappingTimeRun mapping_run(const std::string& method, uint64_t seed, const InterventionModel& model,
                            const std::string& dir, int threads, std::vector<std::uint64_t>& reachable,
                            const std::function<void(const std::string&)>& say) {
-  const bool proposed = method == "proposed";
+  const bool proposed = method == "proposed", truth = method == kTruth1Hz;
   Scenario sc = load_scenario(resolve_scenario(model.scenario));
   sc.camera.rate_hz = proposed ? 10.0 : 1.0;
   const std::vector<PathSegment> lap = sc.path;
@@ -171,7 +175,7 @@ MappingTimeRun mapping_run(const std::string& method, uint64_t seed, const Inter
   fs::create_directories(dir);
   double rendered_until = 0.0;  // Frames before this are valid for the current plan.
   const bool need_reachable = reachable.empty();
-  ResumableVo resumable;
+  ResumableVo resumable(method != kBaseStaysLost);
   std::size_t wait_index = 0;   // Plan index of the last intervention's wait.
   for (;;) {
     horizon_s = std::min(horizon_s, path_end(plan));
@@ -179,7 +183,7 @@ MappingTimeRun mapping_run(const std::string& method, uint64_t seed, const Inter
     sc.duration_s = horizon_s;
     const SimulationResult sim = simulate(sc, seed);
     write_calibration((fs::path(dir) / "calibration.yaml").string(), sim.dataset.calibration);  // Camera, depth scale.
-    write_camera_stream(sc, seed, dir, threads, {}, rendered_until);
+    write_camera_stream(sc, seed, dir, threads, {}, rendered_until, PngCompression::kStored);  // Scratch.
     const double changed_from_s = rendered_until;
     rendered_until = horizon_s;
     const RgbdSequence seq = read_rgbd_sequence(dir);
@@ -190,6 +194,11 @@ MappingTimeRun mapping_run(const std::string& method, uint64_t seed, const Inter
     if (proposed) {
       fused = fuse(sim.dataset);
       status = fused_status(fused, model.proposed_lost_std_m);
+    } else if (truth) {
+      for (const StampedPose& p : sim.dataset.groundtruth) {  // Never lost.
+        status.t.push_back(p.t);
+        status.ok.push_back(true);
+      }
     } else {
       vo = resumable.run(seq, sim.dataset, changed_from_s);
       status = vo_status(vo);
@@ -228,7 +237,11 @@ MappingTimeRun mapping_run(const std::string& method, uint64_t seed, const Inter
         break;
       }
     }
-    if (lost < status.t.size() && static_cast<int>(out.interventions.size()) < model.max_interventions) {
+    // The operator gives up after max_failed_waits interventions in a row that did not re-localise.
+    int failed_in_a_row = 0;
+    for (auto it = out.interventions.rbegin(); it != out.interventions.rend() && !it->relocalised; ++it) ++failed_in_a_row;
+    out.gave_up = model.max_failed_waits > 0 && failed_in_a_row >= model.max_failed_waits;
+    if (lost < status.t.size() && static_cast<int>(out.interventions.size()) < model.max_interventions && !out.gave_up) {
       // The pieces of the whole plan (the simulated horizon may end before it), which are the
       // start prefix's, then one per plan segment (none takes zero time).
       Scenario whole = sc;
@@ -262,7 +275,8 @@ MappingTimeRun mapping_run(const std::string& method, uint64_t seed, const Inter
     const Trajectory& gt = sim.dataset.groundtruth;
     const mapping::OdometrySource odom =
         proposed ? fused_odometry(fused, (fs::path(dir) / "fused.csv").string())
-                 : mapping::OdometrySource(started_at_truth(vo_trajectory(vo), gt), "vo");
+                 : truth ? mapping::OdometrySource(gt, "truth")
+                         : mapping::OdometrySource(started_at_truth(vo_trajectory(vo), gt), "vo");
     const mapping::MapRun map = mapping::run_mapper(seq, sim.dataset.calibration, odom, mapping::MapperOptions());
     const GroundTruth truth = scenario_ground_truth(sc, seed);
     std::vector<Eigen::Isometry3d> true_poses;
@@ -287,6 +301,12 @@ MappingTimeRun mapping_run(const std::string& method, uint64_t seed, const Inter
     out.final_data_coverage = out.data_coverage_curve.empty() ? 0.0 : out.data_coverage_curve.back().second;
     out.done = first_at(out.coverage_curve, out.mapping_time_s);
     out.data_done = first_at(out.data_coverage_curve, out.data_time_s);
+    // One lap and the interventions in it: the lap's end, moved on by each intervention that
+    // stopped the robot before it.
+    out.one_lap_end_s = lap_end_s;
+    for (const Intervention& iv : out.interventions) {
+      if (iv.t_stop_s <= out.one_lap_end_s + 1e-9) out.one_lap_end_s += iv.resume_s - iv.t_stop_s;
+    }
     out.data_time_to.clear();
     for (double share : {0.5, 0.8, 0.9}) {
       double t_share = -1.0;
@@ -299,7 +319,7 @@ MappingTimeRun mapping_run(const std::string& method, uint64_t seed, const Inter
       out.data_time_to.emplace_back(share, t_share);
     }
     // Driven on until the data is complete (or the laps run out).
-    if (out.data_done || horizon_s >= path_end(plan) - 1e-9) break;
+    if (out.data_done || out.gave_up || horizon_s >= path_end(plan) - 1e-9) break;
     horizon_s += model.extend_laps * lap_s;
     if (say) say(fmt::format("  {} seed {}: data {:.1f} % complete at {:.1f} s, driving on", method, seed,
                              100 * out.final_data_coverage, out.simulated_s));
@@ -308,14 +328,14 @@ MappingTimeRun mapping_run(const std::string& method, uint64_t seed, const Inter
   return out;
 }
 
-}  // namespace
-
 std::vector<MappingTimeRun> mapping_time_runs(uint64_t seed, const InterventionModel& model, const std::string& work,
                                               int threads, const std::function<void(const std::string&)>& progress) {
   std::vector<std::uint64_t> reachable;
   std::vector<MappingTimeRun> out;
   out.push_back(mapping_run("proposed", seed, model, work, threads, reachable, progress));
   out.push_back(mapping_run("base", seed, model, work, threads, reachable, progress));
+  out.push_back(mapping_run(kTruth1Hz, seed, model, work, threads, reachable, progress));
+  out.push_back(mapping_run(kBaseStaysLost, seed, model, work, threads, reachable, progress));
   return out;
 }
 

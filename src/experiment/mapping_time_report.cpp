@@ -40,13 +40,14 @@ std::string times(const std::vector<const MappingTimeRun*>& runs, Time time, Don
   const auto share = [&] {
     return end_lo == end_hi ? fmt::format("{:.1f} %", 100 * end_lo) : fmt::format("{:.1f}-{:.1f} %", 100 * end_lo, 100 * end_hi);
   };
-  if (t.empty()) return fmt::format("not within {} laps ({} at the end)", laps, share());
+  const std::string within = laps == 1 ? "one lap" : fmt::format("{} laps", laps);
+  if (t.empty()) return fmt::format("not within {} ({} at the end)", within, share());
   const double lo = *std::min_element(t.begin(), t.end()), hi = *std::max_element(t.begin(), t.end());
   double mean = 0;
   for (double x : t) mean += x / static_cast<double>(t.size());
   std::string s = t.size() > 1 ? fmt::format("{:.1f} s ({:.1f}-{:.1f})", mean, lo, hi) : fmt::format("{:.1f} s", mean);
   if (t.size() < runs.size()) {
-    s += fmt::format(" on {} of {} seeds; not within {} laps on the others ({} at the end)", t.size(), runs.size(), laps, share());
+    s += fmt::format(" on {} of {} seeds; not within {} on the others ({} at the end)", t.size(), runs.size(), within, share());
   }
   return s;
 }
@@ -72,6 +73,34 @@ std::string time_ratio(const std::vector<const MappingTimeRun*>& base, const std
   return base_all ? r : "over " + r;
 }
 
+/// The share a coverage curve had reached by time t (0 before its first node).
+double coverage_at(const std::vector<std::pair<double, double>>& curve, double t) {
+  double share = 0;
+  for (const auto& [tc, c] : curve) {
+    if (tc > t + 1e-9) break;
+    share = c;
+  }
+  return share;
+}
+
+/// "map 34.8 % (30.1-40.2), data 88.1 % (...)" at each run's one-lap end.
+std::string one_lap_coverage(const std::vector<const MappingTimeRun*>& runs) {
+  if (runs.empty()) return "-";
+  const auto spread = [&](auto f) {
+    double lo = 1e300, hi = 0, mean = 0;
+    for (const MappingTimeRun* m : runs) {
+      const double c = f(*m);
+      lo = std::min(lo, c);
+      hi = std::max(hi, c);
+      mean += c / static_cast<double>(runs.size());
+    }
+    return runs.size() > 1 ? fmt::format("{:.1f} % ({:.1f}-{:.1f})", 100 * mean, 100 * lo, 100 * hi)
+                           : fmt::format("{:.1f} %", 100 * mean);
+  };
+  return fmt::format("map {}, data {}", spread([](const MappingTimeRun& m) { return coverage_at(m.coverage_curve, m.one_lap_end_s); }),
+                     spread([](const MappingTimeRun& m) { return coverage_at(m.data_coverage_curve, m.one_lap_end_s); }));
+}
+
 double mean_interventions(const std::vector<const MappingTimeRun*>& runs) {
   double n = 0;
   for (const MappingTimeRun* m : runs) n += static_cast<double>(m->interventions.size()) / static_cast<double>(runs.size());
@@ -88,9 +117,10 @@ nlohmann::json mapping_time_json(const PaperResults& r) {
   j["model"] = {{"scenario", m.scenario}, {"max_laps", m.max_laps}, {"backup_m", m.backup_m},
                 {"min_wait_s", m.min_wait_s}, {"wait_step_s", m.wait_step_s}, {"max_wait_s", m.max_wait_s},
                 {"relocalised_samples", m.relocalised_samples}, {"max_interventions", m.max_interventions},
+                {"max_failed_waits", m.max_failed_waits},
                 {"proposed_lost_std_m", m.proposed_lost_std_m}, {"coverage", m.coverage}, {"cell_m", m.cell_m},
                 {"horizon_laps", m.horizon_laps}, {"extend_laps", m.extend_laps}};
-  for (const MappingTimeRun& x : r.mapping_time) {
+  const auto run_json = [](const MappingTimeRun& x) {
     nlohmann::json e = {{"method", x.method}, {"seed", x.seed}, {"map_complete", x.done},
                         {"map_time_s", x.mapping_time_s}, {"map_coverage_end", x.final_coverage},
                         {"data_complete", x.data_done}, {"data_time_s", x.data_time_s},
@@ -102,7 +132,14 @@ nlohmann::json mapping_time_json(const PaperResults& r) {
       e["interventions"].push_back({{"lost_s", iv.t_lost_s}, {"stop_s", iv.t_stop_s}, {"wait_s", iv.wait_s},
                                     {"resume_s", iv.resume_s}, {"relocalised", iv.relocalised}});
     }
-    j["runs"].push_back(e);
+    e["one_lap_end_s"] = x.one_lap_end_s;
+    e["operator_gave_up"] = x.gave_up;
+    return e;
+  };
+  for (const MappingTimeRun& x : r.mapping_time) j["runs"].push_back(run_json(x));
+  for (const MappingTimeRun& x : r.mapping_stress) {
+    j["stress_ips_outage"] = run_json(x);
+    j["stress_ips_outage"]["scenario"] = kMappingOutageScenario;
   }
   return j;
 }
@@ -135,6 +172,37 @@ std::string mapping_time_rows(const PaperResults& r) {
   }
   s += fmt::format("| operator interventions per run | {:.1f} | {:.1f} | | |\n", mean_interventions(base),
                    mean_interventions(proposed));
+  // The timing variant: one lap and the interventions made in it.
+  s += fmt::format("| one lap plus its interventions: covered at its end | {} | {} | | |\n", one_lap_coverage(base),
+                   one_lap_coverage(proposed));
+  // The base with a VO that stays lost until it re-registers (RTAB-Map's default).
+  const auto stays = runs_of(r, kBaseStaysLost);
+  if (!stays.empty()) {
+    int gave_up = 0;
+    for (const MappingTimeRun* m : stays) gave_up += m->gave_up ? 1 : 0;
+    s += fmt::format("| mapping time, data complete, the base with a VO that stays lost until it re-registers (RTAB-Map's "
+                     "Odom/ResetCountdown 0) | {} ({:.1f} interventions per run; the operator gave up on {} of {} seeds) | {} | {} | |\n",
+                     times(stays, data_t, data_done, data_end, laps), mean_interventions(stays), gave_up, stays.size(),
+                     times(proposed, data_t, data_done, data_end, laps), time_ratio(stays, proposed, data_t, data_done));
+  }
+  // The stress run: the loss criterion fires during a long IPS outage.
+  for (const MappingTimeRun& x : r.mapping_stress) {
+    int not_relocalised = 0;
+    for (const Intervention& iv : x.interventions) not_relocalised += iv.relocalised ? 0 : 1;
+    s += fmt::format("| beyond the paper: the proposed with the IPS out for 45 s of the lap (seed {}) | - | {} interventions ({} "
+                     "not re-localised within the wait), data {} | | |\n",
+                     x.seed, x.interventions.size(), not_relocalised,
+                     x.data_done ? fmt::format("complete at {:.1f} s", x.data_time_s)
+                                 : fmt::format("not complete within {} laps ({:.1f} % at the end)", laps, 100 * x.final_data_coverage));
+  }
+  // The control: the base's 1 Hz sampling with the true odometry, never lost.
+  const auto truth = runs_of(r, kTruth1Hz);
+  if (!truth.empty()) {
+    s += fmt::format("| mapping time, data complete, the base's 1 Hz camera and mapper with the true odometry (never lost) | {} | {} | "
+                     "{} (truth at 1 Hz / proposed) | |\n",
+                     times(truth, data_t, data_done, data_end, laps), times(proposed, data_t, data_done, data_end, laps),
+                     time_ratio(truth, proposed, data_t, data_done));
+  }
   return s;
 }
 
@@ -147,7 +215,8 @@ std::string mapping_time_html(const PaperResults& r) {
       "lost (the VO: a frame that does not register; the EKF: position std over {:.2f} m), the operator stops the robot at "
       "the end of its current move, backs it up {:.2f} m, waits at rest at least {:.1f} s and then in steps of {:.1f} s "
       "until the last {} odometry samples are not lost (at most {:.1f} s), drives the {:.2f} m forward again and goes "
-      "on. Each intervention is simulated: the whole run is simulated again with it in the path. Starting up is not a "
+      "on; after {} such waits in a row that did not re-localise the operator gives up and the run ends. Each "
+      "intervention is simulated: the whole run is simulated again with it in the path. Starting up is not a "
       "loss. <b>Done</b>: the map covers {:.0f} % of the reachable surface, the {:.0f} cm cells of the room's surfaces "
       "that the first lap sees from the true poses (a map at 10 Hz made with the ground truth as odometry). <b>Map "
       "complete</b> counts the map's points at the mapper's final optimised poses, each covering the cell of the true "
@@ -155,22 +224,34 @@ std::string mapping_time_html(const PaperResults& r) {
       "has been driven and taken, however wrong the poses), which is what the operator can see: the robot drives on until the "
       "data is complete or the laps run out. A run not complete is reported as such, with its coverage at the end. The paper's operator judged completeness by eye; its runs took {:.0f} s (base) and {:.1f} s (proposed).</p>\n",
       m.scenario, r.lap_s, m.max_laps, m.proposed_lost_std_m, m.backup_m, m.min_wait_s, m.wait_step_s,
-      m.relocalised_samples, m.max_wait_s, m.backup_m, 100 * m.coverage, 100 * m.cell_m, 100 * m.cell_m,
+      m.relocalised_samples, m.max_wait_s, m.backup_m, m.max_failed_waits, 100 * m.coverage, 100 * m.cell_m, 100 * m.cell_m,
       kPaperBaseMappingS, kPaperProposedMappingS);
+  h += fmt::format(
+      "<p>Beside the two methods: <b>{}</b>, the base's 1 Hz camera and mapper with the true trajectory as its odometry "
+      "(never lost, no error), shows what the base's sampling alone allows; <b>{}</b> is the base with a VO that stays lost until a frame registers with its last keyframe again (RTAB-Map's default), where ours restarts at once from the predicted pose; <b>one lap plus its interventions</b> "
+      "(results.md) is the coverage at the end of the first lap with the interventions made during it, the timing of a "
+      "single lap. The stress run (the first seed) drives the lap with the IPS out from 12 to 57 s: with wheels and IMU "
+      "alone the fused position std grows until it passes {:.2f} m, and the operator intervenes as for the base.</p>\n",
+      kTruth1Hz, kBaseStaysLost, m.proposed_lost_std_m);
   h += "<table><tr><th>seed</th><th>method</th><th>map complete</th><th>data complete</th><th>interventions</th>"
        "<th>driven</th><th>nodes</th><th>simulation passes</th></tr>\n";
-  for (const MappingTimeRun& x : r.mapping_time) {
+  std::vector<std::pair<std::string, const MappingTimeRun*>> rows;
+  for (const MappingTimeRun& x : r.mapping_time) rows.emplace_back(x.method, &x);
+  for (const MappingTimeRun& x : r.mapping_stress) rows.emplace_back("proposed, IPS out 12-57 s (stress)", &x);
+  for (const auto& [name, p] : rows) {
+    const MappingTimeRun& x = *p;
     h += fmt::format("<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{:.1f} s</td><td>{}</td><td>{}</td></tr>\n",
-                     x.seed, x.method,
+                     x.seed, name,
                      x.done ? fmt::format("{:.1f} s", x.mapping_time_s) : fmt::format("no ({:.1f} %)", 100 * x.final_coverage),
                      x.data_done ? fmt::format("{:.1f} s", x.data_time_s)
                                  : fmt::format("no ({:.1f} %)", 100 * x.final_data_coverage),
                      x.interventions.size(), x.simulated_s, x.nodes, x.passes);
   }
   h += "</table>\n";
-  for (const MappingTimeRun& x : r.mapping_time) {
+  for (const auto& [name, p] : rows) {
+    const MappingTimeRun& x = *p;
     if (x.interventions.empty() || x.seed != r.options.first_seed) continue;
-    h += fmt::format("<p>Interventions, {} seed {} (lost at / stopped at / waited / drove on at, s):", x.method, x.seed);
+    h += fmt::format("<p>Interventions, {} seed {} (lost at / stopped at / waited / drove on at, s):", name, x.seed);
     for (const Intervention& iv : x.interventions) {
       h += fmt::format(" {:.1f} / {:.1f} / {:.1f}{} / {:.1f};", iv.t_lost_s, iv.t_stop_s, iv.wait_s,
                        iv.relocalised ? "" : " (not re-localised)", iv.resume_s);
@@ -195,7 +276,10 @@ std::pair<std::string, std::string> mapping_time_plot(const PaperResults& r, con
                        100 * x.data_coverage_curve[i].second);
     }
     write_text_file((dir / fmt::format("mapping_{}.dat", x.method)).string(), d);
-    const char* colour = x.method == "base" ? "#3366cc" : "#cc3333";
+    const char* colour = x.method == "base"             ? "#3366cc"
+                         : x.method == kTruth1Hz        ? "#777777"
+                         : x.method == kBaseStaysLost ? "#66aa33"
+                                                        : "#cc3333";
     plot += fmt::format("{}'mapping_{}.dat' u 1:2 w l lw 2 lc rgb '{}' t '{}: map', '' u 1:3 w l lw 1 dt 3 lc rgb '{}' t "
                         "'{}: data (true poses)'",
                         first ? "" : ", ", x.method, colour, x.method, colour, x.method);

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "eval/stationary.hpp"
+#include "fusion/runner.hpp"
 #include "io/trajectory.hpp"
 #include "mapping/point_cloud.hpp"
 #include "sim/trajectory.hpp"
@@ -35,6 +36,9 @@ struct InterventionModel {
   double max_wait_s = 6.0;           ///< ... up to this; then the robot goes on regardless, s.
   int relocalised_samples = 2;       ///< Re-localised: the wait's last this-many odometry samples are not lost.
   int max_interventions = 40;        ///< After this many, losses are ignored (the run is flagged).
+  /// After this many interventions in a row whose wait ended without re-localising, the operator
+  /// gives up: the run ends there, not complete (0: never).
+  int max_failed_waits = 3;
   /// The fused odometry counts as lost when its position std (sqrt of the x and y variances'
   /// sum) is over this (an IPS gap alone is not a loss: wheels and IMU carry on). The VO is lost
   /// when a frame fails to register. Before the first good sample nothing counts as lost.
@@ -48,6 +52,16 @@ struct InterventionModel {
   double horizon_laps = 1.0;
   double extend_laps = 0.5;
 };
+
+/// Odometry samples, lost or not (as experiment 4's operator sees them), in time order.
+struct OdometryStatus {
+  std::vector<double> t;
+  std::vector<bool> ok;
+};
+
+/// The fused odometry's status: lost while its position std (sqrt of the x and y variances' sum)
+/// is over lost_std_m (InterventionModel::proposed_lost_std_m).
+OdometryStatus fused_status(const fusion::FusionRun& f, double lost_std_m);
 
 struct PaperOptions {
   int seeds = 5;             ///< Seeds per experiment and setting: first_seed, first_seed + 1, ...
@@ -99,10 +113,13 @@ struct TrajectoryRun {
   Trajectory base_map, proposed_map;                    ///< The mappers' optimised node poses (empty: not run).
   int base_losses = 0;       ///< Visual-odometry tracking losses.
   /// The base's visual odometry at the camera's full 30 Hz, which our VO keeps up with here: no
-  /// handicapped baseline (the fastest setting only; -1: not run). Its trajectory as scored.
+  /// handicapped baseline (-1: not run). Its trajectory as scored; its mapper at 1 Hz (the base's
+  /// map-update rate): the optimised trajectory's ATE, the paper's metric, the node poses.
   double base_30hz_ate_m = -1;
   int base_30hz_losses = 0;
   Trajectory base_30hz;
+  double base_30hz_map_ate_m = -1, base_30hz_vs_own_map_m = -1;
+  Trajectory base_30hz_map, base_30hz_map_odometry;
   /// Beyond the paper, on the same run: the proposed EKF's offline RTS smoother, and the EKF
   /// fusing the raw beacon ranges (tightly coupled) instead of the device's position fixes.
   double proposed_smoothed_ate_m = 0, proposed_ranges_ate_m = 0;
@@ -115,6 +132,8 @@ struct FullRateRun {
   double ate_m = -1;  ///< Mean ATE (-1: not run).
   int losses = 0;     ///< Visual-odometry tracking losses.
   Trajectory base;    ///< As scored.
+  double map_ate_m = -1, vs_own_map_m = -1;  ///< Its mapper at 1 Hz: optimised ATE, the paper's metric.
+  Trajectory map, map_odometry;              ///< The mapper's optimised node poses; the odometry there.
 };
 
 /// Beyond the paper: IPS trouble. The fast setting with a scripted 10 s IPS outage, and the same
@@ -154,8 +173,18 @@ struct Intervention {
   bool relocalised = true;  ///< False: the wait reached max_wait_s without re-localising.
 };
 
+/// Experiment 4's control: the base's 1 Hz camera and mapper with the true trajectory as its
+/// odometry (never lost, no error): what the base's sampling alone allows.
+inline const std::string kTruth1Hz = "truth_1hz";
+/// Experiment 4's base with a VO that stays lost until a frame registers with its last keyframe
+/// again (VoOptions::reset_when_lost false, as RTAB-Map's default Odom/ResetCountdown 0).
+inline const std::string kBaseStaysLost = "base_stays_lost";
+
+/// The mapping lap with the IPS out from 12 s to 57 s (scenarios/mapping_ips_outage.yaml).
+inline const std::string kMappingOutageScenario = "mapping_ips_outage";
+
 struct MappingTimeRun {
-  std::string method;
+  std::string method;  ///< "proposed", "base", kTruth1Hz or kBaseStaysLost.
   uint64_t seed = 0;
   std::vector<Intervention> interventions;
   /// Map complete: the map's points, at the mapper's optimised poses, reached the coverage
@@ -170,6 +199,10 @@ struct MappingTimeRun {
   double final_data_coverage = 0;
   long reachable_cells = 0;   ///< Cells seen along the first lap from the true poses.
   double simulated_s = 0;     ///< The run's length, interventions included.
+  /// The end of the first lap with the interventions made during it (the timing variant of one
+  /// lap plus interventions), s.
+  double one_lap_end_s = 0;
+  bool gave_up = false;  ///< The operator gave up (InterventionModel::max_failed_waits).
   int passes = 0;             ///< Simulations run: one, plus one per intervention or longer wait or extension.
   std::size_t nodes = 0;
   std::vector<PathSegment> plan;  ///< The path driven: the laps with the interventions in them.
@@ -191,7 +224,10 @@ struct PaperResults {
   std::vector<StressRun> stress;
   InterventionModel mapping_model;
   double lap_s = 0;                          ///< One mapping lap (seed 1's start turn included), s.
-  std::vector<MappingTimeRun> mapping_time;  ///< Per seed: proposed, then base.
+  std::vector<MappingTimeRun> mapping_time;  ///< Per seed: proposed, base, truth at 1 Hz, base staying lost.
+  /// Experiment 4's stress run: the proposed on the lap with a 45 s IPS outage
+  /// (kMappingOutageScenario), the first seed; empty with quick.
+  std::vector<MappingTimeRun> mapping_stress;
   /// 3D views for the report: the scan's base and proposed maps and the fastest setting's
   /// proposed map (first seed), each decimated to PaperOptions::view_points.
   std::vector<viewer::MapView> views;
@@ -202,9 +238,16 @@ struct PaperResults {
 PaperResults run_paper_experiments(const PaperOptions& opt, const std::function<void(const std::string&)>& progress);
 
 /// Experiment 4 for one seed: the proposed method (whose first pass also gives the reachable
-/// surface), then the base. `work` is a scratch directory, removed afterwards.
+/// surface), the base, the base's sampling with the true odometry (kTruth1Hz) and the base with a
+/// VO that stays lost (kBaseStaysLost). `work` is a scratch directory, removed afterwards.
 std::vector<MappingTimeRun> mapping_time_runs(uint64_t seed, const InterventionModel& model, const std::string& work,
                                               int threads, const std::function<void(const std::string&)>& progress);
+
+/// One method's run of experiment 4 ("proposed", "base", kTruth1Hz, kBaseStaysLost) on model.scenario. The
+/// reachable surface's cells are computed on the first pass when `reachable` is empty.
+MappingTimeRun mapping_run(const std::string& method, uint64_t seed, const InterventionModel& model, const std::string& dir,
+                           int threads, std::vector<std::uint64_t>& reachable,
+                           const std::function<void(const std::string&)>& say);
 
 /// Writes results.json, results.md and report.html (plots as PNG, embedded) into out_dir, and in
 /// out_dir/runs/ what the figures were computed from: every trajectory scored (TUM) and every

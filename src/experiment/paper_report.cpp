@@ -98,6 +98,8 @@ nlohmann::json to_json(const PaperResults& r, const std::string& command) {
     if (t.base_30hz_ate_m >= 0) {
       e["base_30hz_ate_m"] = t.base_30hz_ate_m;
       e["base_30hz_vo_losses"] = t.base_30hz_losses;
+      e["base_30hz_mapper_1hz_ate_m"] = t.base_30hz_map_ate_m;
+      e["base_30hz_against_its_own_map_m"] = t.base_30hz_vs_own_map_m;
     }
     e["proposed_smoothed_ate_m"] = t.proposed_smoothed_ate_m;
     e["proposed_ranges_ate_m"] = t.proposed_ranges_ate_m;
@@ -179,8 +181,15 @@ std::string figures_table(const PaperResults& r) {
                 [](const TrajectoryRun& t) { return t.proposed_vs_own_map_m; });
   m += ate_rows(r, ", mapper's optimised trajectory", mapped, [](const TrajectoryRun& t) { return t.base_map_ate_m; },
                 [](const TrajectoryRun& t) { return t.proposed_map_ate_m; });
-  m += ate_rows(r, ", base VO at 30 Hz", [](const TrajectoryRun& t) { return t.base_30hz_ate_m >= 0; },
-                [](const TrajectoryRun& t) { return t.base_30hz_ate_m; }, [](const TrajectoryRun& t) { return t.proposed_ate_m; });
+  const auto full_rate = [](const TrajectoryRun& t) { return t.base_30hz_ate_m >= 0; };
+  m += ate_rows(r, ", base VO at 30 Hz", full_rate, [](const TrajectoryRun& t) { return t.base_30hz_ate_m; },
+                [](const TrajectoryRun& t) { return t.proposed_ate_m; });
+  m += ate_rows(r, ", base VO at 30 Hz, its mapper at 1 Hz: the optimised trajectory (proposed: its mapper's)",
+                [&](const TrajectoryRun& t) { return full_rate(t) && mapped(t); },
+                [](const TrajectoryRun& t) { return t.base_30hz_map_ate_m; }, [](const TrajectoryRun& t) { return t.proposed_map_ate_m; });
+  m += ate_rows(r, ", base VO at 30 Hz, the paper's metric", [&](const TrajectoryRun& t) { return full_rate(t) && mapped(t); },
+                [](const TrajectoryRun& t) { return t.base_30hz_vs_own_map_m; },
+                [](const TrajectoryRun& t) { return t.proposed_vs_own_map_m; });
   // Experiment 1.
   const Paired rest = rest_std_pairs(r);
   if (rest.size() > 0) {
@@ -337,6 +346,11 @@ void write_runs(const PaperResults& r, const fs::path& out) {
                 t.proposed_map_odometry);
     }
     if (!t.base_30hz.empty()) write_tum((runs / fmt::format("{}_seed{}_base_30hz.tum", t.setting, t.seed)).string(), t.base_30hz);
+    if (!t.base_30hz_map.empty()) {
+      write_tum((runs / fmt::format("{}_seed{}_base_30hz_mapper.tum", t.setting, t.seed)).string(), t.base_30hz_map);
+      write_tum((runs / fmt::format("{}_seed{}_base_30hz_mapper_odometry.tum", t.setting, t.seed)).string(),
+                t.base_30hz_map_odometry);
+    }
   }
   for (const DensityRun& d : r.density) {
     mapping::write_ply((runs / fmt::format("scan_seed{}_base.ply", d.seed)).string(), d.base_cloud);
@@ -410,14 +424,15 @@ void write_paper_report(const PaperResults& r, const std::string& out_dir, const
                          ? fmt::format("{:.1f} / {:.1f} mm", 1e3 * t.base_vs_own_map_m, 1e3 * t.proposed_vs_own_map_m)
                          : "-",
                      t.base_losses,
-                     t.base_30hz_ate_m >= 0 ? fmt::format("{:.1f} mm ({} losses)", 1e3 * t.base_30hz_ate_m, t.base_30hz_losses)
+                     t.base_30hz_ate_m >= 0 ? fmt::format("{:.1f} mm ({} losses), its 1 Hz mapper {:.1f} mm", 1e3 * t.base_30hz_ate_m,
+                                                          t.base_30hz_losses, 1e3 * t.base_30hz_map_ate_m)
                                             : "-",
                      t.base_map_ate_m >= 0 ? fmt::format("{:.1f} mm", 1e3 * t.base_map_ate_m) : "-",
                      t.proposed_map_ate_m >= 0 ? fmt::format("{:.1f} mm", 1e3 * t.proposed_map_ate_m) : "-");
   }
   h += "</table><p>Every run also runs the mapper for both methods (the camera at 10 Hz; only the frames that "
-       "become map nodes, and the 1 Hz ones the base's VO reads, are rendered), and on the fastest setting the base's visual odometry also runs at the camera's full 30 Hz (every frame "
-       "rendered), which our VO keeps up with on this machine, so that the 1 Hz base is not mistaken for the best visual odometry can do.</p>\n"
+       "become map nodes, and the 1 Hz ones the base's VO reads, are rendered), and the base's visual odometry also runs at the camera's full 30 Hz (every frame "
+       "rendered) with its mapper at 1 Hz, which our VO keeps up with on this machine, so that the 1 Hz base is not mistaken for the best visual odometry can do.</p>\n"
        "<h2>Experiment 3: map density, the 2 s scan at 0.2 rad/s</h2>\n<table><tr><th>seed</th><th>method</th><th>nodes"
        "</th><th>points (decimated, 1 cm voxel)</th><th>covered 1 cm cells</th><th>distance to the truth, mean / p95"
        "</th></tr>\n";

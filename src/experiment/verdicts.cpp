@@ -75,6 +75,27 @@ std::string fastest_note(const PaperResults& r) {
   return out;
 }
 
+/// " Against the base's VO at 30 Hz the proposed is better on 4 of 4 settings, by 2.1-6.5x (...)."
+std::string full_rate_note(const PaperResults& r) {
+  int better = 0, n = 0;
+  double lo = 1e300, hi = 0;
+  for (const std::string& s : trajectory_settings(r)) {
+    const Paired f = paired(
+        r.trajectory, [&](const TrajectoryRun& t) { return t.setting == s && t.base_30hz_ate_m >= 0; },
+        [](const TrajectoryRun& t) { return t.base_30hz_ate_m; }, [](const TrajectoryRun& t) { return t.proposed_ate_m; });
+    if (f.size() == 0) continue;
+    const Interval i = ratio_of(f);
+    ++n;
+    better += above(i, 1.0) ? 1 : 0;
+    lo = std::min(lo, i.estimate);
+    hi = std::max(hi, i.estimate);
+  }
+  if (n == 0) return "";
+  return fmt::format(" Against the base's visual odometry at the camera's 30 Hz, the proposed is better at the 95 % level on "
+                     "{} of {} settings, by {:.1f}-{:.1f}x (ratio of means).",
+                     better, n, lo, hi);
+}
+
 Verdict trajectory(const PaperResults& r) {
   Verdict v;
   v.experiment = "2, trajectory error (Fig. 3)";
@@ -111,6 +132,7 @@ Verdict trajectory(const PaperResults& r) {
     v.outcome = Outcome::kNot;
     v.why = fmt::format("on {} of {} settings the proposed is not better at the 95 % level.", n - better, n);
   }
+  v.why += full_rate_note(r);
   return v;
 }
 
@@ -161,9 +183,40 @@ Verdict density(const PaperResults& r) {
   return v;
 }
 
+/// What the control says: " With the true odometry at the base's 1 Hz the data is complete in
+/// 61.2 s on every seed: the odometry's losses, not the 1 Hz sampling, keep the base from completing."
+std::string truth_note(const std::vector<const MappingTimeRun*>& truth) {
+  if (truth.empty()) return "";
+  double t = 0;
+  int done = 0;
+  for (const MappingTimeRun* m : truth) {
+    if (!m->data_done) continue;
+    ++done;
+    t += m->data_time_s;
+  }
+  const int n = static_cast<int>(truth.size());
+  if (done == 0) {
+    return fmt::format(" With the true odometry at the base's 1 Hz the data is not complete on any of {} seeds either: "
+                       "the 1 Hz sampling alone keeps the base from completing.",
+                       n);
+  }
+  if (done < n) {
+    return fmt::format(" With the true odometry at the base's 1 Hz the data is complete on only {} of {} seeds (in {:.1f} s): "
+                       "the 1 Hz sampling and the odometry's losses both count.",
+                       done, n, t / done);
+  }
+  return fmt::format(" With the true odometry at the base's 1 Hz the data is complete in {:.1f} s on every seed: the "
+                     "odometry's losses, not the 1 Hz sampling, keep the base from completing.",
+                     t / done);
+}
+
 Verdict mapping_time(const PaperResults& r) {
-  std::vector<const MappingTimeRun*> base, proposed;
-  for (const MappingTimeRun& m : r.mapping_time) (m.method == "base" ? base : proposed).push_back(&m);
+  std::vector<const MappingTimeRun*> base, proposed, truth;
+  for (const MappingTimeRun& m : r.mapping_time) {
+    if (m.method == "base") base.push_back(&m);
+    if (m.method == kTruth1Hz) truth.push_back(&m);
+    if (m.method == "proposed") proposed.push_back(&m);
+  }
   Paired p;  // Base (its driven time when never complete: a lower bound) over proposed, by seed.
   int base_done = 0, proposed_done = 0;
   for (const MappingTimeRun* b : base) {
@@ -209,8 +262,8 @@ Verdict mapping_time(const PaperResults& r) {
   if (above(i, 1.0)) {
     v.outcome = Outcome::kPartly;
     v.why = fmt::format("the proposed is the faster, but its factor cannot be measured: the base loses its odometry so often "
-                        "that it does not complete the map within {} laps, where the paper's base took {:.0f} s.",
-                        r.mapping_model.max_laps, kPaperBaseMappingS);
+                        "that it does not complete the map within {} laps, where the paper's base took {:.0f} s.{}",
+                        r.mapping_model.max_laps, kPaperBaseMappingS, truth_note(truth));
   } else {
     v.outcome = Outcome::kNot;
     v.why = "even counting the base's time driven, the proposed is not the faster at the 95 % level.";

@@ -18,7 +18,8 @@
 namespace fusionmap::experiment {
 
 inline void expect_mapping_time_runs(const std::vector<MappingTimeRun>& runs, const InterventionModel& model) {
-  ASSERT_EQ(runs.size(), 2u);
+  // Proposed, base, the base's sampling with the true odometry, the base with a VO that stays lost.
+  ASSERT_EQ(runs.size(), 4u);
   for (const MappingTimeRun& r : runs) {
     std::printf("%s: map %s at %.1f s (%.1f %%), data %s at %.1f s (%.1f %%), %zu interventions, %d passes, %ld cells, "
                 "%zu nodes, %.1f s simulated\n",
@@ -32,7 +33,22 @@ inline void expect_mapping_time_runs(const std::vector<MappingTimeRun>& runs, co
   }
   const MappingTimeRun& proposed = runs[0];
   const MappingTimeRun& base = runs[1];
+  const MappingTimeRun& truth = runs[2];
   ASSERT_EQ(proposed.method, "proposed");
+  ASSERT_EQ(truth.method, kTruth1Hz);
+  ASSERT_EQ(runs[3].method, kBaseStaysLost);
+  EXPECT_EQ(runs[3].reachable_cells, proposed.reachable_cells);
+  // The true odometry is never lost; with the base's 1 Hz it is scored on the same surface.
+  EXPECT_TRUE(truth.interventions.empty());
+  EXPECT_EQ(truth.reachable_cells, proposed.reachable_cells);
+  EXPECT_GT(truth.final_data_coverage, 0.5);
+  // One lap plus its interventions: the base's first lap ends later by each intervention in it.
+  double in_first_lap = 0;
+  for (const Intervention& iv : base.interventions) {
+    if (iv.t_stop_s <= proposed.one_lap_end_s + in_first_lap + 1e-9) in_first_lap += iv.resume_s - iv.t_stop_s;
+  }
+  EXPECT_NEAR(base.one_lap_end_s, proposed.one_lap_end_s + in_first_lap, 1e-9);
+  EXPECT_NEAR(truth.one_lap_end_s, proposed.one_lap_end_s, 1e-9);
   // Both are scored against the same reachable surface: thousands of 5 cm cells.
   EXPECT_GT(proposed.reachable_cells, 10000);
   EXPECT_EQ(base.reachable_cells, proposed.reachable_cells);

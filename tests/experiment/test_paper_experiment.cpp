@@ -68,6 +68,10 @@ void expect_figures_recomputed(const std::string& out, const nlohmann::json& j) 
     }
     if (t.contains("base_30hz_ate_m")) {
       EXPECT_NEAR(mean_ate(stem + "_gt.tum", stem + "_base_30hz.tum"), t["base_30hz_ate_m"].get<double>(), 1e-7) << stem;
+      EXPECT_NEAR(mean_ate(stem + "_gt.tum", stem + "_base_30hz_mapper.tum"), t["base_30hz_mapper_1hz_ate_m"].get<double>(),
+                  1e-7) << stem;
+      EXPECT_NEAR(mean_ate(stem + "_base_30hz_mapper.tum", stem + "_base_30hz_mapper_odometry.tum"),
+                  t["base_30hz_against_its_own_map_m"].get<double>(), 1e-7) << stem;
     }
   }
   const Scene scene(load_scenario(resolve_scenario("scan")).world);
@@ -168,9 +172,12 @@ TEST(PaperExperiment, QuickRunWritesEveryFigureAndTheReport) {
     EXPECT_GT(t.base_ate_m, 0);
     EXPECT_GT(t.proposed_ate_m, 0);
     EXPECT_GT(t.proposed_map_ate_m, 0);  // The mapper ran on the first (only) seed,
-    // and the base at 30 Hz on the fastest setting only.
+    // and the base at 30 Hz on the fastest setting only (quick; the full run: on every setting),
+    // with its mapper at 1 Hz.
     EXPECT_EQ(t.base_30hz_ate_m > 0, t.setting == "paper_v030_w078") << t.setting;
     EXPECT_EQ(t.base_30hz.empty(), t.setting != "paper_v030_w078") << t.setting;
+    EXPECT_EQ(t.base_30hz_map_ate_m > 0, t.setting == "paper_v030_w078") << t.setting;
+    EXPECT_EQ(t.base_30hz_vs_own_map_m >= 0, t.setting == "paper_v030_w078") << t.setting;
     EXPECT_FALSE(t.gt.empty());
   }
   // Measured (seed 1, 20 s): 167.4 against 18.3 mm at v 0.3 w 0.78 (9.1x).
@@ -185,7 +192,7 @@ TEST(PaperExperiment, QuickRunWritesEveryFigureAndTheReport) {
   EXPECT_EQ(j["experiment_2_trajectory"]["runs"].size(), 4u);
   int full_rate_runs = 0;
   for (const nlohmann::json& t : j["experiment_2_trajectory"]["runs"]) full_rate_runs += t.contains("base_30hz_ate_m");
-  EXPECT_EQ(full_rate_runs, 1) << "the base at 30 Hz runs on every seed of the fastest setting";
+  EXPECT_EQ(full_rate_runs, 1) << "quick: the base at 30 Hz runs on the fastest setting";
   EXPECT_EQ(j["command"], "fusionmap experiment paper --quick --out OUT");
   EXPECT_TRUE(j["software"].contains("version"));
   expect_figures_recomputed(out.str(), j);
@@ -233,9 +240,10 @@ TEST(PaperExperiment, QuickRunWritesEveryFigureAndTheReport) {
   for (std::size_t p = 0; (p = html.find("data:image/png;base64,", p)) != std::string::npos; ++p) ++images;
   EXPECT_EQ(images, 6);  // At rest x and y, the fastest trajectories, ATE bars, density, mapping time.
   // Experiment 4: one seed, both methods, in the JSON with the model's parameters.
-  ASSERT_EQ(r.mapping_time.size(), 2u);
+  ASSERT_EQ(r.mapping_time.size(), 4u);
+  EXPECT_TRUE(r.mapping_stress.empty());  // Not with quick.
   const nlohmann::json& m4 = j["experiment_4_mapping_time"];
-  EXPECT_EQ(m4["runs"].size(), 2u);
+  EXPECT_EQ(m4["runs"].size(), 4u);
   EXPECT_EQ(m4["model"]["coverage"], 0.95);
   EXPECT_EQ(m4["paper_s"]["base"], 158.0);
   for (const MappingTimeRun& m : r.mapping_time) {
@@ -247,6 +255,9 @@ TEST(PaperExperiment, QuickRunWritesEveryFigureAndTheReport) {
     expect_mapping_time_runs(r.mapping_time, opt.mapping_model);
   }
   EXPECT_NE(md.find("mapping time, map complete"), std::string::npos) << md;
+  EXPECT_NE(md.find("one lap plus its interventions"), std::string::npos) << md;
+  EXPECT_NE(md.find("with the true odometry (never lost)"), std::string::npos) << md;
+  EXPECT_NE(md.find("stays lost until it re-registers"), std::string::npos) << md;
   EXPECT_NE(html.find("The intervention model"), std::string::npos);
   // The 3D views: the scan's two maps and the fastest setting's proposed map, three.js inlined.
   ASSERT_EQ(r.views.size(), 3u);
