@@ -31,7 +31,7 @@ Runner add_experiment(CLI::App& app) {
   app.add_option("--threads", o->threads, "Runs at once (0: every core); the results do not depend on it")
       ->capture_default_str();
   app.add_option("--only", o->only,
-                 "Run only these groups of runs (rest, trajectory, density, stress, mapping_time), to time or check a part: "
+                 "Run only these groups of runs (rest, trajectory, density, stress, mapping_time, mapping_stress), to time or check a part: "
                  "their progress is logged, no report is written");
   app.add_option("--out", o->out, "Output directory: report.html, results.json, results.md, plots/, runs/ (the trajectories and clouds scored)")->required();
   return [o]() {

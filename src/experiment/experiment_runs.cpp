@@ -459,8 +459,9 @@ PaperResults run_paper_experiments(const PaperOptions& opt, const std::function<
   std::vector<Job> jobs;
   Outputs out;
   for (const std::string& g : opt.only) {
-    if (!std::set<std::string>{"rest", "trajectory", "density", "stress", "mapping_time"}.count(g)) {
-      throw Error(fmt::format("paper experiment: no group of runs named '{}' (rest, trajectory, density, stress, mapping_time)", g));
+    if (!std::set<std::string>{"rest", "trajectory", "density", "stress", "mapping_time", "mapping_stress"}.count(g)) {
+      throw Error(fmt::format(
+          "paper experiment: no group of runs named '{}' (rest, trajectory, density, stress, mapping_time, mapping_stress)", g));
     }
   }
   const auto wanted = [&](const char* g) { return opt.only.empty() || opt.only.count(g) > 0; };
@@ -469,7 +470,7 @@ PaperResults run_paper_experiments(const PaperOptions& opt, const std::function<
   if (wanted("density")) add_density_runs(opt, opt.quick ? 1 : std::max(seeds, opt.density_seeds), res, out, jobs);
   if (wanted("stress")) add_stress_runs(opt, seeds, res, jobs);
   if (wanted("mapping_time")) add_mapping_time_runs(opt, opt.quick ? 1 : std::max(seeds, 5), res, out, say, jobs);
-  if (wanted("mapping_time") && !opt.quick) add_mapping_stress_run(opt, res, say, jobs);
+  if (wanted("mapping_stress") && !opt.quick) add_mapping_stress_run(opt, res, say, jobs);
   const std::string scratch = (fs::path(opt.work_dir) / "dataset").string();
   run_jobs(jobs, opt.threads, scratch, say);
   fs::remove_all(scratch);

@@ -146,6 +146,25 @@ std::vector<std::uint64_t> reachable_cells(const RgbdSequence& seq, const Datase
   return cells;
 }
 
+/// The camera stream of a pass whose plan is unchanged before `valid_until_s`: all its frames
+/// rendered (`every_frame`: the 1 Hz VO reads each), or only those a method loads, on demand
+/// (the 10 Hz stream, of which the mappers read their nodes' frames). Files from earlier passes
+/// after valid_until_s are stale and removed. Either way each frame is the full render's.
+RgbdSequence camera_pass(const Scenario& sc, uint64_t seed, const std::string& dir, int threads, double valid_until_s,
+                         bool every_frame) {
+  if (every_frame) {
+    write_camera_stream(sc, seed, dir, threads, {}, valid_until_s, PngCompression::kStored);  // Scratch.
+    return read_rgbd_sequence(dir);
+  }
+  auto stream = std::make_shared<const CameraStream>(sc, seed, dir, false, PngCompression::kStored);
+  for (const auto& sub : {"rgb", "depth"}) {
+    for (const fs::directory_entry& e : fs::directory_iterator(fs::path(dir) / sub)) {
+      if (std::stod(e.path().stem().string()) >= valid_until_s - 1e-9) fs::remove(e.path());
+    }
+  }
+  return on_demand_sequence(stream, dir);
+}
+
 }  // namespace
 
 // `reachable` is filled on the first pass when empty (the proposed method runs first; its first
@@ -183,10 +202,9 @@ MappingTimeRun mapping_run(const std::string& method, uint64_t seed, const Inter
     sc.duration_s = horizon_s;
     const SimulationResult sim = simulate(sc, seed);
     write_calibration((fs::path(dir) / "calibration.yaml").string(), sim.dataset.calibration);  // Camera, depth scale.
-    write_camera_stream(sc, seed, dir, threads, {}, rendered_until, PngCompression::kStored);  // Scratch.
+    const RgbdSequence seq = camera_pass(sc, seed, dir, threads, rendered_until, !proposed);
     const double changed_from_s = rendered_until;
     rendered_until = horizon_s;
-    const RgbdSequence seq = read_rgbd_sequence(dir);
     ++out.passes;
     VoRun vo;
     fusion::FusionRun fused;

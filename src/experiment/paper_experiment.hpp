@@ -73,7 +73,8 @@ struct PaperOptions {
   std::string work_dir;      ///< Where the datasets are rendered (each removed after its run).
   std::size_t view_points = 200000;  ///< Points per 3D view in the report (16 bytes each, base64).
   InterventionModel mapping_model;   ///< Experiment 4 (5 seeds at least, as the paper's 5 runs; 1 with quick).
-  /// Run only these groups of runs ("rest", "trajectory", "density", "stress", "mapping_time"),
+  /// Run only these groups of runs ("rest", "trajectory", "density", "stress", "mapping_time",
+  /// "mapping_stress"),
   /// e.g. to check a part on its own; empty: all. write_paper_report needs all of them.
   std::set<std::string> only;
 };
