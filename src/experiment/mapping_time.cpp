@@ -147,8 +147,8 @@ std::vector<std::uint64_t> reachable_cells(const RgbdSequence& seq, const Datase
 }
 
 /// The camera stream of a pass whose plan is unchanged before `valid_until_s`: all its frames
-/// rendered (`every_frame`: the 1 Hz VO reads each), or only those a method loads, on demand
-/// (the 10 Hz stream, of which the mappers read their nodes' frames). Files from earlier passes
+/// rendered (`every_frame`: the VO reads each), or only those a method loads, on demand (the
+/// mappers read their nodes' frames). Files from earlier passes
 /// after valid_until_s are stale and removed. Either way each frame is the full render's.
 RgbdSequence camera_pass(const Scenario& sc, uint64_t seed, const std::string& dir, int threads, double valid_until_s,
                          bool every_frame) {
@@ -172,7 +172,7 @@ RgbdSequence camera_pass(const Scenario& sc, uint64_t seed, const std::string& d
 MappingTimeRun mapping_run(const std::string& method, uint64_t seed, const InterventionModel& model,
                            const std::string& dir, int threads, std::vector<std::uint64_t>& reachable,
                            const std::function<void(const std::string&)>& say) {
-  const bool proposed = method == "proposed", truth = method == kTruth1Hz;
+  const bool proposed = method == "proposed", truth_odometry = method == kTruth1Hz;
   Scenario sc = load_scenario(resolve_scenario(model.scenario));
   sc.camera.rate_hz = proposed ? 10.0 : 1.0;
   const std::vector<PathSegment> lap = sc.path;
@@ -202,7 +202,8 @@ MappingTimeRun mapping_run(const std::string& method, uint64_t seed, const Inter
     sc.duration_s = horizon_s;
     const SimulationResult sim = simulate(sc, seed);
     write_calibration((fs::path(dir) / "calibration.yaml").string(), sim.dataset.calibration);  // Camera, depth scale.
-    const RgbdSequence seq = camera_pass(sc, seed, dir, threads, rendered_until, !proposed);
+    // Only the VO reads every frame; the mappers read their nodes'.
+    const RgbdSequence seq = camera_pass(sc, seed, dir, threads, rendered_until, !proposed && !truth_odometry);
     const double changed_from_s = rendered_until;
     rendered_until = horizon_s;
     ++out.passes;
@@ -212,7 +213,7 @@ MappingTimeRun mapping_run(const std::string& method, uint64_t seed, const Inter
     if (proposed) {
       fused = fuse(sim.dataset);
       status = fused_status(fused, model.proposed_lost_std_m);
-    } else if (truth) {
+    } else if (truth_odometry) {
       for (const StampedPose& p : sim.dataset.groundtruth) {  // Never lost.
         status.t.push_back(p.t);
         status.ok.push_back(true);
@@ -293,7 +294,7 @@ MappingTimeRun mapping_run(const std::string& method, uint64_t seed, const Inter
     const Trajectory& gt = sim.dataset.groundtruth;
     const mapping::OdometrySource odom =
         proposed ? fused_odometry(fused, (fs::path(dir) / "fused.csv").string())
-                 : truth ? mapping::OdometrySource(gt, "truth")
+                 : truth_odometry ? mapping::OdometrySource(gt, "truth")
                          : mapping::OdometrySource(started_at_truth(vo_trajectory(vo), gt), "vo");
     const mapping::MapRun map = mapping::run_mapper(seq, sim.dataset.calibration, odom, mapping::MapperOptions());
     const GroundTruth truth = scenario_ground_truth(sc, seed);

@@ -56,6 +56,12 @@ Paired ate_pairs(const PaperResults& r, const std::string& setting) {
       [](const TrajectoryRun& t) { return t.base_ate_m; }, [](const TrajectoryRun& t) { return t.proposed_ate_m; });
 }
 
+Paired full_rate_ate_pairs(const PaperResults& r, const std::string& setting) {
+  return paired(
+      r.trajectory, [&](const TrajectoryRun& t) { return t.setting == setting && t.base_30hz_ate_m >= 0; },
+      [](const TrajectoryRun& t) { return t.base_30hz_ate_m; }, [](const TrajectoryRun& t) { return t.proposed_ate_m; });
+}
+
 bool above(const Interval& i, double x) { return i.has_interval() ? i.lo > x : i.estimate > x; }
 bool below(const Interval& i, double x) { return i.has_interval() ? i.hi < x : i.estimate < x; }
 

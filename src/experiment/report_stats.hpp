@@ -45,6 +45,8 @@ Paired rest_jump_pairs(const PaperResults& r, const std::string& method = "base"
 std::vector<std::string> trajectory_settings(const PaperResults& r);
 /// Experiment 2 on one setting: base (num) against proposed (den) ATE.
 Paired ate_pairs(const PaperResults& r, const std::string& setting);
+/// The same with the base's VO at 30 Hz (the runs that have it).
+Paired full_rate_ate_pairs(const PaperResults& r, const std::string& setting);
 
 /// "above": the interval lies above x (without an interval: the estimate does); "below" likewise.
 bool above(const Interval& i, double x);

@@ -64,9 +64,7 @@ std::string fastest_note(const PaperResults& r) {
   const std::vector<std::string> s = trajectory_settings(r);
   if (s.empty()) return "";
   const Paired p = ate_pairs(r, s.back());
-  const Paired f = paired(
-      r.trajectory, [&](const TrajectoryRun& t) { return t.setting == s.back() && t.base_30hz_ate_m >= 0; },
-      [](const TrajectoryRun& t) { return t.base_30hz_ate_m; }, [](const TrajectoryRun& t) { return t.proposed_ate_m; });
+  const Paired f = full_rate_ate_pairs(r, s.back());
   const double b = mean_of(p.num).estimate, q = mean_of(p.den).estimate;
   std::string out = fmt::format("; on the fastest setting the base is {:.0f} mm against {:.0f} mm (the paper: about {:.0f} "
                                 "against {:.0f} mm)",
@@ -80,9 +78,7 @@ std::string full_rate_note(const PaperResults& r) {
   int better = 0, n = 0;
   double lo = 1e300, hi = 0;
   for (const std::string& s : trajectory_settings(r)) {
-    const Paired f = paired(
-        r.trajectory, [&](const TrajectoryRun& t) { return t.setting == s && t.base_30hz_ate_m >= 0; },
-        [](const TrajectoryRun& t) { return t.base_30hz_ate_m; }, [](const TrajectoryRun& t) { return t.proposed_ate_m; });
+    const Paired f = full_rate_ate_pairs(r, s);
     if (f.size() == 0) continue;
     const Interval i = ratio_of(f);
     ++n;
