@@ -88,6 +88,7 @@ add_library(fusionmap_fusion STATIC
   fusion/process_noise.cpp
   fusion/range_mixture.cpp
   fusion/runner.cpp
+  fusion/planar_stream.cpp
   fusion/sensor_set.cpp
   fusion/simd_dispatch.cpp
   fusion/simd_kernels.cpp

@@ -96,14 +96,22 @@ IpsLocation locate_from_fixes(const std::vector<Measurement>& ms, std::size_t fr
   constexpr std::size_t kFixes = 5;
   constexpr double kSpan = 1.0;
   std::vector<const Measurement*> fixes;
+  bool closed = false;
   for (std::size_t i = from; i < ms.size(); ++i) {
     const Measurement& m = ms[i];
     if (m.sensor != ips || m.kind != MeasKind::kIpsPosition) continue;
-    if (!fixes.empty() && m.t > fixes.front()->t + kSpan) break;
+    if (!fixes.empty() && m.t > fixes.front()->t + kSpan) {
+      closed = true;
+      break;
+    }
     fixes.push_back(&m);
-    if (fixes.size() == kFixes) break;
+    if (fixes.size() == kFixes) {
+      closed = true;
+      break;
+    }
   }
   IpsLocation loc;
+  loc.complete = closed;
   if (fixes.empty()) return loc;
   std::vector<double> xs, ys;
   for (const Measurement* f : fixes) {
@@ -137,7 +145,10 @@ IpsLocation locate_from_ranges(const std::vector<Measurement>& ms, std::size_t f
     }
     const double span = m.t - t_first;
     const bool enough = distinct.size() >= 3 && static_cast<int>(anchors.size()) >= opt.min_ranges;
-    if (span > opt.max_window_s || (span > opt.window_s && enough)) break;
+    if (span > opt.max_window_s || (span > opt.window_s && enough)) {
+      loc.complete = true;
+      break;
+    }
     anchors.push_back(m.anchor);
     ranges.push_back(m.z[0]);
     distinct.insert({m.anchor.x(), m.anchor.y(), m.anchor.z()});

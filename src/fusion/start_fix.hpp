@@ -30,6 +30,9 @@ struct IpsLocation {
   double t = 0.0;            ///< Time the location refers to: the last measurement used, s.
   double variance_m2 = 0.0;  ///< Variance of each coordinate, m^2.
   std::string how;           ///< One line for the log: what it was computed from.
+  /// The data closed the window (enough fixes, or one past its span): more measurements after
+  /// these would not change the location. False when the measurements ended inside it.
+  bool complete = false;
 };
 
 /// The median of the first valid fixes (sensor `ips`, kind kIpsPosition) from ms[from] on.
