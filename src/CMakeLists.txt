@@ -89,6 +89,7 @@ add_library(fusionmap_fusion STATIC
   fusion/range_mixture.cpp
   fusion/runner.cpp
   fusion/planar_stream.cpp
+  fusion/planar_inputs.cpp
   fusion/sensor_set.cpp
   fusion/simd_dispatch.cpp
   fusion/simd_kernels.cpp

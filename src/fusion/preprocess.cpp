@@ -28,19 +28,13 @@ Measurement make(double t, double t_arrival, int sensor, uint64_t seq, MeasKind 
 
 void add_ips(const Dataset& d, const FusionConfig& cfg, const Mounts& mounts, PreprocessReport& rep,
              std::vector<Measurement>& out) {
-  const double var = cfg.ips.noise_m * cfg.ips.noise_m;
   uint64_t seq = 0;
   for (const IpsFix& f : d.ips) {
     if (!f.valid()) {
       ++rep.ips_invalid;
       continue;
     }
-    const double delay = (cfg.ips.delay_from_data ? f.time_since_emission_s : cfg.ips.delay_s) + cfg.ips.host_delay_s;
-    Measurement m = make(f.t - delay, f.t, kSensorIps, seq++, MeasKind::kIpsPosition, 2);
-    m.z << f.p_hedge_in_map.x(), f.p_hedge_in_map.y();
-    m.R.diagonal().setConstant(var);
-    m.lever = mounts.p_hedge_in_base;
-    out.push_back(m);
+    out.push_back(ips_fix_measurement(f, cfg, mounts, seq++));
   }
 }
 
@@ -72,16 +66,8 @@ void add_ranges(const Dataset& d, const FusionConfig& cfg, const Mounts& mounts,
 }
 
 void add_ips_heading(const Dataset& d, const FusionConfig& cfg, const Mounts& mounts, std::vector<Measurement>& out) {
-  const double var = cfg.ips_heading.noise_rad * cfg.ips_heading.noise_rad;
   uint64_t seq = 0;
-  for (const IpsHeading& h : d.ips_heading) {
-    const double delay = (cfg.ips.delay_from_data ? h.time_since_emission_s : cfg.ips.delay_s) + cfg.ips.host_delay_s;
-    Measurement m = make(h.t - delay, h.t, kSensorIpsHeading, seq++, MeasKind::kDirect, 1);
-    m.z << wrap_angle(h.yaw_rad - mounts.paired_axis_yaw_in_base_rad);
-    m.R(0, 0) = var;
-    m.index[0] = PlanarState::kYaw;
-    out.push_back(m);
-  }
+  for (const IpsHeading& h : d.ips_heading) out.push_back(ips_heading_measurement(h, cfg, mounts, seq++));
 }
 
 void add_wheels(const Dataset& d, const FusionConfig& cfg, PreprocessReport& rep, std::vector<Measurement>& out) {
@@ -126,7 +112,8 @@ void add_wheels(const Dataset& d, const FusionConfig& cfg, PreprocessReport& rep
   }
 }
 
-/// One wheel measurement of the masked components of (vx, vy, vyaw) with covariance C.
+}  // namespace
+
 void push_wheel_twist(const FusionConfig& cfg, double t, uint64_t seq, const Eigen::Vector3d& v, const Eigen::Matrix3d& C,
                       std::vector<Measurement>& out) {
   const int vars[3] = {kRlVx, kRlVy, kRlVyaw};
@@ -142,6 +129,8 @@ void push_wheel_twist(const FusionConfig& cfg, double t, uint64_t seq, const Eig
   }
   out.push_back(m);
 }
+
+namespace {
 
 /// Left and right wheel speeds: vx = (l + r) / 2, vyaw = (r - l) / b, with their variances
 /// propagated (and the correlation when the two differ); vy = 0 with the configured noise.
@@ -170,11 +159,10 @@ void add_wheel_speeds(const Dataset& d, const FusionConfig& cfg, std::vector<Mea
 
 void add_body_twist(const Dataset& d, const FusionConfig& cfg, std::vector<Measurement>& out) {
   uint64_t seq = 0;
-  for (const TwistSample& s : d.body_twist) {
-    const Eigen::Matrix3d C = Eigen::Vector3d(s.vx_var, s.vy_var, s.vyaw_var).asDiagonal();
-    push_wheel_twist(cfg, s.t, seq++, Eigen::Vector3d(s.vx, s.vy, s.vyaw), C, out);
-  }
+  for (const TwistSample& s : d.body_twist) push_body_twist(s, cfg, seq++, out);
 }
+
+}  // namespace
 
 /// Mean gyro and accel (base_link) over the initial rest: from the first IMU sample until the wheels
 /// first turn, at most `calibrate_at_rest_s` and at least kMinRest seconds.
@@ -238,6 +226,8 @@ void calibrate_imu(const Dataset& d, const std::vector<ImuSample>& imu, const Fu
   rep.imu_calibration_note = fmt::format("from {} gyro and {} accel samples in the first {:.2f} s at rest", ng, na, window);
 }
 
+namespace {
+
 /// The gyro's yaw rates in base_link, from `imu` in time order, whether or not the gyro is fused
 /// (they are the same device's): the accelerometer's lever-arm term needs their slope.
 std::vector<YawRateSample> base_yaw_rates(const std::vector<ImuSample>& imu, const Eigen::Matrix3d& R_base_imu) {
@@ -261,35 +251,14 @@ void add_imu(const Dataset& d, const FusionConfig& cfg, const Mounts& mounts, Pr
   const Eigen::Matrix3d R_base_imu = mounts.T_base_imu.linear();
   const std::vector<ImuSample> imu = imu_in_time_order(d.imu);
   calibrate_imu(d, imu, cfg, R_base_imu, rep);
-  const bool gyro = cfg.imu.config[kRlVyaw];
-  const bool accel = cfg.imu.config[kRlAx];
-  const double gvar = cfg.imu.gyro_noise_radps * cfg.imu.gyro_noise_radps;
-  const double avar = cfg.imu.accel_noise_mps2 * cfg.imu.accel_noise_mps2;
   uint64_t gseq = 0, aseq = 0;
-  const bool lever_term = accel && cfg.imu.angular_acceleration_window_s > 0.0;
+  const bool lever_term = cfg.imu.config[kRlAx] && cfg.imu.angular_acceleration_window_s > 0.0;
   const std::vector<YawRateSample> yaw_rates = lever_term ? base_yaw_rates(imu, R_base_imu) : std::vector<YawRateSample>{};
-  const Eigen::Vector3d r = mounts.T_base_imu.translation();
   for (const ImuSample& s : imu) {
-    if (s.kind == ImuKind::kGyro && gyro) {
-      const Eigen::Vector3d w = R_base_imu * s.v - rep.gyro_bias_base;
-      Measurement m = make(s.t, s.t, kSensorGyro, gseq++, MeasKind::kGyroZ, 1);
-      m.z << w.z();
-      m.R(0, 0) = gvar;
-      out.push_back(m);
-    } else if (s.kind == ImuKind::kAccel && accel) {
-      Eigen::Vector3d f = R_base_imu * s.v - rep.accel_bias_base;
-      // Planar robot on a level floor: gravity lies along base_link z only, so x and y are the
-      // linear acceleration whether or not it is removed.
-      if (cfg.imu.remove_gravitational_acceleration) f.z() -= kGravity;
-      // Take off the yaw acceleration's lever-arm term alpha x r, which the model does not predict.
-      const double alpha = yaw_acceleration(yaw_rates, s.t, cfg.imu.angular_acceleration_window_s);
-      f.x() += alpha * r.y();
-      f.y() -= alpha * r.x();
-      Measurement m = make(s.t, s.t, kSensorAccel, aseq++, MeasKind::kAccelXY, 2);
-      m.z << f.x(), f.y();
-      m.R.diagonal().setConstant(avar);
-      m.lever = mounts.T_base_imu.translation();
-      out.push_back(m);
+    uint64_t& seq = s.kind == ImuKind::kGyro ? gseq : aseq;
+    if (std::optional<Measurement> m = imu_measurement(s, cfg, mounts, rep, yaw_rates, seq)) {
+      out.push_back(std::move(*m));
+      ++seq;
     }
   }
 }
@@ -349,6 +318,72 @@ void add_visual_odometry(const Dataset& d, const FusionConfig& cfg, PreprocessRe
 
 }  // namespace
 
+Measurement ips_fix_measurement(const IpsFix& f, const FusionConfig& cfg, const Mounts& mounts, uint64_t seq) {
+  const double var = cfg.ips.noise_m * cfg.ips.noise_m;
+  const double delay = (cfg.ips.delay_from_data ? f.time_since_emission_s : cfg.ips.delay_s) + cfg.ips.host_delay_s;
+  Measurement m = make(f.t - delay, f.t, kSensorIps, seq, MeasKind::kIpsPosition, 2);
+  m.z << f.p_hedge_in_map.x(), f.p_hedge_in_map.y();
+  m.R.diagonal().setConstant(var);
+  m.lever = mounts.p_hedge_in_base;
+  m.loss = cfg.ips.robust_loss;
+  m.loss_scale = cfg.ips.robust_scale;
+  return m;
+}
+
+Measurement ips_heading_measurement(const IpsHeading& h, const FusionConfig& cfg, const Mounts& mounts, uint64_t seq) {
+  const double var = cfg.ips_heading.noise_rad * cfg.ips_heading.noise_rad;
+  const double delay = (cfg.ips.delay_from_data ? h.time_since_emission_s : cfg.ips.delay_s) + cfg.ips.host_delay_s;
+  Measurement m = make(h.t - delay, h.t, kSensorIpsHeading, seq, MeasKind::kDirect, 1);
+  m.z << wrap_angle(h.yaw_rad - mounts.paired_axis_yaw_in_base_rad);
+  m.R(0, 0) = var;
+  m.index[0] = PlanarState::kYaw;
+  m.loss = cfg.ips_heading.robust_loss;
+  m.loss_scale = cfg.ips_heading.robust_scale;
+  return m;
+}
+
+void push_body_twist(const TwistSample& s, const FusionConfig& cfg, uint64_t seq, std::vector<Measurement>& out) {
+  const Eigen::Matrix3d C = Eigen::Vector3d(s.vx_var, s.vy_var, s.vyaw_var).asDiagonal();
+  const std::size_t n = out.size();
+  push_wheel_twist(cfg, s.t, seq, Eigen::Vector3d(s.vx, s.vy, s.vyaw), C, out);
+  for (std::size_t i = n; i < out.size(); ++i) {
+    out[i].loss = cfg.wheels.robust_loss;
+    out[i].loss_scale = cfg.wheels.robust_scale;
+  }
+}
+
+std::optional<Measurement> imu_measurement(const ImuSample& s, const FusionConfig& cfg, const Mounts& mounts,
+                                           const PreprocessReport& rep, const std::vector<YawRateSample>& yaw_rates,
+                                           uint64_t seq) {
+  const Eigen::Matrix3d R_base_imu = mounts.T_base_imu.linear();
+  if (s.kind == ImuKind::kGyro && cfg.imu.config[kRlVyaw]) {
+    const Eigen::Vector3d w = R_base_imu * s.v - rep.gyro_bias_base;
+    Measurement m = make(s.t, s.t, kSensorGyro, seq, MeasKind::kGyroZ, 1);
+    m.z << w.z();
+    m.R(0, 0) = cfg.imu.gyro_noise_radps * cfg.imu.gyro_noise_radps;
+    m.loss = cfg.imu.robust_loss;
+    m.loss_scale = cfg.imu.robust_scale;
+    return m;
+  }
+  if (s.kind != ImuKind::kAccel || !cfg.imu.config[kRlAx]) return std::nullopt;
+  Eigen::Vector3d f = R_base_imu * s.v - rep.accel_bias_base;
+  // Planar robot on a level floor: gravity lies along base_link z only, so x and y are the
+  // linear acceleration whether or not it is removed.
+  if (cfg.imu.remove_gravitational_acceleration) f.z() -= kGravity;
+  // Take off the yaw acceleration's lever-arm term alpha x r, which the model does not predict.
+  const Eigen::Vector3d r = mounts.T_base_imu.translation();
+  const double alpha = yaw_acceleration(yaw_rates, s.t, cfg.imu.angular_acceleration_window_s);
+  f.x() += alpha * r.y();
+  f.y() -= alpha * r.x();
+  Measurement m = make(s.t, s.t, kSensorAccel, seq, MeasKind::kAccelXY, 2);
+  m.z << f.x(), f.y();
+  m.R.diagonal().setConstant(cfg.imu.accel_noise_mps2 * cfg.imu.accel_noise_mps2);
+  m.lever = r;
+  m.loss = cfg.imu.robust_loss;
+  m.loss_scale = cfg.imu.robust_scale;
+  return m;
+}
+
 Mounts resolve_mounts(const FusionConfig& cfg, const Calibration& c, std::vector<std::string>* notes) {
   Mounts m;
   m.p_hedge_in_base = cfg.ips.T_base_sensor ? Eigen::Vector3d(cfg.ips.T_base_sensor->translation()) : c.p_hedge_in_base;
@@ -383,6 +418,32 @@ void set_robust_losses(const FusionConfig& cfg, std::vector<Measurement>& out) {
   }
 }
 }  // namespace
+
+std::vector<TwistSample> wheel_twists(const Dataset& d, const FusionConfig& cfg) {
+  std::vector<Measurement> ms;
+  PreprocessReport rep;
+  if (cfg.wheels.input == "speeds") add_wheel_speeds(d, cfg, ms);
+  else if (cfg.wheels.input == "twist") add_body_twist(d, cfg, ms);
+  else add_wheels(d, cfg, rep, ms);
+  std::vector<TwistSample> out;
+  out.reserve(ms.size());
+  for (const Measurement& m : ms) {
+    TwistSample s;
+    s.t = m.t;
+    s.vx_var = cfg.wheels.vx_noise_mps * cfg.wheels.vx_noise_mps;
+    s.vy_var = cfg.wheels.vy_noise_mps * cfg.wheels.vy_noise_mps;
+    s.vyaw_var = cfg.wheels.vyaw_noise_radps * cfg.wheels.vyaw_noise_radps;
+    for (int i = 0; i < static_cast<int>(m.z.size()); ++i) {
+      const int k = m.index[i];
+      const double v = m.z[i], var = m.R(i, i);
+      if (k == PlanarState::kVx) s.vx = v, s.vx_var = var;
+      if (k == PlanarState::kVy) s.vy = v, s.vy_var = var;
+      if (k == PlanarState::kVyaw) s.vyaw = v, s.vyaw_var = var;
+    }
+    out.push_back(s);
+  }
+  return out;
+}
 
 std::vector<Measurement> make_measurements(const Dataset& d, const FusionConfig& cfg, PreprocessReport& report) {
   const Mounts mounts = resolve_mounts(cfg, d.calibration, &report.mounts);

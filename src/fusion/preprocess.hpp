@@ -12,11 +12,13 @@
 //  - visual odometry (optional): base_link poses, fused as absolute x, y, yaw or, differentially,
 //    as the body twist between consecutive poses, stamped at their midpoint.
 // Each skipped or repaired sample is counted in PreprocessReport.
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "fusion/config.hpp"
 #include "fusion/measurement.hpp"
+#include "fusion/yaw_acceleration.hpp"
 #include "io/dataset.hpp"
 
 namespace fusionmap::fusion {
@@ -48,6 +50,36 @@ struct Mounts {
   double paired_axis_yaw_in_base_rad = 0.0;
 };
 Mounts resolve_mounts(const FusionConfig& cfg, const Calibration& c, std::vector<std::string>* notes = nullptr);
+
+// One sample at a time: make_measurements is built of these, and so is the live front end
+// (fusion/planar_inputs.hpp), so both read a sample the same way. Each sets the sensor's robust loss.
+
+/// A valid fix: stamped at receipt less the latency (the time since emission when
+/// ips.delay_from_data, else ips.delay_s) and ips.host_delay_s.
+Measurement ips_fix_measurement(const IpsFix& f, const FusionConfig& cfg, const Mounts& mounts, uint64_t seq);
+/// A paired-beacon heading: yaw = heading - the axis's yaw on the robot, stamped as a fix.
+Measurement ips_heading_measurement(const IpsHeading& h, const FusionConfig& cfg, const Mounts& mounts, uint64_t seq);
+/// The masked components (wheels.config) of (vx, vy, vyaw) with covariance C, at t.
+void push_wheel_twist(const FusionConfig& cfg, double t, uint64_t seq, const Eigen::Vector3d& v, const Eigen::Matrix3d& C,
+                      std::vector<Measurement>& out);
+/// A body twist (wheels.input: twist) with its variances.
+void push_body_twist(const TwistSample& s, const FusionConfig& cfg, uint64_t seq, std::vector<Measurement>& out);
+/// A gyro or accelerometer sample into base_link, the biases in `rep` removed, and for the
+/// accelerometer the yaw acceleration's lever-arm term from `yaw_rates` (the gyro's base_link yaw
+/// rates up to at least s.t). Nothing when the imu config does not fuse that part.
+std::optional<Measurement> imu_measurement(const ImuSample& s, const FusionConfig& cfg, const Mounts& mounts,
+                                           const PreprocessReport& rep, const std::vector<YawRateSample>& yaw_rates,
+                                           uint64_t seq);
+/// The gyro and accel biases (base_link) from the initial rest: the mean from the first IMU sample
+/// until the wheels (d's ticks, speeds or twist) first move, at most imu.calibrate_at_rest_s and
+/// at least 0.25 s. `imu`: the IMU samples in time order. Sets rep's biases and note.
+void calibrate_imu(const Dataset& d, const std::vector<ImuSample>& imu, const FusionConfig& cfg,
+                   const Eigen::Matrix3d& R_base_imu, PreprocessReport& rep);
+
+/// The dataset's wheel measurements (any wheels.input) as body-twist samples: their stamps, values
+/// and variances, vy = 0 and its variance where the config does not measure it. What a live
+/// front end must receive (as nav_msgs/Odometry) to fuse the wheels as make_measurements does.
+std::vector<TwistSample> wheel_twists(const Dataset& d, const FusionConfig& cfg);
 
 /// All measurements of a dataset, sorted by arrival time (ties by processing order).
 std::vector<Measurement> make_measurements(const Dataset& d, const FusionConfig& cfg, PreprocessReport& report);
