@@ -83,6 +83,8 @@ add_library(fusionmap_fusion STATIC
   fusion/ips_calibration.cpp
   fusion/health.cpp
   fusion/live_fusion.cpp
+  fusion/live_rl.cpp
+  fusion/live_planar.cpp
   fusion/motion_model.cpp
   fusion/preprocess.cpp
   fusion/process_noise.cpp

@@ -43,7 +43,7 @@ fusionmap_test(test_fusion_accuracy fusion/test_accuracy.cpp fusion/test_health.
 fusionmap_test(test_fusion_consistency fusion/test_consistency.cpp fusion/test_smoother.cpp)
 fusionmap_test(test_fusion_bag fusion/test_rl_bag.cpp fusion/test_bag_extrinsics.cpp fusion/test_bag_sources.cpp
                fusion/test_bag_stream.cpp fusion/test_rl_params.cpp fusion/test_rl_migration.cpp fusion/test_rep105.cpp
-               fusion/test_sensor_bag.cpp fusion/test_live_fusion.cpp)
+               fusion/test_sensor_bag.cpp fusion/test_live_fusion.cpp fusion/test_live_planar.cpp)
 fusionmap_test(test_vo COST 100 vo/test_vo_real.cpp vo/test_vo_sim.cpp)
 target_link_libraries(test_vo PRIVATE fusionmap_vo)
 fusionmap_test(test_mapping COST 50 mapping/test_mapping_parts.cpp mapping/test_mapping_runs.cpp mapping/test_pose_graph.cpp mapping/test_mapping_loop.cpp mapping/test_mapping_db.cpp mapping/test_mapping_scan.cpp mapping/test_rtabmap_params.cpp)

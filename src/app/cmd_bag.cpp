@@ -9,6 +9,8 @@
 
 #include "app/commands.hpp"
 #include "core/error.hpp"
+#include "fusion/config.hpp"
+#include "fusion/preprocess.hpp"
 #include "io/dataset_bag.hpp"
 #include "io/sensor_bag.hpp"
 #include "io/rosbag.hpp"
@@ -80,7 +82,7 @@ Runner add_dataset_to_bag(CLI::App& app) {
 
 Runner add_sensors_to_bag(CLI::App& app) {
   struct Opts {
-    std::string dataset, out;
+    std::string dataset, out, fusion_config;
     SensorBagOptions opt;
   };
   auto o = std::make_shared<Opts>();
@@ -91,7 +93,27 @@ Runner add_sensors_to_bag(CLI::App& app) {
   app.add_option("--odom-topic", o->opt.odom_topic, "Wheel odometry's topic")->capture_default_str();
   app.add_option("--imu-topic", o->opt.imu_topic, "IMU's topic")->capture_default_str();
   app.add_option("--ips-topic", o->opt.ips_topic, "IPS fixes' topic")->capture_default_str();
+  app.add_option("--fusion-config", o->fusion_config,
+                 "Write the wheels as this `fuse` config's own wheel measurements (de-jittered, stamped at each "
+                 "interval's middle, its noise as covariance) and the IMU as separate gyro and accelerometer topics: "
+                 "what fusionmap_node's planar engine needs to reproduce `fuse` on the dataset");
+  app.add_option("--gyro-topic", o->opt.gyro_topic, "Gyro's topic (with --fusion-config)")->capture_default_str();
+  app.add_option("--accel-topic", o->opt.accel_topic, "Accelerometer's topic (with --fusion-config)")->capture_default_str();
   return [o]() {
+    if (!o->fusion_config.empty()) {
+      fusion::FusionConfig cfg = fusion::load_fusion_config(o->fusion_config);
+      cfg.finalize();
+      DatasetReadOptions ro;
+      ro.groundtruth = false;
+      ro.ranges = false;
+      ro.imu = false;
+      ro.ips = false;
+      ro.wheel_input = cfg.wheels.input == "speeds" ? WheelInput::kSpeeds
+                       : cfg.wheels.input == "twist" ? WheelInput::kTwist
+                                                     : WheelInput::kTicks;
+      o->opt.wheel_twist = fusion::wheel_twists(read_dataset(o->dataset, ro), cfg);
+      o->opt.imu_separate = true;
+    }
     const SensorBagResult r = write_sensor_bag(o->dataset, o->out, o->opt);
     spdlog::info("wrote {}: {} odometry, {} imu and {} hedge_pos_a messages ({:.1f} MB, {} compression)", o->out,
                  r.odometry, r.imu, r.ips, r.bytes / 1e6, o->opt.write.compression);

@@ -1,8 +1,10 @@
 #pragma once
 // The fusion engine for a live front end, behind a header of plain C++17 types: ROS 1's generated
 // message headers do not build as C++20, so fusionmap_node (src/ros/) compiles as C++17 and sees
-// only this. It reads robot_localization-named parameters (fusion/rl_params.hpp) and runs
-// BagFusionStream: the same decoders, engine and results as `fusionmap fuse-bag`.
+// only this. By default it reads robot_localization-named parameters (fusion/rl_params.hpp) and
+// runs BagFusionStream: the same decoders, engine and results as `fusionmap fuse-bag`. With
+// `engine: planar` it runs the planar pipeline of `fusionmap fuse` on the same YAML
+// (fusion/live_planar.hpp).
 #include <yaml-cpp/yaml.h>
 
 #include <array>
@@ -37,7 +39,7 @@ class LiveFusion {
   LiveFusion(const LiveFusion&) = delete;
   LiveFusion& operator=(const LiveFusion&) = delete;
 
-  const std::vector<Source>& sources() const { return sources_; }
+  const std::vector<Source>& sources() const;
   /// Keys given with a value fusionmap does not honour as robot_localization does, and the
   /// robot_localization defaults taken: one line each, for the log.
   const std::vector<std::string>& warnings() const;
@@ -98,10 +100,12 @@ class LiveFusion {
   /// Lines for the log: counts, mountings, per-source statistics, the final position.
   std::vector<std::string> report() const;
 
+  /// What runs behind it (fusion/live_backend.hpp): robot_localization's 3D model, or with
+  /// `engine: planar` the planar pipeline of `fusionmap fuse` (fusion/live_planar.hpp).
+  struct Backend;
+
  private:
-  struct Impl;
-  std::unique_ptr<Impl> impl_;
-  std::vector<Source> sources_;
+  std::unique_ptr<Backend> impl_;
 };
 
 }  // namespace fusionmap::fusion

@@ -16,7 +16,7 @@ namespace fusionmap {
 namespace {
 
 /// The bag's connection ids.
-enum SensorConnection : uint32_t { kOdomConn = 1, kImuConn = 2, kIpsConn = 3, kTfStaticConn = 4 };
+enum SensorConnection : uint32_t { kOdomConn = 1, kImuConn = 2, kIpsConn = 3, kTfStaticConn = 4, kGyroConn = 5, kAccelConn = 6 };
 
 struct Record {
   double t;
@@ -51,6 +51,54 @@ void add_odometry(const Dataset& d, const SensorBagOptions& opt, std::vector<Rec
     o.angular = Eigen::Vector3d(0, 0, dyaw / dt);
     o.twist_covariance.diagonal() << opt.wheel_speed_var, opt.wheel_speed_var, 1e6, 1e6, 1e6, opt.wheel_yaw_rate_var;
     out.push_back({b.t, kOdomConn, ros::encode(o)});
+    ++n;
+  }
+}
+
+/// The given body twists, the pose dead-reckoned from them (midpoint heading).
+void add_twist_odometry(const std::vector<TwistSample>& twists, const SensorBagOptions& opt, std::vector<Record>& out,
+                        long& n) {
+  double x = 0, y = 0, yaw = 0, t_prev = twists.empty() ? 0.0 : twists.front().t;
+  for (const TwistSample& s : twists) {
+    const double dt = std::max(s.t - t_prev, 0.0);
+    t_prev = s.t;
+    const double dyaw = s.vyaw * dt;
+    x += (s.vx * std::cos(yaw + 0.5 * dyaw) - s.vy * std::sin(yaw + 0.5 * dyaw)) * dt;
+    y += (s.vx * std::sin(yaw + 0.5 * dyaw) + s.vy * std::cos(yaw + 0.5 * dyaw)) * dt;
+    yaw += dyaw;
+    ros::Odometry o;
+    o.header.stamp = s.t;
+    o.header.frame_id = opt.odom_frame;
+    o.child_frame_id = opt.base_frame;
+    o.position = Eigen::Vector3d(x, y, 0);
+    o.orientation = Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()));
+    o.pose_covariance.diagonal() << 1e-2, 1e-2, 1e6, 1e6, 1e6, 1e-1;
+    o.linear = Eigen::Vector3d(s.vx, s.vy, 0);
+    o.angular = Eigen::Vector3d(0, 0, s.vyaw);
+    o.twist_covariance.diagonal() << s.vx_var, s.vy_var, 1e6, 1e6, 1e6, s.vyaw_var;
+    out.push_back({s.t, kOdomConn, ros::encode(o)});
+    ++n;
+  }
+}
+
+/// Each gyro and accelerometer sample as its own message (realsense2_camera without unite).
+void add_imu_separate(const Dataset& d, const SensorBagOptions& opt, std::vector<Record>& out, long& n) {
+  for (const ImuSample& s : d.imu) {
+    ros::Imu m;
+    m.header.stamp = s.t;
+    m.header.frame_id = opt.imu_frame;
+    m.orientation_covariance(0, 0) = -1.0;
+    const bool gyro = s.kind == ImuKind::kGyro;
+    if (gyro) {
+      m.angular_velocity = s.v;
+      m.angular_velocity_covariance = Eigen::Matrix3d::Identity() * opt.gyro_var;
+      m.linear_acceleration_covariance(0, 0) = -1.0;
+    } else {
+      m.linear_acceleration = s.v;
+      m.linear_acceleration_covariance = Eigen::Matrix3d::Identity() * opt.accel_var;
+      m.angular_velocity_covariance(0, 0) = -1.0;
+    }
+    out.push_back({s.t, gyro ? kGyroConn : kAccelConn, ros::encode(m)});
     ++n;
   }
 }
@@ -116,15 +164,28 @@ SensorBagResult write_sensor_bag(const std::string& dataset_dir, const std::stri
   const Dataset d = read_dataset(dataset_dir, ro);
   SensorBagResult res;
   std::vector<Record> records;
-  add_odometry(d, opt, records, res.odometry);
-  add_imu(d, opt, records, res.imu);
+  if (opt.wheel_twist) {
+    add_twist_odometry(*opt.wheel_twist, opt, records, res.odometry);
+  } else {
+    add_odometry(d, opt, records, res.odometry);
+  }
+  if (opt.imu_separate) {
+    add_imu_separate(d, opt, records, res.imu);
+  } else {
+    add_imu(d, opt, records, res.imu);
+  }
   add_ips(d, records, res.ips);
   if (records.empty()) throw Error(fmt::format("{}: no sensor data to write", dataset_dir));
   std::stable_sort(records.begin(), records.end(), [](const Record& a, const Record& b) { return a.t < b.t; });
 
   BagWriter w(bag_path, opt.write);
   w.add_connection({kOdomConn, opt.odom_topic, "nav_msgs/Odometry", "cd5e73d190d741a2f92e81eda573aca7", ""});
-  w.add_connection({kImuConn, opt.imu_topic, "sensor_msgs/Imu", "6a62c6daae103f4ff57a132d6f95cec2", ""});
+  if (opt.imu_separate) {
+    w.add_connection({kGyroConn, opt.gyro_topic, "sensor_msgs/Imu", "6a62c6daae103f4ff57a132d6f95cec2", ""});
+    w.add_connection({kAccelConn, opt.accel_topic, "sensor_msgs/Imu", "6a62c6daae103f4ff57a132d6f95cec2", ""});
+  } else {
+    w.add_connection({kImuConn, opt.imu_topic, "sensor_msgs/Imu", "6a62c6daae103f4ff57a132d6f95cec2", ""});
+  }
   w.add_connection({kIpsConn, opt.ips_topic, "marvelmind_nav/hedge_pos_a", "674512ab330b329e8180ed5adabac64b",
                     ros::hedge_pos_definition(false)});
   w.add_connection({kTfStaticConn, "/tf_static", "tf2_msgs/TFMessage", "94810edda583a504dfda3829e70d7eec", ""});

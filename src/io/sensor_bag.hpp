@@ -10,7 +10,11 @@
 //     no header), the device timestamp in timestamp_ms.
 // Message definitions are not stored (the readers here accept that); the md5sums are ROS's.
 #include <cstdint>
+#include <optional>
 #include <string>
+#include <vector>
+
+#include "io/dataset.hpp"
 
 #include "io/rosbag_writer.hpp"
 
@@ -28,6 +32,15 @@ struct SensorBagOptions {
   double gyro_var = 1e-5;          ///< Imu angular velocity variance, (rad/s)^2.
   double accel_var = 4e-4;         ///< Imu linear acceleration variance, (m/s^2)^2.
   BagWriteOptions write;           ///< Compression, chunk size, index.
+  /// The wheels as these body twists (base_link, with their variances) instead of the twist
+  /// between encoder readings: e.g. fusion::wheel_twists, the planar pipeline's own wheel
+  /// measurements, each stamped at its time. The pose is dead-reckoned from them.
+  std::optional<std::vector<TwistSample>> wheel_twist;
+  /// The IMU as realsense2_camera publishes it without unite_imu_method: the gyro and the
+  /// accelerometer each on its topic at its own stamps, the absent part's covariance[0] = -1.
+  bool imu_separate = false;
+  std::string gyro_topic = "/camera/gyro/sample";    ///< With imu_separate.
+  std::string accel_topic = "/camera/accel/sample";  ///< With imu_separate.
 };
 
 struct SensorBagResult {
