@@ -93,6 +93,14 @@ if(FUSIONMAP_ROS)
                    $<TARGET_FILE:check_node_output> $<TARGET_FILE:fusionmap> $<TARGET_FILE:decoy_hedgehog>
                    ${FUSIONMAP_SOURCE_DIR}/config/fusionmap_node_paper.yaml ${CMAKE_CURRENT_BINARY_DIR}/ros_node_two_nodes)
   set_tests_properties(RosNode.TwoNodesAsRobotLocalizationsSetup PROPERTIES TIMEOUT 300 COST 100)
+  add_executable(check_planar_output ros/check_planar_output.cpp)
+  target_link_libraries(check_planar_output PRIVATE fusionmap_fusion)
+  add_test(NAME RosNode.PlanarEngineLiveIsFuseSorted
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ros/node_planar.sh $<TARGET_FILE:fusionmap_node>
+                   $<TARGET_FILE:check_planar_output> $<TARGET_FILE:fusionmap>
+                   ${FUSIONMAP_SOURCE_DIR}/config/fusionmap_node_planar.yaml ${FUSIONMAP_SOURCE_DIR}/config/paper_robot.yaml
+                   ${CMAKE_CURRENT_BINARY_DIR}/ros_node_planar)
+  set_tests_properties(RosNode.PlanarEngineLiveIsFuseSorted PROPERTIES TIMEOUT 300 COST 100)
 endif()
 if(FUSIONMAP_ROS)
   add_test(NAME LaunchFiles.ParseAndConfigureTheNode

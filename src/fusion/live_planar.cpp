@@ -164,6 +164,8 @@ class PlanarBackend final : public LiveFusion::Backend {
   std::deque<FusedSample> global_out_, local_out_;
   double released_to_ = -std::numeric_limits<double>::infinity();
   double last_clock_ = -1e300;
+  double late_by_ = 0.0;
+  std::string late_sensor_;
   long late_ = 0, messages_ = 0, variance_repairs_ = 0, other_address_ = 0, published_ = 0;
   bool hedge_checked_ = false;
   std::unique_ptr<SourceHealthMonitor> health_;
@@ -260,7 +262,13 @@ void PlanarBackend::push(int source, const std::vector<uint8_t>& data, const std
     case PlanarSource::kIps: ips(data, type, definition, t_receipt); break;
   }
   for (Measurement& m : scratch_) {
-    if (m.t <= released_to_) ++late_;
+    if (m.t <= released_to_) {
+      ++late_;
+      if (released_to_ - m.t >= late_by_) {
+        late_by_ = released_to_ - m.t;
+        late_sensor_ = kPlanarSensorNames[m.sensor];
+      }
+    }
     pending_.push_back(std::move(m));
   }
 }
@@ -340,7 +348,9 @@ void PlanarBackend::ips(const std::vector<uint8_t>& data, const std::string& typ
 }
 
 void PlanarBackend::release(double horizon) {
-  horizon = std::min(horizon, inputs_->held_from());
+  // What the inputs still hold may come out at its stamp: only what is strictly earlier is due.
+  const double held = inputs_->held_from();
+  if (held <= horizon) horizon = std::nextafter(held, -std::numeric_limits<double>::infinity());
   auto due = [&](std::vector<Measurement>& from) {
     auto keep = std::partition(from.begin(), from.end(), [&](const Measurement& m) { return m.t > horizon; });
     std::vector<Measurement> out(std::make_move_iterator(keep), std::make_move_iterator(from.end()));
@@ -449,10 +459,12 @@ void PlanarBackend::set_pose(const std::string& frame, double t, const std::arra
 
 std::vector<std::string> PlanarBackend::take_notices() {
   if (late_ > 0) {
-    notices_.push_back(fmt::format("{} measurements came more than output_lag ({:.3f} s) after their time: fused, "
-                                   "but after the outputs they belong before",
-                                   late_, p_.output_lag_s));
+    notices_.push_back(fmt::format("{} measurements came after the outputs they belong before had been sampled "
+                                   "(output_lag {:.3f} s; the latest a {} measurement, {:.3f} s behind): fused, but not "
+                                   "in those outputs",
+                                   late_, p_.output_lag_s, late_sensor_, late_by_));
     late_ = 0;
+    late_by_ = 0;
   }
   std::vector<std::string> out;
   out.swap(notices_);

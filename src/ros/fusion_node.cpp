@@ -149,10 +149,14 @@ void FusionNode::publish(const ::ros::TimerEvent&) {
   // After the clock went back, estimates waiting for their odom -> base_link are of the old
   // timeline: they would never be covered, and would hold up every later one.
   if (fusion_.check_clock(now)) pending_map_.clear();
+  // Every output due: one for robot_localization's engine; the planar engine's final grid outputs
+  // (several after its start, which waits for the IPS's start window).
   fusion::LiveFusion::Output out;
-  const bool any = fusion_.output(now, out);
+  for (int k = 0; k < 1000 && fusion_.output(now, out); ++k) publish(out);
   for (const std::string& line : fusion_.take_notices()) ROS_WARN("fusionmap_node: %s", line.c_str());
-  if (!any) return;
+}
+
+void FusionNode::publish(const fusion::LiveFusion::Output& out) {
   const auto& e = out.odom_base;
   const std::array<double, 7> T_world_base{e.x[kX], e.x[kY], e.x[kZ], e.q_xyzw[0], e.q_xyzw[1], e.q_xyzw[2], e.q_xyzw[3]};
   odometry_.publish(odometry_message(e, fusion_.world_frame(), fusion_.base_link_frame()));

@@ -36,6 +36,7 @@ class FusionNode {
   void on_message(int source, const Event& ev);
   void on_tf_static(const Event& ev);
   void publish(const ::ros::TimerEvent&);
+  void publish(const fusion::LiveFusion::Output& out);
   /// Each source's rate and outcomes, and the estimates' state, on /diagnostics at 1 Hz.
   void publish_diagnostics(const ::ros::TimerEvent&);
   void on_set_pose(const geometry_msgs::PoseWithCovarianceStamped::ConstPtr& m);
