@@ -86,6 +86,7 @@ if(FUSIONMAP_ROS)
   add_test(NAME RosNode.Rep105FramesFromTheRobotsBag
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ros/node_rep105.sh $<TARGET_FILE:fusionmap_node>
                    $<TARGET_FILE:check_node_output> $<TARGET_FILE:fusionmap> $<TARGET_FILE:decoy_hedgehog>
+                   $<TARGET_FILE:set_pose_client>
                    ${FUSIONMAP_SOURCE_DIR}/config/fusionmap_node_paper.yaml ${CMAKE_CURRENT_BINARY_DIR}/ros_node_rep105)
   set_tests_properties(RosNode.Rep105FramesFromTheRobotsBag PROPERTIES TIMEOUT 300 COST 100)
   add_test(NAME RosNode.TwoNodesAsRobotLocalizationsSetup
@@ -93,6 +94,12 @@ if(FUSIONMAP_ROS)
                    $<TARGET_FILE:check_node_output> $<TARGET_FILE:fusionmap> $<TARGET_FILE:decoy_hedgehog>
                    ${FUSIONMAP_SOURCE_DIR}/config/fusionmap_node_paper.yaml ${CMAKE_CURRENT_BINARY_DIR}/ros_node_two_nodes)
   set_tests_properties(RosNode.TwoNodesAsRobotLocalizationsSetup PROPERTIES TIMEOUT 300 COST 100)
+  find_package(roscpp REQUIRED)
+  add_executable(set_pose_client ros/set_pose_client.cpp)
+  target_include_directories(set_pose_client SYSTEM PRIVATE ${roscpp_INCLUDE_DIRS})
+  target_include_directories(set_pose_client PRIVATE ${FUSIONMAP_SOURCE_DIR}/src)
+  target_link_libraries(set_pose_client PRIVATE ${roscpp_LIBRARIES})
+  set_target_properties(set_pose_client PROPERTIES CXX_STANDARD 17)
   add_executable(check_planar_output ros/check_planar_output.cpp)
   target_link_libraries(check_planar_output PRIVATE fusionmap_fusion)
   add_test(NAME RosNode.PlanarEngineLiveIsFuseSorted

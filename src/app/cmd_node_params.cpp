@@ -8,6 +8,7 @@
 
 #include "app/commands.hpp"
 #include "fusion/bag_measurements.hpp"
+#include "fusion/live_fusion.hpp"
 #include "fusion/rl_params.hpp"
 
 namespace fusionmap::app {
@@ -35,6 +36,18 @@ Runner add_node_params(CLI::App& app) {
   app.add_option("file", o->file, "Parameter file: the node's keys, or a dump of several nodes with --node")->required();
   app.add_option("--node", o->node, "The node whose parameters to take from a dump (e.g. /fusionmap_node)");
   return [o]() {
+    const YAML::Node file = YAML::LoadFile(o->file);
+    if (file.IsMap() && file["engine"] && file["engine"].IsScalar() && file["engine"].as<std::string>() == "planar") {
+      // The planar engine: its own keys, the fusion YAML and calibration.yaml they name.
+      const fusion::LiveFusion live(file, o->file, o->node.empty() ? "/fusionmap_node" : o->node);
+      spdlog::info("{}: the planar filter of `fusionmap fuse` at {} Hz, publishing {} -> {}{}{}", o->file, live.frequency(),
+                   live.odom_frame(), live.base_link_frame(), live.has_map() ? " and " + live.map_frame() + " -> " + live.odom_frame() : "",
+                   live.publish_tf() ? " (on /tf)" : "");
+      for (const auto& s : live.sources()) spdlog::info("  {:<28} {}; queue {}", s.topic, s.types, s.queue_size);
+      for (const auto& line : live.defaults()) spdlog::info("  {}", line);
+      for (const auto& line : live.warnings()) spdlog::warn("  {}", line);
+      return 0;
+    }
     const fusion::RlParams p = fusion::read_rl_params_file(o->file, o->node);
     const fusion::BagFusionConfig& c = p.fusion;
     spdlog::info("{}: the 3D filter{} at {} Hz, publishing {} -> {}{}; history {} s", o->file,

@@ -4,6 +4,8 @@
 
 #include <Eigen/Geometry>
 
+#include "core/error.hpp"
+
 namespace fusionmap::fusion {
 
 namespace {
@@ -13,9 +15,14 @@ Eigen::Isometry3d pose_of(const LiveFusion::Estimate& e) {
 }
 
 /// The `engine` parameter: robot_localization (the default) or planar.
-bool planar_engine(const YAML::Node& params) {
-  const YAML::Node e = params["engine"];
-  return e && e.IsScalar() && e.as<std::string>() == "planar";
+bool planar_engine(const YAML::Node& params, const std::string& where) {
+  const YAML::Node e = params.IsMap() ? params["engine"] : YAML::Node();
+  if (!e) return false;
+  const std::string v = e.IsScalar() ? e.as<std::string>() : std::string();
+  if (v != "planar" && v != "robot_localization") {
+    throw ConfigError(where, "engine", "must be robot_localization (the default) or planar, not '" + v + "'");
+  }
+  return v == "planar";
 }
 }  // namespace
 
@@ -26,7 +33,7 @@ std::array<double, 7> map_odom_of(const LiveFusion::Estimate& map_base, const Li
 }
 
 LiveFusion::LiveFusion(const YAML::Node& params, const std::string& where, const std::string& node)
-    : impl_(planar_engine(params) ? make_planar_backend(params, where, node) : make_rl_backend(params, where, node)) {}
+    : impl_(planar_engine(params, where) ? make_planar_backend(params, where, node) : make_rl_backend(params, where, node)) {}
 
 LiveFusion::~LiveFusion() = default;
 

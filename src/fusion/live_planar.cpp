@@ -173,9 +173,20 @@ class PlanarBackend final : public LiveFusion::Backend {
 
 PlanarBackend::PlanarBackend(const YAML::Node& params, const std::string& where, const std::string& node)
     : p_(read_planar_node_params(params, where, node)) {
-  cfg_ = load_fusion_config(p_.fusion_config);
-  cfg_.finalize();
-  calibration_ = read_calibration(p_.calibration);
+  // A file that cannot be read is named with the key that points at it.
+  try {
+    cfg_ = load_fusion_config(p_.fusion_config);
+    cfg_.finalize();
+  } catch (const ConfigError&) {
+    throw;  // Names its own file and key.
+  } catch (const Error& e) {
+    throw ConfigError(where, "fusion_config", e.what());
+  }
+  try {
+    calibration_ = read_calibration(p_.calibration);
+  } catch (const Error& e) {
+    throw ConfigError(where, "calibration", e.what());
+  }
   if (cfg_.ips.mode == "ranges") {
     throw ConfigError(p_.fusion_config, "ips.mode", "the planar node reads IPS fixes (hedge_pos_a); ranges are offline only");
   }
@@ -191,9 +202,15 @@ PlanarBackend::PlanarBackend(const YAML::Node& params, const std::string& where,
                                     p_.wheels_topic, cfg_.wheels.input));
   }
   if (p_.ips_stamp == "receipt" && cfg_.ips.delay_from_data) {
-    defaults_.push_back(fmt::format("ips: hedge_pos carries no time since emission: a fix is for its receipt less "
-                                    "ips.delay_s ({:.3f} s) and ips.host_delay_s ({:.3f} s)",
-                                    cfg_.ips.delay_s, cfg_.ips.host_delay_s));
+    const std::string line = fmt::format("ips: hedge_pos carries no time since emission: a fix is for its receipt less "
+                                         "ips.delay_s ({:.3f} s) and ips.host_delay_s ({:.3f} s)",
+                                         cfg_.ips.delay_s, cfg_.ips.host_delay_s);
+    if (cfg_.ips.delay_s + cfg_.ips.host_delay_s > 0) {
+      defaults_.push_back(line);
+    } else {
+      warnings_.push_back(line + ": set ips.delay_s to the system's latency (about 0.1 s for an ultrasonic fix), or "
+                                 "use Marvelmind's real-time timestamps with ips_stamp: device");
+    }
     cfg_.ips.delay_from_data = false;
   }
   if (p_.output_lag_s > cfg_.history_length) {

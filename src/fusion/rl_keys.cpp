@@ -38,6 +38,8 @@ const std::vector<RlKeyInfo>& rl_unhonoured_keys() {
       // Keys that launch files and robot_localization's own test files set beside the filter's.
       {"clear_params", "", ""},
       {"use_sim_time", "", ""},
+      // fusionmap_node's engine choice (fusion/live_fusion.hpp): robot_localization is this one.
+      {"engine", "robot_localization", "only engine: planar changes what fusionmap_node runs"},
   };
   return keys;
 }

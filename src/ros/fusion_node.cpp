@@ -54,8 +54,9 @@ FusionNode::FusionNode(::ros::NodeHandle& nh, const YAML::Node& params, const st
              "absolute ones (REP-105)", fusion_.map_frame().c_str(), fusion_.odom_frame().c_str(),
              fusion_.odom_frame().c_str(), fusion_.base_link_frame().c_str());
   }
-  // robot_localization's set_pose topic (its service needs robot_localization's srv package).
+  // robot_localization's set_pose topic and service.
   set_pose_ = nh.subscribe("set_pose", 10, &FusionNode::on_set_pose, this);
+  set_pose_service_ = nh.advertiseService("set_pose", &FusionNode::on_set_pose_service, this);
   diagnostics_ = nh.advertise<diagnostic_msgs::DiagnosticArray>("/diagnostics", 10);
   diagnostics_timer_ = nh.createTimer(::ros::Duration(1.0), &FusionNode::publish_diagnostics, this);
   timer_ = nh.createTimer(::ros::Duration(1.0 / fusion_.frequency()), &FusionNode::publish, this);
@@ -228,21 +229,48 @@ void FusionNode::publish_diagnostics(const ::ros::TimerEvent&) {
   diagnostics_.publish(a);
 }
 
+namespace {
+
+/// What set_pose takes from a message: the time (robot_localization takes an unstamped pose, as
+/// rostopic pub sends it, as of now), the pose and its x y z roll pitch yaw variances.
+struct SetPoseArgs {
+  double t;
+  std::array<double, 7> pose;
+  std::array<double, 6> variances;
+};
+
+SetPoseArgs set_pose_args(const geometry_msgs::PoseWithCovarianceStamped& m) {
+  const auto& p = m.pose.pose;
+  SetPoseArgs a;
+  for (int i = 0; i < 6; ++i) a.variances[i] = std::max(m.pose.covariance[7 * i], 1e-9);
+  a.t = m.header.stamp.isZero() ? ::ros::Time::now().toSec() : m.header.stamp.toSec();
+  a.pose = {p.position.x, p.position.y, p.position.z, p.orientation.x, p.orientation.y, p.orientation.z, p.orientation.w};
+  return a;
+}
+
+}  // namespace
+
 void FusionNode::on_set_pose(const geometry_msgs::PoseWithCovarianceStamped::ConstPtr& m) {
-  const auto& p = m->pose.pose;
-  std::array<double, 6> var{};
-  for (int i = 0; i < 6; ++i) var[i] = std::max(m->pose.covariance[7 * i], 1e-9);
   try {
-    // robot_localization takes an unstamped pose (rostopic pub) as of now.
-    const double t = m->header.stamp.isZero() ? ::ros::Time::now().toSec() : m->header.stamp.toSec();
-    fusion_.set_pose(m->header.frame_id, t,
-                     {p.position.x, p.position.y, p.position.z, p.orientation.x, p.orientation.y, p.orientation.z,
-                      p.orientation.w},
-                     var);
+    const SetPoseArgs a = set_pose_args(*m);
+    fusion_.set_pose(m->header.frame_id, a.t, a.pose, a.variances);
   } catch (const std::exception& e) {
     ROS_WARN("fusionmap_node: set_pose refused: %s", e.what());
   }
   for (const std::string& line : fusion_.take_notices()) ROS_WARN("fusionmap_node: %s", line.c_str());
+}
+
+bool FusionNode::on_set_pose_service(robot_localization::SetPose::Request& req, robot_localization::SetPose::Response&) {
+  bool ok = true;
+  try {
+    const SetPoseArgs a = set_pose_args(req.pose);
+    fusion_.set_pose(req.pose.header.frame_id, a.t, a.pose, a.variances);
+  } catch (const std::exception& e) {
+    ROS_WARN("fusionmap_node: set_pose (service) refused: %s", e.what());
+    ok = false;
+  }
+  for (const std::string& line : fusion_.take_notices()) ROS_WARN("fusionmap_node: %s", line.c_str());
+  return ok;
 }
 
 void FusionNode::report() const {

@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "fusion/live_fusion.hpp"
+#include "ros/set_pose_srv.h"
 
 namespace fusionmap::rosnode {
 
@@ -40,6 +41,9 @@ class FusionNode {
   /// Each source's rate and outcomes, and the estimates' state, on /diagnostics at 1 Hz.
   void publish_diagnostics(const ::ros::TimerEvent&);
   void on_set_pose(const geometry_msgs::PoseWithCovarianceStamped::ConstPtr& m);
+  /// robot_localization's set_pose service (ros/set_pose_srv.h): the same as the topic. Refused
+  /// (false) when the pose cannot be applied.
+  bool on_set_pose_service(robot_localization::SetPose::Request& req, robot_localization::SetPose::Response&);
   /// world_frame map: map -> odom for the estimates whose time /tf's odom -> base_link covers.
   void publish_map_to_odom();
   /// The message's bytes, as a bag stores them.
@@ -49,6 +53,7 @@ class FusionNode {
   std::vector<::ros::Subscriber> subscribers_;
   ::ros::Subscriber tf_static_;
   ::ros::Subscriber set_pose_;
+  ::ros::ServiceServer set_pose_service_;
   ::ros::Publisher odometry_;
   ::ros::Publisher odometry_map_;  ///< With absolute sources: the global estimate, in map_frame.
   tf2_ros::TransformBroadcaster broadcaster_;

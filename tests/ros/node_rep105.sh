@@ -8,10 +8,16 @@
 #   - the second play sends the clock back (the node restarts, reset_on_time_jump);
 #   - after it the clock goes on 4 s with no input: outputs come, predicted, for max_prediction_time
 #     (2 s), then stop.
-#   node_rep105.sh NODE CHECKER FUSIONMAP DECOY PARAMS.yaml WORKDIR
+# At the end, robot_localization's set_pose service (type robot_localization/SetPose) moves the
+# odom estimate.
+#   node_rep105.sh NODE CHECKER FUSIONMAP DECOY SET_POSE_CLIENT PARAMS.yaml WORKDIR
 set -euo pipefail
 source "$(dirname "$0")/ros_test_env.sh"
-node=$1 checker=$2 fusionmap=$3 decoy=$4 params=$5 work=$6
+node=$1 checker=$2 fusionmap=$3 decoy=$4 client=$5 params=$6 work=$7
+# The service's MD5 sum, as genmsg computes it from the request's md5text.
+mapfile -t md5 < <("$client" --md5)
+computed=$($py -c 'import hashlib, sys; print(hashlib.md5(sys.argv[1].encode()).hexdigest())' "${md5[0]}")
+[ "$computed" = "${md5[1]}" ] || { echo "robot_localization/SetPose: declared MD5 ${md5[1]}, genmsg's $computed" >&2; exit 1; }
 rm -rf "$work" && mkdir -p "$work"
 cd "$work"
 robot_bag "$fusionmap" "$decoy"
@@ -60,12 +66,15 @@ for _ in range(80):
 PYEOF
 sleep 1
 stop_recorder "$record_pid" published.bag
+"$client" /set_pose odom 1.5 -2.0 0.5
+sleep 0.5
 stop "$node_pid"
 sed 's/\x1b\[[0-9;]*m//g' node.log
 grep -q "absolute sources configured: map -> odom" node.log || { echo "the node did not say it runs both frames" >&2; exit 1; }
 grep -q "camera_imu_optical_frame'): mounting from /tf_static" node.log || { echo "the IMU was not placed by /tf_static" >&2; exit 1; }
 grep -q "holding the input" node.log || { echo "the node did not hold the input for the IMU's mounting" >&2; exit 1; }
 grep -q "once /tf_static placed their sensors" node.log || { echo "the held messages were not fused" >&2; exit 1; }
+grep -q "set_pose: the odom estimate is at (1.500, -2.000" node.log || { echo "the set_pose service did not move the odom estimate" >&2; exit 1; }
 grep -q "the clock went back" node.log || { echo "the node did not restart when the clock went back" >&2; exit 1; }
 grep -q "is not published until the inputs resume" node.log || { echo "no warning when the inputs stopped" >&2; exit 1; }
 others=$(sed -n 's/.* invalid IPS fixes, \([0-9]*\) of other beacons.*/\1/p' node.log | tail -1)
