@@ -71,6 +71,13 @@ void log_run(const fusion::BagFusionRun& run, const std::string& frame, const st
     spdlog::info("{} differential messages stamped at or before the previous one were not fused",
                  run.differential_skipped);
   }
+  if (run.pose_frame_unknown > 0) {
+    std::string frames;
+    for (const auto& f : run.pose_frames_unknown) frames += (frames.empty() ? "" : ", ") + f;
+    spdlog::warn("{} pose messages in a frame /tf_static does not connect to the world frame ({}) were skipped: "
+                 "fuse them in an estimate of that frame (docs/ros_node.md)",
+                 run.pose_frame_unknown, frames);
+  }
   for (const auto& e : run.extrinsics) {
     const Eigen::Vector3d rpy = rpy_from_quat(Eigen::Quaterniond(e.T_base_sensor.linear()));
     const Eigen::Vector3d t = e.T_base_sensor.translation();

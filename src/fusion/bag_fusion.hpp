@@ -136,6 +136,11 @@ struct BagFusionRun {
   /// _differential sources: messages stamped at or before the previous one (no velocity from
   /// them): not fused, and the next velocity is taken from them.
   long differential_skipped = 0;
+  /// Pose messages in a frame /tf_static does not connect to the estimate's world_frame (a pose
+  /// in map for an odom-frame estimate: only the dynamic /tf has map -> odom): skipped, never
+  /// fused as if in world_frame. The frames, for the log.
+  long pose_frame_unknown = 0;
+  std::set<std::string> pose_frames_unknown;
   long messages = 0;
   /// Measurements given to the engine after the one that started it: each ends in exactly one
   /// of the stats' outcomes (accepted, gated, other, too old, duplicate, time jump, bad stamp).

@@ -300,13 +300,34 @@ void SourceConverter::imu(const SourceMessage& msg, BagFusionRun& run, std::vect
 
 void SourceConverter::pose(const SourceMessage& msg, BagFusionRun& run, std::vector<Measurement>& out) {
   const ros::PoseWithCovarianceStamped p = ros::decode_pose_with_covariance(msg.data);
+  // The pose is in header.frame_id: robot_localization takes it into the estimate's world frame
+  // through tf. Here /tf_static must connect the two; a frame it does not (yet) place waits for it
+  // as a mounting does (live input), and is then skipped and counted, never fused as if it were
+  // the world frame.
+  const std::string& frame = p.header.frame_id;
+  Eigen::Isometry3d T_world_frame = Eigen::Isometry3d::Identity();
+  if (!frame.empty() && frame != cfg_.world_frame) {
+    const std::optional<Eigen::Isometry3d> T = tf_.lookup(cfg_.world_frame, frame);
+    if (!T) {
+      if (wait_for_mounting_) throw MountingPending{ref_.source->topic, frame};
+      ++run.messages;
+      ++run.pose_frame_unknown;
+      run.pose_frames_unknown.insert(frame);
+      return;
+    }
+    T_world_frame = *T;
+  }
   ++run.messages;
-  // The pose is of the sensor in header.frame_id; base_link's is T_world_sensor T_base_sensor^-1.
+  // The pose is of the sensor; base_link's is T_world_frame T_frame_sensor T_base_sensor^-1.
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   T.linear() = p.orientation.normalized().toRotationMatrix();
   T.translation() = p.position;
-  T = T * extrinsic(run, "").T_base_sensor.inverse();
-  pose_part(T, p.covariance, p.header.stamp, run, out);
+  T = T_world_frame * T * extrinsic(run, "").T_base_sensor.inverse();
+  // The covariance (x y z, roll pitch yaw) turned with the frame, as robot_localization rotates it.
+  Eigen::Matrix<double, 6, 6> J = Eigen::Matrix<double, 6, 6>::Zero();
+  J.topLeftCorner<3, 3>() = T_world_frame.linear();
+  J.bottomRightCorner<3, 3>() = T_world_frame.linear();
+  pose_part(T, J * p.covariance * J.transpose(), p.header.stamp, run, out);
 }
 
 void SourceConverter::twist(const SourceMessage& msg, BagFusionRun& run, std::vector<Measurement>& out) {

@@ -73,6 +73,13 @@ void append_report(const BagFusionStream& stream, std::vector<std::string>& line
   for (const auto& e : r.extrinsics) {
     lines.push_back(fmt::format("  {} (frame '{}'): mounting from {}", e.sensor, e.frame, e.source));
   }
+  if (r.pose_frame_unknown > 0) {
+    std::string frames;
+    for (const auto& f : r.pose_frames_unknown) frames += (frames.empty() ? "" : ", ") + f;
+    lines.push_back(fmt::format("  {} pose messages skipped: their frame ({}) is not connected to the world frame by "
+                                "/tf_static",
+                                r.pose_frame_unknown, frames));
+  }
   for (const auto& s : r.stats) {
     lines.push_back(fmt::format("  {:<36} accepted {:>6}  gated {:>4}  other {:>3}  too old {:>3}  duplicate {:>3}  "
                                 "replays {:>5}",

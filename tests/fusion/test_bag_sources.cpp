@@ -163,3 +163,63 @@ TEST(BagSources, AHedgehogMessageOfAnotherLayoutIsRefused) {
 }
 
 }  // namespace fusionmap::fusion
+
+namespace fusionmap::fusion {
+
+// A pose source in another frame (a visual odometry's own world, placed in odom by /tf_static) is
+// taken into the estimate's world frame, as robot_localization does through tf; without the
+// transform it is skipped and counted, never fused as if it were in odom.
+TEST(BagSources, APoseInAnotherFrameIsTakenThroughTfStaticOrSkipped) {
+  using namespace bag_test;
+  const Trajectory truth = fuse_bag(read_bag(test::kTest2Bag), rl_config()).filtered;
+  const BagFusionRun biased = fuse_bag(biased_bag(), rl_config());
+  Eigen::Isometry3d T_odom_vo = Eigen::Isometry3d::Identity();
+  T_odom_vo.translation() = Eigen::Vector3d(2.0, -1.0, 0.0);
+  T_odom_vo.linear() = quat_from_rpy(0, 0, 0.7).toRotationMatrix();
+  auto with_poses = [&](bool place) {
+    Bag bag = biased_bag();
+    const uint32_t pose = add_connection(bag, "/vo/pose", "geometry_msgs/PoseWithCovarianceStamped");
+    std::vector<BagMessage> extra;
+    if (place) {
+      const uint32_t tf = add_connection(bag, "/tf_static", "tf2_msgs/TFMessage");
+      ros::TfMessage statics;
+      ros::TransformStamped t;
+      t.header.frame_id = "odom";
+      t.child_frame_id = "vo_world";
+      t.translation = T_odom_vo.translation();
+      t.rotation = Eigen::Quaterniond(T_odom_vo.linear());
+      statics.transforms.push_back(t);
+      extra.push_back({tf, truth.front().t, ros::encode(statics)});
+    }
+    for (std::size_t k = 0; k < truth.size(); k += 10) {
+      const Eigen::Isometry3d T = T_odom_vo.inverse() * pose_at(truth, k);
+      ros::PoseWithCovarianceStamped p;
+      p.header.stamp = truth[k].t;
+      p.header.frame_id = "vo_world";
+      p.position = T.translation();
+      p.orientation = Eigen::Quaterniond(T.linear());
+      p.covariance.diagonal() << 4e-4, 4e-4, 1e-2, 1e-2, 1e-2, 1e-3;
+      extra.push_back({pose, truth[k].t, ros::encode(p)});
+    }
+    insert_sorted(bag, extra);
+    BagFusionConfig cfg = rl_config();
+    BagSource src;
+    src.topic = "/vo/pose";
+    src.config[kRlX] = src.config[kRlY] = src.config[kRlYaw] = true;
+    cfg.pose.push_back(src);
+    return fuse_bag(bag, cfg);
+  };
+  const BagFusionRun placed = with_poses(true), unplaced = with_poses(false);
+  const double gap_biased = final_gap(truth, biased), gap_placed = final_gap(truth, placed);
+  std::printf("final gap to the unbiased run: %.3f m biased, %.3f m with the poses taken through /tf_static; "
+              "without the transform %ld of %ld pose messages skipped\n",
+              gap_biased, gap_placed, unplaced.pose_frame_unknown, unplaced.messages);
+  EXPECT_LT(gap_placed, 0.1 * gap_biased);
+  EXPECT_EQ(placed.pose_frame_unknown, 0);
+  EXPECT_GT(unplaced.pose_frame_unknown, 100);
+  EXPECT_EQ(unplaced.pose_frames_unknown.count("vo_world"), 1u);
+  // Skipped: the run is the biased one, not one pulled 2 m aside.
+  EXPECT_NEAR(final_gap(truth, unplaced), gap_biased, 1e-9);
+}
+
+}  // namespace fusionmap::fusion
