@@ -301,13 +301,14 @@ void SourceConverter::imu(const SourceMessage& msg, BagFusionRun& run, std::vect
 void SourceConverter::pose(const SourceMessage& msg, BagFusionRun& run, std::vector<Measurement>& out) {
   const ros::PoseWithCovarianceStamped p = ros::decode_pose_with_covariance(msg.data);
   // The pose is in header.frame_id: robot_localization takes it into the estimate's world frame
-  // through tf. Here /tf_static must connect the two; a frame it does not (yet) place waits for it
-  // as a mounting does (live input), and is then skipped and counted, never fused as if it were
-  // the world frame.
+  // through tf. Here /tf_static connects the two, or live the dynamic /tf at the pose's stamp
+  // (set_transform_lookup). A frame neither places waits as a missing mounting does (live input,
+  // mounting_wait), and is then skipped and counted, never fused as if it were the world frame.
   const std::string& frame = p.header.frame_id;
   Eigen::Isometry3d T_world_frame = Eigen::Isometry3d::Identity();
   if (!frame.empty() && frame != cfg_.world_frame) {
-    const std::optional<Eigen::Isometry3d> T = tf_.lookup(cfg_.world_frame, frame);
+    std::optional<Eigen::Isometry3d> T = tf_.lookup(cfg_.world_frame, frame);
+    if (!T && lookup_) T = lookup_(cfg_.world_frame, frame, p.header.stamp);
     if (!T) {
       if (wait_for_mounting_) throw MountingPending{ref_.source->topic, frame};
       ++run.messages;

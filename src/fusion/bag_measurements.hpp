@@ -4,6 +4,7 @@
 // fuse_bag feeds it a bag's messages; the ROS node (src/ros/) feeds it what it receives, so both
 // read a message with the same code.
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <optional>
 #include <string>
@@ -45,6 +46,11 @@ struct MountingPending {
   std::string frame;
 };
 
+/// The pose of frame `source` in frame `target` at time t from the dynamic /tf (a live node's tf
+/// buffer); empty when it does not have it.
+using TransformLookup = std::function<std::optional<Eigen::Isometry3d>(const std::string& target,
+                                                                      const std::string& source, double t)>;
+
 /// One source's messages into measurements, in arrival order: per-source sequence numbers, the
 /// mounting resolved on the first message, one channel per range anchor.
 class SourceConverter {
@@ -57,6 +63,9 @@ class SourceConverter {
     gave_up_waiting_ = wait_for_mounting_ && !on;
     wait_for_mounting_ = on;
   }
+  /// Live input: poses in a frame /tf_static does not connect to the world frame are looked up
+  /// here at their stamp (robot_localization's tf lookup), and skipped when it has nothing.
+  void set_transform_lookup(TransformLookup f) { lookup_ = std::move(f); }
   /// Whether the mounting is resolved (after the first message).
   bool mounted() const { return ext_.has_value(); }
   /// Appends the message's measurements to `out` and counts it in `run` (messages, repairs,
@@ -100,6 +109,7 @@ class SourceConverter {
   bool placed_ = false;                    ///< place_at_first_fix: the placing reset is out.
   bool wait_for_mounting_ = false;
   bool gave_up_waiting_ = false;
+  TransformLookup lookup_;
 };
 
 /// The channels of a source's measurements (process_before orders by them): a message's parts,

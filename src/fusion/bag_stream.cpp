@@ -15,6 +15,10 @@ BagFusionStream::BagFusionStream(BagFusionConfig cfg) : cfg_(std::move(cfg)) {
   for (const SourceRef& ref : sources_) converters_.emplace_back(ref, cfg_, tf_);
 }
 
+void BagFusionStream::set_transform_lookup(const TransformLookup& f) {
+  for (SourceConverter& c : converters_) c.set_transform_lookup(f);
+}
+
 void BagFusionStream::wait_for_mountings(double wait_s) {
   mounting_wait_s_ = wait_s;
   for (SourceConverter& c : converters_) c.wait_for_mounting(wait_s > 0);

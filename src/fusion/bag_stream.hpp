@@ -32,6 +32,8 @@ class BagFusionStream {
   void add_static_transforms(const ros::TfMessage& m);
   /// Live input: hold messages for mountings (above), up to `wait_s` of receipt time.
   void wait_for_mountings(double wait_s);
+  /// Live input: the dynamic /tf, for pose sources in another frame (SourceConverter).
+  void set_transform_lookup(const TransformLookup& f);
 
   /// Converts and fuses one message of sources()[source]. Throws Error as SourceConverter does.
   void push(int source, const SourceMessage& msg);

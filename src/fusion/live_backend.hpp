@@ -23,6 +23,7 @@ struct LiveFusion::Backend {
   virtual void push(int source, const std::vector<uint8_t>& data, const std::string& type, const std::string& definition,
                     double t_receipt) = 0;
   virtual void add_static_transforms(const std::vector<uint8_t>& data) = 0;
+  virtual void set_transform_lookup(TransformLookup f) = 0;
   virtual bool estimate(Estimate& out) const = 0;
   virtual bool output(double now, Output& out) = 0;
   virtual bool check_clock(double now) = 0;

@@ -53,6 +53,7 @@ void LiveFusion::push(int source, const std::vector<uint8_t>& data, const std::s
   impl_->push(source, data, type, definition, t_receipt);
 }
 void LiveFusion::add_static_transforms(const std::vector<uint8_t>& data) { impl_->add_static_transforms(data); }
+void LiveFusion::set_transform_lookup(TransformLookup f) { impl_->set_transform_lookup(std::move(f)); }
 bool LiveFusion::estimate(Estimate& out) const { return impl_->estimate(out); }
 bool LiveFusion::output(double now, Output& out) { return impl_->output(now, out); }
 bool LiveFusion::check_clock(double now) { return impl_->check_clock(now); }

@@ -9,6 +9,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <utility>
@@ -55,6 +56,12 @@ class LiveFusion {
             double t_receipt);
   /// One serialised tf2_msgs/TFMessage from /tf_static.
   void add_static_transforms(const std::vector<uint8_t>& data);
+  /// The dynamic /tf (the node's tf buffer): the pose of frame `source` in frame `target` at time
+  /// t as x y z qx qy qz qw, false when it has none. For pose sources whose frame /tf_static does
+  /// not connect to the estimate's world frame.
+  using TransformLookup =
+      std::function<bool(const std::string& target, const std::string& source, double t, std::array<double, 7>& T)>;
+  void set_transform_lookup(TransformLookup f);
   /// The local estimate (odom -> base_link) at its latest measurement; false until it has started.
   bool estimate(Estimate& out) const;
 

@@ -131,6 +131,7 @@ class PlanarBackend final : public LiveFusion::Backend {
   void push(int source, const std::vector<uint8_t>& data, const std::string& type, const std::string& definition,
             double t_receipt) override;
   void add_static_transforms(const std::vector<uint8_t>&) override {}  // Mountings come from calibration.yaml.
+  void set_transform_lookup(LiveFusion::TransformLookup) override {}   // No pose sources.
   bool estimate(LiveFusion::Estimate& out) const override;
   bool output(double now, LiveFusion::Output& out) override;
   bool check_clock(double now) override;

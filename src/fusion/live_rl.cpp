@@ -35,6 +35,7 @@ struct RlState {
       if (!s) continue;
       s->wait_for_mountings(params.node.mounting_wait_s);
       for (const ros::TfMessage& m : statics) s->add_static_transforms(m);
+      if (lookup) s->set_transform_lookup(lookup);
     }
     policy.reset();
   }
@@ -42,6 +43,7 @@ struct RlState {
   Rep105Configs configs;
   OutputPolicy policy;
   std::vector<ros::TfMessage> statics;       ///< Every /tf_static message, for a restart.
+  TransformLookup lookup;                    ///< The dynamic /tf, when the node gives it.
   std::unique_ptr<BagFusionStream> local;    ///< odom -> base_link.
   std::unique_ptr<BagFusionStream> global;   ///< map -> base_link, with absolute sources.
   double last_clock = -1e300;
@@ -110,6 +112,7 @@ class RlBackend final : public LiveFusion::Backend {
   void push(int source, const std::vector<uint8_t>& data, const std::string& type, const std::string& definition,
             double t_receipt) override;
   void add_static_transforms(const std::vector<uint8_t>& data) override;
+  void set_transform_lookup(LiveFusion::TransformLookup f) override;
   bool estimate(LiveFusion::Estimate& out) const override;
   bool output(double now, LiveFusion::Output& out) override;
   bool check_clock(double now) override;
@@ -162,6 +165,18 @@ void RlBackend::add_static_transforms(const std::vector<uint8_t>& data) {
   impl_->statics.push_back(m);
   impl_->local->add_static_transforms(m);
   if (impl_->global) impl_->global->add_static_transforms(m);
+}
+
+void RlBackend::set_transform_lookup(LiveFusion::TransformLookup f) {
+  impl_->lookup = [f = std::move(f)](const std::string& target, const std::string& source,
+                                     double t) -> std::optional<Eigen::Isometry3d> {
+    std::array<double, 7> T;
+    if (!f(target, source, t, T)) return std::nullopt;
+    return Eigen::Isometry3d(Eigen::Translation3d(T[0], T[1], T[2]) * Eigen::Quaterniond(T[6], T[3], T[4], T[5]).normalized());
+  };
+  for (BagFusionStream* s : {impl_->local.get(), impl_->global.get()}) {
+    if (s) s->set_transform_lookup(impl_->lookup);
+  }
 }
 
 bool RlBackend::estimate(LiveFusion::Estimate& out) const {

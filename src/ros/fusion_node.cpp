@@ -33,6 +33,19 @@ boost::array<double, 36> block(const std::array<double, 225>& P, int first) {
 FusionNode::FusionNode(::ros::NodeHandle& nh, const YAML::Node& params, const std::string& where,
                        const std::string& node)
     : fusion_(params, where, node), tf_listener_(tf_buffer_) {
+  // Pose sources in a frame /tf_static does not place: robot_localization's lookup on /tf.
+  fusion_.set_transform_lookup([this](const std::string& target, const std::string& source, double t,
+                                      std::array<double, 7>& T) {
+    try {
+      if (!tf_buffer_.canTransform(target, source, ::ros::Time(t))) return false;
+      const auto& tr = tf_buffer_.lookupTransform(target, source, ::ros::Time(t)).transform;
+      T = {tr.translation.x, tr.translation.y, tr.translation.z, tr.rotation.x, tr.rotation.y, tr.rotation.z,
+           tr.rotation.w};
+      return true;
+    } catch (const tf2::TransformException&) {
+      return false;
+    }
+  });
   const auto& sources = fusion_.sources();
   for (std::size_t i = 0; i < sources.size(); ++i) {
     ::ros::TransportHints hints;

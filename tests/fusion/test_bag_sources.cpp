@@ -5,11 +5,13 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <map>
 
 #include "core/angles.hpp"
 #include "core/error.hpp"
 #include "core/rng.hpp"
 #include "fusion/bag_fusion.hpp"
+#include "fusion/bag_stream.hpp"
 #include "fusion/config.hpp"
 #include "io/ros_msgs.hpp"
 #include "io/rosbag_writer.hpp"
@@ -220,6 +222,67 @@ TEST(BagSources, APoseInAnotherFrameIsTakenThroughTfStaticOrSkipped) {
   EXPECT_EQ(unplaced.pose_frames_unknown.count("vo_world"), 1u);
   // Skipped: the run is the biased one, not one pulled 2 m aside.
   EXPECT_NEAR(final_gap(truth, unplaced), gap_biased, 1e-9);
+}
+
+}  // namespace fusionmap::fusion
+
+namespace fusionmap::fusion {
+
+// Live, a pose in a frame only the dynamic /tf places is looked up there at its stamp (the node
+// gives its tf buffer); a stamp the lookup has nothing for is skipped.
+TEST(BagSources, APoseInAFrameOnlyTheDynamicTfPlacesIsLookedUpAtItsStamp) {
+  using namespace bag_test;
+  const Trajectory truth = fuse_bag(read_bag(test::kTest2Bag), rl_config()).filtered;
+  Bag bag = biased_bag();
+  const uint32_t pose = add_connection(bag, "/map_pose", "geometry_msgs/PoseWithCovarianceStamped");
+  // map -> odom moves: 1 m plus 1 cm per second along x.
+  auto T_odom_map = [](double t) {
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.translation() = Eigen::Vector3d(1.0 + 0.01 * t, 0.5, 0.0);
+    return T;
+  };
+  std::vector<BagMessage> extra;
+  for (std::size_t k = 0; k < truth.size(); k += 10) {
+    const Eigen::Isometry3d T = T_odom_map(truth[k].t).inverse() * pose_at(truth, k);
+    ros::PoseWithCovarianceStamped p;
+    p.header.stamp = truth[k].t;
+    p.header.frame_id = "map";
+    p.position = T.translation();
+    p.orientation = Eigen::Quaterniond(T.linear());
+    p.covariance.diagonal() << 4e-4, 4e-4, 1e-2, 1e-2, 1e-2, 1e-3;
+    extra.push_back({pose, truth[k].t, ros::encode(p)});
+  }
+  insert_sorted(bag, extra);
+  BagFusionConfig cfg = rl_config();
+  BagSource src;
+  src.topic = "/map_pose";
+  src.config[kRlX] = src.config[kRlY] = src.config[kRlYaw] = true;
+  cfg.pose.push_back(src);
+  const double t_gap = truth[truth.size() / 2].t;
+  long asked = 0;
+  BagFusionStream stream(cfg);
+  stream.set_transform_lookup([&](const std::string& target, const std::string& source,
+                                  double t) -> std::optional<Eigen::Isometry3d> {
+    ++asked;
+    if (target != "odom" || source != "map" || std::abs(t - t_gap) < 1.0) return std::nullopt;  // A 2 s hole in /tf.
+    return T_odom_map(t);
+  });
+  std::map<std::string, int> source_of;
+  for (std::size_t i = 0; i < stream.sources().size(); ++i) source_of[stream.sources()[i].source->topic] = static_cast<int>(i);
+  for (const BagMessage& m : bag.messages) {
+    const BagConnection& c = bag.connections.at(m.connection);
+    auto it = source_of.find(c.topic);
+    if (it != source_of.end()) stream.push(it->second, {m.data, c.type, c.definition, m.t_record});
+  }
+  stream.flush();
+  const BagFusionRun run = stream.summary();
+  const double gap = (stream.state().head<2>() - truth.back().p.head<2>()).norm();
+  std::printf("poses in map through the dynamic lookup: %ld lookups, %ld skipped in the /tf hole; final gap %.4f m\n", asked,
+              run.pose_frame_unknown, gap);
+  EXPECT_GT(asked, 300);
+  EXPECT_GT(run.pose_frame_unknown, 5);
+  EXPECT_LT(run.pose_frame_unknown, 30);
+  EXPECT_LT(gap, 0.03);
 }
 
 }  // namespace fusionmap::fusion
