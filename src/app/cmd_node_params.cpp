@@ -7,6 +7,7 @@
 #include <memory>
 
 #include "app/commands.hpp"
+#include "core/error.hpp"
 #include "fusion/bag_measurements.hpp"
 #include "fusion/live_fusion.hpp"
 #include "fusion/rl_params.hpp"
@@ -36,10 +37,16 @@ Runner add_node_params(CLI::App& app) {
   app.add_option("file", o->file, "Parameter file: the node's keys, or a dump of several nodes with --node")->required();
   app.add_option("--node", o->node, "The node whose parameters to take from a dump (e.g. /fusionmap_node)");
   return [o]() {
-    const YAML::Node file = YAML::LoadFile(o->file);
-    if (file.IsMap() && file["engine"] && file["engine"].IsScalar() && file["engine"].as<std::string>() == "planar") {
+    YAML::Node file;
+    try {
+      file = YAML::LoadFile(o->file);
+    } catch (const YAML::Exception& e) {
+      throw Error(fmt::format("{}: not a readable YAML file: {}", o->file, e.what()));
+    }
+    const YAML::Node mine = o->node.empty() ? file : fusion::node_params_of_dump(file, o->file, o->node);
+    if (mine.IsMap() && mine["engine"] && mine["engine"].IsScalar() && mine["engine"].as<std::string>() == "planar") {
       // The planar engine: its own keys, the fusion YAML and calibration.yaml they name.
-      const fusion::LiveFusion live(file, o->file, o->node.empty() ? "/fusionmap_node" : o->node);
+      const fusion::LiveFusion live(mine, o->file, o->node.empty() ? "/fusionmap_node" : o->node);
       spdlog::info("{}: the planar filter of `fusionmap fuse` at {} Hz, publishing {} -> {}{}{}", o->file, live.frequency(),
                    live.odom_frame(), live.base_link_frame(), live.has_map() ? " and " + live.map_frame() + " -> " + live.odom_frame() : "",
                    live.publish_tf() ? " (on /tf)" : "");

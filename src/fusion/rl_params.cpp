@@ -311,6 +311,14 @@ RlParams read_rl_params_file(const std::string& path, const std::string& node) {
 namespace {
 
 RlParams read_node_of_dump(const YAML::Node& file, const std::string& path, const std::string& node) {
+  const std::string full_name = (node.front() == '/' ? node : "/" + node);
+  return read_rl_params(node_params_of_dump(file, path, node), path + " (" + node + ")", full_name);
+}
+
+}  // namespace
+
+YAML::Node node_params_of_dump(const YAML::Node& file, const std::string& path, const std::string& node) {
+  if (node.empty()) throw ConfigError(path, "", "no node named to take the parameters of");
   if (!file.IsMap()) throw ConfigError(path, "", "must be a map of parameter names to values");
   const std::string ns = (node.front() == '/' ? node : "/" + node) + "/";
   // roslaunch --dump-params: flat keys with the full name, a nested map's keys flattened too
@@ -332,8 +340,7 @@ RlParams read_node_of_dump(const YAML::Node& file, const std::string& path, cons
     if (at[key.substr(from)]) throw ConfigError(path, key, "is given twice");
     at[key.substr(from)] = kv.second;
   }
-  const std::string full_name = ns.substr(0, ns.size() - 1);
-  if (mine.size() > 0) return read_rl_params(mine, path + " (" + node + ")", full_name);
+  if (mine.size() > 0) return mine;
   // rosparam dump: nested by namespace.
   YAML::Node at = file;
   std::size_t from = 1;
@@ -349,9 +356,7 @@ RlParams read_node_of_dump(const YAML::Node& file, const std::string& path, cons
     if (at.size() != 1) throw ConfigError(path, node, "holds ros__parameters and other keys beside it");
     at.reset(at["ros__parameters"]);
   }
-  return read_rl_params(at, path + " (" + node + ")", full_name);
+  return at;
 }
-
-}  // namespace
 
 }  // namespace fusionmap::fusion

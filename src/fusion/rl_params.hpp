@@ -65,5 +65,9 @@ RlParams read_rl_params(const YAML::Node& params, const std::string& where,
 /// by namespace (`rosparam dump /`), or a ROS 2 parameter file ("node: ros__parameters: ...",
 /// the layout of robot_localization's own test files). Errors name the file and the key.
 RlParams read_rl_params_file(const std::string& path, const std::string& node = "");
+/// The parameters of `node` in a `roslaunch --dump-params` (flat full names), `rosparam dump`
+/// (nested by namespace) or ROS 2 (`node: ros__parameters:`) file, as one nested map. Throws
+/// ConfigError naming the file when it has none for the node.
+YAML::Node node_params_of_dump(const YAML::Node& file, const std::string& path, const std::string& node);
 
 }  // namespace fusionmap::fusion
