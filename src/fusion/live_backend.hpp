@@ -3,7 +3,10 @@
 // call. Not seen by the ROS node, so it may use the library's C++20 types.
 #include <memory>
 
+#include <Eigen/Geometry>
+
 #include "fusion/live_fusion.hpp"
+#include "fusion/source_health.hpp"
 
 namespace fusionmap::fusion {
 
@@ -33,6 +36,17 @@ struct LiveFusion::Backend {
   virtual std::vector<Status> status(double now) const = 0;
   virtual std::vector<std::string> report() const = 0;
 };
+
+/// set_pose's arguments checked (finite pose, stamp and variances > 0, a non-zero quaternion);
+/// returns the orientation, normalised. Throws Error saying what is wrong.
+Eigen::Quaterniond checked_set_pose(double t, const std::array<double, 7>& pose, const std::array<double, 6>& variances);
+/// Whether set_pose's frame names the map estimate (true) or the world one (false: `world`, or
+/// empty); throws Error for any other frame. `has_map`: there is a map estimate.
+bool set_pose_in_map(const std::string& frame, const std::string& world, const std::string& map, bool has_map);
+/// The notice for a clock that went back from `last` to `now` (both estimates restart).
+std::string clock_went_back(double last, double now);
+/// One source's /diagnostics entry from its health (fusion/source_health.hpp).
+LiveFusion::Status source_status(const SourceHealth& h);
 
 /// T_map_odom = T_map_base T_odom_base^-1, as x y z qx qy qz qw (REP-105's map -> odom).
 std::array<double, 7> map_odom_of(const LiveFusion::Estimate& map_base, const LiveFusion::Estimate& odom_base);

@@ -4,6 +4,10 @@
 
 #include <Eigen/Geometry>
 
+#include <fmt/format.h>
+
+#include <cmath>
+
 #include "core/error.hpp"
 
 namespace fusionmap::fusion {
@@ -30,6 +34,47 @@ std::array<double, 7> map_odom_of(const LiveFusion::Estimate& map_base, const Li
   const Eigen::Isometry3d T = pose_of(map_base) * pose_of(odom_base).inverse();
   const Eigen::Quaterniond q(T.linear());
   return {T.translation().x(), T.translation().y(), T.translation().z(), q.x(), q.y(), q.z(), q.w()};
+}
+
+Eigen::Quaterniond checked_set_pose(double t, const std::array<double, 7>& pose, const std::array<double, 6>& variances) {
+  for (double v : pose)
+    if (!std::isfinite(v)) throw Error("set_pose: a non-finite pose");
+  for (double v : variances)
+    if (!std::isfinite(v) || !(v > 0)) throw Error("set_pose: variances must be finite and > 0");
+  if (!std::isfinite(t)) throw Error("set_pose: a non-finite stamp");
+  const Eigen::Quaterniond q(pose[6], pose[3], pose[4], pose[5]);
+  if (!(q.norm() > 1e-6)) throw Error("set_pose: a zero quaternion");
+  return q.normalized();
+}
+
+bool set_pose_in_map(const std::string& frame, const std::string& world, const std::string& map, bool has_map) {
+  const bool in_map = frame == map && has_map;
+  if (!in_map && !frame.empty() && frame != world) {
+    throw Error(fmt::format("set_pose: frame '{}' is not the frame of an estimate here ({}{})", frame, world,
+                            has_map ? ", " + map : ""));
+  }
+  return in_map;
+}
+
+std::string clock_went_back(double last, double now) {
+  return fmt::format("the clock went back by {:.3f} s (to {:.3f} s): both estimates restart (reset_on_time_jump)",
+                     last - now, now);
+}
+
+LiveFusion::Status source_status(const SourceHealth& h) {
+  LiveFusion::Status s;
+  s.level = static_cast<int>(h.level);
+  s.name = "fusionmap_node: " + h.topic;
+  s.message = h.message;
+  const SensorStats& st = h.stats;
+  s.values = {{"rate (Hz)", fmt::format("{:.2f}", h.rate_hz)},
+              {"messages", std::to_string(h.messages)},
+              {"since the last (s)", h.silent_s < 0 ? "none yet" : fmt::format("{:.3f}", h.silent_s)},
+              {"accepted", std::to_string(st.accepted)},
+              {"gated", std::to_string(st.rejected_gate)},
+              {"too old", std::to_string(st.too_old)},
+              {"other", std::to_string(st.rejected_other + st.duplicate + st.time_jump + st.bad_stamp)}};
+  return s;
 }
 
 LiveFusion::LiveFusion(const YAML::Node& params, const std::string& where, const std::string& node)

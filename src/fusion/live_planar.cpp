@@ -432,26 +432,14 @@ bool PlanarBackend::check_clock(double now) {
   last_clock_ = now;
   if (!(now < last - 1e-3) || !p_.reset_on_time_jump) return false;
   restart();
-  notices_.push_back(fmt::format("the clock went back by {:.3f} s (to {:.3f} s): both estimates restart "
-                                 "(reset_on_time_jump)",
-                                 last - now, now));
+  notices_.push_back(clock_went_back(last, now));
   return true;
 }
 
 void PlanarBackend::set_pose(const std::string& frame, double t, const std::array<double, 7>& pose,
                              const std::array<double, 6>& variances) {
-  for (double v : pose)
-    if (!std::isfinite(v)) throw Error("set_pose: a non-finite pose");
-  for (double v : variances)
-    if (!std::isfinite(v) || !(v > 0)) throw Error("set_pose: variances must be finite and > 0");
-  if (!std::isfinite(t)) throw Error("set_pose: a non-finite stamp");
-  const Eigen::Quaterniond q(pose[6], pose[3], pose[4], pose[5]);
-  if (!(q.norm() > 1e-6)) throw Error("set_pose: a zero quaternion");
-  const bool map = frame == p_.map_frame && global_;
-  if (!map && !frame.empty() && frame != p_.odom_frame) {
-    throw Error(fmt::format("set_pose: frame '{}' is not the frame of an estimate here ({}{})", frame, p_.odom_frame,
-                            global_ ? ", " + p_.map_frame : ""));
-  }
+  const Eigen::Quaterniond q = checked_set_pose(t, pose, variances);
+  const bool map = set_pose_in_map(frame, p_.odom_frame, p_.map_frame, global_ != nullptr);
   PlanarStream& s = map ? *global_ : *local_;
   if (!s.started()) throw Error("set_pose: the filter has not started");
   Measurement m;
@@ -461,7 +449,7 @@ void PlanarBackend::set_pose(const std::string& frame, double t, const std::arra
   m.kind = MeasKind::kReset;
   m.z.resize(3);
   m.R = MeasMat::Zero(3, 3);
-  const double yaw = yaw_from_quat(q.normalized());
+  const double yaw = yaw_from_quat(q);
   const int idx[3] = {S::kX, S::kY, S::kYaw};
   const double z[3] = {pose[0], pose[1], yaw}, var[3] = {variances[0], variances[1], variances[5]};
   for (int i = 0; i < 3; ++i) {
@@ -500,21 +488,7 @@ std::vector<LiveFusion::Status> PlanarBackend::status(double now) const {
     stats.push_back(all.started() ? all.best().stats()[sensor] : SensorStats{});
   }
   std::vector<LiveFusion::Status> out;
-  for (const SourceHealth& h : health_->report(now, stats)) {
-    LiveFusion::Status s;
-    s.level = static_cast<int>(h.level);
-    s.name = "fusionmap_node: " + h.topic;
-    s.message = h.message;
-    const SensorStats& st = h.stats;
-    s.values = {{"rate (Hz)", fmt::format("{:.2f}", h.rate_hz)},
-                {"messages", std::to_string(h.messages)},
-                {"since the last (s)", h.silent_s < 0 ? "none yet" : fmt::format("{:.3f}", h.silent_s)},
-                {"accepted", std::to_string(st.accepted)},
-                {"gated", std::to_string(st.rejected_gate)},
-                {"too old", std::to_string(st.too_old)},
-                {"other", std::to_string(st.rejected_other + st.duplicate + st.time_jump + st.bad_stamp)}};
-    out.push_back(std::move(s));
-  }
+  for (const SourceHealth& h : health_->report(now, stats)) out.push_back(source_status(h));
   for (const PlanarStream* st : {local_.get(), global_.get()}) {
     if (!st) continue;
     LiveFusion::Status s;

@@ -212,28 +212,17 @@ bool RlBackend::check_clock(double now) {
   if (!(now < last - 1e-3) || !impl_->params.node.reset_on_time_jump) return false;
   impl_->restart();
   impl_->health->reset();
-  impl_->notices.push_back(fmt::format("the clock went back by {:.3f} s (to {:.3f} s): both estimates restart "
-                                       "(reset_on_time_jump)",
-                                       last - now, now));
+  impl_->notices.push_back(clock_went_back(last, now));
   return true;
 }
 
 void RlBackend::set_pose(const std::string& frame, double t, const std::array<double, 7>& pose_q,
                           const std::array<double, 6>& variances) {
-  for (double v : pose_q)
-    if (!std::isfinite(v)) throw Error("set_pose: a non-finite pose");
-  for (double v : variances)
-    if (!std::isfinite(v) || !(v > 0)) throw Error("set_pose: variances must be finite and > 0");
-  if (!std::isfinite(t)) throw Error("set_pose: a non-finite stamp");
-  const Eigen::Quaterniond q(pose_q[6], pose_q[3], pose_q[4], pose_q[5]);
-  if (!(q.norm() > 1e-6)) throw Error("set_pose: a zero quaternion");
-  const Eigen::Vector3d rpy = rpy_from_quat(q.normalized());
+  const Eigen::Quaterniond q = checked_set_pose(t, pose_q, variances);
+  const Eigen::Vector3d rpy = rpy_from_quat(q);
   const std::array<double, 6> pose{pose_q[0], pose_q[1], pose_q[2], rpy.x(), rpy.y(), rpy.z()};
-  const bool map = frame == impl_->params.fusion.map_frame && impl_->global;
-  if (!map && !frame.empty() && frame != impl_->params.fusion.world_frame) {
-    throw Error(fmt::format("set_pose: frame '{}' is not the frame of an estimate here ({}{})", frame,
-                            impl_->params.fusion.world_frame, impl_->global ? ", " + impl_->params.fusion.map_frame : ""));
-  }
+  const bool map = set_pose_in_map(frame, impl_->params.fusion.world_frame, impl_->params.fusion.map_frame,
+                                   impl_->global != nullptr);
   Measurement m;
   m.t = m.t_arrival = t;
   m.kind = MeasKind::kReset;
@@ -259,21 +248,7 @@ std::vector<LiveFusion::Status> RlBackend::status(double now) const {
     for (std::size_t i = stats.size(); i < g.size(); ++i) stats.push_back(g[i]);
   }
   std::vector<LiveFusion::Status> out;
-  for (const SourceHealth& h : impl_->health->report(now, stats)) {
-    LiveFusion::Status s;
-    s.level = static_cast<int>(h.level);
-    s.name = "fusionmap_node: " + h.topic;
-    s.message = h.message;
-    const SensorStats& st = h.stats;
-    s.values = {{"rate (Hz)", fmt::format("{:.2f}", h.rate_hz)},
-                {"messages", std::to_string(h.messages)},
-                {"since the last (s)", h.silent_s < 0 ? "none yet" : fmt::format("{:.3f}", h.silent_s)},
-                {"accepted", std::to_string(st.accepted)},
-                {"gated", std::to_string(st.rejected_gate)},
-                {"too old", std::to_string(st.too_old)},
-                {"other", std::to_string(st.rejected_other + st.duplicate + st.time_jump + st.bad_stamp)}};
-    out.push_back(std::move(s));
-  }
+  for (const SourceHealth& h : impl_->health->report(now, stats)) out.push_back(source_status(h));
   for (const BagFusionStream* st : {impl_->local.get(), impl_->global.get()}) {
     if (!st) continue;
     LiveFusion::Status s;

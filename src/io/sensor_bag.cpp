@@ -24,6 +24,22 @@ struct Record {
   std::vector<uint8_t> data;
 };
 
+/// A base controller's odometry: the dead-reckoned pose and the body twist with its variances.
+ros::Odometry odometry_message(double t, const Eigen::Vector3d& pose_xy_yaw, const Eigen::Vector3d& twist,
+                               const Eigen::Vector3d& twist_var, const SensorBagOptions& opt) {
+  ros::Odometry o;
+  o.header.stamp = t;
+  o.header.frame_id = opt.odom_frame;
+  o.child_frame_id = opt.base_frame;
+  o.position = Eigen::Vector3d(pose_xy_yaw.x(), pose_xy_yaw.y(), 0);
+  o.orientation = Eigen::Quaterniond(Eigen::AngleAxisd(pose_xy_yaw.z(), Eigen::Vector3d::UnitZ()));
+  o.pose_covariance.diagonal() << 1e-2, 1e-2, 1e6, 1e6, 1e6, 1e-1;
+  o.linear = Eigen::Vector3d(twist.x(), twist.y(), 0);
+  o.angular = Eigen::Vector3d(0, 0, twist.z());
+  o.twist_covariance.diagonal() << twist_var.x(), twist_var.y(), 1e6, 1e6, 1e6, twist_var.z();
+  return o;
+}
+
 /// Wheel odometry between consecutive encoder readings: the base controller's twist and its
 /// dead-reckoned pose (midpoint heading).
 void add_odometry(const Dataset& d, const SensorBagOptions& opt, std::vector<Record>& out, long& n) {
@@ -40,16 +56,8 @@ void add_odometry(const Dataset& d, const SensorBagOptions& opt, std::vector<Rec
     x += ds * std::cos(yaw + 0.5 * dyaw);
     y += ds * std::sin(yaw + 0.5 * dyaw);
     yaw += dyaw;
-    ros::Odometry o;
-    o.header.stamp = b.t;
-    o.header.frame_id = opt.odom_frame;
-    o.child_frame_id = opt.base_frame;
-    o.position = Eigen::Vector3d(x, y, 0);
-    o.orientation = Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()));
-    o.pose_covariance.diagonal() << 1e-2, 1e-2, 1e6, 1e6, 1e6, 1e-1;
-    o.linear = Eigen::Vector3d(ds / dt, 0, 0);
-    o.angular = Eigen::Vector3d(0, 0, dyaw / dt);
-    o.twist_covariance.diagonal() << opt.wheel_speed_var, opt.wheel_speed_var, 1e6, 1e6, 1e6, opt.wheel_yaw_rate_var;
+    const ros::Odometry o = odometry_message(b.t, {x, y, yaw}, {ds / dt, 0, dyaw / dt},
+                                             {opt.wheel_speed_var, opt.wheel_speed_var, opt.wheel_yaw_rate_var}, opt);
     out.push_back({b.t, kOdomConn, ros::encode(o)});
     ++n;
   }
@@ -66,16 +74,8 @@ void add_twist_odometry(const std::vector<TwistSample>& twists, const SensorBagO
     x += (s.vx * std::cos(yaw + 0.5 * dyaw) - s.vy * std::sin(yaw + 0.5 * dyaw)) * dt;
     y += (s.vx * std::sin(yaw + 0.5 * dyaw) + s.vy * std::cos(yaw + 0.5 * dyaw)) * dt;
     yaw += dyaw;
-    ros::Odometry o;
-    o.header.stamp = s.t;
-    o.header.frame_id = opt.odom_frame;
-    o.child_frame_id = opt.base_frame;
-    o.position = Eigen::Vector3d(x, y, 0);
-    o.orientation = Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()));
-    o.pose_covariance.diagonal() << 1e-2, 1e-2, 1e6, 1e6, 1e6, 1e-1;
-    o.linear = Eigen::Vector3d(s.vx, s.vy, 0);
-    o.angular = Eigen::Vector3d(0, 0, s.vyaw);
-    o.twist_covariance.diagonal() << s.vx_var, s.vy_var, 1e6, 1e6, 1e6, s.vyaw_var;
+    const ros::Odometry o =
+        odometry_message(s.t, {x, y, yaw}, {s.vx, s.vy, s.vyaw}, {s.vx_var, s.vy_var, s.vyaw_var}, opt);
     out.push_back({s.t, kOdomConn, ros::encode(o)});
     ++n;
   }

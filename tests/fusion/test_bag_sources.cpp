@@ -167,6 +167,23 @@ TEST(BagSources, AHedgehogMessageOfAnotherLayoutIsRefused) {
 }  // namespace fusionmap::fusion
 
 namespace fusionmap::fusion {
+namespace {
+/// A pose message of base_link at truth[k], in frame `frame` whose pose in odom is T_odom_frame.
+BagMessage pose_message(uint32_t connection, const Trajectory& truth, std::size_t k, const std::string& frame,
+                        const Eigen::Isometry3d& T_odom_frame) {
+  const Eigen::Isometry3d T = T_odom_frame.inverse() * bag_test::pose_at(truth, k);
+  ros::PoseWithCovarianceStamped p;
+  p.header.stamp = truth[k].t;
+  p.header.frame_id = frame;
+  p.position = T.translation();
+  p.orientation = Eigen::Quaterniond(T.linear());
+  p.covariance.diagonal() << 4e-4, 4e-4, 1e-2, 1e-2, 1e-2, 1e-3;
+  return {connection, truth[k].t, ros::encode(p)};
+}
+}  // namespace
+}  // namespace fusionmap::fusion
+
+namespace fusionmap::fusion {
 
 // A pose source in another frame (a visual odometry's own world, placed in odom by /tf_static) is
 // taken into the estimate's world frame, as robot_localization does through tf; without the
@@ -193,16 +210,7 @@ TEST(BagSources, APoseInAnotherFrameIsTakenThroughTfStaticOrSkipped) {
       statics.transforms.push_back(t);
       extra.push_back({tf, truth.front().t, ros::encode(statics)});
     }
-    for (std::size_t k = 0; k < truth.size(); k += 10) {
-      const Eigen::Isometry3d T = T_odom_vo.inverse() * pose_at(truth, k);
-      ros::PoseWithCovarianceStamped p;
-      p.header.stamp = truth[k].t;
-      p.header.frame_id = "vo_world";
-      p.position = T.translation();
-      p.orientation = Eigen::Quaterniond(T.linear());
-      p.covariance.diagonal() << 4e-4, 4e-4, 1e-2, 1e-2, 1e-2, 1e-3;
-      extra.push_back({pose, truth[k].t, ros::encode(p)});
-    }
+    for (std::size_t k = 0; k < truth.size(); k += 10) extra.push_back(pose_message(pose, truth, k, "vo_world", T_odom_vo));
     insert_sorted(bag, extra);
     BagFusionConfig cfg = rl_config();
     BagSource src;
@@ -242,16 +250,7 @@ TEST(BagSources, APoseInAFrameOnlyTheDynamicTfPlacesIsLookedUpAtItsStamp) {
     return T;
   };
   std::vector<BagMessage> extra;
-  for (std::size_t k = 0; k < truth.size(); k += 10) {
-    const Eigen::Isometry3d T = T_odom_map(truth[k].t).inverse() * pose_at(truth, k);
-    ros::PoseWithCovarianceStamped p;
-    p.header.stamp = truth[k].t;
-    p.header.frame_id = "map";
-    p.position = T.translation();
-    p.orientation = Eigen::Quaterniond(T.linear());
-    p.covariance.diagonal() << 4e-4, 4e-4, 1e-2, 1e-2, 1e-2, 1e-3;
-    extra.push_back({pose, truth[k].t, ros::encode(p)});
-  }
+  for (std::size_t k = 0; k < truth.size(); k += 10) extra.push_back(pose_message(pose, truth, k, "map", T_odom_map(truth[k].t)));
   insert_sorted(bag, extra);
   BagFusionConfig cfg = rl_config();
   BagSource src;

@@ -29,18 +29,7 @@ wait_subscribed /odometry/filtered_map record
 start=$SECONDS
 rosbag play -q -d 2 --clock sensors.bag > play.log 2>&1
 # The clock on for a second after the bag, so that the last outputs (output_lag behind) come.
-end=$($py -c 'import rosbag, sys; b = rosbag.Bag(sys.argv[1]); print(b.get_end_time())' sensors.bag)
-$py - "$end" << 'PYEOF'
-import sys, time, rospy
-from rosgraph_msgs.msg import Clock
-rospy.init_node('clock_after_the_bag', anonymous=True, disable_signals=True)
-pub = rospy.Publisher('/clock', Clock, queue_size=10)
-t = float(sys.argv[1])
-for _ in range(40):
-    t += 0.025
-    pub.publish(Clock(clock=rospy.Time.from_sec(t)))
-    time.sleep(0.025)
-PYEOF
+advance_clock sensors.bag 40 0.025 0.025
 echo "played sensors.bag in real time in $((SECONDS - start)) s"
 sleep 1
 stop_recorder "$record_pid" published.bag

@@ -51,19 +51,7 @@ sleep 1
 # Again: the clock goes back to the bag's start.
 rosbag play -q -r 2 -d 1 --clock sensors.bag --topics /odom /imu/data /hedge_pos_a > play2.log 2>&1
 # The inputs stop; the clock goes on for 4 s from the bag's end, at twice real time.
-end=$($py -c 'import rosbag, sys; b = rosbag.Bag(sys.argv[1]); print(b.get_end_time())' sensors.bag)
-$py - "$end" << 'PYEOF'
-import sys, rospy
-from rosgraph_msgs.msg import Clock
-rospy.init_node('clock_after_the_bag', anonymous=True, disable_signals=True)
-pub = rospy.Publisher('/clock', Clock, queue_size=10)
-t = float(sys.argv[1])
-import time
-for _ in range(80):
-    t += 0.05
-    pub.publish(Clock(clock=rospy.Time.from_sec(t)))
-    time.sleep(0.025)
-PYEOF
+advance_clock sensors.bag 80 0.05 0.025
 sleep 1
 stop_recorder "$record_pid" published.bag
 "$client" /set_pose odom 1.5 -2.0 0.5

@@ -67,3 +67,21 @@ stop() {
   for p in "$@"; do kill -INT "$p" 2> /dev/null || true; done
   for p in "$@"; do wait "$p" || true; done
 }
+
+# Publishes /clock on from the end of bag $1: $2 steps of $3 s of clock, each after $4 s of wall
+# time (the clock going on with no input after a play).
+advance_clock() {
+  local end
+  end=$($py -c 'import rosbag, sys; b = rosbag.Bag(sys.argv[1]); print(b.get_end_time())' "$1")
+  $py - "$end" "$2" "$3" "$4" << 'PYEOF'
+import sys, time, rospy
+from rosgraph_msgs.msg import Clock
+rospy.init_node('clock_after_the_bag', anonymous=True, disable_signals=True)
+pub = rospy.Publisher('/clock', Clock, queue_size=10)
+t, steps, step, wall = float(sys.argv[1]), int(sys.argv[2]), float(sys.argv[3]), float(sys.argv[4])
+for _ in range(steps):
+    t += step
+    pub.publish(Clock(clock=rospy.Time.from_sec(t)))
+    time.sleep(wall)
+PYEOF
+}
