@@ -6,7 +6,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <atomic>
 #include <cstdio>
+#include <thread>
 
 #include "eval/metrics.hpp"
 #include "fusion/runner.hpp"
@@ -254,4 +256,138 @@ TEST(MapperLoop, OnTheOtherPaperScenariosTheOptimisedMapIsNoWorseThanTheFused) {
 }
 
 }  // namespace
+}  // namespace fusionmap::mapping
+
+namespace fusionmap::mapping {
+namespace {
+
+/// Keeps every core busy (twice over) for its lifetime: the competing load of a loaded robot.
+class CompetingLoad {
+ public:
+  CompetingLoad() {
+    const unsigned n = 2 * std::max(1u, std::thread::hardware_concurrency());
+    for (unsigned i = 0; i < n; ++i) {
+      threads_.emplace_back([this, i] {
+        volatile double x = 1.0 + i;
+        while (!stop_.load(std::memory_order_relaxed)) x = std::sqrt(x * x + 1.0);
+      });
+    }
+  }
+  ~CompetingLoad() {
+    stop_ = true;
+    for (std::thread& t : threads_) t.join();
+  }
+
+ private:
+  std::atomic<bool> stop_{false};
+  std::vector<std::thread> threads_;
+};
+
+struct MappedOnce {
+  MapRun run;
+  Cloud cloud;
+  GlobalGrid grid;
+  double median_update_ms = 0.0;
+};
+
+MappedOnce map_once(const RgbdSequence& seq, const Calibration& calib, const Trajectory& odom, const MapperOptions& opt,
+                    MapDatabase& db) {
+  MappedOnce m;
+  m.run = run_mapper(seq, calib, OdometrySource(odom, "dead reckoning"), opt, {}, &db);
+  const std::vector<Eigen::Isometry3d> poses = optimized_poses(m.run);
+  m.cloud = assemble_cloud(m.run.nodes, poses, opt.cloud, db, seq.intrinsics, calib.T_base_camera);
+  std::vector<LocalGrid> locals;
+  for (const MapNode& n : m.run.nodes) locals.push_back(n.grid);
+  m.grid = assemble_grid(locals, poses, opt.grid);
+  std::vector<double> u = m.run.update_ms;
+  std::nth_element(u.begin(), u.begin() + u.size() / 2, u.end());
+  m.median_update_ms = u[u.size() / 2];
+  return m;
+}
+
+bool same_mat(const cv::Mat& a, const cv::Mat& b) {
+  return a.size == b.size && a.type() == b.type() && (a.empty() || cv::norm(a, b, cv::NORM_INF) == 0.0);
+}
+
+}  // namespace
+
+// Load decides nothing: the same input mapped on a quiet machine and beside a load that keeps
+// every core busy twice over gives the same map: every node, link and optimised pose, the cloud
+// and the grid, and the database's contents but for the update timings. The wall-clock time
+// threshold is off by default (as RTAB-Map's Rtabmap/TimeThr), and working memory is bounded by a
+// node count (max_working_memory, as Rtabmap/MemoryThr), small here so that nodes go to long-term
+// memory and come back.
+TEST(MapperDeterminism, ACompetingLoadChangesNothingInTheMap) {
+  const Lap& l = lap();
+  const Trajectory odom = dead_reckoning(l);
+  const RgbdSequence seq = read_rgbd_sequence(l.dir);
+  const Calibration& calib = l.sim.dataset.calibration;
+  MapperOptions opt;
+  ASSERT_EQ(opt.memory.time_threshold_ms, 0.0) << "the time threshold must be off by default";
+  opt.memory.max_working_memory = 20;
+  test::TempDir dir;
+  MapDatabase quiet_db(dir.file("quiet.db")), loaded_db(dir.file("loaded.db"));
+  const MappedOnce quiet = map_once(seq, calib, odom, opt, quiet_db);
+  MappedOnce loaded;
+  {
+    CompetingLoad load;
+    loaded = map_once(seq, calib, odom, opt, loaded_db);
+  }
+  std::printf("quiet: %zu nodes, %zu links, %d moved to LTM, %d back, median update %.1f ms; under load: median "
+              "update %.1f ms; cloud %zu points, grid %d x %d\n",
+              quiet.run.nodes.size(), quiet.run.links.size(), quiet.run.transferred, quiet.run.retrieved,
+              quiet.median_update_ms, loaded.median_update_ms, quiet.cloud.size(), quiet.grid.width, quiet.grid.height);
+  EXPECT_GT(quiet.run.transferred, 0) << "the case must exercise long-term memory";
+  ASSERT_EQ(quiet.run.nodes.size(), loaded.run.nodes.size());
+  EXPECT_EQ(quiet.run.transferred, loaded.run.transferred);
+  EXPECT_EQ(quiet.run.retrieved, loaded.run.retrieved);
+  EXPECT_EQ(quiet.run.working_memory, loaded.run.working_memory);
+  ASSERT_EQ(quiet.run.links.size(), loaded.run.links.size());
+  for (std::size_t i = 0; i < quiet.run.links.size(); ++i) {
+    const Link &a = quiet.run.links[i], &b = loaded.run.links[i];
+    ASSERT_TRUE(a.from == b.from && a.to == b.to && a.type == b.type) << "link " << i;
+    EXPECT_EQ(a.measured.x, b.measured.x) << "link " << i;
+    EXPECT_EQ(a.measured.y, b.measured.y) << "link " << i;
+    EXPECT_EQ(a.measured.yaw, b.measured.yaw) << "link " << i;
+    EXPECT_EQ(a.information, b.information) << "link " << i;
+  }
+  for (std::size_t i = 0; i < quiet.run.nodes.size(); ++i) {
+    ASSERT_TRUE(quiet.run.optimized_pose(i).isApprox(loaded.run.optimized_pose(i), 0.0)) << "node " << i;
+  }
+  ASSERT_EQ(quiet.cloud.size(), loaded.cloud.size());
+  for (std::size_t i = 0; i < quiet.cloud.size(); ++i) {
+    const ColouredPoint &a = quiet.cloud[i], &b = loaded.cloud[i];
+    ASSERT_TRUE(a.p == b.p && a.r == b.r && a.g == b.g && a.b == b.b) << "cloud point " << i;
+  }
+  EXPECT_EQ(quiet.grid.width, loaded.grid.width);
+  EXPECT_EQ(quiet.grid.origin_m, loaded.grid.origin_m);
+  EXPECT_EQ(quiet.grid.log_odds, loaded.grid.log_odds);
+  // The databases: nodes with their images, words and local grids, links, vocabulary, and the
+  // memory statistics; only update_ms may differ.
+  const std::vector<StoredNode> qn = quiet_db.nodes(true), ln = loaded_db.nodes(true);
+  ASSERT_EQ(qn.size(), ln.size());
+  for (std::size_t i = 0; i < qn.size(); ++i) {
+    ASSERT_EQ(qn[i].t, ln[i].t);
+    ASSERT_TRUE(qn[i].T_map_base.isApprox(ln[i].T_map_base, 0.0));
+    ASSERT_TRUE(same_mat(qn[i].frame.rgb, ln[i].frame.rgb)) << "node " << i << " colour";
+    ASSERT_TRUE(same_mat(qn[i].frame.depth, ln[i].frame.depth)) << "node " << i << " depth";
+    ASSERT_EQ(qn[i].words, ln[i].words) << "node " << i;
+    ASSERT_TRUE(qn[i].grid.obstacles == ln[i].grid.obstacles && qn[i].grid.ground == ln[i].grid.ground) << "node " << i;
+  }
+  const std::vector<Link> ql = quiet_db.links(), ll = loaded_db.links();
+  ASSERT_EQ(ql.size(), ll.size());
+  for (std::size_t i = 0; i < ql.size(); ++i) {
+    EXPECT_TRUE(ql[i].from == ll[i].from && ql[i].to == ll[i].to && ql[i].type == ll[i].type &&
+                ql[i].measured.x == ll[i].measured.x && ql[i].information == ll[i].information)
+        << "stored link " << i;
+  }
+  EXPECT_TRUE(same_mat(quiet_db.word_descriptors(), loaded_db.word_descriptors()));
+  const std::vector<NodeStatistics> qs = quiet_db.statistics(), ls = loaded_db.statistics();
+  ASSERT_EQ(qs.size(), ls.size());
+  for (std::size_t i = 0; i < qs.size(); ++i) {
+    EXPECT_EQ(qs[i].working_memory, ls[i].working_memory);
+    EXPECT_EQ(qs[i].long_term_memory, ls[i].long_term_memory);
+  }
+}
+
 }  // namespace fusionmap::mapping
