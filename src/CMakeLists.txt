@@ -132,6 +132,7 @@ add_library(fusionmap_mapping STATIC
   mapping/mapper.cpp
   mapping/mapper_memory.cpp
   mapping/mapper_options.cpp
+  mapping/map_export.cpp
   mapping/node_selector.cpp
   mapping/occupancy_grid.cpp
   mapping/odometry_source.cpp

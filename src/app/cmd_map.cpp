@@ -17,6 +17,7 @@
 #include "io/csv.hpp"
 #include "io/rosbag.hpp"
 #include "io/trajectory_io.hpp"
+#include "mapping/map_export.hpp"
 #include "mapping/mapper.hpp"
 #include "mapping/ply.hpp"
 #include "vo/vo_runner.hpp"
@@ -263,6 +264,48 @@ Runner add_map_info(CLI::App& app) {
                *db_path, c.nodes, c.t_first, c.t_last, c.links_odometry, c.links_proximity, c.links_loop, c.min_xy.x(),
                c.max_xy.x(), c.min_xy.y(), c.max_xy.y(), db.integrity());
     fmt::print("{}: {}\n", *db_path, durability_line(db.durability()));
+    return 0;
+  };
+}
+
+Runner add_map_export(CLI::App& app) {
+  struct Opts {
+    std::string db, out;
+    double voxel = -1, min_depth = -1, max_depth = -1, cell = -1;
+    int decimation = 0;
+  };
+  auto o = std::make_shared<Opts>();
+  app.add_option("DB", o->db, "A map database written by `fusionmap map`")->required();
+  app.add_option("--out", o->out, "Output directory: cloud.ply, grid.pgm + grid.yaml, optimized.tum")->required();
+  app.add_option("--voxel", o->voxel, "Cloud voxel size, m (0: none; default: the map's mapper.cloud.voxel_size_m)");
+  app.add_option("--decimation", o->decimation, "Every N-th pixel of the stored images (default: the map's)");
+  app.add_option("--min-depth", o->min_depth, "Nearest depth kept, m (default: the map's)");
+  app.add_option("--max-depth", o->max_depth, "Farthest depth kept, m (default: the map's)");
+  app.add_option("--cell", o->cell, "Grid cell size, m (default: the map's mapper.grid.cell_size_m)");
+  return [o]() {
+    if (!fs::exists(o->db)) throw Error(fmt::format("{}: no such file", o->db));
+    const mapping::MapDatabase db(o->db);
+    std::string note;
+    mapping::MapperOptions opt = mapping::stored_options(db, note);
+    if (o->voxel >= 0) opt.cloud.voxel_size_m = o->voxel;
+    if (o->decimation > 0) opt.cloud.decimation = o->decimation;
+    if (o->min_depth >= 0) opt.cloud.min_depth_m = o->min_depth;
+    if (o->max_depth >= 0) opt.cloud.max_depth_m = o->max_depth;
+    if (o->cell >= 0) opt.grid.cell_size_m = o->cell;
+    opt.validate("command line");
+    spdlog::info("map-export: {}: {}", o->db, note);
+    const mapping::MapExport e = mapping::export_map(db, opt);
+    fs::create_directories(o->out);
+    const fs::path out(o->out);
+    mapping::write_ply((out / "cloud.ply").string(), e.cloud);
+    mapping::write_grid((out / "grid").string(), e.grid);
+    write_tum((out / "optimized.tum").string(), e.trajectory);
+    spdlog::info("map-export: {} nodes ({} at their optimised pose); cloud {} points (voxel {} m, every {} px, depth "
+                 "{}-{} m); grid {}x{} cells of {} m, {} occupied, {} free{}",
+                 e.nodes, e.optimized, e.cloud.size(), opt.cloud.voxel_size_m, opt.cloud.decimation, opt.cloud.min_depth_m,
+                 opt.cloud.max_depth_m, e.grid.width, e.grid.height, e.grid.cell_size_m, e.grid.occupied(), e.grid.free(),
+                 e.grids_rebuilt ? fmt::format("; {} local grids rebuilt from the images", e.grids_rebuilt) : "");
+    spdlog::info("wrote {}/cloud.ply, grid.pgm, grid.yaml and optimized.tum", o->out);
     return 0;
   };
 }

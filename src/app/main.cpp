@@ -57,6 +57,8 @@ int main(int argc, char** argv) {
   add("sensors-to-bag", "Write a dataset's wheels, IMU and IPS fixes as a ROS 1 bag (Odometry, Imu, hedge_pos_a)",
       fusionmap::app::add_sensors_to_bag);
   add("map-info", "Print a map database's node, link and loop counts, extent and integrity", fusionmap::app::add_map_info);
+  add("map-export", "Write a map database's cloud (PLY, filters as asked), occupancy grid and trajectory, from the database alone",
+      fusionmap::app::add_map_export);
   add("rgbd-preview", "Write a contact sheet of an RGB-D sequence: colour beside colour-mapped depth",
       fusionmap::app::add_rgbd_preview);
 

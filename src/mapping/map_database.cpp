@@ -3,6 +3,8 @@
 #include <fmt/format.h>
 #include <sqlite3.h>
 
+#include <sstream>
+
 #include <cstring>
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
@@ -27,6 +29,7 @@ class Statement {
   Statement& operator=(const Statement&) = delete;
   void bind(int i, double v) { sqlite3_bind_double(st_, i, v); }
   void bind(int i, int v) { sqlite3_bind_int(st_, i, v); }
+  void bind(int i, const std::string& v) { sqlite3_bind_text(st_, i, v.c_str(), static_cast<int>(v.size()), SQLITE_TRANSIENT); }
   void bind_blob(int i, const std::vector<uchar>& b) {
     if (b.empty()) {
       sqlite3_bind_zeroblob(st_, i, 0);  // An empty vector's data() may be null, which binds NULL.
@@ -220,6 +223,40 @@ std::string MapDatabase::connection_synchronous() const {
   }
 }
 
+void MapDatabase::set_meta(const std::string& key, const std::string& value) {
+  Statement m(db_, "INSERT OR REPLACE INTO meta VALUES (?, ?)", path_);
+  m.bind(1, key);
+  m.bind(2, value);
+  m.step();
+}
+
+std::optional<std::string> MapDatabase::meta(const std::string& key) const {
+  Statement m(db_, "SELECT value FROM meta WHERE key = ?", path_);
+  m.bind(1, key);
+  if (!m.step()) return std::nullopt;
+  return m.text(0);
+}
+
+void MapDatabase::set_camera(const MapCamera& c) {
+  const Eigen::Quaterniond q(c.T_base_camera.linear());
+  const Eigen::Vector3d t = c.T_base_camera.translation();
+  set_meta("camera", fmt::format("{} {} {} {} {} {} {} {} {} {} {} {} {} {}", c.K.width, c.K.height, c.K.fx, c.K.fy, c.K.cx,
+                                 c.K.cy, c.K.depth_scale, t.x(), t.y(), t.z(), q.x(), q.y(), q.z(), q.w()));
+}
+
+std::optional<MapCamera> MapDatabase::camera() const {
+  const std::optional<std::string> text = meta("camera");
+  if (!text) return std::nullopt;
+  std::istringstream in(*text);
+  MapCamera c;
+  double tx, ty, tz, qx, qy, qz, qw;
+  in >> c.K.width >> c.K.height >> c.K.fx >> c.K.fy >> c.K.cx >> c.K.cy >> c.K.depth_scale >> tx >> ty >> tz >> qx >> qy >>
+      qz >> qw;
+  if (!in) throw Error(fmt::format("{}: the stored camera ('{}') cannot be read", path_, *text));
+  c.T_base_camera = Eigen::Translation3d(tx, ty, tz) * Eigen::Quaterniond(qw, qx, qy, qz).normalized();
+  return c;
+}
+
 Durability MapDatabase::durability() const {
   Durability d;
   Statement j(db_, "PRAGMA journal_mode", path_);
@@ -299,6 +336,16 @@ void MapDatabase::add_node(int id, double t, const Eigen::Isometry3d& T, const R
     sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
     throw;
   }
+}
+
+std::vector<std::optional<Pose2>> MapDatabase::optimized() const {
+  std::vector<std::optional<Pose2>> out;
+  Statement s(db_, "SELECT opt_x, opt_y, opt_yaw, opt_x IS NULL FROM node ORDER BY id", path_);
+  while (s.step()) {
+    if (s.integer(3)) out.push_back(std::nullopt);
+    else out.push_back(Pose2{s.real(0), s.real(1), s.real(2)});
+  }
+  return out;
 }
 
 void MapDatabase::set_optimized(const std::vector<Pose2>& poses) {

@@ -9,9 +9,11 @@
 // file is refused with a reason. docs/mapping.md has the schema.
 #include <Eigen/Geometry>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "io/calibration.hpp"
 #include "io/rgbd.hpp"
 #include "mapping/occupancy_grid.hpp"
 #include "mapping/pose_graph.hpp"
@@ -66,6 +68,13 @@ struct Durability {
   std::string synchronous;
 };
 
+/// The camera a map was made with (its intrinsics and its mounting on the robot): stored with the
+/// map, so that its nodes are rebuilt and its cloud assembled with the camera that took the images.
+struct MapCamera {
+  CameraIntrinsics K;
+  Eigen::Isometry3d T_base_camera = Eigen::Isometry3d::Identity();
+};
+
 struct MapCounts {
   int nodes = 0;
   int links_odometry = 0, links_proximity = 0, links_loop = 0;
@@ -95,6 +104,8 @@ class MapDatabase {
   std::vector<NodeStatistics> statistics() const;  ///< In node order.
   /// Replaces the optimised poses (one per node, in id order), in one transaction.
   void set_optimized(const std::vector<Pose2>& poses);
+  /// Each node's optimised x, y, yaw, in node order (none where the map was not optimised).
+  std::vector<std::optional<Pose2>> optimized() const;
 
   /// Nodes in id order, with their words and grids when stored; with `images`, their frames
   /// decoded (depth in metres).
@@ -108,6 +119,12 @@ class MapDatabase {
   /// The connection's PRAGMA synchronous as SQLite reports it ("normal" or "full").
   std::string connection_synchronous() const;
   Durability durability() const;
+  /// The map's camera, when stored (maps from before it was kept have none).
+  void set_camera(const MapCamera& c);
+  std::optional<MapCamera> camera() const;
+  /// One key of the meta table (the camera, the mapper's options as YAML, the synchronous setting).
+  void set_meta(const std::string& key, const std::string& value);
+  std::optional<std::string> meta(const std::string& key) const;
   const std::string& path() const { return path_; }
 
  private:

@@ -24,7 +24,11 @@ int MapRun::links_of(LinkType t) const {
 Eigen::Isometry3d MapRun::optimized_pose(std::size_t i) const {
   const Eigen::Isometry3d& T = nodes[i].T_map_base;
   if (i >= graph.poses.size()) return T;
-  const Pose2 o = planar(T), g = graph.poses[i];
+  return with_planar_pose(T, graph.poses[i]);
+}
+
+Eigen::Isometry3d with_planar_pose(const Eigen::Isometry3d& T, const Pose2& g) {
+  const Pose2 o = planar(T);
   Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
   out.linear() = Eigen::AngleAxisd(g.yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix() *
                  Eigen::AngleAxisd(-o.yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix() * T.linear();
@@ -87,6 +91,37 @@ std::string frame_problem(const RgbdEntry& e, const RgbdFrame& f, const FrameLoa
   }
   return {};
 }
+
+bool same_camera(const MapCamera& a, const MapCamera& b) {
+  auto near = [](double x, double y) { return std::abs(x - y) <= 1e-9 * std::max(1.0, std::abs(x)); };
+  return a.K.width == b.K.width && a.K.height == b.K.height && near(a.K.fx, b.K.fx) && near(a.K.fy, b.K.fy) &&
+         near(a.K.cx, b.K.cx) && near(a.K.cy, b.K.cy) && near(a.K.depth_scale, b.K.depth_scale) &&
+         a.T_base_camera.isApprox(b.T_base_camera, 1e-9);
+}
+
+std::string camera_text(const MapCamera& c) {
+  const Eigen::Vector3d t = c.T_base_camera.translation();
+  const Eigen::Vector3d rpy = c.T_base_camera.linear().eulerAngles(2, 1, 0);
+  return fmt::format("{}x{} fx {} fy {} cx {} cy {}, mounted at [{:.4f}, {:.4f}, {:.4f}] m, ypr [{:.4f}, {:.4f}, {:.4f}] rad",
+                     c.K.width, c.K.height, c.K.fx, c.K.fy, c.K.cx, c.K.cy, t.x(), t.y(), t.z(), rpy.x(), rpy.y(),
+                     rpy.z());
+}
+
+/// The map's camera against this session's: the same, or an Error (its nodes would be rebuilt,
+/// and new ones made, with another camera). A map that has none yet gets this one.
+void check_camera(MapDatabase& db, const CameraIntrinsics& K, const Eigen::Isometry3d& T_base_camera) {
+  const MapCamera mine{K, T_base_camera};
+  const std::optional<MapCamera> stored = db.camera();
+  if (!stored) {
+    db.set_camera(mine);
+    return;
+  }
+  if (!same_camera(*stored, mine)) {
+    throw Error(fmt::format("{}: the map was made with the camera {}; this session's is {}: continue a map with the "
+                            "camera it was made with, or start a new map",
+                            db.path(), camera_text(*stored), camera_text(mine)));
+  }
+}
 }  // namespace
 
 Mapper::Mapper(const CameraIntrinsics& K, const Calibration& calib, double rate_hz, const MapperOptions& opt,
@@ -94,6 +129,8 @@ Mapper::Mapper(const CameraIntrinsics& K, const Calibration& calib, double rate_
     : K_(K), calib_(calib), opt_(opt), db_(db), selector_(rate_hz, opt.nodes), extractor_(K, vo_) {
   run_.detection_rate_hz = rate_hz;
   if (!db_) return;
+  check_camera(*db_, K_, calib_.T_base_camera);
+  db_->set_meta("mapper_options", mapper_options_yaml(opt_));  // This session's: what map-export uses.
   db_->set_synchronous(opt.database.synchronous == "normal" ? Synchronous::kNormal : Synchronous::kFull);
   std::vector<StoredNode> stored = db_->nodes(false);
   // A map with its vocabulary and every node's words and grid continues from long-term memory:

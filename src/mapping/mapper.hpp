@@ -150,6 +150,9 @@ Cloud assemble_cloud(const NodeList& nodes, const std::vector<Eigen::Isometry3d>
 Cloud assemble_cloud(const NodeList& nodes, const std::vector<Eigen::Isometry3d>& poses, const CloudOptions& opt,
                      const MapDatabase& db, const CameraIntrinsics& K, const Eigen::Isometry3d& T_base_camera);
 
+/// T with its x, y and yaw replaced by g's (z, roll and pitch kept): a node's optimised pose.
+Eigen::Isometry3d with_planar_pose(const Eigen::Isometry3d& T, const Pose2& g);
+
 /// The nodes' odometry poses.
 std::vector<Eigen::Isometry3d> node_poses(const NodeList& nodes);
 /// The nodes' optimised poses.

@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <type_traits>
+
 #include "core/error.hpp"
 #include "core/yaml_reader.hpp"
 
@@ -47,74 +49,96 @@ void MapperOptions::validate(const std::string& where) const {
         "must be full or normal");
 }
 
-MapperOptions load_mapper_options(const std::string& path) {
-  YamlReader root = YamlReader::from_file(path);
+namespace {
+
+/// Every key of config/mapper.yaml, section by section, with the field it sets: the one list that
+/// the reader and the writer share.
+template <class F>
+void for_each_key(MapperOptions& o, F&& f) {
+  f("nodes", "detection_rate_hz", o.nodes.detection_rate_hz);
+  f("nodes", "linear_update_m", o.nodes.linear_update_m);
+  f("nodes", "angular_update_rad", o.nodes.angular_update_rad);
+  f("nodes", "max_pose_gap_s", o.nodes.max_pose_gap_s);
+  f("nodes", "max_heading_std_rad", o.nodes.max_heading_std_rad);
+  f("cloud", "decimation", o.cloud.decimation);
+  f("cloud", "min_depth_m", o.cloud.min_depth_m);
+  f("cloud", "max_depth_m", o.cloud.max_depth_m);
+  f("cloud", "voxel_size_m", o.cloud.voxel_size_m);
+  f("grid", "cell_size_m", o.grid.cell_size_m);
+  f("grid", "max_range_m", o.grid.max_range_m);
+  f("grid", "ground_max_height_m", o.grid.ground_max_height_m);
+  f("grid", "obstacle_max_height_m", o.grid.obstacle_max_height_m);
+  f("grid", "hit_log_odds", o.grid.hit_log_odds);
+  f("grid", "miss_log_odds", o.grid.miss_log_odds);
+  f("grid", "clamp_log_odds", o.grid.clamp_log_odds);
+  GraphLinkOptions& x = o.graph;
+  f("graph", "stm_seconds", x.stm_seconds);
+  f("graph", "proximity_radius_m", x.proximity_radius_m);
+  f("graph", "proximity_max_angle_rad", x.proximity_max_angle_rad);
+  f("graph", "max_candidates", x.max_candidates);
+  f("graph", "loop_min_score", x.loop_min_score);
+  f("graph", "min_inliers", x.min_inliers);
+  f("graph", "loop_sigma_m", x.loop_sigma_m);
+  f("graph", "loop_sigma_rad", x.loop_sigma_rad);
+  f("graph", "odometry_sigma_floor_m", x.odometry_sigma_floor_m);
+  f("graph", "odometry_sigma_per_m", x.odometry_sigma_per_m);
+  f("graph", "odometry_sigma_floor_rad", x.odometry_sigma_floor_rad);
+  f("graph", "odometry_sigma_per_rad", x.odometry_sigma_per_rad);
+  f("graph", "max_error_sigmas", x.max_error_sigmas);
+  f("graph", "absolute_priors", x.absolute_priors);
+  f("memory", "time_threshold_ms", o.memory.time_threshold_ms);
+  f("memory", "max_working_memory", o.memory.max_working_memory);
+  f("memory", "transfer_batch", o.memory.transfer_batch);
+  f("memory", "max_retrieved", o.memory.max_retrieved);
+  f("database", "synchronous", o.database.synchronous);
+}
+
+constexpr const char* kSections[] = {"nodes", "cloud", "grid", "graph", "memory", "database"};
+
+MapperOptions read_options(YamlReader root, const std::string& where) {
   YamlReader r = root.child("mapper");
   MapperOptions o;
-  if (r.has("nodes")) {
-    YamlReader n = r.child("nodes");
-    n.read("detection_rate_hz", o.nodes.detection_rate_hz);
-    n.read("linear_update_m", o.nodes.linear_update_m);
-    n.read("angular_update_rad", o.nodes.angular_update_rad);
-    n.read("max_pose_gap_s", o.nodes.max_pose_gap_s);
-    n.read("max_heading_std_rad", o.nodes.max_heading_std_rad);
-    n.finish();
-  }
-  if (r.has("cloud")) {
-    YamlReader c = r.child("cloud");
-    c.read("decimation", o.cloud.decimation);
-    c.read("min_depth_m", o.cloud.min_depth_m);
-    c.read("max_depth_m", o.cloud.max_depth_m);
-    c.read("voxel_size_m", o.cloud.voxel_size_m);
+  for (const char* section : kSections) {
+    if (!r.has(section)) continue;
+    YamlReader c = r.child(section);
+    for_each_key(o, [&](const char* sec, const char* key, auto& value) {
+      if (std::string(sec) == section) c.read(key, value);
+    });
     c.finish();
-  }
-  if (r.has("grid")) {
-    YamlReader g = r.child("grid");
-    g.read("cell_size_m", o.grid.cell_size_m);
-    g.read("max_range_m", o.grid.max_range_m);
-    g.read("ground_max_height_m", o.grid.ground_max_height_m);
-    g.read("obstacle_max_height_m", o.grid.obstacle_max_height_m);
-    g.read("hit_log_odds", o.grid.hit_log_odds);
-    g.read("miss_log_odds", o.grid.miss_log_odds);
-    g.read("clamp_log_odds", o.grid.clamp_log_odds);
-    g.finish();
-  }
-  if (r.has("graph")) {
-    YamlReader g = r.child("graph");
-    GraphLinkOptions& x = o.graph;
-    g.read("stm_seconds", x.stm_seconds);
-    g.read("proximity_radius_m", x.proximity_radius_m);
-    g.read("proximity_max_angle_rad", x.proximity_max_angle_rad);
-    g.read("max_candidates", x.max_candidates);
-    g.read("loop_min_score", x.loop_min_score);
-    g.read("min_inliers", x.min_inliers);
-    g.read("loop_sigma_m", x.loop_sigma_m);
-    g.read("loop_sigma_rad", x.loop_sigma_rad);
-    g.read("odometry_sigma_floor_m", x.odometry_sigma_floor_m);
-    g.read("odometry_sigma_per_m", x.odometry_sigma_per_m);
-    g.read("odometry_sigma_floor_rad", x.odometry_sigma_floor_rad);
-    g.read("odometry_sigma_per_rad", x.odometry_sigma_per_rad);
-    g.read("max_error_sigmas", x.max_error_sigmas);
-    g.read("absolute_priors", x.absolute_priors);
-    g.finish();
-  }
-  if (r.has("memory")) {
-    YamlReader m = r.child("memory");
-    m.read("time_threshold_ms", o.memory.time_threshold_ms);
-    m.read("max_working_memory", o.memory.max_working_memory);
-    m.read("transfer_batch", o.memory.transfer_batch);
-    m.read("max_retrieved", o.memory.max_retrieved);
-    m.finish();
-  }
-  if (r.has("database")) {
-    YamlReader d = r.child("database");
-    d.read("synchronous", o.database.synchronous);
-    d.finish();
   }
   r.finish();
   root.finish();
-  o.validate(path);
+  o.validate(where);
   return o;
+}
+
+}  // namespace
+
+MapperOptions load_mapper_options(const std::string& path) { return read_options(YamlReader::from_file(path), path); }
+
+MapperOptions mapper_options_from_yaml(const std::string& text, const std::string& name) {
+  return read_options(YamlReader::from_string(text, name), name);
+}
+
+std::string mapper_options_yaml(const MapperOptions& given) {
+  MapperOptions o = given;
+  std::string out = "mapper:\n";
+  const char* current = "";
+  for_each_key(o, [&](const char* section, const char* key, const auto& value) {
+    if (std::string(section) != current) {
+      out += fmt::format("  {}:\n", section);
+      current = section;
+    }
+    using T = std::decay_t<decltype(value)>;
+    if constexpr (std::is_same_v<T, double>) {
+      out += fmt::format("    {}: {}\n", key, value);  // fmt's shortest form reads back to the same double.
+    } else if constexpr (std::is_same_v<T, bool>) {
+      out += fmt::format("    {}: {}\n", key, value ? "true" : "false");
+    } else {
+      out += fmt::format("    {}: {}\n", key, value);
+    }
+  });
+  return out;
 }
 
 }  // namespace fusionmap::mapping

@@ -103,5 +103,10 @@ struct MapperOptions {
 
 /// Reads a mapper YAML (top-level `mapper:` map); unknown keys are errors naming them.
 MapperOptions load_mapper_options(const std::string& path);
+/// The same from YAML text (`name` for messages), e.g. what a map database stores.
+MapperOptions mapper_options_from_yaml(const std::string& text, const std::string& name);
+/// Every option as config/mapper.yaml spells it; mapper_options_from_yaml reads it back to the
+/// same values.
+std::string mapper_options_yaml(const MapperOptions& o);
 
 }  // namespace fusionmap::mapping

@@ -8,7 +8,10 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <fmt/format.h>
+
 #include <chrono>
+#include <cstdlib>
 #include <filesystem>
 #include <memory>
 #include <thread>
@@ -17,6 +20,8 @@
 #include "io/ros_msgs.hpp"
 #include "io/rosbag_writer.hpp"
 #include "io/trajectory_io.hpp"
+#include "mapping/map_export.hpp"
+#include "mapping/ply.hpp"
 #include "mapping/mapper.hpp"
 #include "sim/camera_writer.hpp"
 #include "sim/simulator.hpp"
@@ -439,4 +444,90 @@ TEST(MapFromBag, ARecordedCameraMapsLikeItsDataset) {
   EXPECT_TRUE(written.T_base_camera.isApprox(read_calibration(s.dir + "/calibration.yaml").T_base_camera, 1e-9));
 }
 
+}  // namespace fusionmap::mapping
+
+namespace fusionmap::mapping {
+namespace {
+
+// The database is self-contained: it stores its camera and its session's options, so that
+// map-export rebuilds the map's products from it alone, the same as the mapper assembled them;
+// and a map is not continued with another camera.
+TEST(MapDatabase, StoresItsCameraAndOptionsAndExportsAlone) {
+  const DbScan& s = db_scan();
+  RgbdSequence seq = read_rgbd_sequence(s.dir);
+  seq.frames.resize(30);
+  const OdometrySource odom(s.sim.dataset.groundtruth, "gt");
+  const Calibration& calib = s.sim.dataset.calibration;
+  MapperOptions opt = every_frame();
+  opt.cloud.voxel_size_m = 0.02;
+  test::TempDir out;
+  MapDatabase db(out.file("map.db"));
+  const MapRun run = run_mapper(seq, calib, odom, opt, {}, &db);
+  const std::optional<MapCamera> cam = db.camera();
+  ASSERT_TRUE(cam);
+  EXPECT_EQ(cam->K.fx, seq.intrinsics.fx);
+  EXPECT_EQ(cam->K.cy, seq.intrinsics.cy);
+  EXPECT_TRUE(cam->T_base_camera.isApprox(calib.T_base_camera, 1e-12));
+  std::string note;
+  const MapperOptions stored = stored_options(db, note);
+  EXPECT_EQ(mapper_options_yaml(stored), mapper_options_yaml(opt)) << note;
+
+  const MapExport e = export_map(db, stored);
+  const std::vector<Eigen::Isometry3d> poses = optimized_poses(run);
+  const Cloud cloud = assemble_cloud(run.nodes, poses, opt.cloud, db, seq.intrinsics, calib.T_base_camera);
+  std::vector<LocalGrid> locals;
+  for (const MapNode& n : run.nodes) locals.push_back(n.grid);
+  const GlobalGrid grid = assemble_grid(locals, poses, opt.grid);
+  std::printf("exported %d nodes (%d optimised): cloud %zu points (the mapper's %zu), grid %dx%d (%dx%d)\n", e.nodes,
+              e.optimized, e.cloud.size(), cloud.size(), e.grid.width, e.grid.height, grid.width, grid.height);
+  EXPECT_EQ(e.nodes, static_cast<int>(run.nodes.size()));
+  EXPECT_EQ(e.optimized, e.nodes);
+  // Against the mapper's own assembly from the database (every node rebuilt from its stored
+  // images, as for long-term memory): the same points and colours.
+  NodeList from_db = run.nodes;
+  for (MapNode& n : from_db) n.in_working_memory = false;
+  const Cloud rebuilt = assemble_cloud(from_db, poses, opt.cloud, db, seq.intrinsics, calib.T_base_camera);
+  ASSERT_EQ(e.cloud.size(), rebuilt.size());
+  for (std::size_t i = 0; i < rebuilt.size(); ++i) {
+    ASSERT_TRUE(e.cloud[i].p == rebuilt[i].p && e.cloud[i].r == rebuilt[i].r && e.cloud[i].g == rebuilt[i].g &&
+                e.cloud[i].b == rebuilt[i].b)
+        << i;
+  }
+  // Against the clouds the mapper kept in RAM: the same points; the colours are the stored
+  // JPEG's (quality 90), a few levels off the original.
+  ASSERT_EQ(e.cloud.size(), cloud.size());
+  double colour = 0, position = 0;
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    position = std::max(position, static_cast<double>((e.cloud[i].p - cloud[i].p).norm()));
+    colour += std::abs(e.cloud[i].r - cloud[i].r) + std::abs(e.cloud[i].g - cloud[i].g) + std::abs(e.cloud[i].b - cloud[i].b);
+  }
+  colour /= 3.0 * cloud.size();
+  std::printf("against the clouds in RAM: largest position gap %.2g m, mean colour difference %.2f levels\n", position,
+              colour);
+  EXPECT_LT(position, 1e-5);
+  EXPECT_LT(colour, 4.0);
+  EXPECT_EQ(e.grid.log_odds, grid.log_odds);
+  ASSERT_EQ(e.trajectory.size(), run.nodes.size());
+  EXPECT_LT((e.trajectory.back().p - poses.back().translation()).norm(), 1e-9);
+  // The command: from the database alone, into a folder.
+  const std::string cmd = fmt::format("{} map-export {} --out {} > {} 2>&1", fusionmap_binary(), db.path(),
+                                      out.file("export"), out.file("export.log"));
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  EXPECT_EQ(read_ply(out.file("export") + "/cloud.ply").size(), e.cloud.size());
+  EXPECT_TRUE(fs::exists(out.file("export") + "/grid.pgm") && fs::exists(out.file("export") + "/grid.yaml"));
+  EXPECT_EQ(read_trajectory(out.file("export") + "/optimized.tum").size(), run.nodes.size());
+  // Other filters on export: a coarser voxel gives fewer points.
+  MapperOptions coarse = stored;
+  coarse.cloud.voxel_size_m = 0.08;
+  EXPECT_LT(export_map(db, coarse).cloud.size(), e.cloud.size() / 4);
+
+  // Continued with another camera: refused, naming both.
+  RgbdSequence other = read_rgbd_sequence(s.dir);
+  other.intrinsics.fx *= 1.01;
+  const std::string why = test::error_of<Error>([&] { run_mapper(other, calib, odom, opt, {}, &db); });
+  EXPECT_NE(why.find("made with the camera"), std::string::npos) << why;
+  EXPECT_NE(why.find("this session's"), std::string::npos) << why;
+}
+
+}  // namespace
 }  // namespace fusionmap::mapping

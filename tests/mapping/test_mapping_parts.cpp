@@ -211,6 +211,59 @@ TEST(MapperOptions, ReferenceConfigHoldsTheDefaultsAndUnknownKeysAreErrors) {
   EXPECT_EQ(load_mapper_options(dir.file("t.yaml")).database.synchronous, "normal");
 }
 
+// What a map database stores of its session's options reads back to the same values: every key,
+// set away from its default.
+TEST(MapperOptions, TheWrittenYamlReadsBackToTheSameOptions) {
+  MapperOptions o;
+  o.nodes.detection_rate_hz = 7.25;
+  o.nodes.linear_update_m = 0.0123456789012345;
+  o.nodes.angular_update_rad = 1e-7;
+  o.nodes.max_pose_gap_s = 0.3;
+  o.nodes.max_heading_std_rad = 0.05;
+  o.cloud.decimation = 3;
+  o.cloud.min_depth_m = 0.2;
+  o.cloud.max_depth_m = 3.7;
+  o.cloud.voxel_size_m = 0.015;
+  o.grid.cell_size_m = 0.07;
+  o.grid.max_range_m = 3.3;
+  o.grid.ground_max_height_m = 0.04;
+  o.grid.obstacle_max_height_m = 1.9;
+  o.grid.hit_log_odds = 0.9;
+  o.grid.miss_log_odds = -0.3;
+  o.grid.clamp_log_odds = 4.5;
+  o.graph.stm_seconds = 4.0;
+  o.graph.proximity_radius_m = 0.6;
+  o.graph.proximity_max_angle_rad = 0.7;
+  o.graph.max_candidates = 3;
+  o.graph.loop_min_score = 0.11;
+  o.graph.min_inliers = 17;
+  o.graph.loop_sigma_m = 0.03;
+  o.graph.loop_sigma_rad = 0.025;
+  o.graph.odometry_sigma_floor_m = 0.002;
+  o.graph.odometry_sigma_per_m = 0.015;
+  o.graph.odometry_sigma_floor_rad = 0.003;
+  o.graph.odometry_sigma_per_rad = 0.02;
+  o.graph.max_error_sigmas = 4.5;
+  o.graph.absolute_priors = !MapperOptions{}.graph.absolute_priors;
+  o.memory.time_threshold_ms = 12.5;
+  o.memory.max_working_memory = 77;
+  o.memory.transfer_batch = 2;
+  o.memory.max_retrieved = 9;
+  o.database.synchronous = "normal";
+  const std::string text = mapper_options_yaml(o);
+  const MapperOptions back = mapper_options_from_yaml(text, "written");
+  EXPECT_EQ(mapper_options_yaml(back), text);
+  EXPECT_EQ(back.nodes.linear_update_m, o.nodes.linear_update_m);
+  EXPECT_EQ(back.nodes.angular_update_rad, o.nodes.angular_update_rad);
+  EXPECT_EQ(back.graph.absolute_priors, o.graph.absolute_priors);
+  EXPECT_EQ(back.memory.max_working_memory, 77);
+  EXPECT_EQ(back.database.synchronous, "normal");
+  // Every key of the reference config is written (and nothing else): the two list the same keys.
+  const MapperOptions ref = load_mapper_options(std::string(FUSIONMAP_SOURCE_DIR) + "/config/mapper.yaml");
+  EXPECT_EQ(mapper_options_yaml(mapper_options_from_yaml(mapper_options_yaml(ref), "ref")), mapper_options_yaml(ref));
+  EXPECT_NE(text.find("max_retrieved: 9"), std::string::npos) << text;
+}
+
 }  // namespace
 }  // namespace fusionmap::mapping
 
