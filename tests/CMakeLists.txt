@@ -110,6 +110,10 @@ if(FUSIONMAP_ROS)
   set_tests_properties(RosNode.PlanarEngineLiveIsFuseSorted PROPERTIES TIMEOUT 300 COST 100)
 endif()
 if(FUSIONMAP_ROS)
+  # The real-time ROS tests share this lock; the test that loads every core takes it alone.
+  set_tests_properties(RosNode.PlaysTest2IntoTheNodeAndMatchesFuseBag RosNode.Rep105FramesFromTheRobotsBag
+                       RosNode.TwoNodesAsRobotLocalizationsSetup RosNode.PlanarEngineLiveIsFuseSorted
+                       PROPERTIES ENVIRONMENT FUSIONMAP_MACHINE_LOCK=${CMAKE_BINARY_DIR}/test-cache/machine.lock)
   add_test(NAME LaunchFiles.ParseAndConfigureTheNode
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ros/launch_files.sh $<TARGET_FILE:fusionmap> ${FUSIONMAP_SOURCE_DIR}
                    ${CMAKE_CURRENT_BINARY_DIR}/launch_files)

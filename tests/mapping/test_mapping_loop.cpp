@@ -6,7 +6,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
 #include <atomic>
+#include <filesystem>
 #include <cstdio>
 #include <thread>
 
@@ -262,9 +267,11 @@ namespace fusionmap::mapping {
 namespace {
 
 /// Keeps every core busy (twice over) for its lifetime: the competing load of a loaded robot.
+/// It holds the test machine's lock exclusively meanwhile, so that the real-time ROS tests
+/// (tests/ros/ros_test_env.sh) do not run beside it.
 class CompetingLoad {
  public:
-  CompetingLoad() {
+  CompetingLoad() : lock_fd_(machine_lock()) {
     const unsigned n = 2 * std::max(1u, std::thread::hardware_concurrency());
     for (unsigned i = 0; i < n; ++i) {
       threads_.emplace_back([this, i] {
@@ -276,9 +283,21 @@ class CompetingLoad {
   ~CompetingLoad() {
     stop_ = true;
     for (std::thread& t : threads_) t.join();
+    if (lock_fd_ >= 0) {
+      ::flock(lock_fd_, LOCK_UN);
+      ::close(lock_fd_);
+    }
   }
 
  private:
+  static int machine_lock() {
+    std::filesystem::create_directories(FUSIONMAP_TEST_CACHE_DIR);
+    const std::string path = std::string(FUSIONMAP_TEST_CACHE_DIR) + "/machine.lock";
+    const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd >= 0) ::flock(fd, LOCK_EX);
+    return fd;
+  }
+  int lock_fd_;
   std::atomic<bool> stop_{false};
   std::vector<std::thread> threads_;
 };

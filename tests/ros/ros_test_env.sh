@@ -2,6 +2,13 @@
 # they start stopped at exit, and a wait for a subscription. Call start_master after cd-ing into
 # the work directory.
 py=/usr/bin/python3   # Debian's, which has the ROS modules (another python3 may come first on PATH).
+# These tests play bags in real time and check the node's timing: no test that loads every core
+# on purpose (MapperDeterminism, which takes this lock exclusively) runs beside them.
+if [ -n "${FUSIONMAP_MACHINE_LOCK:-}" ]; then
+  mkdir -p "$(dirname "$FUSIONMAP_MACHINE_LOCK")"
+  exec 9>> "$FUSIONMAP_MACHINE_LOCK"
+  flock -s 9
+fi
 pids=()
 cleanup() {
   for p in "${pids[@]}"; do kill -INT "$p" 2> /dev/null || true; done
