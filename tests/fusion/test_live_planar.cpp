@@ -155,6 +155,11 @@ TEST(LivePlanar, TheNodesEstimatesAreFuseSortedOnTheDataset) {
               gm.matched, carried.filtered.size(), gm.max_m * 1e3, gm.max_yaw * 1e3, gm.unmatched);
   std::printf("map estimate against fuse --sorted on the dataset itself: largest gap %.3g mm, %.3g mrad\n",
               gd.max_m * 1e3, gd.max_yaw * 1e3);
+  // fuse's default feeds measurements in arrival order: a fix is in the outputs after its
+  // arrival, not after its time, so the node (which waits output_lag for it) differs where a fix
+  // moves the estimate. For the record, not a bound.
+  const Gap ga = compare(p.outputs, true, run_fusion(c->dataset, c->cfg, RunOptions{}).filtered);
+  std::printf("map estimate against fuse in arrival order (its default): largest gap %.3g mm\n", ga.max_m * 1e3);
   std::printf("odom estimate: %ld outputs against fuse --sorted without the IPS (%zu), largest gap %.3g mm, %.3g mrad\n",
               go.matched, local.filtered.size(), go.max_m * 1e3, go.max_yaw * 1e3);
   // Every fuse output but those after the bag's last message is published.
