@@ -268,6 +268,48 @@ Runner add_map_info(CLI::App& app) {
   };
 }
 
+Runner add_map_reprocess(CLI::App& app) {
+  struct Opts {
+    std::string db, config, out, out_db;
+  };
+  auto o = std::make_shared<Opts>();
+  app.add_option("DB", o->db, "A map database written by `fusionmap map`")->required();
+  app.add_option("--config", o->config,
+                 "Mapper options to map it again with (config/mapper.yaml documents every key; default: the map's own)");
+  app.add_option("--out", o->out, "Output directory: map.db, cloud.ply, grid.pgm + grid.yaml, optimized.tum")->required();
+  app.add_option("--db", o->out_db, "The new map database (default: OUT/map.db; not the input)");
+  return [o]() {
+    if (!fs::exists(o->db)) throw Error(fmt::format("{}: no such file", o->db));
+    const mapping::MapDatabase src(o->db);
+    std::string note;
+    const mapping::MapperOptions opt =
+        o->config.empty() ? mapping::stored_options(src, note) : mapping::load_mapper_options(o->config);
+    if (!o->config.empty()) note = "the options of " + o->config;
+    fs::create_directories(o->out);
+    const std::string out_path = o->out_db.empty() ? (fs::path(o->out) / "map.db").string() : o->out_db;
+    if (fs::exists(out_path) && fs::equivalent(out_path, o->db)) {
+      throw Error(fmt::format("{}: the new map must go to another database than the input", out_path));
+    }
+    mapping::MapDatabase out(out_path);
+    spdlog::info("map-reprocess: {} with {}", o->db, note);
+    const mapping::MapRun run = mapping::reprocess_map(src, opt, out, [](int done, int total) {
+      if (done % 300 == 0 || done == total) spdlog::info("  map-reprocess: {}/{} nodes", done, total);
+    });
+    const mapping::MapExport e = mapping::export_map(out, opt);
+    const fs::path dir(o->out);
+    mapping::write_ply((dir / "cloud.ply").string(), e.cloud);
+    mapping::write_grid((dir / "grid").string(), e.grid);
+    write_tum((dir / "optimized.tum").string(), e.trajectory);
+    spdlog::info("map-reprocess: {} stored nodes -> {} nodes ({} priors); {} odometry, {} proximity and {} loop links, "
+                 "{} rejected after optimising; cloud {} points, grid {}x{}",
+                 run.frames, run.nodes.size(), run.priors, run.links_of(mapping::LinkType::kOdometry),
+                 run.links_of(mapping::LinkType::kProximity), run.links_of(mapping::LinkType::kLoop),
+                 run.graph.rejected_links, e.cloud.size(), e.grid.width, e.grid.height);
+    spdlog::info("wrote {}, {}/cloud.ply, grid.pgm, grid.yaml and optimized.tum", out.path(), o->out);
+    return 0;
+  };
+}
+
 Runner add_map_export(CLI::App& app) {
   struct Opts {
     std::string db, out;

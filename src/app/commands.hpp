@@ -28,6 +28,7 @@ Runner add_vo(CLI::App& app);
 Runner add_map(CLI::App& app);
 Runner add_map_info(CLI::App& app);
 Runner add_map_export(CLI::App& app);
+Runner add_map_reprocess(CLI::App& app);
 Runner add_experiment(CLI::App& app);
 Runner add_view(CLI::App& app);
 Runner add_ips(CLI::App& app);

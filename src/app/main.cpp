@@ -59,6 +59,8 @@ int main(int argc, char** argv) {
   add("map-info", "Print a map database's node, link and loop counts, extent and integrity", fusionmap::app::add_map_info);
   add("map-export", "Write a map database's cloud (PLY, filters as asked), occupancy grid and trajectory, from the database alone",
       fusionmap::app::add_map_export);
+  add("map-reprocess", "Map a map database's stored nodes again with other mapper options, into a new database",
+      fusionmap::app::add_map_reprocess);
   add("rgbd-preview", "Write a contact sheet of an RGB-D sequence: colour beside colour-mapped depth",
       fusionmap::app::add_rgbd_preview);
 

@@ -80,6 +80,8 @@ CREATE TABLE IF NOT EXISTS local_grid (
 CREATE TABLE IF NOT EXISTS node_stats (
   node_id INTEGER PRIMARY KEY REFERENCES node(id), update_ms REAL, working_memory INTEGER, long_term_memory INTEGER);
 CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
+CREATE TABLE IF NOT EXISTS node_odometry (
+  node_id INTEGER PRIMARY KEY REFERENCES node(id), cov BLOB NOT NULL, rel_cov BLOB NOT NULL);
 )";
 
 template <class T>
@@ -318,6 +320,17 @@ void MapDatabase::add_node(int id, double t, const Eigen::Isometry3d& T, const R
       w.bind_blob(2, std::vector<uchar>(d, d + extras.new_word_descriptors.cols));
       w.step();
     }
+    if (extras.covariance) {
+      // The odometry's covariance (x, y, yaw), and that of its motion since the previous node (empty: none).
+      auto blob = [](const Eigen::Matrix3d& m) {
+        return to_blob(std::vector<double>(m.data(), m.data() + 9));
+      };
+      Statement c(db_, "INSERT INTO node_odometry (node_id, cov, rel_cov) VALUES (?,?,?)", path_);
+      c.bind(1, id);
+      c.bind_blob(2, blob(*extras.covariance));
+      c.bind_blob(3, extras.relative_covariance ? blob(*extras.relative_covariance) : std::vector<uchar>{});
+      c.step();
+    }
     if (extras.grid) {
       Statement g(db_, "INSERT INTO local_grid (node_id, sensor_x, sensor_y, obstacles, ground) VALUES (?,?,?,?,?)", path_);
       g.bind(1, id);
@@ -391,6 +404,23 @@ StoredNode MapDatabase::load_node(int id) const {
   StoredNode n = read_node_row(s, true, path_);
   read_extras(db_, path_, n);
   return n;
+}
+
+std::vector<NodeCovariance> MapDatabase::odometry_covariances() const {
+  std::vector<NodeCovariance> out;
+  Statement s(db_, "SELECT node_id, cov, rel_cov FROM node_odometry ORDER BY node_id", path_);
+  while (s.step()) {
+    NodeCovariance c;
+    c.node_id = s.integer(0);
+    const std::vector<double> cov = from_blob<double>(s.blob(1)), rel = from_blob<double>(s.blob(2));
+    if (cov.size() != 9 || (!rel.empty() && rel.size() != 9)) {
+      throw Error(fmt::format("{}: node {}: its stored odometry covariance is not 3 x 3", path_, c.node_id));
+    }
+    c.cov = Eigen::Map<const Eigen::Matrix3d>(cov.data());
+    if (!rel.empty()) c.relative = Eigen::Matrix3d(Eigen::Map<const Eigen::Matrix3d>(rel.data()));
+    out.push_back(c);
+  }
+  return out;
 }
 
 cv::Mat MapDatabase::word_descriptors() const {

@@ -43,6 +43,15 @@ struct NodeExtras {
   int first_new_word = 0;                   ///< Words [first_new_word, ...) are new with this node:
   cv::Mat new_word_descriptors;             ///< their descriptors, one row each.
   const LocalGrid* grid = nullptr;
+  const Eigen::Matrix3d* covariance = nullptr;           ///< The odometry's (x, y, yaw), when it has one...
+  const Eigen::Matrix3d* relative_covariance = nullptr;  ///< ...and of its motion since the previous node.
+};
+
+/// A node's odometry covariance as stored (what map-reprocess gives the mapper again).
+struct NodeCovariance {
+  int node_id = 0;
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  std::optional<Eigen::Matrix3d> relative;
 };
 
 /// Per-node statistics, written after the node's update.
@@ -101,6 +110,8 @@ class MapDatabase {
   StoredNode load_node(int id) const;
   /// The vocabulary's word descriptors in id order (CV_8U, 32 bytes a row).
   cv::Mat word_descriptors() const;
+  /// The nodes' stored odometry covariances, in node order (only the nodes that had one).
+  std::vector<NodeCovariance> odometry_covariances() const;
   std::vector<NodeStatistics> statistics() const;  ///< In node order.
   /// Replaces the optimised poses (one per node, in id order), in one transaction.
   void set_optimized(const std::vector<Pose2>& poses);

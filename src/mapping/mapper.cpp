@@ -92,19 +92,23 @@ std::string frame_problem(const RgbdEntry& e, const RgbdFrame& f, const FrameLoa
   return {};
 }
 
+/// The same camera, to what a calibration file keeps: 1e-6 relative in the intrinsics, 10 um and
+/// 1e-5 rad in the mounting (calibration.yaml's decimals round what the simulator wrote).
 bool same_camera(const MapCamera& a, const MapCamera& b) {
-  auto near = [](double x, double y) { return std::abs(x - y) <= 1e-9 * std::max(1.0, std::abs(x)); };
+  auto near = [](double x, double y) { return std::abs(x - y) <= 1e-6 * std::max(1.0, std::abs(x)); };
+  const Eigen::AngleAxisd turn(a.T_base_camera.linear().transpose() * b.T_base_camera.linear());
   return a.K.width == b.K.width && a.K.height == b.K.height && near(a.K.fx, b.K.fx) && near(a.K.fy, b.K.fy) &&
          near(a.K.cx, b.K.cx) && near(a.K.cy, b.K.cy) && near(a.K.depth_scale, b.K.depth_scale) &&
-         a.T_base_camera.isApprox(b.T_base_camera, 1e-9);
+         (a.T_base_camera.translation() - b.T_base_camera.translation()).norm() <= 1e-5 && std::abs(turn.angle()) <= 1e-5;
 }
 
 std::string camera_text(const MapCamera& c) {
   const Eigen::Vector3d t = c.T_base_camera.translation();
   const Eigen::Vector3d rpy = c.T_base_camera.linear().eulerAngles(2, 1, 0);
-  return fmt::format("{}x{} fx {} fy {} cx {} cy {}, mounted at [{:.4f}, {:.4f}, {:.4f}] m, ypr [{:.4f}, {:.4f}, {:.4f}] rad",
-                     c.K.width, c.K.height, c.K.fx, c.K.fy, c.K.cx, c.K.cy, t.x(), t.y(), t.z(), rpy.x(), rpy.y(),
-                     rpy.z());
+  return fmt::format("{}x{} fx {} fy {} cx {} cy {} depth scale {}, mounted at [{:.6f}, {:.6f}, {:.6f}] m, ypr "
+                     "[{:.6f}, {:.6f}, {:.6f}] rad",
+                     c.K.width, c.K.height, c.K.fx, c.K.fy, c.K.cx, c.K.cy, c.K.depth_scale, t.x(), t.y(), t.z(), rpy.x(),
+                     rpy.y(), rpy.z());
 }
 
 /// The map's camera against this session's: the same, or an Error (its nodes would be rebuilt,
@@ -241,6 +245,8 @@ void Mapper::add_node(double t, const Eigen::Isometry3d& T, const RgbdFrame& f, 
     extras.first_new_word = words_before;
     extras.new_word_descriptors = vocabulary_.descriptors_from(words_before);
     extras.grid = &run_.nodes.back().grid;
+    extras.covariance = cov;
+    extras.relative_covariance = link_cov;
     db_->add_node(id, t, T, f, 1000.0,
                   std::vector<Link>(run_.links.begin() + static_cast<std::ptrdiff_t>(first_new_link), run_.links.end()),
                   extras);

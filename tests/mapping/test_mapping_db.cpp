@@ -531,3 +531,75 @@ TEST(MapDatabase, StoresItsCameraAndOptionsAndExportsAlone) {
 
 }  // namespace
 }  // namespace fusionmap::mapping
+
+namespace fusionmap::mapping {
+namespace {
+
+// map-reprocess: a map's stored nodes (images, odometry poses and covariances, camera) mapped
+// again into a new database. With the same options it gives the same map back; with coarser
+// node thresholds, fewer nodes; the odometry's covariances come back as priors and link weights.
+TEST(MapDatabase, AMapIsReprocessedFromItsStoredNodesWithOtherOptions) {
+  const DbScan& s = db_scan();
+  RgbdSequence seq = read_rgbd_sequence(s.dir);
+  OdometrySource odom(s.sim.dataset.groundtruth, "gt");
+  // A stand-in filter covariance on every ground-truth row: 1 cm, 1 cm, 0.01 rad; its motion 1 mm.
+  std::vector<StampedCovariance> cov;
+  for (const StampedPose& p : s.sim.dataset.groundtruth) {
+    StampedCovariance c;
+    c.t = p.t;
+    c.cov = Eigen::Vector3d(1e-4, 1e-4, 1e-4).asDiagonal();
+    c.has_relative = true;
+    c.rel_cov = Eigen::Vector3d(1e-6, 1e-6, 1e-6).asDiagonal();
+    cov.push_back(c);
+  }
+  odom.set_covariances(cov);
+  const Calibration& calib = s.sim.dataset.calibration;
+  const MapperOptions opt = every_frame();
+  test::TempDir out;
+  MapDatabase a(out.file("a.db"));
+  const MapRun first = run_mapper(seq, calib, odom, opt, {}, &a);
+  ASSERT_EQ(a.odometry_covariances().size(), first.nodes.size());
+  EXPECT_TRUE(a.odometry_covariances()[1].relative.has_value());
+
+  MapDatabase b(out.file("b.db"));
+  const MapRun same = reprocess_map(a, opt, b);
+  std::printf("reprocessed with the same options: %zu nodes (%zu), %d priors (%d), %d relative links (%d), %d proximity "
+              "links (%d), largest optimised pose gap %.2g m\n",
+              same.nodes.size(), first.nodes.size(), same.priors, first.priors, same.relative_links, first.relative_links,
+              same.links_of(LinkType::kProximity), first.links_of(LinkType::kProximity),
+              [&] {
+                double g = 0;
+                for (std::size_t i = 0; i < std::min(same.nodes.size(), first.nodes.size()); ++i) {
+                  g = std::max(g, (same.optimized_pose(i).translation() - first.optimized_pose(i).translation()).norm());
+                }
+                return g;
+              }());
+  ASSERT_EQ(same.nodes.size(), first.nodes.size());
+  EXPECT_EQ(same.priors, first.priors);
+  EXPECT_EQ(same.relative_links, first.relative_links);
+  for (std::size_t i = 0; i < first.nodes.size(); ++i) {
+    ASSERT_EQ(same.nodes[i].t, first.nodes[i].t);
+    // The links are verified again on the stored (JPEG) colour: the same map within millimetres.
+    ASSERT_LT((same.optimized_pose(i).translation() - first.optimized_pose(i).translation()).norm(), 5e-3) << i;
+  }
+  EXPECT_TRUE(b.camera().has_value());
+
+  MapperOptions coarse = opt;
+  coarse.nodes.linear_update_m = 0.1;
+  coarse.nodes.angular_update_rad = 0.2;
+  MapDatabase c(out.file("c.db"));
+  const MapRun fewer = reprocess_map(a, coarse, c);
+  std::printf("reprocessed with 0.1 m / 0.2 rad thresholds: %zu nodes (%d not moved enough)\n", fewer.nodes.size(),
+              fewer.not_moved);
+  EXPECT_LT(fewer.nodes.size(), first.nodes.size() / 2);
+  EXPECT_GT(fewer.nodes.size(), 3u);
+  EXPECT_EQ(fewer.priors, static_cast<int>(fewer.nodes.size()));
+  // The links between the fewer nodes chain the stored motion covariances (not the stand-in).
+  EXPECT_EQ(fewer.relative_links, static_cast<int>(fewer.nodes.size()) - 1);
+
+  // Into itself: refused.
+  EXPECT_NE(test::error_of<Error>([&] { reprocess_map(a, opt, a); }).find("another database"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace fusionmap::mapping
