@@ -43,6 +43,11 @@ MapRun reprocess_map(const MapDatabase& src, const MapperOptions& opt, MapDataba
   }
   const std::vector<StoredNode> stored = src.nodes(false);
   if (stored.size() < 2) throw Error(fmt::format("{}: a map of fewer than 2 nodes has nothing to reprocess", src.path()));
+  if (const std::optional<std::string> starts = src.meta("session_starts"); starts && starts->find(' ') != std::string::npos) {
+    throw Error(fmt::format("{}: a map of several sessions (first nodes {}) cannot be reprocessed yet: each session's "
+                            "stamps restart",
+                            src.path(), *starts));
+  }
   RgbdSequence seq;
   seq.intrinsics = camera->K;
   seq.depth_scale = camera->K.depth_scale;

@@ -3,6 +3,8 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <functional>
+#include <sstream>
 #include <chrono>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
@@ -143,13 +145,29 @@ Mapper::Mapper(const CameraIntrinsics& K, const Calibration& calib, double rate_
     return n.has_words && n.has_grid;
   });
   if (from_ltm) vocabulary_.restore_words(db_->word_descriptors());
+  // The sessions: their first nodes, from the map's meta table; the mapper's clock runs them one
+  // after another, so that short-term memory and the detection rate mean the same in each.
+  if (const std::optional<std::string> starts = db_->meta("session_starts")) {
+    session_starts_.clear();
+    std::istringstream in(*starts);
+    for (int k; in >> k;) session_starts_.push_back(k);
+    if (session_starts_.empty() || session_starts_.front() != 0) session_starts_.insert(session_starts_.begin(), 0);
+  }
   for (StoredNode& n : stored) {
+    const int index = static_cast<int>(run_.nodes.size());
+    const int session = static_cast<int>(std::upper_bound(session_starts_.begin(), session_starts_.end(), index) -
+                                         session_starts_.begin()) - 1;
+    if (session > 0 && index == session_starts_[session]) {
+      session_offset_ = stamps_.back() + opt_.graph.stm_seconds + 1.0 - n.t;
+    }
+    session_of_.push_back(session);
     if (from_ltm) {
       MapNode node;
       node.id = n.id;
       node.t = n.t;
       node.T_map_base = n.T_map_base;
       node.grid = std::move(n.grid);
+      node.words = std::move(n.words);  // Kept for a new session's search (begin_session).
       node.in_working_memory = false;
       run_.nodes.push_back(std::move(node));
     } else {
@@ -160,8 +178,8 @@ Mapper::Mapper(const CameraIntrinsics& K, const Calibration& calib, double rate_
       ++in_working_memory_;
     }
     planar_.push_back(planar(n.T_map_base));
-    stamps_.push_back(n.t);
-    selector_.made_node(n.t, n.T_map_base);
+    stamps_.push_back(n.t + session_offset_);
+    selector_.made_node(stamps_.back(), n.T_map_base);
   }
   run_.links = db_->links();
   for (const Link& l : run_.links) {
@@ -181,8 +199,13 @@ bool Mapper::retrieve(int i) {
   MapNode back = make_node(node.id, node.t, node.T_map_base, stored.frame, K_, calib_, opt_, extractor_);
   node.cloud_in_base = std::move(back.cloud_in_base);
   node.features = std::move(back.features);
-  node.words = stored.has_words ? std::move(stored.words) : vocabulary_.quantise(node.features.descriptors);
-  vocabulary_.add_node(i, node.words);
+  const bool indexed = i < static_cast<int>(indexed_in_ltm_.size()) && indexed_in_ltm_[i];
+  if (!indexed) {
+    node.words = stored.has_words ? std::move(stored.words) : vocabulary_.quantise(node.features.descriptors);
+    vocabulary_.add_node(i, node.words);
+  } else {
+    indexed_in_ltm_[i] = false;  // Its words are in the index already (begin_session).
+  }
   node.in_working_memory = true;
   node.last_used_t = stamps_.back();
   ++in_working_memory_;
@@ -207,12 +230,16 @@ FrameDecision Mapper::consider(double t, const Eigen::Isometry3d& T, double head
     ++run_.heading_unknown;
     return FrameDecision::kTooSoon;
   }
-  const FrameDecision d = selector_.decide(t, T);
+  if (pending_offset_) {
+    session_offset_ = stamps_.back() + opt_.graph.stm_seconds + 1.0 - t;
+    pending_offset_ = false;
+  }
+  const FrameDecision d = selector_.decide(t + session_offset_, T);
   if (d == FrameDecision::kTooSoon) {
     ++run_.too_soon;
     return d;
   }
-  selector_.looked_at(t);
+  selector_.looked_at(t + session_offset_);
   if (d == FrameDecision::kNotMoved) ++run_.not_moved;
   return d;
 }
@@ -229,10 +256,12 @@ void Mapper::add_node(double t, const Eigen::Isometry3d& T, const RgbdFrame& f, 
     run_.nodes.back().covariance = *cov;
   }
   planar_.push_back(planar(T));
-  stamps_.push_back(t);
-  selector_.made_node(t, T);
+  stamps_.push_back(t + session_offset_);
+  selector_.made_node(stamps_.back(), T);
+  session_of_.push_back(static_cast<int>(session_starts_.size()) - 1);
   const std::size_t first_new_link = run_.links.size();
-  if (id > 1) {
+  // No odometry link into a session's first node: the odometry before it is another recording's.
+  if (id > 1 && id - 1 != session_starts_.back()) {
     run_.links.push_back(odometry_link(run_.nodes[id - 2], run_.nodes[id - 1], id - 2, opt_.graph, link_cov));
     run_.relative_links += link_cov != nullptr;  // (unknown-motion links counted here too, and apart)
   }
@@ -265,7 +294,10 @@ void Mapper::link_by_proximity(int i) {
   const GraphLinkOptions& g = opt_.graph;
   if (g.proximity_radius_m <= 0) return;
   const Eigen::Matrix3d info = loop_information(g);
+  // Across sessions the odometry frames differ, unless absolute priors put them all in the map.
+  const bool shared_frame = run_.nodes[i].has_covariance && opt_.graph.absolute_priors;
   for (int j : proximity_candidates(planar_, stamps_, i, g)) {
+    if (!shared_frame && session_of_[j] != session_of_[i]) continue;
     if (!retrieve(j)) continue;  // In long-term memory, and no retrieval left in this update.
     ++run_.proximity_tried;
     const Verification v = verify_link(run_.nodes[j].features, run_.nodes[i].features, K_, calib_.T_base_camera, vo_,
@@ -294,7 +326,9 @@ void Mapper::link_by_appearance(int i, std::size_t first_new_link) {
     // Only this node's links can already join it to the hypothesis (proximity may have found it).
     const bool linked = std::any_of(run_.links.begin() + static_cast<std::ptrdiff_t>(first_new_link), run_.links.end(),
                                     [&](const Link& l) { return l.to == i && l.from == h.node; });
-    if (h.node >= 0 && h.score >= opt_.graph.loop_min_score && !linked) {
+    // A hypothesis in long-term memory (an earlier session's) is brought back to be verified.
+    const bool candidate = h.node >= 0 && h.score >= opt_.graph.loop_min_score && !linked;
+    if (candidate && (run_.nodes[h.node].in_working_memory || retrieve(h.node))) {
       ++run_.loop_tried;
       const Verification v = verify_link(run_.nodes[h.node].features, run_.nodes[i].features, K_, calib_.T_base_camera,
                                          vo_, opt_.graph.min_inliers);
@@ -311,6 +345,45 @@ void Mapper::link_by_appearance(int i, std::size_t first_new_link) {
   run_.vocabulary_words = vocabulary_.words();
 }
 
+std::vector<int> Mapper::unjoined_sessions() const {
+  // Union-find over the links: a session no link joins to the first one keeps its own frame,
+  // held by its first node (the first session's is held by the optimiser).
+  std::vector<int> parent(run_.nodes.size());
+  for (std::size_t i = 0; i < parent.size(); ++i) parent[i] = static_cast<int>(i);
+  const std::function<int(int)> find = [&](int i) { return parent[i] == i ? i : parent[i] = find(parent[i]); };
+  for (const Link& l : run_.links) parent[find(l.from)] = find(l.to);
+  std::vector<int> fixed;
+  for (std::size_t k = 1; k < session_starts_.size(); ++k) {
+    const int first = session_starts_[k];
+    if (first < static_cast<int>(parent.size()) && find(first) != find(0)) fixed.push_back(first);
+  }
+  return fixed;
+}
+
+void Mapper::begin_session() {
+  if (run_.nodes.empty() || session_starts_.back() == static_cast<int>(run_.nodes.size())) return;
+  session_starts_.push_back(static_cast<int>(run_.nodes.size()));
+  // The new session's first stamp is not known yet: its offset is set so that its first node
+  // comes stm_seconds + 1 s after the last one on the mapper's clock (first_session_stamp).
+  pending_offset_ = true;
+  selector_ = NodeSelector(run_.detection_rate_hz, opt_.nodes);
+  // The earlier sessions' nodes in long-term memory become loop hypotheses again (their stored
+  // words, in the index; a match brings the node back to verify it): a new session can join the
+  // map only by appearance, since its odometry frame is its own.
+  indexed_in_ltm_.assign(run_.nodes.size(), false);
+  for (std::size_t i = 0; i < run_.nodes.size(); ++i) {
+    MapNode& n = run_.nodes[i];
+    if (n.in_working_memory || n.words.empty()) continue;
+    vocabulary_.add_node(static_cast<int>(i), n.words);
+    indexed_in_ltm_[i] = true;
+  }
+  if (db_) {
+    std::string text;
+    for (int k : session_starts_) text += (text.empty() ? "" : " ") + std::to_string(k);
+    db_->set_meta("session_starts", text);
+  }
+}
+
 void Mapper::finish() {
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<Pose2> initial;
@@ -325,6 +398,7 @@ void Mapper::finish() {
   }
   GraphOptions go;
   go.max_error_sigmas = opt_.graph.max_error_sigmas;
+  if (priors.empty()) go.fixed_nodes = unjoined_sessions();
   run_.priors = static_cast<int>(priors.size());
   run_.graph = initial.empty() ? GraphResult{} : optimize_graph(initial, run_.links, go, priors);
   run_.optimize_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
@@ -343,7 +417,16 @@ MapRun run_mapper(const RgbdSequence& seq, const Calibration& calib, const Odome
   MapRun& run = mapper.run();
   run.frames = static_cast<int>(seq.frames.size());
   run.rate_is_auto = is_auto;
-  const double t_resume = mapper.last_node_t();
+  double t_resume = mapper.last_node_t();
+  // Stamps that start at or before the map's last node, and none of them the last node's own: a
+  // new recording, so a new session. (The recording the map was made from, given again, has the
+  // last node's stamp among its frames: it continues after it.)
+  const bool same_recording = std::any_of(seq.frames.begin(), seq.frames.end(),
+                                          [&](const RgbdEntry& e) { return std::abs(e.t - t_resume) < 1e-6; });
+  if (t_resume > -1e299 && !same_recording && !seq.frames.empty() && seq.frames.front().t <= t_resume) {
+    mapper.begin_session();
+    t_resume = -1e300;
+  }
   for (int k = 0; k < run.frames; ++k) {
     const RgbdEntry& e = seq.frames[k];
     if (progress && (k % 100 == 0 || k + 1 == run.frames)) progress(k + 1, run.frames);

@@ -106,6 +106,13 @@ class Mapper {
   const MapRun& run() const { return run_; }
   /// Stamp of the last node (-inf when none): frames up to it were seen before a continuation.
   double last_node_t() const { return run_.nodes.empty() ? -1e300 : run_.nodes.back().t; }
+  /// A new session in a continued map: its stamps restart (a new recording). Its first node has
+  /// no odometry link to the map's last one, and its odometry frame is its own: it joins the
+  /// map when a loop closure links it (proximity search stays within the session unless the
+  /// odometry has absolute priors, i.e. shares the map frame). Stored in the map's meta table.
+  void begin_session();
+  /// The first node of each session (0 for the first).
+  const std::vector<int>& session_starts() const { return session_starts_; }
   int working_memory_size() const { return in_working_memory_; }
 
  private:
@@ -118,7 +125,12 @@ class Mapper {
   FeatureExtractor extractor_;
   Vocabulary vocabulary_;
   std::vector<Pose2> planar_;   ///< Every node's planar odometry pose, for proximity search.
-  std::vector<double> stamps_;  ///< Every node's stamp, in time order.
+  std::vector<double> stamps_;  ///< Every node's stamp on the mapper's clock (sessions one after another), in time order.
+  std::vector<int> session_starts_{0};  ///< First node of each session.
+  std::vector<int> session_of_;         ///< Each node's session.
+  double session_offset_ = 0.0;         ///< This session's stamps to the mapper's clock, s.
+  bool pending_offset_ = false;         ///< A new session's offset, set at its first frame.
+  std::vector<bool> indexed_in_ltm_;    ///< Nodes in long-term memory whose words are in the index (begin_session).
   MapRun run_;
   int in_working_memory_ = 0;
   int retrievals_left_ = 0;  ///< In this update.
@@ -130,6 +142,8 @@ class Mapper {
   void transfer(int i);
   /// After an update that took `update_ms`: moves nodes to long-term memory as configured.
   void manage_memory(double update_ms, double t_now);
+  /// First nodes of the sessions no link joins to the first session (held fixed without priors).
+  std::vector<int> unjoined_sessions() const;
   /// A verified link to node j: counts its weight and retrieves its time neighbours from LTM.
   void linked_to(int j);
 };

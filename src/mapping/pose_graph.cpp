@@ -93,6 +93,13 @@ GraphResult solve(std::vector<Pose2> poses, const std::vector<Link>& links, cons
     problem.AddResidualBlock(cost, nullptr, x[p.node].data());
   }
   if (priors.empty() && !x.empty() && problem.HasParameterBlock(x[0].data())) problem.SetParameterBlockConstant(x[0].data());
+  if (priors.empty()) {
+    for (int k : opt.fixed_nodes) {
+      if (k >= 0 && k < static_cast<int>(x.size()) && problem.HasParameterBlock(x[k].data())) {
+        problem.SetParameterBlockConstant(x[k].data());
+      }
+    }
+  }
   ceres::Solver::Options so;
   so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
   so.max_num_iterations = opt.max_iterations;

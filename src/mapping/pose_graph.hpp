@@ -35,6 +35,9 @@ struct GraphOptions {
   double loop_loss_scale = 3.0;   ///< Cauchy loss scale of loop links, in sigmas of the link.
   double max_error_sigmas = 3.0;  ///< A loop link worse than this after optimising is rejected.
   int max_iterations = 100;
+  /// Without priors, nodes held where they are besides the first: the first node of each part of
+  /// the graph that no link joins to the first (a map's sessions before a loop joins them).
+  std::vector<int> fixed_nodes;
 };
 
 struct GraphResult {

@@ -410,3 +410,79 @@ TEST(MapperDeterminism, ACompetingLoadChangesNothingInTheMap) {
 }
 
 }  // namespace fusionmap::mapping
+
+namespace fusionmap::mapping {
+
+// Multi-session: a map continued with a recording whose stamps restart starts a new session in the
+// same database: no odometry link into its first node, its odometry frame its own (here 3 m and
+// 1 rad away from the first's). An appearance loop joins it to the first session, and the
+// optimised map puts both in one frame.
+TEST(MapperSessions, ARestartedRecordingIsANewSessionJoinedAtALoop) {
+  const Lap& l = lap();
+  const Trajectory odom = dead_reckoning(l);
+  const RgbdSequence seq = read_rgbd_sequence(l.dir);
+  const Calibration& calib = l.sim.dataset.calibration;
+  constexpr double kSplit = 24.05;  // The second recording's stamps are not the first's.
+  RgbdSequence first = seq, second = seq;
+  first.frames.clear();
+  second.frames.clear();
+  for (const RgbdEntry& e : seq.frames) {
+    if (e.t < kSplit + 2.0) first.frames.push_back(e);
+    if (e.t >= kSplit) {
+      RgbdEntry r = e;
+      r.t -= kSplit;  // The second recording's clock starts at 0.
+      r.t_depth -= kSplit;
+      second.frames.push_back(r);
+    }
+  }
+  // The second recording's odometry: dead reckoning in a frame of its own.
+  Eigen::Isometry3d T_other = Eigen::Isometry3d::Identity();
+  T_other.translation() = Eigen::Vector3d(3.0, -2.0, 0.0);
+  T_other.linear() = Eigen::AngleAxisd(1.0, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  Trajectory odom2;
+  for (const StampedPose& p : odom) {
+    if (p.t < kSplit - 0.5) continue;
+    StampedPose q = p;
+    q.t -= kSplit;
+    const Eigen::Isometry3d T = T_other * p.T();
+    q.p = T.translation();
+    q.q = Eigen::Quaterniond(T.linear()).normalized();
+    odom2.push_back(q);
+  }
+  MapperOptions opt;
+  test::TempDir dir;
+  MapDatabase db(dir.file("map.db"));
+  const MapRun a = run_mapper(first, calib, OdometrySource(odom, "session 1"), opt, {}, &db);
+  const MapRun b = run_mapper(second, calib, OdometrySource(odom2, "session 2"), opt, {}, &db);
+  const int na = static_cast<int>(a.nodes.size());
+  ASSERT_GT(b.nodes.size(), a.nodes.size());
+  // The second session's nodes, optimised, against the truth at their original stamps.
+  const Trajectory& gt = l.sim.dataset.groundtruth;
+  Trajectory raw, opt_b;
+  for (std::size_t i = static_cast<std::size_t>(na); i < b.nodes.size(); ++i) {
+    StampedPose p;
+    p.t = b.nodes[i].t + kSplit;
+    p.p = b.nodes[i].T_map_base.translation();
+    p.q = Eigen::Quaterniond(b.nodes[i].T_map_base.linear()).normalized();
+    raw.push_back(p);
+    const Eigen::Isometry3d T = b.optimized_pose(i);
+    p.p = T.translation();
+    p.q = Eigen::Quaterniond(T.linear()).normalized();
+    opt_b.push_back(p);
+  }
+  int across = 0;
+  for (const Link& k : b.links) across += k.type != LinkType::kOdometry && (k.from < na) != (k.to < na);
+  const double before = ate(gt, raw), after = ate(gt, opt_b);
+  std::printf("sessions: %d + %zu nodes, session starts %s; %d odometry links, %d closures across the sessions; second "
+              "session ATE in the first's frame %.3f m as recorded, %.3f m optimised\n",
+              na, b.nodes.size() - na, db.meta("session_starts").value_or("?").c_str(), b.links_of(LinkType::kOdometry),
+              across, before, after);
+  EXPECT_EQ(b.resumed_nodes, na);
+  EXPECT_EQ(db.meta("session_starts").value_or(""), "0 " + std::to_string(na));
+  EXPECT_EQ(b.links_of(LinkType::kOdometry), static_cast<int>(b.nodes.size()) - 2) << "no odometry link across";
+  EXPECT_GT(across, 0) << "no loop joined the sessions";
+  EXPECT_GT(before, 2.0);
+  EXPECT_LT(after, 0.3);
+}
+
+}  // namespace fusionmap::mapping
