@@ -268,6 +268,15 @@ Runner add_map_info(CLI::App& app) {
   };
 }
 
+namespace {
+/// A map's products into DIR: cloud.ply, grid.pgm + grid.yaml, optimized.tum.
+void write_products(const fs::path& dir, const mapping::MapExport& e) {
+  mapping::write_ply((dir / "cloud.ply").string(), e.cloud);
+  mapping::write_grid((dir / "grid").string(), e.grid);
+  write_tum((dir / "optimized.tum").string(), e.trajectory);
+}
+}  // namespace
+
 Runner add_map_reprocess(CLI::App& app) {
   struct Opts {
     std::string db, config, out, out_db;
@@ -296,10 +305,7 @@ Runner add_map_reprocess(CLI::App& app) {
       if (done % 300 == 0 || done == total) spdlog::info("  map-reprocess: {}/{} nodes", done, total);
     });
     const mapping::MapExport e = mapping::export_map(out, opt);
-    const fs::path dir(o->out);
-    mapping::write_ply((dir / "cloud.ply").string(), e.cloud);
-    mapping::write_grid((dir / "grid").string(), e.grid);
-    write_tum((dir / "optimized.tum").string(), e.trajectory);
+    write_products(o->out, e);
     spdlog::info("map-reprocess: {} stored nodes -> {} nodes ({} priors); {} odometry, {} proximity and {} loop links, "
                  "{} rejected after optimising; cloud {} points, grid {}x{}",
                  run.frames, run.nodes.size(), run.priors, run.links_of(mapping::LinkType::kOdometry),
@@ -338,10 +344,7 @@ Runner add_map_export(CLI::App& app) {
     spdlog::info("map-export: {}: {}", o->db, note);
     const mapping::MapExport e = mapping::export_map(db, opt);
     fs::create_directories(o->out);
-    const fs::path out(o->out);
-    mapping::write_ply((out / "cloud.ply").string(), e.cloud);
-    mapping::write_grid((out / "grid").string(), e.grid);
-    write_tum((out / "optimized.tum").string(), e.trajectory);
+    write_products(o->out, e);
     spdlog::info("map-export: {} nodes ({} at their optimised pose); cloud {} points (voxel {} m, every {} px, depth "
                  "{}-{} m); grid {}x{} cells of {} m, {} occupied, {} free{}",
                  e.nodes, e.optimized, e.cloud.size(), opt.cloud.voxel_size_m, opt.cloud.decimation, opt.cloud.min_depth_m,

@@ -11,6 +11,17 @@ namespace fusionmap::mapping {
 
 namespace {
 
+/// The map's stored camera; an Error for a map made before it was kept.
+MapCamera stored_camera(const MapDatabase& db) {
+  const std::optional<MapCamera> camera = db.camera();
+  if (!camera) {
+    throw Error(fmt::format("{}: the map stores no camera (it was made before the camera was kept); map its images "
+                            "again with `fusionmap map`",
+                            db.path()));
+  }
+  return *camera;
+}
+
 /// The stored nodes' images as a sequence's frames (RgbdEntry::index: the node's position).
 class StoredFrames final : public FrameProvider {
  public:
@@ -35,12 +46,7 @@ class StoredFrames final : public FrameProvider {
 MapRun reprocess_map(const MapDatabase& src, const MapperOptions& opt, MapDatabase& out,
                      const std::function<void(int, int)>& progress) {
   if (src.path() == out.path()) throw Error(fmt::format("{}: a map is reprocessed into another database", src.path()));
-  const std::optional<MapCamera> camera = src.camera();
-  if (!camera) {
-    throw Error(fmt::format("{}: the map stores no camera (it was made before the camera was kept); map its images "
-                            "again with `fusionmap map`",
-                            src.path()));
-  }
+  const MapCamera camera = stored_camera(src);
   const std::vector<StoredNode> stored = src.nodes(false);
   if (stored.size() < 2) throw Error(fmt::format("{}: a map of fewer than 2 nodes has nothing to reprocess", src.path()));
   if (const std::optional<std::string> starts = src.meta("session_starts"); starts && starts->find(' ') != std::string::npos) {
@@ -49,8 +55,8 @@ MapRun reprocess_map(const MapDatabase& src, const MapperOptions& opt, MapDataba
                             src.path(), *starts));
   }
   RgbdSequence seq;
-  seq.intrinsics = camera->K;
-  seq.depth_scale = camera->K.depth_scale;
+  seq.intrinsics = camera.K;
+  seq.depth_scale = camera.K.depth_scale;
   std::vector<int> ids;
   Trajectory poses;
   for (const StoredNode& n : stored) ids.push_back(n.id);
@@ -81,7 +87,7 @@ MapRun reprocess_map(const MapDatabase& src, const MapperOptions& opt, MapDataba
   }
   if (!cov.empty()) odom.set_covariances(std::move(cov));
   Calibration calib;
-  calib.T_base_camera = camera->T_base_camera;
+  calib.T_base_camera = camera.T_base_camera;
   MapperOptions o = opt;
   if (o.nodes.detection_rate_hz <= 0) o.nodes.detection_rate_hz = 1e6;  // Every stored node is a candidate.
   return run_mapper(seq, calib, odom, o, progress, &out);
@@ -98,12 +104,7 @@ MapperOptions stored_options(const MapDatabase& db, std::string& note) {
 }
 
 MapExport export_map(const MapDatabase& db, const MapperOptions& opt) {
-  const std::optional<MapCamera> camera = db.camera();
-  if (!camera) {
-    throw Error(fmt::format("{}: the map stores no camera (it was made before the camera was kept); map its images "
-                            "again with `fusionmap map` to export it",
-                            db.path()));
-  }
+  const std::optional<MapCamera> camera = stored_camera(db);
   const std::vector<StoredNode> stored = db.nodes(false);
   if (stored.empty()) throw Error(fmt::format("{}: the map has no node", db.path()));
   const std::vector<std::optional<Pose2>> optimized = db.optimized();
