@@ -169,6 +169,7 @@ class PlanarBackend final : public LiveFusion::Backend {
   std::string late_sensor_;
   long late_ = 0, messages_ = 0, variance_repairs_ = 0, other_address_ = 0, published_ = 0;
   bool hedge_checked_ = false;
+  bool twist_frame_noted_ = false;
   std::unique_ptr<SourceHealthMonitor> health_;
 };
 
@@ -202,7 +203,14 @@ PlanarBackend::PlanarBackend(const YAML::Node& params, const std::string& where,
                                     "`fuse` reads)",
                                     p_.wheels_topic, cfg_.wheels.input));
   }
-  if (p_.ips_stamp == "receipt" && cfg_.ips.delay_from_data) {
+  if (p_.output_lag_s > cfg_.history_length) {
+    throw ConfigError(where, "output_lag",
+                      fmt::format("{:.3f} s is more than the fusion config's history_length ({:.3f} s)", p_.output_lag_s,
+                                  cfg_.history_length));
+  }
+  absolute_ = cfg_.ips.enabled && cfg_.ips.config[kRlX] && !p_.ips_topic.empty();
+  const bool ips_read = absolute_ || (cfg_.ips_heading.enabled && !p_.ips_topic.empty());
+  if (ips_read && p_.ips_stamp == "receipt" && cfg_.ips.delay_from_data) {
     const std::string line = fmt::format("ips: hedge_pos carries no time since emission: a fix is for its receipt less "
                                          "ips.delay_s ({:.3f} s) and ips.host_delay_s ({:.3f} s)",
                                          cfg_.ips.delay_s, cfg_.ips.host_delay_s);
@@ -214,12 +222,6 @@ PlanarBackend::PlanarBackend(const YAML::Node& params, const std::string& where,
     }
     cfg_.ips.delay_from_data = false;
   }
-  if (p_.output_lag_s > cfg_.history_length) {
-    throw ConfigError(where, "output_lag",
-                      fmt::format("{:.3f} s is more than the fusion config's history_length ({:.3f} s)", p_.output_lag_s,
-                                  cfg_.history_length));
-  }
-  absolute_ = cfg_.ips.enabled && cfg_.ips.config[kRlX] && !p_.ips_topic.empty();
   local_cfg_ = cfg_;
   local_cfg_.ips.enabled = false;
   local_cfg_.ips_heading.enabled = false;
@@ -296,6 +298,11 @@ void PlanarBackend::wheels(const std::vector<uint8_t>& data, const std::string& 
   Eigen::Matrix<double, 6, 6> C;
   if (type == "nav_msgs/Odometry") {
     const ros::Odometry o = ros::decode_odometry(data);
+    if (!twist_frame_noted_ && !o.child_frame_id.empty() && o.child_frame_id != p_.base_link_frame) {
+      notices_.push_back(fmt::format("{}: the twist is in '{}', taken as {} (the planar engine does not turn it)",
+                                     p_.wheels_topic, o.child_frame_id, p_.base_link_frame));
+    }
+    twist_frame_noted_ = true;
     s.t = o.header.stamp;
     s.vx = o.linear.x();
     s.vy = o.linear.y();
