@@ -37,8 +37,17 @@ mapper:
                               # score over shared words, normalised by the node's own, 0..1) is verified by
                               # PnP when its score reaches this; 0 = off.
     min_inliers: 20           # PnP RANSAC inliers a link needs (Vis/MinInliers).
-    loop_sigma_m: 0.02        # Std of a verified link's x and y, m.
-    loop_sigma_rad: 0.02      # Std of its yaw, rad.
+    loop_weights: fixed       # How a verified loop or proximity link is weighted: registration = PnP's
+                              # covariance of the camera motion plus the camera calibration's error below,
+                              # both carried to the base_link motion; fixed = loop_sigma_m / loop_sigma_rad.
+    loop_sigma_m: 0.02        # loop_weights fixed: std of a link's x and y, m.
+    loop_sigma_rad: 0.02      # loop_weights fixed: std of its yaw, rad.
+    calibration_rotation_std_rad: 0.01    # The camera calibration's error (registration weights): std of the
+                                          # mounting's rotation about each axis, rad (0.5 deg extrinsic, and
+                                          # 3 px of principal point, which turns the view the same way),
+    calibration_translation_std_m: 0.005  # of the mounting's position on each axis, m,
+    calibration_scale_std: 0.005          # and of the scale of the measured translation (focal length, depth
+                                          # scale), relative. It grows with the motion between the two views.
     odometry_sigma_floor_m: 0.002   # Odometry link std = floor + per_m x distance (and the same in rad),
     odometry_sigma_per_m: 0.02      # when the odometry has no relative-motion covariance (VO, a TUM file
                                     # alone); with fuse's CSV the links take the filter's own.

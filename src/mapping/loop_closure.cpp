@@ -28,20 +28,150 @@ std::vector<int> proximity_candidates(const std::vector<Pose2>& poses, const std
   return out;
 }
 
+namespace {
+
+/// base_link of the new node in the old one's, from the old camera in the new one.
+Pose2 base_motion(const Eigen::Isometry3d& T_new_old_camera, const Eigen::Isometry3d& T_base_camera) {
+  return planar(T_base_camera * T_new_old_camera.inverse() * T_base_camera.inverse());
+}
+
+/// d base_motion / d p by central differences, where `at(p)` gives the motion at the perturbation p.
+template <int N, typename F>
+Eigen::Matrix<double, 3, N> planar_jacobian(F at, double h) {
+  Eigen::Matrix<double, 3, N> J;
+  for (int k = 0; k < N; ++k) {
+    Eigen::Matrix<double, N, 1> d = Eigen::Matrix<double, N, 1>::Zero();
+    d[k] = h;
+    const Pose2 a = at(d), b = at(-d);
+    J.col(k) << (a.x - b.x) / (2 * h), (a.y - b.y) / (2 * h), wrap_angle(a.yaw - b.yaw) / (2 * h);
+  }
+  return J;
+}
+
+/// The registration's 3D errors on the inliers with depth in both views (Verification).
+void error_3d(const Correspondences& c, const PnpResult& r, const FrameFeatures& new_node,
+              const Eigen::Isometry3d& T_new_old_camera, Verification& v) {
+  std::vector<double> e[3];
+  for (int k : r.inlier_index) {
+    const Eigen::Vector3d& p_new = new_node.p_in_camera[c.current_index[k]];
+    if (!p_new.allFinite()) continue;
+    const cv::Point3f& q = c.p_in_keyframe[k];
+    const Eigen::Vector3d d = T_new_old_camera * Eigen::Vector3d(q.x, q.y, q.z) - p_new;
+    for (int a = 0; a < 3; ++a) e[a].push_back(std::abs(d[a]));
+  }
+  v.inliers_3d = static_cast<int>(e[0].size());
+  if (v.inliers_3d == 0) return;
+  for (int a = 0; a < 3; ++a) {
+    auto mid = e[a].begin() + static_cast<std::ptrdiff_t>(e[a].size() / 2);
+    std::nth_element(e[a].begin(), mid, e[a].end());
+    v.error_3d_std_m[a] = 1.4826 * *mid;
+  }
+}
+
+/// The covariance of the PnP parameters that the old node's depth errors cause, which PnP's
+/// reprojection residuals do not show (a point moved along its ray barely moves its projection
+/// when the views are close, yet moves the pose). Each inlier's depth error is sigma = k Z^2
+/// (the stereo error model), with k fitted to this registration's own 3D errors (the new node's
+/// depth against the old one's carried over, both with that error). First order:
+/// d params = -(J^T J)^-1 J^T B dZ, J the reprojection Jacobian in the parameters, B in the depths.
+Eigen::Matrix<double, 6, 6> depth_covariance(const Correspondences& c, const PnpResult& r, const FrameFeatures& new_node,
+                                             const CameraIntrinsics& K, const Eigen::Isometry3d& T_new_old_camera) {
+  using Mat6 = Eigen::Matrix<double, 6, 6>;
+  std::vector<double> ratio;
+  for (int k : r.inlier_index) {
+    const Eigen::Vector3d& p_new = new_node.p_in_camera[c.current_index[k]];
+    if (!p_new.allFinite()) continue;
+    const cv::Point3f& q = c.p_in_keyframe[k];
+    const Eigen::Vector3d d = T_new_old_camera * Eigen::Vector3d(q.x, q.y, q.z) - p_new;
+    const double z_old = q.z, z_new = p_new.z();
+    ratio.push_back(d.norm() / std::sqrt(std::pow(z_old, 4) + std::pow(z_new, 4)));
+  }
+  if (ratio.size() < 6) return Mat6::Zero();
+  auto mid = ratio.begin() + static_cast<std::ptrdiff_t>(ratio.size() / 2);
+  std::nth_element(ratio.begin(), mid, ratio.end());
+  const double k_depth = 1.4826 * *mid / std::sqrt(3.0);  // |d| spreads over 3 axes.
+  // Per inlier: its 2x6 block of J, and its column of B (2x1, nonzero on its own rows only).
+  const Eigen::Matrix<double, 6, 1> base = params_from_pose(T_new_old_camera);
+  const Eigen::Matrix3d R = T_new_old_camera.linear();
+  Mat6 JtJ = Mat6::Zero();
+  std::vector<Eigen::Matrix<double, 6, 1>> JtB;
+  std::vector<double> var;
+  for (int k : r.inlier_index) {
+    const cv::Point3f& q = c.p_in_keyframe[k];
+    const Eigen::Vector3d p_old(q.x, q.y, q.z);
+    const Eigen::Vector3d p = T_new_old_camera * p_old;
+    Eigen::Matrix<double, 2, 3> dproj;
+    dproj << K.fx / p.z(), 0, -K.fx * p.x() / (p.z() * p.z()), 0, K.fy / p.z(), -K.fy * p.y() / (p.z() * p.z());
+    Eigen::Matrix<double, 2, 6> J;
+    for (int a = 0; a < 3; ++a) {  // The rotation vector by central differences; translation exactly.
+      Eigen::Matrix<double, 6, 1> dp = Eigen::Matrix<double, 6, 1>::Zero();
+      dp[a] = 1e-6;
+      J.col(a) = dproj * (pose_from_params(base + dp) * p_old - pose_from_params(base - dp) * p_old) / 2e-6;
+    }
+    J.rightCols<3>() = dproj;
+    JtJ += J.transpose() * J;
+    JtB.push_back(J.transpose() * (dproj * R * (p_old / p_old.z())));
+    const double sz = k_depth * p_old.z() * p_old.z();
+    var.push_back(sz * sz);
+  }
+  const Eigen::LDLT<Mat6> solver(JtJ);
+  Mat6 cov = Mat6::Zero();
+  for (std::size_t i = 0; i < JtB.size(); ++i) {
+    const Eigen::Matrix<double, 6, 1> a = solver.solve(JtB[i]);
+    cov += var[i] * a * a.transpose();
+  }
+  return cov;
+}
+
+Eigen::Matrix3d fixed_covariance(const GraphLinkOptions& g) {
+  const double vt = g.loop_sigma_m * g.loop_sigma_m, vr = g.loop_sigma_rad * g.loop_sigma_rad;
+  return Eigen::Vector3d(vt, vt, vr).asDiagonal();
+}
+
+}  // namespace
+
+void registration_covariance(const Eigen::Isometry3d& T_new_old_camera, const Eigen::Matrix<double, 6, 6>& cov_params,
+                             const Eigen::Isometry3d& T_base_camera, const GraphLinkOptions& g, Eigen::Matrix3d& pnp,
+                             Eigen::Matrix3d& calibration) {
+  using Vec6 = Eigen::Matrix<double, 6, 1>;
+  using Vec7 = Eigen::Matrix<double, 7, 1>;
+  const Vec6 params = params_from_pose(T_new_old_camera);
+  const auto J_pnp = planar_jacobian<6>([&](const Vec6& d) { return base_motion(pose_from_params(params + d), T_base_camera); }, 1e-6);
+  pnp = J_pnp * cov_params * J_pnp.transpose();
+  // The calibration's error: the mounting perturbed in the camera's frame (rotation vector,
+  // translation) and the camera's translation scaled by 1 + s.
+  const auto at = [&](const Vec7& d) {
+    Eigen::Isometry3d T_cam = T_new_old_camera;
+    T_cam.translation() *= 1.0 + d[6];
+    return base_motion(T_cam, T_base_camera * pose_from_params(d.head<6>()));
+  };
+  const auto J_cal = planar_jacobian<7>(at, 1e-6);
+  const double vr = g.calibration_rotation_std_rad * g.calibration_rotation_std_rad;
+  const double vt = g.calibration_translation_std_m * g.calibration_translation_std_m;
+  const double vs = g.calibration_scale_std * g.calibration_scale_std;
+  const Vec7 var = (Vec7() << vr, vr, vr, vt, vt, vt, vs).finished();
+  calibration = J_cal * var.asDiagonal() * J_cal.transpose();
+}
+
 Verification verify_link(const FrameFeatures& old_node, const FrameFeatures& new_node, const CameraIntrinsics& K,
-                         const Eigen::Isometry3d& T_base_camera, const VoOptions& vo, int min_inliers) {
+                         const Eigen::Isometry3d& T_base_camera, const VoOptions& vo, const GraphLinkOptions& g) {
   Verification v;
   const Correspondences c = match_features(old_node, new_node, K, vo, nullptr);
   v.matches = static_cast<int>(c.p_in_keyframe.size());
-  if (v.matches < min_inliers) return v;
+  if (v.matches < g.min_inliers) return v;
   const PnpResult r = solve_pnp(c, K, vo);
   v.inliers = r.inliers;
-  if (!r.ok || r.inliers < min_inliers) return v;
-  // PnP gives the old camera in the new one; base_link of the new node in the old one's.
+  if (!r.ok || r.inliers < g.min_inliers) return v;
+  // PnP gives the old camera in the new one.
   const Eigen::Isometry3d T_new_old_camera = pose_from_params(r.params);
-  const Eigen::Isometry3d T_old_new_base = T_base_camera * T_new_old_camera.inverse() * T_base_camera.inverse();
-  v.measured = planar(T_old_new_base);
-  v.ok = T_old_new_base.matrix().allFinite();
+  v.measured = base_motion(T_new_old_camera, T_base_camera);
+  error_3d(c, r, new_node, T_new_old_camera, v);
+  const Eigen::Matrix<double, 6, 6> cov_params = r.cov_params + depth_covariance(c, r, new_node, K, T_new_old_camera);
+  registration_covariance(T_new_old_camera, cov_params, T_base_camera, g, v.pnp_covariance, v.calibration_covariance);
+  v.covariance = g.loop_weights == "registration" ? Eigen::Matrix3d(v.pnp_covariance + v.calibration_covariance)
+                                                              : fixed_covariance(g);
+  v.ok = std::isfinite(v.measured.x) && std::isfinite(v.measured.y) && std::isfinite(v.measured.yaw) &&
+         v.covariance.allFinite() && v.covariance.determinant() > 0;
   return v;
 }
 

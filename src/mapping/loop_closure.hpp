@@ -26,10 +26,32 @@ struct Verification {
   bool ok = false;
   int matches = 0, inliers = 0;
   Pose2 measured;  ///< Pose of the new node's base_link in the old one's.
+  /// Covariance of `measured` (x, y, yaw): graph.loop_weights' model (registration or fixed).
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Identity();
+  Eigen::Matrix3d pnp_covariance = Eigen::Matrix3d::Zero();          ///< PnP's own share.
+  Eigen::Matrix3d calibration_covariance = Eigen::Matrix3d::Zero();  ///< The camera calibration's share.
+  /// The inliers seen with depth in both views, and their 3D error after the registration
+  /// (the old node's point carried into the new camera against the new node's own): its robust
+  /// std per axis (1.4826 x the median absolute error), m, in the new camera's x, y, z.
+  int inliers_3d = 0;
+  Eigen::Vector3d error_3d_std_m = Eigen::Vector3d::Zero();
 };
 
-/// Matches the new node's keypoints to the old node's 3D points and solves PnP.
+/// Matches the new node's keypoints to the old node's 3D points, solves PnP, and weights the
+/// link as `g` says (graph.loop_weights).
 Verification verify_link(const FrameFeatures& old_node, const FrameFeatures& new_node, const CameraIntrinsics& K,
-                         const Eigen::Isometry3d& T_base_camera, const VoOptions& vo, int min_inliers);
+                         const Eigen::Isometry3d& T_base_camera, const VoOptions& vo, const GraphLinkOptions& g);
+
+/// The covariance of a link measured by registration: PnP's covariance of the camera motion
+/// T_new_old_camera (its rotation vector and translation, `cov_params`) carried to the planar
+/// base_link motion, plus the camera calibration's error (graph.calibration_*): the mounting's
+/// rotation and translation and a scale of the camera's translation (focal length, depth scale),
+/// carried the same way. Both by central differences. The calibration error is the same on every
+/// link (a bias, not noise); counting it per link as noise keeps links from claiming more than
+/// the calibration allows. Its share grows with the motion between the two views and vanishes
+/// when they coincide.
+void registration_covariance(const Eigen::Isometry3d& T_new_old_camera, const Eigen::Matrix<double, 6, 6>& cov_params,
+                             const Eigen::Isometry3d& T_base_camera, const GraphLinkOptions& g, Eigen::Matrix3d& pnp,
+                             Eigen::Matrix3d& calibration);
 
 }  // namespace fusionmap::mapping

@@ -39,12 +39,6 @@ Eigen::Isometry3d with_planar_pose(const Eigen::Isometry3d& T, const Pose2& g) {
 }
 
 namespace {
-/// The information of a verified loop or proximity link (its configured stds).
-Eigen::Matrix3d loop_information(const GraphLinkOptions& g) {
-  const double it = 1 / (g.loop_sigma_m * g.loop_sigma_m), ir = 1 / (g.loop_sigma_rad * g.loop_sigma_rad);
-  return Eigen::Vector3d(it, it, ir).asDiagonal();
-}
-
 /// The odometry link from node a to the next one, b: the odometry's relative motion, weighted by
 /// its relative-motion covariance when the odometry gives one, else by the configured stand-in.
 Link odometry_link(const MapNode& a, const MapNode& b, int ia, const GraphLinkOptions& g,
@@ -293,17 +287,15 @@ void Mapper::add_node(double t, const Eigen::Isometry3d& T, const RgbdFrame& f, 
 void Mapper::link_by_proximity(int i) {
   const GraphLinkOptions& g = opt_.graph;
   if (g.proximity_radius_m <= 0) return;
-  const Eigen::Matrix3d info = loop_information(g);
   // Across sessions the odometry frames differ, unless absolute priors put them all in the map.
   const bool shared_frame = run_.nodes[i].has_covariance && opt_.graph.absolute_priors;
   for (int j : proximity_candidates(planar_, stamps_, i, g)) {
     if (!shared_frame && session_of_[j] != session_of_[i]) continue;
     if (!retrieve(j)) continue;  // In long-term memory, and no retrieval left in this update.
     ++run_.proximity_tried;
-    const Verification v = verify_link(run_.nodes[j].features, run_.nodes[i].features, K_, calib_.T_base_camera, vo_,
-                                       g.min_inliers);
+    const Verification v = verify_link(run_.nodes[j].features, run_.nodes[i].features, K_, calib_.T_base_camera, vo_, g);
     if (!v.ok) continue;
-    run_.links.push_back({j, i, LinkType::kProximity, v.measured, info});
+    run_.links.push_back({j, i, LinkType::kProximity, v.measured, v.covariance.inverse()});
     linked_to(j);
   }
 }
@@ -331,9 +323,9 @@ void Mapper::link_by_appearance(int i, std::size_t first_new_link) {
     if (candidate && (run_.nodes[h.node].in_working_memory || retrieve(h.node))) {
       ++run_.loop_tried;
       const Verification v = verify_link(run_.nodes[h.node].features, run_.nodes[i].features, K_, calib_.T_base_camera,
-                                         vo_, opt_.graph.min_inliers);
+                                         vo_, opt_.graph);
       if (v.ok) {
-        run_.links.push_back({h.node, i, LinkType::kLoop, v.measured, loop_information(opt_.graph)});
+        run_.links.push_back({h.node, i, LinkType::kLoop, v.measured, v.covariance.inverse()});
         linked_to(h.node);
       }
       run_.verify_ms += elapsed_ms();

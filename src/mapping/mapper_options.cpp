@@ -35,7 +35,12 @@ void MapperOptions::validate(const std::string& where) const {
   check(graph.max_candidates >= 0, "graph.max_candidates", "must be >= 0");
   check(graph.loop_min_score >= 0 && graph.loop_min_score <= 1, "graph.loop_min_score", "must be in [0, 1] (0 = off)");
   check(graph.min_inliers >= 6, "graph.min_inliers", "must be >= 6");
+  check(graph.loop_weights == "registration" || graph.loop_weights == "fixed", "graph.loop_weights",
+        "must be registration or fixed");
   check(graph.loop_sigma_m > 0 && graph.loop_sigma_rad > 0, "graph.loop_sigma_m", "link stds must be > 0");
+  check(graph.calibration_rotation_std_rad >= 0 && graph.calibration_translation_std_m >= 0 &&
+            graph.calibration_scale_std >= 0,
+        "graph.calibration_rotation_std_rad", "calibration stds must be >= 0");
   check(graph.odometry_sigma_floor_m > 0 && graph.odometry_sigma_floor_rad > 0, "graph.odometry_sigma_floor_m",
         "odometry std floors must be > 0");
   check(graph.odometry_sigma_per_m >= 0 && graph.odometry_sigma_per_rad >= 0, "graph.odometry_sigma_per_m",
@@ -78,8 +83,12 @@ void for_each_key(MapperOptions& o, F&& f) {
   f("graph", "max_candidates", x.max_candidates);
   f("graph", "loop_min_score", x.loop_min_score);
   f("graph", "min_inliers", x.min_inliers);
+  f("graph", "loop_weights", x.loop_weights);
   f("graph", "loop_sigma_m", x.loop_sigma_m);
   f("graph", "loop_sigma_rad", x.loop_sigma_rad);
+  f("graph", "calibration_rotation_std_rad", x.calibration_rotation_std_rad);
+  f("graph", "calibration_translation_std_m", x.calibration_translation_std_m);
+  f("graph", "calibration_scale_std", x.calibration_scale_std);
   f("graph", "odometry_sigma_floor_m", x.odometry_sigma_floor_m);
   f("graph", "odometry_sigma_per_m", x.odometry_sigma_per_m);
   f("graph", "odometry_sigma_floor_rad", x.odometry_sigma_floor_rad);

@@ -47,8 +47,17 @@ struct GraphLinkOptions {
   /// outside short-term memory is verified when its normalised score reaches this; 0 = off.
   double loop_min_score = 0.15;
   int min_inliers = 20;                 ///< PnP RANSAC inliers a link needs (Vis/MinInliers).
-  double loop_sigma_m = 0.02;           ///< Std of a verified link's x and y, m.
-  double loop_sigma_rad = 0.02;         ///< Std of its yaw, rad.
+  /// How a verified loop or proximity link is weighted: registration (PnP's covariance plus
+  /// the camera calibration's error below) or fixed (loop_sigma_m / loop_sigma_rad).
+  std::string loop_weights = "fixed";
+  double loop_sigma_m = 0.02;           ///< loop_weights fixed: std of a verified link's x and y, m.
+  double loop_sigma_rad = 0.02;         ///< loop_weights fixed: std of its yaw, rad.
+  /// loop_weights registration: std of the camera mounting's rotation about each axis, rad
+  /// (0.5 deg of extrinsic error, and 3 px of principal point, which turns the view the same way).
+  double calibration_rotation_std_rad = 0.01;
+  double calibration_translation_std_m = 0.005;  ///< ... of the mounting's position on each axis, m.
+  /// ... of the scale of the camera's measured translation (focal length, depth scale), relative.
+  double calibration_scale_std = 0.005;
   /// Odometry link std when the odometry gives no relative-motion covariance (visual odometry,
   /// a TUM file alone): sigma = floor + fraction x the motion. With fuse's CSV (rel_cov_*
   /// columns) the links take the filter's own relative-motion covariance instead.

@@ -82,6 +82,7 @@ Correspondences match_features(const FrameFeatures& kf, const FrameFeatures& cur
     const Eigen::Vector3d& p = kf.p_in_camera[best_kf[j]];
     c.p_in_keyframe.emplace_back(static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z()));
     c.px_in_current.push_back(cur.keypoints[j].pt);
+    c.current_index.push_back(static_cast<int>(j));
   }
   return c;
 }

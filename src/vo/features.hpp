@@ -22,6 +22,7 @@ struct FrameFeatures {
 struct Correspondences {
   std::vector<cv::Point3f> p_in_keyframe;
   std::vector<cv::Point2f> px_in_current;
+  std::vector<int> current_index;  ///< The current keypoint of each correspondence.
 };
 
 class FeatureExtractor {

@@ -105,6 +105,7 @@ PnpResult solve_pnp(const Correspondences& c, const CameraIntrinsics& K, const V
     r.params[3 + k] = tvec.at<double>(k);
   }
   r.inliers = static_cast<int>(inliers.size());
+  r.inlier_index = inliers;
   if (!r.params.allFinite()) return r;
   covariance_at(obj, img, Kcv, rvec, tvec, r);
   // A refinement that wandered off the RANSAC consensus (degenerate or ambiguous geometry) fails.

@@ -3,6 +3,7 @@
 // consensus), Levenberg-Marquardt refinement on the inliers, and the covariance of the result from the
 // refinement's Jacobian, sigma^2 (J^T J)^-1 with sigma^2 from the inlier residuals.
 #include <Eigen/Geometry>
+#include <vector>
 
 #include "io/calibration.hpp"
 #include "vo/features.hpp"
@@ -18,6 +19,7 @@ struct PnpResult {
   double rmse_px = 0.0;            ///< Reprojection RMS over the inliers, px.
   Vector6d params = Vector6d::Zero();   ///< (rotation vector, translation) of T_cur_kf, OpenCV's rvec / tvec.
   Matrix6d cov_params = Matrix6d::Zero();  ///< Covariance of params.
+  std::vector<int> inlier_index;  ///< The correspondences of the final consensus.
 };
 
 /// Pose of the keyframe in the current camera (T_cur_kf) from keyframe points seen in the current image.

@@ -486,3 +486,83 @@ TEST(MapperSessions, ARestartedRecordingIsANewSessionJoinedAtALoop) {
 }
 
 }  // namespace fusionmap::mapping
+
+namespace fusionmap::mapping {
+namespace {
+
+/// Each verified link's NEES (its error against the true relative pose, in its own covariance).
+struct LinkErrors {
+  std::vector<double> registration, fixed;  ///< Sorted.
+  double max_error_m = 0;
+  double median(const std::vector<double>& v) const { return v[v.size() / 2]; }
+  /// The share within chi-square(3)'s 95 % bound (7.815): 0.95 when the covariance is right.
+  double within(const std::vector<double>& v) const {
+    return static_cast<double>(std::upper_bound(v.begin(), v.end(), 7.815) - v.begin()) / static_cast<double>(v.size());
+  }
+};
+
+/// Every pair of the mapped nodes that proximity search could offer (older than short-term
+/// memory, within its radius and angle, by the true poses), verified by PnP with each weighting.
+LinkErrors link_errors(const MapRun& run, const CameraIntrinsics& K, const Eigen::Isometry3d& T_base_camera) {
+  GraphLinkOptions g;
+  g.loop_weights = "registration";
+  GraphLinkOptions fixed = g;
+  fixed.loop_weights = "fixed";
+  const VoOptions vo;
+  LinkErrors out;
+  for (std::size_t j = 0; j < run.nodes.size(); ++j) {
+    for (std::size_t i = 0; i < j; ++i) {
+      const Pose2 a = planar(run.nodes[i].T_map_base), b = planar(run.nodes[j].T_map_base);
+      if (run.nodes[j].t - run.nodes[i].t < g.stm_seconds || std::hypot(a.x - b.x, a.y - b.y) > g.proximity_radius_m ||
+          std::abs(wrap_angle(a.yaw - b.yaw)) > g.proximity_max_angle_rad) {
+        continue;
+      }
+      const Verification v = verify_link(run.nodes[i].features, run.nodes[j].features, K, T_base_camera, vo, g);
+      if (!v.ok) continue;
+      const Verification f = verify_link(run.nodes[i].features, run.nodes[j].features, K, T_base_camera, vo, fixed);
+      const Pose2 truth = between(a, b);
+      const Eigen::Vector3d e(v.measured.x - truth.x, v.measured.y - truth.y, wrap_angle(v.measured.yaw - truth.yaw));
+      out.registration.push_back(e.dot(v.covariance.ldlt().solve(e)));
+      out.fixed.push_back(e.dot(f.covariance.ldlt().solve(e)));
+      out.max_error_m = std::max(out.max_error_m, e.head<2>().norm());
+    }
+  }
+  std::sort(out.registration.begin(), out.registration.end());
+  std::sort(out.fixed.begin(), out.fixed.end());
+  return out;
+}
+
+// The weights of loop and proximity links against the truth: the lap mapped on its true
+// trajectory (so that node poses are exact, and with the factory calibration the dataset gives),
+// and every node pair that proximity search could offer verified by PnP. A link's NEES (3 dof)
+// has median 2.37 and is under 7.815 for 95 % of the links when its covariance is right.
+// Measured on the lap's first 8 s and last 10 s: 40 links, largest error 179 mm. The
+// registration covariance (PnP's, the old node's depth errors, the calibration's) is
+// over-confident: median NEES 19.4, 15 % within the bound (on the whole lap: 53 links, 12.7 and
+// 21 %). Its errors grow with the distance and the turn between the views and are correlated
+// between points, which a first-order model of independent errors does not capture. The fixed
+// 2 cm / 0.02 rad is nearer: median 0.53, 80 % within (whole lap 0.98, 79 %). So the default
+// stays fixed (graph.loop_weights).
+TEST(MapperLoop, LinkWeightsAgainstTheTruthKeepTheFixedDefault) {
+  const Lap& l = lap();
+  RgbdSequence seq = read_rgbd_sequence(l.dir);
+  // The lap's start and its return there, where the places seen again are (the rest adds none).
+  std::erase_if(seq.frames, [](const RgbdEntry& f) { return f.t > 8.0 && f.t < 40.0; });
+  MapperOptions no_links;
+  no_links.graph.proximity_radius_m = 0;
+  no_links.graph.loop_min_score = 0;
+  const MapRun run = run_mapper(seq, l.sim.dataset.calibration, OdometrySource(l.sim.dataset.groundtruth, "truth"), no_links);
+  const LinkErrors e = link_errors(run, seq.intrinsics, l.sim.dataset.calibration.T_base_camera);
+  ASSERT_GE(e.fixed.size(), 30u);
+  std::printf("%zu links against the truth, largest error %.1f mm; NEES median / share within chi2(3) 95 %%: "
+              "registration %.2f / %.0f %%, fixed %.2f / %.0f %%\n",
+              e.fixed.size(), 1e3 * e.max_error_m, e.median(e.registration), 100 * e.within(e.registration),
+              e.median(e.fixed), 100 * e.within(e.fixed));
+  EXPECT_EQ(MapperOptions().graph.loop_weights, "fixed");
+  EXPECT_GT(e.median(e.registration), 2 * 2.37) << "the registration covariance has become consistent: make it the default";
+  EXPECT_LT(e.median(e.fixed), 2.37) << "the fixed weights claim more than the links hold";
+  EXPECT_GT(e.within(e.fixed), 0.7);
+}
+
+}  // namespace
+}  // namespace fusionmap::mapping
