@@ -127,6 +127,7 @@ add_library(fusionmap_vo STATIC
 target_link_libraries(fusionmap_vo PUBLIC fusionmap_io)
 
 add_library(fusionmap_mapping STATIC
+  mapping/live_mapper.cpp
   mapping/loop_closure.cpp
   mapping/map_database.cpp
   mapping/mapper.cpp

@@ -46,7 +46,7 @@ fusionmap_test(test_fusion_bag fusion/test_rl_bag.cpp fusion/test_bag_extrinsics
                fusion/test_sensor_bag.cpp fusion/test_live_fusion.cpp fusion/test_live_planar.cpp)
 fusionmap_test(test_vo COST 100 vo/test_vo_real.cpp vo/test_vo_sim.cpp)
 target_link_libraries(test_vo PRIVATE fusionmap_vo)
-fusionmap_test(test_mapping COST 50 mapping/test_mapping_parts.cpp mapping/test_mapping_runs.cpp mapping/test_pose_graph.cpp mapping/test_mapping_loop.cpp mapping/test_mapping_db.cpp mapping/test_mapping_scan.cpp mapping/test_rtabmap_params.cpp)
+fusionmap_test(test_mapping COST 50 mapping/test_mapping_parts.cpp mapping/test_mapping_runs.cpp mapping/test_pose_graph.cpp mapping/test_mapping_loop.cpp mapping/test_mapping_db.cpp mapping/test_mapping_scan.cpp mapping/test_rtabmap_params.cpp mapping/test_live_mapper.cpp)
 target_link_libraries(test_mapping PRIVATE fusionmap_mapping fusionmap_vo SQLite::SQLite3)
 # The crash test runs the fusionmap binary and kills it.
 add_dependencies(test_mapping fusionmap)

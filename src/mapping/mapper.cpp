@@ -376,16 +376,27 @@ void Mapper::begin_session() {
   }
 }
 
-void Mapper::finish() {
+void Mapper::finish() { optimise(); }
+
+void Mapper::optimise() {
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<Pose2> initial;
   std::vector<Prior> priors;
+  // Warm-started: the nodes optimised before start where they were; the newer ones at their
+  // odometry carried by the newest optimised node's correction.
+  const std::size_t before = run_.graph.poses.size();
   for (std::size_t i = 0; i < run_.nodes.size(); ++i) {
     const MapNode& node = run_.nodes[i];
-    initial.push_back(planar(node.T_map_base));
+    if (i < before) {
+      initial.push_back(run_.graph.poses[i]);
+    } else if (before > 0) {
+      initial.push_back(compose(run_.graph.poses[before - 1], between(planar_[before - 1], planar(node.T_map_base))));
+    } else {
+      initial.push_back(planar(node.T_map_base));
+    }
     if (node.has_covariance && opt_.graph.absolute_priors) {
       const Eigen::Matrix3d cov = node.covariance + 1e-10 * Eigen::Matrix3d::Identity();
-      priors.push_back({static_cast<int>(i), initial.back(), cov.inverse()});
+      priors.push_back({static_cast<int>(i), planar(node.T_map_base), cov.inverse()});
     }
   }
   GraphOptions go;
@@ -401,6 +412,37 @@ namespace {
 /// A link's covariance for motion the odometry does not know: 1 m and pi rad std.
 const Eigen::Matrix3d kUnknownMotion = Eigen::Vector3d(1.0, 1.0, M_PI * M_PI).asDiagonal();
 }  // namespace
+
+bool offer_frame(Mapper& mapper, const OdometrySource& odom, double t, const std::function<std::string(RgbdFrame&)>& load) {
+  MapRun& run = mapper.run();
+  const std::optional<Eigen::Isometry3d> T = odom.pose_at(t, mapper.options().nodes.max_pose_gap_s);
+  if (!T) {
+    if (run.no_pose++ == 0) run.first_no_pose_t = t;
+    return false;
+  }
+  const Eigen::Matrix3d cov = odom.has_covariance() ? odom.covariance_at(t) : Eigen::Matrix3d::Zero();
+  if (mapper.consider(t, *T, odom.has_covariance() ? std::sqrt(cov(2, 2)) : -1.0) != FrameDecision::kNode) return false;
+  RgbdFrame f;
+  const std::string problem = load(f);
+  if (!problem.empty()) {
+    ++run.bad_frames;
+    if (run.bad_frame_reasons.size() < 20) run.bad_frame_reasons.push_back(problem);
+    return false;
+  }
+  // The odometry link's weight: the filter's relative-motion covariance since the last node.
+  // Where the odometry has those but not over this span (its first heading hypotheses, which
+  // lost), the link says the motion is unknown, rather than trusting a jump between two of them.
+  std::optional<Eigen::Matrix3d> link_cov;
+  if (mapper.last_node_t() > -1e299 && odom.has_relative_covariance()) {
+    link_cov = odom.relative_covariance(mapper.last_node_t(), t);
+    if (!link_cov) {
+      link_cov = kUnknownMotion;
+      ++run.unknown_motion_links;
+    }
+  }
+  mapper.add_node(t, *T, f, odom.has_covariance() ? &cov : nullptr, link_cov ? &*link_cov : nullptr);
+  return true;
+}
 
 MapRun run_mapper(const RgbdSequence& seq, const Calibration& calib, const OdometrySource& odom,
                   const MapperOptions& opt, const std::function<void(int, int)>& progress, MapDatabase* db) {
@@ -423,33 +465,10 @@ MapRun run_mapper(const RgbdSequence& seq, const Calibration& calib, const Odome
     const RgbdEntry& e = seq.frames[k];
     if (progress && (k % 100 == 0 || k + 1 == run.frames)) progress(k + 1, run.frames);
     if (e.t <= t_resume) continue;
-    const std::optional<Eigen::Isometry3d> T = odom.pose_at(e.t, opt.nodes.max_pose_gap_s);
-    if (!T) {
-      if (run.no_pose++ == 0) run.first_no_pose_t = e.t;
-      continue;
-    }
-    const Eigen::Matrix3d cov = odom.has_covariance() ? odom.covariance_at(e.t) : Eigen::Matrix3d::Zero();
-    if (mapper.consider(e.t, *T, odom.has_covariance() ? std::sqrt(cov(2, 2)) : -1.0) != FrameDecision::kNode) continue;
-    RgbdFrame f;
-    const FrameLoad load = load_frame(e, seq.depth_scale, f);
-    const std::string problem = frame_problem(e, f, load, seq.intrinsics);
-    if (!problem.empty()) {
-      ++run.bad_frames;
-      if (run.bad_frame_reasons.size() < 20) run.bad_frame_reasons.push_back(problem);
-      continue;
-    }
-    // The odometry link's weight: the filter's relative-motion covariance since the last node.
-    // Where the odometry has those but not over this span (its first heading hypotheses, which
-    // lost), the link says the motion is unknown, rather than trusting a jump between two of them.
-    std::optional<Eigen::Matrix3d> link_cov;
-    if (mapper.last_node_t() > -1e299 && odom.has_relative_covariance()) {
-      link_cov = odom.relative_covariance(mapper.last_node_t(), e.t);
-      if (!link_cov) {
-        link_cov = kUnknownMotion;
-        ++run.unknown_motion_links;
-      }
-    }
-    mapper.add_node(e.t, *T, f, odom.has_covariance() ? &cov : nullptr, link_cov ? &*link_cov : nullptr);
+    offer_frame(mapper, odom, e.t, [&](RgbdFrame& f) {
+      const FrameLoad load = load_frame(e, seq.depth_scale, f);
+      return frame_problem(e, f, load, seq.intrinsics);
+    });
   }
   // Nodes continued from a database get their prior from this run's odometry.
   if (odom.has_covariance()) {

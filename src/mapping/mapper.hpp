@@ -102,6 +102,9 @@ class Mapper {
                 const Eigen::Matrix3d* link_covariance = nullptr);
   /// Optimises the graph (absolute priors where nodes have a covariance) and stores the result.
   void finish();
+  /// The same, at any time (a live map, at each closure): warm-started from the last result,
+  /// the newer nodes carried there by its correction. Every loop link is judged again.
+  void optimise();
   MapRun& run() { return run_; }
   const MapRun& run() const { return run_; }
   /// Stamp of the last node (-inf when none): frames up to it were seen before a continuation.
@@ -114,6 +117,7 @@ class Mapper {
   /// The first node of each session (0 for the first).
   const std::vector<int>& session_starts() const { return session_starts_; }
   int working_memory_size() const { return in_working_memory_; }
+  const MapperOptions& options() const { return opt_; }
 
  private:
   CameraIntrinsics K_;
@@ -147,6 +151,13 @@ class Mapper {
   /// A verified link to node j: counts its weight and retrieves its time neighbours from LTM.
   void linked_to(int j);
 };
+
+/// One frame offered to the mapper at its odometry pose at t: a node when the detection rate and
+/// the update thresholds let it through, with the odometry's covariance as its prior and its
+/// relative-motion covariance on the link. `load` decodes the frame only then, and returns why it
+/// cannot make a node (empty: it can; else counted as a bad frame). run_mapper and LiveMapper both
+/// take frames through this. True when a node was made.
+bool offer_frame(Mapper& mapper, const OdometrySource& odom, double t, const std::function<std::string(RgbdFrame&)>& load);
 
 /// Runs the mapper over a sequence. `progress(done, total)` is called now and then. With a
 /// database, each node is committed as it is made, and a database that already holds nodes is

@@ -12,20 +12,40 @@
 
 namespace fusionmap::mapping {
 
+namespace {
+/// 1 / the median stamp difference of poses[first ..].
+double median_rate(const Trajectory& poses, std::size_t first) {
+  std::vector<double> dt;
+  for (std::size_t k = std::max<std::size_t>(first, 1); k < poses.size(); ++k) dt.push_back(poses[k].t - poses[k - 1].t);
+  std::nth_element(dt.begin(), dt.begin() + static_cast<std::ptrdiff_t>(dt.size() / 2), dt.end());
+  return 1.0 / dt[dt.size() / 2];
+}
+
+void check_forward(const std::string& name, std::size_t k, double t, double t_prev) {
+  if (!(t > t_prev)) {
+    throw Error(fmt::format("{}: odometry pose {} (t = {:.6f}) is not after the previous one (t = {:.6f}); "
+                            "the odometry must go forward in time",
+                            name, k + 1, t, t_prev));
+  }
+}
+}  // namespace
+
 OdometrySource::OdometrySource(Trajectory poses, std::string name) : poses_(std::move(poses)), name_(std::move(name)) {
   if (poses_.size() < 2) throw Error(fmt::format("{}: the odometry needs at least 2 poses, it has {}", name_, poses_.size()));
-  std::vector<double> dt;
-  dt.reserve(poses_.size() - 1);
-  for (std::size_t k = 1; k < poses_.size(); ++k) {
-    if (!(poses_[k].t > poses_[k - 1].t)) {
-      throw Error(fmt::format("{}: odometry pose {} (t = {:.6f}) is not after the previous one (t = {:.6f}); "
-                              "the odometry must go forward in time",
-                              name_, k + 1, poses_[k].t, poses_[k - 1].t));
-    }
-    dt.push_back(poses_[k].t - poses_[k - 1].t);
+  for (std::size_t k = 1; k < poses_.size(); ++k) check_forward(name_, k, poses_[k].t, poses_[k - 1].t);
+  rate_hz_ = median_rate(poses_, 0);
+}
+
+void OdometrySource::append(const StampedPose& p, const Eigen::Matrix3d* covariance) {
+  check_forward(name_, poses_.size(), p.t, poses_.back().t);
+  poses_.push_back(p);
+  if (covariance) {
+    StampedCovariance c;
+    c.t = p.t;
+    c.cov = *covariance;
+    cov_.push_back(c);
   }
-  std::nth_element(dt.begin(), dt.begin() + dt.size() / 2, dt.end());
-  rate_hz_ = 1.0 / dt[dt.size() / 2];
+  rate_hz_ = median_rate(poses_, poses_.size() > 50 ? poses_.size() - 50 : 0);
 }
 
 std::optional<Eigen::Isometry3d> OdometrySource::pose_at(double t, double max_gap_s) const {

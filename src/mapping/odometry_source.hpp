@@ -35,6 +35,11 @@ class OdometrySource {
   /// t is outside the trajectory or the nearest pose is farther than `max_gap_s`.
   std::optional<Eigen::Isometry3d> pose_at(double t, double max_gap_s) const;
 
+  /// A live odometry's next pose (and its covariance, when it has one): the stamp must be after
+  /// the last pose's (an Error naming the source otherwise). The rate is measured again over the
+  /// latest 50 poses.
+  void append(const StampedPose& p, const Eigen::Matrix3d* covariance);
+
   /// Attaches the filter's covariances (stamps need not match the poses').
   void set_covariances(std::vector<StampedCovariance> c) { cov_ = std::move(c); }
   bool has_covariance() const { return !cov_.empty(); }
