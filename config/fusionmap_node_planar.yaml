@@ -21,5 +21,6 @@ map_frame: map                 # With the IPS: map -> odom from the estimate of 
 odom_frame: odom               # ...and odom -> base_link from the one without the IPS (REP-105).
 base_link_frame: base_link
 publish_tf: true
+publish_map_tf: true           # With publish_tf, map -> odom too; false when fusionmap_mapper_node publishes it (its loop closures correct it).
 reset_on_time_jump: true       # The clock going back (a bag played again, a simulation reset) restarts both estimates.
 queue_size: 200                # Subscriber queue per topic.

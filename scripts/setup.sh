@@ -16,7 +16,7 @@ PACKAGES=(
 # rosbag, rosparam; about 110 packages, 220 MB). FUSIONMAP_ROS=OFF skips them, and build.sh then
 # builds without the node.
 if [ "${FUSIONMAP_ROS:-ON}" != "OFF" ]; then
-  PACKAGES+=(libroscpp-dev libnav-msgs-dev libtf2-ros-dev libtopic-tools-dev libdiagnostic-msgs-dev catkin
+  PACKAGES+=(libroscpp-dev libnav-msgs-dev libtf2-ros-dev libtopic-tools-dev libdiagnostic-msgs-dev libsensor-msgs-dev libstd-srvs-dev catkin
              python3-rosmaster python3-rosbag python3-rosparam python3-roslaunch)
 fi
 

@@ -128,6 +128,7 @@ target_link_libraries(fusionmap_vo PUBLIC fusionmap_io)
 
 add_library(fusionmap_mapping STATIC
   mapping/live_mapper.cpp
+  mapping/mapper_node_params.cpp
   mapping/loop_closure.cpp
   mapping/map_database.cpp
   mapping/mapper.cpp

@@ -108,11 +108,20 @@ if(FUSIONMAP_ROS)
                    ${FUSIONMAP_SOURCE_DIR}/config/fusionmap_node_planar.yaml ${FUSIONMAP_SOURCE_DIR}/config/paper_robot.yaml
                    ${CMAKE_CURRENT_BINARY_DIR}/ros_node_planar)
   set_tests_properties(RosNode.PlanarEngineLiveIsFuseSorted PROPERTIES TIMEOUT 300 COST 100)
+  add_executable(check_mapper_output ros/check_mapper_output.cpp)
+  target_link_libraries(check_mapper_output PRIVATE fusionmap_mapping)
+  add_test(NAME RosNode.MapperNodeBesideTheLocalizationNodeMakesTheMapOfFusionmapMap
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ros/node_mapper.sh $<TARGET_FILE:fusionmap_node>
+                   $<TARGET_FILE:fusionmap_mapper_node> $<TARGET_FILE:check_mapper_output> $<TARGET_FILE:fusionmap>
+                   ${FUSIONMAP_SOURCE_DIR}/config/fusionmap_node_planar.yaml ${FUSIONMAP_SOURCE_DIR}/config/fusionmap_mapper_node.yaml
+                   ${FUSIONMAP_SOURCE_DIR}/config/paper_robot.yaml ${CMAKE_CURRENT_BINARY_DIR}/ros_node_mapper)
+  set_tests_properties(RosNode.MapperNodeBesideTheLocalizationNodeMakesTheMapOfFusionmapMap PROPERTIES TIMEOUT 400 COST 100)
 endif()
 if(FUSIONMAP_ROS)
   # The real-time ROS tests share this lock; the test that loads every core takes it alone.
   set_tests_properties(RosNode.PlaysTest2IntoTheNodeAndMatchesFuseBag RosNode.Rep105FramesFromTheRobotsBag
                        RosNode.TwoNodesAsRobotLocalizationsSetup RosNode.PlanarEngineLiveIsFuseSorted
+                       RosNode.MapperNodeBesideTheLocalizationNodeMakesTheMapOfFusionmapMap
                        PROPERTIES ENVIRONMENT FUSIONMAP_MACHINE_LOCK=${CMAKE_BINARY_DIR}/test-cache/machine.lock)
   add_test(NAME LaunchFiles.ParseAndConfigureTheNode
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ros/launch_files.sh $<TARGET_FILE:fusionmap> ${FUSIONMAP_SOURCE_DIR}

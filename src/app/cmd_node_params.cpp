@@ -11,6 +11,7 @@
 #include "fusion/bag_measurements.hpp"
 #include "fusion/live_fusion.hpp"
 #include "fusion/rl_params.hpp"
+#include "mapping/mapper_node_params.hpp"
 
 namespace fusionmap::app {
 
@@ -32,10 +33,12 @@ std::string gates_text(const fusion::BagSource& s) {
 Runner add_node_params(CLI::App& app) {
   struct Opts {
     std::string file, node;
+    bool mapper = false;
   };
   auto o = std::make_shared<Opts>();
   app.add_option("file", o->file, "Parameter file: the node's keys, or a dump of several nodes with --node")->required();
   app.add_option("--node", o->node, "The node whose parameters to take from a dump (e.g. /fusionmap_node)");
+  app.add_flag("--mapper", o->mapper, "They are fusionmap_mapper_node's (config/fusionmap_mapper_node.yaml)");
   return [o]() {
     YAML::Node file;
     try {
@@ -44,12 +47,22 @@ Runner add_node_params(CLI::App& app) {
       throw Error(fmt::format("{}: not a readable YAML file: {}", o->file, e.what()));
     }
     const YAML::Node mine = o->node.empty() ? file : fusion::node_params_of_dump(file, o->file, o->node);
+    if (o->mapper) {
+      const mapping::MapperNodeParams p = mapping::read_mapper_node_params(mine, o->file);
+      const double rate = p.mapper.nodes.detection_rate_hz;
+      spdlog::info("{}: fusionmap_mapper_node on {} + {} ({}), odometry {}; detection {}; {}; {} -> {}{}", o->file,
+                   p.rgb_topic, p.depth_topic, p.camera_info_topic, p.odom_topic,
+                   rate > 0 ? fmt::format("{} Hz", rate) : std::string("at the odometry's rate"),
+                   p.database.empty() ? std::string("no database") : "writing " + p.database, p.map_frame, p.odom_frame,
+                   p.publish_tf ? " (on /tf)" : "");
+      return 0;
+    }
     if (mine.IsMap() && mine["engine"] && mine["engine"].IsScalar() && mine["engine"].as<std::string>() == "planar") {
       // The planar engine: its own keys, the fusion YAML and calibration.yaml they name.
       const fusion::LiveFusion live(mine, o->file, o->node.empty() ? "/fusionmap_node" : o->node);
       spdlog::info("{}: the planar filter of `fusionmap fuse` at {} Hz, publishing {} -> {}{}{}", o->file, live.frequency(),
                    live.odom_frame(), live.base_link_frame(), live.has_map() ? " and " + live.map_frame() + " -> " + live.odom_frame() : "",
-                   live.publish_tf() ? " (on /tf)" : "");
+                   !live.publish_tf() ? "" : live.has_map() && !live.publish_map_tf() ? " (on /tf but for map -> odom, left to a mapper)" : " (on /tf)");
       for (const auto& s : live.sources()) spdlog::info("  {:<28} {}; queue {}", s.topic, s.types, s.queue_size);
       for (const auto& line : live.defaults()) spdlog::info("  {}", line);
       for (const auto& line : live.warnings()) spdlog::warn("  {}", line);

@@ -22,6 +22,7 @@ struct LiveFusion::Backend {
   virtual const std::string& map_frame() const = 0;
   virtual const std::string& world_frame() const = 0;
   virtual bool publish_tf() const = 0;
+  virtual bool publish_map_tf() const = 0;  ///< map -> odom (the estimate with absolute sources).
   virtual bool has_map() const = 0;
   virtual void push(int source, const std::vector<uint8_t>& data, const std::string& type, const std::string& definition,
                     double t_receipt) = 0;

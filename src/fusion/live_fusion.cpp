@@ -91,6 +91,7 @@ const std::string& LiveFusion::base_link_frame() const { return impl_->base_link
 const std::string& LiveFusion::map_frame() const { return impl_->map_frame(); }
 const std::string& LiveFusion::world_frame() const { return impl_->world_frame(); }
 bool LiveFusion::publish_tf() const { return impl_->publish_tf(); }
+bool LiveFusion::publish_map_tf() const { return impl_->publish_map_tf(); }
 bool LiveFusion::has_map() const { return impl_->has_map(); }
 
 void LiveFusion::push(int source, const std::vector<uint8_t>& data, const std::string& type,

@@ -49,6 +49,7 @@ class LiveFusion {
   const std::string& odom_frame() const;
   const std::string& base_link_frame() const;
   bool publish_tf() const;
+  bool publish_map_tf() const;  ///< map -> odom: publish_tf, unless the planar engine leaves it to a mapper.
 
   /// One serialised message of sources()[source]; throws fusionmap::Error for one that cannot be
   /// read (wrong type, malformed, an anchor not found).

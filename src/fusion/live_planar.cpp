@@ -59,6 +59,7 @@ PlanarNodeParams read_planar_node_params(const YAML::Node& params, const std::st
   guard([&] { r.read("ips_address", p.ips_address); });
   guard([&] { r.read("output_lag", p.output_lag_s); });
   guard([&] { r.read("publish_tf", p.publish_tf); });
+  guard([&] { r.read("publish_map_tf", p.publish_map_tf); });
   guard([&] { r.read("reset_on_time_jump", p.reset_on_time_jump); });
   guard([&] { r.read("queue_size", p.queue_size); });
   for (const std::string& k : r.unread_keys()) {
@@ -127,6 +128,7 @@ class PlanarBackend final : public LiveFusion::Backend {
   const std::string& map_frame() const override { return p_.map_frame; }
   const std::string& world_frame() const override { return p_.odom_frame; }
   bool publish_tf() const override { return p_.publish_tf; }
+  bool publish_map_tf() const override { return p_.publish_tf && p_.publish_map_tf; }
   bool has_map() const override { return absolute_; }
   void push(int source, const std::vector<uint8_t>& data, const std::string& type, const std::string& definition,
             double t_receipt) override;

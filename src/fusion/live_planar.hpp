@@ -36,6 +36,8 @@ struct PlanarNodeParams {
   std::string odom_frame = "odom";
   std::string base_link_frame = "base_link";
   bool publish_tf = true;
+  /// With publish_tf: map -> odom too. False when a mapper (fusionmap_mapper_node) publishes it.
+  bool publish_map_tf = true;
   bool reset_on_time_jump = true;     ///< Restart both estimates when the clock goes back.
   int queue_size = 200;               ///< Subscriber queue per topic.
 };

@@ -108,6 +108,7 @@ class RlBackend final : public LiveFusion::Backend {
   const std::string& map_frame() const override;
   const std::string& world_frame() const override;
   bool publish_tf() const override;
+  bool publish_map_tf() const override { return publish_tf(); }
   bool has_map() const override;
   void push(int source, const std::vector<uint8_t>& data, const std::string& type, const std::string& definition,
             double t_receipt) override;

@@ -91,6 +91,8 @@ Bytes compress(const Bytes& raw, const std::string& how, const std::string& path
     // With a content checksum, so that a reader can tell a corrupt chunk from a good one.
     LZ4F_preferences_t prefs{};
     prefs.frameInfo.contentChecksumFlag = LZ4F_contentChecksumEnabled;
+    // roslz4 (rosbag's reader) takes independent blocks only: linked ones are "malformed data".
+    prefs.frameInfo.blockMode = LZ4F_blockIndependent;
     out.resize(LZ4F_compressFrameBound(raw.size(), &prefs));
     const std::size_t n = LZ4F_compressFrame(out.data(), out.size(), raw.data(), raw.size(), &prefs);
     if (LZ4F_isError(n)) throw Error(fmt::format("{}: lz4 compression failed ({})", path, LZ4F_getErrorName(n)));

@@ -108,6 +108,10 @@ void LiveMapper::finish() {
   mapper_->optimise();
 }
 
+void LiveMapper::optimise() {
+  if (mapper_ && !mapper_->run().nodes.empty()) mapper_->optimise();
+}
+
 std::optional<LiveMapper::Anchor> LiveMapper::anchor() const {
   if (!mapper_ || mapper_->run().nodes.empty()) return std::nullopt;
   const MapRun& run = mapper_->run();

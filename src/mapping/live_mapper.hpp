@@ -50,6 +50,8 @@ class LiveMapper {
   Update update();
   /// Offers every held frame and optimises: the end of a run.
   void finish();
+  /// Optimises now (a save); nothing before the first node.
+  void optimise();
 
   /// The newest node's stamp and its map pose (optimised where the graph has been, else its
   /// odometry pose carried by the last correction). None before the first node.

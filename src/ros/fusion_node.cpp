@@ -185,7 +185,7 @@ void FusionNode::publish(const fusion::LiveFusion::Output& out) {
   ++published_;
   if (!out.has_map) return;
   odometry_map_.publish(odometry_message(out.map_base, fusion_.map_frame(), fusion_.base_link_frame()));
-  if (fusion_.publish_tf()) {
+  if (fusion_.publish_map_tf()) {
     broadcaster_.sendTransform(transform(out.map_base.t, fusion_.map_frame(), fusion_.odom_frame(), out.T_map_odom));
   }
 }

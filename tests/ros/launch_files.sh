@@ -18,6 +18,13 @@ done
 roslaunch --dump-params "$src/launch/paper_robot_planar.launch" calibration:="$work/sim/calibration.yaml" > planar.params.yaml
 "$fusionmap" node-params planar.params.yaml --node /fusionmap_node | tee planar.log
 grep -q "the planar filter of" planar.log
+# The mapping launch file: its planar node leaves map -> odom to the mapper, whose parameters pass too.
+roslaunch --dump-params "$src/launch/paper_robot_mapping.launch" calibration:="$work/sim/calibration.yaml" > mapping.params.yaml
+"$fusionmap" node-params mapping.params.yaml --node /fusionmap_node | tee mapping.log
+grep -q "but for map -> odom, left to a mapper" mapping.log
+grep -q "^/fusionmap_node/publish_map_tf: false" mapping.params.yaml
+"$fusionmap" node-params mapping.params.yaml --node /fusionmap_mapper_node --mapper | tee mapper.log
+grep -q "odometry /odometry/filtered_map" mapper.log
 bag=$src/tests/data/robot_localization/test2.bag
 "$fusionmap" fuse-bag "$bag" --node-params test2.params.yaml --node /fusionmap_node --out from_launch.tum
 "$fusionmap" fuse-bag "$bag" --config "$src/config/robot_localization_test2.yaml" --out from_config.tum
