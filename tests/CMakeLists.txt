@@ -110,9 +110,15 @@ if(FUSIONMAP_ROS)
   set_tests_properties(RosNode.PlanarEngineLiveIsFuseSorted PROPERTIES TIMEOUT 300 COST 100)
   add_executable(check_mapper_output ros/check_mapper_output.cpp)
   target_link_libraries(check_mapper_output PRIVATE fusionmap_mapping)
+  find_package(std_srvs REQUIRED)
+  add_executable(mapper_service_client ros/mapper_service_client.cpp)
+  target_include_directories(mapper_service_client SYSTEM PRIVATE ${roscpp_INCLUDE_DIRS} ${std_srvs_INCLUDE_DIRS})
+  target_link_libraries(mapper_service_client PRIVATE ${roscpp_LIBRARIES})
+  set_target_properties(mapper_service_client PROPERTIES CXX_STANDARD 17)
   add_test(NAME RosNode.MapperNodeBesideTheLocalizationNodeMakesTheMapOfFusionmapMap
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ros/node_mapper.sh $<TARGET_FILE:fusionmap_node>
                    $<TARGET_FILE:fusionmap_mapper_node> $<TARGET_FILE:check_mapper_output> $<TARGET_FILE:fusionmap>
+                   $<TARGET_FILE:mapper_service_client>
                    ${FUSIONMAP_SOURCE_DIR}/config/fusionmap_node_planar.yaml ${FUSIONMAP_SOURCE_DIR}/config/fusionmap_mapper_node.yaml
                    ${FUSIONMAP_SOURCE_DIR}/config/paper_robot.yaml ${CMAKE_CURRENT_BINARY_DIR}/ros_node_mapper)
   set_tests_properties(RosNode.MapperNodeBesideTheLocalizationNodeMakesTheMapOfFusionmapMap PROPERTIES TIMEOUT 400 COST 100)

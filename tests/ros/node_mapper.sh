@@ -4,10 +4,11 @@
 # planar engine (publish_map_tf false) and fusionmap_mapper_node (config/fusionmap_mapper_node.yaml),
 # `rosbag record` of /tf and /map; then check_mapper_output compares the TF tree, the grid and the
 # map.db the mapper wrote with `fusionmap map` on the same data (fuse --sorted's odometry).
-#   node_mapper.sh NODE MAPPER CHECKER FUSIONMAP PLANAR_PARAMS MAPPER_PARAMS FUSION_CONFIG WORKDIR
+# After the play, the ~pause and ~save services are called: save writes the products beside map.db.
+#   node_mapper.sh NODE MAPPER CHECKER FUSIONMAP CLIENT PLANAR_PARAMS MAPPER_PARAMS FUSION_CONFIG WORKDIR
 set -euo pipefail
 source "$(dirname "$0")/ros_test_env.sh"
-node=$1 mapper=$2 checker=$3 fusionmap=$4 planar_params=$5 mapper_params=$6 fusion_config=$7 work=$8
+node=$1 mapper=$2 checker=$3 fusionmap=$4 client=$5 planar_params=$6 mapper_params=$7 fusion_config=$8 work=$9
 rm -rf "$work" && mkdir -p "$work"
 cd "$work"
 "$fusionmap" simulate --scenario paper_v030_w039 --seed 1 --duration 20 --camera --camera-rate 10 --out sim > sim.log 2>&1
@@ -49,6 +50,10 @@ rosbag play -q -d 2 --clock sensors.bag camera.bag > play.log 2>&1
 advance_clock sensors.bag 40 0.025 0.025
 echo "played sensors.bag and camera.bag in real time in $((SECONDS - start)) s"
 sleep 2
+"$client" pause /fusionmap_mapper_node/pause on
+"$client" save /fusionmap_mapper_node/save
+for f in cloud.ply grid.pgm grid.yaml optimized.tum; do [ -s "$f" ] || { echo "save wrote no $f" >&2; exit 1; }; done
+echo "saved: $(grep -vc '^#' optimized.tum) nodes in optimized.tum"
 stop_recorder "$record_pid" published.bag
 stop "$mapper_pid" "$node_pid"
 sed 's/\x1b\[[0-9;]*m//g' mapper.log | grep -v "^\s*$"
