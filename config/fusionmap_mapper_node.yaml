@@ -21,4 +21,7 @@ sync_tolerance: 0.005           # Colour and depth pair when their stamps are th
 odometry_wait: 0.5              # A frame waits for odometry at or after its stamp this long (in later frames' stamps), s.
 max_held_frames: 30             # Frames held at most while they wait; older ones are dropped and counted.
 queue_size: 10                  # Subscriber queue of the image topics.
-localization: false             # Localization against an existing map: not built yet (true is refused).
+localization: false             # true: localize against the map in `database` (it must exist and is not written): no node is
+                                # made; at the detection rate a frame is registered to the map as a loop closure would be
+                                # (by its visual words anywhere, or near the odometry carried by the last correction), and
+                                # map -> odom follows each registration.

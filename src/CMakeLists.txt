@@ -133,6 +133,7 @@ add_library(fusionmap_mapping STATIC
   mapping/map_database.cpp
   mapping/mapper.cpp
   mapping/mapper_memory.cpp
+  mapping/mapper_localize.cpp
   mapping/mapper_options.cpp
   mapping/map_export.cpp
   mapping/node_selector.cpp

@@ -2,6 +2,9 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <cmath>
+
 #include "core/error.hpp"
 #include "mapping/loop_closure.hpp"
 
@@ -46,7 +49,7 @@ bool LiveMapper::start() {
   const bool is_auto = opt_.nodes.detection_rate_hz <= 0;
   if (is_auto && (!odom_ || static_cast<int>(odom_->poses().size()) < live_.rate_poses)) return false;
   rate_hz_ = is_auto ? odom_->measured_rate_hz() : opt_.nodes.detection_rate_hz;
-  mapper_ = std::make_unique<Mapper>(K_, calib_, rate_hz_, opt_, db_);
+  mapper_ = std::make_unique<Mapper>(K_, calib_, rate_hz_, opt_, db_, live_.localization);
   mapper_->run().rate_is_auto = is_auto;
   links_seen_ = mapper_->run().links.size();
   return true;
@@ -71,6 +74,10 @@ LiveMapper::Update LiveMapper::update() {
     RgbdFrame f = std::move(held_.front());
     held_.pop_front();
     ++mapper_->run().frames;
+    if (live_.localization) {
+      u.relocalized = localize(std::move(f)) || u.relocalized;
+      continue;
+    }
     const double t = f.t;
     const bool made = odom_ && offer_frame(*mapper_, *odom_, t, [&](RgbdFrame& out) {
       if (f.rgb.cols != K_.width || f.rgb.rows != K_.height || f.rgb.size() != f.depth.size()) {
@@ -86,7 +93,7 @@ LiveMapper::Update LiveMapper::update() {
     }
     u.nodes += made;
   }
-  if (!mapper_) return u;
+  if (!mapper_ || live_.localization) return u;
   u.closures = closures_since(links_seen_);
   links_seen_ = mapper_->run().links.size();
   if (u.closures > 0) {
@@ -101,11 +108,54 @@ void LiveMapper::finish() {
     // Too little odometry to measure its rate: the configured fallback is the odometry's own 1 / gap.
     if (!odom_) return;
     rate_hz_ = odom_->measured_rate_hz();
-    mapper_ = std::make_unique<Mapper>(K_, calib_, rate_hz_, opt_, db_);
+    mapper_ = std::make_unique<Mapper>(K_, calib_, rate_hz_, opt_, db_, live_.localization);
   }
   live_.odometry_wait_s = -1.0;  // Every held frame is ready.
   update();
-  mapper_->optimise();
+  if (!live_.localization) mapper_->optimise();
+}
+
+bool LiveMapper::agrees(const Eigen::Isometry3d& c, const Registration& now, const Registration& r) const {
+  const Eigen::Isometry3d there = c * now.T_world_base;
+  const Eigen::AngleAxisd turn(there.linear().transpose() * now.T_map_base.linear());
+  const double travelled = (now.T_world_base.translation() - r.T_world_base.translation()).head<2>().norm();
+  return (there.translation() - now.T_map_base.translation()).head<2>().norm() <=
+             live_.confirm_distance_m + live_.confirm_drift * travelled &&
+         std::abs(turn.angle()) <= live_.confirm_angle_rad;
+}
+
+bool LiveMapper::localize(RgbdFrame f) {
+  if (f.t - last_try_t_ < 1.0 / rate_hz_ - 1e-9) return false;  // The detection rate.
+  const std::optional<Eigen::Isometry3d> T_world_base =
+      odom_ ? odom_->pose_at(f.t, opt_.nodes.max_pose_gap_s) : std::nullopt;
+  if (!T_world_base) return false;
+  last_try_t_ = f.t;
+  ++tries_;
+  const Relocalization r = mapper_->localize(f, Eigen::Isometry3d(correction_ * *T_world_base));
+  if (!r.ok) return false;
+  const double sd_xy = std::sqrt(std::max(r.covariance(0, 0), r.covariance(1, 1)));
+  if (sd_xy > live_.max_registration_std_m || std::sqrt(r.covariance(2, 2)) > live_.max_registration_std_rad) {
+    ++ill_posed_;
+    return false;
+  }
+  const Eigen::Isometry3d correction = r.T_map_base * T_world_base->inverse();
+  const Registration now{f.t, r.T_map_base, *T_world_base};
+  while (!recent_.empty() && f.t - recent_.front().t > live_.confirm_window_s) recent_.pop_front();
+  const long partners = std::count_if(recent_.begin(), recent_.end(), [&](const Registration& k) {
+    return agrees(k.T_map_base * k.T_world_base.inverse(), now, k);
+  });
+  recent_.push_back(now);
+  const bool with_current =
+      located_ && agrees(correction_, now, Registration{located_->t, located_->T_map_base, located_->T_world_base});
+  const bool confirmed = located_ ? with_current || partners >= live_.confirm_jump : partners >= 1;
+  if (!confirmed) {
+    ++unconfirmed_;
+    return false;
+  }
+  ++relocalized_;
+  correction_ = correction;
+  located_ = Anchor{f.t, r.T_map_base, *T_world_base};
+  return true;
 }
 
 void LiveMapper::optimise() {
@@ -113,6 +163,7 @@ void LiveMapper::optimise() {
 }
 
 std::optional<LiveMapper::Anchor> LiveMapper::anchor() const {
+  if (live_.localization) return located_;
   if (!mapper_ || mapper_->run().nodes.empty()) return std::nullopt;
   const MapRun& run = mapper_->run();
   Anchor a;

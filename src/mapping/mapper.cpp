@@ -125,12 +125,15 @@ void check_camera(MapDatabase& db, const CameraIntrinsics& K, const Eigen::Isome
 }  // namespace
 
 Mapper::Mapper(const CameraIntrinsics& K, const Calibration& calib, double rate_hz, const MapperOptions& opt,
-               MapDatabase* db)
-    : K_(K), calib_(calib), opt_(opt), db_(db), selector_(rate_hz, opt.nodes), extractor_(K, vo_) {
+               MapDatabase* db, bool localization)
+    : K_(K), calib_(calib), opt_(opt), db_(db), localization_(localization), selector_(rate_hz, opt.nodes),
+      extractor_(K, vo_) {
   run_.detection_rate_hz = rate_hz;
+  if (localization_ && !db_) throw Error("localization needs a map database");
   if (!db_) return;
   check_camera(*db_, K_, calib_.T_base_camera);
-  db_->set_meta("mapper_options", mapper_options_yaml(opt_));  // This session's: what map-export uses.
+  // This session's options: what map-export uses (a localization session writes nothing).
+  if (!localization_) db_->set_meta("mapper_options", mapper_options_yaml(opt_));
   db_->set_synchronous(opt.database.synchronous == "normal" ? Synchronous::kNormal : Synchronous::kFull);
   std::vector<StoredNode> stored = db_->nodes(false);
   // A map with its vocabulary and every node's words and grid continues from long-term memory:
@@ -182,6 +185,20 @@ Mapper::Mapper(const CameraIntrinsics& K, const Calibration& calib, double rate_
     }
   }
   run_.resumed_nodes = static_cast<int>(run_.nodes.size());
+  if (!localization_) return;
+  // Localization: every node is a hypothesis, at the map's own optimised poses (optimised here
+  // in memory when the map has none stored for every node).
+  if (run_.nodes.empty()) throw Error(fmt::format("{}: localization needs a map with nodes", db_->path()));
+  index_long_term_nodes();
+  std::vector<Pose2> poses;
+  for (const std::optional<Pose2>& p : db_->optimized()) {
+    if (p) poses.push_back(*p);
+  }
+  if (poses.size() == run_.nodes.size()) {
+    run_.graph.poses = poses;
+  } else {
+    optimise();
+  }
 }
 
 bool Mapper::retrieve(int i) {
@@ -240,6 +257,7 @@ FrameDecision Mapper::consider(double t, const Eigen::Isometry3d& T, double head
 
 void Mapper::add_node(double t, const Eigen::Isometry3d& T, const RgbdFrame& f, const Eigen::Matrix3d* cov,
                       const Eigen::Matrix3d* link_cov) {
+  if (localization_) throw Error("a localization session makes no node");
   const auto t0 = std::chrono::steady_clock::now();
   retrievals_left_ = opt_.memory.max_retrieved;
   const int id = static_cast<int>(run_.nodes.size()) + 1;
@@ -362,17 +380,21 @@ void Mapper::begin_session() {
   // The earlier sessions' nodes in long-term memory become loop hypotheses again (their stored
   // words, in the index; a match brings the node back to verify it): a new session can join the
   // map only by appearance, since its odometry frame is its own.
+  index_long_term_nodes();
+  if (db_) {
+    std::string text;
+    for (int k : session_starts_) text += (text.empty() ? "" : " ") + std::to_string(k);
+    db_->set_meta("session_starts", text);
+  }
+}
+
+void Mapper::index_long_term_nodes() {
   indexed_in_ltm_.assign(run_.nodes.size(), false);
   for (std::size_t i = 0; i < run_.nodes.size(); ++i) {
     MapNode& n = run_.nodes[i];
     if (n.in_working_memory || n.words.empty()) continue;
     vocabulary_.add_node(static_cast<int>(i), n.words);
     indexed_in_ltm_[i] = true;
-  }
-  if (db_) {
-    std::string text;
-    for (int k : session_starts_) text += (text.empty() ? "" : " ") + std::to_string(k);
-    db_->set_meta("session_starts", text);
   }
 }
 
@@ -405,7 +427,7 @@ void Mapper::optimise() {
   run_.priors = static_cast<int>(priors.size());
   run_.graph = initial.empty() ? GraphResult{} : optimize_graph(initial, run_.links, go, priors);
   run_.optimize_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-  if (db_ && !run_.graph.poses.empty()) db_->set_optimized(run_.graph.poses);
+  if (db_ && !localization_ && !run_.graph.poses.empty()) db_->set_optimized(run_.graph.poses);
 }
 
 namespace {

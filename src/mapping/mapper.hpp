@@ -12,6 +12,7 @@
 // closure's neighbour in long-term memory is brought back (memory.max_retrieved per update).
 #include <deque>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -84,6 +85,21 @@ struct MapRun {
   Eigen::Isometry3d optimized_pose(std::size_t i) const;
 };
 
+/// A frame registered against the map without making a node (localization mode).
+struct Relocalization {
+  bool ok = false;
+  int node = -1;               ///< The map node it was registered to.
+  int inliers = 0;
+  bool by_appearance = false;  ///< Found by the visual words (else by proximity to the guess).
+  int tried = 0;               ///< Candidates verified by PnP.
+  /// The frame's base_link in the map: the node's optimised pose and the registration (planar).
+  Eigen::Isometry3d T_map_base = Eigen::Isometry3d::Identity();
+  /// The registration's covariance (x, y, yaw): PnP's, the depth errors' and the calibration's
+  /// (loop_closure.hpp). Over-confident as a weight, it still tells a well-posed registration
+  /// (mm) from an ill-posed one (a far, wide-baseline view: 0.1 m, degrees).
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
+};
+
 /// The mapper, one frame at a time (what run_mapper and a live robot drive): consider() says
 /// whether the frame at t would make a node, add_node() makes it from the decoded frame, and
 /// finish() optimises the graph. With a database, each node is committed as it is made (flushed to
@@ -91,8 +107,10 @@ struct MapRun {
 /// nodes is continued (its nodes rebuilt from the stored images).
 class Mapper {
  public:
+  /// `localization`: against the map in `db` (required), which is not written: no node is made
+  /// (add_node throws), and frames are registered with localize().
   Mapper(const CameraIntrinsics& K, const Calibration& calib, double rate_hz, const MapperOptions& opt,
-         MapDatabase* db = nullptr);
+         MapDatabase* db = nullptr, bool localization = false);
   /// Decides on the frame at t (heading_std < 0: unknown). Counts the frames it drops.
   FrameDecision consider(double t, const Eigen::Isometry3d& T_map_base, double heading_std);
   /// Makes the node that consider() accepted. `covariance`: the odometry's (x, y, yaw), or nullptr.
@@ -114,6 +132,9 @@ class Mapper {
   /// map when a loop closure links it (proximity search stays within the session unless the
   /// odometry has absolute priors, i.e. shares the map frame). Stored in the map's meta table.
   void begin_session();
+  /// Localization mode: the frame registered against the map, as a loop closure would be, and
+  /// nothing added to it (mapping/mapper_localize.cpp).
+  Relocalization localize(const RgbdFrame& f, const std::optional<Eigen::Isometry3d>& T_map_base_guess);
   /// The first node of each session (0 for the first).
   const std::vector<int>& session_starts() const { return session_starts_; }
   int working_memory_size() const { return in_working_memory_; }
@@ -124,6 +145,7 @@ class Mapper {
   Calibration calib_;
   MapperOptions opt_;
   MapDatabase* db_;
+  bool localization_ = false;  ///< Against the map: nothing is added or written.
   NodeSelector selector_;
   VoOptions vo_;
   FeatureExtractor extractor_;
@@ -150,6 +172,8 @@ class Mapper {
   std::vector<int> unjoined_sessions() const;
   /// A verified link to node j: counts its weight and retrieves its time neighbours from LTM.
   void linked_to(int j);
+  /// Puts the words of the nodes in long-term memory into the index (a new session, localization).
+  void index_long_term_nodes();
 };
 
 /// One frame offered to the mapper at its odometry pose at t: a node when the detection rate and

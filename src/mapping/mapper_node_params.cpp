@@ -1,6 +1,7 @@
 #include "mapping/mapper_node_params.hpp"
 
 #include <cmath>
+#include <filesystem>
 #include <functional>
 #include <vector>
 
@@ -55,10 +56,11 @@ MapperNodeParams read_mapper_node_params(const YAML::Node& params, const std::st
   }
   if (p.live.max_held_frames < 1) problems.push_back(r.error("max_held_frames", "must be >= 1"));
   if (p.queue_size < 1) problems.push_back(r.error("queue_size", "must be >= 1"));
-  if (p.localization) {
-    problems.push_back(r.error("localization", "localization against an existing map is not built yet: the node "
-                                               "maps (and continues `database` when it exists)"));
+  if (p.localization && (p.database.empty() || !std::filesystem::exists(p.database))) {
+    problems.push_back(r.error("localization", "localization needs the map: `database` must name an existing map.db (" +
+                                               (p.database.empty() ? std::string("it is empty") : p.database + " does not exist") + ")"));
   }
+  p.live.localization = p.localization;
   if (problems.size() == 1) throw problems.front();
   if (!problems.empty()) throw ConfigErrors(where, problems);
   if (!p.mapper_config.empty()) p.mapper = load_mapper_options(p.mapper_config);

@@ -28,7 +28,9 @@ struct MapperNodeParams {
   double tf_rate = 20.0;        ///< map -> odom is sent again at this rate, Hz (stamped now, as a correction).
   double sync_tolerance = 0.005;///< Colour and depth stamps pair within this, s.
   int queue_size = 10;          ///< Subscriber queue per topic.
-  bool localization = false;    ///< Localization against an existing map: not built yet (refused).
+  /// Localization against the map in `database` (which must exist; it is not written): no node
+  /// is made; frames are registered to the map and map -> odom follows (LiveMapperOptions).
+  bool localization = false;
   LiveMapperOptions live;       ///< odometry_wait, max_held_frames.
   MapperOptions mapper;         ///< From mapper_config.
 };

@@ -26,26 +26,36 @@ uint32_t Vocabulary::key(const uchar* d, int table) const {
   return k;
 }
 
+int Vocabulary::nearest(const uchar* d) const {
+  int best = -1, best_dist = opt_.max_distance + 1;
+  for (int t = 0; t < opt_.tables; ++t) {
+    const auto it = buckets_[t].find(key(d, t));
+    if (it == buckets_[t].end()) continue;
+    for (int w : it->second) {
+      const int dist = cv::hal::normHamming(d, word_desc_.ptr<uchar>(w), 32);
+      if (dist < best_dist) {
+        best_dist = dist;
+        best = w;
+      }
+    }
+  }
+  return best;
+}
+
 std::vector<int> Vocabulary::quantise(const cv::Mat& descriptors) {
   std::vector<int> out;
   out.reserve(descriptors.rows);
   for (int i = 0; i < descriptors.rows; ++i) {
-    const uchar* d = descriptors.ptr<uchar>(i);
-    int best = -1, best_dist = opt_.max_distance + 1;
-    for (int t = 0; t < opt_.tables; ++t) {
-      const auto it = buckets_[t].find(key(d, t));
-      if (it == buckets_[t].end()) continue;
-      for (int w : it->second) {
-        const int dist = cv::hal::normHamming(d, word_desc_.ptr<uchar>(w), 32);
-        if (dist < best_dist) {
-          best_dist = dist;
-          best = w;
-        }
-      }
-    }
-    if (best < 0) best = add_word(d);
-    out.push_back(best);
+    const int w = nearest(descriptors.ptr<uchar>(i));
+    out.push_back(w >= 0 ? w : add_word(descriptors.ptr<uchar>(i)));
   }
+  return out;
+}
+
+std::vector<int> Vocabulary::lookup(const cv::Mat& descriptors) const {
+  std::vector<int> out;
+  out.reserve(descriptors.rows);
+  for (int i = 0; i < descriptors.rows; ++i) out.push_back(nearest(descriptors.ptr<uchar>(i)));
   return out;
 }
 

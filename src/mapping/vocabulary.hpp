@@ -37,6 +37,9 @@ class Vocabulary {
 
   /// Quantises a node's descriptors (CV_8U rows of 32 bytes) into word ids, adding new words.
   std::vector<int> quantise(const cv::Mat& descriptors);
+  /// The same without adding words: -1 for a descriptor no word is near (localization, which
+  /// must not grow the map's vocabulary).
+  std::vector<int> lookup(const cv::Mat& descriptors) const;
   /// Adds node `node`'s words to the inverted index (working memory). Nodes are map indices, and
   /// a node may leave (remove_node, to long-term memory) and come back.
   void add_node(int node, const std::vector<int>& words);
@@ -54,6 +57,7 @@ class Vocabulary {
 
  private:
   uint32_t key(const uchar* d, int table) const;
+  int nearest(const uchar* d) const;  ///< The nearest word within max_distance, -1 when none.
   int add_word(const uchar* d);
 
   VocabularyOptions opt_;

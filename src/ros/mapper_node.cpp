@@ -128,8 +128,9 @@ void MapperNode::on_camera_info(const Event& ev) {
     K.fx = info.K[0], K.fy = info.K[4], K.cx = info.K[2], K.cy = info.K[5];
     K.depth_scale = 1000.0;  // Depth is taken in millimetres, as the map stores it.
     mapper_ = std::make_unique<mapping::LiveMapper>(K, calib_, p_.mapper, db_.get(), p_.live);
+    const std::string what = !db_ ? "" : (p_.localization ? ", localizing in " : ", writing ") + p_.database;
     ROS_INFO("fusionmap_mapper_node: camera %dx%d, fx %.2f fy %.2f cx %.2f cy %.2f%s", K.width, K.height, K.fx, K.fy,
-             K.cx, K.cy, db_ ? (", writing " + p_.database).c_str() : "");
+             K.cx, K.cy, what.c_str());
   } catch (const Error& e) {
     ++unreadable_;
     ROS_WARN_THROTTLE(5.0, "fusionmap_mapper_node: %s: %s", p_.camera_info_topic.c_str(), e.what());
@@ -209,7 +210,11 @@ void MapperNode::update() {
     ROS_INFO("fusionmap_mapper_node: %d closure(s) at node %zu: graph optimised (%d links rejected)", u.closures,
              mapper_->run().nodes.size(), mapper_->run().graph.rejected_links);
   }
-  if (u.nodes > 0 || u.optimised) compute_map_to_odom();
+  if (u.relocalized && !localized_) {
+    localized_ = true;
+    ROS_INFO("fusionmap_mapper_node: localized in the map at t = %.3f s", mapper_->anchor()->t);
+  }
+  if (u.nodes > 0 || u.optimised || u.relocalized) compute_map_to_odom();
 }
 
 bool MapperNode::compute_map_to_odom() {
@@ -309,6 +314,13 @@ void MapperNode::finish() {
     return;
   }
   const mapping::MapRun& run = mapper_->run();
+  if (p_.localization) {
+    ROS_INFO("fusionmap_mapper_node: localization in a map of %zu nodes: %ld of %ld frames tried registered to it; "
+             "%ld frames paired, %ld unpaired, %ld unreadable messages; %ld odometry messages",
+             run.nodes.size(), mapper_->relocalizations(), mapper_->localization_tries(), frames_, unpaired_, unreadable_,
+             odometry_);
+    return;
+  }
   ROS_INFO("fusionmap_mapper_node: %zu nodes, %zu links (%d loop / proximity rejected), optimised %ld times live; "
            "%ld frames paired, %ld unpaired, %ld unreadable messages, %ld paused, %ld held too long; %ld odometry "
            "messages, %d frames without a pose; detection rate %.2f Hz; map -> odom waited for /tf %ld times",

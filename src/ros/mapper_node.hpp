@@ -67,6 +67,7 @@ class MapperNode {
   double anchor_t_ = -1.0;  ///< The node map -> odom was computed at.
   std::vector<uint8_t> buffer_;
   bool paused_ = false;
+  bool localized_ = false;  ///< Localization: the first registration has been logged.
   long frames_ = 0, paused_frames_ = 0, unreadable_ = 0, unpaired_ = 0, odometry_ = 0, optimisations_ = 0;
   long tf_missed_ = 0;
 };

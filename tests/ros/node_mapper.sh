@@ -5,6 +5,8 @@
 # `rosbag record` of /tf and /map; then check_mapper_output compares the TF tree, the grid and the
 # map.db the mapper wrote with `fusionmap map` on the same data (fuse --sorted's odometry).
 # After the play, the ~pause and ~save services are called: save writes the products beside map.db.
+# Then both nodes again, the mapper in localization mode against that map.db, and the bags again:
+# frames register to the map, map -> odom is published, and no node is added.
 #   node_mapper.sh NODE MAPPER CHECKER FUSIONMAP CLIENT PLANAR_PARAMS MAPPER_PARAMS FUSION_CONFIG WORKDIR
 set -euo pipefail
 source "$(dirname "$0")/ros_test_env.sh"
@@ -58,4 +60,27 @@ stop_recorder "$record_pid" published.bag
 stop "$mapper_pid" "$node_pid"
 sed 's/\x1b\[[0-9;]*m//g' mapper.log | grep -v "^\s*$"
 grep "nodes" map.log | head -3 || true
+nodes_before=$("$fusionmap" map-info map.db | grep -o '[0-9]* nodes' | head -1)
 "$checker" published.bag map.db offline
+
+# Localization against the map just made.
+rosparam set /fusionmap_mapper_node/localization true
+"$node" > node_loc.log 2>&1 &
+node_pid=$!
+pids+=($node_pid)
+"$mapper" > mapper_loc.log 2>&1 &
+mapper_pid=$!
+pids+=($mapper_pid)
+for t in /odom /hedge_pos_a; do wait_subscribed $t fusionmap_node; done
+for t in /camera/color/image_raw /odometry/filtered_map; do wait_subscribed $t fusionmap_mapper_node; done
+rosbag play -q -d 2 --clock sensors.bag camera.bag > play_loc.log 2>&1
+advance_clock sensors.bag 40 0.025 0.025
+sleep 1
+stop "$mapper_pid" "$node_pid"
+sed 's/\x1b\[[0-9;]*m//g' mapper_loc.log | grep -E "localiz" || true
+grep -q "localized in the map at t =" mapper_loc.log
+registered=$(grep -o "[0-9]* of [0-9]* frames tried registered" mapper_loc.log | awk '{print $1}')
+[ "${registered:-0}" -ge 5 ] || { echo "localization: only ${registered:-0} frames registered" >&2; exit 1; }
+nodes_after=$("$fusionmap" map-info map.db | grep -o '[0-9]* nodes' | head -1)
+echo "map.db: $nodes_before before localization, $nodes_after after"
+[ "$nodes_before" = "$nodes_after" ]
