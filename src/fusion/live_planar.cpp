@@ -10,6 +10,7 @@
 
 #include "core/angles.hpp"
 #include "core/error.hpp"
+#include "core/config_problems.hpp"
 #include "core/yaml_reader.hpp"
 #include "fusion/live_backend.hpp"
 #include "fusion/planar_inputs.hpp"
@@ -35,14 +36,8 @@ bool launch_level_key(const std::string& k) {
 PlanarNodeParams read_planar_node_params(const YAML::Node& params, const std::string& where, const std::string& node) {
   PlanarNodeParams p;
   YamlReader r(params, where, "");
-  std::vector<ConfigError> problems;
-  auto guard = [&](const std::function<void()>& f) {
-    try {
-      f();
-    } catch (const ConfigError& e) {
-      problems.push_back(e);
-    }
-  };
+  ConfigProblems problems;
+  auto guard = [&](const auto& f) { problems.attempt(f); };
   guard([&] { r.require("fusion_config", p.fusion_config); });
   guard([&] { r.require("calibration", p.calibration); });
   for (auto [key, value] : {std::pair<const char*, std::string*>{"wheels_topic", &p.wheels_topic},
@@ -64,21 +59,20 @@ PlanarNodeParams read_planar_node_params(const YAML::Node& params, const std::st
   guard([&] { r.read("queue_size", p.queue_size); });
   for (const std::string& k : r.unread_keys()) {
     if (launch_level_key(k)) continue;
-    problems.push_back(r.error(k, "not a parameter of the planar engine (docs/ros_node.md, engine: planar)"));
+    problems.add(r.error(k, "not a parameter of the planar engine (docs/ros_node.md, engine: planar)"));
   }
   if (p.ips_stamp != "receipt" && p.ips_stamp != "device") {
-    problems.push_back(r.error("ips_stamp", "must be receipt or device, not '" + p.ips_stamp + "'"));
+    problems.add(r.error("ips_stamp", "must be receipt or device, not '" + p.ips_stamp + "'"));
   }
   if (!(p.output_lag_s >= 0) || !std::isfinite(p.output_lag_s)) {
-    problems.push_back(r.error("output_lag", "must be finite and >= 0 s"));
+    problems.add(r.error("output_lag", "must be finite and >= 0 s"));
   }
-  if (p.queue_size < 1) problems.push_back(r.error("queue_size", "must be >= 1"));
+  if (p.queue_size < 1) problems.add(r.error("queue_size", "must be >= 1"));
   if (!p.imu_topic.empty() && (!p.gyro_topic.empty() || !p.accel_topic.empty())) {
-    problems.push_back(r.error("imu_topic", "give imu_topic (gyro and accelerometer in one message) or "
+    problems.add(r.error("imu_topic", "give imu_topic (gyro and accelerometer in one message) or "
                                             "gyro_topic / accel_topic, not both"));
   }
-  if (problems.size() == 1) throw problems.front();
-  if (!problems.empty()) throw ConfigErrors(where, problems);
+  problems.throw_if_any(where);
   for (std::string* t : {&p.wheels_topic, &p.imu_topic, &p.gyro_topic, &p.accel_topic, &p.ips_topic}) {
     if (!t->empty()) *t = resolve_ros_name(*t, node);
   }

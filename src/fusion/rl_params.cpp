@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "core/error.hpp"
+#include "core/config_problems.hpp"
 #include "core/yaml_reader.hpp"
 #include "fusion/config_checks.hpp"
 #include "fusion/extrinsics.hpp"
@@ -16,29 +17,7 @@ namespace fusionmap::fusion {
 
 namespace {
 
-/// Collects the problems of one parameter set, so that all of them are reported at once.
-class Problems {
- public:
-  template <class F>
-  void attempt(F&& f) {
-    try {
-      f();
-    } catch (const ConfigErrors& e) {
-      throw;  // Already a list: not nested.
-    } catch (const ConfigError& e) {
-      list_.push_back(e);
-    }
-  }
-  void add(ConfigError e) { list_.push_back(std::move(e)); }
-  bool empty() const { return list_.empty(); }
-  void throw_if_any(const std::string& where) const {
-    if (list_.size() == 1) throw list_.front();
-    if (!list_.empty()) throw ConfigErrors(where, list_);
-  }
-
- private:
-  std::vector<ConfigError> list_;
-};
+using Problems = ConfigProblems;
 
 /// A covariance: given (15 or 225 values, checked later), or robot_localization's default.
 void read_covariance(YamlReader& r, const std::string& key, std::vector<double>& out,

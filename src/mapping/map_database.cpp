@@ -146,6 +146,10 @@ MapDatabase::MapDatabase(const std::string& path, Synchronous node_commits) : pa
     db_ = nullptr;
     throw Error(fmt::format("{}: cannot open: {}", path, why));
   }
+  // Another process reading the map (map-info, a viewer, a test) holds a lock for a moment: wait
+  // for it, up to 5 s, rather than fail the mapping with "database is locked". Found when a
+  // reader opened a map the instant the mapper was creating it.
+  sqlite3_busy_timeout(db_, 5000);
   try {
     check_or_create();
   } catch (...) {
