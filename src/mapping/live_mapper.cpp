@@ -44,10 +44,11 @@ void LiveMapper::add_frame(RgbdFrame frame) {
   }
 }
 
-bool LiveMapper::start() {
+bool LiveMapper::start(bool with_what_there_is) {
   if (mapper_) return true;
   const bool is_auto = opt_.nodes.detection_rate_hz <= 0;
-  if (is_auto && (!odom_ || static_cast<int>(odom_->poses().size()) < live_.rate_poses)) return false;
+  const int needed = with_what_there_is ? 2 : live_.rate_poses;
+  if (is_auto && (!odom_ || static_cast<int>(odom_->poses().size()) < needed)) return false;
   rate_hz_ = is_auto ? odom_->measured_rate_hz() : opt_.nodes.detection_rate_hz;
   mapper_ = std::make_unique<Mapper>(K_, calib_, rate_hz_, opt_, db_, live_.localization);
   mapper_->run().rate_is_auto = is_auto;
@@ -104,12 +105,7 @@ LiveMapper::Update LiveMapper::update() {
 }
 
 void LiveMapper::finish() {
-  if (!start()) {
-    // Too little odometry to measure its rate: the configured fallback is the odometry's own 1 / gap.
-    if (!odom_) return;
-    rate_hz_ = odom_->measured_rate_hz();
-    mapper_ = std::make_unique<Mapper>(K_, calib_, rate_hz_, opt_, db_, live_.localization);
-  }
+  if (!start(true)) return;  // No odometry at all: nothing can be mapped.
   live_.odometry_wait_s = -1.0;  // Every held frame is ready.
   update();
   if (!live_.localization) mapper_->optimise();

@@ -131,8 +131,9 @@ class LiveMapper {
   bool localize(RgbdFrame f);
 
   bool ready_for(const RgbdFrame& f) const;
-  /// Creates the mapper once the odometry's rate is known (or fixed by the options).
-  bool start();
+  /// Creates the mapper once the odometry's rate is known (or fixed by the options); at the end
+  /// of a run, with the rate of whatever odometry there is.
+  bool start(bool with_what_there_is = false);
   int closures_since(std::size_t first_link) const;
 };
 

@@ -48,26 +48,6 @@ Eigen::Matrix<double, 3, N> planar_jacobian(F at, double h) {
   return J;
 }
 
-/// The registration's 3D errors on the inliers with depth in both views (Verification).
-void error_3d(const Correspondences& c, const PnpResult& r, const FrameFeatures& new_node,
-              const Eigen::Isometry3d& T_new_old_camera, Verification& v) {
-  std::vector<double> e[3];
-  for (int k : r.inlier_index) {
-    const Eigen::Vector3d& p_new = new_node.p_in_camera[c.current_index[k]];
-    if (!p_new.allFinite()) continue;
-    const cv::Point3f& q = c.p_in_keyframe[k];
-    const Eigen::Vector3d d = T_new_old_camera * Eigen::Vector3d(q.x, q.y, q.z) - p_new;
-    for (int a = 0; a < 3; ++a) e[a].push_back(std::abs(d[a]));
-  }
-  v.inliers_3d = static_cast<int>(e[0].size());
-  if (v.inliers_3d == 0) return;
-  for (int a = 0; a < 3; ++a) {
-    auto mid = e[a].begin() + static_cast<std::ptrdiff_t>(e[a].size() / 2);
-    std::nth_element(e[a].begin(), mid, e[a].end());
-    v.error_3d_std_m[a] = 1.4826 * *mid;
-  }
-}
-
 /// The covariance of the PnP parameters that the old node's depth errors cause, which PnP's
 /// reprojection residuals do not show (a point moved along its ray barely moves its projection
 /// when the views are close, yet moves the pose). Each inlier's depth error is sigma = k Z^2
@@ -165,7 +145,6 @@ Verification verify_link(const FrameFeatures& old_node, const FrameFeatures& new
   // PnP gives the old camera in the new one.
   const Eigen::Isometry3d T_new_old_camera = pose_from_params(r.params);
   v.measured = base_motion(T_new_old_camera, T_base_camera);
-  error_3d(c, r, new_node, T_new_old_camera, v);
   const Eigen::Matrix<double, 6, 6> cov_params = r.cov_params + depth_covariance(c, r, new_node, K, T_new_old_camera);
   registration_covariance(T_new_old_camera, cov_params, T_base_camera, g, v.pnp_covariance, v.calibration_covariance);
   v.covariance = g.loop_weights == "registration" ? Eigen::Matrix3d(v.pnp_covariance + v.calibration_covariance)

@@ -30,11 +30,6 @@ struct Verification {
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Identity();
   Eigen::Matrix3d pnp_covariance = Eigen::Matrix3d::Zero();          ///< PnP's own share.
   Eigen::Matrix3d calibration_covariance = Eigen::Matrix3d::Zero();  ///< The camera calibration's share.
-  /// The inliers seen with depth in both views, and their 3D error after the registration
-  /// (the old node's point carried into the new camera against the new node's own): its robust
-  /// std per axis (1.4826 x the median absolute error), m, in the new camera's x, y, z.
-  int inliers_3d = 0;
-  Eigen::Vector3d error_3d_std_m = Eigen::Vector3d::Zero();
 };
 
 /// Matches the new node's keypoints to the old node's 3D points, solves PnP, and weights the
