@@ -61,6 +61,11 @@ add_test(NAME Cli.FuseExitsNonZeroWhenUnhealthy
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/fuse_health.sh $<TARGET_FILE:fusionmap> ${FUSIONMAP_SOURCE_DIR}
                  ${CMAKE_CURRENT_BINARY_DIR}/fuse_health)
 set_tests_properties(Cli.FuseExitsNonZeroWhenUnhealthy PROPERTIES TIMEOUT 120)
+# calibrate-ips on a simulated recording, then fuse with what it wrote.
+add_test(NAME Cli.CalibrateIpsWritesACalibrationThatLowersTheError
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/calibrate_ips.sh $<TARGET_FILE:fusionmap> ${FUSIONMAP_SOURCE_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR}/calibrate_ips)
+set_tests_properties(Cli.CalibrateIpsWritesACalibrationThatLowersTheError PROPERTIES TIMEOUT 120)
 # robot_localization users' files through fuse-bag and node-params.
 add_test(NAME Cli.FuseBagTakesRobotLocalizationFiles
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/fuse_bag_migration.sh $<TARGET_FILE:fusionmap> ${FUSIONMAP_SOURCE_DIR}

@@ -17,6 +17,7 @@ Runner add_calibrate_ips(CLI::App& app) {
   struct Opts {
     std::string dataset, config, out;
     bool scale_only = false;
+    int rounds = fusion::IpsCalibrationOptions{}.rounds;
     int passes = 4;  // Each pass takes about 2/3 of the scale error left (0.0027, 0.0008, 0.0003 on paper_v030_w078).
   };
   auto o = std::make_shared<Opts>();
@@ -24,6 +25,9 @@ Runner add_calibrate_ips(CLI::App& app) {
   app.add_option("--config", o->config, "Fusion configuration YAML (default: config/paper_robot.yaml); fused in ranges mode");
   app.add_option("--out", o->out, "calibration.yaml to write (default: DATASET/calibration_calibrated.yaml)");
   app.add_option("--passes", o->passes, "Fuse-and-solve passes")->capture_default_str()->check(CLI::Range(1, 10));
+  app.add_option("--rounds", o->rounds, "Rounds of (scale, beacons), each fused with the last round's result")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 5));
   app.add_flag("--scale-only", o->scale_only, "Leave the beacons at the survey (do not refine them)");
   return [o]() {
     const std::string cfg_path = o->config.empty() ? fusion::builtin_config_path("paper_robot.yaml") : o->config;
@@ -43,12 +47,13 @@ Runner add_calibrate_ips(CLI::App& app) {
     const Dataset d = read_dataset(o->dataset, ro);
     fusion::IpsCalibrationOptions opt;
     opt.passes = o->passes;
+    opt.rounds = o->rounds;
     opt.refine_beacons = !o->scale_only;
     const fusion::IpsCalibrationResult c = fusion::calibrate_ips(d, cfg, opt);
     for (std::size_t i = 0; i < c.passes.size(); ++i) {
       const auto& p = c.passes[i];
-      spdlog::info("pass {}: range scale {:.6f}; RMS range residual {:.4f} -> {:.4f} m over {} ranges", i + 1,
-                   p.range_scale, p.rms_before_m, p.rms_after_m, p.ranges);
+      spdlog::info("round {}, pass {}: range scale {:.6f}; RMS range residual {:.4f} -> {:.4f} m over {} ranges",
+                   p.round + 1, i + 1, p.range_scale, p.rms_before_m, p.rms_after_m, p.ranges);
     }
     const double step = c.passes.size() > 1 ? c.range_scale - c.passes[c.passes.size() - 2].range_scale : 0.0;
     if (std::abs(step) > 1e-4) {
@@ -56,8 +61,8 @@ Runner add_calibrate_ips(CLI::App& app) {
     }
     if (c.refinement) {
       const auto& r = *c.refinement;
-      spdlog::info("beacons refined over {} trajectory segments: RMS range residual {:.4f} -> {:.4f} m over {} ranges",
-                   r.segments, r.rms_before_m, r.rms_after_m, r.ranges);
+      spdlog::info("beacons refined (round {}) over {} trajectory segments: RMS range residual {:.4f} -> {:.4f} m over {} ranges",
+                   c.passes.back().round + 1, r.segments, r.rms_before_m, r.rms_after_m, r.ranges);
       for (std::size_t i = 0; i < r.beacons.size(); ++i) {
         const Eigen::Vector3d dp = r.beacons[i].p_in_map - d.calibration.beacons[i].p_in_map;
         spdlog::info("  beacon {}: moved [{:+.4f}, {:+.4f}, {:+.4f}] m from the survey", r.beacons[i].address, dp.x(),

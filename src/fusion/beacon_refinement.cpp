@@ -42,12 +42,14 @@ std::vector<SmoothedRange> smoothed_ranges(const Dataset& d, const std::vector<M
 }
 
 BeaconRefinement refine_beacons(const Dataset& d, const std::vector<Measurement>& ms, const FusionRun& run,
-                                double range_noise_m, const BeaconRefinementOptions& opt) {
+                                double range_noise_m, const std::vector<Beacon>& survey,
+                                const BeaconRefinementOptions& opt) {
   std::vector<RangeObs> obs;
   for (const SmoothedRange& r : smoothed_ranges(d, ms, run)) {
     obs.push_back({static_cast<int>((r.t - run.t_init) / opt.segment_s), r});
   }
   const int nb = static_cast<int>(d.calibration.beacons.size());
+  if (survey.size() != d.calibration.beacons.size()) throw Error("beacon refinement: the survey and calibration.yaml list different beacons");
   if (obs.size() < 50 || nb == 0) throw Error("beacon refinement: fewer than 50 ranges to calibration.yaml's beacons");
   int nseg = 0;
   for (const RangeObs& o : obs) nseg = std::max(nseg, o.segment + 1);
@@ -122,7 +124,7 @@ BeaconRefinement refine_beacons(const Dataset& d, const std::vector<Measurement>
       for (int a = 0; a < 3; ++a) {
         const int k = 3 * nseg + 3 * i + a;
         A(k, k) += wb;
-        g[k] += wb * (th[k] - d.calibration.beacons[i].p_in_map[a]);
+        g[k] += wb * (th[k] - survey[i].p_in_map[a]);
       }
     }
     const Eigen::VectorXd step = A.ldlt().solve(-g);

@@ -48,8 +48,11 @@ struct BeaconRefinement {
 
 /// Refines d.calibration.beacons from `run`, a fusion of `d` in ranges mode with an output at
 /// every measurement in time order and the smoothed trajectory (`ms`: its measurements, from
-/// make_measurements). Ranges are taken as the filter saw them (the range scale applied).
+/// make_measurements). Ranges are taken as the filter saw them (the range scale applied). The solve
+/// starts from d.calibration.beacons (an earlier round's, or the survey), and `survey` (the same
+/// beacons as surveyed) is the prior and the gauge.
 BeaconRefinement refine_beacons(const Dataset& d, const std::vector<Measurement>& ms, const FusionRun& run,
-                                double range_noise_m, const BeaconRefinementOptions& opt = {});
+                                double range_noise_m, const std::vector<Beacon>& survey,
+                                const BeaconRefinementOptions& opt = {});
 
 }  // namespace fusionmap::fusion

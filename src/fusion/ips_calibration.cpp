@@ -61,7 +61,16 @@ void solve(const std::vector<RangeObs>& obs, const IpsCalibrationOptions& opt, d
 
 }  // namespace
 
+void IpsCalibrationOptions::validate() const {
+  if (passes < 1) throw Error("IPS calibration: passes must be at least 1");
+  if (rounds < 1) throw Error("IPS calibration: rounds must be at least 1");
+  if (iterations < 1) throw Error("IPS calibration: iterations must be at least 1");
+  if (!(scale_prior_std > 0.0) || !(huber_sigmas > 0.0) || !(cut_sigmas > 0.0))
+    throw Error("IPS calibration: scale_prior_std, huber_sigmas and cut_sigmas must be positive");
+}
+
 IpsCalibrationResult calibrate_ips(const Dataset& d, const FusionConfig& given, const IpsCalibrationOptions& opt) {
+  opt.validate();
   FusionConfig cfg = given;
   if (cfg.ips.mode != "ranges" || !cfg.ips.enabled) throw Error("IPS calibration: needs ips.mode: ranges");
   if (d.calibration.beacons.empty()) throw Error("IPS calibration: calibration.yaml lists no beacon to range to");
@@ -72,27 +81,33 @@ IpsCalibrationResult calibrate_ips(const Dataset& d, const FusionConfig& given, 
   ro.arrival_order = false;  // Time order: each output is at its measurement's time.
   IpsCalibrationResult res;
   double scale = d.calibration.ips_range_scale;
-  Dataset pass_data = d;
-  for (int p = 0; p < opt.passes; ++p) {
-    pass_data.calibration.ips_range_scale = scale;
-    const FusionRun run = run_fusion(pass_data, cfg, ro);
-    const std::vector<RangeObs> obs = observations(pass_data, cfg, run);
-    constexpr std::size_t kMinRanges = 50;
-    if (obs.size() < kMinRanges) throw Error("IPS calibration: fewer than 50 ranges to the beacons after the start");
-    IpsCalibrationPass pass;
-    solve(obs, opt, cfg.ips.range_noise_m, scale, pass);
-    res.passes.push_back(pass);
-  }
-  res.range_scale = scale;
   res.beacons = d.calibration.beacons;
-  if (opt.refine_beacons) {
+  Dataset pass_data = d;
+  const int rounds = opt.refine_beacons ? opt.rounds : 1;
+  for (int round = 0; round < rounds; ++round) {
+    pass_data.calibration.beacons = res.beacons;
+    // The scale has converged after the first round's passes; later rounds correct it once.
+    for (int p = 0; p < (round == 0 ? opt.passes : 1); ++p) {
+      pass_data.calibration.ips_range_scale = scale;
+      const FusionRun run = run_fusion(pass_data, cfg, ro);
+      const std::vector<RangeObs> obs = observations(pass_data, cfg, run);
+      constexpr std::size_t kMinRanges = 50;
+      if (obs.size() < kMinRanges) throw Error("IPS calibration: fewer than 50 ranges to the beacons after the start");
+      IpsCalibrationPass pass;
+      pass.round = round;
+      solve(obs, opt, cfg.ips.range_noise_m, scale, pass);
+      res.passes.push_back(pass);
+    }
+    if (!opt.refine_beacons) break;
     pass_data.calibration.ips_range_scale = scale;
     const FusionRun run = run_fusion(pass_data, cfg, ro);
     PreprocessReport rep;
+    // The survey stays the prior and the gauge in every round; only the trajectory improves.
     res.refinement = refine_beacons(pass_data, make_measurements(pass_data, cfg, rep), run, cfg.ips.range_noise_m,
-                                    opt.beacons);
+                                    d.calibration.beacons, opt.beacons);
     res.beacons = res.refinement->beacons;
   }
+  res.range_scale = scale;
   return res;
 }
 

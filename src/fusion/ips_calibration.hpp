@@ -24,16 +24,22 @@
 namespace fusionmap::fusion {
 
 struct IpsCalibrationOptions {
+  void validate() const;  ///< Throws Error naming the first field out of range.
   int passes = 3;                 ///< Fuse-and-solve passes.
   int iterations = 5;             ///< Gauss-Newton iterations in each pass (the trajectory fixed).
   double scale_prior_std = 0.01;  ///< Prior std of the range scale about 1.
   double huber_sigmas = 3.0;      ///< Huber threshold, in range-noise sigmas.
   double cut_sigmas = 5.0;        ///< Ranges further off than this (multipath) are left out, sigmas.
   bool refine_beacons = true;     ///< After the scale, refine the beacon positions.
+  /// Rounds of (scale, then beacons), each fused with the last round's scale and beacons (the
+  /// survey stays the beacons' prior): the beacons of the first round give a better trajectory
+  /// for the second. The first round runs `passes` scale passes, later ones one.
+  int rounds = 2;
   BeaconRefinementOptions beacons;
 };
 
 struct IpsCalibrationPass {
+  int round = 0;              ///< The round it belongs to, from 0.
   double range_scale = 1.0;   ///< Measured distance / true distance after this pass.
   double rms_before_m = 0.0;  ///< RMS range residual against the smoothed trajectory, before the solve, m.
   double rms_after_m = 0.0;   ///< After it, m.
