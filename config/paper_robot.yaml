@@ -58,6 +58,14 @@ ips:                      # Ultrasonic IPS (robot_localization: pose0).
     nlos_mean_m: 0.3      # The NLOS component's start mean, std and weight (the LOS one starts at
     nlos_std_m: 0.3       # mean 0, std range_noise_m).
     nlos_weight: 0.2
+  online_scale:           # mode ranges: the range scale (the speed of sound's error, 0.17 %/deg C) estimated
+    enabled: false        # online on top of calibration.yaml's ips.range_scale, so that it follows the air
+                          # through a day; each range is divided by it (fusion/range_scale.hpp, docs/fusion.md).
+    window: 2000          # Ranges in the fit, the latest (about 40 s of 4 beacons at 12 Hz).
+    refit_every: 100      # Refit after this many new ones...
+    min_samples: 400      # ...once this many have left the history; until then the scale is 1.
+    prior_std: 0.01       # Std of the prior about 1 (relative to ips.range_scale).
+    cut_sigmas: 5.0       # Ranges further off than this many sigmas (multipath) stay out of the fit.
   max_consecutive_rejections: 12  # After 12 gated fixes in a row (about 1 s), apply the next without the gate,
                                   # so a filter that drifted away cannot lock out the IPS for good (0 = never).
   timeout_s: 0.5          # No fix for this long (s) flags the IPS as timed out.

@@ -89,6 +89,7 @@ add_library(fusionmap_fusion STATIC
   fusion/preprocess.cpp
   fusion/process_noise.cpp
   fusion/range_mixture.cpp
+  fusion/range_scale.cpp
   fusion/runner.cpp
   fusion/planar_stream.cpp
   fusion/planar_inputs.cpp

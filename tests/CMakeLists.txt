@@ -38,7 +38,7 @@ set_source_files_properties(fusion/test_ekf.cpp PROPERTIES SKIP_UNITY_BUILD_INCL
 # The speed benchmark's robot_localization reference is checked against our filter.
 target_include_directories(test_fusion_models PRIVATE ${FUSIONMAP_SOURCE_DIR}/bench)
 fusionmap_test(test_fusion_engine fusion/test_engine.cpp fusion/test_engine_edges.cpp fusion/test_config.cpp)
-fusionmap_test(test_fusion_accuracy fusion/test_accuracy.cpp fusion/test_health.cpp fusion/test_ips_calibration.cpp fusion/test_real_uwb.cpp fusion/test_smoothing_bound.cpp fusion/test_heading.cpp fusion/test_paired_heading.cpp fusion/test_sensor_subsets.cpp fusion/test_stamp_dejitter.cpp
+fusionmap_test(test_fusion_accuracy fusion/test_accuracy.cpp fusion/test_health.cpp fusion/test_ips_calibration.cpp fusion/test_range_scale.cpp fusion/test_real_uwb.cpp fusion/test_smoothing_bound.cpp fusion/test_heading.cpp fusion/test_paired_heading.cpp fusion/test_sensor_subsets.cpp fusion/test_stamp_dejitter.cpp
                fusion/test_yaw_acceleration.cpp fusion/test_planar_stream.cpp fusion/test_planar_inputs.cpp)
 fusionmap_test(test_fusion_consistency fusion/test_consistency.cpp fusion/test_smoother.cpp)
 fusionmap_test(test_fusion_bag fusion/test_rl_bag.cpp fusion/test_bag_extrinsics.cpp fusion/test_bag_sources.cpp

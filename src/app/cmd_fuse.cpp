@@ -129,6 +129,7 @@ Runner add_fuse(CLI::App& app) {
     for (const std::string& line : fusion::describe(run.sensors)) spdlog::info("  {}", line);
     spdlog::info("  {}", run.start);
     if (!run.range_mixture.empty()) spdlog::info("  {}", run.range_mixture);
+    if (!run.range_scale_note.empty()) spdlog::info("  {}", run.range_scale_note);
     if (!run.process_noise_note.empty()) spdlog::info("  {}", run.process_noise_note);
     report_heading(run);
     // The mounting each fused sensor was taken into base_link with, and where it came from.

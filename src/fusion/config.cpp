@@ -106,6 +106,10 @@ void FusionConfig::finalize() {
   if (!(ips.start_window_s > 0 && ips.start_window_s <= 5)) throw ConfigError(source, "ips.start_window_s", "must be in (0, 5] s");
   health.check(source);
   ips.mixture.check(source);
+  ips.online_scale.check(source);
+  if (ips.online_scale.enabled && ips.mode != "ranges") {
+    throw ConfigError(source, "ips.online_scale.enabled", "the online range scale needs ips.mode: ranges");
+  }
   if (ips.mixture.enabled && ips.mode != "ranges") {
     throw ConfigError(source, "ips.mixture.enabled", "the range error mixture needs ips.mode: ranges");
   }
@@ -195,6 +199,17 @@ FusionConfig load_fusion_config(const std::string& path) {
       mx.read("nlos_std_m", m.nlos_std_m);
       mx.read("nlos_weight", m.nlos_weight);
       mx.finish();
+    }
+    if (s.has("online_scale")) {
+      YamlReader sc = s.child("online_scale");
+      RangeScaleConfig& o = c.ips.online_scale;
+      sc.read("enabled", o.enabled);
+      sc.read("window", o.window);
+      sc.read("refit_every", o.refit_every);
+      sc.read("min_samples", o.min_samples);
+      sc.read("prior_std", o.prior_std);
+      sc.read("cut_sigmas", o.cut_sigmas);
+      sc.finish();
     }
     s.finish();
   }

@@ -13,6 +13,7 @@
 #include "fusion/health_config.hpp"
 #include "fusion/measurement.hpp"
 #include "fusion/range_mixture.hpp"
+#include "fusion/range_scale.hpp"
 #include "fusion/state.hpp"
 
 namespace fusionmap::fusion {
@@ -50,6 +51,9 @@ struct IpsConfig : SensorCommon {
   /// Mode "ranges": correct each range with the LOS or NLOS component of an error mixture fitted
   /// online (key `mixture`, fusion/range_mixture.hpp); its LOS start std is range_noise_m.
   RangeMixtureConfig mixture;
+  /// Mode "ranges": the range scale (the speed of sound's error) estimated online on top of
+  /// calibration.yaml's ips.range_scale (key `online_scale`, fusion/range_scale.hpp).
+  RangeScaleConfig online_scale;
 };
 
 /// The heading of paired mobile beacons (ips_heading.csv): fused as a direct yaw measurement,

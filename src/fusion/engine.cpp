@@ -18,6 +18,7 @@ FusionEngine<Model>::FusionEngine(EngineOptions opt) : opt_(std::move(opt)) {
   for (std::size_t i = 0; i < stats_.size(); ++i) stats_[i].name = opt_.sensor_names[i];
   opt_.rejection_threshold.resize(stats_.size(), kNoGate);
   if (opt_.range_mixture.enabled) mixture_.emplace(opt_.range_mixture, opt_.range_noise_m);
+  if (opt_.range_scale.enabled) scale_.emplace(opt_.range_scale, opt_.range_noise_m);
 }
 
 template <class Model>
@@ -32,6 +33,7 @@ void FusionEngine<Model>::initialize(const Vec<N>& x0, const Mat<N>& P0, const M
   jumps_in_a_row_ = 0;
   resets_ = 0;
   if (opt_.range_mixture.enabled) mixture_.emplace(opt_.range_mixture, opt_.range_noise_m);
+  if (opt_.range_scale.enabled) scale_.emplace(opt_.range_scale, opt_.range_noise_m);
   base_records_ = 0;
   base_gated_.fill(0);
   gated_.fill(0);
@@ -90,33 +92,42 @@ CorrectResult FusionEngine<Model>::process(const Measurement& m) {
     }
     ekf_.reset(ekf_.x(), P, ekf_.time());
   }
-  double mix_y = std::numeric_limits<double>::quiet_NaN(), mix_s0 = 0.0;
+  RangeFit fit;
   const double gate =
       force ? kNoGate : (std::isnan(m.rejection_threshold) ? opt_.rejection_threshold[m.sensor] : m.rejection_threshold);
-  const CorrectResult r = mixture_ && m.kind == MeasKind::kRange ? ekf_.correct(through_mixture(m, mix_y, mix_s0), gate)
-                                                                 : ekf_.correct(m, gate);
+  const CorrectResult r = (mixture_ || scale_) && m.kind == MeasKind::kRange
+                              ? ekf_.correct(through_range_models(m, fit), gate)
+                              : ekf_.correct(m, gate);
   gated_[m.sensor] = r.reason == Rejection::kGate ? gated_[m.sensor] + 1 : (r.accepted ? 0 : gated_[m.sensor]);
   count(m, r, +1);
   SensorStats& s = stats_[m.sensor];
   s.last_time = std::max(s.last_time, m.t);
   if (force) ++s.forced;
-  history_.push_back({m, ekf_.x(), ekf_.P(), records_.size(), r, gated_, force, mix_y, mix_s0});
+  history_.push_back({m, ekf_.x(), ekf_.P(), records_.size(), r, gated_, force, fit.mix_y, fit.s0, fit.scale_r,
+                      fit.scale_d});
   if (opt_.record_decisions) record_decision(m, r);
   return r;
 }
 
 template <class Model>
-Measurement FusionEngine<Model>::through_mixture(const Measurement& m, double& y, double& s0) const {
+Measurement FusionEngine<Model>::through_range_models(const Measurement& m, RangeFit& fit) const {
   MeasVec z_pred;
   MeasJac<N> H;
   std::array<bool, kMaxMeasDim> angle;
   if (!linearize<typename Model::State>(m, ekf_.x(), z_pred, H, angle)) return m;  // The EKF refuses it.
-  y = m.z[0] - z_pred[0];
-  s0 = (H * ekf_.P() * H.transpose())(0, 0);
-  const RangeMixture::Component& c = mixture_->component(mixture_->choose(y, s0));
+  fit.s0 = (H * ekf_.P() * H.transpose())(0, 0);
   Measurement out = m;
-  out.z[0] -= c.mean;
-  out.R(0, 0) = c.var;
+  if (scale_) {
+    fit.scale_r = m.z[0];
+    fit.scale_d = z_pred[0];
+    out.z[0] /= scale_->scale();
+  }
+  if (mixture_) {
+    fit.mix_y = out.z[0] - z_pred[0];
+    const RangeMixture::Component& c = mixture_->component(mixture_->choose(fit.mix_y, fit.s0));
+    out.z[0] -= c.mean;
+    out.R(0, 0) = c.var;
+  }
   return out;
 }
 
@@ -251,7 +262,9 @@ void FusionEngine<Model>::prune() {
     base_t_ = history_.front().m.t;
     base_records_ = history_.front().records;
     base_gated_ = history_.front().gated_in_a_row;
-    if (mixture_ && std::isfinite(history_.front().mix_y)) mixture_->observe(history_.front().mix_y, history_.front().mix_s0);
+    const Snapshot& oldest = history_.front();
+    if (mixture_ && std::isfinite(oldest.mix_y)) mixture_->observe(oldest.mix_y, oldest.mix_s0);
+    if (scale_ && std::isfinite(oldest.scale_r)) scale_->observe(oldest.scale_r, oldest.scale_d, oldest.mix_s0);
     pruned_ = true;
     history_.pop_front();
   }

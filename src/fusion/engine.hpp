@@ -12,6 +12,7 @@
 
 #include "fusion/ekf.hpp"
 #include "fusion/range_mixture.hpp"
+#include "fusion/range_scale.hpp"
 
 namespace fusionmap::fusion {
 
@@ -57,6 +58,8 @@ struct EngineOptions {
   /// Ranges (MeasKind::kRange) corrected through a fitted error mixture (fusion/range_mixture.hpp);
   /// `range_noise_m` is its line-of-sight start std.
   RangeMixtureConfig range_mixture;
+  /// Ranges divided by a scale estimated online (fusion/range_scale.hpp), before the mixture.
+  RangeScaleConfig range_scale;
   double range_noise_m = 0.05;
   /// When true the engine keeps every predict step for the RTS smoother.
   bool record_for_smoother = false;
@@ -90,6 +93,8 @@ class FusionEngine {
   long resets() const { return resets_; }
   /// The range error mixture, when EngineOptions::range_mixture is enabled.
   const RangeMixture* range_mixture() const { return mixture_ ? &*mixture_ : nullptr; }
+  /// The online range scale, when EngineOptions::range_scale is enabled.
+  const RangeScaleEstimator* range_scale() const { return scale_ ? &*scale_ : nullptr; }
   /// Predict records in processing order (when recording for the smoother).
   const std::vector<PredictRecord<N>>& records() const { return records_; }
   /// Room for n predict records, so that recording never reallocates (at most one per
@@ -110,6 +115,9 @@ class FusionEngine {
     /// A range's innovation and its prior variance H P H^T, for the mixture's fit (NaN: none).
     double mix_y = std::numeric_limits<double>::quiet_NaN();
     double mix_s0 = 0.0;
+    /// The range before the online scale and the distance the prior predicted, for the scale's fit (NaN: none).
+    double scale_r = std::numeric_limits<double>::quiet_NaN();
+    double scale_d = 0.0;
   };
   const std::deque<Snapshot>& history() const { return history_; }
   /// Final correction result of each measurement, indexed [sensor][seq] (when record_decisions).
@@ -117,9 +125,15 @@ class FusionEngine {
 
  private:
   CorrectResult process(const Measurement& m);
-  /// The range with the mixture component that explains it best (the mean off, its variance as
-  /// R); `y`, `s0` get its innovation and prior variance. m itself when the mixture is off.
-  Measurement through_mixture(const Measurement& m, double& y, double& s0) const;
+  /// What the fits of the range models need from one range (NaN: nothing).
+  struct RangeFit {
+    double mix_y = std::numeric_limits<double>::quiet_NaN(), s0 = 0.0;
+    double scale_r = std::numeric_limits<double>::quiet_NaN(), scale_d = 0.0;
+  };
+  /// The range divided by the online scale, then corrected with the mixture component that
+  /// explains it best (the mean off, its variance as R); `fit` gets what their fits take. m
+  /// itself when neither is on or the model refuses it.
+  Measurement through_range_models(const Measurement& m, RangeFit& fit) const;
   /// Applies a MeasKind::kReset at m.t (after predicting to it).
   CorrectResult apply_reset(const Measurement& m);
   void count(const Measurement& m, const CorrectResult& r, int sign);
@@ -141,6 +155,7 @@ class FusionEngine {
   int jumps_in_a_row_ = 0;
   long resets_ = 0;
   std::optional<RangeMixture> mixture_;
+  std::optional<RangeScaleEstimator> scale_;
   std::size_t base_records_ = 0;
   Counters base_gated_{};
   Counters gated_{};

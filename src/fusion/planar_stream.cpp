@@ -152,6 +152,7 @@ EngineOptions engine_options(const FusionConfig& cfg, const RunOptions& opt) {
   // A forced IPS fix re-localises: x and y get a room-scale variance of 1 m^2 first.
   eo.reset_on_force = {{{S::kX, 1.0}, {S::kY, 1.0}}, {}, {}, {}, {}, {}};
   eo.range_mixture = cfg.ips.mixture;
+  eo.range_scale = cfg.ips.online_scale;
   eo.range_noise_m = cfg.ips.range_noise_m;
   eo.record_for_smoother = opt.smooth || opt.relative_motion;
   eo.record_decisions = opt.keep_decisions;

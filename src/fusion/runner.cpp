@@ -85,6 +85,11 @@ FusionRun run_fusion(const Dataset& d, const FusionConfig& given, const RunOptio
         "{:.0f}% mean {:+.3f} m std {:.3f} m",
         mx->refits(), 100 * a.weight, a.mean, std::sqrt(a.var), 100 * b.weight, b.mean, std::sqrt(b.var));
   }
+  if (const RangeScaleEstimator* sc = hyp.best().range_scale()) {
+    run.range_scale = sc->scale();
+    run.range_scale_note = fmt::format("range scale estimated online: {:.5f} after {} refits ({} ranges in the last)",
+                                       sc->scale(), sc->refits(), sc->used());
+  }
   const Engine& engine = hyp.best();
   run.heading_hypotheses_left = hyp.alive();
   run.heading_decided_at = hyp.decided_at();

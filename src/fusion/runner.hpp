@@ -56,6 +56,8 @@ struct FusionRun {
   double t_init = 0.0;
   std::string start;           ///< How the filter started, for the log.
   std::string range_mixture;   ///< The fitted range error mixture at the end (when enabled), for the log.
+  double range_scale = 1.0;    ///< The online range scale at the end (ips.online_scale; 1 when off).
+  std::string range_scale_note;  ///< The same, for the log.
   std::string process_noise_note;  ///< What the data changed in the process noise (no gyro), for the log.
   HealthReport health;
   /// Heading acquisition (fusion/heading_hypotheses.hpp): the hypotheses still running at the

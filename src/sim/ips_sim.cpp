@@ -26,6 +26,7 @@ void IpsSimOptions::validate(const std::string& where) const {
        "must lie within [host_delay_min_s, host_delay_max_s]");
   need(host_delay_std_s >= 0, "host_delay_std_s", "must be >= 0");
   need(range_noise_m >= 0, "range_noise_m", "must be >= 0");
+  need(std::abs(temperature_rate_c_per_s) < 0.1, "temperature_rate_c_per_s", "must be in (-0.1, 0.1) deg C/s");
   need(beacon_scale_error_min >= 0 && beacon_scale_error_min <= beacon_scale_error_max && beacon_scale_error_max < 0.5,
        "beacon_scale_error_min", "must satisfy 0 <= min <= max < 0.5");
   need(beacon_survey_std_m >= 0 && beacon_survey_std_m < 1, "beacon_survey_std_m", "must be in [0, 1) m");
@@ -95,12 +96,12 @@ IpsSimOutput simulate_ips(const IpsSimOptions& opt, const Calibration& calib, co
   Eigen::Vector3d last_fix = Eigen::Vector3d::Zero();
   for (const auto& b : calib.beacons) last_fix += b.p_in_map / static_cast<double>(std::max<std::size_t>(nb, 1));
   last_fix.z() = 0.0;  // Start the solver below the beacons.
-  // Each beacon's distance scale: the common temperature error, times its own systematic error.
+  // Each beacon's systematic distance error; the common temperature error multiplies it at each emission.
   std::vector<double> scale(nb);
   for (std::size_t i = 0; i < nb; ++i) {
     const double frac = rng.uniform(opt.beacon_scale_error_min, opt.beacon_scale_error_max);
     const double sign = rng.bernoulli(0.5) ? 1.0 : -1.0;
-    scale[i] = (1.0 + opt.temperature_coeff_per_c * opt.temperature_offset_c) * (1.0 + sign * frac);
+    scale[i] = 1.0 + sign * frac;
   }
   int burst_left = 0;
   double prev_rx = -1e300;
@@ -144,6 +145,7 @@ IpsSimOutput simulate_ips(const IpsSimOptions& opt, const Calibration& calib, co
       continue;
     }
     const Eigen::Vector3d p_hedge = T_map_base(gt.at(t_emit)) * calib.p_hedge_in_base;
+    const double air = 1.0 + opt.temperature_coeff_per_c * (opt.temperature_offset_c + opt.temperature_rate_c_per_s * t_emit);
     // The device receives at t_emit + latency and reports that latency (time since emission);
     // the host stamps the fix on arrival, host_delay later, and nothing reports that part.
     const double t_device = t_emit + latency;
@@ -159,7 +161,7 @@ IpsSimOutput simulate_ips(const IpsSimOptions& opt, const Calibration& calib, co
       r.time_since_emission_s = std::round(latency * 1000.0) / 1000.0;
       r.beacon_address = calib.beacons[i].address;
       r.valid = miss[i] >= opt.beacon_miss_prob;
-      double d = (p_hedge - true_beacons[i].p_in_map).norm() * scale[i] + noise[i] + opt.range_bias_m + nlos[i];
+      double d = (p_hedge - true_beacons[i].p_in_map).norm() * (air * scale[i]) + noise[i] + opt.range_bias_m + nlos[i];
       if (outlier && i == outlier_beacon) d += outlier_m;
       r.distance_m = r.valid ? std::max(d, 0.0) : 0.0;
       out.ranges.push_back(r);

@@ -30,6 +30,9 @@ struct IpsSimOptions {
   /// scaled by 1 + temperature_coeff_per_c * offset (2 deg C: 0.34 %).
   double temperature_offset_c = 2.0;
   double temperature_coeff_per_c = 0.0017;  ///< Relative distance error per deg C (0.17 %/deg C).
+  /// How fast the air warms during the run, deg C/s (the offset at time t is offset + rate t;
+  /// a room that warms 4 deg C over an hour: 0.0011).
+  double temperature_rate_c_per_s = 0.0;
   /// Systematic distance error per wall beacon, as a fraction of the distance: each beacon's
   /// fraction is drawn once per run, uniform in [min, max] with a random sign (the vendor's 1-3 %
   /// absolute error of an uncalibrated installation; 0 = calibrated).

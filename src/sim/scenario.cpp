@@ -81,6 +81,7 @@ void read_ips(YamlReader r, IpsSimOptions& o) {
   r.read("beacon_scale_error_max", o.beacon_scale_error_max);
   r.read("beacon_survey_std_m", o.beacon_survey_std_m);
   r.read("temperature_coeff_per_c", o.temperature_coeff_per_c);
+  r.read("temperature_rate_c_per_s", o.temperature_rate_c_per_s);
   r.read("beacon_miss_prob", o.beacon_miss_prob);
   r.read("dropout_prob", o.dropout_prob);
   r.read("dropout_mean_length", o.dropout_mean_length);
