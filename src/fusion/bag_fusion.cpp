@@ -205,18 +205,13 @@ BagFusionRun fuse_bag(const Bag& bag, const BagFusionConfig& cfg) {
 
   const double period = 1.0 / cfg.frequency;
   long k = static_cast<long>(std::ceil(ms[i0].t / period));
-  HealthMonitor monitor(cfg.health, -1, false);
+  StateHealth<Full3DState> health(cfg.health);
   auto emit = [&](double t) {
     Vec<15> x;
     Mat<15> P;
     engine->estimate_at(t, x, P);
     run.filtered.push_back({t, x.segment<3>(S3::kX), quat_from_rpy(x[S3::kRoll], x[S3::kPitch], x[S3::kYaw])});
-    std::string detail;
-    const HealthIssue row = monitor.state_issue<Full3DState>(x, P, detail);
-    if (monitor.healthy() && row != HealthIssue::kNone) {
-      run.health.events.push_back({t, row, "the output predicted to this time: " + detail, false});
-    }
-    if (!monitor.healthy() || row != HealthIssue::kNone) ++run.health.unhealthy_outputs;
+    health.output(t, x, P, run.health);
   };
   for (std::size_t i = i0 + 1; i < ms.size(); ++i) {
     // A stamp far ahead of the filter (a corrupt one, or a clock step) is not bridged with output:
@@ -227,10 +222,7 @@ BagFusionRun fuse_bag(const Bag& bag, const BagFusionConfig& cfg) {
     }
     const CorrectResult r = engine->push(ms[i]);
     if (ms[i].kind != MeasKind::kReset) ++run.measurements;  // A reset is no sensor's outcome.
-    if (const HealthIssue issue = monitor.update<Full3DState>(ms[i].sensor, r, engine->ekf().x(), engine->ekf().P());
-        issue != HealthIssue::kNone) {
-      run.health.events.push_back({engine->time(), issue, monitor.detail(), false});
-    }
+    health.after_push(engine->time(), ms[i].sensor, r, engine->ekf().x(), engine->ekf().P(), run.health);
     if (jump && engine->time() >= ms[i].t) k = static_cast<long>(std::ceil(engine->time() / period));
   }
   run.final_state = engine->ekf().x();

@@ -9,7 +9,7 @@
 
 namespace fusionmap::fusion {
 
-BagFusionStream::BagFusionStream(BagFusionConfig cfg) : cfg_(std::move(cfg)) {
+BagFusionStream::BagFusionStream(BagFusionConfig cfg) : cfg_(std::move(cfg)), health_(cfg_.health) {
   sources_ = configured_sources(cfg_);
   converters_.reserve(sources_.size());
   for (const SourceRef& ref : sources_) converters_.emplace_back(ref, cfg_, tf_);
@@ -84,7 +84,7 @@ void BagFusionStream::fuse(int source, const SourceMessage& msg) {
   scratch_.clear();
   converters_[source].convert(msg, run_, scratch_);
   if (started()) {
-    for (const Measurement& m : scratch_) engine_->push(m);
+    for (const Measurement& m : scratch_) push_checked(m);
     return;
   }
   for (const Measurement& m : scratch_) {
@@ -99,7 +99,7 @@ void BagFusionStream::fuse(int source, const SourceMessage& msg) {
 
 void BagFusionStream::apply(const Measurement& m) {
   if (!started()) throw Error("the filter has not started yet: no state to set");
-  const CorrectResult r = engine_->push(m);
+  const CorrectResult r = push_checked(m);
   if (r.reason == Rejection::kTooOld) {
     throw Error(fmt::format("t = {:.3f} s is older than the filter keeps (history_length {} s before {:.3f} s)", m.t,
                             cfg_.history_length, engine_->time()));
@@ -126,9 +126,19 @@ void BagFusionStream::try_start(bool at_end) {
     return;
   }
   engine_ = start_bag_engine(cfg_, held_[i0]);
-  for (std::size_t i = i0 + 1; i < held_.size(); ++i) engine_->push(held_[i]);
+  for (std::size_t i = i0 + 1; i < held_.size(); ++i) push_checked(held_[i]);
   held_.clear();
   held_.shrink_to_fit();
+}
+
+CorrectResult BagFusionStream::push_checked(const Measurement& m) {
+  const CorrectResult r = engine_->push(m);
+  if (m.kind == MeasKind::kReset) return r;  // set_pose: no sensor's outcome.
+  if (health_.after_push(engine_->time(), m.sensor, r, engine_->ekf().x(), engine_->ekf().P(), run_.health) !=
+      HealthIssue::kNone) {
+    notices_.push_back(fmt::format("unhealthy at t = {:.3f} s: {}", engine_->time(), health_.detail()));
+  }
+  return r;
 }
 
 BagFusionRun BagFusionStream::summary() const {

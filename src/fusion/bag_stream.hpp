@@ -56,6 +56,11 @@ class BagFusionStream {
   BagFusionRun summary() const;
   /// Measurements held before the start.
   std::size_t held() const { return held_.size(); }
+  /// The state checks (fusion/health.hpp, as fuse-bag runs them): whether the filter passes them
+  /// now, and what failed when it does not. Each failure is also a notice and an event in
+  /// summary().health.
+  bool healthy() const { return health_.healthy(); }
+  const std::string& health_detail() const { return health_.detail(); }
 
  private:
   void try_start(bool at_end);
@@ -63,6 +68,8 @@ class BagFusionStream {
   /// Fuses the held messages in order while their mountings resolve; `give_up` first turns the
   /// waiting off.
   void drain(bool give_up);
+  /// The engine's push, then the state checks.
+  CorrectResult push_checked(const Measurement& m);
 
   struct Held {
     int source;
@@ -78,6 +85,7 @@ class BagFusionStream {
   std::vector<SourceRef> sources_;
   std::vector<SourceConverter> converters_;
   BagFusionRun run_;
+  StateHealth<Full3DState> health_;
   std::vector<Measurement> held_, scratch_;
   std::unique_ptr<BagEngine> engine_;
 };

@@ -88,6 +88,39 @@ class HealthMonitor {
   std::string detail_;
 };
 
+/// The state checks of the 3D path (fuse-bag and the live node), in one place: after every
+/// measurement, and on every output row. There is no absolute-sensor window and no reset there:
+/// a failure is recorded in the report (once per stretch) and said in the log and /diagnostics.
+template <class S>
+class StateHealth {
+ public:
+  explicit StateHealth(const HealthConfig& cfg) : monitor_(cfg, -1, false) {}
+  /// After the engine took a measurement of `sensor` (result r) at its time t. Returns the issue
+  /// found now (kNone when healthy, or when the stretch was already failing).
+  HealthIssue after_push(double t, int sensor, const CorrectResult& r, const Vec<S::kDim>& x, const Mat<S::kDim>& P,
+                         HealthReport& report) {
+    const HealthIssue issue = monitor_.update<S>(sensor, r, x, P);
+    if (issue != HealthIssue::kNone) report.events.push_back({t, issue, monitor_.detail(), false});
+    return issue;
+  }
+  /// An output row at t: whether it is healthy (the monitor, and the row's own state checks).
+  bool output(double t, const Vec<S::kDim>& x, const Mat<S::kDim>& P, HealthReport& report) const {
+    std::string detail;
+    const HealthIssue row = monitor_.state_issue<S>(x, P, detail);
+    if (monitor_.healthy() && row != HealthIssue::kNone) {
+      report.events.push_back({t, row, "the output predicted to this time: " + detail, false});
+    }
+    const bool ok = monitor_.healthy() && row == HealthIssue::kNone;
+    if (!ok) ++report.unhealthy_outputs;
+    return ok;
+  }
+  bool healthy() const { return monitor_.healthy(); }
+  const std::string& detail() const { return monitor_.detail(); }
+
+ private:
+  HealthMonitor monitor_;
+};
+
 template <class S>
 HealthIssue HealthMonitor::state_issue(const Vec<S::kDim>& x, const Mat<S::kDim>& P, std::string& detail) const {
   return check_state(x.allFinite() && P.allFinite(), std::hypot(x[S::kVx], x[S::kVy]), x[S::kVyaw],

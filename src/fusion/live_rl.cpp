@@ -259,6 +259,16 @@ std::vector<LiveFusion::Status> RlBackend::status(double now) const {
       s.message = fmt::format("at t = {:.3f} s", st->time());
       s.values = {{"time (s)", fmt::format("{:.3f}", st->time())},
                   {"behind the clock (s)", fmt::format("{:.3f}", now - st->time())}};
+      const std::vector<HealthEvent>& failures = st->summary().health.events;
+      if (!st->healthy()) {
+        s.level = 2;  // ERROR: the state checks fail now (fusion/health.hpp).
+        s.message = fmt::format("unhealthy at t = {:.3f} s: {}", st->time(), st->health_detail());
+      } else if (!failures.empty()) {
+        s.level = 1;  // WARN: healthy again, after failures.
+        s.message = fmt::format("at t = {:.3f} s; {} health failures so far, the last at t = {:.3f} s: {}", st->time(),
+                                failures.size(), failures.back().t, failures.back().detail);
+      }
+      s.values.push_back({"health failures", fmt::format("{}", failures.size())});
     } else {
       s.level = 1;
       s.message = fmt::format("not started: {} measurements held", st->held());

@@ -10,6 +10,7 @@
 #include "fusion/bag_stream.hpp"
 #include "fusion/live_fusion.hpp"
 #include "fusion/output_policy.hpp"
+#include "fusion/rep105.hpp"
 #include "fusion/rl_params.hpp"
 #include "fusion/source_health.hpp"
 #include "fusion_test_util.hpp"
@@ -27,10 +28,15 @@ struct RobotBag {
   YAML::Node params;
 };
 
-RobotBag robot_bag() {
+/// `wheel_gain` multiplies the encoder counts (a wrong ticks_per_rev or a corrupt driver).
+RobotBag robot_bag(double wheel_gain = 1.0) {
   Scenario sc = test::builtin("paper_v030_w078");
   sc.duration_s = 15.0;
-  const SimulationResult sim = simulate(sc, 6);
+  SimulationResult sim = simulate(sc, 6);
+  for (auto& w : sim.dataset.wheels) {
+    w.left *= wheel_gain;
+    w.right *= wheel_gain;
+  }
   test::TempDir dir;
   write_dataset(dir.file("sim"), sim.dataset);
   write_sensor_bag(dir.file("sim"), dir.file("sensors.bag"));
@@ -138,6 +144,38 @@ TEST(LiveFusion, ALateTfStaticChangesNothing) {
   EXPECT_EQ(st[3].name, "fusionmap_node: odom estimate");
   EXPECT_EQ(st[4].name, "fusionmap_node: map estimate");
   EXPECT_EQ(early.status(20.0)[0].level, 1) << "silent for 5 s";
+}
+
+// The state checks run live as fuse-bag runs them: wheels reporting 30x their speed (up to 9 m/s;
+// the limit is 5 m/s) make the odom estimate unhealthy. The node says so in its log (a notice),
+// on /diagnostics (ERROR while it fails, WARN with the count once it passes again), and fuse-bag
+// finds the same failure on the same bag.
+TEST(LiveFusion, TheStateChecksFailLiveAsInFuseBag) {
+  const RobotBag good = robot_bag();
+  LiveFusion ok(good.params, "paper", "/fusionmap_node");
+  play(good.bag, ok, 0);
+  for (const LiveFusion::Status& st : ok.status(15.0)) {
+    if (st.name.find("estimate") != std::string::npos) EXPECT_EQ(st.level, 0) << st.name << ": " << st.message;
+  }
+  EXPECT_FALSE(contains(ok.take_notices(), "unhealthy"));
+
+  const RobotBag fast = robot_bag(30.0);
+  LiveFusion live(fast.params, "paper", "/fusionmap_node");
+  play(fast.bag, live, 0);
+  const std::vector<std::string> notices = live.take_notices();
+  EXPECT_TRUE(contains(notices, "unhealthy at t = ")) << ::testing::PrintToString(notices);
+  EXPECT_TRUE(contains(notices, "speed")) << ::testing::PrintToString(notices);
+  int level = 0;
+  for (const LiveFusion::Status& st : live.status(15.0)) {
+    if (st.name != "fusionmap_node: odom estimate") continue;
+    level = st.level;
+    EXPECT_NE(st.message.find(st.level == 2 ? "unhealthy" : "health failures so far"), std::string::npos) << st.message;
+    EXPECT_NE(st.message.find("speed"), std::string::npos) << st.message;
+  }
+  EXPECT_GE(level, 1) << "the odom estimate's failures must show on /diagnostics";
+  const Rep105Run offline = fuse_bag_rep105(fast.bag, read_rl_params(fast.params, "paper").fusion);
+  ASSERT_FALSE(offline.local.health.events.empty()) << "fuse-bag's odom estimate must fail too";
+  EXPECT_EQ(offline.local.health.events.front().issue, HealthIssue::kSpeed);
 }
 
 TEST(LiveFusion, TheClockGoingBackRestartsAndSetPoseMoves) {
