@@ -81,8 +81,8 @@ TEST(IpsCalibration, TheRangeScaleComesOutOfTheRecordingAndLowersTheError) {
     // 11.0-11.2), worst scale errors 0.00066-0.00088 against the 0.0034 offset; scale and beacons
     // 9.67-10.36 mm (smoother 7.48-8.45), beacon xy error 13.1 -> 8.1-8.9 mm. One round (the
     // beacons refined once): 9.84-10.44 mm; a third round adds nothing (within 0.03 mm). Tried
-    // and left: segments of 1, 2, 3, 15 and 30 s, segments tied to their neighbours, a looser
-    // survey prior; none gains on every setting.
+    // and left: segments of 1, 2, 3, 15 and 30 s, segments tied to their neighbours, segments of
+    // a wheels-and-IMU path, a looser survey prior; none gains on every setting.
     EXPECT_LT(worst_scale, 0.001) << name;
     EXPECT_LT(cal, 0.85 * fixes) << name;
     EXPECT_LT(cal, 0.0135) << name;
