@@ -6,12 +6,17 @@
 // with time_threshold_ms 50 (the default is 0, off). Prints one row per 500 nodes: update time median / p95 / max (add_node:
 // cloud, grid, features, proximity search, visual words, PnP verification, the database write and
 // the memory management), the resident memory, and working / long-term memory. Rendering is not
-// timed. Args: nodes, database on/off, memory.max_working_memory: /5000/1/1000 is the default,
-// /5000/1/0 the time threshold alone, /5000/0/0 without the database (so without long-term
-// memory). Run one at a time for its RSS: the allocator keeps a process's peak.
+// timed. Args: nodes, database on/off, memory.max_working_memory, the resolution's divisor (2:
+// 320x240, 1: the D435i's 640x480) and whether the graph is optimised at each update that found a
+// loop or proximity link (as the live mapper does, warm-started; its time is part of that
+// update's, and the "opt" columns give its mean per update and share of the block's time).
+// /5000/1/1000/2/0 is the default, /5000/1/0/2/0 the time threshold alone, /5000/0/0/2/0 without
+// the database (so without long-term memory), /5000/1/1000/1/1 full resolution with the
+// optimisation. Run one at a time for its RSS: the allocator keeps a process's peak.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -50,12 +55,14 @@ static void BM_MapperGrowth(benchmark::State& state) {
   const GroundTruth gt = scenario_ground_truth(sc, 1);
   const Scene scene(sc.world);
   CameraIntrinsics K = sc.robot.camera;
-  K.width /= 2;
-  K.height /= 2;
-  K.fx /= 2;
-  K.fy /= 2;
-  K.cx /= 2;
-  K.cy /= 2;
+  const int divisor = static_cast<int>(state.range(3));
+  const bool optimise = state.range(4) != 0;
+  K.width /= divisor;
+  K.height /= divisor;
+  K.fx /= divisor;
+  K.fy /= divisor;
+  K.cx /= divisor;
+  K.cy /= divisor;
   mapping::MapperOptions opt;
   opt.nodes.linear_update_m = opt.nodes.angular_update_rad = 0.0;
   const bool with_db = state.range(1) != 0;
@@ -68,9 +75,14 @@ static void BM_MapperGrowth(benchmark::State& state) {
     std::unique_ptr<mapping::MapDatabase> db;
     if (with_db) db = std::make_unique<mapping::MapDatabase>(db_path);
     mapping::Mapper mapper(K, sc.robot, 10.0, opt, db.get());
-    std::printf("%8s %10s %8s %8s %8s %8s %8s %8s %8s %6s %6s %6s %6s\n", "nodes", "t (s)", "median", "p95", "max",
-                "RSS MB", "words", "words ms", "pnp ms", "WM", "LTM", "moved", "back");
-    double words_ms = 0, verify_ms = 0;
+    std::printf("%dx%d, %s\n", K.width, K.height, optimise ? "optimised at each closure" : "optimised only at the end");
+    std::printf("%8s %10s %8s %8s %8s %8s %8s %8s %8s %8s %6s %6s %6s %6s %6s\n", "nodes", "t (s)", "median", "p95", "max",
+                "RSS MB", "words", "words ms", "pnp ms", "opt ms", "opt %", "WM", "LTM", "moved", "back");
+    double words_ms = 0, verify_ms = 0, opt_ms = 0;
+    std::vector<double> update_ms;  // The mapper's own update time, plus the optimisation when it ran.
+    auto closures = [](const mapping::MapRun& r) {
+      return r.links_of(mapping::LinkType::kLoop) + r.links_of(mapping::LinkType::kProximity);
+    };
     for (int k = 0; static_cast<int>(mapper.run().nodes.size()) < target && k / 10.0 <= sc.duration_s; ++k) {
       const double t = k / 10.0;
       const KinematicState s = gt.at(t);
@@ -82,25 +94,37 @@ static void BM_MapperGrowth(benchmark::State& state) {
       frame.t = t;
       frame.rgb = f.bgr;
       f.depth.convertTo(frame.depth, CV_32F, 1.0 / K.depth_scale);
+      const int closures_before = closures(mapper.run());
       mapper.add_node(t, T, frame, nullptr);
-      const std::vector<double>& ms = mapper.run().update_ms;
+      update_ms.push_back(mapper.run().update_ms.back());
+      if (optimise && closures(mapper.run()) > closures_before) {
+        const auto t0 = std::chrono::steady_clock::now();
+        mapper.optimise();
+        const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+        update_ms.back() += ms;
+        opt_ms += ms;
+      }
+      const std::vector<double>& ms = update_ms;
       if (ms.size() % 500 == 0) {
         const std::vector<double> block(ms.end() - 500, ms.end());
+        double block_total = 0.0;
+        for (double b : block) block_total += b;
         const mapping::MapRun& r = mapper.run();
         const int wm = mapper.working_memory_size();
-        std::printf("%8zu %10.1f %8.1f %8.1f %8.1f %8.0f %8d %8.1f %8.1f %6d %6d %6d %6d\n", ms.size(), t,
+        std::printf("%8zu %10.1f %8.1f %8.1f %8.1f %8.0f %8d %8.1f %8.1f %8.1f %6.1f %6d %6d %6d %6d\n", ms.size(), t,
                     quantile(block, 0.5), quantile(block, 0.95), *std::max_element(block.begin(), block.end()), rss_mb(),
-                    r.vocabulary_words, (r.words_ms - words_ms) / 500, (r.verify_ms - verify_ms) / 500, wm,
-                    static_cast<int>(r.nodes.size()) - wm, r.transferred, r.retrieved);
+                    r.vocabulary_words, (r.words_ms - words_ms) / 500, (r.verify_ms - verify_ms) / 500, opt_ms / 500,
+                    100.0 * opt_ms / block_total, wm, static_cast<int>(r.nodes.size()) - wm, r.transferred, r.retrieved);
         words_ms = r.words_ms;
         verify_ms = r.verify_ms;
+        opt_ms = 0.0;
         std::fflush(stdout);
       }
     }
     const mapping::MapRun& run = mapper.run();
     state.counters["nodes"] = static_cast<double>(run.nodes.size());
-    state.counters["p95_ms"] = quantile(run.update_ms, 0.95);
-    state.counters["median_ms"] = quantile(run.update_ms, 0.5);
+    state.counters["p95_ms"] = quantile(update_ms, 0.95);
+    state.counters["median_ms"] = quantile(update_ms, 0.5);
     state.counters["proximity_links"] = run.links_of(mapping::LinkType::kProximity);
     state.counters["loop_links"] = run.links_of(mapping::LinkType::kLoop);
     state.counters["words"] = run.vocabulary_words;
@@ -112,11 +136,13 @@ static void BM_MapperGrowth(benchmark::State& state) {
   std::filesystem::remove(db_path + "-wal");
   std::filesystem::remove(db_path + "-shm");
 }
-// Args: nodes, with the database (and so long-term memory), memory.max_working_memory.
+// Args: nodes, with the database (and so long-term memory), memory.max_working_memory, the
+// resolution's divisor, the optimisation at closures.
 BENCHMARK(BM_MapperGrowth)
-    ->Args({5000, 1, 1000})
-    ->Args({5000, 1, 0})
-    ->Args({5000, 0, 0})
+    ->Args({5000, 1, 1000, 2, 0})
+    ->Args({5000, 1, 0, 2, 0})
+    ->Args({5000, 0, 0, 2, 0})
+    ->Args({5000, 1, 1000, 1, 1})
     ->Iterations(1)
     ->Unit(benchmark::kSecond);
 
