@@ -61,6 +61,7 @@ class BagFusionStream {
   /// summary().health.
   bool healthy() const { return health_.healthy(); }
   const std::string& health_detail() const { return health_.detail(); }
+  const HealthReport& health_report() const { return run_.health; }
 
  private:
   void try_start(bool at_end);

@@ -103,8 +103,7 @@ CorrectResult FusionEngine<Model>::process(const Measurement& m) {
   SensorStats& s = stats_[m.sensor];
   s.last_time = std::max(s.last_time, m.t);
   if (force) ++s.forced;
-  history_.push_back({m, ekf_.x(), ekf_.P(), records_.size(), r, gated_, force, fit.mix_y, fit.s0, fit.scale_r,
-                      fit.scale_d});
+  history_.push_back({m, ekf_.x(), ekf_.P(), records_.size(), r, gated_, force, fit});
   if (opt_.record_decisions) record_decision(m, r);
   return r;
 }
@@ -262,9 +261,9 @@ void FusionEngine<Model>::prune() {
     base_t_ = history_.front().m.t;
     base_records_ = history_.front().records;
     base_gated_ = history_.front().gated_in_a_row;
-    const Snapshot& oldest = history_.front();
-    if (mixture_ && std::isfinite(oldest.mix_y)) mixture_->observe(oldest.mix_y, oldest.mix_s0);
-    if (scale_ && std::isfinite(oldest.scale_r)) scale_->observe(oldest.scale_r, oldest.scale_d, oldest.mix_s0);
+    const RangeFit& fit = history_.front().fit;
+    if (mixture_ && std::isfinite(fit.mix_y)) mixture_->observe(fit.mix_y, fit.s0);
+    if (scale_ && std::isfinite(fit.scale_r)) scale_->observe(fit.scale_r, fit.scale_d, fit.s0);
     pruned_ = true;
     history_.pop_front();
   }

@@ -101,6 +101,14 @@ class FusionEngine {
   /// measurement: replays rewrite records, they do not add to the final count).
   void reserve_records(std::size_t n);
 
+  /// What the fits of the range models take from one range, once it leaves the history (NaN: nothing).
+  struct RangeFit {
+    double mix_y = std::numeric_limits<double>::quiet_NaN();    ///< Innovation after the scale, for the mixture.
+    double s0 = 0.0;                                            ///< Its prior variance H P H^T.
+    double scale_r = std::numeric_limits<double>::quiet_NaN();  ///< The range before the online scale.
+    double scale_d = 0.0;                                       ///< The distance the prior predicted for it.
+  };
+
   /// Posterior after every processed measurement still in the history (for tests).
   static constexpr int kMaxSensors = 8;
   using Counters = std::array<int, kMaxSensors>;
@@ -112,12 +120,7 @@ class FusionEngine {
     CorrectResult result;
     Counters gated_in_a_row{};  ///< Consecutive gate rejections per sensor after this measurement.
     bool forced = false;        ///< Applied without the gate.
-    /// A range's innovation and its prior variance H P H^T, for the mixture's fit (NaN: none).
-    double mix_y = std::numeric_limits<double>::quiet_NaN();
-    double mix_s0 = 0.0;
-    /// The range before the online scale and the distance the prior predicted, for the scale's fit (NaN: none).
-    double scale_r = std::numeric_limits<double>::quiet_NaN();
-    double scale_d = 0.0;
+    RangeFit fit;  ///< For the range models' fits.
   };
   const std::deque<Snapshot>& history() const { return history_; }
   /// Final correction result of each measurement, indexed [sensor][seq] (when record_decisions).
@@ -125,11 +128,6 @@ class FusionEngine {
 
  private:
   CorrectResult process(const Measurement& m);
-  /// What the fits of the range models need from one range (NaN: nothing).
-  struct RangeFit {
-    double mix_y = std::numeric_limits<double>::quiet_NaN(), s0 = 0.0;
-    double scale_r = std::numeric_limits<double>::quiet_NaN(), scale_d = 0.0;
-  };
   /// The range divided by the online scale, then corrected with the mixture component that
   /// explains it best (the mean off, its variance as R); `fit` gets what their fits take. m
   /// itself when neither is on or the model refuses it.

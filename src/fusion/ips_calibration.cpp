@@ -83,8 +83,7 @@ IpsCalibrationResult calibrate_ips(const Dataset& d, const FusionConfig& given, 
   double scale = d.calibration.ips_range_scale;
   res.beacons = d.calibration.beacons;
   Dataset pass_data = d;
-  const int rounds = opt.refine_beacons ? opt.rounds : 1;
-  for (int round = 0; round < rounds; ++round) {
+  for (int round = 0; round < opt.rounds; ++round) {
     pass_data.calibration.beacons = res.beacons;
     // The scale has converged after the first round's passes; later rounds correct it once.
     for (int p = 0; p < (round == 0 ? opt.passes : 1); ++p) {

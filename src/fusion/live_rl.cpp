@@ -259,7 +259,7 @@ std::vector<LiveFusion::Status> RlBackend::status(double now) const {
       s.message = fmt::format("at t = {:.3f} s", st->time());
       s.values = {{"time (s)", fmt::format("{:.3f}", st->time())},
                   {"behind the clock (s)", fmt::format("{:.3f}", now - st->time())}};
-      const std::vector<HealthEvent>& failures = st->summary().health.events;
+      const std::vector<HealthEvent>& failures = st->health_report().events;
       if (!st->healthy()) {
         s.level = 2;  // ERROR: the state checks fail now (fusion/health.hpp).
         s.message = fmt::format("unhealthy at t = {:.3f} s: {}", st->time(), st->health_detail());

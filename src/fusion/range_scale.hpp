@@ -40,6 +40,8 @@ class RangeScaleEstimator {
   void observe(double r, double d, double s0);
   int refits() const { return refits_; }
   long used() const { return used_; }  ///< Ranges in the last fit (inside the cut).
+  long held() const { return static_cast<long>(window_.size()); }  ///< Ranges in the window now.
+  int min_samples() const { return cfg_.min_samples; }
 
  private:
   void refit();

@@ -87,8 +87,13 @@ FusionRun run_fusion(const Dataset& d, const FusionConfig& given, const RunOptio
   }
   if (const RangeScaleEstimator* sc = hyp.best().range_scale()) {
     run.range_scale = sc->scale();
-    run.range_scale_note = fmt::format("range scale estimated online: {:.5f} after {} refits ({} ranges in the last)",
-                                       sc->scale(), sc->refits(), sc->used());
+    run.range_scale_note =
+        sc->refits() > 0
+            ? fmt::format("range scale estimated online: {:.5f} after {} refits ({} ranges in the last)", sc->scale(),
+                          sc->refits(), sc->used())
+            : fmt::format("range scale: no online estimate, {} ranges left the history where the first fit needs {} "
+                          "(ips.online_scale.min_samples); the ranges were fused without it",
+                          sc->held(), sc->min_samples());
   }
   const Engine& engine = hyp.best();
   run.heading_hypotheses_left = hyp.alive();

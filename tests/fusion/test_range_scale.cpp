@@ -103,6 +103,22 @@ TEST(RangeScale, OnlineItFindsTheAirsScaleOnTheDefaultScenarios) {
   }
 }
 
+// A run too short for the first fit (5 s: about 200 ranges, min_samples 400) fuses the ranges as
+// they come, and the log says why there is no estimate rather than printing a scale of 1.
+TEST(RangeScale, ARunTooShortForTheFirstFitSaysSo) {
+  Scenario sc = builtin("paper_v030_w078");
+  sc.duration_s = 5.0;
+  const SimulationResult sim = simulate(sc, 1);
+  const FusionRun on = run_fusion(sim.dataset, ranges_config(true));
+  EXPECT_EQ(on.range_scale, 1.0);
+  EXPECT_NE(on.range_scale_note.find("no online estimate"), std::string::npos) << on.range_scale_note;
+  EXPECT_NE(on.range_scale_note.find("ips.online_scale.min_samples"), std::string::npos) << on.range_scale_note;
+  const FusionRun off = run_fusion(sim.dataset, ranges_config(false));
+  ASSERT_EQ(on.filtered.size(), off.filtered.size());
+  for (std::size_t i = 0; i < on.filtered.size(); ++i) EXPECT_EQ(on.filtered[i].x, off.filtered[i].x) << i;
+  EXPECT_TRUE(off.range_scale_note.empty());
+}
+
 // A room that warms 3 deg C in 5 minutes (the HVAC starting): the ranges go from 0.34 % to 0.85 %
 // long. A fixed scale, even the best one (the truth at mid-run, which the batch calibration finds:
 // 1.0060 for 1.00595 on a 600 s run), is off by 0.25 % at either end; the online one follows the
